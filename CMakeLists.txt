@@ -1,0 +1,48 @@
+# RACS: one CMake build for libracs, the host programs, the C tests and the benchmarks.
+# The firmware is built by firmware/Makefile with avr-gcc (a cross build CMake would only complicate).
+cmake_minimum_required(VERSION 3.18)
+# The version lives in one place, include/racs/common.h; CMake reads it from there.
+file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/lib/libracs/include/racs/common.h _racs_ver
+     REGEX "^#define RACS_VERSION_(MAJOR|MINOR|PATCH) ")
+foreach(_l ${_racs_ver})
+  string(REGEX MATCH "RACS_VERSION_([A-Z]+) +([0-9]+)" _m "${_l}")
+  set(_RACS_${CMAKE_MATCH_1} ${CMAKE_MATCH_2})
+endforeach()
+project(racs VERSION ${_RACS_MAJOR}.${_RACS_MINOR}.${_RACS_PATCH} LANGUAGES C CXX)
+
+option(RACS_BUILD_TESTS "Build the Check test suites" ON)
+option(RACS_BUILD_HOST "Build racsd and racs-calib (needs OpenCV and Eigen)" ON)
+option(RACS_BUILD_BENCH "Build the benchmark programs under bench/" ON)
+option(RACS_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+
+set(CMAKE_C_STANDARD 99)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+# Warnings are errors everywhere in our own code (docs/conventions.md).
+set(RACS_WARNINGS -Wall -Wextra -Wpedantic -Werror)
+
+if(RACS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+include(GNUInstallDirs)
+enable_testing()
+
+add_subdirectory(lib/libracs)
+
+if(RACS_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(RACS_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
+if(RACS_BUILD_HOST AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/host/CMakeLists.txt)
+  add_subdirectory(host)
+endif()

@@ -1,0 +1,82 @@
+# RACS top-level driver. CMake builds the C and C++ (build/, and build-asan/ for
+# the sanitizer run); firmware/Makefile builds the AVR image; pytest tests the
+# Python package. Every entry point first runs scripts/deps.sh, which installs
+# whatever is missing (once) and returns at once otherwise.
+#
+#   make            build everything (library, host, firmware, Python package)
+#   make test       build and run every test suite
+#   make demo       run the main job on the simulated rig
+#   make bench      run every benchmark (QUICK=1: the short version)
+#   make bench-NAME run one benchmark
+#   make install PREFIX=/opt/racs
+#   make firmware | flash PORT=/dev/ttyUSB0 | clean
+
+PREFIX     ?= /usr/local
+BUILD      ?= build
+ASAN_BUILD ?= build-asan
+VENV       ?= .venv
+JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
+CMAKE_ARGS ?=
+PYTEST_ARGS ?= -q
+export QUICK
+
+PY := $(VENV)/bin/python
+DEPS_STAMP := $(BUILD)/.deps-ok
+
+all: build firmware python
+
+deps:
+	@scripts/deps.sh
+
+$(BUILD)/build.ninja:
+	@scripts/deps.sh
+	cmake -S . -B $(BUILD) -G Ninja $(CMAKE_ARGS)
+
+build: deps $(BUILD)/build.ninja
+	cmake --build $(BUILD) -j $(JOBS)
+
+firmware: deps
+	$(MAKE) -C firmware BUILD=$(abspath $(BUILD))/firmware
+
+flash: firmware
+	$(MAKE) -C firmware BUILD=$(abspath $(BUILD))/firmware flash PORT=$(PORT)
+
+# The Python package runs from the checkout against build/lib; this checks it imports.
+python: build
+	@RACS_LIBRARY=$(abspath $(BUILD))/lib/libracs.so.0 PYTHONPATH=bindings/python \
+	  $(PY) -c "import racs; print('python package racs', racs.__version__, 'OK against libracs', racs.library_version())"
+
+$(ASAN_BUILD)/build.ninja:
+	cmake -S . -B $(ASAN_BUILD) -G Ninja -DRACS_SANITIZE=ON -DRACS_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=Debug $(CMAKE_ARGS)
+
+test: build firmware $(ASAN_BUILD)/build.ninja
+	@echo "== C suites (CTest: Check, firmware, portability, install)"
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+	@echo "== C suites again under AddressSanitizer + UndefinedBehaviorSanitizer"
+	cmake --build $(ASAN_BUILD) -j $(JOBS)
+	cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  ctest --output-on-failure -j $(JOBS)
+	@echo "== Python package (pytest)"
+	@RACS_LIBRARY=$(abspath $(BUILD))/lib/libracs.so.0 $(PY) -m pytest $(PYTEST_ARGS) tests/python; \
+	  rc=$$?; if [ $$rc -eq 5 ]; then echo "pytest collected no tests: tests/python must not be empty" >&2; exit 1; fi; exit $$rc
+
+demo: build firmware
+	@scripts/demo.sh $(BUILD)
+
+bench: build
+	@found=0; for b in $(BUILD)/bench/bench-*; do [ -x "$$b" ] || continue; found=1; \
+	  echo "== $$(basename $$b)"; "$$b" || exit 1; done; \
+	  [ $$found = 1 ] || echo "no benchmarks are built yet (bench/NAME/ folders become bench-NAME)"
+
+bench-%: build
+	@test -x $(BUILD)/bench/bench-$* || { echo "no benchmark '$*': bench/$*/ does not exist" >&2; exit 1; }
+	$(BUILD)/bench/bench-$*
+
+install: build
+	cmake --install $(BUILD) --prefix $(PREFIX)
+
+clean:
+	rm -rf $(BUILD) $(ASAN_BUILD) bench/results
+	$(MAKE) -C firmware clean
+
+.PHONY: all deps build firmware flash python test demo bench install clean

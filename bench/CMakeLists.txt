@@ -1,0 +1,28 @@
+# Benchmarks (docs/benchmarks.md): every folder bench/NAME/ with C sources
+# becomes the program bench-NAME; `make bench-NAME` runs it and it writes
+# bench/results/NAME.jsonl. A folder with its own CMakeLists.txt builds itself.
+add_library(racs_bench STATIC ${CMAKE_CURRENT_SOURCE_DIR}/common/bench.c)
+target_include_directories(racs_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_link_libraries(racs_bench PUBLIC racs_static m)
+target_compile_options(racs_bench PRIVATE ${RACS_WARNINGS})
+target_compile_definitions(racs_bench PUBLIC RACS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+file(GLOB _dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(d ${_dirs})
+  get_filename_component(name ${d} NAME)
+  if(NOT IS_DIRECTORY ${d} OR name STREQUAL "common" OR name STREQUAL "results")
+    continue()
+  endif()
+  if(EXISTS ${d}/CMakeLists.txt)
+    add_subdirectory(${d})
+  else()
+    file(GLOB _srcs CONFIGURE_DEPENDS ${d}/*.c)
+    if(_srcs)
+      add_executable(bench-${name} ${_srcs})
+      target_link_libraries(bench-${name} PRIVATE racs_bench)
+      target_include_directories(bench-${name} PRIVATE ${PROJECT_SOURCE_DIR}/lib/libracs/src)
+      target_compile_options(bench-${name} PRIVATE ${RACS_WARNINGS})
+      set_target_properties(bench-${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+    endif()
+  endif()
+endforeach()

@@ -1,0 +1,12 @@
+"""racs: Python bindings over libracs for lab scripts (ctypes + numpy)."""
+from ._version import __version__
+from . import _native
+from .errors import RacsError, check, strerror
+
+
+def library_version() -> str:
+    """The version string of the loaded libracs."""
+    return _native.lib.racs_version_string().decode()
+
+
+__all__ = ["__version__", "library_version", "RacsError", "check", "strerror"]

@@ -1,0 +1,25 @@
+/*
+ * racs_test.h - small helpers shared by the Check suites.
+ */
+#ifndef RACS_TEST_H
+#define RACS_TEST_H
+
+#include <check.h>
+#include <stdlib.h>
+
+/* Run one suite with CK_NORMAL output and return the process exit code. */
+static inline int racs_test_run(Suite *s)
+{
+    SRunner *sr = srunner_create(s);
+    srunner_run_all(sr, CK_NORMAL);
+    int failed = srunner_ntests_failed(sr);
+    srunner_free(sr);
+    return failed == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
+}
+
+/* Path of a file under ../shared relative to the project root, or NULL with a
+ * clear message on stderr when the shared data folder is absent. The buffer is
+ * the caller's. */
+const char *racs_test_shared_path(const char *rel, char *buf, size_t size);
+
+#endif
