@@ -42,6 +42,14 @@ add_library(racs::racs ALIAS racs)
 add_library(racs::racs_static ALIAS racs_static)
 
 
+option(RACS_PYTHON_WHEEL "Install only libracs, into the racs Python package (pip install ./bindings/python)" OFF)
+if(RACS_PYTHON_WHEEL)
+  # Wheels cannot hold symlinks: install the real file under its SONAME, the
+  # name the package loads.
+  install(FILES $<TARGET_FILE:racs> DESTINATION racs RENAME libracs.so.${PROJECT_VERSION_MAJOR})
+  return()
+endif()
+
 # ---- install: headers, both libraries, pkg-config and CMake package config ----
 install(FILES ${RACS_PUBLIC_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/racs)
 install(TARGETS racs racs_static EXPORT racsTargets
