@@ -2,6 +2,7 @@
 from ._version import __version__
 from . import _native
 from .errors import RacsError, check, strerror
+from .peak_fixed import FixedPeak, peakfx_find
 
 
 def library_version() -> str:
@@ -9,4 +10,5 @@ def library_version() -> str:
     return _native.lib.racs_version_string().decode()
 
 
-__all__ = ["__version__", "library_version", "RacsError", "check", "strerror"]
+__all__ = ["__version__", "library_version", "RacsError", "check", "strerror",
+           "FixedPeak", "peakfx_find"]
