@@ -3,12 +3,14 @@
  *
  * The window rules are those of the float detectors in peak_detect.c:
  *   m     = first index of the maximum, P = line[m]; P < threshold: none found;
- *   l..r  = the run of samples > P/2 around m (2*v > P, no division);
+ *   l..r  = the run of samples > P/2 around m (2*v > P, no division), at most
+ *           half_window from m;
  *   e     = min(half_window, (r - l + 2) / 2), CoG window [l-e, r+e], cut to
  *           [m-half_window, m+half_window] and to the line;
  *   CoG   = m + sum((i-m)(v_i - T)+) / sum((v_i - T)+);
- *   BR4   = zero crossing of g(i) = v[i-2] + v[i-1] - v[i+1] - v[i+2]
- *           (indices clamped to the line) between m and its neighbour.
+ *   BR4   = linear zero crossing of g(i) = v[i-2] + v[i-1] - v[i+1] - v[i+2]
+ *           (indices clamped to the line) at the nearest i with
+ *           g(i) < 0 <= g(i+1), walking from m the way g points (<= half_window).
  * The loops only add; the one division per quotient happens at the end.
  */
 #include "racs/peak_fixed.h"
@@ -78,21 +80,25 @@ int racs_peakfx_find(const uint16_t *line, int n, const racs_peakfx_config *cfg,
 
     /* The run above half maximum, and its interpolated edges (FWHM). */
     int32_t l = m, rr = m;
-    while (l > 0 && 2 * (int32_t)line[l - 1] > (int32_t)p) l--;
-    while (rr < n - 1 && 2 * (int32_t)line[rr + 1] > (int32_t)p) rr++;
+    int32_t lo = m - cfg->half_window, hi = m + cfg->half_window;
+    if (lo < 0) lo = 0;
+    if (hi > n - 1) hi = n - 1;
+    while (l > lo && 2 * (int32_t)line[l - 1] > (int32_t)p) l--;
+    while (rr < hi && 2 * (int32_t)line[rr + 1] > (int32_t)p) rr++;
     int32_t xl_q6, xr_q6;
-    if (l > 0) {
+    /* A run cut by the line end or the radius gets its edge half a pixel out. */
+    if (l > 0 && 2 * (int32_t)line[l - 1] <= (int32_t)p) {
         /* crossing of P/2 between l-1 and l: (l-1) + (P/2 - v[l-1]) / (v[l] - v[l-1]) */
         xl_q6 = (l - 1) * 64 + q6_div((int32_t)p - 2 * (int32_t)line[l - 1],
                                       2 * ((int32_t)line[l] - (int32_t)line[l - 1]));
     } else {
-        xl_q6 = -32;
+        xl_q6 = l * 64 - 32;
     }
-    if (rr < n - 1) {
+    if (rr < n - 1 && 2 * (int32_t)line[rr + 1] <= (int32_t)p) {
         xr_q6 = rr * 64 + q6_div(2 * (int32_t)line[rr] - (int32_t)p,
                                  2 * ((int32_t)line[rr] - (int32_t)line[rr + 1]));
     } else {
-        xr_q6 = (n - 1) * 64 + 32;
+        xr_q6 = rr * 64 + 32;
     }
     r.width = (uint16_t)(xr_q6 - xl_q6);
 
@@ -119,14 +125,21 @@ int racs_peakfx_find(const uint16_t *line, int n, const racs_peakfx_config *cfg,
         r.pos_q6 = m * 64 + (s0 > 0 ? q6_div(s1, s0) : 0);
     } else {
         if (m < 2 || m > n - 3) r.flags |= RACS_PEAK_FLAG_EDGE;
+        /* walk from m the way g points to the nearest g(i) < 0 <= g(i+1) */
         int32_t g0 = br4_g(line, n, m);
         int32_t pos = m * 64;
-        if (g0 < 0 && m + 1 < n) {
-            int32_t g1 = br4_g(line, n, m + 1);
-            if (g1 >= 0) pos = m * 64 + q6_div(-(int64_t)g0, (int64_t)g1 - g0);
-        } else if (g0 > 0 && m > 0) {
-            int32_t gm = br4_g(line, n, m - 1);
-            if (gm <= 0) pos = (m - 1) * 64 + q6_div(-(int64_t)gm, (int64_t)g0 - gm);
+        if (g0 < 0) {
+            for (int32_t i = m; i < n - 1 && i < m + cfg->half_window; i++) {
+                int32_t g1 = br4_g(line, n, i + 1);
+                if (g1 >= 0) { pos = i * 64 + q6_div(-(int64_t)g0, (int64_t)g1 - g0); break; }
+                g0 = g1;
+            }
+        } else if (g0 > 0) {
+            for (int32_t i = m - 1; i >= 0 && i > m - 1 - cfg->half_window; i--) {
+                int32_t g1 = br4_g(line, n, i);
+                if (g1 < 0) { pos = i * 64 + q6_div(-(int64_t)g1, (int64_t)g0 - g1); break; }
+                g0 = g1;
+            }
         }
         r.pos_q6 = pos;
     }

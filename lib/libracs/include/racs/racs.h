@@ -7,5 +7,7 @@
 
 #include "racs/common.h"
 #include "racs/peak_fixed.h"
+#include "racs/peak.h"
+#include "racs/peak_synth.h"
 
 #endif /* RACS_RACS_H */

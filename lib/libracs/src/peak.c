@@ -1,0 +1,530 @@
+/*
+ * peak.c - racs/peak.h: the handle, input checks and the per-frame driver.
+ *
+ * Per profile the driver (1) finds the peak sample: every run above the
+ * threshold, chosen by policy (generic path), or the plain maximum (fast path:
+ * 8-bit frames, no background, count_peaks == 0); then (2) copies the samples
+ * around it into the handle's float line, background subtracted, and lets
+ * peak_detect.c refine it. Nothing is allocated after racs_peak_create.
+ *
+ * The fast paths use SSE2 when the compiler targets it (every x86-64) and
+ * plain C otherwise (AVR, Cortex-M): the column sweep keeps a running
+ * maximum and its first row for every column while reading the frame once,
+ * row by row, in memory order.
+ */
+#include "racs/peak.h"
+#include "peak_detect.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#define RACS_PEAK_SSE2 1
+#endif
+
+struct racs_peak {
+    racs_peak_config cfg;
+    racs_peak_params par;
+    racs_peak_fir_table fir;
+    float *line;      /* one profile, background subtracted (max_length) */
+    uint8_t *sat;     /* its clipped-sample marks (max_length) */
+    uint8_t *colmax;  /* column sweep: running maximum per column (max_length) */
+    uint16_t *colarg; /* column sweep: row of that maximum (max_length) */
+};
+
+racs_peak_config racs_peak_config_default(void)
+{
+    racs_peak_config c;
+    c.detector = RACS_PEAK_COG;
+    c.axis = RACS_PEAK_ROWS;
+    c.policy = RACS_PEAK_STRONGEST;
+    c.threshold = 20.0f;
+    c.saturation = 0.0f;
+    c.half_window = 12;
+    c.fir_sigma = 0.0f;
+    c.min_gap = 3;
+    c.count_peaks = 1;
+    c.max_length = 8192;
+    return c;
+}
+
+racs_peak_frame racs_peak_frame_make(const void *data, int width, int height, size_t stride, int bits)
+{
+    racs_peak_frame f;
+    memset(&f, 0, sizeof f);
+    f.data = data;
+    f.width = width;
+    f.height = height;
+    f.stride = stride;
+    f.bits = bits;
+    return f;
+}
+
+const char *racs_peak_detector_name(int d)
+{
+    static const char *const names[RACS_PEAK_DETECTOR_COUNT] = {
+        "cog", "gauss3", "parabola3", "br4", "br8", "fir", "saturation"};
+    return d >= 0 && d < RACS_PEAK_DETECTOR_COUNT ? names[d] : "unknown";
+}
+
+/* Taking long keeps 16-bit-int targets (AVR) from warning about constant comparisons. */
+static uint16_t clamp_u16(long x) { return x > 65535L ? (uint16_t)65535u : (uint16_t)x; }
+
+static int config_ok(const racs_peak_config *c)
+{
+    if (c->detector < 0 || c->detector >= RACS_PEAK_DETECTOR_COUNT) return 0;
+    if (c->axis != RACS_PEAK_ROWS && c->axis != RACS_PEAK_COLS) return 0;
+    if (c->policy < RACS_PEAK_STRONGEST || c->policy > RACS_PEAK_LAST) return 0;
+    if (!isfinite(c->threshold) || !isfinite(c->saturation) || c->saturation < 0.0f) return 0;
+    if (c->half_window < 2 || c->half_window > RACS_PEAK_MAX_HALF_WINDOW) return 0;
+    if (!isfinite(c->fir_sigma) || (c->fir_sigma != 0.0f && (c->fir_sigma < 0.5f || c->fir_sigma > 6.0f)))
+        return 0;
+    if (c->min_gap < 0 || c->count_peaks < 0 || c->count_peaks > 1) return 0;
+    if (c->max_length < 1 || (long)clamp_u16(c->max_length) != (long)c->max_length) return 0;
+    return 1;
+}
+
+int racs_peak_create(const racs_peak_config *cfg, racs_peak **out)
+{
+    if (!cfg || !out) return RACS_EINVAL;
+    if (!config_ok(cfg)) return RACS_EINVAL;
+    racs_peak *pk = (racs_peak *)calloc(1, sizeof *pk);
+    if (!pk) return RACS_ENOMEM;
+    size_t n = (size_t)cfg->max_length;
+    pk->line = (float *)malloc(n * sizeof *pk->line);
+    pk->sat = (uint8_t *)malloc(n);
+    pk->colmax = (uint8_t *)malloc(n);
+    pk->colarg = (uint16_t *)malloc(n * sizeof *pk->colarg);
+    if (!pk->line || !pk->sat || !pk->colmax || !pk->colarg) {
+        racs_peak_destroy(pk);
+        return RACS_ENOMEM;
+    }
+    pk->cfg = *cfg;
+    racs_peak_fir_init_(&pk->fir);
+    pk->par.detector = cfg->detector;
+    pk->par.threshold = cfg->threshold;
+    pk->par.half_window = cfg->half_window;
+    pk->par.fir_sigma = cfg->fir_sigma;
+    pk->par.fir = &pk->fir;
+    *out = pk;
+    return RACS_OK;
+}
+
+void racs_peak_destroy(racs_peak *pk)
+{
+    if (!pk) return;
+    free(pk->line);
+    free(pk->sat);
+    free(pk->colmax);
+    free(pk->colarg);
+    free(pk);
+}
+
+int racs_peak_create_scalar(int detector, int axis, int policy, double threshold, double saturation,
+                            int half_window, double fir_sigma, int min_gap, int count_peaks,
+                            int max_length, racs_peak **out)
+{
+    racs_peak_config c = racs_peak_config_default();
+    c.detector = detector;
+    c.axis = axis;
+    c.policy = policy;
+    c.threshold = (float)threshold;
+    c.saturation = (float)saturation;
+    c.half_window = half_window;
+    c.fir_sigma = (float)fir_sigma;
+    c.min_gap = min_gap;
+    c.count_peaks = count_peaks;
+    c.max_length = max_length;
+    return racs_peak_create(&c, out);
+}
+
+/* ---- where results go: an array of structs or separate arrays ---- */
+typedef struct out_desc {
+    char *pos, *peak, *width, *flags, *count;
+    size_t step_f, step_u; /* bytes between consecutive floats / uint16s */
+} out_desc;
+
+static void put(const out_desc *o, int i, const racs_peak_result *r)
+{
+    memcpy(o->pos + (size_t)i * o->step_f, &r->pos, sizeof(float));
+    memcpy(o->peak + (size_t)i * o->step_f, &r->peak, sizeof(float));
+    memcpy(o->width + (size_t)i * o->step_f, &r->width, sizeof(float));
+    memcpy(o->flags + (size_t)i * o->step_u, &r->flags, sizeof(uint16_t));
+    memcpy(o->count + (size_t)i * o->step_u, &r->count, sizeof(uint16_t));
+}
+
+/* ---- the frame as the driver sees it ---- */
+typedef struct view {
+    const racs_peak_frame *f;
+    int bpp;          /* bytes per pixel */
+    int x0, y0, w, h; /* ROI */
+    int nprof, len;   /* profiles and samples per profile */
+    int cols;         /* axis == COLS */
+    float satlevel;
+} view;
+
+static int check_frame(const racs_peak *pk, const racs_peak_frame *f, view *v)
+{
+    if (!f->data || f->width <= 0 || f->height <= 0) return RACS_EINVAL;
+    if (f->bits < 8 || f->bits > 16) return RACS_EINVAL;
+    v->bpp = f->bits > 8 ? 2 : 1;
+    if (f->stride < (size_t)f->width * (size_t)v->bpp) return RACS_ESIZE;
+    if (f->background) {
+        if (f->bg_width != f->width || f->bg_height != f->height) return RACS_ESIZE;
+        if (f->bg_stride < (size_t)f->width * (size_t)v->bpp) return RACS_ESIZE;
+    }
+    if (!f->window_lo != !f->window_hi) return RACS_EINVAL;
+    if (f->roi_w == 0 && f->roi_h == 0 && f->roi_x == 0 && f->roi_y == 0) {
+        v->x0 = 0; v->y0 = 0; v->w = f->width; v->h = f->height;
+    } else {
+        if (f->roi_w <= 0 || f->roi_h <= 0 || f->roi_x < 0 || f->roi_y < 0) return RACS_ERANGE;
+        if ((long)f->roi_x + f->roi_w > f->width || (long)f->roi_y + f->roi_h > f->height) return RACS_ERANGE;
+        v->x0 = f->roi_x; v->y0 = f->roi_y; v->w = f->roi_w; v->h = f->roi_h;
+    }
+    v->cols = pk->cfg.axis == RACS_PEAK_COLS;
+    v->nprof = v->cols ? v->w : v->h;
+    v->len = v->cols ? v->h : v->w;
+    if (v->w > pk->cfg.max_length || v->h > pk->cfg.max_length) return RACS_ESIZE;
+    v->satlevel = pk->cfg.saturation > 0.0f ? pk->cfg.saturation : (float)((1L << f->bits) - 1);
+    v->f = f;
+    return RACS_OK;
+}
+
+/* Copies samples a..b (ROI coordinates along profile p) into line/sat. */
+static void gather(racs_peak *pk, const view *v, int p, int a, int b)
+{
+    const racs_peak_frame *f = v->f;
+    int x, y;
+    ptrdiff_t step;
+    if (v->cols) { x = v->x0 + p; y = v->y0 + a; step = (ptrdiff_t)f->stride; }
+    else { x = v->x0 + a; y = v->y0 + p; step = v->bpp; }
+    const unsigned char *src = (const unsigned char *)f->data + (size_t)y * f->stride + (size_t)x * (size_t)v->bpp;
+    const unsigned char *bg = f->background
+        ? (const unsigned char *)f->background + (size_t)y * f->bg_stride + (size_t)x * (size_t)v->bpp : NULL;
+    ptrdiff_t bstep = v->cols ? (ptrdiff_t)f->bg_stride : v->bpp;
+    float *out = pk->line;
+    uint8_t *sat = pk->sat;
+    const float sl = v->satlevel;
+    int n = b - a + 1;
+    if (v->bpp == 1) {
+        for (int i = 0; i < n; i++) {
+            float r = (float)src[i * step];
+            sat[i] = r >= sl;
+            out[i] = bg ? r - (float)bg[i * bstep] : r;
+        }
+    } else {
+        for (int i = 0; i < n; i++) {
+            uint16_t raw, braw = 0;
+            memcpy(&raw, src + i * step, 2);
+            if (bg) memcpy(&braw, bg + i * bstep, 2);
+            float r = (float)raw;
+            sat[i] = r >= sl;
+            out[i] = r - (float)braw;
+        }
+    }
+}
+
+/* Picks the peak of line[0..n) per policy; returns its index or -1, sets *count. */
+static int choose_peak(const racs_peak *pk, int n, int *count)
+{
+    const float *v = pk->line;
+    const float t = pk->cfg.threshold;
+    if (!pk->cfg.count_peaks) {
+        int m = 0;
+        for (int i = 1; i < n; i++) if (v[i] > v[m]) m = i;
+        *count = v[m] >= t;
+        return v[m] >= t ? m : -1;
+    }
+    const int gap = pk->cfg.min_gap, policy = pk->cfg.policy;
+    int c = 0, last = 0, rm = -1, best = -1;
+    for (int i = 0; i < n; i++) {
+        if (!(v[i] >= t)) continue;
+        if (c == 0 || i - last - 1 >= gap) {
+            if (c > 0 && (best < 0 || policy == RACS_PEAK_LAST ||
+                          (policy == RACS_PEAK_STRONGEST && v[rm] > v[best])))
+                best = rm;
+            c++;
+            rm = i;
+        } else if (v[i] > v[rm]) {
+            rm = i;
+        }
+        last = i;
+    }
+    if (c > 0 && (best < 0 || policy == RACS_PEAK_LAST || (policy == RACS_PEAK_STRONGEST && v[rm] > v[best])))
+        best = rm;
+    *count = c;
+    return best;
+}
+
+static void none_result(racs_peak_result *r, float maxval)
+{
+    r->pos = -1.0f;
+    r->peak = maxval;
+    r->width = 0.0f;
+    r->flags = RACS_PEAK_FLAG_NONE;
+    r->count = 0;
+}
+
+/* The profile's search range [*a, *b] in ROI coordinates; 0 when empty. */
+static int profile_range(const view *v, int p, int *a, int *b)
+{
+    int origin = v->cols ? v->y0 : v->x0;
+    *a = 0;
+    *b = v->len - 1;
+    if (v->f->window_lo) {
+        long lo = (long)v->f->window_lo[p] - origin, hi = (long)v->f->window_hi[p] - origin;
+        if (lo > *a) *a = lo > *b ? *b + 1 : (int)lo;
+        if (hi < *b) *b = hi < 0 ? -1 : (int)hi;
+    }
+    return *a <= *b;
+}
+
+/* 8-bit fast paths: the samples around m that the detector will read, found
+ * by walking the half-maximum run on the image itself, so that only those are
+ * copied (a few per profile instead of the whole search radius). */
+static void local_span(const racs_peak *pk, const view *v, int p, int a, int b, int m, int *s, int *e)
+{
+    const racs_peak_frame *f = v->f;
+    const uint8_t *base = (const uint8_t *)f->data + (size_t)(v->y0 + (v->cols ? 0 : p)) * f->stride
+                        + (size_t)(v->x0 + (v->cols ? p : 0));
+    const size_t step = v->cols ? f->stride : 1;
+    const int hw = pk->cfg.half_window, top = base[(size_t)m * step];
+    int lo = m - hw < a ? a : m - hw, hi = m + hw > b ? b : m + hw;
+    int l = m, r = m;
+    while (l > lo && 2 * base[(size_t)(l - 1) * step] > top) l--;
+    while (r < hi && 2 * base[(size_t)(r + 1) * step] > top) r++;
+    int run = r - l + 1, x;
+    switch (pk->cfg.detector) {
+    case RACS_PEAK_GAUSS3: case RACS_PEAK_PARABOLA3: x = 0; break;
+    case RACS_PEAK_BR4: x = 3; break;
+    case RACS_PEAK_BR8: x = 5; break;
+    case RACS_PEAK_FIR:
+        if (pk->cfg.fir_sigma > 0.0f) x = (int)ceil(3.0 * pk->cfg.fir_sigma) + 2;
+        else x = (int)ceil(3.0 * (run + 1) / 2.3548) + 2;
+        if (x > RACS_PEAK_FIR_MAXHALF + 2) x = RACS_PEAK_FIR_MAXHALF + 2;
+        break;
+    default: x = (run + 1) / 2; break; /* COG window, saturation flanks */
+    }
+    const int rad = racs_peak_radius_(&pk->par);
+    int s0 = l - 1 - x, e0 = r + 1 + x;
+    if (s0 < m - rad) s0 = m - rad;
+    if (e0 > m + rad) e0 = m + rad;
+    *s = s0 < a ? a : s0;
+    *e = e0 > b ? b : e0;
+}
+
+/* 8-bit, no background: samples a..b of profile p as floats, nothing else. */
+static void gather8(racs_peak *pk, const view *v, int p, int a, int b)
+{
+    const racs_peak_frame *f = v->f;
+    const uint8_t *src = (const uint8_t *)f->data + (size_t)(v->y0 + (v->cols ? a : p)) * f->stride
+                       + (size_t)(v->x0 + (v->cols ? p : a));
+    const size_t step = v->cols ? f->stride : 1;
+    float *out = pk->line;
+    for (int i = 0; i <= b - a; i++) out[i] = (float)src[(size_t)i * step];
+}
+
+/* Refines the 8-bit peak at m (ROI coordinate along p) copying only its span. */
+static void refine_local(racs_peak *pk, const view *v, int p, int a, int b, int m, racs_peak_result *r)
+{
+    int s, e;
+    local_span(pk, v, p, a, b, m, &s, &e);
+    gather8(pk, v, p, s, e);
+    racs_peak_refine_(&pk->par, pk->line, pk->line[m - s] >= v->satlevel, e - s + 1, m - s, r);
+    r->pos += (float)((v->cols ? v->y0 : v->x0) + s);
+}
+
+static void profile_generic(racs_peak *pk, const view *v, int p, racs_peak_result *r)
+{
+    int a, b;
+    if (!profile_range(v, p, &a, &b)) { none_result(r, 0.0f); return; }
+    gather(pk, v, p, a, b);
+    int n = b - a + 1, count;
+    int m = choose_peak(pk, n, &count);
+    if (m < 0) {
+        float mx = pk->line[0];
+        for (int i = 1; i < n; i++) if (pk->line[i] > mx) mx = pk->line[i];
+        none_result(r, mx);
+        return;
+    }
+    r->flags = count > 1 ? RACS_PEAK_FLAG_MULTI : 0;
+    r->count = clamp_u16(count);
+    racs_peak_refine_(&pk->par, pk->line, pk->sat[m], n, m, r);
+    r->pos += (float)((v->cols ? v->y0 : v->x0) + a);
+}
+
+/* ---- 8-bit fast paths ---- */
+static uint8_t max_u8(const uint8_t *p, int n)
+{
+    int i = 0;
+    uint8_t m = 0;
+#ifdef RACS_PEAK_SSE2
+    if (n >= 32) {
+        __m128i m0 = _mm_setzero_si128(), m1 = _mm_setzero_si128();
+        for (; i + 32 <= n; i += 32) {
+            m0 = _mm_max_epu8(m0, _mm_loadu_si128((const __m128i *)(const void *)(p + i)));
+            m1 = _mm_max_epu8(m1, _mm_loadu_si128((const __m128i *)(const void *)(p + i + 16)));
+        }
+        m0 = _mm_max_epu8(m0, m1);
+        m0 = _mm_max_epu8(m0, _mm_srli_si128(m0, 8));
+        m0 = _mm_max_epu8(m0, _mm_srli_si128(m0, 4));
+        m0 = _mm_max_epu8(m0, _mm_srli_si128(m0, 2));
+        m0 = _mm_max_epu8(m0, _mm_srli_si128(m0, 1));
+        m = (uint8_t)(_mm_cvtsi128_si32(m0) & 0xff);
+    }
+#endif
+    for (; i < n; i++) if (p[i] > m) m = p[i];
+    return m;
+}
+
+static void rows_fast(racs_peak *pk, const view *v, const out_desc *o)
+{
+    const racs_peak_frame *f = v->f;
+    for (int p = 0; p < v->nprof; p++) {
+        racs_peak_result r;
+        int a, b;
+        if (!profile_range(v, p, &a, &b)) { none_result(&r, 0.0f); put(o, p, &r); continue; }
+        const uint8_t *row = (const uint8_t *)f->data + (size_t)(v->y0 + p) * f->stride + v->x0;
+        uint8_t mx = max_u8(row + a, b - a + 1);
+        if ((float)mx < pk->cfg.threshold) { none_result(&r, mx); put(o, p, &r); continue; }
+        const uint8_t *hit = (const uint8_t *)memchr(row + a, mx, (size_t)(b - a + 1));
+        r.flags = 0;
+        r.count = 1;
+        refine_local(pk, v, p, a, b, (int)(hit - row), &r);
+        put(o, p, &r);
+    }
+}
+
+static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
+{
+    const racs_peak_frame *f = v->f;
+    const int w = v->w;
+    uint8_t *cm = pk->colmax;
+    uint16_t *ca = pk->colarg;
+    memset(cm, 0, (size_t)w);
+    memset(ca, 0, (size_t)w * sizeof *ca);
+    for (int y = 0; y < v->h; y++) {
+        const uint8_t *row = (const uint8_t *)f->data + (size_t)(v->y0 + y) * f->stride + v->x0;
+        int x = 0;
+#ifdef RACS_PEAK_SSE2
+        const __m128i yv = _mm_set1_epi16((short)y);
+        for (; x + 16 <= w; x += 16) {
+            __m128i px = _mm_loadu_si128((const __m128i *)(const void *)(row + x));
+            __m128i mo = _mm_loadu_si128((const __m128i *)(void *)(cm + x));
+            __m128i mn = _mm_max_epu8(px, mo);
+            __m128i keep = _mm_cmpeq_epi8(mn, mo); /* px <= old max: keep the old row */
+            _mm_storeu_si128((__m128i *)(void *)(cm + x), mn);
+            __m128i k0 = _mm_unpacklo_epi8(keep, keep), k1 = _mm_unpackhi_epi8(keep, keep);
+            __m128i a0 = _mm_loadu_si128((const __m128i *)(void *)(ca + x));
+            __m128i a1 = _mm_loadu_si128((const __m128i *)(void *)(ca + x + 8));
+            a0 = _mm_or_si128(_mm_and_si128(k0, a0), _mm_andnot_si128(k0, yv));
+            a1 = _mm_or_si128(_mm_and_si128(k1, a1), _mm_andnot_si128(k1, yv));
+            _mm_storeu_si128((__m128i *)(void *)(ca + x), a0);
+            _mm_storeu_si128((__m128i *)(void *)(ca + x + 8), a1);
+        }
+#endif
+        for (; x < w; x++) {
+            if (row[x] > cm[x]) { cm[x] = row[x]; ca[x] = (uint16_t)y; }
+        }
+    }
+    for (int p = 0; p < w; p++) {
+        racs_peak_result r;
+        if ((float)cm[p] < pk->cfg.threshold) { none_result(&r, cm[p]); put(o, p, &r); continue; }
+        r.flags = 0;
+        r.count = 1;
+        refine_local(pk, v, p, 0, v->len - 1, ca[p], &r);
+        put(o, p, &r);
+    }
+}
+
+static int find(racs_peak *pk, const racs_peak_frame *f, const out_desc *o, int capacity)
+{
+    view v;
+    int rc = check_frame(pk, f, &v);
+    if (rc < 0) return rc;
+    if (capacity < v.nprof) return RACS_ENOSPACE;
+    int fast = f->bits == 8 && !f->background && !pk->cfg.count_peaks;
+    if (fast && !v.cols) {
+        rows_fast(pk, &v, o);
+    } else if (fast && !f->window_lo) {
+        cols_fast(pk, &v, o);
+    } else {
+        for (int p = 0; p < v.nprof; p++) {
+            racs_peak_result r;
+            profile_generic(pk, &v, p, &r);
+            put(o, p, &r);
+        }
+    }
+    return v.nprof;
+}
+
+int racs_peak_find(racs_peak *pk, const racs_peak_frame *frame, racs_peak_result *out, int capacity)
+{
+    if (!pk || !frame || !out) return RACS_EINVAL;
+    out_desc o;
+    o.pos = (char *)&out[0].pos;
+    o.peak = (char *)&out[0].peak;
+    o.width = (char *)&out[0].width;
+    o.flags = (char *)&out[0].flags;
+    o.count = (char *)&out[0].count;
+    o.step_f = o.step_u = sizeof(racs_peak_result);
+    return find(pk, frame, &o, capacity);
+}
+
+int racs_peak_find_arrays(racs_peak *pk, const void *data, int width, int height, size_t stride,
+                          int bits, const void *background, int bg_width, int bg_height,
+                          size_t bg_stride, int roi_x, int roi_y, int roi_w, int roi_h,
+                          const int32_t *window_lo, const int32_t *window_hi, float *pos,
+                          float *peak, float *width_px, uint16_t *flags, uint16_t *count,
+                          int capacity)
+{
+    if (!pk || !pos || !peak || !width_px || !flags || !count) return RACS_EINVAL;
+    racs_peak_frame f = racs_peak_frame_make(data, width, height, stride, bits);
+    f.background = background;
+    f.bg_width = bg_width;
+    f.bg_height = bg_height;
+    f.bg_stride = bg_stride;
+    f.roi_x = roi_x;
+    f.roi_y = roi_y;
+    f.roi_w = roi_w;
+    f.roi_h = roi_h;
+    f.window_lo = window_lo;
+    f.window_hi = window_hi;
+    out_desc o;
+    o.pos = (char *)pos;
+    o.peak = (char *)peak;
+    o.width = (char *)width_px;
+    o.flags = (char *)flags;
+    o.count = (char *)count;
+    o.step_f = sizeof(float);
+    o.step_u = sizeof(uint16_t);
+    return find(pk, &f, &o, capacity);
+}
+
+int racs_peak_find_line(racs_peak *pk, const float *line, int n, racs_peak_result *out)
+{
+    if (!pk || !line || !out || n <= 0) return RACS_EINVAL;
+    if (n > pk->cfg.max_length) return RACS_ESIZE;
+    for (int i = 0; i < n; i++) if (!isfinite(line[i])) return RACS_ENONFINITE;
+    const float sl = pk->cfg.saturation;
+    for (int i = 0; i < n; i++) {
+        pk->line[i] = line[i];
+        pk->sat[i] = sl > 0.0f && line[i] >= sl;
+    }
+    racs_peak_result r;
+    int count;
+    int m = choose_peak(pk, n, &count);
+    if (m < 0) {
+        float mx = line[0];
+        for (int i = 1; i < n; i++) if (line[i] > mx) mx = line[i];
+        none_result(&r, mx);
+    } else {
+        r.flags = count > 1 ? RACS_PEAK_FLAG_MULTI : 0;
+        r.count = clamp_u16(count);
+        racs_peak_refine_(&pk->par, pk->line, pk->sat[m], n, m, &r);
+    }
+    *out = r;
+    return RACS_OK;
+}

@@ -1,0 +1,220 @@
+/*
+ * peak_detect.c - the sub-pixel estimators (racs/peak.h) on one float profile.
+ *
+ * The window rules of COG and BR4 are exactly those of the integer detector
+ * in peak_fixed.c, so the two agree within its 1/64 px rounding.
+ */
+#include "peak_detect.h"
+
+#include <math.h>
+
+void racs_peak_fir_init_(racs_peak_fir_table *t)
+{
+    for (int k = 0; k < RACS_PEAK_FIR_COUNT; k++) {
+        float s = 0.5f + 0.25f * (float)k;
+        int h = (int)ceil(3.0 * s);
+        if (h > RACS_PEAK_FIR_MAXHALF) h = RACS_PEAK_FIR_MAXHALF;
+        if (h < 2) h = 2;
+        t->sigma[k] = s;
+        t->half[k] = h;
+        for (int j = 1; j <= RACS_PEAK_FIR_MAXHALF; j++) {
+            t->taps[k][j - 1] = j <= h ? (float)(j * exp(-(double)(j * j) / (2.0 * s * s))) : 0.0f;
+        }
+    }
+}
+
+static int fir_index(const racs_peak_fir_table *t, float sigma)
+{
+    int k = (int)floor((sigma - 0.5f) / 0.25f + 0.5f);
+    if (k < 0) k = 0;
+    if (k >= RACS_PEAK_FIR_COUNT) k = RACS_PEAK_FIR_COUNT - 1;
+    (void)t;
+    return k;
+}
+
+int racs_peak_radius_(const racs_peak_params *p)
+{
+    int r = p->half_window;
+    if (p->detector == RACS_PEAK_FIR) r += RACS_PEAK_FIR_MAXHALF + 4;
+    else r += 6; /* BR8 reads i +- 4 around m +- 1 */
+    return r;
+}
+
+static int clampi(int i, int n) { return i < 0 ? 0 : (i >= n ? n - 1 : i); }
+
+/* Linear zero crossing of g between a (g(a) <= 0 side) and a+1. */
+static float zero_cross(int a, float ga, float gb)
+{
+    float d = gb - ga;
+    return d != 0.0f ? (float)a + (-ga) / d : (float)a + 0.5f;
+}
+
+/* Blais-Rioux filtered derivative of order 4 or 8 (negative while rising). */
+static float br_g(const float *v, int n, int i, int order)
+{
+    float s = 0.0f;
+    for (int j = 1; j <= order / 2; j++) s += v[clampi(i - j, n)] - v[clampi(i + j, n)];
+    return s;
+}
+
+/* Derivative-of-Gaussian response at i (same sign convention as br_g). */
+static float fir_g(const racs_peak_fir_table *t, int k, const float *v, int n, int i)
+{
+    float s = 0.0f;
+    const float *w = t->taps[k];
+    for (int j = 1; j <= t->half[k]; j++) s += w[j - 1] * (v[clampi(i - j, n)] - v[clampi(i + j, n)]);
+    return s;
+}
+
+static float deriv_at(const float *v, int n, int i, int order, const racs_peak_fir_table *t, int k)
+{
+    return order ? br_g(v, n, i, order) : fir_g(t, k, v, n, i);
+}
+
+/* The sample i with g(i) < 0 <= g(i+1) nearest to m, walking from m in the
+ * direction g points (at most `steps` samples), as in peak_fixed.c; -1 when
+ * there is none (a flat or noisy top): the caller keeps m. */
+static int deriv_bracket(const float *v, int n, int m, int steps, int order,
+                         const racs_peak_fir_table *t, int k, float *ga, float *gb)
+{
+    float g0 = deriv_at(v, n, m, order, t, k);
+    if (g0 < 0.0f) {
+        for (int i = m; i < n - 1 && i < m + steps; i++) {
+            float g1 = deriv_at(v, n, i + 1, order, t, k);
+            if (g1 >= 0.0f) { *ga = g0; *gb = g1; return i; }
+            g0 = g1;
+        }
+    } else if (g0 > 0.0f) {
+        for (int i = m - 1; i >= 0 && i > m - 1 - steps; i--) {
+            float g1 = deriv_at(v, n, i, order, t, k);
+            if (g1 < 0.0f) { *ga = g1; *gb = g0; return i; }
+            g0 = g1;
+        }
+    } else {
+        *ga = *gb = 0.0f;
+        return m;
+    }
+    return -1;
+}
+
+/* Zero crossing of g between a and a+1, from the cubic through g(a-1..a+2)
+ * (Lagrange, Newton from the linear estimate): removes most of the linear
+ * interpolation's bias on narrow stripes. */
+static float cubic_cross(const float *v, int n, int a, float ga, float gb,
+                         const racs_peak_fir_table *t, int k)
+{
+    float gm = fir_g(t, k, v, n, a - 1), g2 = fir_g(t, k, v, n, a + 2);
+    float x = gb != ga ? -ga / (gb - ga) : 0.5f;
+    for (int it = 0; it < 3; it++) {
+        /* p(x) and p'(x) of the cubic through (-1,gm), (0,ga), (1,gb), (2,g2) */
+        float c0 = ga;
+        float c1 = -gm / 3.0f - ga / 2.0f + gb - g2 / 6.0f;
+        float c2 = gm / 2.0f - ga + gb / 2.0f;
+        float c3 = -gm / 6.0f + ga / 2.0f - gb / 2.0f + g2 / 6.0f;
+        float p = ((c3 * x + c2) * x + c1) * x + c0;
+        float dp = (3.0f * c3 * x + 2.0f * c2) * x + c1;
+        if (dp == 0.0f) break;
+        float nx = x - p / dp;
+        if (!(nx >= 0.0f && nx <= 1.0f)) break; /* keep the linear estimate's bracket */
+        x = nx;
+    }
+    return (float)a + x;
+}
+
+void racs_peak_refine_(const racs_peak_params *p, const float *v, int saturated, int n, int m,
+                       racs_peak_result *r)
+{
+    const float pk = v[m];
+    const int hw = p->half_window;
+    r->peak = pk;
+    if (pk < 2.0f * p->threshold) r->flags |= RACS_PEAK_FLAG_LOW_CONTRAST;
+    if (saturated) r->flags |= RACS_PEAK_FLAG_SATURATED;
+
+    /* Half-maximum run l..rr around m (at most half_window away), and its
+     * interpolated edges xl, xr: the width, and the saturation detector. */
+    int lo = m - hw < 0 ? 0 : m - hw, hi = m + hw > n - 1 ? n - 1 : m + hw;
+    int l = m, rr = m;
+    while (l > lo && 2.0f * v[l - 1] > pk) l--;
+    while (rr < hi && 2.0f * v[rr + 1] > pk) rr++;
+    float half = 0.5f * pk;
+    /* A run cut by the line end or the radius gets its edge half a pixel out. */
+    float xl = l > 0 && 2.0f * v[l - 1] <= pk ? (float)(l - 1) + (half - v[l - 1]) / (v[l] - v[l - 1])
+                                              : (float)l - 0.5f;
+    float xr = rr < n - 1 && 2.0f * v[rr + 1] <= pk ? (float)rr + (v[rr] - half) / (v[rr] - v[rr + 1])
+                                                    : (float)rr + 0.5f;
+    r->width = xr - xl;
+
+    int det = p->detector;
+    if (det == RACS_PEAK_SATURATION && !saturated) det = RACS_PEAK_COG;
+    float pos = (float)m;
+    switch (det) {
+    case RACS_PEAK_COG: {
+        int e = (rr - l + 2) / 2;
+        if (e > hw) e = hw;
+        int a = l - e, b = rr + e;
+        if (a < m - hw) a = m - hw;
+        if (b > m + hw) b = m + hw;
+        if (a < 0) { a = 0; r->flags |= RACS_PEAK_FLAG_EDGE; }
+        if (b > n - 1) { b = n - 1; r->flags |= RACS_PEAK_FLAG_EDGE; }
+        float s0 = 0.0f, s1 = 0.0f;
+        for (int i = a; i <= b; i++) {
+            float w = v[i] - p->threshold;
+            if (w > 0.0f) {
+                s0 += w;
+                s1 += (float)(i - m) * w;
+            }
+        }
+        if (s0 > 0.0f) pos = (float)m + s1 / s0;
+        break;
+    }
+    case RACS_PEAK_GAUSS3:
+    case RACS_PEAK_PARABOLA3: {
+        if (m == 0 || m == n - 1) { r->flags |= RACS_PEAK_FLAG_EDGE; break; }
+        float a = v[m - 1], b = v[m], c = v[m + 1];
+        if (det == RACS_PEAK_GAUSS3) {
+            /* the log needs positive samples; a floor of 1e-3 of the peak keeps
+             * a zero neighbour from sending the estimate to infinity */
+            float fl = 1e-3f * b;
+            a = logf(a > fl ? a : fl);
+            c = logf(c > fl ? c : fl);
+            b = logf(b);
+        }
+        float den = a - 2.0f * b + c;
+        if (den < 0.0f) {
+            float d = 0.5f * (a - c) / den;
+            if (d > 0.5f) d = 0.5f;
+            if (d < -0.5f) d = -0.5f;
+            pos = (float)m + d;
+        }
+        break;
+    }
+    case RACS_PEAK_BR4:
+    case RACS_PEAK_BR8: {
+        int h = det == RACS_PEAK_BR4 ? 2 : 4;
+        if (m < h || m > n - 1 - h) r->flags |= RACS_PEAK_FLAG_EDGE;
+        float ga, gb;
+        int a = deriv_bracket(v, n, m, hw, 2 * h, NULL, 0, &ga, &gb);
+        if (a >= 0) pos = ga == gb ? (float)a : zero_cross(a, ga, gb);
+        break;
+    }
+    case RACS_PEAK_FIR: {
+        float s = p->fir_sigma > 0.0f ? p->fir_sigma : r->width / 2.3548f;
+        int k = fir_index(p->fir, s);
+        int h = p->fir->half[k];
+        if (m < h + 1 || m > n - 2 - h) r->flags |= RACS_PEAK_FLAG_EDGE;
+        float ga, gb;
+        int a = deriv_bracket(v, n, m, hw, 0, p->fir, k, &ga, &gb);
+        if (a >= 0) pos = ga == gb ? (float)a : cubic_cross(v, n, a, ga, gb, p->fir, k);
+        break;
+    }
+    case RACS_PEAK_SATURATION:
+        /* clipped plateau: the flanks at half the plateau level are symmetric
+         * about the beam centre, whatever height the clipping hid */
+        pos = 0.5f * (xl + xr);
+        if (l == 0 || rr == n - 1) r->flags |= RACS_PEAK_FLAG_EDGE;
+        break;
+    default:
+        break;
+    }
+    r->pos = pos;
+}
