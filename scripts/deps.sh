@@ -18,6 +18,7 @@ APT_PACKAGES=(
   gcc-arm-none-eabi libnewlib-arm-none-eabi
   python3-venv
   avrdude
+  libpng-dev
 )
 # PyPI packages for the project-local virtualenv.
 PIP_PACKAGES=(numpy pytest)
