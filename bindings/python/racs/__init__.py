@@ -3,6 +3,8 @@ from ._version import __version__
 from . import _native
 from .errors import RacsError, check, strerror
 from .peak_fixed import FixedPeak, peakfx_find
+from .peak import PeakFinder, Peaks, detector_name, synth_frame, synth_profile
+from . import peak
 
 
 def library_version() -> str:
@@ -11,4 +13,5 @@ def library_version() -> str:
 
 
 __all__ = ["__version__", "library_version", "RacsError", "check", "strerror",
-           "FixedPeak", "peakfx_find"]
+           "FixedPeak", "peakfx_find",
+           "PeakFinder", "Peaks", "detector_name", "synth_frame", "synth_profile", "peak"]

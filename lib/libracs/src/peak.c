@@ -528,3 +528,18 @@ int racs_peak_find_line(racs_peak *pk, const float *line, int n, racs_peak_resul
     *out = r;
     return RACS_OK;
 }
+
+int racs_peak_find_line_scalar(racs_peak *pk, const float *line, int n, float *pos, float *peak,
+                               float *width_px, uint16_t *flags, uint16_t *count)
+{
+    if (!pos || !peak || !width_px || !flags || !count) return RACS_EINVAL;
+    racs_peak_result r;
+    int rc = racs_peak_find_line(pk, line, n, &r);
+    if (rc < 0) return rc;
+    *pos = r.pos;
+    *peak = r.peak;
+    *width_px = r.width;
+    *flags = r.flags;
+    *count = r.count;
+    return RACS_OK;
+}

@@ -147,6 +147,11 @@ RACS_API int racs_peak_find_arrays(racs_peak *pk, const void *data, int width, i
                                    float *width_px, uint16_t *flags, uint16_t *count,
                                    int capacity);
 
+/* As racs_peak_find_line, results through scalar pointers. */
+RACS_API int racs_peak_find_line_scalar(racs_peak *pk, const float *line, int n, float *pos,
+                                        float *peak, float *width_px, uint16_t *flags,
+                                        uint16_t *count);
+
 #ifdef __cplusplus
 }
 #endif

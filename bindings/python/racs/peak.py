@@ -1,0 +1,203 @@
+"""Sub-pixel laser-stripe extraction (racs/peak.h) and synthetic stripes (racs/peak_synth.h).
+
+>>> import racs
+>>> img, truth = racs.synth_frame(64, 8, centre=30.25, sigma=2.0, amplitude=200, background=0)
+>>> pf = racs.PeakFinder(detector="fir")
+>>> res = pf.find(img)
+>>> bool(abs(res.pos - truth).max() < 0.05)
+True
+"""
+from __future__ import annotations
+
+import ctypes
+from typing import NamedTuple
+
+import numpy as np
+
+from . import _native
+from .errors import check
+
+_c = ctypes
+_P = _c.c_void_p
+_pf = _c.POINTER(_c.c_float)
+_pu16 = _c.POINTER(_c.c_uint16)
+
+_native.declare({
+    # C-only forms that pass or return structs; Python uses the scalar ones.
+    "racs_peak_config_default": (None, []),
+    "racs_peak_frame_make": (None, []),
+    "racs_peak_find": (_c.c_int, [_P, _P, _P, _c.c_int]),
+    "racs_peak_find_line": (_c.c_int, [_P, _P, _c.c_int, _P]),
+    "racs_peak_create": (_c.c_int, [_P, _c.POINTER(_P)]),
+    "racs_peak_synth_config_default": (None, []),
+    "racs_peak_synth_frame": (_c.c_int, [_P, _P, _c.c_size_t, _P, _c.c_int]),
+    # what Python calls
+    "racs_peak_destroy": (None, [_P]),
+    "racs_peak_detector_name": (_c.c_char_p, [_c.c_int]),
+    "racs_peak_create_scalar": (_c.c_int, [_c.c_int, _c.c_int, _c.c_int, _c.c_double, _c.c_double,
+                                           _c.c_int, _c.c_double, _c.c_int, _c.c_int, _c.c_int,
+                                           _c.POINTER(_P)]),
+    "racs_peak_find_arrays": (_c.c_int, [_P, _P, _c.c_int, _c.c_int, _c.c_size_t, _c.c_int,
+                                         _P, _c.c_int, _c.c_int, _c.c_size_t,
+                                         _c.c_int, _c.c_int, _c.c_int, _c.c_int, _P, _P,
+                                         _pf, _pf, _pf, _pu16, _pu16, _c.c_int]),
+    "racs_peak_find_line_scalar": (_c.c_int, [_P, _P, _c.c_int, _pf, _pf, _pf, _pu16, _pu16]),
+    "racs_peak_synth_profile": (_c.c_int, [_c.c_double, _c.c_double, _c.c_double, _c.c_double,
+                                           _P, _c.c_int]),
+    "racs_peak_synth_frame_scalar": (_c.c_int, [_c.c_int, _c.c_int, _c.c_int, _c.c_int,
+                                                _c.c_double, _c.c_double, _c.c_double, _c.c_double,
+                                                _c.c_double, _c.c_double, _c.c_double, _c.c_double,
+                                                _c.c_double, _c.c_double, _c.c_double, _c.c_uint64,
+                                                _P, _c.c_size_t, _P, _c.c_int]),
+})
+
+DETECTORS = ("cog", "gauss3", "parabola3", "br4", "br8", "fir", "saturation")
+AXES = {"rows": 0, "cols": 1}
+POLICIES = {"strongest": 0, "first": 1, "last": 2}
+
+FLAG_NONE = 0x01
+FLAG_SATURATED = 0x02
+FLAG_MULTI = 0x04
+FLAG_LOW_CONTRAST = 0x08
+FLAG_EDGE = 0x10
+
+
+class Peaks(NamedTuple):
+    """Per-profile results; pos is -1 where flags has FLAG_NONE."""
+    pos: np.ndarray     # float32, image coordinates along the profile
+    peak: np.ndarray    # float32, after background subtraction
+    width: np.ndarray   # float32, FWHM in px
+    flags: np.ndarray   # uint16, FLAG_*
+    count: np.ndarray   # uint16, separate peaks per profile
+
+
+def _lookup(table, key, what):
+    if key not in table:
+        raise ValueError(f"{what} must be one of {sorted(table)}")
+    return table[key]
+
+
+def _image(a, bits):
+    a = np.asarray(a)
+    if a.ndim != 2:
+        raise ValueError("image must be 2-D")
+    if a.dtype not in (np.uint8, np.uint16):
+        raise TypeError("image must be uint8 or uint16")
+    if a.strides[1] != a.itemsize or a.strides[0] < a.shape[1] * a.itemsize:
+        a = np.ascontiguousarray(a)
+    if bits is None:
+        bits = 8 if a.dtype == np.uint8 else 16
+    return a, int(bits)
+
+
+class PeakFinder:
+    """One racs_peak handle: a detector and its settings, scratch owned in C."""
+
+    def __init__(self, detector: str = "cog", axis: str = "rows", policy: str = "strongest",
+                 threshold: float = 20.0, saturation: float = 0.0, half_window: int = 12,
+                 fir_sigma: float = 0.0, min_gap: int = 3, count_peaks: bool = True,
+                 max_length: int = 8192):
+        if detector not in DETECTORS:
+            raise ValueError(f"detector must be one of {DETECTORS}")
+        self.detector, self.axis = detector, axis
+        h = _P()
+        check(_native.lib.racs_peak_create_scalar(
+            DETECTORS.index(detector), _lookup(AXES, axis, "axis"), _lookup(POLICIES, policy, "policy"),
+            float(threshold), float(saturation), int(half_window), float(fir_sigma), int(min_gap),
+            int(bool(count_peaks)), int(max_length), _c.byref(h)), "racs_peak_create")
+        self._h = h
+
+    def close(self):
+        if getattr(self, "_h", None):
+            _native.lib.racs_peak_destroy(self._h)
+            self._h = None
+
+    def __del__(self):
+        self.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def find(self, image, background=None, roi=None, window=None, bits=None) -> Peaks:
+        """One peak per row (axis "rows") or column of the ROI.
+
+        image, background: 2-D uint8/uint16 arrays (background: the laser-off frame);
+        roi: (x, y, w, h); window: (lo, hi) per-profile inclusive search bounds."""
+        if self._h is None:
+            raise ValueError("PeakFinder is closed")
+        img, bits = _image(image, bits)
+        h, w = img.shape
+        bg_ptr, bw, bh, bs, keep = None, 0, 0, 0, []
+        if background is not None:
+            bgi, _ = _image(background, bits)
+            if bgi.dtype != img.dtype:
+                raise TypeError("background must have the image's dtype")
+            keep.append(bgi)
+            bg_ptr, bh, bw, bs = bgi.ctypes.data, bgi.shape[0], bgi.shape[1], bgi.strides[0]
+        rx, ry, rw, rh = (0, 0, 0, 0) if roi is None else (int(v) for v in roi)
+        n = (rh if roi is not None else h) if self.axis == "rows" else (rw if roi is not None else w)
+        n = max(int(n), 0)
+        lo_p = hi_p = None
+        if window is not None:
+            lo = np.ascontiguousarray(window[0], dtype=np.int32)
+            hi = np.ascontiguousarray(window[1], dtype=np.int32)
+            if lo.shape != (n,) or hi.shape != (n,):
+                raise ValueError(f"window arrays must have one entry per profile ({n})")
+            keep += [lo, hi]
+            lo_p, hi_p = lo.ctypes.data, hi.ctypes.data
+        out = Peaks(np.empty(n, np.float32), np.empty(n, np.float32), np.empty(n, np.float32),
+                    np.empty(n, np.uint16), np.empty(n, np.uint16))
+        rc = _native.lib.racs_peak_find_arrays(
+            self._h, img.ctypes.data, w, h, img.strides[0], bits, bg_ptr, bw, bh, bs,
+            rx, ry, rw, rh, lo_p, hi_p,
+            out.pos.ctypes.data_as(_pf), out.peak.ctypes.data_as(_pf), out.width.ctypes.data_as(_pf),
+            out.flags.ctypes.data_as(_pu16), out.count.ctypes.data_as(_pu16), n)
+        check(rc, "racs_peak_find")
+        return out
+
+    def find_line(self, line):
+        """(pos, peak, width, flags, count) of one background-free float profile."""
+        a = np.ascontiguousarray(line, dtype=np.float32)
+        if a.ndim != 1:
+            raise ValueError("line must be 1-D")
+        pos, peak, width = _c.c_float(), _c.c_float(), _c.c_float()
+        flags, count = _c.c_uint16(), _c.c_uint16()
+        check(_native.lib.racs_peak_find_line_scalar(
+            self._h, a.ctypes.data if a.size else None, int(a.size), _c.byref(pos), _c.byref(peak),
+            _c.byref(width), _c.byref(flags), _c.byref(count)), "racs_peak_find_line")
+        return pos.value, peak.value, width.value, flags.value, count.value
+
+
+def detector_name(i: int) -> str:
+    return _native.lib.racs_peak_detector_name(int(i)).decode()
+
+
+def synth_frame(width: int, height: int, bits: int = 8, axis: str = "rows", centre: float = 0.0,
+                slope: float = 0.0, wave_amp: float = 0.0, wave_period: float = 0.0,
+                sigma: float = 2.0, amplitude: float = 200.0, background: float = 10.0,
+                noise: float = 0.0, electrons_per_dn: float = 0.0, speckle: float = 0.0,
+                saturation: float = 0.0, seed: int = 1):
+    """A synthetic stripe frame and the true centre of each profile (racs/peak_synth.h)."""
+    dtype = np.uint8 if bits == 8 else np.uint16
+    img = np.zeros((max(int(height), 0), max(int(width), 0)), dtype)
+    nprof = img.shape[0] if axis == "rows" else img.shape[1]
+    truth = np.zeros(max(nprof, 1), np.float64)
+    check(_native.lib.racs_peak_synth_frame_scalar(
+        int(width), int(height), int(bits), _lookup(AXES, axis, "axis"), centre, slope, wave_amp,
+        wave_period, sigma, amplitude, background, noise, electrons_per_dn, speckle, saturation,
+        int(seed), img.ctypes.data if img.size else None, img.strides[0] if img.size else 0,
+        truth.ctypes.data, truth.size), "racs_peak_synth_frame")
+    return img, truth[:nprof]
+
+
+def synth_profile(n: int, centre: float, sigma: float = 2.0, amplitude: float = 200.0,
+                  background: float = 0.0) -> np.ndarray:
+    """One noise-free pixel-integrated Gaussian profile (float32)."""
+    out = np.zeros(max(int(n), 0), np.float32)
+    check(_native.lib.racs_peak_synth_profile(centre, sigma, amplitude, background,
+                                              out.ctypes.data if out.size else None, int(n)),
+          "racs_peak_synth_profile")
+    return out
