@@ -32,7 +32,14 @@ struct racs_peak {
     uint8_t *sat;     /* its clipped-sample marks (max_length) */
     uint8_t *colmax;  /* column sweep: running maximum per column (max_length) */
     uint16_t *colarg; /* column sweep: row of that maximum (max_length) */
+    float *blk;       /* generic column path: RACS_PEAK_BLOCK whole columns, column-major */
+    uint8_t *blksat;  /* and their clipped-sample marks */
 };
+
+/* Columns copied together by the generic column path: reading a frame
+ * column by column touches one cache line per pixel; copying 16 columns at
+ * once reads each row's 16 bytes in one go. */
+#define RACS_PEAK_BLOCK 16
 
 racs_peak_config racs_peak_config_default(void)
 {
@@ -97,7 +104,9 @@ int racs_peak_create(const racs_peak_config *cfg, racs_peak **out)
     pk->sat = (uint8_t *)malloc(n);
     pk->colmax = (uint8_t *)malloc(n);
     pk->colarg = (uint16_t *)malloc(n * sizeof *pk->colarg);
-    if (!pk->line || !pk->sat || !pk->colmax || !pk->colarg) {
+    pk->blk = (float *)malloc(n * RACS_PEAK_BLOCK * sizeof *pk->blk);
+    pk->blksat = (uint8_t *)malloc(n * RACS_PEAK_BLOCK);
+    if (!pk->line || !pk->sat || !pk->colmax || !pk->colarg || !pk->blk || !pk->blksat) {
         racs_peak_destroy(pk);
         return RACS_ENOMEM;
     }
@@ -119,6 +128,8 @@ void racs_peak_destroy(racs_peak *pk)
     free(pk->sat);
     free(pk->colmax);
     free(pk->colarg);
+    free(pk->blk);
+    free(pk->blksat);
     free(pk);
 }
 
@@ -227,9 +238,8 @@ static void gather(racs_peak *pk, const view *v, int p, int a, int b)
 }
 
 /* Picks the peak of line[0..n) per policy; returns its index or -1, sets *count. */
-static int choose_peak(const racs_peak *pk, int n, int *count)
+static int choose_peak(const racs_peak *pk, const float *v, int n, int *count)
 {
-    const float *v = pk->line;
     const float t = pk->cfg.threshold;
     if (!pk->cfg.count_peaks) {
         int m = 0;
@@ -336,23 +346,77 @@ static void refine_local(racs_peak *pk, const view *v, int p, int a, int b, int 
     r->pos += (float)((v->cols ? v->y0 : v->x0) + s);
 }
 
-static void profile_generic(racs_peak *pk, const view *v, int p, racs_peak_result *r)
+/* Picks and refines the peak of one whole profile held in line/sat[0..len). */
+static void profile_on(racs_peak *pk, const view *v, int p, const float *line, const uint8_t *sat,
+                       racs_peak_result *r)
 {
     int a, b;
     if (!profile_range(v, p, &a, &b)) { none_result(r, 0.0f); return; }
-    gather(pk, v, p, a, b);
+    const float *l = line + a;
     int n = b - a + 1, count;
-    int m = choose_peak(pk, n, &count);
+    int m = choose_peak(pk, l, n, &count);
     if (m < 0) {
-        float mx = pk->line[0];
-        for (int i = 1; i < n; i++) if (pk->line[i] > mx) mx = pk->line[i];
+        float mx = l[0];
+        for (int i = 1; i < n; i++) if (l[i] > mx) mx = l[i];
         none_result(r, mx);
         return;
     }
     r->flags = count > 1 ? RACS_PEAK_FLAG_MULTI : 0;
     r->count = clamp_u16(count);
-    racs_peak_refine_(&pk->par, pk->line, pk->sat[m], n, m, r);
+    racs_peak_refine_(&pk->par, l, sat[a + m], n, m, r);
     r->pos += (float)((v->cols ? v->y0 : v->x0) + a);
+}
+
+/* Copies whole columns p0 .. p0+nb-1 of the ROI into blk/blksat, row by row. */
+static void gather_block(racs_peak *pk, const view *v, int p0, int nb)
+{
+    const racs_peak_frame *f = v->f;
+    const int len = v->len;
+    const float sl = v->satlevel;
+    for (int i = 0; i < len; i++) {
+        const unsigned char *src = (const unsigned char *)f->data + (size_t)(v->y0 + i) * f->stride
+                                 + (size_t)(v->x0 + p0) * (size_t)v->bpp;
+        const unsigned char *bg = f->background
+            ? (const unsigned char *)f->background + (size_t)(v->y0 + i) * f->bg_stride
+              + (size_t)(v->x0 + p0) * (size_t)v->bpp
+            : NULL;
+        for (int j = 0; j < nb; j++) {
+            float raw, braw = 0.0f;
+            if (v->bpp == 1) {
+                raw = (float)src[j];
+                if (bg) braw = (float)bg[j];
+            } else {
+                uint16_t u, w = 0;
+                memcpy(&u, src + 2 * j, 2);
+                if (bg) memcpy(&w, bg + 2 * j, 2);
+                raw = (float)u;
+                braw = (float)w;
+            }
+            pk->blk[(size_t)j * len + i] = raw - braw;
+            pk->blksat[(size_t)j * len + i] = raw >= sl;
+        }
+    }
+}
+
+static void frame_generic(racs_peak *pk, const view *v, const out_desc *o)
+{
+    racs_peak_result r;
+    if (v->cols) {
+        for (int p0 = 0; p0 < v->nprof; p0 += RACS_PEAK_BLOCK) {
+            int nb = v->nprof - p0 < RACS_PEAK_BLOCK ? v->nprof - p0 : RACS_PEAK_BLOCK;
+            gather_block(pk, v, p0, nb);
+            for (int j = 0; j < nb; j++) {
+                profile_on(pk, v, p0 + j, pk->blk + (size_t)j * v->len, pk->blksat + (size_t)j * v->len, &r);
+                put(o, p0 + j, &r);
+            }
+        }
+    } else {
+        for (int p = 0; p < v->nprof; p++) {
+            gather(pk, v, p, 0, v->len - 1);
+            profile_on(pk, v, p, pk->line, pk->sat, &r);
+            put(o, p, &r);
+        }
+    }
 }
 
 /* ---- 8-bit fast paths ---- */
@@ -451,11 +515,7 @@ static int find(racs_peak *pk, const racs_peak_frame *f, const out_desc *o, int 
     } else if (fast && !f->window_lo) {
         cols_fast(pk, &v, o);
     } else {
-        for (int p = 0; p < v.nprof; p++) {
-            racs_peak_result r;
-            profile_generic(pk, &v, p, &r);
-            put(o, p, &r);
-        }
+        frame_generic(pk, &v, o);
     }
     return v.nprof;
 }
@@ -515,7 +575,7 @@ int racs_peak_find_line(racs_peak *pk, const float *line, int n, racs_peak_resul
     }
     racs_peak_result r;
     int count;
-    int m = choose_peak(pk, n, &count);
+    int m = choose_peak(pk, pk->line, n, &count);
     if (m < 0) {
         float mx = line[0];
         for (int i = 1; i < n; i++) if (line[i] > mx) mx = line[i];
