@@ -175,39 +175,52 @@ END_TEST
 
 START_TEST(test_fast_path_equals_generic_path)
 {
-    /* count_peaks 0 on 8-bit frames takes the SIMD sweep; 1 the generic path:
-     * same results on a single clean stripe, rows and columns */
+    /* 8-bit frames without background take the SIMD sweep (strongest peak,
+     * runs counted on the fly); a zero background frame forces the generic
+     * path: the same results, rows and columns, with a second weaker stripe
+     * over part of the frame so counts and MULTI flags are compared too */
     enum { W = 333, H = 77 };
-    static uint8_t img[W * H];
+    static uint8_t img[W * H], two[W * H], zero[W * H];
     for (int axis = 0; axis < 2; axis++) {
         racs_peak_synth_config s = racs_peak_synth_config_default();
         s.width = W; s.height = H; s.axis = axis; s.centre = axis ? 30.2 : 150.7; s.slope = 0.05;
         s.sigma = 2.5; s.noise = 1.5; s.seed = 5;
         ck_assert_int_eq(racs_peak_synth_frame(&s, img, W, NULL, 0), RACS_OK);
-        int np = axis ? W : H;
-        for (int d = 0; d < RACS_PEAK_DETECTOR_COUNT; d++) {
-            racs_peak_config c = racs_peak_config_default();
-            c.detector = d; c.axis = axis; c.count_peaks = 0;
-            racs_peak *fast = make_cfg(c);
-            c.count_peaks = 1;
-            racs_peak *gen = make_cfg(c);
-            racs_peak_result rf[W], rg[W];
-            racs_peak_frame f = racs_peak_frame_make(img, W, H, W, 8);
-            f.roi_x = 3; f.roi_y = 2; f.roi_w = W - 5; f.roi_h = H - 4;
-            int n = racs_peak_find(fast, &f, rf, W);
-            ck_assert_int_eq(n, axis ? W - 5 : H - 4);
-            ck_assert_int_eq(racs_peak_find(gen, &f, rg, W), n);
-            for (int p = 0; p < n; p++) {
-                ck_assert_msg(fabsf(rf[p].pos - rg[p].pos) < 1e-4, "%s axis %d p %d: %.4f %.4f",
-                              racs_peak_detector_name(d), axis, p, rf[p].pos, rg[p].pos);
-                ck_assert_msg(fabsf(rf[p].width - rg[p].width) < 1e-3f, "%s axis %d p %d width %.4f %.4f",
-                              racs_peak_detector_name(d), axis, p, rf[p].width, rg[p].width);
-                ck_assert_uint_eq(rf[p].flags, rg[p].flags);
+        s.centre = axis ? 60.0 : 250.0; s.amplitude = 90; s.slope = 0; s.seed = 6;
+        ck_assert_int_eq(racs_peak_synth_frame(&s, two, W, NULL, 0), RACS_OK);
+        for (int y = 0; y < H; y++)
+            for (int x = 0; x < W; x++) {
+                int p = axis ? x : y;
+                if (p % 3 == 0 && two[y * W + x] > img[y * W + x]) img[y * W + x] = two[y * W + x];
             }
-            racs_peak_destroy(fast);
-            racs_peak_destroy(gen);
+        int multi = 0;
+        for (int d = 0; d < RACS_PEAK_DETECTOR_COUNT; d++) {
+            for (int cp = 0; cp <= 1; cp++) {
+                racs_peak_config c = racs_peak_config_default();
+                c.detector = d; c.axis = axis; c.count_peaks = cp;
+                racs_peak *pk = make_cfg(c);
+                racs_peak_result rf[W], rg[W];
+                racs_peak_frame f = racs_peak_frame_make(img, W, H, W, 8);
+                f.roi_x = 3; f.roi_y = 2; f.roi_w = W - 5; f.roi_h = H - 4;
+                int n = racs_peak_find(pk, &f, rf, W);
+                ck_assert_int_eq(n, axis ? W - 5 : H - 4);
+                f.background = zero; f.bg_width = W; f.bg_height = H; f.bg_stride = W;
+                ck_assert_int_eq(racs_peak_find(pk, &f, rg, W), n);
+                for (int p = 0; p < n; p++) {
+                    ck_assert_msg(fabsf(rf[p].pos - rg[p].pos) < 1e-4, "%s axis %d p %d: %.4f %.4f",
+                                  racs_peak_detector_name(d), axis, p, rf[p].pos, rg[p].pos);
+                    ck_assert_msg(fabsf(rf[p].width - rg[p].width) < 1e-3f, "%s axis %d p %d width %.4f %.4f",
+                                  racs_peak_detector_name(d), axis, p, rf[p].width, rg[p].width);
+                    if (cp) {
+                        ck_assert_uint_eq(rf[p].flags, rg[p].flags);
+                        ck_assert_uint_eq(rf[p].count, rg[p].count);
+                        multi += (rf[p].flags & RACS_PEAK_FLAG_MULTI) != 0;
+                    }
+                }
+                racs_peak_destroy(pk);
+            }
         }
-        (void)np;
+        ck_assert_int_gt(multi, 7 * 20); /* the second stripe is seen in every third profile */
     }
 }
 END_TEST

@@ -19,7 +19,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#if defined(__SSE2__)
+#if defined(__SSE2__) && !defined(RACS_PEAK_NO_SIMD)
 #include <emmintrin.h>
 #define RACS_PEAK_SSE2 1
 #endif
@@ -32,6 +32,8 @@ struct racs_peak {
     uint8_t *sat;     /* its clipped-sample marks (max_length) */
     uint8_t *colmax;  /* column sweep: running maximum per column (max_length) */
     uint16_t *colarg; /* column sweep: row of that maximum (max_length) */
+    uint16_t *colnxt; /* column sweep, counting: first row that may start a new run */
+    uint16_t *colcnt; /* column sweep, counting: runs above threshold so far */
     float *blk;       /* generic column path: RACS_PEAK_BLOCK whole columns, column-major */
     uint8_t *blksat;  /* and their clipped-sample marks */
 };
@@ -104,9 +106,12 @@ int racs_peak_create(const racs_peak_config *cfg, racs_peak **out)
     pk->sat = (uint8_t *)malloc(n);
     pk->colmax = (uint8_t *)malloc(n);
     pk->colarg = (uint16_t *)malloc(n * sizeof *pk->colarg);
+    pk->colnxt = (uint16_t *)malloc(n * sizeof *pk->colnxt);
+    pk->colcnt = (uint16_t *)malloc(n * sizeof *pk->colcnt);
     pk->blk = (float *)malloc(n * RACS_PEAK_BLOCK * sizeof *pk->blk);
     pk->blksat = (uint8_t *)malloc(n * RACS_PEAK_BLOCK);
-    if (!pk->line || !pk->sat || !pk->colmax || !pk->colarg || !pk->blk || !pk->blksat) {
+    if (!pk->line || !pk->sat || !pk->colmax || !pk->colarg || !pk->colnxt || !pk->colcnt ||
+        !pk->blk || !pk->blksat) {
         racs_peak_destroy(pk);
         return RACS_ENOMEM;
     }
@@ -128,6 +133,8 @@ void racs_peak_destroy(racs_peak *pk)
     free(pk->sat);
     free(pk->colmax);
     free(pk->colarg);
+    free(pk->colnxt);
+    free(pk->colcnt);
     free(pk->blk);
     free(pk->blksat);
     free(pk);
@@ -443,6 +450,29 @@ static uint8_t max_u8(const uint8_t *p, int n)
     return m;
 }
 
+/* The 8-bit sample test equivalent to v >= threshold: v >= ceil(threshold),
+ * 256 when no 8-bit value can reach it. */
+static int threshold_u8(const racs_peak *pk)
+{
+    float t = pk->cfg.threshold;
+    if (t <= 0.0f) return 0;
+    if (t > 255.0f) return 256;
+    return (int)ceil(t);
+}
+
+/* Runs of samples >= t8, merged when fewer than gap samples apart: the
+ * count choose_peak() gives. */
+static int count_runs_u8(const uint8_t *p, int n, int t8, int gap)
+{
+    int c = 0, last = 0;
+    for (int i = 0; i < n; i++) {
+        if (p[i] < t8) continue;
+        if (c == 0 || i - last - 1 >= gap) c++;
+        last = i;
+    }
+    return c;
+}
+
 static void rows_fast(racs_peak *pk, const view *v, const out_desc *o)
 {
     const racs_peak_frame *f = v->f;
@@ -454,8 +484,9 @@ static void rows_fast(racs_peak *pk, const view *v, const out_desc *o)
         uint8_t mx = max_u8(row + a, b - a + 1);
         if ((float)mx < pk->cfg.threshold) { none_result(&r, mx); put(o, p, &r); continue; }
         const uint8_t *hit = (const uint8_t *)memchr(row + a, mx, (size_t)(b - a + 1));
-        r.flags = 0;
-        r.count = 1;
+        int count = pk->cfg.count_peaks ? count_runs_u8(row + a, b - a + 1, threshold_u8(pk), pk->cfg.min_gap) : 1;
+        r.flags = count > 1 ? RACS_PEAK_FLAG_MULTI : 0;
+        r.count = clamp_u16(count);
         refine_local(pk, v, p, a, b, (int)(hit - row), &r);
         put(o, p, &r);
     }
@@ -467,13 +498,25 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
     const int w = v->w;
     uint8_t *cm = pk->colmax;
     uint16_t *ca = pk->colarg;
+    uint16_t *cn = pk->colnxt, *cc = pk->colcnt;
     memset(cm, 0, (size_t)w);
     memset(ca, 0, (size_t)w * sizeof *ca);
+    /* counting runs per column: a sample >= t8 in row y starts a new run when
+     * y >= nxt (nxt = last such row + min_gap + 1, saturating), as in choose_peak */
+    const int counting = pk->cfg.count_peaks && threshold_u8(pk) < 256;
+    const int t8 = threshold_u8(pk) < 256 ? threshold_u8(pk) : 255;
+    const long gap1 = (long)pk->cfg.min_gap + 1;
+    if (counting) {
+        memset(cn, 0, (size_t)w * sizeof *cn);
+        memset(cc, 0, (size_t)w * sizeof *cc);
+    }
     for (int y = 0; y < v->h; y++) {
         const uint8_t *row = (const uint8_t *)f->data + (size_t)(v->y0 + y) * f->stride + v->x0;
         int x = 0;
 #ifdef RACS_PEAK_SSE2
         const __m128i yv = _mm_set1_epi16((short)y);
+        const __m128i yg = _mm_set1_epi16((short)clamp_u16((long)y + gap1)); /* y + min_gap + 1 */
+        const __m128i tv = _mm_set1_epi8((char)t8), zero = _mm_setzero_si128();
         for (; x + 16 <= w; x += 16) {
             __m128i px = _mm_loadu_si128((const __m128i *)(const void *)(row + x));
             __m128i mo = _mm_loadu_si128((const __m128i *)(void *)(cm + x));
@@ -487,17 +530,40 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
             a1 = _mm_or_si128(_mm_and_si128(k1, a1), _mm_andnot_si128(k1, yv));
             _mm_storeu_si128((__m128i *)(void *)(ca + x), a0);
             _mm_storeu_si128((__m128i *)(void *)(ca + x + 8), a1);
+            if (counting) {
+                __m128i ab = _mm_cmpeq_epi8(_mm_max_epu8(px, tv), px); /* px >= t8 */
+                __m128i b0 = _mm_unpacklo_epi8(ab, ab), b1 = _mm_unpackhi_epi8(ab, ab);
+                __m128i n0 = _mm_loadu_si128((const __m128i *)(void *)(cn + x));
+                __m128i n1 = _mm_loadu_si128((const __m128i *)(void *)(cn + x + 8));
+                __m128i c0 = _mm_loadu_si128((const __m128i *)(void *)(cc + x));
+                __m128i c1 = _mm_loadu_si128((const __m128i *)(void *)(cc + x + 8));
+                __m128i s0 = _mm_and_si128(b0, _mm_cmpeq_epi16(_mm_subs_epu16(n0, yv), zero)); /* new run */
+                __m128i s1 = _mm_and_si128(b1, _mm_cmpeq_epi16(_mm_subs_epu16(n1, yv), zero));
+                c0 = _mm_sub_epi16(c0, s0);
+                c1 = _mm_sub_epi16(c1, s1);
+                n0 = _mm_or_si128(_mm_and_si128(b0, yg), _mm_andnot_si128(b0, n0));
+                n1 = _mm_or_si128(_mm_and_si128(b1, yg), _mm_andnot_si128(b1, n1));
+                _mm_storeu_si128((__m128i *)(void *)(cn + x), n0);
+                _mm_storeu_si128((__m128i *)(void *)(cn + x + 8), n1);
+                _mm_storeu_si128((__m128i *)(void *)(cc + x), c0);
+                _mm_storeu_si128((__m128i *)(void *)(cc + x + 8), c1);
+            }
         }
 #endif
+        const uint16_t ygs = clamp_u16((long)y + gap1);
         for (; x < w; x++) {
             if (row[x] > cm[x]) { cm[x] = row[x]; ca[x] = (uint16_t)y; }
+            if (counting && row[x] >= t8) {
+                if (y >= cn[x] && cc[x] < 65535) cc[x]++;
+                cn[x] = ygs;
+            }
         }
     }
     for (int p = 0; p < w; p++) {
         racs_peak_result r;
         if ((float)cm[p] < pk->cfg.threshold) { none_result(&r, cm[p]); put(o, p, &r); continue; }
-        r.flags = 0;
-        r.count = 1;
+        r.count = counting ? cc[p] : 1;
+        r.flags = r.count > 1 ? RACS_PEAK_FLAG_MULTI : 0;
         refine_local(pk, v, p, 0, v->len - 1, ca[p], &r);
         put(o, p, &r);
     }
@@ -509,7 +575,10 @@ static int find(racs_peak *pk, const racs_peak_frame *f, const out_desc *o, int 
     int rc = check_frame(pk, f, &v);
     if (rc < 0) return rc;
     if (capacity < v.nprof) return RACS_ENOSPACE;
-    int fast = f->bits == 8 && !f->background && !pk->cfg.count_peaks;
+    /* the fast paths find the strongest peak and count the runs; FIRST/LAST
+     * need every run's maximum and take the generic path */
+    int fast = f->bits == 8 && !f->background &&
+               (!pk->cfg.count_peaks || pk->cfg.policy == RACS_PEAK_STRONGEST);
     if (fast && !v.cols) {
         rows_fast(pk, &v, o);
     } else if (fast && !f->window_lo) {
