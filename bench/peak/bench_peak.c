@@ -11,6 +11,7 @@
  * Throughput: a 2048x1088 8-bit frame, one stripe across (one peak per
  * column), one core; the same-run baseline reads every byte (a sum), and a
  * reference written like Horus/FabScan (blur + argmax + centre of mass).
+ * Each figure is the fastest repetition (the machine is shared).
  */
 #include "bench.h"
 #include "reference.h"
@@ -118,7 +119,10 @@ static uint64_t read_sum(const uint8_t *p, int w, int h, size_t stride)
     return s;
 }
 
-/* Seconds per call of one operation, repeated for at least `budget` seconds. */
+/* Seconds per call of one operation: the fastest of the repetitions made
+ * within `budget` seconds (at least 3). The machine is shared by several
+ * jobs, so the minimum is the figure that compares candidates fairly; the
+ * candidate and its baseline are measured the same way in the same run. */
 typedef struct job { int kind; racs_peak *pk; ref_extractor *ref; const uint8_t *img;
                      int w, h, roi_h; racs_peak_result *res; float *pos; } job;
 
@@ -126,8 +130,9 @@ static double time_job(job *j, double budget)
 {
     uint64_t sink = 0;
     long reps = 0;
-    double t0 = racs_bench_now(), t;
+    double best = 1e30, t0 = racs_bench_now();
     do {
+        double t1 = racs_bench_now();
         if (j->kind == 0) {
             sink += read_sum(j->img, j->w, j->roi_h, (size_t)j->w);
         } else if (j->kind == 1) {
@@ -140,11 +145,12 @@ static double time_job(job *j, double budget)
             ref_find_cols(j->ref, j->img, (size_t)j->w, j->pos);
             sink += (uint64_t)j->pos[j->w / 2];
         }
+        double dt = racs_bench_now() - t1;
+        if (dt < best) best = dt;
         reps++;
-        t = racs_bench_now() - t0;
-    } while (t < budget || reps < 3);
+    } while (racs_bench_now() - t0 < budget || reps < 3);
     racs_bench_consume(&sink, sizeof sink);
-    return t / reps;
+    return best;
 }
 
 int main(int argc, char **argv)
