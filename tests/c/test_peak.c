@@ -308,6 +308,14 @@ START_TEST(test_multi_peak_policy_and_flags)
     gap[10] = 100; gap[11] = 100; gap[13] = 90; gap[14] = 80;
     ck_assert_int_eq(racs_peak_find_line(pk, gap, 40, &r), RACS_OK);
     ck_assert_int_eq(r.count, 1);
+    racs_peak_config c0 = racs_peak_config_default();
+    c0.min_gap = 0; /* no merging: one sample below threshold separates, adjacent ones do not */
+    racs_peak *pk0 = make_cfg(c0);
+    ck_assert_int_eq(racs_peak_find_line(pk0, gap, 40, &r), RACS_OK);
+    ck_assert_int_eq(r.count, 2);
+    racs_peak_destroy(pk0);
+    c0.min_gap = 256;
+    ck_assert_int_eq(racs_peak_create(&c0, &pk0), RACS_EINVAL);
     float nan_line[4] = {1, NAN, 2, 3};
     ck_assert_int_eq(racs_peak_find_line(pk, nan_line, 4, &r), RACS_ENONFINITE);
     racs_peak_destroy(pk);

@@ -32,11 +32,14 @@ struct racs_peak {
     uint8_t *sat;     /* its clipped-sample marks (max_length) */
     uint8_t *colmax;  /* column sweep: running maximum per column (max_length) */
     uint16_t *colarg; /* column sweep: row of that maximum (max_length) */
-    uint16_t *colnxt; /* column sweep, counting: first row that may start a new run */
-    uint16_t *colcnt; /* column sweep, counting: runs above threshold so far */
+    uint8_t *colsince; /* column sweep, counting: samples below threshold since the last one above (sat. 255) */
+    uint8_t *colcnt;   /* column sweep, counting: runs above threshold so far (saturating at 255) */
     float *blk;       /* generic column path: RACS_PEAK_BLOCK whole columns, column-major */
     uint8_t *blksat;  /* and their clipped-sample marks */
 };
+
+/* Runs counted per profile saturate here (the SIMD sweep counts in bytes). */
+#define RACS_PEAK_MAX_COUNT 255
 
 /* Columns copied together by the generic column path: reading a frame
  * column by column touches one cache line per pixel; copying 16 columns at
@@ -90,7 +93,7 @@ static int config_ok(const racs_peak_config *c)
     if (c->half_window < 2 || c->half_window > RACS_PEAK_MAX_HALF_WINDOW) return 0;
     if (!isfinite(c->fir_sigma) || (c->fir_sigma != 0.0f && (c->fir_sigma < 0.5f || c->fir_sigma > 6.0f)))
         return 0;
-    if (c->min_gap < 0 || c->count_peaks < 0 || c->count_peaks > 1) return 0;
+    if (c->min_gap < 0 || c->min_gap > 255 || c->count_peaks < 0 || c->count_peaks > 1) return 0;
     if (c->max_length < 1 || (long)clamp_u16(c->max_length) != (long)c->max_length) return 0;
     return 1;
 }
@@ -106,11 +109,11 @@ int racs_peak_create(const racs_peak_config *cfg, racs_peak **out)
     pk->sat = (uint8_t *)malloc(n);
     pk->colmax = (uint8_t *)malloc(n);
     pk->colarg = (uint16_t *)malloc(n * sizeof *pk->colarg);
-    pk->colnxt = (uint16_t *)malloc(n * sizeof *pk->colnxt);
-    pk->colcnt = (uint16_t *)malloc(n * sizeof *pk->colcnt);
+    pk->colsince = (uint8_t *)malloc(n);
+    pk->colcnt = (uint8_t *)malloc(n);
     pk->blk = (float *)malloc(n * RACS_PEAK_BLOCK * sizeof *pk->blk);
     pk->blksat = (uint8_t *)malloc(n * RACS_PEAK_BLOCK);
-    if (!pk->line || !pk->sat || !pk->colmax || !pk->colarg || !pk->colnxt || !pk->colcnt ||
+    if (!pk->line || !pk->sat || !pk->colmax || !pk->colarg || !pk->colsince || !pk->colcnt ||
         !pk->blk || !pk->blksat) {
         racs_peak_destroy(pk);
         return RACS_ENOMEM;
@@ -133,7 +136,7 @@ void racs_peak_destroy(racs_peak *pk)
     free(pk->sat);
     free(pk->colmax);
     free(pk->colarg);
-    free(pk->colnxt);
+    free(pk->colsince);
     free(pk->colcnt);
     free(pk->blk);
     free(pk->blksat);
@@ -254,7 +257,8 @@ static int choose_peak(const racs_peak *pk, const float *v, int n, int *count)
         *count = v[m] >= t;
         return v[m] >= t ? m : -1;
     }
-    const int gap = pk->cfg.min_gap, policy = pk->cfg.policy;
+    /* a run ends when at least max(min_gap, 1) samples below threshold follow it */
+    const int gap = pk->cfg.min_gap > 1 ? pk->cfg.min_gap : 1, policy = pk->cfg.policy;
     int c = 0, last = 0, rm = -1, best = -1;
     for (int i = 0; i < n; i++) {
         if (!(v[i] >= t)) continue;
@@ -271,7 +275,7 @@ static int choose_peak(const racs_peak *pk, const float *v, int n, int *count)
     }
     if (c > 0 && (best < 0 || policy == RACS_PEAK_LAST || (policy == RACS_PEAK_STRONGEST && v[rm] > v[best])))
         best = rm;
-    *count = c;
+    *count = c > RACS_PEAK_MAX_COUNT ? RACS_PEAK_MAX_COUNT : c;
     return best;
 }
 
@@ -465,12 +469,13 @@ static int threshold_u8(const racs_peak *pk)
 static int count_runs_u8(const uint8_t *p, int n, int t8, int gap)
 {
     int c = 0, last = 0;
+    if (gap < 1) gap = 1;
     for (int i = 0; i < n; i++) {
         if (p[i] < t8) continue;
         if (c == 0 || i - last - 1 >= gap) c++;
         last = i;
     }
-    return c;
+    return c > RACS_PEAK_MAX_COUNT ? RACS_PEAK_MAX_COUNT : c;
 }
 
 static void rows_fast(racs_peak *pk, const view *v, const out_desc *o)
@@ -498,25 +503,26 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
     const int w = v->w;
     uint8_t *cm = pk->colmax;
     uint16_t *ca = pk->colarg;
-    uint16_t *cn = pk->colnxt, *cc = pk->colcnt;
+    uint8_t *cs = pk->colsince, *cc = pk->colcnt;
     memset(cm, 0, (size_t)w);
     memset(ca, 0, (size_t)w * sizeof *ca);
-    /* counting runs per column: a sample >= t8 in row y starts a new run when
-     * y >= nxt (nxt = last such row + min_gap + 1, saturating), as in choose_peak */
+    /* counting runs per column, as choose_peak() does: a sample >= t8 starts a
+     * new run when at least g = max(min_gap, 1) samples below preceded it
+     * since the last one above ("since" starts at 255: "never") */
     const int counting = pk->cfg.count_peaks && threshold_u8(pk) < 256;
     const int t8 = threshold_u8(pk) < 256 ? threshold_u8(pk) : 255;
-    const long gap1 = (long)pk->cfg.min_gap + 1;
+    const int g = pk->cfg.min_gap > 1 ? pk->cfg.min_gap : 1;
     if (counting) {
-        memset(cn, 0, (size_t)w * sizeof *cn);
-        memset(cc, 0, (size_t)w * sizeof *cc);
+        memset(cs, 255, (size_t)w);
+        memset(cc, 0, (size_t)w);
     }
     for (int y = 0; y < v->h; y++) {
         const uint8_t *row = (const uint8_t *)f->data + (size_t)(v->y0 + y) * f->stride + v->x0;
         int x = 0;
 #ifdef RACS_PEAK_SSE2
         const __m128i yv = _mm_set1_epi16((short)y);
-        const __m128i yg = _mm_set1_epi16((short)clamp_u16((long)y + gap1)); /* y + min_gap + 1 */
-        const __m128i tv = _mm_set1_epi8((char)t8), zero = _mm_setzero_si128();
+        const __m128i tv = _mm_set1_epi8((char)t8), gv = _mm_set1_epi8((char)g);
+        const __m128i one = _mm_set1_epi8(1), zero = _mm_setzero_si128();
         for (; x + 16 <= w; x += 16) {
             __m128i px = _mm_loadu_si128((const __m128i *)(const void *)(row + x));
             __m128i mo = _mm_loadu_si128((const __m128i *)(void *)(cm + x));
@@ -532,30 +538,24 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
             _mm_storeu_si128((__m128i *)(void *)(ca + x + 8), a1);
             if (counting) {
                 __m128i ab = _mm_cmpeq_epi8(_mm_max_epu8(px, tv), px); /* px >= t8 */
-                __m128i b0 = _mm_unpacklo_epi8(ab, ab), b1 = _mm_unpackhi_epi8(ab, ab);
-                __m128i n0 = _mm_loadu_si128((const __m128i *)(void *)(cn + x));
-                __m128i n1 = _mm_loadu_si128((const __m128i *)(void *)(cn + x + 8));
-                __m128i c0 = _mm_loadu_si128((const __m128i *)(void *)(cc + x));
-                __m128i c1 = _mm_loadu_si128((const __m128i *)(void *)(cc + x + 8));
-                __m128i s0 = _mm_and_si128(b0, _mm_cmpeq_epi16(_mm_subs_epu16(n0, yv), zero)); /* new run */
-                __m128i s1 = _mm_and_si128(b1, _mm_cmpeq_epi16(_mm_subs_epu16(n1, yv), zero));
-                c0 = _mm_sub_epi16(c0, s0);
-                c1 = _mm_sub_epi16(c1, s1);
-                n0 = _mm_or_si128(_mm_and_si128(b0, yg), _mm_andnot_si128(b0, n0));
-                n1 = _mm_or_si128(_mm_and_si128(b1, yg), _mm_andnot_si128(b1, n1));
-                _mm_storeu_si128((__m128i *)(void *)(cn + x), n0);
-                _mm_storeu_si128((__m128i *)(void *)(cn + x + 8), n1);
-                _mm_storeu_si128((__m128i *)(void *)(cc + x), c0);
-                _mm_storeu_si128((__m128i *)(void *)(cc + x + 8), c1);
+                __m128i sp = _mm_loadu_si128((const __m128i *)(void *)(cs + x));
+                __m128i cn = _mm_loadu_si128((const __m128i *)(void *)(cc + x));
+                __m128i nr = _mm_and_si128(ab, _mm_cmpeq_epi8(_mm_subs_epu8(gv, sp), zero)); /* since >= g */
+                cn = _mm_adds_epu8(cn, _mm_and_si128(nr, one));
+                sp = _mm_andnot_si128(ab, _mm_adds_epu8(sp, one));
+                _mm_storeu_si128((__m128i *)(void *)(cs + x), sp);
+                _mm_storeu_si128((__m128i *)(void *)(cc + x), cn);
             }
         }
 #endif
-        const uint16_t ygs = clamp_u16((long)y + gap1);
         for (; x < w; x++) {
             if (row[x] > cm[x]) { cm[x] = row[x]; ca[x] = (uint16_t)y; }
-            if (counting && row[x] >= t8) {
-                if (y >= cn[x] && cc[x] < 65535) cc[x]++;
-                cn[x] = ygs;
+            if (!counting) continue;
+            if (row[x] >= t8) {
+                if (cs[x] >= g && cc[x] < 255) cc[x]++;
+                cs[x] = 0;
+            } else if (cs[x] < 255) {
+                cs[x]++;
             }
         }
     }

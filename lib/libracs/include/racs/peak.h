@@ -77,7 +77,8 @@ typedef struct racs_peak_config {
     float saturation;  /* raw value counted as clipped; 0 (default): full scale 2^bits - 1 */
     int half_window;   /* estimator and width search radius around the maximum, 2..64; default 12 */
     float fir_sigma;   /* FIR kernel sigma in px, 0.5..6; 0 (default): matched to the measured width */
-    int min_gap;       /* runs above threshold closer than this many samples are one peak; default 3 */
+    int min_gap;       /* runs above threshold fewer than this many samples apart are one peak,
+                          0..255; default 3 */
     int count_peaks;   /* 1 (default): find every peak, apply policy, set MULTI and count;
                           0: strongest only (faster on 8-bit frames without background) */
     int max_length;    /* longest profile the handle accepts (sizes scratch); default 8192 */
@@ -110,7 +111,7 @@ typedef struct racs_peak_result {
     float peak;     /* peak value after background subtraction */
     float width;    /* full width at half maximum, px (0 if none) */
     uint16_t flags; /* RACS_PEAK_FLAG_* (racs/peak_fixed.h) */
-    uint16_t count; /* number of separate peaks in the profile (0 if none; 1 when count_peaks == 0) */
+    uint16_t count; /* separate peaks in the profile, at most 255 (0 if none; 1 when count_peaks == 0) */
 } racs_peak_result;
 
 typedef struct racs_peak racs_peak;
