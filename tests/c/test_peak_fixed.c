@@ -54,6 +54,32 @@ START_TEST(test_offset_gaussians_are_located)
 }
 END_TEST
 
+START_TEST(test_full_scale_wide_window_does_not_overflow)
+{
+    /* 16-bit full scale, sigma 12 px: CoG sums over ~60 samples near 65535 */
+    static uint16_t v[300];
+    racs_peakfx_config c = racs_peakfx_config_default();
+    c.threshold = 1;
+    c.half_window = RACS_PEAKFX_MAX_HALF_WINDOW;
+    for (int k = 0; k < 8; k++) {
+        double centre = 150.0 + k * 0.125;
+        for (int i = 0; i < 300; i++) {
+            double x = (i - centre) / 12.0;
+            double val = 65535.0 * exp(-0.5 * x * x);
+            v[i] = (uint16_t)(val > 65535.0 ? 65535.0 : val);
+        }
+        for (int meth = 0; meth < 2; meth++) {
+            c.method = (uint8_t)meth;
+            racs_peakfx_result r;
+            ck_assert_int_eq(racs_peakfx_find(v, 300, &c, &r), RACS_OK);
+            ck_assert_msg(fabs(r.pos_q6 / 64.0 - centre) < 0.05, "method %d %.4f vs %.4f", meth,
+                          r.pos_q6 / 64.0, centre);
+            ck_assert_int_ge(r.peak, 65000);
+        }
+    }
+}
+END_TEST
+
 START_TEST(test_flags)
 {
     uint16_t v[32];
@@ -115,6 +141,7 @@ int main(void)
     tcase_add_test(tc, test_symmetric_line_is_exact);
     tcase_add_test(tc, test_offset_gaussians_are_located);
     tcase_add_test(tc, test_flags);
+    tcase_add_test(tc, test_full_scale_wide_window_does_not_overflow);
     tcase_add_test(tc, test_bad_input_writes_nothing);
     suite_add_tcase(s, tc);
     return racs_test_run(s);

@@ -25,16 +25,15 @@ racs_peakfx_config racs_peakfx_config_default(void)
     return c;
 }
 
-/* round(num * 64 / den) for den > 0, any sign of num, without floats. */
-static int32_t q6_div(int64_t num, int64_t den)
+/* round(num * 64 / den) for 0 < den < 2^25, any sign of num, in 32-bit
+ * arithmetic (64-bit division would pull kilobytes of libgcc into the AVR
+ * image): split num = q*den + r, then round(r*64/den) with r*64 < 2^31. */
+static int32_t q6_div(int32_t num, int32_t den)
 {
-    int64_t q;
-    if (num >= 0) {
-        q = (num * 64 + den / 2) / den;
-    } else {
-        q = -((-num * 64 + den / 2) / den);
-    }
-    return (int32_t)q;
+    uint32_t a = num < 0 ? (uint32_t)0 - (uint32_t)num : (uint32_t)num, d = (uint32_t)den;
+    uint32_t q = a / d, r = a % d;
+    uint32_t v = q * 64u + (r * 64u + d / 2u) / d;
+    return num < 0 ? -(int32_t)v : (int32_t)v;
 }
 
 static int32_t clampi(int32_t i, int32_t n)
@@ -131,13 +130,13 @@ int racs_peakfx_find(const uint16_t *line, int n, const racs_peakfx_config *cfg,
         if (g0 < 0) {
             for (int32_t i = m; i < n - 1 && i < m + cfg->half_window; i++) {
                 int32_t g1 = br4_g(line, n, i + 1);
-                if (g1 >= 0) { pos = i * 64 + q6_div(-(int64_t)g0, (int64_t)g1 - g0); break; }
+                if (g1 >= 0) { pos = i * 64 + q6_div(-g0, g1 - g0); break; }
                 g0 = g1;
             }
         } else if (g0 > 0) {
             for (int32_t i = m - 1; i >= 0 && i > m - 1 - cfg->half_window; i--) {
                 int32_t g1 = br4_g(line, n, i);
-                if (g1 < 0) { pos = i * 64 + q6_div(-(int64_t)g1, (int64_t)g0 - g1); break; }
+                if (g1 < 0) { pos = i * 64 + q6_div(-g1, g0 - g1); break; }
                 g0 = g1;
             }
         }

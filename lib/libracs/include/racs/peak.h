@@ -128,7 +128,9 @@ RACS_API void racs_peak_destroy(racs_peak *pk);
 RACS_API int racs_peak_find(racs_peak *pk, const racs_peak_frame *frame,
                             racs_peak_result *out, int capacity);
 
-/* One profile of floats already background-free: pos is an index into line. */
+/* One profile of floats already background-free: pos is an index into line;
+ * a sample counts as clipped when cfg.saturation > 0 and it reaches it.
+ * RACS_EINVAL, RACS_ESIZE (n > max_length), RACS_ENONFINITE (NaN/inf). */
 RACS_API int racs_peak_find_line(racs_peak *pk, const float *line, int n, racs_peak_result *out);
 
 /* The detector's short name ("cog", "gauss3", ...), or "unknown". */

@@ -8,8 +8,8 @@
  *   if (racs_peakfx_find(samples, 128, &cfg, &r) == RACS_OK && !(r.flags & RACS_PEAK_FLAG_NONE))
  *       use(r.pos_q6);                 // position in 1/64 px, pixel centres at 0, 64, 128, ...
  *
- * No float, no malloc, no division inside the loops (one division per line at
- * the end), 32-bit accumulators (64-bit only for the final scale). The result
+ * No float, no malloc, no division inside the loops (one quotient per line
+ * at the end), 32-bit arithmetic only (no 64-bit division on the AVR). The result
  * equals the float detector of racs/peak.h (same method, same threshold and
  * window) within 1/64 px: both use the same window rules, described in
  * docs/peak.md; the only difference is the rounding of the final quotient.
