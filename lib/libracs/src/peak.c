@@ -1,16 +1,22 @@
 /*
  * peak.c - racs/peak.h: the handle, input checks and the per-frame driver.
  *
- * Per profile the driver (1) finds the peak sample: every run above the
- * threshold, chosen by policy (generic path), or the plain maximum (fast path:
- * 8-bit frames, no background, count_peaks == 0); then (2) copies the samples
- * around it into the handle's float line, background subtracted, and lets
- * peak_detect.c refine it. Nothing is allocated after racs_peak_create.
+ * Per profile the driver (1) finds the peak sample and counts the runs above
+ * the threshold, then (2) copies the samples around the peak into the
+ * handle's float line, background subtracted, and lets peak_detect.c refine
+ * it. Nothing is allocated after racs_peak_create.
  *
- * The fast paths use SSE2 when the compiler targets it (every x86-64) and
- * plain C otherwise (AVR, Cortex-M): the column sweep keeps a running
- * maximum and its first row for every column while reading the frame once,
- * row by row, in memory order.
+ * Two paths give the same results (tested):
+ *  - fast: 8-bit frames, no background, policy STRONGEST (or count_peaks 0).
+ *    Rows: a vector max and memchr per row. Columns: one sweep over the frame
+ *    in memory order keeps, per column, the running maximum, its first row
+ *    and the run count (byte lanes); then only the few samples each detector
+ *    needs around the maximum are read. SSE2 where the compiler targets it
+ *    (every x86-64), plain C otherwise (AVR, Cortex-M; RACS_PEAK_NO_SIMD
+ *    forces it, see tests/c/test_peak_scalar.c).
+ *  - generic: everything else (background, 16-bit, windows on columns,
+ *    FIRST/LAST). Each whole profile is copied (columns 16 at a time) and
+ *    every run's maximum is examined.
  */
 #include "racs/peak.h"
 #include "peak_detect.h"

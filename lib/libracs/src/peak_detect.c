@@ -159,10 +159,9 @@ void racs_peak_refine_(const racs_peak_params *p, const float *v, int saturated,
         float s0 = 0.0f, s1 = 0.0f;
         for (int i = a; i <= b; i++) {
             float w = v[i] - p->threshold;
-            if (w > 0.0f) {
-                s0 += w;
-                s1 += (float)(i - m) * w;
-            }
+            w = w > 0.0f ? w : 0.0f; /* branch-free: a max instruction */
+            s0 += w;
+            s1 += (float)(i - m) * w;
         }
         if (s0 > 0.0f) pos = (float)m + s1 / s0;
         break;
