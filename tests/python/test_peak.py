@@ -54,6 +54,10 @@ def test_non_contiguous_view_is_accepted():
     view = img[::2]   # stride of two rows
     res = racs.PeakFinder().find(view)
     assert np.abs(res.pos - truth[::2]).max() < 0.05
+    flipped = racs.PeakFinder().find(img[::-1])   # negative stride: copied
+    assert np.abs(flipped.pos - truth[::-1]).max() < 0.05
+    whole = racs.PeakFinder().find(img, roi=(0, 0, 0, 0))
+    assert whole.pos.shape == (30,)
 
 
 def test_multi_peak_policies_and_line():

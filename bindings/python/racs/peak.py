@@ -138,7 +138,8 @@ class PeakFinder:
             keep.append(bgi)
             bg_ptr, bh, bw, bs = bgi.ctypes.data, bgi.shape[0], bgi.shape[1], bgi.strides[0]
         rx, ry, rw, rh = (0, 0, 0, 0) if roi is None else (int(v) for v in roi)
-        n = (rh if roi is not None else h) if self.axis == "rows" else (rw if roi is not None else w)
+        whole = roi is None or (rx, ry, rw, rh) == (0, 0, 0, 0)
+        n = (h if whole else rh) if self.axis == "rows" else (w if whole else rw)
         n = max(int(n), 0)
         lo_p = hi_p = None
         if window is not None:
