@@ -2,6 +2,9 @@
 from ._version import __version__
 from . import _native
 from .errors import RacsError, check, strerror
+from .peak_fixed import FixedPeak, peakfx_find
+from .peak import PeakFinder, Peaks, detector_name, synth_frame, synth_profile
+from . import peak
 
 
 def library_version() -> str:
@@ -9,4 +12,6 @@ def library_version() -> str:
     return _native.lib.racs_version_string().decode()
 
 
-__all__ = ["__version__", "library_version", "RacsError", "check", "strerror"]
+__all__ = ["__version__", "library_version", "RacsError", "check", "strerror",
+           "FixedPeak", "peakfx_find",
+           "PeakFinder", "Peaks", "detector_name", "synth_frame", "synth_profile", "peak"]

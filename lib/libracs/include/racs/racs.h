@@ -6,5 +6,8 @@
 #define RACS_RACS_H
 
 #include "racs/common.h"
+#include "racs/peak_fixed.h"
+#include "racs/peak.h"
+#include "racs/peak_synth.h"
 
 #endif /* RACS_RACS_H */
