@@ -6,5 +6,6 @@
 #define RACS_RACS_H
 
 #include "racs/common.h"
+#include "racs/link.h"
 
 #endif /* RACS_RACS_H */
