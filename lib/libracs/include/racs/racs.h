@@ -7,5 +7,6 @@
 
 #include "racs/common.h"
 #include "racs/link.h"
+#include "racs/peak_fixed.h"
 
 #endif /* RACS_RACS_H */
