@@ -16,7 +16,7 @@ OBJCOPY = avr-objcopy
 SIZE    = avr-size
 LIBRACS = ../lib/libracs
 # The libracs modules linked into the firmware (portable core only).
-LIBRACS_SOURCES ?= $(LIBRACS)/src/common.c
+LIBRACS_SOURCES ?= $(LIBRACS)/src/common.c $(LIBRACS)/src/link.c $(LIBRACS)/src/peak_fixed.c
 
 SRCS := $(wildcard src/*.c) $(LIBRACS_SOURCES)
 OBJS := $(patsubst %.c,$(BUILD)/obj/%.o,$(notdir $(SRCS)))

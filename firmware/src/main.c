@@ -1,22 +1,26 @@
 /*
- * Scanner-controller firmware entry point.
+ * Scanner-controller firmware (ATmega328P, 16 MHz).
  *
- * Until the full firmware lands (see the firmware issue) this does the one
- * thing that must hold from the first power-up: the laser-enable output is
- * driven low (laser off) before anything else runs, and the watchdog is
- * cleared from a possible reset so the board does not reset-loop.
+ * GRBL-like structure: board.h is the pin map, hal_avr.c the only file that
+ * touches registers, ISRs capture and flag, and this loop does the work
+ * through ctl_poll (ctl.c, unit-tested on the host). The laser-enable pin is
+ * already low from .init3 (hal_avr.c) before main runs.
  */
-#include <avr/io.h>
-#include <avr/wdt.h>
+#include "ctl.h"
+#include "hal.h"
+#include "settings.h"
 
-#include "racs/common.h"
+#include <avr/io.h>
+
+
+static ctl g_ctl;   /* static storage: sizes are known at link time (make size) */
 
 int main(void)
 {
-    MCUSR = 0;
-    wdt_disable();
-    DDRD |= (1 << DDD7);   /* laser enable, active high */
-    PORTD &= (uint8_t)~(1 << PORTD7);
-    for (;;) {
-    }
+    uint8_t wd = hal_reset_was_watchdog();
+    uint8_t ok = settings_load(&g_ctl.set);
+    hal_init(g_ctl.set.baud, g_ctl.set.vsync_rising);
+    ctl_init(&g_ctl, ok, wd);
+    for (;;)
+        ctl_poll(&g_ctl);
 }

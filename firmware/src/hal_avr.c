@@ -1,0 +1,353 @@
+/*
+ * hal_avr.c - hal.h on the ATmega328P. The ISRs only capture and flag:
+ *   TIMER1_CAPT  VSYNC edge: strobe the pre-shifted galvo word if armed, then
+ *                queue (index, 32-bit time, word) for the main loop;
+ *   TIMER1_OVF   upper 16 bits of the time base;
+ *   USART RX/UDRE  byte rings;
+ *   INT0         interlock opened: laser pin low at once, flag it.
+ */
+#include <avr/eeprom.h>
+#include <avr/interrupt.h>
+#include <avr/io.h>
+#include <avr/wdt.h>
+
+#include "board.h"
+#include "hal.h"
+
+#define RX_SIZE 64u    /* powers of two: the masks below wrap the indices */
+#define TX_SIZE 128u
+#define CAP_SIZE 8u
+
+static volatile uint8_t rx_buf[RX_SIZE], rx_head, rx_tail, rx_ovf;
+static volatile uint8_t tx_buf[TX_SIZE], tx_head, tx_tail;
+static volatile hal_capture caps[CAP_SIZE];
+static volatile uint8_t cap_head, cap_tail;
+static volatile uint16_t cap_dropped;
+static volatile uint32_t vsync_index;
+static volatile uint16_t t1_high;
+static volatile uint8_t armed;
+static volatile uint16_t armed_word, out_word;
+static volatile uint8_t interlock_trip;
+static uint8_t spi_xy2;
+
+/* MCUSR must be read and the watchdog stopped before anything else, or a
+ * watchdog reset repeats forever; the laser pin is driven low at the same time. */
+uint8_t hal_mcusr_copy __attribute__((section(".noinit")));
+void hal_early_init(void) __attribute__((naked, used, section(".init3")));
+void hal_early_init(void)
+{
+    hal_mcusr_copy = MCUSR;
+    MCUSR = 0;
+    wdt_disable();
+    BOARD_CLR(BOARD_LASER_EN_PIN);
+    BOARD_OUTPUT(BOARD_LASER_EN_PIN);
+}
+
+uint8_t hal_reset_was_watchdog(void) { return (hal_mcusr_copy & _BV(WDRF)) != 0; }
+void hal_watchdog_kick(void) { wdt_reset(); }
+
+ISR(TIMER1_CAPT_vect)
+{
+    uint8_t strobed = 0;
+    if (armed) {                       /* first: this is the latency that counts */
+        BOARD_SET(BOARD_GALVO_LATCH_PIN);
+        BOARD_CLR(BOARD_GALVO_LATCH_PIN);
+        out_word = armed_word;
+        armed = 0;
+        strobed = 1;
+    }
+    uint16_t lo = ICR1, hi = t1_high;
+    /* An overflow still pending while the captured count is small happened
+     * before the capture: count it here (the OVF ISR runs after us). */
+    if ((TIFR1 & _BV(TOV1)) && lo < 0x8000u)
+        hi++;
+    uint8_t next = (uint8_t)((cap_head + 1u) & (CAP_SIZE - 1u));
+    if (next == cap_tail) {
+        cap_dropped++;
+    } else {
+        volatile hal_capture *c = &caps[cap_head];
+        c->index = vsync_index;
+        c->ticks = ((uint32_t)hi << 16) | lo;
+        c->word = out_word;
+        c->strobed = strobed;
+        cap_head = next;
+    }
+    vsync_index++;
+}
+
+ISR(TIMER1_OVF_vect) { t1_high++; }
+
+ISR(USART_RX_vect)
+{
+    uint8_t b = UDR0, next = (uint8_t)((rx_head + 1u) & (RX_SIZE - 1u));
+    if (next == rx_tail) {
+        rx_ovf = 1;
+    } else {
+        rx_buf[rx_head] = b;
+        rx_head = next;
+    }
+}
+
+ISR(USART_UDRE_vect)
+{
+    if (tx_head == tx_tail) {
+        UCSR0B &= (uint8_t)~_BV(UDRIE0);
+    } else {
+        UDR0 = tx_buf[tx_tail];
+        tx_tail = (uint8_t)((tx_tail + 1u) & (TX_SIZE - 1u));
+    }
+}
+
+ISR(INT0_vect)
+{
+    if (BOARD_READ(BOARD_INTERLOCK_PIN)) {   /* loop open */
+        BOARD_CLR(BOARD_LASER_EN_PIN);
+        interlock_trip = 1;
+    }
+}
+
+static void spi_config(uint8_t xy2)
+{
+    spi_xy2 = xy2;
+    if (xy2) /* XY2-100: 2 MHz (F_CPU/8), data set up on the rising edge, sampled on the falling one */
+        SPCR = _BV(SPE) | _BV(MSTR) | _BV(CPHA) | _BV(SPR0);
+    else     /* 74HC595: 8 MHz, sampled on the rising SRCLK edge */
+        SPCR = _BV(SPE) | _BV(MSTR);
+    SPSR = _BV(SPI2X);
+}
+
+void hal_init(uint32_t baud, uint8_t vsync_rising)
+{
+    cli();
+    BOARD_CLR(BOARD_LASER_EN_PIN);
+    BOARD_OUTPUT(BOARD_LASER_EN_PIN);
+    BOARD_OUTPUT(BOARD_GALVO_LATCH_PIN);
+    BOARD_OUTPUT(BOARD_SPI_MOSI_PIN);
+    BOARD_OUTPUT(BOARD_SPI_SCK_PIN);
+    BOARD_SET(BOARD_XY2_SYNC_PIN);
+    BOARD_OUTPUT(BOARD_XY2_SYNC_PIN);
+    BOARD_OUTPUT(BOARD_XY2_EN_PIN);
+    BOARD_CLR(BOARD_GALVO_OE_N_PIN);
+    BOARD_OUTPUT(BOARD_GALVO_OE_N_PIN);
+    BOARD_OUTPUT(BOARD_LED_STATUS_PIN);
+    BOARD_OUTPUT(BOARD_LED_FAULT_PIN);
+    BOARD_OUTPUT(BOARD_LINE_SI_PIN);
+    BOARD_OUTPUT(BOARD_LINE_CLK_PIN);
+    BOARD_SET(BOARD_INTERLOCK_PIN);          /* pull-up: an open loop reads high */
+    BOARD_SET(BOARD_LED_STATUS_PIN);
+    spi_config(0);
+
+    /* UART, double speed: 115200 -> UBRR 16 (+2.1 %), 1 Mbaud -> UBRR 1 (exact) */
+    uint16_t ubrr = (uint16_t)((BOARD_F_CPU / 4u / baud - 1u) / 2u);
+    UBRR0 = ubrr;
+    UCSR0A = _BV(U2X0);
+    UCSR0C = _BV(UCSZ01) | _BV(UCSZ00);
+    UCSR0B = _BV(RXCIE0) | _BV(RXEN0) | _BV(TXEN0);
+
+    /* Timer1: free running at F_CPU/8 (0.5 us), input capture on the VSYNC edge */
+    TCCR1A = 0;
+    TCCR1B = (uint8_t)(_BV(CS11) | (vsync_rising ? _BV(ICES1) : 0));
+    TIFR1 = _BV(ICF1) | _BV(TOV1);
+    TIMSK1 = _BV(ICIE1) | _BV(TOIE1);
+
+    EICRA = _BV(ISC00);                      /* INT0 on any change of the interlock */
+    EIFR = _BV(INTF0);
+    EIMSK = _BV(INT0);
+
+    ADMUX = _BV(REFS0);                      /* AVCC reference, ADC0 */
+    ADCSRA = _BV(ADEN) | _BV(ADPS2);         /* F_CPU/16 = 1 MHz: 13 us a conversion */
+
+    wdt_enable(WDTO_250MS);
+    sei();
+}
+
+uint32_t hal_now(void)
+{
+    uint8_t sreg = SREG;
+    cli();
+    uint16_t lo = TCNT1, hi = t1_high;
+    if ((TIFR1 & _BV(TOV1)) && lo < 0x8000u)
+        hi++;
+    SREG = sreg;
+    return ((uint32_t)hi << 16) | lo;
+}
+
+int hal_uart_getc(void)
+{
+    if (rx_head == rx_tail)
+        return -1;
+    uint8_t b = rx_buf[rx_tail];
+    rx_tail = (uint8_t)((rx_tail + 1u) & (RX_SIZE - 1u));
+    return b;
+}
+
+uint8_t hal_uart_tx_free(void)
+{
+    return (uint8_t)(TX_SIZE - 1u - ((uint8_t)(tx_head - tx_tail) & (TX_SIZE - 1u)));
+}
+
+void hal_uart_write(const uint8_t *p, uint8_t n)
+{
+    uint8_t h = tx_head;
+    for (uint8_t i = 0; i < n; i++) {
+        tx_buf[h] = p[i];
+        h = (uint8_t)((h + 1u) & (TX_SIZE - 1u));
+    }
+    tx_head = h;
+    UCSR0B |= _BV(UDRIE0);
+}
+
+uint8_t hal_uart_rx_overflowed(void)
+{
+    uint8_t o = rx_ovf;
+    rx_ovf = 0;
+    return o;
+}
+
+uint8_t hal_vsync_pop(hal_capture *c)
+{
+    if (cap_head == cap_tail)
+        return 0;
+    volatile hal_capture *s = &caps[cap_tail];
+    c->index = s->index;
+    c->ticks = s->ticks;
+    c->word = s->word;
+    c->strobed = s->strobed;
+    cap_tail = (uint8_t)((cap_tail + 1u) & (CAP_SIZE - 1u));
+    return 1;
+}
+
+uint16_t hal_vsync_dropped(void)
+{
+    cli();
+    uint16_t d = cap_dropped;
+    sei();
+    return d;
+}
+
+static void spi_byte(uint8_t b)
+{
+    SPDR = b;
+    while (!(SPSR & _BV(SPIF)))
+        ;
+}
+
+static void shift16(uint16_t w)
+{
+    if (spi_xy2)
+        spi_config(0);
+    spi_byte((uint8_t)(w >> 8));   /* ends up in the far 595 (bits 15..8) */
+    spi_byte((uint8_t)w);
+}
+
+void hal_galvo_arm(uint16_t w)
+{
+    armed = 0;                     /* no strobe while the shift registers are half new */
+    shift16(w);
+    cli();
+    armed_word = w;
+    armed = 1;
+    sei();
+}
+
+void hal_galvo_disarm(void) { armed = 0; }
+
+void hal_galvo_set_now(uint16_t w)
+{
+    armed = 0;
+    shift16(w);
+    cli();
+    BOARD_SET(BOARD_GALVO_LATCH_PIN);
+    BOARD_CLR(BOARD_GALVO_LATCH_PIN);
+    out_word = w;
+    sei();
+}
+
+void hal_output_select(uint8_t xy2)
+{
+    if (xy2)
+        BOARD_SET(BOARD_XY2_EN_PIN);
+    else
+        BOARD_CLR(BOARD_XY2_EN_PIN);
+    spi_config(xy2);
+}
+
+void hal_xy2_send(uint32_t f)
+{
+    /* 24 SPI clocks: 4 idle zeros, then the 20-bit frame; SYNC goes low
+     * for the frame's last bit (7 bit times = 56 cycles into the last byte). */
+    if (!spi_xy2)
+        spi_config(1);
+    spi_byte((uint8_t)(f >> 16));
+    spi_byte((uint8_t)(f >> 8));
+    uint8_t sreg = SREG;
+    cli();
+    SPDR = (uint8_t)f;
+    __builtin_avr_delay_cycles(52);
+    BOARD_CLR(BOARD_XY2_SYNC_PIN);
+    while (!(SPSR & _BV(SPIF)))
+        ;
+    BOARD_SET(BOARD_XY2_SYNC_PIN);
+    SREG = sreg;
+}
+
+void hal_laser(uint8_t on)
+{
+    if (on && BOARD_READ(BOARD_INTERLOCK_PIN))
+        on = 0;                    /* never on with the loop open */
+    if (on)
+        BOARD_SET(BOARD_LASER_EN_PIN);
+    else
+        BOARD_CLR(BOARD_LASER_EN_PIN);
+}
+
+uint8_t hal_interlock_closed(void) { return !BOARD_READ(BOARD_INTERLOCK_PIN); }
+
+uint8_t hal_interlock_tripped(void)
+{
+    uint8_t t = interlock_trip;
+    interlock_trip = 0;
+    return t;
+}
+
+void hal_led_fault(uint8_t on)
+{
+    if (on)
+        BOARD_SET(BOARD_LED_FAULT_PIN);
+    else
+        BOARD_CLR(BOARD_LED_FAULT_PIN);
+}
+
+void hal_eeprom_read(uint16_t addr, uint8_t *p, uint8_t n)
+{
+    eeprom_read_block(p, (const void *)(uintptr_t)addr, n);
+}
+
+void hal_eeprom_write(uint16_t addr, const uint8_t *p, uint8_t n)
+{
+    eeprom_update_block(p, (void *)(uintptr_t)addr, n);
+}
+
+void hal_line_si(uint8_t v)
+{
+    if (v)
+        BOARD_SET(BOARD_LINE_SI_PIN);
+    else
+        BOARD_CLR(BOARD_LINE_SI_PIN);
+}
+
+void hal_line_clk(uint8_t v)
+{
+    if (v)
+        BOARD_SET(BOARD_LINE_CLK_PIN);
+    else
+        BOARD_CLR(BOARD_LINE_CLK_PIN);
+}
+
+uint16_t hal_line_adc(void)
+{
+    ADCSRA |= _BV(ADSC);
+    while (ADCSRA & _BV(ADSC))
+        ;
+    return ADC;
+}
