@@ -78,18 +78,16 @@ static void output_now(ctl *c, uint16_t w)
 /* Make `w` the word for the next VSYNC. */
 static void output_next(ctl *c, uint16_t w)
 {
-    if (c->set.output_xy2) {
-        c->xy2_next = w;
-        c->xy2_pending = 1;
-    } else {
+    c->next_word = w;
+    c->next_pending = 1;
+    if (!c->set.output_xy2)
         hal_galvo_arm(w);
-    }
 }
 
 static void scan_stop(ctl *c)
 {
     c->scanning = 0;
-    c->xy2_pending = 0;
+    c->next_pending = 0;
     hal_galvo_disarm();
 }
 
@@ -99,6 +97,8 @@ static void apply_limits(ctl *c, uint16_t lo, uint16_t hi)
     c->hi = hi;
     if (c->galvo < lo || c->galvo > hi)   /* the mirror must never rest outside them */
         output_now(c, ctl_clamp(c, c->galvo));
+    if (c->next_pending)                  /* nor step outside them at the next VSYNC */
+        output_next(c, ctl_clamp(c, c->next_word));
 }
 
 void ctl_init(ctl *c, uint8_t settings_ok, uint8_t watchdog_reset)
@@ -273,15 +273,17 @@ void ctl_handle_capture(ctl *c, const hal_capture *cap)
     if (c->set.output_xy2) {
         word = c->galvo;
         strobed = 0;
-        if (c->xy2_pending) {            /* XY2: the step goes out now, right after the edge */
-            hal_xy2_send(xy2_frame(c->xy2_next));
-            word = c->xy2_next;
-            c->xy2_pending = 0;
+        if (c->next_pending) {            /* XY2: the step goes out now, right after the edge */
+            hal_xy2_send(xy2_frame(c->next_word));
+            word = c->next_word;
+            c->next_pending = 0;
             strobed = 1;
         }
     }
-    if (strobed)
+    if (strobed) {
         c->galvo = word;
+        c->next_pending = 0;
+    }
     uint16_t lost = hal_vsync_dropped();
     c->frames++;
     uint8_t r[12];

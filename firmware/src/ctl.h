@@ -34,9 +34,9 @@ typedef struct ctl {
     uint16_t scan_start, scan_count, scan_fps, scan_i, scan_f;
     int16_t scan_step;
     uint32_t scan_frames;
-    /* XY2-100: the next word, sent when the next VSYNC is handled */
-    uint8_t xy2_pending;
-    uint16_t xy2_next;
+    /* the word for the next VSYNC (armed in the 595s, or sent by XY2-100 when it is handled) */
+    uint8_t next_pending;
+    uint16_t next_word;
 } ctl;
 
 void ctl_init(ctl *c, uint8_t settings_ok, uint8_t watchdog_reset);
