@@ -133,7 +133,8 @@ void hal_init(uint32_t baud, uint8_t vsync_rising)
     BOARD_OUTPUT(BOARD_LED_FAULT_PIN);
     BOARD_OUTPUT(BOARD_LINE_SI_PIN);
     BOARD_OUTPUT(BOARD_LINE_CLK_PIN);
-    BOARD_SET(BOARD_INTERLOCK_PIN);          /* pull-up: an open loop reads high */
+    /* The interlock input has a 4.7 k pull-up on the board (R3): stronger than
+     * the internal one on a long cable, and an open loop reads high. */
     BOARD_SET(BOARD_LED_STATUS_PIN);
     spi_config(0);
 

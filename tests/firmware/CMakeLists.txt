@@ -24,7 +24,7 @@ if(NOT RACS_SANITIZE)
     COMMENT "avr-gcc: racs-fw.elf for the simavr tests")
   add_custom_target(racs_fw_elf ALL DEPENDS ${_elfdir}/racs-fw.elf)
 
-  add_executable(simavr_harness simavr_harness.c)
+  add_executable(simavr_harness simavr_harness.c ${_fw}/xy2.c)
   target_include_directories(simavr_harness PRIVATE ${_fw})
   target_link_libraries(simavr_harness PRIVATE racs_static PkgConfig::SIMAVR elf m)
   target_compile_options(simavr_harness PRIVATE -Wall -Wextra -Werror)
