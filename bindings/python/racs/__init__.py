@@ -3,6 +3,7 @@ from ._version import __version__
 from . import _native
 from .errors import RacsError, check, strerror
 from .peak_fixed import FixedPeak, peakfx_find
+from . import link
 
 
 def library_version() -> str:
@@ -11,4 +12,4 @@ def library_version() -> str:
 
 
 __all__ = ["__version__", "library_version", "RacsError", "check", "strerror",
-           "FixedPeak", "peakfx_find"]
+           "FixedPeak", "peakfx_find", "link"]
