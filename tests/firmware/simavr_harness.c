@@ -62,6 +62,10 @@ static uint64_t last_host_byte;
 static void uart_out_hook(struct avr_irq_t *irq, uint32_t v, void *param)
 {
     (void)irq; (void)param;
+    static uint64_t last;
+    if (getenv("HARNESS_UART_TIMING"))
+        printf("uart byte +%llu cycles\n", (unsigned long long)(avr->cycle - last));
+    last = avr->cycle;
     int rc = racs_link_decoder_push(&dec, (uint8_t)v);
     if (rc == RACS_OK && nmsg < MAXMSG) {
         msg *m = &msgs[nmsg++];
@@ -196,8 +200,27 @@ static void eeprom_settings(uint32_t baud, uint16_t timeout_ms)
     avr_ioctl(avr, AVR_IOCTL_EEPROM_SET, &d);
 }
 
+/* Forget everything a previous scenario left (bench runs several in one process). */
+static void reset_state(void)
+{
+    nmsg = rx_bad = 0;
+    inq_h = inq_t = 0;
+    next_feed = last_host_byte = 0;
+    host_seq = 1;
+    n_latch = n_laser = n_sync = n_spi = n_vs = 0;
+    sr = 0;
+    storage = 0;
+    latch_level = laser_level = 0;
+    line_pixel = -1;
+    line_clocks = line_readouts = line_bad_readouts = clocks_this = 0;
+    si_level = clk_level = 0;
+    n_edge = next_edge = 0;
+    rise_at = 0;
+}
+
 static void boot(const char *elf, uint32_t baud)
 {
+    reset_state();
     memset(&fw, 0, sizeof fw);
     if (elf_read_firmware(elf, &fw) != 0) {
         printf("FAIL: cannot read %s\n", elf);
