@@ -9,6 +9,7 @@
  *   latch    scan program: 74HC595 outputs never show an intermediate word; VSYNC -> strobe latency
  *   uart     protocol round trips, corrupted frames (NAK, no state change), garbage resync
  *   timeout  laser off after host silence, on interlock open; never on at power-up
+ *   watchdog after a watchdog reset: laser off, FAULT WATCHDOG, no reset loop
  *   limits   random command streams never drive the outputs past the soft limits
  *   line     line-sensor mode on synthetic stripes = the host library's result
  *   xy2      XY2-100 frames on SPI with SYNC low during the last bit
@@ -603,6 +604,32 @@ static int scenario_timeout(const char *elf)
     return fails;
 }
 
+/* A watchdog reset: MCUSR.WDRF set as the hardware leaves it; the firmware
+ * must keep the laser off and report FAULT WATCHDOG once. */
+static int scenario_watchdog(const char *elf)
+{
+    boot(elf, 1000000);
+    avr->data[0x54] |= 1u << 3;                  /* MCUSR.WDRF */
+    run_ms(2);
+    avr_raise_irq(pin_ilk, 0);
+    int wd = 0;
+    for (int i = 0; i < nmsg; i++)
+        wd += msgs[i].type == RACS_LINK_FAULT && msgs[i].p[0] == RACS_LINK_FAULT_WATCHDOG;
+    CHECK(wd == 1, "%d WATCHDOG faults after a watchdog reset, want 1", wd);
+    CHECK(n_laser == 0 && laser_level == 0, "laser pin not low after a watchdog reset");
+    CHECK(avr->data[0x54] == 0, "MCUSR not cleared (a watchdog reset would repeat)");
+    /* and the firmware keeps running with the watchdog armed: still answering 400 ms later */
+    run_ms(400);
+    const msg *h = await(RACS_LINK_HELLO_REPLY, host(RACS_LINK_HELLO, NULL, 0), 5);
+    CHECK(h != NULL, "no HELLO reply 400 ms after boot (watchdog reset loop?)");
+    int boots = 0;
+    for (int i = 0; i < nmsg; i++)
+        boots += msgs[i].type == RACS_LINK_FAULT && msgs[i].p[0] == RACS_LINK_FAULT_WATCHDOG;
+    CHECK(boots == 1, "the controller restarted (%d WATCHDOG faults)", boots);
+    printf("watchdog: laser off and FAULT WATCHDOG reported after a watchdog reset; no reset loop\n");
+    return fails;
+}
+
 static int scenario_limits(const char *elf)
 {
     boot_and_wait(elf, 1000000);
@@ -774,6 +801,7 @@ int main(int argc, char **argv)
     else if (!strcmp(s, "uart")) rc = scenario_uart(elf);
     else if (!strcmp(s, "timeout")) rc = scenario_timeout(elf);
     else if (!strcmp(s, "limits")) rc = scenario_limits(elf);
+    else if (!strcmp(s, "watchdog")) rc = scenario_watchdog(elf);
     else if (!strcmp(s, "line")) rc = scenario_line(elf);
     else if (!strcmp(s, "xy2")) rc = scenario_xy2(elf);
     else if (!strcmp(s, "bench")) {
