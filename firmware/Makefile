@@ -1,6 +1,7 @@
 # Scanner-controller firmware for the ATmega328P (16 MHz), built with avr-gcc.
 #   make            -> build/racs-fw.elf, build/racs-fw.hex and a size report
 #   make flash PORT=/dev/ttyUSB0 [PROGRAMMER=arduino BAUD=115200]
+#   make flash PORT=usb PROGRAMMER=usbasp BAUD=      (an ISP programmer: no baud rate)
 # Sources: firmware/src/*.c plus the portable libracs sources the firmware uses
 # (LIBRACS_SOURCES), compiled from the same files as the host library.
 MCU        ?= atmega328p
@@ -46,7 +47,7 @@ size: $(BUILD)/racs-fw.elf
 	  s[".text"]+s[".data"], s[".data"]+s[".bss"] }'
 
 flash: $(BUILD)/racs-fw.hex
-	avrdude -p $(MCU) -c $(PROGRAMMER) -P $(PORT) -b $(BAUD) $(AVRDUDE_FLAGS) -U flash:w:$<:i
+	avrdude -p $(MCU) -c $(PROGRAMMER) -P $(PORT) $(if $(BAUD),-b $(BAUD)) $(AVRDUDE_FLAGS) -U flash:w:$<:i
 
 clean:
 	rm -rf $(BUILD)
