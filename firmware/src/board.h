@@ -19,7 +19,9 @@
 /* 74HC595 storage-register clock (RCLK) of both chips: the common latch strobe. */
 #define BOARD_GALVO_LATCH_PIN  B, 2   /* also /SS: an output, so SPI stays master */
 #define BOARD_SPI_MOSI_PIN     B, 3   /* 595 SER, 26LS31 data (XY2-100 X channel) */
-#define BOARD_SPI_MISO_PIN     B, 4   /* ISP only */
+/* PB4 is MISO for the ISP header; in XY2-100 mode the SPI is off and it is
+ * the SYNC output, on PORTB with clock and data so all three change in one write. */
+#define BOARD_XY2_SYNC_PIN     B, 4   /* 26LS31 SYNC channel */
 #define BOARD_SPI_SCK_PIN      B, 5   /* 595 SRCLK, 26LS31 clock */
 /* TSL1401-type linear sensor */
 #define BOARD_LINE_AO_PIN      C, 0   /* ADC0 */
@@ -30,7 +32,6 @@
 #define BOARD_UART_TXD_PIN     D, 1
 /* Interlock loop: closed pulls low; open (or cut) reads high via the pull-up. INT0. */
 #define BOARD_INTERLOCK_PIN    D, 2
-#define BOARD_XY2_SYNC_PIN     D, 3   /* 26LS31 SYNC channel */
 #define BOARD_XY2_EN_PIN       D, 4   /* 26LS31 enable (G), high = drivers on */
 #define BOARD_GALVO_OE_N_PIN   D, 5   /* 595 /OE, pulled up on the board: outputs off until the firmware runs */
 #define BOARD_LED_STATUS_PIN   D, 6
@@ -46,5 +47,12 @@
 #define BOARD_CLR_(p, n) (PORT##p &= (uint8_t)~(1u << (n)))
 #define BOARD_OUTPUT_(p, n) (DDR##p |= (uint8_t)(1u << (n)))
 #define BOARD_READ_(p, n) ((PIN##p & (uint8_t)(1u << (n))) != 0)
+
+/* Bit numbers alone, for masks in the bit-banged XY2-100 path. */
+#define BOARD_BIT_(p, n) (n)
+#define BOARD_BIT(pin) BOARD_BIT_(pin)
+#define BOARD_SPI_SCK_PIN_BIT BOARD_BIT(BOARD_SPI_SCK_PIN)
+#define BOARD_SPI_MOSI_PIN_BIT BOARD_BIT(BOARD_SPI_MOSI_PIN)
+#define BOARD_XY2_SYNC_PIN_BIT BOARD_BIT(BOARD_XY2_SYNC_PIN)
 
 #endif

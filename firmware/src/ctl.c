@@ -68,10 +68,12 @@ uint16_t ctl_clamp(const ctl *c, int32_t w)
 /* Put a (clamped) word on the outputs at once. */
 static void output_now(ctl *c, uint16_t w)
 {
-    if (c->set.output_xy2)
+    if (c->set.output_xy2) {
         hal_xy2_send(xy2_frame(w));
-    else
+        c->xy2_last = hal_now();
+    } else {
         hal_galvo_set_now(w);
+    }
     c->galvo = w;
 }
 
@@ -275,6 +277,7 @@ void ctl_handle_capture(ctl *c, const hal_capture *cap)
         strobed = 0;
         if (c->next_pending) {            /* XY2: the step goes out now, right after the edge */
             hal_xy2_send(xy2_frame(c->next_word));
+            c->xy2_last = hal_now();
             word = c->next_word;
             c->next_pending = 0;
             strobed = 1;
@@ -378,4 +381,8 @@ void ctl_poll(ctl *c)
     safety(c);
     if (c->line_mode)
         line_step(c);
+    if (c->set.output_xy2 && (uint32_t)(hal_now() - c->xy2_last) >= CTL_XY2_REFRESH_TICKS) {
+        hal_xy2_send(xy2_frame(c->galvo));
+        c->xy2_last = hal_now();
+    }
 }

@@ -37,7 +37,12 @@ typedef struct ctl {
     /* the word for the next VSYNC (armed in the 595s, or sent by XY2-100 when it is handled) */
     uint8_t next_pending;
     uint16_t next_word;
+    uint32_t xy2_last;         /* when the last XY2-100 frame went out */
 } ctl;
+
+/* XY2-100 receivers watch for a live link: the current frame is repeated this
+ * often when nothing changes (1 ms; ~40 us of CPU each). */
+#define CTL_XY2_REFRESH_TICKS (1u * HAL_TICKS_PER_MS)
 
 void ctl_init(ctl *c, uint8_t settings_ok, uint8_t watchdog_reset);
 void ctl_poll(ctl *c);

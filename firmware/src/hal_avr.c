@@ -109,11 +109,18 @@ ISR(INT0_vect)
 static void spi_config(uint8_t xy2)
 {
     spi_xy2 = xy2;
-    if (xy2) /* XY2-100: 2 MHz (F_CPU/8), data set up on the rising edge, sampled on the falling one */
-        SPCR = _BV(SPE) | _BV(MSTR) | _BV(CPHA) | _BV(SPR0);
-    else     /* 74HC595: 8 MHz, sampled on the rising SRCLK edge */
+    if (xy2) {
+        /* XY2-100 is bit-banged (hal_xy2_send): SPI off, SCK/MOSI/SYNC as GPIO */
+        SPCR = 0;
+        BOARD_CLR(BOARD_SPI_SCK_PIN);
+        BOARD_CLR(BOARD_SPI_MOSI_PIN);
+        BOARD_SET(BOARD_XY2_SYNC_PIN);
+        BOARD_OUTPUT(BOARD_XY2_SYNC_PIN);
+    } else {
+        /* 74HC595: 8 MHz SPI, sampled on the rising SRCLK edge (the SPI makes PB4 an input) */
         SPCR = _BV(SPE) | _BV(MSTR);
-    SPSR = _BV(SPI2X);
+        SPSR = _BV(SPI2X);
+    }
 }
 
 void hal_init(uint32_t baud, uint8_t vsync_rising)
@@ -124,8 +131,6 @@ void hal_init(uint32_t baud, uint8_t vsync_rising)
     BOARD_OUTPUT(BOARD_GALVO_LATCH_PIN);
     BOARD_OUTPUT(BOARD_SPI_MOSI_PIN);
     BOARD_OUTPUT(BOARD_SPI_SCK_PIN);
-    BOARD_SET(BOARD_XY2_SYNC_PIN);
-    BOARD_OUTPUT(BOARD_XY2_SYNC_PIN);
     BOARD_OUTPUT(BOARD_XY2_EN_PIN);
     BOARD_CLR(BOARD_GALVO_OE_N_PIN);
     BOARD_OUTPUT(BOARD_GALVO_OE_N_PIN);
@@ -235,8 +240,8 @@ static void spi_byte(uint8_t b)
 
 static void shift16(uint16_t w)
 {
-    if (spi_xy2)
-        spi_config(0);
+    if (spi_xy2)       /* only the 595 path shifts; ctl never calls it in XY2 mode */
+        return;
     spi_byte((uint8_t)(w >> 8));   /* ends up in the far 595 (bits 15..8) */
     spi_byte((uint8_t)w);
 }
@@ -273,22 +278,42 @@ void hal_output_select(uint8_t xy2)
     spi_config(xy2);
 }
 
+/* One toggle-register write per half bit, 4 cycles apart: 8 cycles = 0.5 us
+ * a bit = 2 MHz, exactly, whatever the compiler does around it. */
+#define XY2_HALF "out %[pin], r24\n\tld r24, X+\n\tnop\n\t"
+#define XY2_HALF5 XY2_HALF XY2_HALF XY2_HALF XY2_HALF XY2_HALF
+#define XY2_HALF40 XY2_HALF5 XY2_HALF5 XY2_HALF5 XY2_HALF5 XY2_HALF5 XY2_HALF5 XY2_HALF5 XY2_HALF5
+
 void hal_xy2_send(uint32_t f)
 {
-    /* 24 SPI clocks: 4 idle zeros, then the 20-bit frame; SYNC goes low
-     * for the frame's last bit (7 bit times = 56 cycles into the last byte). */
-    if (!spi_xy2)
-        spi_config(1);
-    spi_byte((uint8_t)(f >> 16));
-    spi_byte((uint8_t)(f >> 8));
+    /* XY2-100: 20 bits, MSB first; the clock rises with each new data bit and
+     * the receiver samples on the falling edge; SYNC is high for bits 1..19
+     * and low for bit 20, then high again. Writing 1s to PINB toggles only
+     * those PORTB bits, so an ISR changing another PORTB bit (INT0 cutting
+     * the laser) can never be undone by this sequence. */
+    const uint8_t sck = (uint8_t)(1u << BOARD_SPI_SCK_PIN_BIT), mosi = (uint8_t)(1u << BOARD_SPI_MOSI_PIN_BIT),
+                  sync = (uint8_t)(1u << BOARD_XY2_SYNC_PIN_BIT);
+    uint8_t tg[42];
+    uint8_t s = PORTB & (uint8_t)(sck | mosi | sync);
+    for (uint8_t k = 0; k < 40; k++) {
+        uint8_t bit = (uint8_t)(k >> 1);
+        uint8_t d = (uint8_t)(((f >> (19 - bit)) & 1u) ? mosi : 0);
+        if (bit < 19)
+            d |= sync;
+        if (!(k & 1))
+            d |= sck;
+        tg[k] = s ^ d;
+        s = d;
+    }
+    tg[40] = s ^ sync;   /* after bit 20: SYNC high, clock low, data low */
+    tg[41] = 0;
+    const uint8_t *p = tg;
     uint8_t sreg = SREG;
     cli();
-    SPDR = (uint8_t)f;
-    __builtin_avr_delay_cycles(52);
-    BOARD_CLR(BOARD_XY2_SYNC_PIN);
-    while (!(SPSR & _BV(SPIF)))
-        ;
-    BOARD_SET(BOARD_XY2_SYNC_PIN);
+    __asm__ __volatile__("ld r24, X+\n\t" XY2_HALF40 XY2_HALF
+                         : "+x"(p)
+                         : [pin] "I"(_SFR_IO_ADDR(PINB))
+                         : "r24", "memory");
     SREG = sreg;
 }
 

@@ -139,10 +139,10 @@ def part(ref, sym, xy, nets, value=None):
 
 # MCU: the signal names are board.h's (BOARD_<NAME>_PIN) so the test can compare
 part("U1", "ATmega328P-P", (100, 100), {
-    "1": "RESET", "2": "UART_RXD", "3": "UART_TXD", "4": "INTERLOCK", "5": "XY2_SYNC", "6": "XY2_EN",
+    "1": "RESET", "2": "UART_RXD", "3": "UART_TXD", "4": "INTERLOCK", "6": "XY2_EN",
     "7": "+5V", "8": "GND", "9": "XTAL1", "10": "XTAL2", "11": "GALVO_OE_N", "12": "LED_STATUS",
     "13": "LED_FAULT", "14": "VSYNC", "15": "LASER_EN", "16": "GALVO_LATCH", "17": "SPI_MOSI",
-    "18": "SPI_MISO", "19": "SPI_SCK", "20": "+5V", "21": "AREF", "22": "GND", "23": "LINE_AO",
+    "18": "XY2_SYNC", "19": "SPI_SCK", "20": "+5V", "21": "AREF", "22": "GND", "23": "LINE_AO",
     "24": "LINE_SI", "25": "LINE_CLK"})
 part("Y1", "Crystal", (60, 140), {"1": "XTAL1", "2": "XTAL2"})
 part("C1", "C", (50, 155), {"1": "XTAL1", "2": "GND"}, "22pF")
@@ -207,7 +207,7 @@ part("R3", "R", (40, 80), {"1": "+5V", "2": "INTERLOCK"}, "4.7k")
 # linear sensor, ISP, LEDs, power
 part("J8", "Conn_01x05", (150, 30), {"1": "+5V", "2": "GND", "3": "LINE_SI", "4": "LINE_CLK", "5": "LINE_AO"},
      "TSL1401 sensor")
-part("J9", "Conn_02x03", (150, 60), {"1": "SPI_MISO", "2": "+5V", "3": "SPI_SCK", "4": "SPI_MOSI",
+part("J9", "Conn_02x03", (150, 60), {"1": "XY2_SYNC", "2": "+5V", "3": "SPI_SCK", "4": "SPI_MOSI",
                                       "5": "RESET", "6": "GND"}, "ISP")
 part("R8", "R", (120, 140), {"1": "LED_STATUS", "2": "LED_STATUS_A"}, "1k")
 part("J10", "Conn_01x03", (130, 140), {"1": "LED_STATUS_A", "2": "LED_FAULT_A", "3": "GND"}, "Status LEDs")

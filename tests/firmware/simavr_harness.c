@@ -23,6 +23,7 @@
  * a second per scenario.
  */
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -132,6 +133,17 @@ static void laser_hook(struct avr_irq_t *irq, uint32_t v, void *param)
     laser_level = v;
 }
 
+/* XY2-100 lines: PB3 data, PB4 SYNC, PB5 clock (bit-banged in XY2 mode) */
+typedef struct xyev { uint64_t cycle; uint8_t line, v; } xyev;
+static xyev xy_log[MAXLOG * 4];
+static int n_xy;
+static void xy_hook(struct avr_irq_t *irq, uint32_t v, void *param)
+{
+    (void)irq;
+    int line = (int)(intptr_t)param;
+    if (n_xy < MAXLOG * 4)
+        xy_log[n_xy++] = (xyev){avr->cycle, (uint8_t)line, (uint8_t)(v != 0)};
+}
 static void sync_hook(struct avr_irq_t *irq, uint32_t v, void *param)
 {
     (void)irq; (void)param;
@@ -208,7 +220,7 @@ static void reset_state(void)
     inq_h = inq_t = 0;
     next_feed = last_host_byte = 0;
     host_seq = 1;
-    n_latch = n_laser = n_sync = n_spi = n_vs = 0;
+    n_latch = n_laser = n_sync = n_spi = n_vs = n_xy = 0;
     sr = 0;
     storage = 0;
     latch_level = laser_level = 0;
@@ -250,7 +262,9 @@ static void boot(const char *elf, uint32_t baud)
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_SPI_GETIRQ(0), SPI_IRQ_OUTPUT), spi_hook, NULL);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), 2), latch_hook, NULL);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), 1), laser_hook, NULL);
-    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('D'), 3), sync_hook, NULL);
+    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), 4), sync_hook, NULL);
+    for (int l = 0; l < 3; l++)
+        avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), 3 + l), xy_hook, (void *)(intptr_t)l);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('C'), 1), si_hook, NULL);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('C'), 2), clk_hook, NULL);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_OUT_TRIGGER), adc_trigger_hook, NULL);
@@ -713,46 +727,100 @@ static int scenario_line(const char *elf)
     return fails;
 }
 
+/* Decode the XY2-100 lines from the pin log starting at event `from`:
+ * group the events by cycle (one PINB write toggles several lines at once),
+ * and at each rising clock edge take data and SYNC. A frame is 20 rising
+ * edges 8 cycles apart with SYNC high for the first 19 and low for the 20th,
+ * then SYNC high again one bit later. Returns the number of frames; stores
+ * their 20-bit values; counts any clock edge outside a valid frame as stray. */
+static int xy2_decode(int from, uint32_t *frames, int max, int *stray, int *bad_timing)
+{
+    uint32_t lv[3] = {0, 1, 0};
+    int n = 0, bits = 0;
+    uint32_t acc = 0;
+    uint64_t last_rise = 0;
+    *stray = *bad_timing = 0;
+    for (int i = 0; i < from; i++)
+        lv[xy_log[i].line] = xy_log[i].v;
+    for (int i = from; i < n_xy;) {
+        uint64_t c = xy_log[i].cycle;
+        uint32_t old_clk = lv[2];
+        while (i < n_xy && xy_log[i].cycle == c) {
+            lv[xy_log[i].line] = xy_log[i].v;
+            i++;
+        }
+        if (!(lv[2] && !old_clk))
+            continue;
+        if (bits > 0 && c - last_rise != 8)
+            (*bad_timing)++;
+        last_rise = c;
+        acc = (acc << 1) | lv[0];
+        bits++;
+        if (bits < 20 && !lv[1]) {            /* SYNC low too early: not a frame */
+            *stray += bits;
+            bits = 0;
+            acc = 0;
+        } else if (bits == 20) {
+            if (lv[1])
+                *stray += 20;
+            else if (n < max)
+                frames[n++] = acc & 0xFFFFFu;
+            bits = 0;
+            acc = 0;
+        }
+    }
+    *stray += bits;
+    return n;
+}
+
 static int scenario_xy2(const char *elf)
 {
     boot_and_wait(elf, 1000000);
     uint8_t p[5] = {RACS_LINK_SET_OUTPUT, 1, 0, 0, 0};
     CHECK(ack_of(host(RACS_LINK_SET_SETTING, p, 5), 80) == RACS_OK, "XY2 output refused");
     int latches = n_latch;
-    uint16_t words[] = {0x1234, 0xFFFF, 0x0001, 0x8000};
+    uint16_t words[] = {0x1234, 0xFFFF, 0x0001, 0x8000, 0x5555};
+    static uint32_t fr[4096];
     for (size_t w = 0; w < sizeof words / sizeof *words; w++) {
-        int spi_from = n_spi, sync_from = n_sync;
+        int from = n_xy;
         racs_link_put16(p, words[w]);
         CHECK(ack_of(host(RACS_LINK_SET_POSITION, p, 2), 5) == RACS_OK, "SET_POSITION refused");
-        CHECK(n_spi - spi_from == 3, "%d SPI bytes for one XY2-100 frame", n_spi - spi_from);
-        if (n_spi - spi_from != 3)
-            continue;
-        uint32_t f = (spi_log[spi_from].v << 16) | (spi_log[spi_from + 1].v << 8) | spi_log[spi_from + 2].v;
-        CHECK(f == xy2_frame(words[w]), "frame %06x, want %06x", f, xy2_frame(words[w]));
-        CHECK(n_sync - sync_from == 2 && sync_log[sync_from].v == 0 && sync_log[sync_from + 1].v == 1,
-              "SYNC did not pulse low once");
-        if (getenv("HARNESS_DEBUG"))
-            printf("spi %llu %llu %llu sync %llu %llu\n", (unsigned long long)spi_log[spi_from].cycle,
-                   (unsigned long long)spi_log[spi_from + 1].cycle, (unsigned long long)spi_log[spi_from + 2].cycle,
-                   (unsigned long long)sync_log[sync_from].cycle, (unsigned long long)sync_log[sync_from + 1].cycle);
-        if (n_sync - sync_from == 2) {
-            /* simavr 1.6 reports each SPI byte when it completes and does not model
-             * the bit clock, so the firmware's SYNC timing is checked in cycles from
-             * the start of the last byte (= the second byte's completion + the few
-             * cycles to write SPDR): at 2 MHz bit 20 spans +56..+64 of that byte;
-             * SYNC must fall after bit 19's sampling edge (+52) and rise after the byte. */
-            int64_t lo_at = (int64_t)(sync_log[sync_from].cycle - spi_log[spi_from + 1].cycle);
-            CHECK(lo_at >= 52 && lo_at <= 66, "SYNC low at +%lld cycles after the last byte started",
-                  (long long)lo_at);
-            CHECK(sync_log[sync_from + 1].cycle >= spi_log[spi_from + 2].cycle,
-                  "SYNC high before the last byte completed");
-            if (w == 0)
-                printf("xy2: SYNC low %lld cycles after the last byte's start (incl. the SPDR write; "
-                       "bit 20 begins at +56), high after the byte\n", (long long)lo_at);
-        }
+        run_ms(3.2);                              /* the new frame and its 1 ms repeats */
+        int stray, bad;
+        int n = xy2_decode(from, fr, 4096, &stray, &bad);
+        CHECK(n >= 3, "%d XY2-100 frames in 3 ms after SET_POSITION (1 + ~3 repeats)", n);
+        CHECK(stray == 0 && bad == 0, "%d clock edges outside frames, %d bits not 8 cycles apart", stray, bad);
+        CHECK(n > 0 && fr[n - 1] == xy2_frame(words[w]), "frame %05x on the wire, want %05x",
+              n ? fr[n - 1] : 0, xy2_frame(words[w]));
     }
+    /* the SYNC pulse: low exactly during bit 20, i.e. 8 cycles */
+    int lows = 0, width_ok = 0;
+    for (int i = 1; i < n_sync; i++)
+        if (sync_log[i - 1].v == 0 && sync_log[i].v == 1) {
+            lows++;
+            width_ok += sync_log[i].cycle - sync_log[i - 1].cycle == 8;
+        }
+    CHECK(lows > 0 && width_ok == lows, "%d of %d SYNC pulses not 8 cycles (one bit) long", lows - width_ok, lows);
+    /* a scan in XY2 mode: one frame per step right after the VSYNC */
+    uint8_t sp[8];
+    racs_link_put16(sp, 30000); racs_link_put16(sp + 2, 100); racs_link_put16(sp + 4, 3); racs_link_put16(sp + 6, 1);
+    CHECK(ack_of(host(RACS_LINK_SCAN, sp, 8), 5) == RACS_OK, "SCAN refused");
+    int first = nmsg;
+    uint64_t t = avr->cycle + 2000;
+    for (int k = 0; k < 3; k++)
+        edge_at[n_edge++] = t + (uint64_t)k * 16000u;
+    run_until(edge_at[n_edge - 1] + 16000);
+    int k = 0;
+    for (int i = first; i < nmsg; i++)
+        if (msgs[i].type == RACS_LINK_FRAME) {
+            CHECK(racs_link_get16(msgs[i].p + 8) == 30000 + 100 * k, "XY2 scan frame %d word %u", k,
+                  racs_link_get16(msgs[i].p + 8));
+            k++;
+        }
+    CHECK(k == 3, "%d frame records in the XY2 scan", k);
     CHECK(n_latch == latches, "the 595 latch strobed in XY2-100 mode");
-    printf("xy2: %zu positions sent as 20-bit frames 001+data+even parity\n", sizeof words / sizeof *words);
+    printf("xy2: 5 positions as 20-bit frames (001 + data + even parity), 2 MHz (8 cycles a bit), "
+           "SYNC low for bit 20 only, repeated every 1 ms; 3-step scan on VSYNC\n");
     return fails;
 }
 

@@ -131,7 +131,7 @@ def test_signals_reach_their_parts(sheet):
         ("JP1", "COM"): "VSYNC", ("U6", "VSYNC"): "VSYNC_LM1881",
         ("SW1", "A"): "LASER_EN", ("J7", "Pin_1"): "INTERLOCK", ("R3", None): None,
         ("J8", "Pin_3"): "LINE_SI", ("J8", "Pin_4"): "LINE_CLK", ("J8", "Pin_5"): "LINE_AO",
-        ("J9", "Pin_1"): "SPI_MISO", ("J9", "Pin_3"): "SPI_SCK", ("J9", "Pin_4"): "SPI_MOSI",
+        ("J9", "Pin_1"): "XY2_SYNC", ("J9", "Pin_3"): "SPI_SCK", ("J9", "Pin_4"): "SPI_MOSI",
         ("J9", "Pin_5"): "RESET", ("Y1", "1"): "XTAL1", ("Y1", "2"): "XTAL2",
     }
     for (ref, pin), net in want.items():
