@@ -443,6 +443,11 @@ static int scenario_size(const char *elf)
     host(RACS_LINK_SCAN, p, 8);
     edge_at[0] = avr->cycle + 30000; edge_at[1] = edge_at[0] + 30000; n_edge = 2;
     run_ms(8);
+    uint8_t o[5] = {RACS_LINK_SET_OUTPUT, 1, 0, 0, 0};   /* the XY2-100 path too */
+    ack_of(host(RACS_LINK_SET_SETTING, o, 5), 80);
+    racs_link_put16(o, 12345);
+    host(RACS_LINK_SET_POSITION, o, 2);
+    run_ms(3);
     uint16_t low = heap;
     while (low <= ramend && avr->data[low] != 0xA5)   /* .noinit sits after .bss */
         low++;
