@@ -143,10 +143,27 @@ void hal_init(uint32_t baud, uint8_t vsync_rising)
     BOARD_SET(BOARD_LED_STATUS_PIN);
     spi_config(0);
 
-    /* UART, double speed: 115200 -> UBRR 16 (+2.1 %), 1 Mbaud -> UBRR 1 (exact) */
-    uint16_t ubrr = (uint16_t)((BOARD_F_CPU / 4u / baud - 1u) / 2u);
-    UBRR0 = ubrr;
-    UCSR0A = _BV(U2X0);
+    /* UART: normal or double speed, whichever is nearer the asked rate
+     * (normal on a tie: it samples each bit 16 times, not 8).
+     * 115200 -> U2X, UBRR 16 (+2.1 %); 1 Mbaud -> normal, UBRR 0 (exact). */
+    uint32_t d1 = (BOARD_F_CPU / 16u + baud / 2u) / baud, d2 = (BOARD_F_CPU / 8u + baud / 2u) / baud;
+    if (d1 < 1u)
+        d1 = 1u;
+    if (d2 < 1u)
+        d2 = 1u;
+    int32_t e1 = (int32_t)(BOARD_F_CPU / 16u / d1) - (int32_t)baud;
+    int32_t e2 = (int32_t)(BOARD_F_CPU / 8u / d2) - (int32_t)baud;
+    if (e1 < 0)
+        e1 = -e1;
+    if (e2 < 0)
+        e2 = -e2;
+    if (e1 <= e2) {
+        UBRR0 = (uint16_t)(d1 - 1u);
+        UCSR0A = 0;
+    } else {
+        UBRR0 = (uint16_t)(d2 - 1u);
+        UCSR0A = _BV(U2X0);
+    }
     UCSR0C = _BV(UCSZ01) | _BV(UCSZ00);
     UCSR0B = _BV(RXCIE0) | _BV(RXEN0) | _BV(TXEN0);
 

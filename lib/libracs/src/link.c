@@ -30,10 +30,13 @@ int racs_link_payload_len(int type)
 
 uint16_t racs_link_crc16(const uint8_t *data, size_t n, uint16_t crc)
 {
+    /* Byte-at-a-time form of the 0x1021 polynomial without a table (no
+     * flash/SRAM for one on the AVR, ~4x faster than the bit loop there):
+     * x = top byte ^ input, folded once, then the three shifted copies. */
     for (size_t i = 0; i < n; i++) {
-        crc ^= (uint16_t)((uint16_t)data[i] << 8);
-        for (int b = 0; b < 8; b++)
-            crc = (crc & 0x8000u) ? (uint16_t)((crc << 1) ^ 0x1021u) : (uint16_t)(crc << 1);
+        uint16_t x = (uint16_t)(((crc >> 8) ^ data[i]) & 0xFFu);
+        x ^= (uint16_t)(x >> 4);
+        crc = (uint16_t)((crc << 8) ^ (x << 12) ^ (x << 5) ^ x);
     }
     return crc;
 }
