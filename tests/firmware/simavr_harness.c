@@ -565,6 +565,18 @@ static int scenario_uart(const char *elf)
     s = host(RACS_LINK_GET_SETTING, p, 1);
     const msg *g = await(RACS_LINK_SETTING_REPLY, s, 20);
     CHECK(g && racs_link_get32(g->p + 1) == 50000, "GET_SETTING limit_hi wrong");
+    /* it survives a reset (EEPROM), with no settings fault this time */
+    avr_reset(avr);
+    racs_link_decoder_init(&dec);
+    int before_reset = nmsg;
+    run_ms(5);
+    avr_raise_irq(pin_ilk, 0);
+    CHECK(count_type(RACS_LINK_FAULT, before_reset) == 0, "a fault after a reset with valid settings");
+    p[0] = RACS_LINK_SET_LIMIT_HI;
+    s = host(RACS_LINK_GET_SETTING, p, 1);
+    g = await(RACS_LINK_SETTING_REPLY, s, 20);
+    CHECK(g && racs_link_get32(g->p + 1) == 50000, "limit_hi not kept across a reset");
+    CHECK(storage == 32768, "outputs %u after reset, want mid-scale 32768", storage);
     p[0] = RACS_LINK_SET_BAUD;
     racs_link_put32(p + 1, 5);
     CHECK(ack_of(host(RACS_LINK_SET_SETTING, p, 5), 80) == RACS_ERANGE, "baud 5 accepted");
@@ -580,7 +592,7 @@ static int scenario_uart(const char *elf)
                    msgs[i].p[0], (int8_t)msgs[i].p[1]);
     CHECK(rx_bad == 0, "%d corrupted frames from the firmware", rx_bad);
     printf("uart: hello/status/set/get round trips at 115200 baud, 5 corrupted frames NAKed with no "
-           "state change, resync after garbage\n");
+           "state change, resync after garbage, settings kept in EEPROM across a reset\n");
     return fails;
 }
 
