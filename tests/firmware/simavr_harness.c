@@ -735,6 +735,8 @@ static int scenario_line(const char *elf)
             CHECK(pos == r.pos_q6 && racs_link_get16(l->p + 12) == r.peak,
                   "stripe at %.2f: firmware %d/64 px (peak %u), host library %d/64 px (peak %u)",
                   centres[c], pos, racs_link_get16(l->p + 12), r.pos_q6, r.peak);
+            CHECK(pos / 64.0 - centres[c] < 0.5 && centres[c] - pos / 64.0 < 0.5,
+                  "stripe at %.2f found at %.3f px", centres[c], pos / 64.0);
             printf("line: stripe at %6.2f px -> firmware %7.3f px, host library %7.3f px\n",
                    centres[c], pos / 64.0, r.pos_q6 / 64.0);
         }
