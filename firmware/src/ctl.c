@@ -131,7 +131,7 @@ static void status_reply(ctl *c, uint8_t seq)
                      (c->line_mode ? RACS_LINK_ST_LINE_MODE : 0));
     racs_link_put16(p + 1, c->galvo);
     racs_link_put32(p + 3, c->frames);
-    racs_link_put16(p + 7, c->drops);
+    racs_link_put16(p + 7, (uint16_t)(c->drops + hal_vsync_dropped())); /* records not sent + edges not captured */
     racs_link_put16(p + 9, c->faults);
     racs_link_put16(p + 11, c->rx_errors);
     racs_link_put16(p + 13, c->lo);

@@ -10,6 +10,7 @@
  *   uart     protocol round trips, corrupted frames (NAK, no state change), garbage resync
  *   timeout  laser off after host silence, on interlock open; never on at power-up
  *   watchdog after a watchdog reset: laser off, FAULT WATCHDOG, no reset loop
+ *   drops    10,000 fps overload: every lost frame is counted, none silently
  *   limits   random command streams never drive the outputs past the soft limits
  *   line     line-sensor mode on synthetic stripes = the host library's result
  *   xy2      XY2-100 frames on SPI with SYNC low during the last bit
@@ -635,6 +636,43 @@ static int scenario_timeout(const char *elf)
     return fails;
 }
 
+/* Beyond what the link carries: frames are dropped, but every drop is counted
+ * (no silent loss, no reorder): edges = records received + drops. */
+static int scenario_drops(const char *elf)
+{
+    boot_and_wait(elf, 1000000);
+    int first = nmsg, n = 400;
+    uint64_t t = avr->cycle + 1000;
+    for (int k = 0; k < n; k++)
+        edge_at[k] = t + (uint64_t)k * 1600u;        /* 10,000 fps */
+    n_edge = n;
+    run_until(edge_at[n - 1] + 160000);              /* let the rings drain */
+    uint8_t s = host(RACS_LINK_STATUS, NULL, 0);
+    const msg *st = await(RACS_LINK_STATUS_REPLY, s, 10);
+    CHECK(st != NULL, "no STATUS");
+    int got = 0;
+    long last_idx = -1, last_drops = 0;
+    for (int i = first; i < nmsg; i++) {
+        if (msgs[i].type != RACS_LINK_FRAME)
+            continue;
+        long idx = (long)racs_link_get32(msgs[i].p), drops = racs_link_get16(msgs[i].p + 10);
+        CHECK(idx > last_idx, "frame index %ld after %ld: reordered", idx, last_idx);
+        CHECK(drops >= last_drops, "drop count went down");
+        CHECK(idx - got <= drops, "frame %ld: %ld frames missing before it but only %ld drops reported",
+              idx, idx - got, drops);
+        last_idx = idx;
+        last_drops = drops;
+        got++;
+    }
+    int drops = st ? racs_link_get16(st->p + 7) : -1;
+    uint32_t frames = st ? racs_link_get32(st->p + 3) : 0;
+    CHECK(got < n, "no frame dropped at 10,000 fps: the test does not overload the link");
+    CHECK(got + drops == n, "%d edges, %d records received, %d drops reported", n, got, drops);
+    printf("drops: 400 edges at 10,000 fps: %d records, %d drops reported, %u captures handled, none silent\n",
+           got, drops, frames);
+    return fails;
+}
+
 /* A watchdog reset: MCUSR.WDRF set as the hardware leaves it; the firmware
  * must keep the laser off and report FAULT WATCHDOG once. */
 static int scenario_watchdog(const char *elf)
@@ -889,6 +927,7 @@ int main(int argc, char **argv)
     else if (!strcmp(s, "timeout")) rc = scenario_timeout(elf);
     else if (!strcmp(s, "limits")) rc = scenario_limits(elf);
     else if (!strcmp(s, "watchdog")) rc = scenario_watchdog(elf);
+    else if (!strcmp(s, "drops")) rc = scenario_drops(elf);
     else if (!strcmp(s, "line")) rc = scenario_line(elf);
     else if (!strcmp(s, "xy2")) rc = scenario_xy2(elf);
     else if (!strcmp(s, "bench")) {
