@@ -105,12 +105,14 @@ static ev latch_log[MAXLOG], laser_log[MAXLOG], sync_log[MAXLOG], spi_log[MAXLOG
 static int n_latch, n_laser, n_sync, n_spi, n_vs;
 static uint32_t sr;
 static uint16_t storage;
+static int bytes_since_latch, latch_short;   /* strobes with fewer than 2 fresh bytes shifted */
 static uint32_t latch_level, laser_level;
 
 static void spi_hook(struct avr_irq_t *irq, uint32_t v, void *param)
 {
     (void)irq; (void)param;
     sr = (sr << 8) | (v & 0xFF);
+    bytes_since_latch++;
     if (n_spi < MAXLOG)
         spi_log[n_spi++] = (ev){avr->cycle, v & 0xFF};
 }
@@ -120,6 +122,9 @@ static void latch_hook(struct avr_irq_t *irq, uint32_t v, void *param)
     (void)irq; (void)param;
     if (v && !latch_level) {
         storage = (uint16_t)sr;            /* 74HC595 storage registers take the shift registers */
+        if (bytes_since_latch < 2)
+            latch_short++;                 /* half of the word would be stale */
+        bytes_since_latch = 0;
         if (n_latch < MAXLOG)
             latch_log[n_latch++] = (ev){avr->cycle, storage};
     }
@@ -224,6 +229,7 @@ static void reset_state(void)
     n_latch = n_laser = n_sync = n_spi = n_vs = n_xy = 0;
     sr = 0;
     storage = 0;
+    bytes_since_latch = latch_short = 0;
     latch_level = laser_level = 0;
     line_pixel = -1;
     line_clocks = line_readouts = line_bad_readouts = clocks_this = 0;
@@ -495,6 +501,7 @@ static int scenario_latch(const char *elf)
     /* the outputs: exactly the commanded sequence, each value once, no intermediate word */
     int nl = n_latch - first_latch;
     CHECK(nl == count, "%d strobes for %d scan positions", nl, count);
+    CHECK(latch_short == 0, "%d strobes with less than a whole new word shifted in", latch_short);
     uint64_t worst = 0;
     for (int i = 0; i < nl && i < count; i++) {
         CHECK(latch_log[first_latch + i].v == expected_scan_word(i, start, stepw, count),
