@@ -745,6 +745,7 @@ static int scenario_limits(const char *elf)
         if (fails > 5)
             break;
     }
+    CHECK(latch_short == 0, "%d strobes with less than a whole new word shifted in", latch_short);
     printf("limits: 250 random commands, %d strobes, every output word inside the soft limits in force\n", checked);
     return fails;
 }
