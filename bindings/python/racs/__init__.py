@@ -5,6 +5,7 @@ from .errors import RacsError, check, strerror
 from .peak_fixed import FixedPeak, peakfx_find
 from .peak import PeakFinder, Peaks, detector_name, synth_frame, synth_profile
 from . import peak
+from . import link
 
 
 def library_version() -> str:
@@ -14,4 +15,4 @@ def library_version() -> str:
 
 __all__ = ["__version__", "library_version", "RacsError", "check", "strerror",
            "FixedPeak", "peakfx_find",
-           "PeakFinder", "Peaks", "detector_name", "synth_frame", "synth_profile", "peak"]
+           "PeakFinder", "Peaks", "detector_name", "synth_frame", "synth_profile", "peak", "link"]

@@ -6,6 +6,7 @@
 #define RACS_RACS_H
 
 #include "racs/common.h"
+#include "racs/link.h"
 #include "racs/peak_fixed.h"
 #include "racs/peak.h"
 #include "racs/peak_synth.h"
