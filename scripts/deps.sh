@@ -21,7 +21,7 @@ APT_PACKAGES=(
   libpng-dev
 )
 # PyPI packages for the project-local virtualenv.
-PIP_PACKAGES=(numpy pytest)
+PIP_PACKAGES=(numpy pytest matplotlib)
 
 say() { [ "$QUIET" = 1 ] || echo "deps: $*"; }
 die() { echo "deps: $*" >&2; exit 1; }
