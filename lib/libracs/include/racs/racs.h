@@ -6,5 +6,10 @@
 #define RACS_RACS_H
 
 #include "racs/common.h"
+#include "racs/camera.h"
+#include "racs/triangulate.h"
+#include "racs/resolution.h"
+#include "racs/calib.h"
+#include "racs/grid.h"
 
 #endif /* RACS_RACS_H */
