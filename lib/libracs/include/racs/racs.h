@@ -11,5 +11,7 @@
 #include "racs/resolution.h"
 #include "racs/calib.h"
 #include "racs/grid.h"
+#include "racs/gridio.h"
+#include "racs/plyio.h"
 
 #endif /* RACS_RACS_H */
