@@ -115,14 +115,17 @@ int racs_calib_sga(double g, double alpha, double beta, double dh, double out[6]
     if (!out) return RACS_EINVAL;
     if (!isfinite(g) || !isfinite(alpha) || !isfinite(beta) || !isfinite(dh))
         return RACS_ENONFINITE;
-    if (!(g > 0.0) || !(dh > 0.0) || !(alpha > 0.0) || !(beta < HALF_PI)) return RACS_ERANGE;
-    if (!(beta - alpha > 1e-6)) return beta > alpha ? RACS_EDEGENERATE : RACS_ERANGE;
-    double l = g / sin(alpha);                               /* 3-6 */
-    double x = l * sin(beta - alpha) / sin(beta);            /* 3-11: sin(pi - beta) = sin beta */
-    double rl = dh * cos(beta) / sin(beta - alpha);          /* 3-9: sin(pi/2 - beta) = cos beta */
+    if (!(g > 0.0) || !(dh > 0.0) || !(alpha > 0.0 && alpha < HALF_PI) ||
+        !(beta > 0.0 && beta < HALF_PI))
+        return RACS_ERANGE;
+    double gap = fabs(beta - alpha);
+    if (!(gap > 1e-6)) return RACS_EDEGENERATE; /* one beam: 3-13, not solvable */
+    double l = g / sin(alpha);                  /* 3-6 */
+    double x = l * sin(gap) / sin(beta);        /* 3-11: sin(pi - beta) = sin beta */
+    double rl = dh * cos(beta) / sin(gap);      /* 3-9: sin(pi/2 - beta) = cos beta */
     double r = rl - l;
     if (!(r > 0.0)) return RACS_EDEGENERATE;
-    double z = r * sin(alpha), b_axis = r * cos(alpha);      /* 3-7 with 3-8 */
+    double z = r * sin(alpha), b_axis = r * cos(alpha); /* 3-7 with 3-8 */
     out[0] = l;
     out[1] = x;
     out[2] = r;

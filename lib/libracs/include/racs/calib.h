@@ -44,10 +44,13 @@ RACS_API int racs_calib_nga_baseline(double f, double alpha, const double *u, co
 RACS_API int racs_calib_nga_stepblock(double f, double alpha, const double *u, const double *dz,
                                       size_t n, double *b, double *z0, double *rms);
 
-/* SGA, eqs. 3-6 to 3-11: given g (front node to mounting centre), the two
- * scanner angles alpha < beta (radians from the baseline) and the block
- * height dh, out[0..5] = l, x, r, z, b_axis (= z cot alpha, eq. 3-7) and
- * b (= b_axis - l cos alpha). ERANGE unless 0 < alpha < beta < pi/2. */
+/* SGA, eqs. 3-6 to 3-11: given g (front node to mounting centre, measured
+ * normal to the nodal plane), the scanner angle alpha of the beam that meets
+ * the ground spot P and beta of the beam that meets the top of a block of
+ * height dh standing on P (radians from the baseline; the law of sines uses
+ * |beta - alpha|), out[0..5] = l, x, r, z, b_axis (= z cot alpha, eq. 3-7)
+ * and b (= b_axis - l cos alpha). ERANGE unless both angles lie in
+ * (0, pi/2); EDEGENERATE when they coincide (eq. 3-13's single-angle case). */
 RACS_API int racs_calib_sga(double g, double alpha, double beta, double dh, double out[6]);
 
 /* SGA focal length from the image coordinate u of a point at depth z lit at
