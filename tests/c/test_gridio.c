@@ -1,0 +1,237 @@
+/* Files: 16-bit PNG + sidecar, .npy and PLY round trips, and bad files. */
+#include "racs_test.h"
+#include "racs/gridio.h"
+#include "racs/plyio.h"
+#include "os/zinflate.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+static char dir[256];
+
+static const char *tmp(const char *name)
+{
+    static char buf[4][512];
+    static int k;
+    k = (k + 1) % 4;
+    snprintf(buf[k], sizeof buf[k], "%s/%s", dir, name);
+    return buf[k];
+}
+
+static void setup(void)
+{
+    snprintf(dir, sizeof dir, "/tmp/racs_gridio_%d", (int)getpid());
+    char cmd[300];
+    snprintf(cmd, sizeof cmd, "mkdir -p %s", dir);
+    ck_assert_int_eq(system(cmd), 0);
+}
+
+static void teardown(void)
+{
+    char cmd[300];
+    snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+    if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", dir);
+}
+
+START_TEST(test_png_round_trip)
+{
+    enum { NX = 37, NY = 23 };
+    double z[NX * NY], back[NX * NY], meta[5];
+    for (int i = 0; i < NX * NY; i++) z[i] = i % 11 == 0 ? NAN : 100.0 + 0.37 * (i % 97);
+    const char *p = tmp("g.png");
+    ck_assert_int_eq(racs_gridio_write_png(p, z, NX, NY, -10.5, 3.25, 1.0, 0.01, 50.0), RACS_OK);
+    int w, h;
+    ck_assert_int_eq(racs_gridio_png_size(p, &w, &h), RACS_OK);
+    ck_assert_int_eq(w, NX);
+    ck_assert_int_eq(h, NY);
+    ck_assert_int_eq(racs_gridio_read_png(p, back, NX, NY, meta), RACS_OK);
+    ck_assert_double_eq(meta[0], -10.5);
+    ck_assert_double_eq(meta[1], 3.25);
+    ck_assert_double_eq(meta[3], 0.01);
+    for (int i = 0; i < NX * NY; i++) {
+        if (isnan(z[i])) ck_assert(isnan(back[i]));
+        else ck_assert(fabs(back[i] - z[i]) <= 0.005 + 1e-9);
+    }
+    uint16_t raw[NX * NY];
+    ck_assert_int_eq(racs_gridio_read_png_raw(p, raw, NX, NY), RACS_OK);
+    ck_assert_int_eq(raw[0], 0);
+    ck_assert_int_eq(raw[1], (int)floor((z[1] - 50.0) / 0.01 + 0.5) + 1);
+    ck_assert_int_eq(racs_gridio_read_png(p, back, NX + 1, NY, meta), RACS_ESIZE);
+}
+END_TEST
+
+START_TEST(test_png_errors)
+{
+    double z[4] = {0, 1, 2, 1000}, back[4], meta[5];
+    const char *p = tmp("e.png");
+    /* 1000 mm does not fit 16 bits at 0.01 mm: rejected, nothing written */
+    ck_assert_int_eq(racs_gridio_write_png(p, z, 2, 2, 0, 0, 1, 0.01, 0), RACS_ERANGE);
+    ck_assert_int_eq(access(p, F_OK), -1);
+    ck_assert_int_eq(racs_gridio_write_png(p, z, 2, 2, 0, 0, 1, 0.1, 0), RACS_OK);
+    /* flip a byte inside IDAT: CRC error */
+    FILE *f = fopen(p, "r+b");
+    fseek(f, -20, SEEK_END);
+    int c = fgetc(f);
+    fseek(f, -20, SEEK_END);
+    fputc(c ^ 0x55, f);
+    fclose(f);
+    ck_assert_int_eq(racs_gridio_read_png(p, back, 2, 2, meta), RACS_ECRC);
+    ck_assert_int_eq(racs_gridio_read_png(tmp("none.png"), back, 2, 2, meta), RACS_EIO);
+    /* a PNG without its sidecar */
+    ck_assert_int_eq(racs_gridio_write_png(tmp("s.png"), z, 2, 2, 0, 0, 1, 0.1, 0), RACS_OK);
+    ck_assert_int_eq(unlink(tmp("s.png.json")), 0);
+    back[0] = 42;
+    ck_assert_int_eq(racs_gridio_read_png(tmp("s.png"), back, 2, 2, meta), RACS_EIO);
+    ck_assert_double_eq(back[0], 42); /* lost nothing */
+    f = fopen(tmp("junk.png"), "wb");
+    fputs("not a png at all", f);
+    fclose(f);
+    ck_assert_int_eq(racs_gridio_png_size(tmp("junk.png"), (int[]){0}, (int[]){0}), RACS_EFORMAT);
+}
+END_TEST
+
+START_TEST(test_inflate_fixed_huffman)
+{
+    /* zlib.compress(b'hello hello hello hello, RACS!', 9): a fixed-Huffman block */
+    static const uint8_t s[] = {120, 218, 203, 72,  205, 201, 201, 87,  200, 64,  39,  117,
+                                20,  130, 28,  157, 131, 21,  1,   170, 252, 10,  71};
+    uint8_t out[64];
+    long n = racs_z_inflate(s, sizeof s, out, sizeof out);
+    ck_assert_int_eq(n, 30);
+    ck_assert(memcmp(out, "hello hello hello hello, RACS!", 30) == 0);
+    ck_assert_int_eq(racs_z_inflate(s, sizeof s, out, 10), -1); /* overflow */
+    uint8_t bad[sizeof s];
+    memcpy(bad, s, sizeof s);
+    bad[sizeof s - 1] ^= 1; /* Adler-32 */
+    ck_assert_int_eq(racs_z_inflate(bad, sizeof bad, out, sizeof out), -1);
+}
+END_TEST
+
+START_TEST(test_npy_round_trip)
+{
+    double a[6] = {1.5, NAN, -3, 4e10, 5, 6}, b[6];
+    const char *p = tmp("a.npy");
+    ck_assert_int_eq(racs_gridio_write_npy_grid(p, a, 3, 2, 0.5, 0.5, 1.0), RACS_OK);
+    int r, c, nx, ny;
+    ck_assert_int_eq(racs_gridio_npy_shape(p, &r, &c), RACS_OK);
+    ck_assert_int_eq(r, 2);
+    ck_assert_int_eq(c, 3);
+    ck_assert_int_eq(racs_gridio_read_npy(p, b, 2, 3), RACS_OK);
+    ck_assert(isnan(b[1]));
+    ck_assert_double_eq(b[3], 4e10);
+    ck_assert_int_eq(racs_gridio_read_npy(p, b, 3, 2), RACS_ESIZE);
+    double meta[5];
+    ck_assert_int_eq(racs_gridio_read_sidecar(tmp("a.npy.json"), &nx, &ny, meta), RACS_OK);
+    ck_assert_int_eq(nx, 3);
+    ck_assert_double_eq(meta[2], 1.0);
+    FILE *f = fopen(tmp("bad.npy"), "wb");
+    static const char hdr[] = "\x93NUMPY\x01\x00\x21\x00{'descr': '<i4', 'shape': (2,)} \n\0\0\0\0\0\0\0\0";
+    fwrite(hdr, 1, sizeof hdr - 1, f); /* embedded NULs: not fputs */
+    fclose(f);
+    ck_assert_int_eq(racs_gridio_npy_shape(tmp("bad.npy"), &r, &c), RACS_ENOTSUP);
+}
+END_TEST
+
+START_TEST(test_ply_round_trip_binary_ascii)
+{
+    enum { N = 100 };
+    double p[N * 4], q[N * 3];
+    uint8_t v[N];
+    for (int i = 0; i < N; i++) {
+        p[4 * i] = i * 0.5;
+        p[4 * i + 1] = -i;
+        p[4 * i + 2] = 250.0 + i * 0.001;
+        p[4 * i + 3] = 99; /* stride 4 */
+        v[i] = i % 5 != 0;
+    }
+    p[4 * 3 + 1] = NAN; /* never written */
+    for (int fmt = 0; fmt < 2; fmt++)
+        for (int dbl = 0; dbl < 2; dbl++) {
+            const char *path = tmp("c.ply");
+            ck_assert_int_eq(racs_ply_write(path, p, 4, N, v, fmt, dbl), N - 20 - 1);
+            size_t n;
+            ck_assert_int_eq(racs_ply_count(path, &n), RACS_OK);
+            ck_assert_int_eq(n, N - 21);
+            ck_assert_int_eq(racs_ply_read(path, q, 3, 5, &n), RACS_ENOSPACE);
+            ck_assert_int_eq(racs_ply_read(path, q, 3, N, &n), RACS_OK);
+            int k = 0;
+            for (int i = 0; i < N; i++) {
+                if (!v[i] || i == 3) continue;
+                double tol = dbl ? 0.0 : 1e-4;
+                ck_assert(fabs(q[3 * k] - p[4 * i]) <= tol);
+                ck_assert(fabs(q[3 * k + 2] - p[4 * i + 2]) <= tol * 3);
+                k++;
+            }
+        }
+}
+END_TEST
+
+START_TEST(test_ply_reads_foreign_layouts)
+{
+    /* big-endian, extra properties (normals, colours) and a face element */
+    const char *path = tmp("f.ply");
+    FILE *f = fopen(path, "wb");
+    fputs("ply\nformat binary_big_endian 1.0\ncomment from elsewhere\nelement vertex 2\n"
+          "property float nx\nproperty double x\nproperty double y\nproperty float z\n"
+          "property uchar red\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n", f);
+    double xs[2] = {1.25, -7.5}, ys[2] = {2.5, 8.0};
+    float zs[2] = {3.0f, 9.5f};
+    for (int i = 0; i < 2; i++) {
+        uint8_t b[8];
+        float nx = 0.5f;
+        uint32_t u;
+        memcpy(&u, &nx, 4);
+        for (int k = 0; k < 4; k++) b[k] = (uint8_t)(u >> (24 - 8 * k));
+        fwrite(b, 1, 4, f);
+        uint64_t d;
+        memcpy(&d, &xs[i], 8);
+        for (int k = 0; k < 8; k++) b[k] = (uint8_t)(d >> (56 - 8 * k));
+        fwrite(b, 1, 8, f);
+        memcpy(&d, &ys[i], 8);
+        for (int k = 0; k < 8; k++) b[k] = (uint8_t)(d >> (56 - 8 * k));
+        fwrite(b, 1, 8, f);
+        memcpy(&u, &zs[i], 4);
+        for (int k = 0; k < 4; k++) b[k] = (uint8_t)(u >> (24 - 8 * k));
+        fwrite(b, 1, 4, f);
+        fputc(200, f);
+    }
+    fputc(3, f);
+    fclose(f);
+    double q[6];
+    size_t n;
+    ck_assert_int_eq(racs_ply_read(path, q, 3, 2, &n), RACS_OK);
+    ck_assert_int_eq(n, 2);
+    ck_assert_double_eq(q[0], 1.25);
+    ck_assert_double_eq(q[4], 8.0);
+    ck_assert_double_eq(q[5], 9.5);
+    /* truncated data */
+    f = fopen(path, "wb");
+    fputs("ply\nformat binary_little_endian 1.0\nelement vertex 5\nproperty float x\n"
+          "property float y\nproperty float z\nend_header\n\x01\x02", f);
+    fclose(f);
+    ck_assert_int_eq(racs_ply_read(path, q, 3, 5, &n), RACS_EFORMAT);
+    f = fopen(path, "wb");
+    fputs("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\n1\n", f);
+    fclose(f);
+    ck_assert_int_eq(racs_ply_read(path, q, 3, 5, &n), RACS_EFORMAT); /* no y, z */
+    ck_assert_int_eq(racs_ply_read(tmp("nothing.ply"), q, 3, 5, &n), RACS_EIO);
+}
+END_TEST
+
+int main(void)
+{
+    Suite *s = suite_create("gridio");
+    TCase *tc = tcase_create("core");
+    tcase_add_checked_fixture(tc, setup, teardown);
+    tcase_add_test(tc, test_png_round_trip);
+    tcase_add_test(tc, test_png_errors);
+    tcase_add_test(tc, test_inflate_fixed_huffman);
+    tcase_add_test(tc, test_npy_round_trip);
+    tcase_add_test(tc, test_ply_round_trip_binary_ascii);
+    tcase_add_test(tc, test_ply_reads_foreign_layouts);
+    suite_add_tcase(s, tc);
+    return racs_test_run(s);
+}
