@@ -6,6 +6,9 @@
 #define RACS_RACS_H
 
 #include "racs/common.h"
+#include "racs/peak_fixed.h"
+#include "racs/peak.h"
+#include "racs/peak_synth.h"
 #include "racs/camera.h"
 #include "racs/triangulate.h"
 #include "racs/resolution.h"
