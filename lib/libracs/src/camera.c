@@ -178,13 +178,6 @@ void racs_cam_apply_map(const racs_camera *c, double u, double v, double *uc, do
     *vc = v + ev;
 }
 
-void racs_cam_pixel_to_distorted(const racs_camera *c, double u, double v, double *xd, double *yd)
-{
-    if (c->has_map) racs_cam_apply_map(c, u, v, &u, &v);
-    *xd = (u - c->cfg.cx) / c->cfg.fx;
-    *yd = (v - c->cfg.cy) / c->cfg.fy;
-}
-
 void racs_camera_distort_normalized(const racs_camera *cam, double x, double y, double *xd,
                                     double *yd)
 {

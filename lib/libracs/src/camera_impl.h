@@ -32,8 +32,15 @@ static inline void racs_cam_distort_jac(const double *k, double x, double y, dou
 /* Error-map correction of a measured pixel (adds E). */
 void racs_cam_apply_map(const racs_camera *c, double u, double v, double *uc, double *vc);
 
-/* Measured pixel -> normalised distorted coordinates (map applied). */
-void racs_cam_pixel_to_distorted(const racs_camera *c, double u, double v, double *xd, double *yd);
+/* Measured pixel -> normalised distorted coordinates (map applied); inline
+ * because the ray-plane fast path calls it for every point. */
+static inline void racs_cam_pixel_to_distorted(const racs_camera *c, double u, double v,
+                                               double *xd, double *yd)
+{
+    if (c->has_map) racs_cam_apply_map(c, u, v, &u, &v);
+    *xd = (u - c->cfg.cx) / c->cfg.fx;
+    *yd = (v - c->cfg.cy) / c->cfg.fy;
+}
 
 /* One undistortion by Newton from a start point; 1 on success. */
 int racs_cam_newton(const racs_camera *c, double xd, double yd, double x, double y, int iters,

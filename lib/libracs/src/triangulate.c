@@ -360,6 +360,7 @@ struct racs_rayplane {
     int refine;
     int lnu, lnv;           /* table nodes */
     double u_lo, v_lo, step, inv_step;
+    double ifx, ify, cx, cy;  /* 1/f and the principal point: no division per point */
     double *lut;            /* 2 doubles per node: undistorted x, y (NaN where undefined) */
 };
 
@@ -390,6 +391,10 @@ int racs_rayplane_create(const racs_camera *cam, const racs_rayplane_config *cfg
         for (size_t i = 0; i < m; i++) rp->cam.map[i] = cam->map[i];
     }
     rp->refine = cfg->refine_iters;
+    rp->ifx = 1.0 / cam->cfg.fx;
+    rp->ify = 1.0 / cam->cfg.fy;
+    rp->cx = cam->cfg.cx;
+    rp->cy = cam->cfg.cy;
     if (cfg->lut_step_px > 0) {
         double st = cfg->lut_step_px;
         rp->step = st;
@@ -434,39 +439,6 @@ void racs_rayplane_destroy(racs_rayplane *rp)
     free(rp);
 }
 
-/* Pixel -> normalised undistorted coordinates; 1 when valid. */
-static inline int rp_undistort(const racs_rayplane *rp, double u, double v, double *xo, double *yo)
-{
-    const racs_camera *c = &rp->cam;
-    double xd, yd;
-    if (rp->lut) {
-        double fu = (u - rp->u_lo) * rp->inv_step, fv = (v - rp->v_lo) * rp->inv_step;
-        if (fu >= 0.0 && fv >= 0.0 && fu < rp->lnu - 1 && fv < rp->lnv - 1) {
-            int i = (int)fu, j = (int)fv;
-            double a = fu - i, b = fv - j;
-            const double *q = rp->lut + 2 * ((size_t)j * rp->lnu + i);
-            const double *q2 = q + 2 * rp->lnu;
-            double x = (1 - b) * ((1 - a) * q[0] + a * q[2]) + b * ((1 - a) * q2[0] + a * q2[2]);
-            double y = (1 - b) * ((1 - a) * q[1] + a * q[3]) + b * ((1 - a) * q2[1] + a * q2[3]);
-            racs_cam_pixel_to_distorted(c, u, v, &xd, &yd);
-            for (int it = 0; it < rp->refine; it++) {
-                double fx, fy, j00, j01, j11;
-                racs_cam_distort_jac(c->cfg.dist, x, y, &fx, &fy, &j00, &j01, &j11);
-                double rx = xd - fx, ry = yd - fy;
-                double idet = 1.0 / (j00 * j11 - j01 * j01);
-                x += (j11 * rx - j01 * ry) * idet;
-                y += (j00 * ry - j01 * rx) * idet;
-            }
-            *xo = x;
-            *yo = y;
-            return isfinite(x) && isfinite(y) && x * x + y * y < c->r2_max;
-        }
-    }
-    if (!isfinite(u) || !isfinite(v)) return 0;
-    racs_cam_pixel_to_distorted(c, u, v, &xd, &yd);
-    return racs_cam_newton(c, xd, yd, xd, yd, c->cfg.undistort_max_iter, xo, yo);
-}
-
 static int rp_args(const racs_rayplane *rp, const double *plane, const double *offset)
 {
     if (!rp || !plane) return RACS_EINVAL;
@@ -474,6 +446,110 @@ static int rp_args(const racs_rayplane *rp, const double *plane, const double *o
     if (rc) return rc;
     if (offset && !finite3(offset)) return RACS_ENONFINITE;
     return RACS_OK;
+}
+
+/* The batch kernel. Points are handled in blocks: a scalar pass gathers the
+ * pixels and the table start points (the only data-dependent loads), then a
+ * branch-free pass over contiguous block arrays does the Newton step and the
+ * intersection, which the compiler can vectorise; a last pass scatters to the
+ * caller's strided output. Pixels outside the table (or with the error map
+ * switched on) take the exact path in the first pass. */
+enum { RP_BLOCK = 64 };
+
+static long rp_kernel(const racs_rayplane *rp, const double *pl, const double *a, size_t sa,
+                      const double *b, size_t sb, double bstart, double bstep, int swap,
+                      size_t n, const double *off, double *xyz, size_t xyz_stride, uint8_t *valid)
+{
+    const racs_camera *c = &rp->cam;
+    const double *k = c->cfg.dist;
+    const double k1 = k[0], k2 = k[1], p1 = k[2], p2 = k[3], k3 = k[4];
+    const double n0 = pl[0], n1 = pl[1], n2 = pl[2], dd = pl[3];
+    const double nn2 = n0 * n0 + n1 * n1 + n2 * n2, r2max = c->r2_max;
+    const int fast = rp->lut != NULL && !c->has_map;
+    long nv = 0;
+    for (size_t base = 0; base < n; base += RP_BLOCK) {
+        size_t m = n - base < RP_BLOCK ? n - base : RP_BLOCK;
+        double X[RP_BLOCK], Y[RP_BLOCK], XD[RP_BLOCK], YD[RP_BLOCK];
+        double OX[RP_BLOCK], OY[RP_BLOCK], OZ[RP_BLOCK];
+        double EX[RP_BLOCK], EY[RP_BLOCK];
+        unsigned char done[RP_BLOCK]; /* finished on the exact path */
+        double OK[RP_BLOCK];
+        for (size_t i = 0; i < m; i++) { /* gather */
+            size_t j = base + i;
+            double s0 = a[j * sa], s1 = b ? b[j * sb] : bstart + (double)j * bstep;
+            double u = swap ? s1 : s0, v = swap ? s0 : s1;
+            double fu = (u - rp->u_lo) * rp->inv_step, fv = (v - rp->v_lo) * rp->inv_step;
+            done[i] = 0;
+            if (fast && fu >= 0.0 && fv >= 0.0 && fu < rp->lnu - 1 && fv < rp->lnv - 1) {
+                int ii = (int)fu, jj = (int)fv;
+                double wa = fu - ii, wb = fv - jj;
+                const double *q = rp->lut + 2 * ((size_t)jj * rp->lnu + ii);
+                const double *q2 = q + 2 * rp->lnu;
+                X[i] = (1 - wb) * ((1 - wa) * q[0] + wa * q[2]) + wb * ((1 - wa) * q2[0] + wa * q2[2]);
+                Y[i] = (1 - wb) * ((1 - wa) * q[1] + wa * q[3]) + wb * ((1 - wa) * q2[1] + wa * q2[3]);
+                XD[i] = (u - rp->cx) * rp->ifx;
+                YD[i] = (v - rp->cy) * rp->ify;
+            } else { /* exact path */
+                double x = 0.0, y = 0.0, xd, yd;
+                int good = isfinite(u) && isfinite(v);
+                if (good) {
+                    racs_cam_pixel_to_distorted(c, u, v, &xd, &yd);
+                    good = racs_cam_newton(c, xd, yd, xd, yd, c->cfg.undistort_max_iter, &x, &y);
+                }
+                EX[i] = good ? x : NAN; /* finished here; the passes below compute garbage */
+                EY[i] = good ? y : NAN; /* for this slot, replaced in the scatter */
+                X[i] = Y[i] = XD[i] = YD[i] = 0.0;
+                done[i] = 1;
+            }
+        }
+        for (size_t i = m; i < RP_BLOCK; i++) { /* pad: the passes below run a fixed length */
+            X[i] = Y[i] = XD[i] = YD[i] = 0.0;
+            done[i] = 1;
+        }
+        for (int it = 0; it < rp->refine; it++)
+            for (int i = 0; i < RP_BLOCK; i++) { /* Newton steps, branch-free */
+                double x = X[i], y = Y[i];
+                double x2 = x * x, y2 = y * y, xy = x * y, r2 = x2 + y2;
+                double rad = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
+                double dr = k1 + r2 * (2.0 * k2 + 3.0 * k3 * r2);
+                double fx = x * rad + 2.0 * p1 * xy + p2 * (r2 + 2.0 * x2);
+                double fy = y * rad + p1 * (r2 + 2.0 * y2) + 2.0 * p2 * xy;
+                double j00 = rad + 2.0 * x2 * dr + 2.0 * p1 * y + 6.0 * p2 * x;
+                double j01 = 2.0 * xy * dr + 2.0 * p1 * x + 2.0 * p2 * y;
+                double j11 = rad + 2.0 * y2 * dr + 6.0 * p1 * y + 2.0 * p2 * x;
+                double rx = XD[i] - fx, ry = YD[i] - fy;
+                double idet = 1.0 / (j00 * j11 - j01 * j01);
+                double nx = x + (j11 * rx - j01 * ry) * idet, ny = y + (j00 * ry - j01 * rx) * idet;
+                X[i] = nx;
+                Y[i] = ny;
+            }
+        for (int i = 0; i < RP_BLOCK; i++) { /* intersection, branch-free */
+            double x = X[i], y = Y[i];
+            double den = n0 * x + n1 * y + n2, s = dd / den;
+            OX[i] = s * x + off[0];
+            OY[i] = s * y + off[1];
+            OZ[i] = s + off[2];
+            int g = (den * den > 1e-18 * nn2 * (x * x + y * y + 1.0)) & (s > 0.0) &
+                    (x * x + y * y < r2max);
+            OK[i] = g ? 1.0 : 0.0;
+        }
+        for (size_t i = 0; i < m; i++) { /* scatter */
+            double *o = xyz + (base + i) * xyz_stride;
+            if (done[i]) {
+                int g = ray_plane(pl, nn2, EX[i], EY[i], off, o);
+                if (valid) valid[base + i] = (uint8_t)g;
+                nv += g;
+                continue;
+            }
+            int g = OK[i] != 0.0 && isfinite(OX[i]) && isfinite(OY[i]) && isfinite(OZ[i]);
+            o[0] = g ? OX[i] : NAN;
+            o[1] = g ? OY[i] : NAN;
+            o[2] = g ? OZ[i] : NAN;
+            if (valid) valid[base + i] = (uint8_t)g;
+            nv += g;
+        }
+    }
+    return nv;
 }
 
 long racs_rayplane_points(const racs_rayplane *rp, const double plane[4], const double *uv,
@@ -484,20 +560,8 @@ long racs_rayplane_points(const racs_rayplane *rp, const double plane[4], const 
     if (rc) return rc;
     if (n && (!uv || !xyz)) return RACS_EINVAL;
     if (uv_stride < 2 || xyz_stride < 3) return RACS_ESIZE;
-    const double *off = offset ? offset : zero3;
-    double pl[4] = {plane[0], plane[1], plane[2], plane[3]};
-    double nn2 = pl[0] * pl[0] + pl[1] * pl[1] + pl[2] * pl[2];
-    long nv = 0;
-    for (size_t i = 0; i < n; i++) {
-        const double *a = uv + i * uv_stride;
-        double *o = xyz + i * xyz_stride;
-        double x, y;
-        int ok = rp_undistort(rp, a[0], a[1], &x, &y) && ray_plane(pl, nn2, x, y, off, o);
-        if (!ok) o[0] = o[1] = o[2] = NAN;
-        if (valid) valid[i] = (uint8_t)ok;
-        nv += ok;
-    }
-    return nv;
+    return rp_kernel(rp, plane, uv, uv_stride, uv + 1, uv_stride, 0.0, 0.0, 0, n,
+                     offset ? offset : zero3, xyz, xyz_stride, valid);
 }
 
 long racs_rayplane_profile(const racs_rayplane *rp, const double plane[4], const double *pos,
@@ -510,19 +574,6 @@ long racs_rayplane_profile(const racs_rayplane *rp, const double plane[4], const
     if (axis != RACS_PROFILE_ROWS && axis != RACS_PROFILE_COLS) return RACS_EINVAL;
     if (pos_stride < 1 || xyz_stride < 3) return RACS_ESIZE;
     if (!isfinite(start) || !isfinite(step)) return RACS_ENONFINITE;
-    const double *off = offset ? offset : zero3;
-    double pl[4] = {plane[0], plane[1], plane[2], plane[3]};
-    double nn2 = pl[0] * pl[0] + pl[1] * pl[1] + pl[2] * pl[2];
-    long nv = 0;
-    for (size_t i = 0; i < n; i++) {
-        double s = pos[i * pos_stride], t = start + (double)i * step;
-        double u = axis == RACS_PROFILE_ROWS ? s : t, v = axis == RACS_PROFILE_ROWS ? t : s;
-        double *o = xyz + i * xyz_stride;
-        double x, y;
-        int ok = rp_undistort(rp, u, v, &x, &y) && ray_plane(pl, nn2, x, y, off, o);
-        if (!ok) o[0] = o[1] = o[2] = NAN;
-        if (valid) valid[i] = (uint8_t)ok;
-        nv += ok;
-    }
-    return nv;
+    return rp_kernel(rp, plane, pos, pos_stride, NULL, 0, start, step, axis == RACS_PROFILE_COLS,
+                     n, offset ? offset : zero3, xyz, xyz_stride, valid);
 }
