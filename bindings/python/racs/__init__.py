@@ -5,6 +5,19 @@ from .errors import RacsError, check, strerror
 from .peak_fixed import FixedPeak, peakfx_find
 from .peak import PeakFinder, Peaks, detector_name, synth_frame, synth_profile
 from . import peak
+from .camera import Camera
+from .triangulate import (RayPlane, model1, model1_project, model2, model2_project, model2_plane,
+                          model3, model3_project, rayplane, galvo_plane, motion_offset)
+from .resolution import (fov_width, resolution_xy, resolution_z, max_alpha, resolution_z_perspective,
+                         blind_slope, sga_design)
+from .calib import (focal_from_lens, focal_mean, nga_baseline, nga_stepblock, sga, sga_focal,
+                    fit_plane, fit_galvo, rigid, transform_apply)
+from .grid import (grid_from_points, grid_resample, grid_patch, grid_merge, grid_fill_blind,
+                   grid_select_plane, select_points, grid_band_points, fit_circle, grid_mask_circle,
+                   grid_count_known)
+from .gridio import (write_png, png_size, read_png, read_png_raw, write_npy, write_npy_grid, npy_shape,
+                     read_npy, read_sidecar, ply_write, ply_count, ply_read)
+from . import camera, triangulate, resolution, calib, grid, gridio
 
 
 def library_version() -> str:
@@ -14,4 +27,16 @@ def library_version() -> str:
 
 __all__ = ["__version__", "library_version", "RacsError", "check", "strerror",
            "FixedPeak", "peakfx_find",
-           "PeakFinder", "Peaks", "detector_name", "synth_frame", "synth_profile", "peak"]
+           "PeakFinder", "Peaks", "detector_name", "synth_frame", "synth_profile", "peak",
+           "Camera", "RayPlane", "model1", "model1_project", "model2", "model2_project", "model2_plane",
+           "model3", "model3_project", "rayplane", "galvo_plane", "motion_offset",
+           "fov_width", "resolution_xy", "resolution_z", "max_alpha", "resolution_z_perspective",
+           "blind_slope", "sga_design",
+           "focal_from_lens", "focal_mean", "nga_baseline", "nga_stepblock", "sga", "sga_focal",
+           "fit_plane", "fit_galvo", "rigid", "transform_apply",
+           "grid_from_points", "grid_resample", "grid_patch", "grid_merge", "grid_fill_blind",
+           "grid_select_plane", "select_points", "grid_band_points", "fit_circle", "grid_mask_circle",
+           "grid_count_known",
+           "write_png", "png_size", "read_png", "read_png_raw", "write_npy", "write_npy_grid",
+           "npy_shape", "read_npy", "read_sidecar", "ply_write", "ply_count", "ply_read",
+           "camera", "triangulate", "resolution", "calib", "grid", "gridio"]

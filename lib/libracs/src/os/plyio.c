@@ -70,7 +70,7 @@ static int ptype(const char *s)
 
 #define MAXP 64
 typedef struct {
-    char name[32];
+    char name[64];
     long count;
     int np, has_list;
     int type[MAXP];
@@ -100,7 +100,7 @@ static int parse_header(const char *buf, size_t len, plyh *h)
         line[ln] = 0;
         if (ln && line[ln - 1] == '\r') line[ln - 1] = 0;
         p = nl + 1;
-        char a[64] = "", b[64] = "", c[64] = "", d[64] = "";
+        char a[64] = "", b[64] = "", c[64] = "", d[64] = ""; /* %63s: fits name[64] */
         int k = sscanf(line, "%63s %63s %63s %63s", a, b, c, d);
         if (k <= 0) continue;
         if (!strcmp(a, "format")) {
