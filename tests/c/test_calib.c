@@ -39,6 +39,14 @@ START_TEST(test_focal_table_3_3_and_eq_3_4)
     ck_assert(rms < 0.2);
     double zero[3] = {0, 0, 0};
     ck_assert_int_eq(racs_calib_focal_mean(zero, zero, 3, &f, &rms), RACS_EDEGENERATE);
+    /* eqs. 3-2, 3-3: a lens that images 0.5 px short in u gives E_u = +0.5 */
+    double tgam[2] = {0.1, -0.2}, tbet[2] = {0.05, 0.0}, um[2] = {64.5, -130.5}, vm[2] = {32.5, 1.0}, eu[2], ev[2];
+    ck_assert_int_eq(racs_calib_error_samples(650.0, tgam, tbet, um, vm, 2, eu, ev), RACS_OK);
+    ck_assert_double_eq_tol(eu[0], 0.5, 1e-12);
+    ck_assert_double_eq_tol(eu[1], 0.5, 1e-12);
+    ck_assert_double_eq_tol(ev[1], -1.0, 1e-12);
+    um[0] = NAN;
+    ck_assert_int_eq(racs_calib_error_samples(650.0, tgam, tbet, um, vm, 2, eu, ev), RACS_ENONFINITE);
 }
 END_TEST
 

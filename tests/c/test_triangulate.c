@@ -164,21 +164,46 @@ START_TEST(test_rayplane_matches_model2_and_round_trips_with_distortion)
     ck_assert_int_eq(racs_rayplane_profile(r0, plane, us, 1, 4, 7, 0, 1, NULL, out, 3, v), RACS_EINVAL);
     double badpl[4] = {0, 0, 0, 1};
     ck_assert_int_eq(racs_rayplane_points(r0, badpl, pix, 2, 1, NULL, a, 3, v), RACS_EDEGENERATE);
-    /* a ray parallel to the plane, and one hitting it behind the camera */
-    double par[4] = {0, 0, 1, 100}, pp[2] = {249.5, 249.5};
-    double beh[4] = {0, 0, 1, -100};
-    double px2[4] = {0.0, 0.0, 0.0, 0.0};
-    double plx[4] = {1, 0, 0, 10};
-    (void)par;
+    /* a plane met behind the camera, and a ray parallel to a plane */
+    double pp[2] = {249.5, 249.5}, beh[4] = {0, 0, 1, -100};
     ck_assert_int_eq(racs_rayplane_points(r0, beh, pp, 2, 1, NULL, a, 3, v), 0);
     ck_assert(!v[0] && isnan(a[0]));
-    ck_assert_int_eq(racs_triangulate_rayplane(plx, px2, 2, 1, NULL, a, 3, v), 0); /* x=0 ray in plane x=10? parallel */
-    ck_assert(!v[0]);
+    double axis_ray[2] = {0.0, 0.0}, plx[4] = {1, 0, 0, 10}; /* ray (0,0,1) lies parallel to x = 10 */
+    ck_assert_int_eq(racs_triangulate_rayplane(plx, axis_ray, 2, 1, NULL, a, 3, v), 0);
+    ck_assert(!v[0] && isnan(a[2]));
     racs_rayplane_destroy(fast);
     racs_rayplane_destroy(exact);
     racs_rayplane_destroy(r0);
     racs_camera_destroy(c0);
     racs_rayplane_destroy(NULL);
+}
+END_TEST
+
+START_TEST(test_rayplane_with_error_map)
+{
+    racs_camera *cam = NULL;
+    ck_assert_int_eq(racs_camera_create_simple(500, 500, 651.3, 651.3, 249.5, 249.5, -0.1, 0, 0, 0, 0, 6, 6, &cam), RACS_OK);
+    double eu[36], ev[36];
+    for (int i = 0; i < 36; i++) {
+        eu[i] = 0.3 * sin(i * 0.7);
+        ev[i] = -0.2 * cos(i * 0.3);
+    }
+    ck_assert_int_eq(racs_camera_set_error_map(cam, eu, ev, 6, 6, 0, 0, 100, 100), RACS_OK);
+    double plane[4], p[60 * 3], uv[60 * 2], q[60 * 3];
+    racs_triangulate_model2_plane(43.18, 70 * DEG, plane);
+    for (int i = 0; i < 60; i++) {
+        double z = 230 + i, y = (i - 30) * 2.5;
+        p[3 * i] = z / tan(70 * DEG) - 43.18;
+        p[3 * i + 1] = y;
+        p[3 * i + 2] = z;
+    }
+    ck_assert_int_eq(racs_camera_project(cam, p, 3, 60, uv, 2, NULL), 60);
+    racs_rayplane *rp = NULL;
+    ck_assert_int_eq(racs_rayplane_create_simple(cam, 4, 1, &rp), RACS_OK);
+    ck_assert_int_eq(racs_rayplane_points(rp, plane, uv, 2, 60, NULL, q, 3, NULL), 60);
+    for (int i = 0; i < 60; i++) ck_assert(rel_err3(q + 3 * i, p + 3 * i) < 1e-9);
+    racs_rayplane_destroy(rp);
+    racs_camera_destroy(cam);
 }
 END_TEST
 
@@ -208,6 +233,7 @@ int main(void)
     tcase_add_test(tc, test_model2_round_trip_eq_2_8);
     tcase_add_test(tc, test_model3_round_trip_eq_2_11);
     tcase_add_test(tc, test_rayplane_matches_model2_and_round_trips_with_distortion);
+    tcase_add_test(tc, test_rayplane_with_error_map);
     tcase_add_test(tc, test_galvo_plane);
     suite_add_tcase(s, tc);
     return racs_test_run(s);

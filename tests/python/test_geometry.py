@@ -138,6 +138,16 @@ def test_calibration_solvers():
     tg = np.linspace(0.1, 0.3, 20)
     f, rms = racs.focal_mean(650 * tg, tg)
     assert f == pytest.approx(650) and rms < 1e-9
+    eu, ev = racs.error_samples(650, tg, -tg, 650 * tg - 0.25, -650 * tg + 0.5)
+    np.testing.assert_allclose(eu, 0.25)
+    np.testing.assert_allclose(ev, -0.5)
+    # binned onto a pixel grid they load as the camera's error map
+    uu, vv = np.meshgrid(np.arange(0, 500, 10.0), np.arange(0, 500, 10.0))
+    samples = np.column_stack([uu.ravel(), vv.ravel(), np.full(uu.size, 0.25)])
+    table, _ = racs.grid_from_points(samples, 5, 5, 0, 0, 100.0, mode="mean")
+    cam = lab_camera(errmap=(5, 5))
+    cam.set_error_map(table, -table, 0, 0, 100, 100)
+    assert cam.error_at(321, 123) == pytest.approx((0.25, -0.25))
     f, a, b = 651.3, 70 * DEG, 43.18
     z = 254.0 - np.arange(8)
     u = f / math.tan(a) - f * b / z
@@ -149,6 +159,13 @@ def test_calibration_solvers():
     assert racs.sga_focal(700.0, 300.0, 41.2 * DEG, 100.0) > 0
     with pytest.raises(racs.RacsError):
         racs.sga(153.03, 0.7, 0.7, 101.6)
+
+
+def test_npy_plain_write(tmp_path):
+    a = np.arange(6.0).reshape(2, 3)
+    racs.write_npy(tmp_path / "a.npy", a)
+    np.testing.assert_array_equal(np.load(tmp_path / "a.npy"), a)
+    assert racs.npy_shape(tmp_path / "a.npy") == (2, 3)
 
 
 def test_plane_fit_and_rigid():

@@ -10,7 +10,7 @@ from .triangulate import (RayPlane, model1, model1_project, model2, model2_proje
                           model3, model3_project, rayplane, galvo_plane, motion_offset)
 from .resolution import (fov_width, resolution_xy, resolution_z, max_alpha, resolution_z_perspective,
                          blind_slope, sga_design)
-from .calib import (focal_from_lens, focal_mean, nga_baseline, nga_stepblock, sga, sga_focal,
+from .calib import (focal_from_lens, focal_mean, error_samples, nga_baseline, nga_stepblock, sga, sga_focal,
                     fit_plane, fit_galvo, rigid, transform_apply)
 from .grid import (grid_from_points, grid_resample, grid_patch, grid_merge, grid_fill_blind,
                    grid_select_plane, select_points, grid_band_points, fit_circle, grid_mask_circle,
@@ -32,7 +32,7 @@ __all__ = ["__version__", "library_version", "RacsError", "check", "strerror",
            "model3", "model3_project", "rayplane", "galvo_plane", "motion_offset",
            "fov_width", "resolution_xy", "resolution_z", "max_alpha", "resolution_z_perspective",
            "blind_slope", "sga_design",
-           "focal_from_lens", "focal_mean", "nga_baseline", "nga_stepblock", "sga", "sga_focal",
+           "focal_from_lens", "focal_mean", "error_samples", "nga_baseline", "nga_stepblock", "sga", "sga_focal",
            "fit_plane", "fit_galvo", "rigid", "transform_apply",
            "grid_from_points", "grid_resample", "grid_patch", "grid_merge", "grid_fill_blind",
            "grid_select_plane", "select_points", "grid_band_points", "fit_circle", "grid_mask_circle",

@@ -18,6 +18,7 @@ _pSZ = ctypes.POINTER(ctypes.c_size_t)
 _native.declare({
     "racs_calib_focal_from_lens": (I, [D, D, pD]),
     "racs_calib_focal_mean": (I, [pD, pD, SZ, pD, pD]),
+    "racs_calib_error_samples": (I, [D, pD, pD, pD, pD, SZ, pD, pD]),
     "racs_calib_nga_baseline": (I, [D, D, pD, pD, SZ, pD, pD]),
     "racs_calib_nga_stepblock": (I, [D, D, pD, pD, SZ, pD, pD, pD]),
     "racs_calib_sga": (I, [D, D, D, D, pD]),
@@ -48,6 +49,17 @@ def focal_mean(u, tan_gamma):
     f, r = _d(), _d()
     check(_lib.racs_calib_focal_mean(dp(a), dp(b), a.size, ctypes.byref(f), ctypes.byref(r)), "focal_mean")
     return f.value, r.value
+
+
+def error_samples(f, tan_gamma, tan_beta, u, v):
+    """Eqs. 3-2, 3-3: (E_u, E_v) of observations at known angles."""
+    tg, tb, uu, vv = flat(tan_gamma), flat(tan_beta), flat(u), flat(v)
+    if not (tg.size == tb.size == uu.size == vv.size):
+        raise ValueError("all inputs need the same length")
+    eu, ev = np.empty(tg.size), np.empty(tg.size)
+    check(_lib.racs_calib_error_samples(f, dp(tg), dp(tb), dp(uu), dp(vv), tg.size, dp(eu), dp(ev)),
+          "error_samples")
+    return eu, ev
 
 
 def nga_baseline(f, alpha, u, z):

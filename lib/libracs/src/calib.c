@@ -40,6 +40,22 @@ int racs_calib_focal_mean(const double *u, const double *tan_gamma, size_t n, do
     return RACS_OK;
 }
 
+int racs_calib_error_samples(double f, const double *tan_gamma, const double *tan_beta,
+                             const double *u, const double *v, size_t n, double *eu, double *ev)
+{
+    if (!tan_gamma || !tan_beta || !u || !v || !eu || !ev) return RACS_EINVAL;
+    if (!isfinite(f)) return RACS_ENONFINITE;
+    if (!(f > 0.0)) return RACS_ERANGE;
+    for (size_t i = 0; i < n; i++)
+        if (!isfinite(tan_gamma[i]) || !isfinite(tan_beta[i]) || !isfinite(u[i]) || !isfinite(v[i]))
+            return RACS_ENONFINITE;
+    for (size_t i = 0; i < n; i++) {
+        eu[i] = f * tan_gamma[i] - u[i]; /* eq. 3-2 */
+        ev[i] = f * tan_beta[i] - v[i];  /* eq. 3-3 */
+    }
+    return RACS_OK;
+}
+
 static int nga_args(double f, double alpha)
 {
     if (!isfinite(f) || !isfinite(alpha)) return RACS_ENONFINITE;

@@ -452,8 +452,8 @@ static int rp_args(const racs_rayplane *rp, const double *plane, const double *o
  * pixels and the table start points (the only data-dependent loads), then a
  * branch-free pass over contiguous block arrays does the Newton step and the
  * intersection, which the compiler can vectorise; a last pass scatters to the
- * caller's strided output. Pixels outside the table (or with the error map
- * switched on) take the exact path in the first pass. */
+ * caller's strided output. Pixels outside the table take the exact path in
+ * the first pass. */
 enum { RP_BLOCK = 64 };
 
 static long rp_kernel(const racs_rayplane *rp, const double *pl, const double *a, size_t sa,
@@ -465,7 +465,7 @@ static long rp_kernel(const racs_rayplane *rp, const double *pl, const double *a
     const double k1 = k[0], k2 = k[1], p1 = k[2], p2 = k[3], k3 = k[4];
     const double n0 = pl[0], n1 = pl[1], n2 = pl[2], dd = pl[3];
     const double nn2 = n0 * n0 + n1 * n1 + n2 * n2, r2max = c->r2_max;
-    const int fast = rp->lut != NULL && !c->has_map;
+    const int fast = rp->lut != NULL;
     long nv = 0;
     for (size_t base = 0; base < n; base += RP_BLOCK) {
         size_t m = n - base < RP_BLOCK ? n - base : RP_BLOCK;
@@ -487,8 +487,12 @@ static long rp_kernel(const racs_rayplane *rp, const double *pl, const double *a
                 const double *q2 = q + 2 * rp->lnu;
                 X[i] = (1 - wb) * ((1 - wa) * q[0] + wa * q[2]) + wb * ((1 - wa) * q2[0] + wa * q2[2]);
                 Y[i] = (1 - wb) * ((1 - wa) * q[1] + wa * q[3]) + wb * ((1 - wa) * q2[1] + wa * q2[3]);
-                XD[i] = (u - rp->cx) * rp->ifx;
-                YD[i] = (v - rp->cy) * rp->ify;
+                if (c->has_map) {
+                    racs_cam_pixel_to_distorted(c, u, v, &XD[i], &YD[i]);
+                } else {
+                    XD[i] = (u - rp->cx) * rp->ifx;
+                    YD[i] = (v - rp->cy) * rp->ify;
+                }
             } else { /* exact path */
                 double x = 0.0, y = 0.0, xd, yd;
                 int good = isfinite(u) && isfinite(v);

@@ -33,6 +33,16 @@ RACS_API int racs_calib_focal_from_lens(double image_diameter, double half_angle
 RACS_API int racs_calib_focal_mean(const double *u, const double *tan_gamma, size_t n, double *f,
                                    double *rms);
 
+/* Eqs. 3-1 to 3-3: the intrinsic errors of n observations of targets at
+ * known angles (gamma horizontal, beta vertical, from the principal axis):
+ * eu[i] = f tan(gamma_i) - u_i, ev[i] = f tan(beta_i) - v_i, with u, v the
+ * measured positions relative to the principal point. Binned onto a regular
+ * pixel grid (e.g. racs_grid_from_points with (u, v, E) and RACS_GRID_MEAN,
+ * every cell filled) they make the tables of racs_camera_set_error_map. */
+RACS_API int racs_calib_error_samples(double f, const double *tan_gamma, const double *tan_beta,
+                                      const double *u, const double *v, size_t n, double *eu,
+                                      double *ev);
+
 /* NGA, known distances: z_i = f b / (f cot alpha - u_i) fitted for b by least
  * squares (u in pixels from the principal point, undistorted; z absolute). */
 RACS_API int racs_calib_nga_baseline(double f, double alpha, const double *u, const double *z,
