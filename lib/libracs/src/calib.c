@@ -231,8 +231,8 @@ int racs_calib_fit_plane(const double *xyz, size_t stride, size_t n, double k_si
     size_t m;
     int rc = tls_plane(xyz, stride, n, NULL, pl, &m);
     if (rc) return rc;
-    /* The inlier mask lives in the caller's buffer when given; without it we
-     * can only do the rejection implicitly, so recompute residual tests. */
+    /* No buffer for a mask: each round recomputes the residuals against the
+     * current plane (ctx points at pl, which every round updates). */
     plane_ctx ctx = {xyz, stride, pl};
     for (int it = 0; it < max_iter; it++) {
         double med = racs_la_abs_median(plane_res, &ctx, n, NULL);
@@ -433,7 +433,7 @@ int racs_calib_rigid(const double *src, size_t src_stride, const double *dst, si
         cs[k] /= n;
         cd[k] /= n;
     }
-    double M[9] = {0}, C[9] = {0}, ss = 0.0, sd = 0.0;
+    double M[9] = {0}, C[9] = {0}, ss = 0.0;
     for (size_t i = 0; i < n; i++) {
         double a[3], b[3];
         for (int k = 0; k < 3; k++) {
@@ -446,7 +446,6 @@ int racs_calib_rigid(const double *src, size_t src_stride, const double *dst, si
                 C[r * 3 + k] += a[r] * a[k];
             }
         ss += dot3(a, a);
-        sd += dot3(b, b);
     }
     double ev[4], V[16];
     racs_la_symeig(C, 3, ev, V);
@@ -483,7 +482,6 @@ int racs_calib_rigid(const double *src, size_t src_stride, const double *dst, si
     for (int k = 0; k < 3; k++) t[k] = tt[k];
     if (scale) *scale = s;
     if (rms) *rms = sqrt(e / n);
-    (void)sd;
     return RACS_OK;
 }
 
