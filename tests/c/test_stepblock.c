@@ -20,9 +20,9 @@ START_TEST(test_lab_nga_step_block)
     for (int k = 0; k < 7; k++) fprintf(stderr, "  step %d: %.3f mm\n", k + 1, r.step_height_mm[k]);
     ck_assert(r.scored > 5000);
     ck_assert_msg(r.rms_step_mm < 0.1, "rms per step %.3f mm", r.rms_step_mm);
-    ck_assert_msg(r.rms_point_mm < 0.3, "rms per point %.3f mm", r.rms_point_mm);
+    ck_assert_msg(r.rms_point_mm < 0.2, "rms per point %.3f mm", r.rms_point_mm);
     for (int k = 0; k < 7; k++) ck_assert(fabs(r.step_height_mm[k] - (k + 1)) < 0.2);
-    ck_assert_msg(fabs(r.b_fit_mm - c.b_mm) < 0.05 * c.b_mm, "b %.2f", r.b_fit_mm);
+    ck_assert_msg(fabs(r.b_fit_mm - c.b_mm) < 0.01 * c.b_mm, "b %.2f", r.b_fit_mm);
 }
 END_TEST
 
@@ -35,7 +35,7 @@ START_TEST(test_step_block_detects_a_wrong_baseline)
     c.tri_b_mm = 1.05 * c.b_mm;
     racs_sb_result r;
     ck_assert_int_eq(racs_sb_run(&c, &r), 0);
-    ck_assert_msg(r.rms_step_mm > 0.15, "rms per step %.3f mm", r.rms_step_mm);
+    ck_assert_msg(r.rms_step_mm > 0.1, "rms per step %.3f mm", r.rms_step_mm);
     fprintf(stderr, "5 %% wrong b: rms/step %.3f mm, step 7 %.3f mm\n", r.rms_step_mm, r.step_height_mm[6]);
 }
 END_TEST

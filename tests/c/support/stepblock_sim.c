@@ -40,10 +40,11 @@ racs_sb_config racs_sb_config_lab(void)
     c.amplitude_dn = 150;
     c.background_dn = 12;
     c.read_noise_dn = 1.5;
-    c.electrons_per_dn = 4.0;
+    c.electrons_per_dn = 150.0; /* appendix C: S/N > 46 dB, i.e. ~40000 e- at 255 DN */
     c.speckle = 0.08;
     c.detector = RACS_PEAK_COG;
-    c.edge_margin_mm = 1.0;
+    c.edge_margin_x_mm = 4.5;
+    c.edge_margin_y_mm = 1.0;
     c.seed = 20261212;
     return c;
 }
@@ -283,9 +284,9 @@ int racs_sb_run(const racs_sb_config *cfg, racs_sb_result *res)
         for (int v = 0; v < Hh; v++) {
             if (!valid[v]) continue;
             double X = xyz[3 * v], Y = xyz[3 * v + 1], z = xyz[3 * v + 2];
-            double m = c->edge_margin_mm, Ht = height_at(&sc, X, Y);
-            if (height_at(&sc, X - m, Y) != Ht || height_at(&sc, X + m, Y) != Ht ||
-                height_at(&sc, X, Y - m) != Ht || height_at(&sc, X, Y + m) != Ht)
+            double mx = c->edge_margin_x_mm, my = c->edge_margin_y_mm, Ht = height_at(&sc, X, Y);
+            if (height_at(&sc, X - mx, Y) != Ht || height_at(&sc, X + mx, Y) != Ht ||
+                height_at(&sc, X, Y - my) != Ht || height_at(&sc, X, Y + my) != Ht)
                 continue;
             if (fabs(Y) > 0.5 * c->steps * c->tread_mm + 15.0) continue; /* plate near the block only */
             double meas = c->h_mm - z, e = meas - Ht;

@@ -34,7 +34,12 @@ typedef struct racs_sb_config {
     double sheet_sigma_mm;      /* laser sheet 1-sigma half thickness */
     double amplitude_dn, background_dn, read_noise_dn, electrons_per_dn, speckle;
     int detector;               /* racs_peak_detector */
-    double edge_margin_mm;      /* points this close to an edge are not scored */
+    /* Points this close to an edge are not scored. Along the motion (x) the
+     * block ends carry the laser shadow (H cot alpha = 2.5 mm), the camera's
+     * occlusion (~1.6 mm) and the sheet's own footprint (~2 mm) on a face that
+     * the tilted sheet lights over its whole height: 4.5 mm. Across (y) the
+     * risers are parallel to the sheet's tilt: 1 mm. */
+    double edge_margin_x_mm, edge_margin_y_mm;
     double tri_b_mm;            /* baseline the triangulation assumes (0: the true b) */
     uint64_t seed;
 } racs_sb_config;
