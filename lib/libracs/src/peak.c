@@ -1,16 +1,22 @@
 /*
  * peak.c - racs/peak.h: the handle, input checks and the per-frame driver.
  *
- * Per profile the driver (1) finds the peak sample: every run above the
- * threshold, chosen by policy (generic path), or the plain maximum (fast path:
- * 8-bit frames, no background, count_peaks == 0); then (2) copies the samples
- * around it into the handle's float line, background subtracted, and lets
- * peak_detect.c refine it. Nothing is allocated after racs_peak_create.
+ * Per profile the driver (1) finds the peak sample and counts the runs above
+ * the threshold, then (2) copies the samples around the peak into the
+ * handle's float line, background subtracted, and lets peak_detect.c refine
+ * it. Nothing is allocated after racs_peak_create.
  *
- * The fast paths use SSE2 when the compiler targets it (every x86-64) and
- * plain C otherwise (AVR, Cortex-M): the column sweep keeps a running
- * maximum and its first row for every column while reading the frame once,
- * row by row, in memory order.
+ * Two paths give the same results (tested):
+ *  - fast: 8-bit frames, no background, policy STRONGEST (or count_peaks 0).
+ *    Rows: a vector max and memchr per row. Columns: one sweep over the frame
+ *    in memory order keeps, per column, the running maximum, its first row
+ *    and the run count (byte lanes); then only the few samples each detector
+ *    needs around the maximum are read. SSE2 where the compiler targets it
+ *    (every x86-64), plain C otherwise (AVR, Cortex-M; RACS_PEAK_NO_SIMD
+ *    forces it, see tests/c/test_peak_scalar.c).
+ *  - generic: everything else (background, 16-bit, windows on columns,
+ *    FIRST/LAST). Each whole profile is copied (columns 16 at a time) and
+ *    every run's maximum is examined.
  */
 #include "racs/peak.h"
 #include "peak_detect.h"
@@ -19,7 +25,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#if defined(__SSE2__)
+#if defined(__SSE2__) && !defined(RACS_PEAK_NO_SIMD)
 #include <emmintrin.h>
 #define RACS_PEAK_SSE2 1
 #endif
@@ -32,7 +38,19 @@ struct racs_peak {
     uint8_t *sat;     /* its clipped-sample marks (max_length) */
     uint8_t *colmax;  /* column sweep: running maximum per column (max_length) */
     uint16_t *colarg; /* column sweep: row of that maximum (max_length) */
+    uint8_t *colsince; /* column sweep, counting: samples below threshold since the last one above (sat. 255) */
+    uint8_t *colcnt;   /* column sweep, counting: runs above threshold so far (saturating at 255) */
+    float *blk;       /* generic column path: RACS_PEAK_BLOCK whole columns, column-major */
+    uint8_t *blksat;  /* and their clipped-sample marks */
 };
+
+/* Runs counted per profile saturate here (the SIMD sweep counts in bytes). */
+#define RACS_PEAK_MAX_COUNT 255
+
+/* Columns copied together by the generic column path: reading a frame
+ * column by column touches one cache line per pixel; copying 16 columns at
+ * once reads each row's 16 bytes in one go. */
+#define RACS_PEAK_BLOCK 16
 
 racs_peak_config racs_peak_config_default(void)
 {
@@ -81,7 +99,7 @@ static int config_ok(const racs_peak_config *c)
     if (c->half_window < 2 || c->half_window > RACS_PEAK_MAX_HALF_WINDOW) return 0;
     if (!isfinite(c->fir_sigma) || (c->fir_sigma != 0.0f && (c->fir_sigma < 0.5f || c->fir_sigma > 6.0f)))
         return 0;
-    if (c->min_gap < 0 || c->count_peaks < 0 || c->count_peaks > 1) return 0;
+    if (c->min_gap < 0 || c->min_gap > 255 || c->count_peaks < 0 || c->count_peaks > 1) return 0;
     if (c->max_length < 1 || (long)clamp_u16(c->max_length) != (long)c->max_length) return 0;
     return 1;
 }
@@ -97,7 +115,12 @@ int racs_peak_create(const racs_peak_config *cfg, racs_peak **out)
     pk->sat = (uint8_t *)malloc(n);
     pk->colmax = (uint8_t *)malloc(n);
     pk->colarg = (uint16_t *)malloc(n * sizeof *pk->colarg);
-    if (!pk->line || !pk->sat || !pk->colmax || !pk->colarg) {
+    pk->colsince = (uint8_t *)malloc(n);
+    pk->colcnt = (uint8_t *)malloc(n);
+    pk->blk = (float *)malloc(n * RACS_PEAK_BLOCK * sizeof *pk->blk);
+    pk->blksat = (uint8_t *)malloc(n * RACS_PEAK_BLOCK);
+    if (!pk->line || !pk->sat || !pk->colmax || !pk->colarg || !pk->colsince || !pk->colcnt ||
+        !pk->blk || !pk->blksat) {
         racs_peak_destroy(pk);
         return RACS_ENOMEM;
     }
@@ -119,6 +142,10 @@ void racs_peak_destroy(racs_peak *pk)
     free(pk->sat);
     free(pk->colmax);
     free(pk->colarg);
+    free(pk->colsince);
+    free(pk->colcnt);
+    free(pk->blk);
+    free(pk->blksat);
     free(pk);
 }
 
@@ -227,9 +254,8 @@ static void gather(racs_peak *pk, const view *v, int p, int a, int b)
 }
 
 /* Picks the peak of line[0..n) per policy; returns its index or -1, sets *count. */
-static int choose_peak(const racs_peak *pk, int n, int *count)
+static int choose_peak(const racs_peak *pk, const float *v, int n, int *count)
 {
-    const float *v = pk->line;
     const float t = pk->cfg.threshold;
     if (!pk->cfg.count_peaks) {
         int m = 0;
@@ -237,7 +263,8 @@ static int choose_peak(const racs_peak *pk, int n, int *count)
         *count = v[m] >= t;
         return v[m] >= t ? m : -1;
     }
-    const int gap = pk->cfg.min_gap, policy = pk->cfg.policy;
+    /* a run ends when at least max(min_gap, 1) samples below threshold follow it */
+    const int gap = pk->cfg.min_gap > 1 ? pk->cfg.min_gap : 1, policy = pk->cfg.policy;
     int c = 0, last = 0, rm = -1, best = -1;
     for (int i = 0; i < n; i++) {
         if (!(v[i] >= t)) continue;
@@ -254,7 +281,7 @@ static int choose_peak(const racs_peak *pk, int n, int *count)
     }
     if (c > 0 && (best < 0 || policy == RACS_PEAK_LAST || (policy == RACS_PEAK_STRONGEST && v[rm] > v[best])))
         best = rm;
-    *count = c;
+    *count = c > RACS_PEAK_MAX_COUNT ? RACS_PEAK_MAX_COUNT : c;
     return best;
 }
 
@@ -336,23 +363,77 @@ static void refine_local(racs_peak *pk, const view *v, int p, int a, int b, int 
     r->pos += (float)((v->cols ? v->y0 : v->x0) + s);
 }
 
-static void profile_generic(racs_peak *pk, const view *v, int p, racs_peak_result *r)
+/* Picks and refines the peak of one whole profile held in line/sat[0..len). */
+static void profile_on(racs_peak *pk, const view *v, int p, const float *line, const uint8_t *sat,
+                       racs_peak_result *r)
 {
     int a, b;
     if (!profile_range(v, p, &a, &b)) { none_result(r, 0.0f); return; }
-    gather(pk, v, p, a, b);
+    const float *l = line + a;
     int n = b - a + 1, count;
-    int m = choose_peak(pk, n, &count);
+    int m = choose_peak(pk, l, n, &count);
     if (m < 0) {
-        float mx = pk->line[0];
-        for (int i = 1; i < n; i++) if (pk->line[i] > mx) mx = pk->line[i];
+        float mx = l[0];
+        for (int i = 1; i < n; i++) if (l[i] > mx) mx = l[i];
         none_result(r, mx);
         return;
     }
     r->flags = count > 1 ? RACS_PEAK_FLAG_MULTI : 0;
     r->count = clamp_u16(count);
-    racs_peak_refine_(&pk->par, pk->line, pk->sat[m], n, m, r);
+    racs_peak_refine_(&pk->par, l, sat[a + m], n, m, r);
     r->pos += (float)((v->cols ? v->y0 : v->x0) + a);
+}
+
+/* Copies whole columns p0 .. p0+nb-1 of the ROI into blk/blksat, row by row. */
+static void gather_block(racs_peak *pk, const view *v, int p0, int nb)
+{
+    const racs_peak_frame *f = v->f;
+    const int len = v->len;
+    const float sl = v->satlevel;
+    for (int i = 0; i < len; i++) {
+        const unsigned char *src = (const unsigned char *)f->data + (size_t)(v->y0 + i) * f->stride
+                                 + (size_t)(v->x0 + p0) * (size_t)v->bpp;
+        const unsigned char *bg = f->background
+            ? (const unsigned char *)f->background + (size_t)(v->y0 + i) * f->bg_stride
+              + (size_t)(v->x0 + p0) * (size_t)v->bpp
+            : NULL;
+        for (int j = 0; j < nb; j++) {
+            float raw, braw = 0.0f;
+            if (v->bpp == 1) {
+                raw = (float)src[j];
+                if (bg) braw = (float)bg[j];
+            } else {
+                uint16_t u, w = 0;
+                memcpy(&u, src + 2 * j, 2);
+                if (bg) memcpy(&w, bg + 2 * j, 2);
+                raw = (float)u;
+                braw = (float)w;
+            }
+            pk->blk[(size_t)j * len + i] = raw - braw;
+            pk->blksat[(size_t)j * len + i] = raw >= sl;
+        }
+    }
+}
+
+static void frame_generic(racs_peak *pk, const view *v, const out_desc *o)
+{
+    racs_peak_result r;
+    if (v->cols) {
+        for (int p0 = 0; p0 < v->nprof; p0 += RACS_PEAK_BLOCK) {
+            int nb = v->nprof - p0 < RACS_PEAK_BLOCK ? v->nprof - p0 : RACS_PEAK_BLOCK;
+            gather_block(pk, v, p0, nb);
+            for (int j = 0; j < nb; j++) {
+                profile_on(pk, v, p0 + j, pk->blk + (size_t)j * v->len, pk->blksat + (size_t)j * v->len, &r);
+                put(o, p0 + j, &r);
+            }
+        }
+    } else {
+        for (int p = 0; p < v->nprof; p++) {
+            gather(pk, v, p, 0, v->len - 1);
+            profile_on(pk, v, p, pk->line, pk->sat, &r);
+            put(o, p, &r);
+        }
+    }
 }
 
 /* ---- 8-bit fast paths ---- */
@@ -379,6 +460,30 @@ static uint8_t max_u8(const uint8_t *p, int n)
     return m;
 }
 
+/* The 8-bit sample test equivalent to v >= threshold: v >= ceil(threshold),
+ * 256 when no 8-bit value can reach it. */
+static int threshold_u8(const racs_peak *pk)
+{
+    float t = pk->cfg.threshold;
+    if (t <= 0.0f) return 0;
+    if (t > 255.0f) return 256;
+    return (int)ceil(t);
+}
+
+/* Runs of samples >= t8, merged when fewer than gap samples apart: the
+ * count choose_peak() gives. */
+static int count_runs_u8(const uint8_t *p, int n, int t8, int gap)
+{
+    int c = 0, last = 0;
+    if (gap < 1) gap = 1;
+    for (int i = 0; i < n; i++) {
+        if (p[i] < t8) continue;
+        if (c == 0 || i - last - 1 >= gap) c++;
+        last = i;
+    }
+    return c > RACS_PEAK_MAX_COUNT ? RACS_PEAK_MAX_COUNT : c;
+}
+
 static void rows_fast(racs_peak *pk, const view *v, const out_desc *o)
 {
     const racs_peak_frame *f = v->f;
@@ -390,8 +495,9 @@ static void rows_fast(racs_peak *pk, const view *v, const out_desc *o)
         uint8_t mx = max_u8(row + a, b - a + 1);
         if ((float)mx < pk->cfg.threshold) { none_result(&r, mx); put(o, p, &r); continue; }
         const uint8_t *hit = (const uint8_t *)memchr(row + a, mx, (size_t)(b - a + 1));
-        r.flags = 0;
-        r.count = 1;
+        int count = pk->cfg.count_peaks ? count_runs_u8(row + a, b - a + 1, threshold_u8(pk), pk->cfg.min_gap) : 1;
+        r.flags = count > 1 ? RACS_PEAK_FLAG_MULTI : 0;
+        r.count = clamp_u16(count);
         refine_local(pk, v, p, a, b, (int)(hit - row), &r);
         put(o, p, &r);
     }
@@ -403,13 +509,26 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
     const int w = v->w;
     uint8_t *cm = pk->colmax;
     uint16_t *ca = pk->colarg;
+    uint8_t *cs = pk->colsince, *cc = pk->colcnt;
     memset(cm, 0, (size_t)w);
     memset(ca, 0, (size_t)w * sizeof *ca);
+    /* counting runs per column, as choose_peak() does: a sample >= t8 starts a
+     * new run when at least g = max(min_gap, 1) samples below preceded it
+     * since the last one above ("since" starts at 255: "never") */
+    const int counting = pk->cfg.count_peaks && threshold_u8(pk) < 256;
+    const int t8 = threshold_u8(pk) < 256 ? threshold_u8(pk) : 255;
+    const int g = pk->cfg.min_gap > 1 ? pk->cfg.min_gap : 1;
+    if (counting) {
+        memset(cs, 255, (size_t)w);
+        memset(cc, 0, (size_t)w);
+    }
     for (int y = 0; y < v->h; y++) {
         const uint8_t *row = (const uint8_t *)f->data + (size_t)(v->y0 + y) * f->stride + v->x0;
         int x = 0;
 #ifdef RACS_PEAK_SSE2
         const __m128i yv = _mm_set1_epi16((short)y);
+        const __m128i tv = _mm_set1_epi8((char)t8), gv = _mm_set1_epi8((char)g);
+        const __m128i one = _mm_set1_epi8(1), zero = _mm_setzero_si128();
         for (; x + 16 <= w; x += 16) {
             __m128i px = _mm_loadu_si128((const __m128i *)(const void *)(row + x));
             __m128i mo = _mm_loadu_si128((const __m128i *)(void *)(cm + x));
@@ -423,17 +542,34 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
             a1 = _mm_or_si128(_mm_and_si128(k1, a1), _mm_andnot_si128(k1, yv));
             _mm_storeu_si128((__m128i *)(void *)(ca + x), a0);
             _mm_storeu_si128((__m128i *)(void *)(ca + x + 8), a1);
+            if (counting) {
+                __m128i ab = _mm_cmpeq_epi8(_mm_max_epu8(px, tv), px); /* px >= t8 */
+                __m128i sp = _mm_loadu_si128((const __m128i *)(void *)(cs + x));
+                __m128i cn = _mm_loadu_si128((const __m128i *)(void *)(cc + x));
+                __m128i nr = _mm_and_si128(ab, _mm_cmpeq_epi8(_mm_subs_epu8(gv, sp), zero)); /* since >= g */
+                cn = _mm_adds_epu8(cn, _mm_and_si128(nr, one));
+                sp = _mm_andnot_si128(ab, _mm_adds_epu8(sp, one));
+                _mm_storeu_si128((__m128i *)(void *)(cs + x), sp);
+                _mm_storeu_si128((__m128i *)(void *)(cc + x), cn);
+            }
         }
 #endif
         for (; x < w; x++) {
             if (row[x] > cm[x]) { cm[x] = row[x]; ca[x] = (uint16_t)y; }
+            if (!counting) continue;
+            if (row[x] >= t8) {
+                if (cs[x] >= g && cc[x] < 255) cc[x]++;
+                cs[x] = 0;
+            } else if (cs[x] < 255) {
+                cs[x]++;
+            }
         }
     }
     for (int p = 0; p < w; p++) {
         racs_peak_result r;
         if ((float)cm[p] < pk->cfg.threshold) { none_result(&r, cm[p]); put(o, p, &r); continue; }
-        r.flags = 0;
-        r.count = 1;
+        r.count = counting ? cc[p] : 1;
+        r.flags = r.count > 1 ? RACS_PEAK_FLAG_MULTI : 0;
         refine_local(pk, v, p, 0, v->len - 1, ca[p], &r);
         put(o, p, &r);
     }
@@ -445,17 +581,16 @@ static int find(racs_peak *pk, const racs_peak_frame *f, const out_desc *o, int 
     int rc = check_frame(pk, f, &v);
     if (rc < 0) return rc;
     if (capacity < v.nprof) return RACS_ENOSPACE;
-    int fast = f->bits == 8 && !f->background && !pk->cfg.count_peaks;
+    /* the fast paths find the strongest peak and count the runs; FIRST/LAST
+     * need every run's maximum and take the generic path */
+    int fast = f->bits == 8 && !f->background &&
+               (!pk->cfg.count_peaks || pk->cfg.policy == RACS_PEAK_STRONGEST);
     if (fast && !v.cols) {
         rows_fast(pk, &v, o);
     } else if (fast && !f->window_lo) {
         cols_fast(pk, &v, o);
     } else {
-        for (int p = 0; p < v.nprof; p++) {
-            racs_peak_result r;
-            profile_generic(pk, &v, p, &r);
-            put(o, p, &r);
-        }
+        frame_generic(pk, &v, o);
     }
     return v.nprof;
 }
@@ -515,7 +650,7 @@ int racs_peak_find_line(racs_peak *pk, const float *line, int n, racs_peak_resul
     }
     racs_peak_result r;
     int count;
-    int m = choose_peak(pk, n, &count);
+    int m = choose_peak(pk, pk->line, n, &count);
     if (m < 0) {
         float mx = line[0];
         for (int i = 1; i < n; i++) if (line[i] > mx) mx = line[i];
