@@ -10,5 +10,12 @@
 #include "racs/peak_fixed.h"
 #include "racs/peak.h"
 #include "racs/peak_synth.h"
+#include "racs/camera.h"
+#include "racs/triangulate.h"
+#include "racs/resolution.h"
+#include "racs/calib.h"
+#include "racs/grid.h"
+#include "racs/gridio.h"
+#include "racs/plyio.h"
 
 #endif /* RACS_RACS_H */
