@@ -46,3 +46,14 @@ def test_peak_accuracy_script(tmp_path):
         assert best >= 0.7 * crlb[i], "below the Cramer-Rao bound: the error measure is broken"
     # 3-point estimators turn noise-limited on wide stripes (Naidu & Fisher).
     assert table["gauss3"][-1] > 3 * table["fir"][-1]
+
+
+def test_appendix_e_script(tmp_path):
+    run_example("appendix_e_resolution.py", tmp_path)
+    assert is_png(tmp_path / "appendix_e.png")
+    rows = read_csv(tmp_path / "appendix_e.csv")[1:]
+    assert len(rows) == 12
+    for system, quantity, thesis, ours, diff in rows:
+        # Every entry rounds to the table's printed digits (half a unit of the last digit).
+        digits = len(thesis.split(".")[1]) if "." in thesis else 0
+        assert abs(float(ours) - float(thesis)) <= 0.5 * 10 ** -digits + 1e-9, (system, quantity, thesis, ours)
