@@ -1,0 +1,437 @@
+#include "cell.h"
+
+#include "log.h"
+
+#include <opencv2/core/persistence.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+namespace racs {
+
+namespace {
+double now_s()
+{
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+std::string yaml_out(const std::function<void(cv::FileStorage &)> &f)
+{
+    cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+    f(fs);
+    return fs.releaseAndGetString();
+}
+
+cv::FileStorage yaml_in(const std::string &text, const std::string &what)
+{
+    try {
+        cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
+        if (!fs.isOpened()) throw std::runtime_error("");
+        return fs;
+    } catch (const std::exception &) {
+        throw std::runtime_error(what + " is not valid YAML");
+    }
+}
+
+std::string state_yaml(const CellState &s)
+{
+    return yaml_out([&](cv::FileStorage &fs) {
+        fs << "cycle" << s.cycle << "nga" << int(s.nga) << "sga" << int(s.sga) << "plan" << int(s.plan)
+           << "have_map" << int(s.have_map) << "bulk_pending" << int(s.bulk_pending) << "force_global"
+           << int(s.force_global) << "placed" << s.placed << "rejected" << s.rejected << "cycles_since_global"
+           << s.cycles_since_global << "last_x_mm" << s.last_x_mm << "nugget_id" << std::to_string(s.nugget_id)
+           << "next_nugget" << std::to_string(s.next_nugget) << "last_placed_cycle" << s.last_placed_cycle;
+    });
+}
+
+std::string placement_yaml(int cycle, uint64_t nugget, const Placement &p, const RobotPlacement *rp)
+{
+    return yaml_out([&](cv::FileStorage &fs) {
+        fs << "cycle" << cycle << "nugget_id" << std::to_string(nugget) << "rejected" << int(p.rejected)
+           << "bulk_fill" << int(p.bulk_fill) << "reason" << p.reason << "x_mm" << p.x_mm << "y_mm" << p.y_mm
+           << "z_mm" << p.z_mm << "rz_deg" << p.rz_deg << "cost" << p.cost << "contacts" << p.contacts;
+        if (rp) fs << "robot_x_mm" << rp->x << "robot_y_mm" << rp->y << "robot_z_mm" << rp->z << "robot_rz_deg" << rp->rz_deg;
+    });
+}
+
+Placement placement_from(const cv::FileStorage &fs, uint64_t *nugget)
+{
+    Placement p;
+    p.rejected = int(fs["rejected"]) != 0;
+    p.bulk_fill = int(fs["bulk_fill"]) != 0;
+    p.reason = std::string(fs["reason"]);
+    p.x_mm = double(fs["x_mm"]);
+    p.y_mm = double(fs["y_mm"]);
+    p.z_mm = double(fs["z_mm"]);
+    p.rz_deg = double(fs["rz_deg"]);
+    p.cost = double(fs["cost"]);
+    p.contacts = int(fs["contacts"]);
+    if (nugget) *nugget = std::stoull(std::string(fs["nugget_id"]));
+    return p;
+}
+
+std::string grid_bytes_checked(const RunDir &run, const std::string &rel)
+{
+    std::string b;
+    if (!run.read(rel, &b)) throw std::runtime_error("run directory lacks " + rel + " that state.yml refers to");
+    return b;
+}
+}  // namespace
+
+RobotPlacement to_robot(const Mat4 &T, const Placement &p)
+{
+    RobotPlacement r;
+    r.x = T[0] * p.x_mm + T[1] * p.y_mm + T[2] * p.z_mm + T[3];
+    r.y = T[4] * p.x_mm + T[5] * p.y_mm + T[6] * p.z_mm + T[7];
+    r.z = T[8] * p.x_mm + T[9] * p.y_mm + T[10] * p.z_mm + T[11];
+    // The rotation about the vertical adds the frames' yaw (T is a rotation about z
+    // after the mechanical alignment of §3.4.2).
+    r.rz_deg = p.rz_deg + std::atan2(T[4], T[0]) * 180.0 / 3.14159265358979323846;
+    return r;
+}
+
+Cell::Cell(const Config &c, const RunDir &run, NuggetScanner &nga, CrucibleScanner &sga, Planner &planner,
+           PlacementSink *sink, Broadcast notice)
+    : c_(c), run_(run), nga_(nga), sga_(sga), planner_(planner), sink_(sink), notice_(std::move(notice))
+{
+}
+
+Cell::~Cell() { shutdown(); }
+
+void Cell::shutdown()
+{
+    abort_ = true;
+    if (worker_.joinable()) worker_.join();
+    abort_ = false;
+}
+
+void Cell::commit(const CellState &s)
+{
+    run_.write_atomic("state.yml", state_yaml(s));
+    st_ = s;
+}
+
+bool Cell::resume()
+{
+    std::lock_guard<std::mutex> lk(mu_);
+    std::string text;
+    if (!run_.read("state.yml", &text)) return false;
+    cv::FileStorage fs = yaml_in(text, run_.path() + "/state.yml");
+    CellState s;
+    s.cycle = int(fs["cycle"]);
+    if (s.cycle < 1) throw std::runtime_error(run_.path() + "/state.yml has no valid cycle");
+    s.nga = int(fs["nga"]) != 0;
+    s.sga = int(fs["sga"]) != 0;
+    s.plan = int(fs["plan"]) != 0;
+    s.have_map = int(fs["have_map"]) != 0;
+    s.bulk_pending = int(fs["bulk_pending"]) != 0;
+    s.force_global = int(fs["force_global"]) != 0;
+    s.placed = int(fs["placed"]);
+    s.rejected = int(fs["rejected"]);
+    s.cycles_since_global = int(fs["cycles_since_global"]);
+    s.last_x_mm = double(fs["last_x_mm"]);
+    s.nugget_id = std::stoull(std::string(fs["nugget_id"]));
+    s.next_nugget = std::stoull(std::string(fs["next_nugget"]));
+    s.last_placed_cycle = int(fs["last_placed_cycle"]);
+    if (s.have_map) map_ = grid_decode(grid_bytes_checked(run_, "crucible.grid"));
+    if (s.nga) {
+        nugget_ = NuggetScan();
+        nugget_.lower = grid_decode(grid_bytes_checked(run_, RunDir::cycle_file(s.cycle, "nga.grid")));
+        nugget_.nugget_id = s.nugget_id;
+    }
+    if (s.plan) {
+        cv::FileStorage pf = yaml_in(grid_bytes_checked(run_, RunDir::cycle_file(s.cycle, "plan.yml")), "plan.yml");
+        plan_ = placement_from(pf, nullptr);
+    }
+    st_ = s;
+    replay_sim_placements();
+    RLOG_INFO("resumed %s: cycle %d, %d placed, %d rejected, nga=%d sga=%d plan=%d", run_.path().c_str(), s.cycle,
+              s.placed, s.rejected, int(s.nga), int(s.sga), int(s.plan));
+    return true;
+}
+
+void Cell::replay_sim_placements()
+{
+    if (!sink_) return;
+    for (int cy = 1; cy < st_.cycle; cy++) {
+        std::string text;
+        if (!run_.read(RunDir::cycle_file(cy, "placement.yml"), &text)) continue;
+        uint64_t id = 0;
+        cv::FileStorage fs = yaml_in(text, "placement.yml");
+        Placement p = placement_from(fs, &id);
+        NuggetScan n;
+        n.nugget_id = id;
+        sink_->placed(cy, n, p);
+    }
+    sink_->resume_nuggets(st_.next_nugget);
+}
+
+CellState Cell::state()
+{
+    std::lock_guard<std::mutex> lk(mu_);
+    return st_;
+}
+
+Grid Cell::crucible()
+{
+    std::lock_guard<std::mutex> lk(mu_);
+    return map_;
+}
+
+double Cell::last_frame_s()
+{
+    std::lock_guard<std::mutex> lk(mu_);
+    return last_frame_s_;
+}
+
+std::string Cell::reject_line(const ParseResult &pr) { return format_error(pr.err_code, "", "", pr.err_text); }
+
+std::string Cell::status_line(const std::string &tag)
+{
+    std::lock_guard<std::mutex> lk(mu_);
+    const CellState &s = st_;
+    const bool global_next = !s.have_map || s.force_global || s.cycles_since_global + 1 >= c_.sga_global_every;
+    return format_reply("STATUS", "", tag,
+                        {{"state", busy_ ? "busy" : "idle"},
+                         {"job", busy_ ? busy_verb_ : "none"},
+                         {"cycle", std::to_string(s.cycle)},
+                         {"nga", std::to_string(int(s.nga))},
+                         {"sga", std::to_string(int(s.sga))},
+                         {"plan", std::to_string(int(s.plan))},
+                         {"placed", std::to_string(s.placed)},
+                         {"rejected", std::to_string(s.rejected)},
+                         {"last_placed_cycle", std::to_string(s.last_placed_cycle)},
+                         {"bulk_pending", std::to_string(int(s.bulk_pending))},
+                         {"next_sga", global_next ? "global" : "local"}});
+}
+
+void Cell::start_job(const char *verb, const std::string &tag, Emit done, std::function<std::string()> body)
+{
+    if (worker_.joinable()) worker_.join();   // the previous job has finished (busy_ was false)
+    busy_ = true;
+    busy_verb_ = verb;
+    abort_ = false;
+    worker_ = std::thread([this, verb, tag, done, body]() {
+        std::string line;
+        try {
+            line = body();
+        } catch (const std::exception &e) {
+            const bool aborted = abort_.load();
+            RLOG_WARN("%s failed: %s", verb, e.what());
+            line = format_reply("FAIL", verb, tag, {{"reason", aborted ? "aborted" : "error"}});
+            std::string t;
+            for (const char *p = e.what(); *p; p++)
+                if (*p != '"' && (unsigned char)*p >= 32 && (unsigned char)*p < 127) t += *p;
+            line += " text=\"" + t + "\"";
+        }
+        {
+            std::lock_guard<std::mutex> lk(mu_);
+            busy_ = false;
+            busy_verb_.clear();
+        }
+        done(line);
+    });
+}
+
+std::vector<std::string> Cell::handle(const Request &r, Emit done)
+{
+    const char *verb = verb_name(r.verb);
+    std::unique_lock<std::mutex> lk(mu_);
+    auto err = [&](const char *code, const std::string &text) {
+        return std::vector<std::string>{format_error(code, verb, r.tag, text)};
+    };
+    const bool motion = r.verb == Verb::nga || r.verb == Verb::sga || r.verb == Verb::pack ||
+                        r.verb == Verb::place || r.verb == Verb::bulk_done;
+    if (motion && busy_) return err("BUSY", std::string("a ") + busy_verb_ + " is in flight; wait for its DONE or send ABORT");
+    try {
+        switch (r.verb) {
+        case Verb::ping:
+            return {format_reply("OK", verb, r.tag)};
+        case Verb::quit:
+            return {format_reply("OK", verb, r.tag)};
+        case Verb::status:
+            lk.unlock();
+            return {status_line(r.tag)};
+        case Verb::abort_: {
+            if (busy_) {
+                abort_ = true;
+                return {format_reply("OK", verb, r.tag, {{"job", busy_verb_}})};
+            }
+            CellState s = st_;
+            s.nga = s.plan = false;
+            commit(s);
+            return {format_reply("OK", verb, r.tag, {{"job", "none"}, {"cycle", std::to_string(s.cycle)}})};
+        }
+        case Verb::bulk_done: {
+            if (!st_.bulk_pending) return err("ORDER", "no bulk fill was requested");
+            CellState s = st_;
+            s.bulk_pending = false;
+            s.force_global = true;
+            commit(s);
+            return {format_reply("OK", verb, r.tag, {{"next_sga", "global"}})};
+        }
+        case Verb::nga:
+        case Verb::sga:
+        case Verb::pack: {
+            if (st_.bulk_pending) return err("ORDER", "a bulk fill is pending: send BULK_DONE when it is finished");
+            if (st_.plan) return err("ORDER", "a placement is waiting: send PLACE first (or ABORT the cycle)");
+            if (r.verb == Verb::pack && !(st_.nga && st_.sga))
+                return err("ORDER", std::string("PACK needs the NGA and SGA scans of this cycle (have nga=") +
+                                        std::to_string(int(st_.nga)) + " sga=" + std::to_string(int(st_.sga)) + ")");
+            if (r.verb == Verb::sga && r.mode == "local" && !st_.have_map)
+                return err("ORDER", "no crucible map yet: the first SGA scan must be global");
+            const double speed = r.speed_mm_s;
+            const std::string mode = r.mode, tag = r.tag;
+            start_job(verb, tag, done, [this, v = r.verb, speed, mode, tag]() {
+                return v == Verb::nga ? job_nga(speed, tag) : v == Verb::sga ? job_sga(mode, tag) : job_pack(tag);
+            });
+            return {format_reply("ACK", verb, r.tag, {{"cycle", std::to_string(st_.cycle)}})};
+        }
+        case Verb::place:
+            if (!st_.plan) return err("ORDER", "no placement to transfer: PACK this cycle first");
+            return {do_place(r.tag)};
+        }
+    } catch (const std::exception &e) {
+        RLOG_ERROR("%s: %s", verb, e.what());
+        return err("INTERNAL", e.what());
+    }
+    return err("INTERNAL", "unhandled command");
+}
+
+std::string Cell::job_nga(double speed, const std::string &tag)
+{
+    NuggetScan s = nga_.scan_nugget(speed, abort_);
+    const double t_last = now_s();
+    if (abort_) throw std::runtime_error("aborted");
+    int cycle;
+    {
+        std::lock_guard<std::mutex> lk(mu_);
+        cycle = st_.cycle;
+    }
+    run_.write_atomic(RunDir::cycle_file(cycle, "nga.grid"), grid_encode(s.lower));
+    run_.write_atomic(RunDir::cycle_file(cycle, "nga_peaks.f32"),
+                      std::string(reinterpret_cast<const char *>(s.peaks.data()), s.peaks.size() * sizeof(float)));
+    float zmin = 0;
+    int known = 0;
+    for (float z : s.lower.z)
+        if (!std::isnan(z)) zmin = std::min(zmin, z), known++;
+    std::lock_guard<std::mutex> lk(mu_);
+    CellState st = st_;
+    st.nga = true;
+    st.nugget_id = s.nugget_id;
+    st.next_nugget = s.nugget_id + 1;
+    commit(st);
+    nugget_ = std::move(s);
+    last_frame_s_ = std::max(last_frame_s_, t_last);
+    return format_reply("DONE", "NGA", tag,
+                        {{"cycle", std::to_string(cycle)},
+                         {"frames", std::to_string(nugget_.frames)},
+                         {"cols", std::to_string(nugget_.lower.cols)},
+                         {"rows", std::to_string(nugget_.lower.rows)},
+                         {"cells", std::to_string(known)},
+                         {"depth_mm", fmt_num(-zmin, 1)}});
+}
+
+std::string Cell::job_sga(const std::string &mode, const std::string &tag)
+{
+    CellState st;
+    Grid current;
+    {
+        std::lock_guard<std::mutex> lk(mu_);
+        st = st_;
+        current = map_;
+    }
+    bool global = mode == "global" || (mode == "auto" && (!st.have_map || st.force_global ||
+                                                          st.cycles_since_global + 1 >= c_.sga_global_every));
+    const double half = c_.sga_local_band_mm / 2;
+    CrucibleScan s = sga_.scan_crucible(global, st.last_x_mm - half, st.last_x_mm + half, current, abort_);
+    const double t_last = now_s();
+    if (abort_) throw std::runtime_error("aborted");
+    const std::string bytes = grid_encode(s.map);
+    run_.write_atomic(RunDir::cycle_file(st.cycle, global ? "sga_global.grid" : "sga_local.grid"), bytes);
+    run_.write_atomic("crucible.grid", bytes);
+    std::lock_guard<std::mutex> lk(mu_);
+    st = st_;
+    st.sga = true;
+    st.have_map = true;
+    if (global) st.cycles_since_global = 0, st.force_global = false;
+    commit(st);
+    map_ = std::move(s.map);
+    last_frame_s_ = std::max(last_frame_s_, t_last);
+    return format_reply("DONE", "SGA", tag,
+                        {{"cycle", std::to_string(st.cycle)},
+                         {"mode", global ? "global" : "local"},
+                         {"band_x0_mm", fmt_num(s.band_x0, 1)},
+                         {"band_x1_mm", fmt_num(s.band_x1, 1)},
+                         {"frames", std::to_string(s.frames)}});
+}
+
+std::string Cell::job_pack(const std::string &tag)
+{
+    Grid map;
+    NuggetScan nugget;
+    int cycle;
+    {
+        std::lock_guard<std::mutex> lk(mu_);
+        map = map_;
+        nugget = nugget_;
+        cycle = st_.cycle;
+    }
+    Placement p = planner_.plan(map, nugget.lower);
+    if (abort_) throw std::runtime_error("aborted");
+    run_.write_atomic(RunDir::cycle_file(cycle, "plan.yml"), placement_yaml(cycle, nugget.nugget_id, p, nullptr));
+    std::lock_guard<std::mutex> lk(mu_);
+    CellState st = st_;
+    plan_ = p;
+    if (p.rejected) {
+        // The nugget is set aside; the cycle ends without a placement (§5.1).
+        st.cycle++;
+        st.nga = st.sga = st.plan = false;
+        st.rejected++;
+        st.bulk_pending = p.bulk_fill;
+        commit(st);
+        std::string line = format_reply("DONE", "PACK", tag,
+                                        {{"cycle", std::to_string(cycle)},
+                                         {"result", "reject"},
+                                         {"reason", p.reason.empty() ? "unspecified" : p.reason},
+                                         {"bulk_fill", std::to_string(int(p.bulk_fill))}});
+        if (p.bulk_fill && notice_) notice_(format_reply("NOTICE", "BULKFILL", "", {{"cycle", std::to_string(cycle)}}));
+        return line;
+    }
+    st.plan = true;
+    commit(st);
+    return format_reply("DONE", "PACK", tag,
+                        {{"cycle", std::to_string(cycle)},
+                         {"result", "place"},
+                         {"contacts", std::to_string(p.contacts)},
+                         {"planner", planner_.name()}});
+}
+
+std::string Cell::do_place(const std::string &tag)
+{
+    // Called with mu_ held.
+    const int cycle = st_.cycle;
+    const RobotPlacement rp = to_robot(c_.sga_to_robot, plan_);
+    run_.write_atomic(RunDir::cycle_file(cycle, "placement.yml"), placement_yaml(cycle, nugget_.nugget_id, plan_, &rp));
+    CellState st = st_;
+    st.cycle++;
+    st.nga = st.sga = st.plan = false;
+    st.placed++;
+    st.cycles_since_global++;
+    st.last_x_mm = plan_.x_mm;
+    st.last_placed_cycle = cycle;
+    commit(st);   // from here the placement is acknowledged
+    if (sink_) sink_->placed(cycle, nugget_, plan_);
+    const double latency_ms = (now_s() - last_frame_s_) * 1000.0;
+    RLOG_INFO("cycle %d placement sent, %.2f ms after the last scan frame", cycle, latency_ms);
+    return format_reply("PLACEMENT", "", tag,
+                        {{"cycle", std::to_string(cycle)},
+                         {"frame", "robot"},
+                         {"x_mm", fmt_num(rp.x)},
+                         {"y_mm", fmt_num(rp.y)},
+                         {"z_mm", fmt_num(rp.z)},
+                         {"rz_deg", fmt_num(rp.rz_deg)}});
+}
+
+}  // namespace racs

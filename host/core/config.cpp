@@ -1,0 +1,153 @@
+#include "config.h"
+
+#include <opencv2/core/persistence.hpp>
+
+#include <functional>
+#include <set>
+#include <stdexcept>
+#include <vector>
+
+namespace racs {
+
+Mat4 mat4_identity() { return {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}; }
+
+namespace {
+// One table drives reading, writing and the unknown-key check.
+struct Field {
+    const char *key;
+    const char *help;
+    std::function<void(const cv::FileNode &, Config &)> read;
+    std::function<void(cv::FileStorage &, const Config &)> write;
+};
+
+template <class T> Field f(const char *key, T Config::*m, const char *help)
+{
+    return {key, help,
+            [key, m](const cv::FileNode &n, Config &c) {
+                if constexpr (std::is_same_v<T, std::string>) {
+                    if (!n.isString()) throw std::runtime_error(std::string("config key '") + key + "' must be a string");
+                    c.*m = std::string(n);
+                } else if constexpr (std::is_same_v<T, int> || std::is_same_v<T, unsigned>) {
+                    if (!n.isInt()) throw std::runtime_error(std::string("config key '") + key + "' must be an integer");
+                    c.*m = T(int(n));
+                } else {
+                    if (!n.isReal() && !n.isInt()) throw std::runtime_error(std::string("config key '") + key + "' must be a number");
+                    c.*m = double(n);
+                }
+            },
+            [key, m](cv::FileStorage &fs, const Config &c) {
+                if constexpr (std::is_same_v<T, unsigned>) fs << key << int(c.*m);
+                else fs << key << c.*m;
+            }};
+}
+
+Field fmat(const char *key, Mat4 Config::*m, const char *help)
+{
+    return {key, help,
+            [key, m](const cv::FileNode &n, Config &c) {
+                cv::Mat a;
+                try { n >> a; } catch (const std::exception &) {}
+                if (a.rows != 4 || a.cols != 4)
+                    throw std::runtime_error(std::string("config key '") + key + "' must be a 4x4 opencv-matrix");
+                a.convertTo(a, CV_64F);
+                for (int i = 0; i < 16; i++) (c.*m)[size_t(i)] = a.at<double>(i / 4, i % 4);
+            },
+            [key, m](cv::FileStorage &fs, const Config &c) {
+                cv::Mat a(4, 4, CV_64F, const_cast<double *>((c.*m).data()));
+                fs << key << a;
+            }};
+}
+
+const std::vector<Field> &fields()
+{
+    static const std::vector<Field> t = {
+        f("bind", &Config::bind, "robot port address (127.0.0.1: this machine only)"),
+        f("port", &Config::port, "robot port TCP port"),
+        f("max_line", &Config::max_line, "longest request line in bytes"),
+        f("max_clients", &Config::max_clients, "simultaneous robot-port connections"),
+        f("log_level", &Config::log_level, "debug | info | warn | error"),
+        f("run_dir", &Config::run_dir, "folder of the crucible's scans, plans and placements"),
+        f("rig", &Config::rig, "sim | hardware"),
+        f("serial_device", &Config::serial_device, "scanner controller serial port"),
+        f("serial_baud", &Config::serial_baud, "serial speed"),
+        f("serial_reconnect_ms", &Config::serial_reconnect_ms, "pause between reconnect attempts"),
+        f("nga_camera", &Config::nga_camera, "NGA camera: v4l2:/dev/videoN | file:PATH | folder:DIR"),
+        f("sga_camera", &Config::sga_camera, "SGA camera: v4l2:/dev/videoN | file:PATH | folder:DIR"),
+        f("nga_intrinsics", &Config::nga_intrinsics, "racs-calib intrinsics YAML of the NGA camera"),
+        f("sga_intrinsics", &Config::sga_intrinsics, "racs-calib intrinsics YAML of the SGA camera"),
+        fmat("nga_to_robot", &Config::nga_to_robot, "NGA frame -> robot frame (eq. 3-17)"),
+        fmat("sga_to_robot", &Config::sga_to_robot, "SGA frame -> robot frame (eq. 3-17)"),
+        f("nga_speed_mm_s", &Config::nga_speed_mm_s, "default NGA scan speed"),
+        f("nga_frame_rate", &Config::nga_frame_rate, "NGA camera frames per second"),
+        f("nga_z_ref_mm", &Config::nga_z_ref_mm, "reference plane z' of the manipulator (3.4.1)"),
+        f("nga_cell_mm", &Config::nga_cell_mm, "nugget height-matrix resolution"),
+        f("sga_global_every", &Config::sga_global_every, "coarse global SGA scan every N cycles"),
+        f("sga_global_cell_mm", &Config::sga_global_cell_mm, "global scan resolution"),
+        f("sga_local_band_mm", &Config::sga_local_band_mm, "width of the fine local band"),
+        f("sga_cell_mm", &Config::sga_cell_mm, "crucible map resolution"),
+        f("crucible_in", &Config::crucible_in, "crucible diameter in inches (18 or 36)"),
+        f("crucible_depth_mm", &Config::crucible_depth_mm, "crucible depth"),
+        f("rim_margin_mm", &Config::rim_margin_mm, "packing stops this far below the rim"),
+        f("pack_dh_mm", &Config::pack_dh_mm, "stability parameter dh (4.3.3)"),
+        f("pack_annulus_mm", &Config::pack_annulus_mm, "width of the packed outer annulus"),
+        f("pack_stride_mm", &Config::pack_stride_mm, "search step"),
+        f("sim_seed", &Config::sim_seed, "simulated rig random seed"),
+        f("sim_noise_mm", &Config::sim_noise_mm, "simulated range noise (1 sigma)"),
+    };
+    return t;
+}
+}  // namespace
+
+Config load_config(const std::string &path, const Config &defaults)
+{
+    Config c = defaults;
+    cv::FileStorage fs;
+    try {
+        if (!fs.open(path, cv::FileStorage::READ)) throw std::runtime_error("cannot open config file '" + path + "'");
+    } catch (const std::exception &e) {
+        throw std::runtime_error("config file '" + path + "' is not valid YAML: " + e.what());
+    }
+    cv::FileNode root = fs.root();
+    if (!root.isMap() && !root.empty()) throw std::runtime_error("config file '" + path + "' must be a YAML map");
+    std::set<std::string> known;
+    for (const Field &fl : fields()) {
+        known.insert(fl.key);
+        cv::FileNode n = root[fl.key];
+        if (!n.empty() || n.isString()) fl.read(n, c);
+    }
+    for (const std::string &k : root.keys())
+        if (!known.count(k)) throw std::runtime_error("config file '" + path + "': unknown key '" + k + "'");
+    validate_config(c);
+    return c;
+}
+
+std::string config_to_yaml(const Config &c)
+{
+    cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+    for (const Field &fl : fields()) {
+        fs.writeComment(fl.help);
+        fl.write(fs, c);
+    }
+    return fs.releaseAndGetString();
+}
+
+void validate_config(const Config &c)
+{
+    auto bad = [](const char *k, const char *why) { throw std::runtime_error(std::string("config: ") + k + " " + why); };
+    if (c.port < 0 || c.port > 65535) bad("port", "must lie in [0, 65535] (0 = any free port)");
+    if (c.max_line < 16 || c.max_line > 65536) bad("max_line", "must lie in [16, 65536]");
+    if (c.max_clients < 1 || c.max_clients > 64) bad("max_clients", "must lie in [1, 64]");
+    if (c.rig != "sim" && c.rig != "hardware") bad("rig", "must be sim or hardware");
+    if (!(c.nga_speed_mm_s >= 1 && c.nga_speed_mm_s <= 500)) bad("nga_speed_mm_s", "must lie in [1, 500]");
+    if (!(c.nga_frame_rate > 0)) bad("nga_frame_rate", "must be positive");
+    if (!(c.nga_cell_mm > 0) || !(c.sga_cell_mm > 0) || !(c.sga_global_cell_mm >= c.sga_cell_mm))
+        bad("*_cell_mm", "must be positive (global cell >= fine cell)");
+    if (c.sga_global_every < 1) bad("sga_global_every", "must be at least 1");
+    if (!(c.crucible_in >= 4 && c.crucible_in <= 60)) bad("crucible_in", "must lie in [4, 60] inches");
+    if (!(c.crucible_depth_mm > c.rim_margin_mm)) bad("crucible_depth_mm", "must exceed rim_margin_mm");
+    if (!(c.pack_dh_mm > 0) || !(c.pack_stride_mm > 0) || !(c.pack_annulus_mm > 0))
+        bad("pack_*", "must be positive");
+    if (!(c.sga_local_band_mm > 0)) bad("sga_local_band_mm", "must be positive");
+}
+
+}  // namespace racs

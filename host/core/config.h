@@ -1,0 +1,68 @@
+// config.h - every parameter of racsd, in one YAML file read with
+// cv::FileStorage. Each key is optional: a missing key keeps its default, an
+// unknown key or a value of the wrong type is an error (a misspelt key must
+// not silently fall back). `racsd --print-config` writes the full default file.
+#pragma once
+#include <array>
+#include <string>
+
+namespace racs {
+
+using Mat4 = std::array<double, 16>;   // row-major homogeneous transform
+Mat4 mat4_identity();
+
+struct Config {
+    // robot-controller port (docs/robot-protocol.md)
+    std::string bind = "127.0.0.1";
+    int port = 5170;
+    int max_line = 256;           // bytes per request line, CR/LF excluded
+    int max_clients = 4;
+    std::string log_level = "info";
+    std::string run_dir = "racs-run";
+
+    // devices: rig = "sim" (built-in simulated cell, the default) or "hardware"
+    std::string rig = "sim";
+    std::string serial_device;    // scanner controller, e.g. /dev/ttyUSB0
+    int serial_baud = 115200;
+    int serial_reconnect_ms = 500;
+    std::string nga_camera;       // "v4l2:/dev/video0", "file:scan.avi", "folder:DIR"
+    std::string sga_camera;
+
+    // calibration (racs-calib output files; empty = not calibrated)
+    std::string nga_intrinsics, sga_intrinsics;
+    Mat4 nga_to_robot = mat4_identity();   // §3.4.2, eq. 3-17
+    Mat4 sga_to_robot = mat4_identity();
+
+    // NGA: the robot carries the nugget across the fixed laser (§3.2.2, §3.3.3)
+    double nga_speed_mm_s = 30.0;   // default speed: 1 mm per frame at 30 frames/s
+    double nga_frame_rate = 30.0;
+    double nga_z_ref_mm = 60.0;     // reference plane z': manipulator at or above it (§3.4.1)
+    double nga_cell_mm = 1.0;
+
+    // SGA: coarse global scan every N cycles, fine local band otherwise (§3.2.1)
+    int sga_global_every = 10;
+    double sga_global_cell_mm = 15.0;
+    double sga_local_band_mm = 152.4;   // 6" band around the last placement
+    double sga_cell_mm = 1.0;
+
+    // crucible and packer (§4.3.3)
+    double crucible_in = 18.0;
+    double crucible_depth_mm = 356.0;   // 14" (appendix E, lab)
+    double rim_margin_mm = 100.0;       // individual packing stops 10 cm below the rim
+    double pack_dh_mm = 2.0;            // stability parameter dh (simulated as 2 mm)
+    double pack_annulus_mm = 100.0;     // nuggets are packed in an outer annulus
+    double pack_stride_mm = 4.0;        // coarse search step of the fallback planner
+
+    // simulated rig
+    unsigned sim_seed = 1;
+    double sim_noise_mm = 0.3;
+};
+
+// Reads path over the defaults. Throws std::runtime_error naming the key.
+Config load_config(const std::string &path, const Config &defaults = Config());
+// The whole configuration as YAML (what --print-config prints).
+std::string config_to_yaml(const Config &c);
+// Checks ranges; throws std::runtime_error naming the first bad parameter.
+void validate_config(const Config &c);
+
+}  // namespace racs

@@ -1,0 +1,67 @@
+// protocol.h - the robot-controller text protocol (docs/robot-protocol.md):
+// requests are one line "VERB key=value ...", ASCII, at most max_line bytes.
+// This unit only parses and formats; it holds no cell state, so it can be
+// fuzzed on its own (parse_request never throws and accepts any bytes).
+#pragma once
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace racs {
+
+enum class Verb {
+    nga,            // §5.1 signal 1: initiate the NGA scan (on-line timing) at speed=MM_PER_S
+    sga,            // §5.1 signal 2: initiate the SGA crucible scan (mode=auto|global|local)
+    pack,           // §5.1 signal 3: initiate packing (image extraction and placement)
+    place,          // §5.1 signal 4: transfer of the placement command
+    status,         // the cell's state
+    abort_,         // cancel the command in flight
+    bulk_done,      // the robot finished a bulk fill (after a BULKFILL notice)
+    ping,
+    quit,           // close this connection
+};
+
+const char *verb_name(Verb v);
+
+struct Request {
+    Verb verb = Verb::ping;
+    double speed_mm_s = 0;         // nga
+    std::string mode = "auto";     // sga: auto | global | local
+    std::string tag;               // optional id=TAG, echoed in every reply to this request
+};
+
+struct ParseResult {
+    bool ok = false;
+    Request req;
+    std::string err_code;   // SYNTAX, UNKNOWN, ARG
+    std::string err_text;
+};
+
+ParseResult parse_request(std::string_view line);
+
+// Splits a byte stream into lines (LF or CRLF). A line longer than max_line
+// is reported once as an overflow and discarded up to its newline.
+class LineReader {
+public:
+    explicit LineReader(size_t max_line) : max_(max_line) {}
+    struct Item { bool overflow; std::string line; };
+    // Appends bytes and returns every complete line (or overflow) now available.
+    std::vector<Item> feed(const char *data, size_t n);
+
+private:
+    size_t max_;
+    std::string buf_;
+    bool discarding_ = false;
+};
+
+// Formats a reply "KIND VERB [id=TAG] key=value ...".
+std::string format_reply(const char *kind, const char *verb, const std::string &tag,
+                         const std::vector<std::pair<std::string, std::string>> &kv = {});
+// "ERR CODE [VERB] [id=TAG] text=\"...\"" with quotes removed from the text.
+std::string format_error(const std::string &code, const char *verb, const std::string &tag,
+                         const std::string &text);
+std::string fmt_num(double v, int decimals = 3);
+
+}  // namespace racs

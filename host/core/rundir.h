@@ -1,0 +1,34 @@
+// rundir.h - the run directory: every scan, plan and commanded placement of a
+// crucible, each file written atomically (temporary file, fsync, rename, fsync
+// of the folder), so a crash leaves either the old or the new file, never half.
+//
+//   RUN/state.yml                the cell's committed state (the commit point)
+//   RUN/crucible.grid            the current crucible map
+//   RUN/cycles/000007/nga.grid   the nugget's lower surface of cycle 7
+//   RUN/cycles/000007/nga_peaks.f32, sga.grid, plan.yml, placement.yml
+#pragma once
+#include <string>
+
+namespace racs {
+
+class RunDir {
+public:
+    // Creates the folder (and cycles/) when missing; throws std::runtime_error.
+    explicit RunDir(const std::string &path);
+    const std::string &path() const { return path_; }
+    // rel may contain one folder level below RUN (created when missing).
+    // Throws std::runtime_error with errno's text (disk full, permissions).
+    void write_atomic(const std::string &rel, const std::string &bytes) const;
+    // false when the file does not exist; throws on other read errors.
+    bool read(const std::string &rel, std::string *out) const;
+    bool exists(const std::string &rel) const;
+    static std::string cycle_file(int cycle, const char *name);  // "cycles/000007/NAME"
+
+private:
+    std::string path_;
+};
+
+// Writes bytes to path atomically (see above). Throws std::runtime_error.
+void write_file_atomic(const std::string &path, const std::string &bytes);
+
+}  // namespace racs

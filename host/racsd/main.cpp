@@ -1,0 +1,143 @@
+// racsd - the daemon that runs a packing cell: it owns the scanners, the
+// crucible's run directory and the packer, and answers the robot controller
+// over the line protocol of docs/robot-protocol.md.
+#include "cell.h"
+#include "config.h"
+#include "log.h"
+#include "lowest_fit.h"
+#include "rundir.h"
+#include "server.h"
+#include "simrig.h"
+
+#include <racs/racs.h>
+
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <unistd.h>
+
+namespace {
+
+const char kUsage[] =
+    "usage: racsd [options]\n"
+    "\n"
+    "Runs one RACS packing cell: NGA and SGA scans, the packer, and the robot-controller\n"
+    "port (line protocol, docs/robot-protocol.md). With no hardware configured it runs the\n"
+    "built-in simulated rig.\n"
+    "\n"
+    "options:\n"
+    "  -c, --config FILE     YAML configuration (cv::FileStorage); every key is optional\n"
+    "      --print-config    print the full configuration (defaults + FILE) as YAML and exit\n"
+    "  -p, --port N          robot port (overrides the config; 0 = any free port)\n"
+    "      --bind ADDR       robot port address (default 127.0.0.1)\n"
+    "  -r, --run-dir DIR     run directory (scans, plans, placements; resumed when present)\n"
+    "  -l, --log-level L     debug | info | warn | error\n"
+    "      --version         print the version and exit\n"
+    "  -h, --help            this text\n"
+    "\n"
+    "SIGTERM or SIGINT: finish or abort the command in flight, close the port, exit 0.\n";
+
+int g_wake_fd = -1;
+volatile sig_atomic_t g_stop = 0;
+
+void on_signal(int)
+{
+    g_stop = 1;
+    if (g_wake_fd >= 0) {
+        char b = 's';
+        (void)!write(g_wake_fd, &b, 1);
+    }
+}
+
+bool need_arg(int i, int argc, const char *opt)
+{
+    if (i + 1 >= argc) {
+        fprintf(stderr, "racsd: %s needs a value (see racsd --help)\n", opt);
+        return false;
+    }
+    return true;
+}
+
+}  // namespace
+
+int main(int argc, char **argv)
+{
+    std::string config_path, port, bind, run_dir, level;
+    bool print_config = false;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        auto is = [&](const char *s, const char *l) { return (s && !strcmp(a, s)) || !strcmp(a, l); };
+        if (is("-h", "--help")) { fputs(kUsage, stdout); return 0; }
+        if (is(nullptr, "--version")) { printf("racsd %s (libracs %s)\n", RACS_VERSION_STRING, racs_version_string()); return 0; }
+        if (is(nullptr, "--print-config")) { print_config = true; continue; }
+        std::string *dst = is("-c", "--config") ? &config_path : is("-p", "--port") ? &port
+                         : is(nullptr, "--bind") ? &bind : is("-r", "--run-dir") ? &run_dir
+                         : is("-l", "--log-level") ? &level : nullptr;
+        if (!dst) { fprintf(stderr, "racsd: unknown option '%s' (see racsd --help)\n", a); return 2; }
+        if (!need_arg(i, argc, a)) return 2;
+        *dst = argv[++i];
+    }
+    racs::Config cfg;
+    try {
+        if (!config_path.empty()) cfg = racs::load_config(config_path);
+        if (!port.empty()) {
+            char *end = nullptr;
+            long p = strtol(port.c_str(), &end, 10);
+            if (*end || p < 0 || p > 65535) throw std::runtime_error("--port must be a number in [0, 65535]");
+            cfg.port = int(p);
+        }
+        if (!bind.empty()) cfg.bind = bind;
+        if (!run_dir.empty()) cfg.run_dir = run_dir;
+        if (!level.empty()) cfg.log_level = level;
+        racs::validate_config(cfg);
+    } catch (const std::exception &e) {
+        fprintf(stderr, "racsd: %s\n", e.what());
+        return 2;
+    }
+    if (print_config) { fputs(racs::config_to_yaml(cfg).c_str(), stdout); return 0; }
+    racs::LogLevel lv;
+    if (!racs::log_parse_level(cfg.log_level, &lv)) {
+        fprintf(stderr, "racsd: log level '%s' is not debug, info, warn or error\n", cfg.log_level.c_str());
+        return 2;
+    }
+    racs::log_set_level(lv);
+    if (cfg.rig != "sim") {
+        RLOG_ERROR("rig 'hardware' needs the stripe-peak and triangulation modules of libracs, which this "
+                   "build does not have yet; use rig: sim");
+        return 2;
+    }
+
+    signal(SIGPIPE, SIG_IGN);
+    try {
+        racs::RunDir run(cfg.run_dir);
+        racs::SimRig rig(cfg);
+        racs::LowestFitPlanner planner(cfg);
+        racs::Server server(cfg);
+        racs::Cell cell(cfg, run, rig, rig, planner, &rig, [&server](const std::string &l) { server.post(-1, l); });
+        if (!cell.resume()) RLOG_INFO("new run directory %s", run.path().c_str());
+        server.set_cell(&cell);
+        g_wake_fd = server.wake_fd();
+        struct sigaction sa {};
+        sa.sa_handler = on_signal;
+        sigemptyset(&sa.sa_mask);
+        sigaction(SIGTERM, &sa, nullptr);
+        sigaction(SIGINT, &sa, nullptr);
+        printf("racsd listening on %s:%d run_dir=%s rig=%s planner=%s\n", cfg.bind.c_str(), server.port(),
+               run.path().c_str(), cfg.rig.c_str(), planner.name());
+        fflush(stdout);
+        // The handler sets g_stop and writes to the wake pipe; the loop sees both.
+        server.set_stop_flag(&g_stop);
+        server.run();
+        RLOG_INFO("shutting down: %s", "waiting for the command in flight");
+        cell.shutdown();
+        g_wake_fd = -1;
+        RLOG_INFO("racsd stopped cleanly");
+    } catch (const std::exception &e) {
+        RLOG_ERROR("%s", e.what());
+        return 1;
+    }
+    return 0;
+}
