@@ -225,12 +225,16 @@ void Cell::start_job(const char *verb, const std::string &tag, Emit done, std::f
                 if (*p != '"' && (unsigned char)*p >= 32 && (unsigned char)*p < 127) t += *p;
             line += " text=\"" + t + "\"";
         }
+        std::string notice;
         {
             std::lock_guard<std::mutex> lk(mu_);
             busy_ = false;
             busy_verb_.clear();
+            notice.swap(pending_notice_);
         }
         done(line);
+        // Notices follow the DONE they explain (the robot reads them in order).
+        if (!notice.empty() && notice_) notice_(notice);
     });
 }
 
@@ -396,7 +400,7 @@ std::string Cell::job_pack(const std::string &tag)
                                          {"result", "reject"},
                                          {"reason", p.reason.empty() ? "unspecified" : p.reason},
                                          {"bulk_fill", std::to_string(int(p.bulk_fill))}});
-        if (p.bulk_fill && notice_) notice_(format_reply("NOTICE", "BULKFILL", "", {{"cycle", std::to_string(cycle)}}));
+        if (p.bulk_fill) pending_notice_ = format_reply("NOTICE", "BULKFILL", "", {{"cycle", std::to_string(cycle)}});
         return line;
     }
     st.plan = true;

@@ -94,6 +94,7 @@ private:
     std::thread worker_;
     std::atomic<bool> busy_{false};
     std::string busy_verb_;
+    std::string pending_notice_;   // broadcast after the job's DONE
     AbortFlag abort_{false};
 };
 

@@ -93,6 +93,7 @@ const std::vector<Field> &fields()
         f("pack_stride_mm", &Config::pack_stride_mm, "search step"),
         f("sim_seed", &Config::sim_seed, "simulated rig random seed"),
         f("sim_noise_mm", &Config::sim_noise_mm, "simulated range noise (1 sigma)"),
+        f("sim_frame_ms", &Config::sim_frame_ms, "simulated time per camera frame (0 = no waiting)"),
     };
     return t;
 }
@@ -147,6 +148,7 @@ void validate_config(const Config &c)
     if (!(c.crucible_depth_mm > c.rim_margin_mm)) bad("crucible_depth_mm", "must exceed rim_margin_mm");
     if (!(c.pack_dh_mm > 0) || !(c.pack_stride_mm > 0) || !(c.pack_annulus_mm > 0))
         bad("pack_*", "must be positive");
+    if (!(c.sim_frame_ms >= 0 && c.sim_frame_ms <= 1000)) bad("sim_frame_ms", "must lie in [0, 1000]");
     if (!(c.sga_local_band_mm > 0)) bad("sga_local_band_mm", "must be positive");
 }
 

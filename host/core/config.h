@@ -56,6 +56,7 @@ struct Config {
     // simulated rig
     unsigned sim_seed = 1;
     double sim_noise_mm = 0.3;
+    double sim_frame_ms = 0;        // simulated camera time per frame (0: as fast as possible)
 };
 
 // Reads path over the defaults. Throws std::runtime_error naming the key.

@@ -70,15 +70,17 @@ Placement LowestFitPlanner::plan(const Grid &C, const Grid &L)
     p.y_mm = C.y_of(br);
     p.z_mm = best;
     p.cost = best + lmin;   // height of the nugget's lowest point
+    double ground = -std::numeric_limits<double>::infinity();   // highest ground under the nugget
     for (const Cell &k : cells) {
-        const double gap = best + k.z - C.at(bc + k.dc, br + k.dr);
-        if (gap < 1.0) p.contacts++;
+        const double g = C.at(bc + k.dc, br + k.dr);
+        ground = std::max(ground, g);
+        if (best + k.z - g < 1.0) p.contacts++;
     }
     if (best - (c_.crucible_depth_mm - c_.rim_margin_mm) > 0) {
         p.rejected = true;
         p.reason = "full";
         p.bulk_fill = false;
-    } else if (std::isfinite(lowest_sector) && p.cost - lowest_sector > c_.pack_dh_mm) {
+    } else if (std::isfinite(lowest_sector) && ground - lowest_sector > c_.pack_dh_mm) {
         p.rejected = true;
         p.reason = "dh";
         p.bulk_fill = true;

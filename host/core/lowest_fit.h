@@ -2,8 +2,9 @@
 // is merged: the thesis' lowest-fit rule (§4.3) on height matrices. For each
 // TCP position of a coarse grid over the outer annulus, the nugget is lowered
 // until its lower surface touches the crucible map (TCP z = max(C - L)); the
-// lowest such position wins. It rejects (with bulk fill) when the nugget's
-// lowest point would sit more than dh above the lowest sector of the annulus,
+// lowest such position wins. It rejects (with bulk fill) when the ground under
+// the nugget (its highest cell) lies more than dh above the lowest sector of
+// the annulus (the lowest patch a smallest, 19 mm nugget could sit on, §4.3.3),
 // and when the nugget would rise above rim - rim_margin.
 #pragma once
 #include "config.h"

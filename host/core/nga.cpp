@@ -36,11 +36,20 @@ Grid nga_assemble(const std::vector<NgaProfile> &frames, const NgaAssembleParams
             const size_t k = size_t(std::floor(yk));
             const size_t k1 = k + 1 < ny ? k + 1 : k;
             const double u = yk - double(k);
-            auto bil = [&](const std::vector<float> &z) { return (1 - u) * z[k] + u * z[k1]; };
+            // Nugget selection (§3.4.1) per sample, before interpolation, so the
+            // manipulator at z' never blends into the nugget's edge.
+            auto sel = [&](const std::vector<float> &zz, size_t i) {
+                const float v = zz[i];
+                return (v < p.z_ref_mm - p.z_ref_margin_mm) ? double(v) : double(NAN);
+            };
+            // Linear where both neighbours are known; the nearer one at an edge.
+            auto lerp = [](double a, double b, double t) {
+                if (!std::isnan(a) && !std::isnan(b)) return (1 - t) * a + t * b;
+                return t < 0.5 ? a : b;
+            };
+            auto bil = [&](const std::vector<float> &zz) { return lerp(sel(zz, k), sel(zz, k1), u); };
             const double za = bil(frames[seg].z), zb = bil(frames[seg - 1].z);
-            double z = (1 - w) * za + w * zb;   // NaN propagates: unknown stays unknown
-            // Nugget selection (§3.4.1): the manipulator's lowest part is at z'.
-            if (!(z < p.z_ref_mm - p.z_ref_margin_mm)) z = NAN;
+            const double z = lerp(za, zb, w);
             g.at(c, r) = std::isnan(z) ? NAN : float(z - p.tcp_z_mm);
         }
     }

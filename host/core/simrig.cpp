@@ -2,11 +2,23 @@
 
 #include <algorithm>
 #include <cmath>
+#include <chrono>
 #include <stdexcept>
+#include <thread>
 
 namespace racs {
 
 static const double kPi = 3.14159265358979323846;
+
+// Simulated camera time: frames arrive sim_frame_ms apart; an abort is seen between frames.
+static void frame_wait(double ms, int frames, const AbortFlag &abort)
+{
+    for (int i = 0; i < frames && ms > 0; i++) {
+        if (abort) throw std::runtime_error("aborted");
+        std::this_thread::sleep_for(std::chrono::microseconds(long(ms * 1000)));
+    }
+    if (abort) throw std::runtime_error("aborted");
+}
 
 SimRig::SimRig(const Config &c) : c_(c)
 {
@@ -107,7 +119,7 @@ NuggetScan SimRig::scan_nugget(double speed, const AbortFlag &abort)
     }
     std::mt19937_64 rng(c_.sim_seed * 31ULL + id);
     std::vector<NgaProfile> frames = render_nga(id, speed, rng);
-    if (abort) throw std::runtime_error("aborted");
+    frame_wait(c_.sim_frame_ms, int(frames.size()), abort);
     NgaAssembleParams p;
     p.speed_mm_s = speed;
     p.y0_mm = -60;
@@ -128,6 +140,7 @@ NuggetScan SimRig::scan_nugget(double speed, const AbortFlag &abort)
 
 CrucibleScan SimRig::scan_crucible(bool global, double x0, double x1, const Grid &current, const AbortFlag &abort)
 {
+    frame_wait(c_.sim_frame_ms, global ? 30 : 150, abort);
     std::lock_guard<std::mutex> lk(mu_);
     std::mt19937_64 rng(c_.sim_seed * 131ULL + next_id_ * 7 + (global ? 1 : 0));
     std::normal_distribution<double> noise(0, c_.sim_noise_mm);

@@ -2,6 +2,7 @@
 // crucible's run directory and the packer, and answers the robot controller
 // over the line protocol of docs/robot-protocol.md.
 #include "cell.h"
+#include "intrinsics.h"
 #include "config.h"
 #include "log.h"
 #include "lowest_fit.h"
@@ -112,6 +113,15 @@ int main(int argc, char **argv)
 
     signal(SIGPIPE, SIG_IGN);
     try {
+        // Calibration files are read now so a bad file stops racsd before it takes a crucible.
+        for (const std::string *f : {&cfg.nga_intrinsics, &cfg.sga_intrinsics}) {
+            if (f->empty()) continue;
+            racs::Intrinsics in = racs::read_intrinsics(*f);
+            RLOG_INFO("%s camera intrinsics %s: fx %.2f fy %.2f cx %.2f cy %.2f px (RMS %.3f px)",
+                      f == &cfg.nga_intrinsics ? "NGA" : "SGA", f->c_str(), in.camera_matrix.at<double>(0, 0),
+                      in.camera_matrix.at<double>(1, 1), in.camera_matrix.at<double>(0, 2),
+                      in.camera_matrix.at<double>(1, 2), in.rms_px);
+        }
         racs::RunDir run(cfg.run_dir);
         racs::SimRig rig(cfg);
         racs::LowestFitPlanner planner(cfg);

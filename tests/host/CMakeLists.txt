@@ -1,0 +1,26 @@
+# Host tests: racsd and racs-calib. Each test_NAME.cpp is a plain C++ program
+# (exit status non-zero with a message per failed check) registered as
+# host.NAME; test_racsd.py drives the real racsd over TCP (pytest).
+if(NOT RACS_BUILD_HOST)
+  return()
+endif()
+file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src ${_tests})
+  get_filename_component(name ${src} NAME_WE)
+  string(REGEX REPLACE "^test_" "" short ${name})
+  add_executable(host_${name} ${src})
+  target_link_libraries(host_${name} PRIVATE racs_host_cv util)
+  target_include_directories(host_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(host_${name} PRIVATE -Wall -Wextra -Wpedantic -Werror)
+  add_test(NAME host.${short} COMMAND host_${name})
+  set_tests_properties(host.${short} PROPERTIES
+    ENVIRONMENT "RACS_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 120)
+endforeach()
+
+set(_py ${PROJECT_SOURCE_DIR}/.venv/bin/python)
+add_test(NAME host.racsd_tcp
+  COMMAND ${_py} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_racsd.py)
+set_tests_properties(host.racsd_tcp PROPERTIES
+  ENVIRONMENT "RACSD=$<TARGET_FILE:racsd>;RACS_CALIB=$<TARGET_FILE:racs-calib>;RACS_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 300)

@@ -1,0 +1,79 @@
+// The robot-protocol parser and line reader: every malformed form gets its
+// error code, well-formed requests their fields, overlong lines are cut.
+#include "host_check.h"
+#include "protocol.h"
+
+#include <random>
+
+using racs::parse_request;
+using racs::Verb;
+
+int main()
+{
+    auto ok = [](const char *l) { return parse_request(l).ok; };
+    auto code = [](const char *l) { return parse_request(l).err_code; };
+
+    auto r = parse_request("NGA speed=30");
+    CHECK(r.ok && r.req.verb == Verb::nga && r.req.speed_mm_s == 30);
+    r = parse_request("  nga\tspeed=12.5   id=robot-7 ");
+    CHECK(r.ok && r.req.speed_mm_s == 12.5 && r.req.tag == "robot-7");
+    r = parse_request("SGA mode=local");
+    CHECK(r.ok && r.req.verb == Verb::sga && r.req.mode == "local");
+    CHECK(parse_request("SGA").req.mode == "auto");
+    CHECK(parse_request("PACK").req.verb == Verb::pack);
+    CHECK(parse_request("place id=9").req.verb == Verb::place);
+    CHECK(ok("STATUS") && ok("ABORT") && ok("BULK_DONE") && ok("PING") && ok("QUIT"));
+
+    CHECK(code("") == "SYNTAX");
+    CHECK(code("   ") == "SYNTAX");
+    CHECK(code("HELLO") == "UNKNOWN");
+    CHECK(code("NGA") == "ARG");                 // speed is required
+    CHECK(code("NGA speed=") == "SYNTAX");
+    CHECK(code("NGA speed=fast") == "ARG");
+    CHECK(code("NGA speed=nan") == "ARG");
+    CHECK(code("NGA speed=inf") == "ARG");
+    CHECK(code("NGA speed=0") == "ARG");
+    CHECK(code("NGA speed=1e9") == "ARG");
+    CHECK(code("NGA speed=30 speed=31") == "ARG");
+    CHECK(code("NGA speed=30 mode=local") == "ARG");  // mode belongs to SGA
+    CHECK(code("SGA mode=sideways") == "ARG");
+    CHECK(code("PACK now") == "SYNTAX");
+    CHECK(code("PACK =x") == "SYNTAX");
+    CHECK(code("PACK Id=3") == "SYNTAX");        // keys are lower case
+    CHECK(code("PACK id=\"3\"") == "SYNTAX");
+    CHECK(code("PACK id=aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa") == "ARG");
+    CHECK(code("PACK\x01") == "SYNTAX");
+    CHECK(code("PACK \xc3\xa9") == "SYNTAX");
+    CHECK(code("STATUS a=1 b=2 c=3 d=4 e=5 f=6 g=7 h=8") == "SYNTAX");
+
+    // Line reader: CRLF, split input, overlong lines reported once and skipped.
+    racs::LineReader lr(16);
+    auto items = lr.feed("PING\r\nSTA", 9);
+    CHECK(items.size() == 1 && items[0].line == "PING" && !items[0].overflow);
+    items = lr.feed("TUS\n", 4);
+    CHECK(items.size() == 1 && items[0].line == "STATUS");
+    std::string longline(100, 'A');
+    longline += "\nPING\n";
+    items = lr.feed(longline.data(), longline.size());
+    CHECK(items.size() == 2 && items[0].overflow && items[1].line == "PING");
+    std::string exact(16, 'B');
+    exact += "\n";
+    items = lr.feed(exact.data(), exact.size());
+    CHECK(items.size() == 1 && !items[0].overflow && items[0].line.size() == 16);
+
+    // Formatting: error text loses quotes and control bytes.
+    CHECK(racs::format_error("ARG", "NGA", "7", "bad \"x\"\n") == "ERR ARG NGA id=7 text=\"bad x\"");
+    CHECK(racs::format_reply("DONE", "PACK", "", {{"cycle", "3"}}) == "DONE PACK cycle=3");
+
+    // Random bytes never crash the parser and never parse as an NGA without a valid speed.
+    std::mt19937 rng(5);
+    for (int i = 0; i < 20000; i++) {
+        std::string s(rng() % 40, ' ');
+        for (char &c : s) c = char(rng() % 256);
+        if (i % 3 == 0) s = "NGA " + s;
+        auto p = parse_request(s);
+        if (p.ok && p.req.verb == Verb::nga) CHECK(p.req.speed_mm_s >= 1 && p.req.speed_mm_s <= 500);
+        if (!p.ok) CHECK(!p.err_code.empty());
+    }
+    return check_exit("host.protocol");
+}

@@ -1,0 +1,352 @@
+"""racsd over TCP, driven like a robot controller: a full cycle returns a
+placement, malformed and out-of-order commands get error replies and change
+nothing, kill -9 and restart resumes the same crucible, SIGTERM stops cleanly.
+
+RACSD is the racsd binary (set by CTest); each test gets its own run directory
+and an ephemeral port (racsd prints the one it bound)."""
+import os
+import re
+import signal
+import socket
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+
+RACSD = os.environ.get("RACSD", "build/bin/racsd")
+RACS_CALIB = os.environ.get("RACS_CALIB", "build/bin/racs-calib")
+SRC = Path(os.environ.get("RACS_SOURCE_DIR", Path(__file__).resolve().parents[2]))
+
+
+class Racsd:
+    def __init__(self, run_dir, config=None, extra=()):
+        args = [RACSD, "-p", "0", "-r", str(run_dir), "-l", "info"]
+        if config:
+            args += ["-c", str(config)]
+        self.proc = subprocess.Popen(args + list(extra), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        line = self.proc.stdout.readline()
+        m = re.search(r"listening on 127\.0\.0\.1:(\d+)", line)
+        if not m:
+            self.proc.kill()
+            raise AssertionError(f"racsd did not start: {line!r} {self.proc.stderr.read()}")
+        self.port = int(m.group(1))
+
+    def client(self):
+        return Client(self.port)
+
+    def kill9(self):
+        self.proc.send_signal(signal.SIGKILL)
+        self.proc.wait(10)
+
+    def term(self):
+        self.proc.send_signal(signal.SIGTERM)
+        rc = self.proc.wait(10)
+        return rc, self.proc.stderr.read()
+
+    def close(self):
+        if self.proc.poll() is None:
+            self.proc.kill()
+            self.proc.wait(10)
+        for s in (self.proc.stdout, self.proc.stderr):
+            s.close()
+
+
+class Client:
+    def __init__(self, port):
+        self.sock = socket.create_connection(("127.0.0.1", port), timeout=20)
+        self.buf = b""
+        hello = self.line()
+        assert hello.startswith("HELLO racsd protocol=1"), hello
+
+    def line(self):
+        while b"\n" not in self.buf:
+            chunk = self.sock.recv(4096)
+            if not chunk:
+                raise ConnectionError("racsd closed the connection")
+            self.buf += chunk
+        l, self.buf = self.buf.split(b"\n", 1)
+        return l.decode()
+
+    def send(self, text):
+        self.sock.sendall(text.encode() if isinstance(text, str) else text)
+
+    def cmd(self, text):
+        self.send(text + "\n")
+        return self.line()
+
+    def job(self, text):
+        """A scan or PACK: ACK now, DONE (or FAIL) when finished."""
+        ack = self.cmd(text)
+        assert ack.startswith("ACK "), f"{text}: {ack}"
+        return self.line()
+
+    def close(self):
+        self.sock.close()
+
+
+def fields(line):
+    return dict(kv.split("=", 1) for kv in line.split() if "=" in kv)
+
+
+def cycle(c, speed=30):
+    done = c.job(f"NGA speed={speed}")
+    assert done.startswith("DONE NGA"), done
+    done = c.job("SGA")
+    assert done.startswith("DONE SGA"), done
+    done = c.job("PACK")
+    assert done.startswith("DONE PACK"), done
+    if fields(done)["result"] != "place":
+        return None
+    pl = c.cmd("PLACE")
+    assert pl.startswith("PLACEMENT "), pl
+    return fields(pl)
+
+
+@pytest.fixture
+def run_dir(tmp_path):
+    return tmp_path / "run"
+
+
+@pytest.fixture
+def daemon(run_dir):
+    d = Racsd(run_dir)
+    yield d
+    d.close()
+
+
+def test_help_and_print_config():
+    out = subprocess.run([RACSD, "--help"], capture_output=True, text=True, timeout=10)
+    assert out.returncode == 0 and "usage: racsd" in out.stdout and "SIGTERM" in out.stdout
+    out = subprocess.run([RACSD, "--print-config"], capture_output=True, text=True, timeout=10)
+    assert out.returncode == 0 and "sga_global_every: 10" in out.stdout and 'bind: "127.0.0.1"' in out.stdout
+    out = subprocess.run([RACSD, "--frobnicate"], capture_output=True, text=True, timeout=10)
+    assert out.returncode == 2 and "unknown option" in out.stderr
+
+
+def test_bad_config_is_refused(tmp_path):
+    cfg = tmp_path / "bad.yml"
+    cfg.write_text("%YAML:1.0\nsga_global_evry: 3\n")
+    out = subprocess.run([RACSD, "-c", str(cfg)], capture_output=True, text=True, timeout=10)
+    assert out.returncode == 2 and "unknown key 'sga_global_evry'" in out.stderr
+
+
+def test_full_cycle_returns_a_placement(tmp_path, run_dir):
+    cfg = tmp_path / "racsd.yml"
+    # SGA -> robot: a pure translation (eq. 3-17)
+    cfg.write_text("%YAML:1.0\nsga_to_robot: !!opencv-matrix\n   rows: 4\n   cols: 4\n   dt: d\n"
+                   "   data: [1,0,0,1000, 0,1,0,-200, 0,0,1,500, 0,0,0,1]\n")
+    d = Racsd(run_dir, cfg)
+    try:
+        c = d.client()
+        ack = c.cmd("NGA speed=30 id=n1")
+        assert ack == "ACK NGA id=n1 cycle=1"
+        done = c.line()
+        f = fields(done)
+        assert done.startswith("DONE NGA id=n1") and int(f["cells"]) > 100 and float(f["depth_mm"]) > 5
+        done = c.job("SGA")
+        assert fields(done)["mode"] == "global"          # the first scan of a crucible is global
+        done = c.job("PACK")
+        assert fields(done)["result"] == "place" and int(fields(done)["contacts"]) >= 3
+        pl = c.cmd("PLACE id=p1")
+        assert pl.startswith("PLACEMENT id=p1 cycle=1 frame=robot")
+        p = fields(pl)
+        x, y, z = float(p["x_mm"]) - 1000, float(p["y_mm"]) + 200, float(p["z_mm"]) - 500
+        R = 18 * 25.4 / 2
+        assert (x * x + y * y) ** 0.5 < R and 0 < z < 356, (x, y, z)
+        st = fields(c.cmd("STATUS"))
+        assert st["cycle"] == "2" and st["placed"] == "1" and st["plan"] == "0" and st["last_placed_cycle"] == "1"
+        files = {p.name for p in (run_dir / "cycles/000001").iterdir()}
+        assert {"nga.grid", "nga_peaks.f32", "sga_global.grid", "plan.yml", "placement.yml"} <= files
+        assert not any(n.endswith(".tmp") for n in files)
+        text = (run_dir / "cycles/000001/placement.yml").read_text()
+        rx = float(re.search(r"robot_x_mm: (\S+)", text).group(1))
+        assert abs(rx - float(p["x_mm"])) < 1e-3, text
+        # The second cycle scans the local band around the last placement.
+        done = c.job("NGA speed=30")
+        done = c.job("SGA")
+        assert fields(done)["mode"] == "local"
+        lo, hi = float(fields(done)["band_x0_mm"]), float(fields(done)["band_x1_mm"])
+        assert lo <= x <= hi and 140 < hi - lo < 170
+        assert c.job("PACK").startswith("DONE PACK")
+        c.close()
+    finally:
+        d.close()
+
+
+def snapshot(c, run_dir):
+    return c.cmd("STATUS"), (run_dir / "state.yml").read_bytes() if (run_dir / "state.yml").exists() else b""
+
+
+def test_malformed_and_out_of_order_change_nothing(daemon, run_dir):
+    c = daemon.client()
+    assert cycle(c) is not None
+    before = snapshot(c, run_dir)
+    bad = {
+        "PACK": "ERR ORDER PACK",                      # no scans in this cycle
+        "PLACE": "ERR ORDER PLACE",                    # nothing planned
+        "BULK_DONE": "ERR ORDER BULK_DONE",            # no bulk fill requested
+        "FLY speed=3": "ERR UNKNOWN",
+        "NGA": "ERR ARG",
+        "NGA speed=-5": "ERR ARG",
+        "NGA speed=30 speed=30": "ERR ARG",
+        "NGA speed=1e400": "ERR ARG",
+        "SGA mode=upside": "ERR ARG",
+        "PACK please": "ERR SYNTAX",
+        "": "ERR SYNTAX",
+        "STATUS \x7f": "ERR SYNTAX",
+    }
+    for line, want in bad.items():
+        got = c.cmd(line)
+        assert got.startswith(want) and 'text="' in got, f"{line!r} -> {got!r}"
+    c.send(b"NGA speed=30 \xff\xfe\n")
+    assert c.line().startswith("ERR SYNTAX")
+    c.send("NGA speed=30 " + "x" * 5000 + "\n")
+    assert c.line().startswith("ERR TOOLONG")
+    c.send("PING\r\n")
+    assert c.line() == "OK PING"                       # the connection survived all of it
+    assert snapshot(c, run_dir) == before
+    # ...and the cell still works.
+    assert cycle(c) is not None
+    c.close()
+
+
+def test_one_command_in_flight_and_abort(tmp_path, run_dir):
+    cfg = tmp_path / "slow.yml"
+    cfg.write_text("%YAML:1.0\nsim_frame_ms: 10.\n")    # a real-time-ish scan: about 1.2 s
+    d = Racsd(run_dir, cfg)
+    try:
+        c, other = d.client(), d.client()
+        assert c.cmd("NGA speed=30").startswith("ACK NGA")
+        assert other.cmd("SGA").startswith("ERR BUSY SGA")     # another client cannot start a second job
+        assert c.cmd("PACK").startswith("ERR BUSY PACK")
+        st = fields(other.cmd("STATUS"))
+        assert st["state"] == "busy" and st["job"] == "NGA"
+        assert c.cmd("ABORT") == "OK ABORT job=NGA"
+        fail = c.line()
+        assert fail.startswith("FAIL NGA") and "reason=aborted" in fail
+        st = fields(other.cmd("STATUS"))
+        assert st["state"] == "idle" and st["nga"] == "0" and st["cycle"] == "1"
+        assert c.job("NGA speed=30").startswith("DONE NGA")
+        c.close()
+        other.close()
+    finally:
+        d.close()
+
+
+def test_rejection_sends_bulk_fill_notice(tmp_path, run_dir):
+    cfg = tmp_path / "strict.yml"
+    cfg.write_text("%YAML:1.0\npack_dh_mm: 1.0e-6\n")      # every placement is too high above the lowest sector
+    d = Racsd(run_dir, cfg)
+    try:
+        c = d.client()
+        c.job("NGA speed=30")
+        c.job("SGA")
+        done = c.job("PACK")
+        f = fields(done)
+        assert f["result"] == "reject" and f["reason"] == "dh" and f["bulk_fill"] == "1", done
+        assert c.line() == "NOTICE BULKFILL cycle=1"
+        assert c.cmd("NGA speed=30").startswith("ERR ORDER NGA")   # bulk fill first
+        assert c.cmd("BULK_DONE") == "OK BULK_DONE next_sga=global"
+        st = fields(c.cmd("STATUS"))
+        assert st["rejected"] == "1" and st["cycle"] == "2" and st["next_sga"] == "global"
+        c.close()
+    finally:
+        d.close()
+
+
+def test_kill9_resumes_the_crucible(tmp_path):
+    # Reference: five cycles without interruption.
+    ref_dir = tmp_path / "ref"
+    ref = Racsd(ref_dir)
+    c = ref.client()
+    want = [cycle(c) for _ in range(5)]
+    c.close()
+    ref.close()
+    assert all(w is not None for w in want)
+
+    # The same five cycles, killed with SIGKILL twice: after a placement, and
+    # with the scans of cycle 4 acknowledged but not yet packed.
+    run = tmp_path / "run"
+    d = Racsd(run)
+    c = d.client()
+    got = [cycle(c), cycle(c)]
+    d.kill9()
+    d.close()
+    d = Racsd(run)
+    c = d.client()
+    st = fields(c.cmd("STATUS"))
+    assert st["cycle"] == "3" and st["placed"] == "2"
+    got.append(cycle(c))
+    assert c.job("NGA speed=30").startswith("DONE NGA")
+    assert c.job("SGA").startswith("DONE SGA")
+    crucible = (run / "crucible.grid").read_bytes()
+    d.kill9()
+    d.close()
+    d = Racsd(run)
+    c = d.client()
+    st = fields(c.cmd("STATUS"))
+    assert st["cycle"] == "4" and st["nga"] == "1" and st["sga"] == "1" and st["placed"] == "3"
+    assert (run / "crucible.grid").read_bytes() == crucible
+    done = c.job("PACK")                               # packs with the scans acknowledged before the kill
+    assert fields(done)["result"] == "place"
+    pl = c.cmd("PLACE")
+    got.append(fields(pl))
+    got.append(cycle(c))
+    c.close()
+    rc, err = d.term()
+    assert rc == 0, err
+    d.close()
+    # Nothing acknowledged was lost: the interrupted run placed exactly what the
+    # uninterrupted one did (the simulated world was rebuilt from the run directory).
+    assert got == want
+
+
+def test_sigterm_stops_cleanly(daemon):
+    c = daemon.client()
+    assert c.cmd("PING") == "OK PING"
+    rc, err = daemon.term()
+    assert rc == 0 and "stopped cleanly" in err
+
+
+def test_connection_limit_and_quit(tmp_path, run_dir):
+    cfg = tmp_path / "two.yml"
+    cfg.write_text("%YAML:1.0\nmax_clients: 2\n")
+    d = Racsd(run_dir, cfg)
+    try:
+        a, b = d.client(), d.client()
+        s = socket.create_connection(("127.0.0.1", d.port), timeout=10)
+        data = s.recv(4096).decode()
+        assert data.startswith("ERR BUSY") and "too many connections" in data
+        s.close()
+        assert a.cmd("QUIT") == "OK QUIT"
+        assert a.sock.recv(10) == b""                  # closed by racsd
+        time.sleep(0.1)
+        c = d.client()                                 # a slot is free again
+        assert c.cmd("PING") == "OK PING"
+        b.close()
+        c.close()
+    finally:
+        d.close()
+
+
+def test_calibration_file_is_read_by_racsd(tmp_path, run_dir):
+    out = tmp_path / "nga.yml"
+    r = subprocess.run([RACS_CALIB, "intrinsics", "--images", str(SRC.parent / "shared/data/opencv-chessboard"),
+                        "--out", str(out)], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    m = re.search(r"fx ([\d.]+)\s+fy ([\d.]+)", r.stdout)
+    assert m and 533 <= float(m.group(1)) <= 537
+    rms = float(re.search(r"reprojection RMS ([\d.]+)", r.stdout).group(1))
+    assert rms < 0.5
+    cfg = tmp_path / "cal.yml"
+    cfg.write_text(f'%YAML:1.0\nnga_intrinsics: "{out}"\n')
+    d = Racsd(run_dir, cfg)
+    try:
+        rc, err = d.term()
+        assert rc == 0 and re.search(r"NGA camera intrinsics .* fx 53[3-7]\.\d\d", err), err
+    finally:
+        d.close()
+    cfg.write_text('%YAML:1.0\nnga_intrinsics: "/nonexistent.yml"\n')
+    r = subprocess.run([RACSD, "-c", str(cfg), "-p", "0", "-r", str(run_dir)], capture_output=True, text=True, timeout=10)
+    assert r.returncode != 0 and "nonexistent" in r.stderr

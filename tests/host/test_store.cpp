@@ -1,0 +1,82 @@
+// Grids, the run directory's atomic writes and the YAML configuration.
+#include "config.h"
+#include "grid.h"
+#include "host_check.h"
+#include "rundir.h"
+
+#include <cmath>
+#include <fstream>
+#include <sys/stat.h>
+#include <unistd.h>
+
+static void write_text(const std::string &p, const std::string &t) { std::ofstream(p) << t; }
+
+int main()
+{
+    // Grid round trip, NaN kept, malformed buffers refused.
+    racs::Grid g(3, 2, 1.5);
+    g.x0_mm = -4;
+    g.y0_mm = 7;
+    g.at(0, 0) = 1.25f;
+    g.at(2, 1) = -3.5f;
+    std::string b = racs::grid_encode(g);
+    racs::Grid h = racs::grid_decode(b);
+    CHECK(h == g && std::isnan(h.at(1, 0)) && h.at(2, 1) == -3.5f && h.x0_mm == -4 && h.cell_mm == 1.5);
+    CHECK_THROWS(racs::grid_decode(b.substr(0, b.size() - 1)));
+    CHECK_THROWS(racs::grid_decode("RACSGRD2" + b.substr(8)));
+    CHECK_THROWS(racs::grid_decode(""));
+    std::string huge = b;
+    int32_t big = 200000;
+    memcpy(&huge[8], &big, 4);
+    CHECK_THROWS(racs::grid_decode(huge));
+
+    // Atomic writes: the new content replaces the old, no temporary stays behind.
+    const std::string dir = temp_dir("store");
+    racs::RunDir run(dir + "/run");
+    struct stat st;
+    CHECK(stat((dir + "/run/cycles").c_str(), &st) == 0);
+    run.write_atomic("state.yml", "one");
+    run.write_atomic("state.yml", "two");
+    std::string got;
+    CHECK(run.read("state.yml", &got) && got == "two");
+    CHECK(!run.exists("state.yml.tmp"));
+    run.write_atomic(racs::RunDir::cycle_file(7, "nga.grid"), b);
+    CHECK(run.read("cycles/000007/nga.grid", &got) && got == b);
+    CHECK(!run.read("missing.yml", &got));
+    // A folder that cannot be written: a clear exception, the old file intact.
+    if (geteuid() != 0) {
+        chmod((dir + "/run").c_str(), 0555);
+        CHECK_THROWS(run.write_atomic("state.yml", "three"));
+        chmod((dir + "/run").c_str(), 0755);
+        CHECK(run.read("state.yml", &got) && got == "two");
+    }
+    // Writing below a regular file fails cleanly.
+    CHECK_THROWS(run.write_atomic("state.yml/x", "y"));
+
+    // Configuration: defaults, overrides, errors that name the key.
+    racs::Config d;
+    CHECK(d.bind == "127.0.0.1" && d.sga_global_every == 10 && d.nga_speed_mm_s == 30 && d.rig == "sim");
+    const std::string cfg = dir + "/racsd.yml";
+    write_text(cfg, "%YAML:1.0\nport: 6000\ncrucible_in: 36.\nrun_dir: \"/tmp/x\"\nsga_to_robot: !!opencv-matrix\n"
+                    "   rows: 4\n   cols: 4\n   dt: d\n   data: [1,0,0,100, 0,1,0,-50, 0,0,1,900, 0,0,0,1]\n");
+    racs::Config c = racs::load_config(cfg);
+    CHECK(c.port == 6000 && c.crucible_in == 36 && c.run_dir == "/tmp/x" && c.sga_to_robot[3] == 100 &&
+          c.sga_to_robot[11] == 900 && c.sga_global_every == 10);
+    // The printed default file reads back to the same values.
+    write_text(cfg, racs::config_to_yaml(c));
+    racs::Config c2 = racs::load_config(cfg);
+    CHECK(c2.port == 6000 && c2.sga_to_robot == c.sga_to_robot && c2.pack_dh_mm == c.pack_dh_mm &&
+          c2.bind == c.bind && c2.sim_seed == c.sim_seed);
+    write_text(cfg, "%YAML:1.0\nprot: 6000\n");
+    CHECK_THROWS(racs::load_config(cfg));       // misspelt key
+    write_text(cfg, "%YAML:1.0\nport: \"six\"\n");
+    CHECK_THROWS(racs::load_config(cfg));       // wrong type
+    write_text(cfg, "%YAML:1.0\nport: 70000\n");
+    CHECK_THROWS(racs::load_config(cfg));       // out of range
+    write_text(cfg, "%YAML:1.0\nsga_to_robot: [1, 2]\n");
+    CHECK_THROWS(racs::load_config(cfg));       // not a 4x4 matrix
+    write_text(cfg, "%YAML:1.0\nport: [unclosed\n");
+    CHECK_THROWS(racs::load_config(cfg));       // not YAML
+    CHECK_THROWS(racs::load_config(dir + "/none.yml"));
+    return check_exit("host.store");
+}
