@@ -185,7 +185,10 @@ double Cell::last_frame_s()
     return last_frame_s_;
 }
 
-std::string Cell::reject_line(const ParseResult &pr) { return format_error(pr.err_code, "", "", pr.err_text); }
+std::string Cell::reject_line(const ParseResult &pr)
+{
+    return format_error(pr.err_code, pr.err_verb.c_str(), "", pr.err_text);
+}
 
 std::string Cell::status_line(const std::string &tag)
 {

@@ -72,37 +72,42 @@ ParseResult parse_request(std::string_view line)
 
     ParseResult r;
     r.req.verb = vn->verb;
+    auto fail_v = [&](const char *code, std::string text) {
+        ParseResult f = fail(code, std::move(text));
+        f.err_verb = vn->name;
+        return f;
+    };
     bool have_speed = false, have_mode = false, have_id = false;
     for (size_t i = 1; i < tok.size(); i++) {
         const std::string &t = tok[i];
         size_t eq = t.find('=');
         if (eq == std::string::npos || eq == 0 || eq + 1 == t.size())
-            return fail("SYNTAX", "argument '" + t.substr(0, 24) + "' is not key=value");
+            return fail_v("SYNTAX", "argument '" + t.substr(0, 24) + "' is not key=value");
         std::string key = t.substr(0, eq), val = t.substr(eq + 1);
         for (char c : key)
-            if (!key_char(c)) return fail("SYNTAX", "bad key '" + key.substr(0, 24) + "'");
+            if (!key_char(c)) return fail_v("SYNTAX", "bad key '" + key.substr(0, 24) + "'");
         for (char c : val)
-            if (!value_char(c)) return fail("SYNTAX", "bad value for '" + key + "'");
+            if (!value_char(c)) return fail_v("SYNTAX", "bad value for '" + key + "'");
         if (key == "id") {
-            if (have_id || val.size() > 32) return fail("ARG", "id must appear once, at most 32 characters");
+            if (have_id || val.size() > 32) return fail_v("ARG", "id must appear once, at most 32 characters");
             have_id = true;
             r.req.tag = val;
         } else if (key == "speed" && vn->verb == Verb::nga) {
             double s;
-            if (have_speed || !parse_number(val, &s)) return fail("ARG", "speed must be one number in mm/s");
-            if (!(s >= 1.0 && s <= 500.0)) return fail("ARG", "speed must lie in [1, 500] mm/s");
+            if (have_speed || !parse_number(val, &s)) return fail_v("ARG", "speed must be one number in mm/s");
+            if (!(s >= 1.0 && s <= 500.0)) return fail_v("ARG", "speed must lie in [1, 500] mm/s");
             have_speed = true;
             r.req.speed_mm_s = s;
         } else if (key == "mode" && vn->verb == Verb::sga) {
             if (have_mode || (val != "auto" && val != "global" && val != "local"))
-                return fail("ARG", "mode must be auto, global or local");
+                return fail_v("ARG", "mode must be auto, global or local");
             have_mode = true;
             r.req.mode = val;
         } else {
-            return fail("ARG", "argument '" + key + "' is not accepted by " + vn->name);
+            return fail_v("ARG", "argument '" + key + "' is not accepted by " + vn->name);
         }
     }
-    if (vn->verb == Verb::nga && !have_speed) return fail("ARG", "NGA needs speed=MM_PER_S");
+    if (vn->verb == Verb::nga && !have_speed) return fail_v("ARG", "NGA needs speed=MM_PER_S");
     r.ok = true;
     return r;
 }

@@ -36,6 +36,7 @@ struct ParseResult {
     bool ok = false;
     Request req;
     std::string err_code;   // SYNTAX, UNKNOWN, ARG
+    std::string err_verb;   // the verb when it was recognised (for the error reply)
     std::string err_text;
 };
 

@@ -14,9 +14,16 @@ foreach(src ${_tests})
   target_compile_options(host_${name} PRIVATE -Wall -Wextra -Wpedantic -Werror)
   add_test(NAME host.${short} COMMAND host_${name})
   set_tests_properties(host.${short} PROPERTIES
-    ENVIRONMENT "RACS_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+    ENVIRONMENT "RACS_SOURCE_DIR=${PROJECT_SOURCE_DIR};LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0"
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 120)
 endforeach()
+# OpenCV's videoio backends (GStreamer plugins, libdc1394 through libusb) leak
+# from modules they unload again, so LeakSanitizer cannot even name them; the
+# camera test keeps ASan and UBSan but not leak detection. Our sources are
+# leak-checked by every other host test.
+if(RACS_SANITIZE)
+  set_property(TEST host.camera APPEND PROPERTY ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+endif()
 
 set(_py ${PROJECT_SOURCE_DIR}/.venv/bin/python)
 add_test(NAME host.racsd_tcp
