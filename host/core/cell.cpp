@@ -1,5 +1,6 @@
 #include "cell.h"
 
+#include "crucible_map.h"
 #include "log.h"
 
 #include <opencv2/core/persistence.hpp>
@@ -134,17 +135,46 @@ bool Cell::resume()
     s.nugget_id = std::stoull(std::string(fs["nugget_id"]));
     s.next_nugget = std::stoull(std::string(fs["next_nugget"]));
     s.last_placed_cycle = int(fs["last_placed_cycle"]);
-    if (s.have_map) map_ = grid_decode(grid_bytes_checked(run_, "crucible.grid"));
+    // The map is rebuilt from the scans themselves: the last global one and the
+    // local bands after it (each SGA writes only what it scanned).
+    map_ = Grid();
+    for (int cy = 1; cy <= s.cycle; cy++) {
+        std::string b;
+        if (!run_.read(RunDir::cycle_file(cy, "sga.grid"), &b)) continue;
+        const Grid scan = grid_decode(b);
+        const bool global = crucible_scan_is_global(c_, scan);
+        if (!global && map_.empty()) continue;   // cannot happen: the first SGA is global
+        crucible_map_apply(c_, map_, scan, global);
+        if (cy == s.cycle) {
+            // This cycle's SGA acknowledged after the last commit: apply its effects.
+            s.sga = s.have_map = true;
+            if (global) s.cycles_since_global = 0, s.force_global = false;
+        }
+    }
+    if (s.have_map && map_.empty()) throw std::runtime_error("state.yml has a map but no SGA scan file exists");
     if (s.nga) {
         nugget_ = NuggetScan();
         nugget_.lower = grid_decode(grid_bytes_checked(run_, RunDir::cycle_file(s.cycle, "nga.grid")));
         nugget_.nugget_id = s.nugget_id;
     }
-    if (s.plan) {
-        cv::FileStorage pf = yaml_in(grid_bytes_checked(run_, RunDir::cycle_file(s.cycle, "plan.yml")), "plan.yml");
+    // This cycle's plan, acknowledged by DONE PACK after the last commit.
+    std::string plan_text;
+    bool reject_pending = false;
+    if (run_.read(RunDir::cycle_file(s.cycle, "plan.yml"), &plan_text)) {
+        cv::FileStorage pf = yaml_in(plan_text, "plan.yml");
         plan_ = placement_from(pf, nullptr);
+        if (plan_.rejected) reject_pending = true;
+        else s.plan = true;
     }
     st_ = s;
+    if (reject_pending) {   // killed between the rejected plan and its commit
+        CellState r = st_;
+        r.cycle++;
+        r.nga = r.sga = r.plan = false;
+        r.rejected++;
+        r.bulk_pending = plan_.bulk_fill;
+        commit(r);
+    }
     replay_sim_placements();
     RLOG_INFO("resumed %s: cycle %d, %d placed, %d rejected, nga=%d sga=%d plan=%d", run_.path().c_str(), s.cycle,
               s.placed, s.rejected, int(s.nga), int(s.sga), int(s.plan));
@@ -266,6 +296,13 @@ std::vector<std::string> Cell::handle(const Request &r, Emit done)
                 return {format_reply("OK", verb, r.tag, {{"job", busy_verb_}})};
             }
             CellState s = st_;
+            if (s.plan) {   // the plan file is this cycle's plan: set it aside, it is not acknowledged any more
+                std::string b;
+                if (run_.read(RunDir::cycle_file(s.cycle, "plan.yml"), &b)) {
+                    run_.write_atomic(RunDir::cycle_file(s.cycle, "plan_aborted.yml"), b);
+                    run_.remove(RunDir::cycle_file(s.cycle, "plan.yml"));
+                }
+            }
             s.nga = s.plan = false;
             commit(s);
             return {format_reply("OK", verb, r.tag, {{"job", "none"}, {"cycle", std::to_string(s.cycle)}})};
@@ -343,31 +380,36 @@ std::string Cell::job_nga(double speed, const std::string &tag)
 std::string Cell::job_sga(const std::string &mode, const std::string &tag)
 {
     CellState st;
-    Grid current;
+    Grid map;
     {
         std::lock_guard<std::mutex> lk(mu_);
         st = st_;
-        current = map_;
+        map = map_;
     }
     bool global = mode == "global" || (mode == "auto" && (!st.have_map || st.force_global ||
                                                           st.cycles_since_global + 1 >= c_.sga_global_every));
     const double half = c_.sga_local_band_mm / 2;
-    CrucibleScan s = sga_.scan_crucible(global, st.last_x_mm - half, st.last_x_mm + half, current, abort_);
+    CrucibleScan s = sga_.scan_crucible(global, st.last_x_mm - half, st.last_x_mm + half, abort_);
     const double t_last = now_s();
     if (abort_) throw std::runtime_error("aborted");
-    const std::string bytes = grid_encode(s.map);
-    run_.write_atomic(RunDir::cycle_file(st.cycle, global ? "sga_global.grid" : "sga_local.grid"), bytes);
-    run_.write_atomic("crucible.grid", bytes);
+    if (crucible_scan_is_global(c_, s.band) != global)
+        throw std::runtime_error(global ? "the global scan does not cover the crucible" : "the local band covers the whole crucible");
+    const double t_a = now_s();
+    crucible_map_apply(c_, map, s.band, global);
+    const double t_b = now_s();
+    // The scan file is this step's commit: resume rebuilds the map and the SGA
+    // flag from it, so no state.yml write is needed on the way to the placement.
+    run_.write_atomic(RunDir::cycle_file(st.cycle, "sga.grid"), grid_encode(s.band));
+    RLOG_DEBUG("SGA %s: map update %.2f ms, scan file %.2f ms", global ? "global" : "local", (t_b - t_a) * 1e3,
+               (now_s() - t_b) * 1e3);
     std::lock_guard<std::mutex> lk(mu_);
-    st = st_;
-    st.sga = true;
-    st.have_map = true;
-    if (global) st.cycles_since_global = 0, st.force_global = false;
-    commit(st);
-    map_ = std::move(s.map);
+    st_.sga = true;
+    st_.have_map = true;
+    if (global) st_.cycles_since_global = 0, st_.force_global = false;
+    map_ = std::move(map);
     last_frame_s_ = std::max(last_frame_s_, t_last);
     return format_reply("DONE", "SGA", tag,
-                        {{"cycle", std::to_string(st.cycle)},
+                        {{"cycle", std::to_string(st_.cycle)},
                          {"mode", global ? "global" : "local"},
                          {"band_x0_mm", fmt_num(s.band_x0, 1)},
                          {"band_x1_mm", fmt_num(s.band_x1, 1)},
@@ -385,9 +427,12 @@ std::string Cell::job_pack(const std::string &tag)
         nugget = nugget_;
         cycle = st_.cycle;
     }
+    const double t_a = now_s();
     Placement p = planner_.plan(map, nugget.lower);
+    const double t_b = now_s();
     if (abort_) throw std::runtime_error("aborted");
     run_.write_atomic(RunDir::cycle_file(cycle, "plan.yml"), placement_yaml(cycle, nugget.nugget_id, p, nullptr));
+    RLOG_DEBUG("PACK: planner %.2f ms, plan file %.2f ms", (t_b - t_a) * 1e3, (now_s() - t_b) * 1e3);
     std::lock_guard<std::mutex> lk(mu_);
     CellState st = st_;
     plan_ = p;
@@ -406,8 +451,7 @@ std::string Cell::job_pack(const std::string &tag)
         if (p.bulk_fill) pending_notice_ = format_reply("NOTICE", "BULKFILL", "", {{"cycle", std::to_string(cycle)}});
         return line;
     }
-    st.plan = true;
-    commit(st);
+    st_.plan = true;   // plan.yml is the commit (resume reads it)
     return format_reply("DONE", "PACK", tag,
                         {{"cycle", std::to_string(cycle)},
                          {"result", "place"},

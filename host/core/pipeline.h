@@ -25,7 +25,7 @@ struct NuggetScan {
 };
 
 struct CrucibleScan {
-    Grid map;                     // full crucible map after patching the scanned part
+    Grid band;                    // what was scanned: the coarse global grid or the fine local band
     bool global = false;
     double band_x0 = 0, band_x1 = 0;   // for local scans: the scanned x band (mm)
     int frames = 0;
@@ -53,9 +53,8 @@ class CrucibleScanner {
 public:
     virtual ~CrucibleScanner() = default;
     // global: coarse scan of the whole crucible; otherwise the band [x0, x1] (mm)
-    // at full resolution. `current` is the map to patch (empty before the first scan).
-    virtual CrucibleScan scan_crucible(bool global, double x0, double x1, const Grid &current,
-                                       const AbortFlag &abort) = 0;
+    // at full resolution. The cell patches the result into its map (racs/grid.h).
+    virtual CrucibleScan scan_crucible(bool global, double x0, double x1, const AbortFlag &abort) = 0;
 };
 
 class Planner {

@@ -15,18 +15,6 @@ static std::runtime_error sys_error(const std::string &what, const std::string &
     return std::runtime_error(what + " '" + path + "': " + strerror(errno));
 }
 
-static void mkdir_p(const std::string &dir)
-{
-    std::string cur;
-    size_t pos = 0;
-    while (pos != std::string::npos) {
-        pos = dir.find('/', pos + 1);
-        cur = dir.substr(0, pos);
-        if (cur.empty()) continue;
-        if (mkdir(cur.c_str(), 0755) != 0 && errno != EEXIST) throw sys_error("cannot create folder", cur);
-    }
-}
-
 static void fsync_dir(const std::string &dir)
 {
     int fd = open(dir.c_str(), O_RDONLY | O_DIRECTORY);
@@ -36,6 +24,24 @@ static void fsync_dir(const std::string &dir)
     close(fd);
     errno = e;
     if (rc != 0) throw sys_error("cannot fsync folder", dir);
+}
+
+static void mkdir_p(const std::string &dir)
+{
+    std::string cur;
+    size_t pos = 0;
+    while (pos != std::string::npos) {
+        pos = dir.find('/', pos + 1);
+        cur = dir.substr(0, pos);
+        if (cur.empty()) continue;
+        if (mkdir(cur.c_str(), 0755) == 0) {
+            // A new folder's own entry must reach the disk too, or a crash loses the folder.
+            const size_t up = cur.rfind('/');
+            fsync_dir(up == std::string::npos ? "." : up == 0 ? "/" : cur.substr(0, up));
+        } else if (errno != EEXIST) {
+            throw sys_error("cannot create folder", cur);
+        }
+    }
 }
 
 void write_file_atomic(const std::string &path, const std::string &bytes)
@@ -110,6 +116,16 @@ bool RunDir::exists(const std::string &rel) const
 {
     struct stat st;
     return stat((path_ + "/" + rel).c_str(), &st) == 0;
+}
+
+void RunDir::remove(const std::string &rel) const
+{
+    const std::string full = path_ + "/" + rel;
+    if (unlink(full.c_str()) != 0) {
+        if (errno == ENOENT) return;
+        throw sys_error("cannot remove", full);
+    }
+    fsync_dir(full.substr(0, full.rfind('/')));
 }
 
 std::string RunDir::cycle_file(int cycle, const char *name)

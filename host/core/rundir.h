@@ -2,10 +2,11 @@
 // crucible, each file written atomically (temporary file, fsync, rename, fsync
 // of the folder), so a crash leaves either the old or the new file, never half.
 //
-//   RUN/state.yml                the cell's committed state (the commit point)
-//   RUN/crucible.grid            the current crucible map
+//   RUN/state.yml                the cell's committed counters and flags
 //   RUN/cycles/000007/nga.grid   the nugget's lower surface of cycle 7
-//   RUN/cycles/000007/nga_peaks.f32, sga.grid, plan.yml, placement.yml
+//   RUN/cycles/000007/nga_peaks.f32  its raw stripe peaks
+//   RUN/cycles/000007/sga.grid   what the SGA scanned (coarse global or local band)
+//   RUN/cycles/000007/plan.yml, placement.yml
 #pragma once
 #include <string>
 
@@ -22,6 +23,8 @@ public:
     // false when the file does not exist; throws on other read errors.
     bool read(const std::string &rel, std::string *out) const;
     bool exists(const std::string &rel) const;
+    // Removes a file (and fsyncs its folder); a missing file is not an error.
+    void remove(const std::string &rel) const;
     static std::string cycle_file(int cycle, const char *name);  // "cycles/000007/NAME"
 
 private:

@@ -138,7 +138,7 @@ NuggetScan SimRig::scan_nugget(double speed, const AbortFlag &abort)
     return s;
 }
 
-CrucibleScan SimRig::scan_crucible(bool global, double x0, double x1, const Grid &current, const AbortFlag &abort)
+CrucibleScan SimRig::scan_crucible(bool global, double x0, double x1, const AbortFlag &abort)
 {
     frame_wait(c_.sim_frame_ms, global ? 30 : 150, abort);
     std::lock_guard<std::mutex> lk(mu_);
@@ -146,43 +146,35 @@ CrucibleScan SimRig::scan_crucible(bool global, double x0, double x1, const Grid
     std::normal_distribution<double> noise(0, c_.sim_noise_mm);
     CrucibleScan s;
     s.global = global;
-    s.map = current.empty() || global ? Grid(world_.cols, world_.rows, world_.cell_mm) : current;
-    s.map.x0_mm = world_.x0_mm;
-    s.map.y0_mm = world_.y0_mm;
     if (global) {
-        // Coarse scan: samples every global_cell_mm, bilinear in between (§3.2.1).
-        const int step = std::max(1, int(std::lround(c_.sga_global_cell_mm / world_.cell_mm)));
-        const int nc = (world_.cols - 1) / step + 2, nr = (world_.rows - 1) / step + 2;
-        std::vector<float> coarse(size_t(nc) * nr);
-        for (int r = 0; r < nr; r++)
-            for (int col = 0; col < nc; col++) {
-                const int wc = std::min(col * step, world_.cols - 1), wr = std::min(r * step, world_.rows - 1);
-                coarse[size_t(r) * nc + col] = float(world_.at(wc, wr) + noise(rng));
+        // Coarse scan (§3.2.1): one sample every global_cell_mm, reaching past both edges.
+        const double cell = c_.sga_global_cell_mm;
+        const double lo = world_.x0_mm, hi = world_.x_of(world_.cols - 1);
+        const int n = int(std::ceil((hi - lo) / cell)) + 1;
+        s.band = Grid(n, n, cell);
+        s.band.x0_mm = s.band.y0_mm = lo;
+        for (int r = 0; r < n; r++)
+            for (int col = 0; col < n; col++) {
+                const int wc = std::min(int(std::lround(col * cell / world_.cell_mm)), world_.cols - 1);
+                const int wr = std::min(int(std::lround(r * cell / world_.cell_mm)), world_.rows - 1);
+                s.band.at(col, r) = float(world_.at(wc, wr) + noise(rng));
             }
-        for (int r = 0; r < world_.rows; r++) {
-            if (abort) throw std::runtime_error("aborted");
-            for (int col = 0; col < world_.cols; col++) {
-                const int cr = r / step, cc = col / step;
-                const double u = double(col % step) / step, v = double(r % step) / step;
-                auto q = [&](int a, int b) { return coarse[size_t(std::min(b, nr - 1)) * nc + std::min(a, nc - 1)]; };
-                s.map.at(col, r) = float((1 - u) * (1 - v) * q(cc, cr) + u * (1 - v) * q(cc + 1, cr) +
-                                         (1 - u) * v * q(cc, cr + 1) + u * v * q(cc + 1, cr + 1));
-            }
-        }
-        s.frames = nc;
-        s.band_x0 = world_.x0_mm;
-        s.band_x1 = world_.x_of(world_.cols - 1);
+        s.frames = n;
     } else {
         const int c0 = std::max(0, int(std::floor((x0 - world_.x0_mm) / world_.cell_mm)));
         const int c1 = std::min(world_.cols - 1, int(std::ceil((x1 - world_.x0_mm) / world_.cell_mm)));
+        if (c1 < c0) throw std::runtime_error("the local band lies outside the crucible");
+        s.band = Grid(c1 - c0 + 1, world_.rows, world_.cell_mm);
+        s.band.x0_mm = world_.x_of(c0);
+        s.band.y0_mm = world_.y0_mm;
         for (int col = c0; col <= c1; col++) {
             if (abort) throw std::runtime_error("aborted");
-            for (int r = 0; r < world_.rows; r++) s.map.at(col, r) = float(world_.at(col, r) + noise(rng));
+            for (int r = 0; r < world_.rows; r++) s.band.at(col - c0, r) = float(world_.at(col, r) + noise(rng));
         }
-        s.frames = std::max(0, c1 - c0 + 1);
-        s.band_x0 = world_.x_of(c0);
-        s.band_x1 = world_.x_of(c1);
+        s.frames = c1 - c0 + 1;
     }
+    s.band_x0 = s.band.x0_mm;
+    s.band_x1 = s.band.x_of(s.band.cols - 1);
     return s;
 }
 

@@ -28,8 +28,7 @@ class SimRig : public NuggetScanner, public CrucibleScanner, public PlacementSin
 public:
     explicit SimRig(const Config &c);
     NuggetScan scan_nugget(double speed_mm_s, const AbortFlag &abort) override;
-    CrucibleScan scan_crucible(bool global, double x0, double x1, const Grid &current,
-                               const AbortFlag &abort) override;
+    CrucibleScan scan_crucible(bool global, double x0, double x1, const AbortFlag &abort) override;
     void placed(int cycle, const NuggetScan &nugget, const Placement &p) override;
 
     // The nugget the robot will grasp next; advanced by every NGA scan.

@@ -157,7 +157,7 @@ def test_full_cycle_returns_a_placement(tmp_path, run_dir):
         st = fields(c.cmd("STATUS"))
         assert st["cycle"] == "2" and st["placed"] == "1" and st["plan"] == "0" and st["last_placed_cycle"] == "1"
         files = {p.name for p in (run_dir / "cycles/000001").iterdir()}
-        assert {"nga.grid", "nga_peaks.f32", "sga_global.grid", "plan.yml", "placement.yml"} <= files
+        assert {"nga.grid", "nga_peaks.f32", "sga.grid", "plan.yml", "placement.yml"} <= files
         assert not any(n.endswith(".tmp") for n in files)
         text = (run_dir / "cycles/000001/placement.yml").read_text()
         rx = float(re.search(r"robot_x_mm: (\S+)", text).group(1))
@@ -280,14 +280,14 @@ def test_kill9_resumes_the_crucible(tmp_path):
     got.append(cycle(c))
     assert c.job("NGA speed=30").startswith("DONE NGA")
     assert c.job("SGA").startswith("DONE SGA")
-    crucible = (run / "crucible.grid").read_bytes()
+    scan4 = (run / "cycles/000004/sga.grid").read_bytes()
     d.kill9()
     d.close()
     d = Racsd(run)
     c = d.client()
     st = fields(c.cmd("STATUS"))
     assert st["cycle"] == "4" and st["nga"] == "1" and st["sga"] == "1" and st["placed"] == "3"
-    assert (run / "crucible.grid").read_bytes() == crucible
+    assert (run / "cycles/000004/sga.grid").read_bytes() == scan4
     done = c.job("PACK")                               # packs with the scans acknowledged before the kill
     assert fields(done)["result"] == "place"
     pl = c.cmd("PLACE")

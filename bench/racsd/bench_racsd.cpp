@@ -1,0 +1,126 @@
+// bench-racsd: plan_latency_ms, from the last frame of the cycle's scans to the
+// placement sent (PACK job + its plan file + PLACE with its placement file and
+// state commit, every write fsync'd), on the simulated rig, per crucible size.
+// Baseline in the same run: the planner alone on the same maps and nuggets
+// (no persistence, no threads), metric planner_ms.
+#include "cell.h"
+#include "config.h"
+#include "log.h"
+#include "lowest_fit.h"
+#include "rundir.h"
+#include "simrig.h"
+
+extern "C" {
+#include "bench.h"
+}
+
+#include <algorithm>
+#include <condition_variable>
+#include <cstdlib>
+#include <mutex>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct Waiter {
+    std::mutex mu;
+    std::condition_variable cv;
+    std::string line;
+    bool have = false;
+    racs::Cell::Emit emit()
+    {
+        return [this](const std::string &l) {
+            std::lock_guard<std::mutex> lk(mu);
+            line = l;
+            have = true;
+            cv.notify_all();
+        };
+    }
+    std::string wait()
+    {
+        std::unique_lock<std::mutex> lk(mu);
+        cv.wait(lk, [this] { return have; });
+        have = false;
+        return line;
+    }
+};
+
+std::string job(racs::Cell &cell, const char *text, Waiter &w)
+{
+    racs::ParseResult pr = racs::parse_request(text);
+    auto now = cell.handle(pr.req, w.emit());
+    if (now.empty() || now[0].rfind("ACK", 0) != 0) {
+        fprintf(stderr, "bench-racsd: %s -> %s\n", text, now.empty() ? "(nothing)" : now[0].c_str());
+        exit(1);
+    }
+    return w.wait();
+}
+
+double median(std::vector<double> v)
+{
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0 : v[v.size() / 2];
+}
+
+}  // namespace
+
+int main(int argc, char **argv)
+{
+    racs_bench b;
+    if (racs_bench_open(&b, "racsd", argc, argv) != 0) return 1;
+    const int cycles = b.quick ? 6 : 25;
+    for (double inches : {18.0, 36.0}) {
+        char tmpl[] = "/tmp/bench-racsd-XXXXXX";
+        const char *dir = mkdtemp(tmpl);
+        if (!dir) { perror("mkdtemp"); return 1; }
+        racs::Config c;
+        c.crucible_in = inches;
+        c.log_level = "warn";
+        if (getenv("RACS_BENCH_DEBUG")) racs::log_set_level(racs::LogLevel::debug);
+        racs::RunDir run(std::string(dir) + "/run");
+        racs::SimRig rig(c);
+        racs::LowestFitPlanner planner(c), baseline(c);
+        racs::Cell cell(c, run, rig, rig, planner, &rig, nullptr);
+        Waiter w;
+        std::vector<double> lat, plan_only;
+        int placed = 0;
+        for (int i = 0; i < cycles; i++) {
+            job(cell, "NGA speed=30", w);
+            job(cell, "SGA", w);
+            const double t_last = cell.last_frame_s();
+            const racs::Grid map = cell.crucible();
+            std::string done = job(cell, "PACK", w);
+            if (done.find("result=place") != std::string::npos) {
+                racs::ParseResult pr = racs::parse_request("PLACE");
+                auto r = cell.handle(pr.req, w.emit());
+                lat.push_back((racs_bench_now() - t_last) * 1000.0);
+                placed++;
+            } else {
+                racs::ParseResult pr = racs::parse_request("BULK_DONE");
+                cell.handle(pr.req, w.emit());
+            }
+            (void)map;
+        }
+        // Baseline: the planner alone, on the final map with fresh nuggets.
+        racs::Grid map = cell.crucible();
+        racs::AbortFlag ab{false};
+        for (int i = 0; i < cycles; i++) {
+            racs::NuggetScan n = rig.scan_nugget(30, ab);
+            const double t0 = racs_bench_now();
+            racs::Placement p = baseline.plan(map, n.lower);
+            plan_only.push_back((racs_bench_now() - t0) * 1000.0);
+            racs_bench_consume(&p, sizeof p.x_mm);
+        }
+        cell.shutdown();
+        char params[96];
+        snprintf(params, sizeof params, "{\"crucible_in\":%g,\"planner\":\"%s\",\"cycles\":%d}", inches, planner.name(), placed);
+        racs_bench_record(&b, params, "plan_latency_ms", lat.empty() ? 0 : median(lat), "ms");
+        racs_bench_record(&b, params, "plan_latency_ms_max", lat.empty() ? 0 : *std::max_element(lat.begin(), lat.end()), "ms");
+        racs_bench_record(&b, params, "planner_ms", median(plan_only), "ms");
+        std::string cmd = std::string("rm -rf ") + dir;
+        if (system(cmd.c_str()) != 0) fprintf(stderr, "bench-racsd: could not remove %s\n", dir);
+    }
+    racs_bench_close(&b);
+    return 0;
+}
