@@ -18,6 +18,7 @@
 #include <cstring>
 #include <memory>
 #include <string>
+#include <vector>
 #include <unistd.h>
 
 namespace {
@@ -30,7 +31,8 @@ const char kUsage[] =
     "built-in simulated rig.\n"
     "\n"
     "options:\n"
-    "  -c, --config FILE     YAML configuration (cv::FileStorage); every key is optional\n"
+    "  -c, --config FILE     YAML configuration (cv::FileStorage); every key is optional;\n"
+    "                        repeat to layer files (e.g. racs-calib output), later ones win\n"
     "      --print-config    print the full configuration (defaults + FILE) as YAML and exit\n"
     "  -p, --port N          robot port (overrides the config; 0 = any free port)\n"
     "      --bind ADDR       robot port address (default 127.0.0.1)\n"
@@ -66,7 +68,8 @@ bool need_arg(int i, int argc, const char *opt)
 
 int main(int argc, char **argv)
 {
-    std::string config_path, port, bind, run_dir, level;
+    std::vector<std::string> configs;
+    std::string config_arg, port, bind, run_dir, level;
     bool print_config = false;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -74,16 +77,17 @@ int main(int argc, char **argv)
         if (is("-h", "--help")) { fputs(kUsage, stdout); return 0; }
         if (is(nullptr, "--version")) { printf("racsd %s (libracs %s)\n", RACS_VERSION_STRING, racs_version_string()); return 0; }
         if (is(nullptr, "--print-config")) { print_config = true; continue; }
-        std::string *dst = is("-c", "--config") ? &config_path : is("-p", "--port") ? &port
+        std::string *dst = is("-c", "--config") ? &config_arg : is("-p", "--port") ? &port
                          : is(nullptr, "--bind") ? &bind : is("-r", "--run-dir") ? &run_dir
                          : is("-l", "--log-level") ? &level : nullptr;
         if (!dst) { fprintf(stderr, "racsd: unknown option '%s' (see racsd --help)\n", a); return 2; }
         if (!need_arg(i, argc, a)) return 2;
         *dst = argv[++i];
+        if (dst == &config_arg) configs.push_back(config_arg);
     }
     racs::Config cfg;
     try {
-        if (!config_path.empty()) cfg = racs::load_config(config_path);
+        for (const std::string &f : configs) cfg = racs::load_config(f, cfg);   // later files override earlier ones
         if (!port.empty()) {
             char *end = nullptr;
             long p = strtol(port.c_str(), &end, 10);

@@ -350,3 +350,31 @@ def test_calibration_file_is_read_by_racsd(tmp_path, run_dir):
     cfg.write_text('%YAML:1.0\nnga_intrinsics: "/nonexistent.yml"\n')
     r = subprocess.run([RACSD, "-c", str(cfg), "-p", "0", "-r", str(run_dir)], capture_output=True, text=True, timeout=10)
     assert r.returncode != 0 and "nonexistent" in r.stderr
+
+
+def test_robot_registration_feeds_racsd(tmp_path, run_dir):
+    pairs = tmp_path / "pairs.yml"
+    pairs.write_text("%YAML:1.0\nframe_points: !!opencv-matrix\n   rows: 4\n   cols: 3\n   dt: d\n"
+                     "   data: [0,0,0, 100,0,0, 0,100,0, 0,0,50]\n"
+                     "robot_points: !!opencv-matrix\n   rows: 4\n   cols: 3\n   dt: d\n"
+                     "   data: [700,-50,400, 800,-50,400, 700,50,400, 700,-50,450]\n")
+    out = tmp_path / "robot.yml"
+    r = subprocess.run([RACS_CALIB, "robot", "--in", str(pairs), "--out", str(out)], capture_output=True, text=True, timeout=30)
+    assert r.returncode == 0, r.stderr
+    assert re.search(r"rms 0\.0000 mm", r.stdout), r.stdout
+    d = Racsd(run_dir, extra=["-c", str(out)])
+    try:
+        c = d.client()
+        p = cycle(c)
+        x, y, z = float(p["x_mm"]) - 700, float(p["y_mm"]) + 50, float(p["z_mm"]) - 400
+        assert (x * x + y * y) ** 0.5 < 18 * 25.4 / 2 and 0 < z < 356
+        text = (run_dir / "cycles/000001/placement.yml").read_text()
+        fx = float(re.search(r"\nx_mm: (\S+)", text).group(1))
+        assert abs(fx + 700 - float(p["x_mm"])) < 1e-3
+        c.close()
+    finally:
+        d.close()
+    bad = tmp_path / "bad_pairs.yml"
+    bad.write_text("%YAML:1.0\nframe_points: [1, 2]\n")
+    r = subprocess.run([RACS_CALIB, "robot", "--in", str(bad)], capture_output=True, text=True, timeout=30)
+    assert r.returncode == 1 and "input lacks" in r.stderr
