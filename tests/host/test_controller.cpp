@@ -1,0 +1,219 @@
+// The controller link against a fake controller on a pseudo-terminal that
+// speaks the firmware's link protocol (racs/link.h): HELLO and limits on
+// connect, a scan with timestamped frames, a lost reply retried, a controller
+// reset mid-scan (frame counter restarts) and an unplug/replug, after both of
+// which the link restores the limits and resumes the scan where it stopped.
+#include "controller.h"
+#include "host_check.h"
+
+#include <atomic>
+#include <chrono>
+#include <mutex>
+#include <poll.h>
+#include <pty.h>
+#include <thread>
+#include <unistd.h>
+
+namespace {
+
+struct Fake {
+    int fd = -1;
+    std::atomic<bool> run{true};
+    std::mutex mu;
+    // controller state (forgotten by a reset)
+    uint32_t index = 0, ticks = 0;
+    bool scanning = false;
+    uint16_t start = 0, count = 0, fps = 1, word = 32768;
+    int16_t step = 0;
+    uint32_t scan_frames = 0;
+    // what the host sent (kept across resets: the test's record)
+    int hellos = 0, limits = 0, scans = 0, pings = 0;
+    std::vector<std::array<uint16_t, 4>> scan_args;
+    bool drop_next_ping_reply = false;
+    std::thread th;
+
+    void sendf(int type, uint8_t seq, const uint8_t *p, size_t n)
+    {
+        uint8_t b[RACS_LINK_MAX_FRAME];
+        size_t len;
+        racs_link_encode(type, seq, p, n, b, sizeof b, &len);
+        if (write(fd, b, len) != ssize_t(len)) {}
+    }
+    void ack(uint8_t seq, int type)
+    {
+        uint8_t p[2] = {uint8_t(type), 0};
+        sendf(RACS_LINK_ACK, seq, p, 2);
+    }
+    void reset()
+    {
+        std::lock_guard<std::mutex> lk(mu);
+        index = ticks = 0;
+        scanning = false;
+        word = 32768;
+    }
+    void loop()
+    {
+        racs_link_decoder d;
+        racs_link_decoder_init(&d);
+        auto next_frame = std::chrono::steady_clock::now();
+        while (run) {
+            pollfd p{fd, POLLIN, 0};
+            if (poll(&p, 1, 2) > 0) {
+                uint8_t b[256];
+                ssize_t n = read(fd, b, sizeof b);
+                if (n <= 0) {   // EIO while no one has the slave open: wait for the host
+                    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+                    continue;
+                }
+                for (ssize_t i = 0; i < n; i++) {
+                    if (racs_link_decoder_push(&d, b[i]) != RACS_OK) continue;
+                    std::lock_guard<std::mutex> lk(mu);
+                    const int t = racs_link_decoder_type(&d);
+                    const uint8_t seq = uint8_t(racs_link_decoder_seq(&d));
+                    const uint8_t *q = racs_link_decoder_payload(&d);
+                    if (t == RACS_LINK_HELLO) {
+                        hellos++;
+                        uint8_t r[6] = {RACS_LINK_PROTOCOL_VERSION, 0, 1, 0, 1, 32};
+                        sendf(RACS_LINK_HELLO_REPLY, seq, r, 6);
+                    } else if (t == RACS_LINK_LIMITS) {
+                        limits++;
+                        ack(seq, t);
+                    } else if (t == RACS_LINK_SCAN) {
+                        scans++;
+                        start = racs_link_get16(q), step = int16_t(racs_link_get16(q + 2));
+                        count = racs_link_get16(q + 4), fps = racs_link_get16(q + 6);
+                        scan_args.push_back({start, uint16_t(step), count, fps});
+                        scanning = true;
+                        scan_frames = 0;
+                        ack(seq, t);
+                    } else if (t == RACS_LINK_PING) {
+                        pings++;
+                        if (drop_next_ping_reply) drop_next_ping_reply = false;   // the reply is "lost"
+                        else ack(seq, t);
+                    } else {
+                        ack(seq, t);
+                    }
+                }
+            }
+            if (std::chrono::steady_clock::now() >= next_frame) {
+                // A VSYNC every 4 ms: FRAME with the word latched for it.
+                std::lock_guard<std::mutex> lk(mu);
+                next_frame += std::chrono::milliseconds(4);
+                if (scanning) {
+                    word = uint16_t(start + step * int(scan_frames / fps));
+                    if (++scan_frames > uint32_t(count) * fps) {
+                        scanning = false;
+                        uint8_t r[4];
+                        racs_link_put32(r, scan_frames - 1);
+                        sendf(RACS_LINK_SCAN_DONE, 0, r, 4);
+                        continue;
+                    }
+                }
+                uint8_t f[12];
+                racs_link_put32(f, index++);
+                racs_link_put32(f + 4, ticks);
+                ticks += 8000;
+                racs_link_put16(f + 8, word);
+                racs_link_put16(f + 10, 0);
+                sendf(RACS_LINK_FRAME, 0, f, 12);
+            }
+        }
+    }
+    void start_on(int master)
+    {
+        fd = master;
+        run = true;
+        th = std::thread([this] { loop(); });
+    }
+    void stop()
+    {
+        run = false;
+        if (th.joinable()) th.join();
+        close(fd);
+    }
+};
+
+bool make_pty(int *m, std::string *path)
+{
+    int s;
+    char name[256];
+    if (openpty(m, &s, name, nullptr, nullptr) != 0) return false;
+    close(s);
+    *path = name;
+    return true;
+}
+
+}  // namespace
+
+int main()
+{
+    const std::string dir = temp_dir("ctl");
+    const std::string link = dir + "/controller";
+    int m;
+    std::string slave;
+    if (!make_pty(&m, &slave)) { fprintf(stderr, "openpty failed\n"); return 1; }
+    CHECK(symlink(slave.c_str(), link.c_str()) == 0);
+    Fake fake;
+    fake.start_on(m);
+
+    racs::ControllerLink::Options o;
+    o.serial.device = link;
+    o.serial.reconnect_ms = 20;
+    o.limit_lo = 1000;
+    o.limit_hi = 60000;
+    o.timeout_ms = 100;
+    racs::ControllerLink cl(o);
+    CHECK_MSG(cl.connect(), "connect: %s", cl.last_error().c_str());
+    CHECK(fake.hellos == 1 && fake.limits == 1);
+
+    // A lost reply: the command is sent again with the same sequence number.
+    fake.drop_next_ping_reply = true;
+    CHECK(cl.command(RACS_LINK_PING, nullptr, 0) == RACS_OK);
+    CHECK(fake.pings == 2);
+
+    // A scan: 40 steps of 100 counts, 2 frames per step.
+    CHECK(cl.scan(2000, 100, 40, 2) == RACS_OK);
+    std::vector<racs::ControllerFrame> fr;
+    while (fr.size() < 25) cl.poll(20, fr);
+    for (size_t i = 1; i < fr.size(); i++) {
+        CHECK(fr[i].index == fr[i - 1].index + 1);
+        CHECK(std::abs((fr[i].t_s - fr[i - 1].t_s) - 0.004) < 1e-9);   // 8000 ticks of 0.5 us
+    }
+    // Reset mid-scan: the controller forgets the scan and restarts its counters.
+    const size_t before = fr.size();
+    fake.reset();
+    for (int i = 0; i < 150 && cl.restores() < 2; i++) cl.poll(20, fr);
+    CHECK_MSG(cl.resets() == 1 && cl.restores() == 2, "resets %d restores %d", cl.resets(), cl.restores());
+    CHECK(fake.hellos == 2 && fake.limits == 2 && fake.scans == 2);
+    if (fake.scan_args.size() == 2) {
+        const auto &a = fake.scan_args[1];
+        // Resumed where it was: start advanced by whole steps done, the rest of the count.
+        const int done = (2000 + 100 * 40 - a[0]) / 100;
+        CHECK_MSG(a[0] > 2000 && (a[0] - 2000) % 100 == 0 && a[2] == 40 - (a[0] - 2000) / 100 && a[3] == 2,
+                  "resumed scan start %u count %u (%d steps left)", a[0], a[2], done);
+    }
+    // Timestamps keep increasing across the reset (the controller clock restarted).
+    for (size_t i = before + 1; i < fr.size(); i++) CHECK(fr[i].t_s > fr[i - 1].t_s);
+
+    // Unplug and replug under the same path.
+    fake.stop();
+    unlink(link.c_str());
+    for (int i = 0; i < 5; i++) cl.poll(10, fr);
+    CHECK(!cl.port().is_open());
+    int m2;
+    std::string slave2;
+    CHECK(make_pty(&m2, &slave2));
+    CHECK(symlink(slave2.c_str(), link.c_str()) == 0);
+    Fake fake2;
+    fake2.start_on(m2);
+    const size_t n_before = fr.size();
+    for (int i = 0; i < 150 && (fr.size() < n_before + 5 || cl.restores() < 3); i++) cl.poll(20, fr);
+    CHECK_MSG(cl.restores() == 3 && fake2.hellos == 1 && fake2.limits == 1 && fake2.scans == 1,
+              "restores %d hellos %d limits %d scans %d", cl.restores(), fake2.hellos, fake2.limits, fake2.scans);
+    CHECK(fr.size() >= n_before + 5);
+    for (size_t i = n_before + 1; i < fr.size(); i++) CHECK(fr[i].t_s > fr[i - 1].t_s);   // rebased, not reset
+    CHECK(cl.stop() == RACS_OK);
+    fake2.stop();
+    unlink(link.c_str());
+    return check_exit("host.controller");
+}
