@@ -4,6 +4,8 @@ from . import _native
 from .errors import RacsError, check, strerror
 from .peak_fixed import FixedPeak, peakfx_find
 from . import link
+from .peak import PeakFinder, Peaks, detector_name, synth_frame, synth_profile
+from . import peak
 
 
 def library_version() -> str:
@@ -12,4 +14,5 @@ def library_version() -> str:
 
 
 __all__ = ["__version__", "library_version", "RacsError", "check", "strerror",
-           "FixedPeak", "peakfx_find", "link"]
+           "FixedPeak", "peakfx_find", "link",
+           "PeakFinder", "Peaks", "detector_name", "synth_frame", "synth_profile", "peak"]
