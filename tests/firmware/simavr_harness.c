@@ -9,6 +9,8 @@
  *   latch    scan program: 74HC595 outputs never show an intermediate word; VSYNC -> strobe latency
  *   uart     protocol round trips, corrupted frames (NAK, no state change), garbage resync
  *   timeout  laser off after host silence, on interlock open; never on at power-up
+ *   watchdog after a watchdog reset: laser off, FAULT WATCHDOG, no reset loop
+ *   drops    10,000 fps overload: every lost frame is counted, none silently
  *   limits   random command streams never drive the outputs past the soft limits
  *   line     line-sensor mode on synthetic stripes = the host library's result
  *   xy2      XY2-100 frames on SPI with SYNC low during the last bit
@@ -22,6 +24,7 @@
  * a second per scenario.
  */
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -102,12 +105,14 @@ static ev latch_log[MAXLOG], laser_log[MAXLOG], sync_log[MAXLOG], spi_log[MAXLOG
 static int n_latch, n_laser, n_sync, n_spi, n_vs;
 static uint32_t sr;
 static uint16_t storage;
+static int bytes_since_latch, latch_short;   /* strobes with fewer than 2 fresh bytes shifted */
 static uint32_t latch_level, laser_level;
 
 static void spi_hook(struct avr_irq_t *irq, uint32_t v, void *param)
 {
     (void)irq; (void)param;
     sr = (sr << 8) | (v & 0xFF);
+    bytes_since_latch++;
     if (n_spi < MAXLOG)
         spi_log[n_spi++] = (ev){avr->cycle, v & 0xFF};
 }
@@ -117,6 +122,9 @@ static void latch_hook(struct avr_irq_t *irq, uint32_t v, void *param)
     (void)irq; (void)param;
     if (v && !latch_level) {
         storage = (uint16_t)sr;            /* 74HC595 storage registers take the shift registers */
+        if (bytes_since_latch < 2)
+            latch_short++;                 /* half of the word would be stale */
+        bytes_since_latch = 0;
         if (n_latch < MAXLOG)
             latch_log[n_latch++] = (ev){avr->cycle, storage};
     }
@@ -131,6 +139,17 @@ static void laser_hook(struct avr_irq_t *irq, uint32_t v, void *param)
     laser_level = v;
 }
 
+/* XY2-100 lines: PB3 data, PB4 SYNC, PB5 clock (bit-banged in XY2 mode) */
+typedef struct xyev { uint64_t cycle; uint8_t line, v; } xyev;
+static xyev xy_log[MAXLOG * 4];
+static int n_xy;
+static void xy_hook(struct avr_irq_t *irq, uint32_t v, void *param)
+{
+    (void)irq;
+    int line = (int)(intptr_t)param;
+    if (n_xy < MAXLOG * 4)
+        xy_log[n_xy++] = (xyev){avr->cycle, (uint8_t)line, (uint8_t)(v != 0)};
+}
 static void sync_hook(struct avr_irq_t *irq, uint32_t v, void *param)
 {
     (void)irq; (void)param;
@@ -207,9 +226,10 @@ static void reset_state(void)
     inq_h = inq_t = 0;
     next_feed = last_host_byte = 0;
     host_seq = 1;
-    n_latch = n_laser = n_sync = n_spi = n_vs = 0;
+    n_latch = n_laser = n_sync = n_spi = n_vs = n_xy = 0;
     sr = 0;
     storage = 0;
+    bytes_since_latch = latch_short = 0;
     latch_level = laser_level = 0;
     line_pixel = -1;
     line_clocks = line_readouts = line_bad_readouts = clocks_this = 0;
@@ -249,7 +269,9 @@ static void boot(const char *elf, uint32_t baud)
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_SPI_GETIRQ(0), SPI_IRQ_OUTPUT), spi_hook, NULL);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), 2), latch_hook, NULL);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), 1), laser_hook, NULL);
-    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('D'), 3), sync_hook, NULL);
+    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), 4), sync_hook, NULL);
+    for (int l = 0; l < 3; l++)
+        avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), 3 + l), xy_hook, (void *)(intptr_t)l);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('C'), 1), si_hook, NULL);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('C'), 2), clk_hook, NULL);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_OUT_TRIGGER), adc_trigger_hook, NULL);
@@ -428,6 +450,11 @@ static int scenario_size(const char *elf)
     host(RACS_LINK_SCAN, p, 8);
     edge_at[0] = avr->cycle + 30000; edge_at[1] = edge_at[0] + 30000; n_edge = 2;
     run_ms(8);
+    uint8_t o[5] = {RACS_LINK_SET_OUTPUT, 1, 0, 0, 0};   /* the XY2-100 path too */
+    ack_of(host(RACS_LINK_SET_SETTING, o, 5), 80);
+    racs_link_put16(o, 12345);
+    host(RACS_LINK_SET_POSITION, o, 2);
+    run_ms(3);
     uint16_t low = heap;
     while (low <= ramend && avr->data[low] != 0xA5)   /* .noinit sits after .bss */
         low++;
@@ -474,6 +501,7 @@ static int scenario_latch(const char *elf)
     /* the outputs: exactly the commanded sequence, each value once, no intermediate word */
     int nl = n_latch - first_latch;
     CHECK(nl == count, "%d strobes for %d scan positions", nl, count);
+    CHECK(latch_short == 0, "%d strobes with less than a whole new word shifted in", latch_short);
     uint64_t worst = 0;
     for (int i = 0; i < nl && i < count; i++) {
         CHECK(latch_log[first_latch + i].v == expected_scan_word(i, start, stepw, count),
@@ -545,6 +573,18 @@ static int scenario_uart(const char *elf)
     s = host(RACS_LINK_GET_SETTING, p, 1);
     const msg *g = await(RACS_LINK_SETTING_REPLY, s, 20);
     CHECK(g && racs_link_get32(g->p + 1) == 50000, "GET_SETTING limit_hi wrong");
+    /* it survives a reset (EEPROM), with no settings fault this time */
+    avr_reset(avr);
+    racs_link_decoder_init(&dec);
+    int before_reset = nmsg;
+    run_ms(5);
+    avr_raise_irq(pin_ilk, 0);
+    CHECK(count_type(RACS_LINK_FAULT, before_reset) == 0, "a fault after a reset with valid settings");
+    p[0] = RACS_LINK_SET_LIMIT_HI;
+    s = host(RACS_LINK_GET_SETTING, p, 1);
+    g = await(RACS_LINK_SETTING_REPLY, s, 20);
+    CHECK(g && racs_link_get32(g->p + 1) == 50000, "limit_hi not kept across a reset");
+    CHECK(storage == 32768, "outputs %u after reset, want mid-scale 32768", storage);
     p[0] = RACS_LINK_SET_BAUD;
     racs_link_put32(p + 1, 5);
     CHECK(ack_of(host(RACS_LINK_SET_SETTING, p, 5), 80) == RACS_ERANGE, "baud 5 accepted");
@@ -560,7 +600,7 @@ static int scenario_uart(const char *elf)
                    msgs[i].p[0], (int8_t)msgs[i].p[1]);
     CHECK(rx_bad == 0, "%d corrupted frames from the firmware", rx_bad);
     printf("uart: hello/status/set/get round trips at 115200 baud, 5 corrupted frames NAKed with no "
-           "state change, resync after garbage\n");
+           "state change, resync after garbage, settings kept in EEPROM across a reset\n");
     return fails;
 }
 
@@ -603,6 +643,69 @@ static int scenario_timeout(const char *elf)
     return fails;
 }
 
+/* Beyond what the link carries: frames are dropped, but every drop is counted
+ * (no silent loss, no reorder): edges = records received + drops. */
+static int scenario_drops(const char *elf)
+{
+    boot_and_wait(elf, 1000000);
+    int first = nmsg, n = 400;
+    uint64_t t = avr->cycle + 1000;
+    for (int k = 0; k < n; k++)
+        edge_at[k] = t + (uint64_t)k * 1600u;        /* 10,000 fps */
+    n_edge = n;
+    run_until(edge_at[n - 1] + 160000);              /* let the rings drain */
+    uint8_t s = host(RACS_LINK_STATUS, NULL, 0);
+    const msg *st = await(RACS_LINK_STATUS_REPLY, s, 10);
+    CHECK(st != NULL, "no STATUS");
+    int got = 0;
+    long last_idx = -1, last_drops = 0;
+    for (int i = first; i < nmsg; i++) {
+        if (msgs[i].type != RACS_LINK_FRAME)
+            continue;
+        long idx = (long)racs_link_get32(msgs[i].p), drops = racs_link_get16(msgs[i].p + 10);
+        CHECK(idx > last_idx, "frame index %ld after %ld: reordered", idx, last_idx);
+        CHECK(drops >= last_drops, "drop count went down");
+        CHECK(idx - got <= drops, "frame %ld: %ld frames missing before it but only %ld drops reported",
+              idx, idx - got, drops);
+        last_idx = idx;
+        last_drops = drops;
+        got++;
+    }
+    int drops = st ? racs_link_get16(st->p + 7) : -1;
+    uint32_t frames = st ? racs_link_get32(st->p + 3) : 0;
+    CHECK(got < n, "no frame dropped at 10,000 fps: the test does not overload the link");
+    CHECK(got + drops == n, "%d edges, %d records received, %d drops reported", n, got, drops);
+    printf("drops: 400 edges at 10,000 fps: %d records, %d drops reported, %u captures handled, none silent\n",
+           got, drops, frames);
+    return fails;
+}
+
+/* A watchdog reset: MCUSR.WDRF set as the hardware leaves it; the firmware
+ * must keep the laser off and report FAULT WATCHDOG once. */
+static int scenario_watchdog(const char *elf)
+{
+    boot(elf, 1000000);
+    avr->data[0x54] |= 1u << 3;                  /* MCUSR.WDRF */
+    run_ms(2);
+    avr_raise_irq(pin_ilk, 0);
+    int wd = 0;
+    for (int i = 0; i < nmsg; i++)
+        wd += msgs[i].type == RACS_LINK_FAULT && msgs[i].p[0] == RACS_LINK_FAULT_WATCHDOG;
+    CHECK(wd == 1, "%d WATCHDOG faults after a watchdog reset, want 1", wd);
+    CHECK(n_laser == 0 && laser_level == 0, "laser pin not low after a watchdog reset");
+    CHECK(avr->data[0x54] == 0, "MCUSR not cleared (a watchdog reset would repeat)");
+    /* and the firmware keeps running with the watchdog armed: still answering 400 ms later */
+    run_ms(400);
+    const msg *h = await(RACS_LINK_HELLO_REPLY, host(RACS_LINK_HELLO, NULL, 0), 5);
+    CHECK(h != NULL, "no HELLO reply 400 ms after boot (watchdog reset loop?)");
+    int boots = 0;
+    for (int i = 0; i < nmsg; i++)
+        boots += msgs[i].type == RACS_LINK_FAULT && msgs[i].p[0] == RACS_LINK_FAULT_WATCHDOG;
+    CHECK(boots == 1, "the controller restarted (%d WATCHDOG faults)", boots);
+    printf("watchdog: laser off and FAULT WATCHDOG reported after a watchdog reset; no reset loop\n");
+    return fails;
+}
+
 static int scenario_limits(const char *elf)
 {
     boot_and_wait(elf, 1000000);
@@ -642,6 +745,7 @@ static int scenario_limits(const char *elf)
         if (fails > 5)
             break;
     }
+    CHECK(latch_short == 0, "%d strobes with less than a whole new word shifted in", latch_short);
     printf("limits: 250 random commands, %d strobes, every output word inside the soft limits in force\n", checked);
     return fails;
 }
@@ -677,6 +781,8 @@ static int scenario_line(const char *elf)
             CHECK(pos == r.pos_q6 && racs_link_get16(l->p + 12) == r.peak,
                   "stripe at %.2f: firmware %d/64 px (peak %u), host library %d/64 px (peak %u)",
                   centres[c], pos, racs_link_get16(l->p + 12), r.pos_q6, r.peak);
+            CHECK(pos / 64.0 - centres[c] < 0.5 && centres[c] - pos / 64.0 < 0.5,
+                  "stripe at %.2f found at %.3f px", centres[c], pos / 64.0);
             printf("line: stripe at %6.2f px -> firmware %7.3f px, host library %7.3f px\n",
                    centres[c], pos / 64.0, r.pos_q6 / 64.0);
         }
@@ -686,46 +792,100 @@ static int scenario_line(const char *elf)
     return fails;
 }
 
+/* Decode the XY2-100 lines from the pin log starting at event `from`:
+ * group the events by cycle (one PINB write toggles several lines at once),
+ * and at each rising clock edge take data and SYNC. A frame is 20 rising
+ * edges 8 cycles apart with SYNC high for the first 19 and low for the 20th,
+ * then SYNC high again one bit later. Returns the number of frames; stores
+ * their 20-bit values; counts any clock edge outside a valid frame as stray. */
+static int xy2_decode(int from, uint32_t *frames, int max, int *stray, int *bad_timing)
+{
+    uint32_t lv[3] = {0, 1, 0};
+    int n = 0, bits = 0;
+    uint32_t acc = 0;
+    uint64_t last_rise = 0;
+    *stray = *bad_timing = 0;
+    for (int i = 0; i < from; i++)
+        lv[xy_log[i].line] = xy_log[i].v;
+    for (int i = from; i < n_xy;) {
+        uint64_t c = xy_log[i].cycle;
+        uint32_t old_clk = lv[2];
+        while (i < n_xy && xy_log[i].cycle == c) {
+            lv[xy_log[i].line] = xy_log[i].v;
+            i++;
+        }
+        if (!(lv[2] && !old_clk))
+            continue;
+        if (bits > 0 && c - last_rise != 8)
+            (*bad_timing)++;
+        last_rise = c;
+        acc = (acc << 1) | lv[0];
+        bits++;
+        if (bits < 20 && !lv[1]) {            /* SYNC low too early: not a frame */
+            *stray += bits;
+            bits = 0;
+            acc = 0;
+        } else if (bits == 20) {
+            if (lv[1])
+                *stray += 20;
+            else if (n < max)
+                frames[n++] = acc & 0xFFFFFu;
+            bits = 0;
+            acc = 0;
+        }
+    }
+    *stray += bits;
+    return n;
+}
+
 static int scenario_xy2(const char *elf)
 {
     boot_and_wait(elf, 1000000);
     uint8_t p[5] = {RACS_LINK_SET_OUTPUT, 1, 0, 0, 0};
     CHECK(ack_of(host(RACS_LINK_SET_SETTING, p, 5), 80) == RACS_OK, "XY2 output refused");
     int latches = n_latch;
-    uint16_t words[] = {0x1234, 0xFFFF, 0x0001, 0x8000};
+    uint16_t words[] = {0x1234, 0xFFFF, 0x0001, 0x8000, 0x5555};
+    static uint32_t fr[4096];
     for (size_t w = 0; w < sizeof words / sizeof *words; w++) {
-        int spi_from = n_spi, sync_from = n_sync;
+        int from = n_xy;
         racs_link_put16(p, words[w]);
         CHECK(ack_of(host(RACS_LINK_SET_POSITION, p, 2), 5) == RACS_OK, "SET_POSITION refused");
-        CHECK(n_spi - spi_from == 3, "%d SPI bytes for one XY2-100 frame", n_spi - spi_from);
-        if (n_spi - spi_from != 3)
-            continue;
-        uint32_t f = (spi_log[spi_from].v << 16) | (spi_log[spi_from + 1].v << 8) | spi_log[spi_from + 2].v;
-        CHECK(f == xy2_frame(words[w]), "frame %06x, want %06x", f, xy2_frame(words[w]));
-        CHECK(n_sync - sync_from == 2 && sync_log[sync_from].v == 0 && sync_log[sync_from + 1].v == 1,
-              "SYNC did not pulse low once");
-        if (getenv("HARNESS_DEBUG"))
-            printf("spi %llu %llu %llu sync %llu %llu\n", (unsigned long long)spi_log[spi_from].cycle,
-                   (unsigned long long)spi_log[spi_from + 1].cycle, (unsigned long long)spi_log[spi_from + 2].cycle,
-                   (unsigned long long)sync_log[sync_from].cycle, (unsigned long long)sync_log[sync_from + 1].cycle);
-        if (n_sync - sync_from == 2) {
-            /* simavr 1.6 reports each SPI byte when it completes and does not model
-             * the bit clock, so the firmware's SYNC timing is checked in cycles from
-             * the start of the last byte (= the second byte's completion + the few
-             * cycles to write SPDR): at 2 MHz bit 20 spans +56..+64 of that byte;
-             * SYNC must fall after bit 19's sampling edge (+52) and rise after the byte. */
-            int64_t lo_at = (int64_t)(sync_log[sync_from].cycle - spi_log[spi_from + 1].cycle);
-            CHECK(lo_at >= 52 && lo_at <= 66, "SYNC low at +%lld cycles after the last byte started",
-                  (long long)lo_at);
-            CHECK(sync_log[sync_from + 1].cycle >= spi_log[spi_from + 2].cycle,
-                  "SYNC high before the last byte completed");
-            if (w == 0)
-                printf("xy2: SYNC low %lld cycles after the last byte's start (incl. the SPDR write; "
-                       "bit 20 begins at +56), high after the byte\n", (long long)lo_at);
-        }
+        run_ms(3.2);                              /* the new frame and its 1 ms repeats */
+        int stray, bad;
+        int n = xy2_decode(from, fr, 4096, &stray, &bad);
+        CHECK(n >= 3, "%d XY2-100 frames in 3 ms after SET_POSITION (1 + ~3 repeats)", n);
+        CHECK(stray == 0 && bad == 0, "%d clock edges outside frames, %d bits not 8 cycles apart", stray, bad);
+        CHECK(n > 0 && fr[n - 1] == xy2_frame(words[w]), "frame %05x on the wire, want %05x",
+              n ? fr[n - 1] : 0, xy2_frame(words[w]));
     }
+    /* the SYNC pulse: low exactly during bit 20, i.e. 8 cycles */
+    int lows = 0, width_ok = 0;
+    for (int i = 1; i < n_sync; i++)
+        if (sync_log[i - 1].v == 0 && sync_log[i].v == 1) {
+            lows++;
+            width_ok += sync_log[i].cycle - sync_log[i - 1].cycle == 8;
+        }
+    CHECK(lows > 0 && width_ok == lows, "%d of %d SYNC pulses not 8 cycles (one bit) long", lows - width_ok, lows);
+    /* a scan in XY2 mode: one frame per step right after the VSYNC */
+    uint8_t sp[8];
+    racs_link_put16(sp, 30000); racs_link_put16(sp + 2, 100); racs_link_put16(sp + 4, 3); racs_link_put16(sp + 6, 1);
+    CHECK(ack_of(host(RACS_LINK_SCAN, sp, 8), 5) == RACS_OK, "SCAN refused");
+    int first = nmsg;
+    uint64_t t = avr->cycle + 2000;
+    for (int k = 0; k < 3; k++)
+        edge_at[n_edge++] = t + (uint64_t)k * 16000u;
+    run_until(edge_at[n_edge - 1] + 16000);
+    int k = 0;
+    for (int i = first; i < nmsg; i++)
+        if (msgs[i].type == RACS_LINK_FRAME) {
+            CHECK(racs_link_get16(msgs[i].p + 8) == 30000 + 100 * k, "XY2 scan frame %d word %u", k,
+                  racs_link_get16(msgs[i].p + 8));
+            k++;
+        }
+    CHECK(k == 3, "%d frame records in the XY2 scan", k);
     CHECK(n_latch == latches, "the 595 latch strobed in XY2-100 mode");
-    printf("xy2: %zu positions sent as 20-bit frames 001+data+even parity\n", sizeof words / sizeof *words);
+    printf("xy2: 5 positions as 20-bit frames (001 + data + even parity), 2 MHz (8 cycles a bit), "
+           "SYNC low for bit 20 only, repeated every 1 ms; 3-step scan on VSYNC\n");
     return fails;
 }
 
@@ -774,6 +934,8 @@ int main(int argc, char **argv)
     else if (!strcmp(s, "uart")) rc = scenario_uart(elf);
     else if (!strcmp(s, "timeout")) rc = scenario_timeout(elf);
     else if (!strcmp(s, "limits")) rc = scenario_limits(elf);
+    else if (!strcmp(s, "watchdog")) rc = scenario_watchdog(elf);
+    else if (!strcmp(s, "drops")) rc = scenario_drops(elf);
     else if (!strcmp(s, "line")) rc = scenario_line(elf);
     else if (!strcmp(s, "xy2")) rc = scenario_xy2(elf);
     else if (!strcmp(s, "bench")) {
