@@ -6,5 +6,7 @@
 #define RACS_RACS_H
 
 #include "racs/common.h"
+#include "racs/pack.h"
+#include "racs/pack_sim.h"
 
 #endif /* RACS_RACS_H */

@@ -1,0 +1,214 @@
+/* bench-pack: the packer on the thesis' simulations.
+ *
+ *  1. Table 4-4: every 2-D scheme on random polygons (without and with the
+ *     +-15 deg / 5 deg wrist) and random rectangles, in an 18" (457.2 mm)
+ *     wide bin at 2 mm (dh = 1 unit), mean over seeds; the Figure 4-15/4-16
+ *     histograms go to bench/results/pack_fig4-15.jsonl.
+ *  2. 3-D whole-crucible lowest fit with nuggets (appendix H masses), 18" and
+ *     36" crucibles, with and without the 3-dof wrist (tilts in a 30 deg cone).
+ *  3. Speed: per-placement median in a 36" crucible at 1 mm, whole crucible,
+ *     wrist orientations, beside the brute-force search on the same states
+ *     (which also checks both pick the same placement).
+ * QUICK=1: one seed, fewer rows, shallower fills. */
+#include "bench.h"
+#include "racs/racs.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int cmp_d(const void *a, const void *b)
+{
+    double p = *(const double *)a, q = *(const double *)b;
+    return (p > q) - (p < q);
+}
+
+static double median(double *v, int n)
+{
+    if (n <= 0) return 0;
+    qsort(v, (size_t)n, sizeof *v, cmp_d);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+typedef struct row { const char *label; int cost; double dh; } row;
+
+static FILE *hist_out;
+
+static void run_2d(racs_bench *b, const char *shape_name, int shape, const row *r, int rotation, int seeds)
+{
+    double dens = 0, pres = 0, pack = 0, sig = 0, perf = 0, dmax = 0;
+    double ms[4096];
+    int nms = 0;
+    int32_t hist[121];
+    long hsum[121] = { 0 };
+    for (int s = 0; s < seeds; s++) {
+        racs_pack_config c = racs_pack_config_default();
+        c.cost = (racs_pack_cost)r->cost;
+        c.dh_mm = r->dh * 2.0;
+        c.tilt_max_deg = rotation ? 15.0 : 0.0;
+        c.tilt_step_deg = 5.0;
+        racs_pack_sim *sim;
+        if (racs_pack_sim_create(&c, shape, 1000 + (uint64_t)s, 457.2, 700.0, 4000, &sim) < 0) {
+            fprintf(stderr, "sim create failed\n");
+            exit(1);
+        }
+        while (racs_pack_sim_next(sim) == RACS_OK) {
+            double t0 = racs_bench_now();
+            racs_pack_sim_place(sim);
+            if (nms < 4096) ms[nms++] = 1e3 * (racs_bench_now() - t0);
+        }
+        double v;
+        racs_pack_sim_stat(sim, "density_pct", &v); dens += v;
+        racs_pack_sim_stat(sim, "density_max_pct", &v); dmax += v;
+        racs_pack_sim_stat(sim, "presented", &v); pres += v;
+        racs_pack_sim_stat(sim, "packed", &v); pack += v;
+        racs_pack_sim_stat(sim, "sigma_dh", &v); sig += v;
+        racs_pack_sim_stat(sim, "perf_index", &v); perf += v;
+        racs_pack_sim_histogram(sim, hist, 121);
+        for (int i = 0; i < 121; i++) hsum[i] += hist[i];
+        racs_pack_sim_destroy(sim);
+    }
+    char p[256];
+    snprintf(p, sizeof p, "{\"dim\":2,\"scheme\":\"%s\",\"shapes\":\"%s\",\"rotation\":%s,\"dh\":%g,\"seeds\":%d}",
+             r->label, shape_name, rotation ? "true" : "false", r->dh, seeds);
+    racs_bench_record(b, p, "density_pct", dens / seeds, "%");
+    racs_bench_record(b, p, "density_max_height_pct", dmax / seeds, "%");
+    racs_bench_record(b, p, "presented", pres / seeds, "items");
+    racs_bench_record(b, p, "packed", pack / seeds, "items");
+    racs_bench_record(b, p, "sigma_dh", sig / seeds, "dh");
+    racs_bench_record(b, p, "perf_index", perf / seeds, "1");
+    racs_bench_record(b, p, "ms_per_placement_median", median(ms, nms), "ms");
+    if (hist_out) {
+        fprintf(hist_out, "{\"params\": %s, \"dh_from\": -60, \"counts\": [", p);
+        for (int i = 0; i < 121; i++) fprintf(hist_out, "%s%ld", i ? "," : "", hsum[i]);
+        fprintf(hist_out, "]}\n");
+    }
+}
+
+/* 3-D fill; with brute > 0, also times the brute-force search on the first
+ * `brute` placements' states and counts disagreements. */
+static void run_3d(racs_bench *b, int inches, double cell, int wrist, double depth, int max_items, int brute)
+{
+    racs_pack_config c = racs_pack_config_default();
+    c.cell_mm = cell;
+    c.contact_tol_mm = cell;
+    c.dh_mm = 0;             /* lowest fit needs no dh (sec. 4.3.4) */
+    c.yaw_steps = wrist ? 4 : 1;
+    c.tilt_max_deg = wrist ? 30.0 : 0.0;
+    c.tilt_step_deg = 15.0;
+    c.tilt_azimuths = 6;
+    double diam = racs_pack_crucible_diameter_mm(inches);
+    racs_pack_sim *sim;
+    if (racs_pack_sim_create(&c, RACS_PACK_SHAPE_NUGGET, 7 + (uint64_t)inches, diam, depth, max_items, &sim) < 0) {
+        fprintf(stderr, "sim create failed\n");
+        exit(1);
+    }
+    racs_pack *bp = NULL;
+    int W = 0, cap = 0;
+    float *hb = NULL, *ib = NULL, *it = NULL;
+    uint8_t *im = NULL;
+    if (brute > 0) {
+        racs_pack_config bc = c;
+        W = (int)ceil(diam / cell) + 2;
+        cap = (int)(76.0 / cell) + 2;
+        bc.width = bc.height = W;
+        bc.item_max = cap;
+        bc.crown_rim_mm = depth;
+        bc.exhaustive = 1;
+        racs_pack_create(&bc, &bp);
+        hb = malloc(sizeof(float) * (size_t)W * W);
+        ib = malloc(sizeof(float) * (size_t)cap * cap);
+        it = malloc(sizeof(float) * (size_t)cap * cap);
+        im = malloc((size_t)cap * cap);
+    }
+    static double ms[20000], bms[64];
+    int nms = 0, nb = 0, disagree = 0;
+    uint8_t *mask = NULL;
+    if (bp) {
+        mask = malloc((size_t)W * W);
+        racs_pack_mask_cylinder(diam, cell, W, W, mask, (size_t)W);
+    }
+    while (racs_pack_sim_next(sim) == RACS_OK) {
+        if (bp && nb < brute && nms % 7 == 3) {
+            int w, h;
+            racs_pack_get_container(racs_pack_sim_packer(sim), hb, (size_t)W);
+            racs_pack_set_container(bp, hb, (size_t)W, mask, (size_t)W);
+            racs_pack_sim_item(sim, ib, it, im, cap, &w, &h);
+            racs_pack_result rb, rf;
+            double t0 = racs_bench_now();
+            int rcb = racs_pack_place(bp, w, h, ib, it, (size_t)cap, im, (size_t)cap, &rb);
+            bms[nb++] = 1e3 * (racs_bench_now() - t0);
+            int rcf = racs_pack_place(racs_pack_sim_packer(sim), w, h, ib, it, (size_t)cap, im, (size_t)cap, &rf);
+            if (rcb != rcf || (rcb == RACS_OK && (rb.cell_x != rf.cell_x || rb.cell_y != rf.cell_y ||
+                                                   rb.orientation != rf.orientation)))
+                disagree++;
+        }
+        double t0 = racs_bench_now();
+        racs_pack_sim_place(sim);
+        if (nms < 20000) ms[nms++] = 1e3 * (racs_bench_now() - t0);
+    }
+    double v;
+    char p[256];
+    snprintf(p, sizeof p, "{\"dim\":3,\"scheme\":\"lowest\",\"shapes\":\"nuggets\",\"rotation\":%s,"
+             "\"crucible_in\":%d,\"cell_mm\":%g,\"depth_mm\":%g}", wrist ? "true" : "false", inches, cell, depth);
+    racs_pack_sim_stat(sim, "density_pct", &v); racs_bench_record(b, p, "density_pct", v, "%");
+    racs_pack_sim_stat(sim, "density_max_pct", &v); racs_bench_record(b, p, "density_max_height_pct", v, "%");
+    racs_pack_sim_stat(sim, "presented", &v); racs_bench_record(b, p, "presented", v, "items");
+    racs_pack_sim_stat(sim, "packed", &v); racs_bench_record(b, p, "packed", v, "items");
+    racs_pack_sim_stat(sim, "sigma_dh", &v); racs_bench_record(b, p, "sigma_dh", v, "dh");
+    racs_pack_sim_stat(sim, "perf_index", &v); racs_bench_record(b, p, "perf_index", v, "1");
+    racs_bench_record(b, p, "ms_per_placement_median", median(ms, nms), "ms");
+    if (bp) {
+        racs_bench_record(b, p, "brute_ms_per_placement", median(bms, nb), "ms");
+        racs_bench_record(b, p, "brute_disagreements", disagree, "placements");
+        racs_bench_record(b, p, "brute_compared", nb, "placements");
+    }
+    racs_pack_destroy(bp);
+    free(hb); free(ib); free(it); free(im); free(mask);
+    racs_pack_sim_destroy(sim);
+}
+
+int main(int argc, char **argv)
+{
+    racs_bench b;
+    if (racs_bench_open(&b, "pack", argc, argv) < 0) return 1;
+    const char *dir = getenv("RACS_BENCH_RESULTS");
+    char path[4096];
+    snprintf(path, sizeof path, "%s/pack_fig4-15.jsonl", dir ? dir : RACS_SOURCE_DIR "/bench/results");
+    hist_out = fopen(path, "w");
+    const char *only = getenv("PACK_ONLY"); /* "2d", "3d" or "speed" for one part */
+    const int seeds = b.quick ? 1 : 5;
+    const row poly[] = {
+        { "lowest", RACS_PACK_LOWEST, 0 }, { "lowest_area", RACS_PACK_LOWEST_AREA, 0 },
+        { "first", RACS_PACK_FIRST, 20 }, { "first_descent", RACS_PACK_FIRST_DESCENT, 20 },
+        { "area_dh20", RACS_PACK_AREA_DH, 20 }, { "area_dh50", RACS_PACK_AREA_DH, 50 },
+        { "area_dh200", RACS_PACK_AREA_DH, 200 }, { "area_scaled", RACS_PACK_AREA_SCALED, 20 },
+    };
+    const row rect[] = {
+        { "lowest", RACS_PACK_LOWEST, 0 }, { "lowest_area", RACS_PACK_LOWEST_AREA, 0 },
+        { "first", RACS_PACK_FIRST, 20 }, { "first_descent", RACS_PACK_FIRST_DESCENT, 20 },
+        { "area_dh50", RACS_PACK_AREA_DH, 50 }, { "area_scaled", RACS_PACK_AREA_SCALED, 20 },
+    };
+    if (!only || strcmp(only, "2d") == 0) {
+        int np = b.quick ? 2 : 8, nr = b.quick ? 1 : 6;
+        for (int i = 0; i < np; i++) run_2d(&b, "polygons", RACS_PACK_SHAPE_POLYGON, &poly[i], 0, seeds);
+        for (int i = 0; i < np; i++) run_2d(&b, "polygons", RACS_PACK_SHAPE_POLYGON, &poly[i], 1, seeds);
+        for (int i = 0; i < nr; i++) run_2d(&b, "rectangles", RACS_PACK_SHAPE_RECTANGLE, &rect[i], 0, seeds);
+    }
+    if (!only || strcmp(only, "3d") == 0) {
+        if (b.quick) {
+            run_3d(&b, 18, 2.0, 1, 120.0, 400, 0);
+        } else {
+            for (int in = 18; in <= 36; in += 18)
+                for (int wrist = 0; wrist <= 1; wrist++) run_3d(&b, in, 1.0, wrist, 230.0, 20000, 0);
+        }
+    }
+    if (!only || strcmp(only, "speed") == 0) {
+        /* the speed case: 36" at 1 mm, whole crucible, wrist; brute force beside it */
+        run_3d(&b, 36, 1.0, 1, b.quick ? 110.0 : 150.0, b.quick ? 60 : 400, b.quick ? 1 : 3);
+    }
+    if (hist_out) fclose(hist_out);
+    racs_bench_close(&b);
+    return 0;
+}

@@ -1,0 +1,69 @@
+/* pack_ground.c - maps derived from the ground, kept up to date
+ * incrementally after each commit so a placement never rescans them:
+ *   mins[k]: min of the ground over a 2^k x 2^k window (bounds of the search),
+ *   rowmax/smax: max over the sector window (the lowest sector of sec. 4.3.3). */
+#include "pack_internal.h"
+
+static int clampi(int v, int lo, int hi) { return v < lo ? lo : v > hi ? hi : v; }
+
+void pk_ground_update(racs_pack *pk, int x0, int y0, int x1, int y1)
+{
+    const int W = pk->W, H = pk->H;
+    x0 = clampi(x0, 0, W - 1); x1 = clampi(x1, 0, W - 1);
+    y0 = clampi(y0, 0, H - 1); y1 = clampi(y1, 0, H - 1);
+    /* min pyramid */
+    for (int k = 1; k <= PK_LEVELS; k++) {
+        const int s = 1 << (k - 1);
+        const float *a = pk->mins[k - 1];
+        float *d = pk->mins[k];
+        int ax0 = clampi(x0 - (1 << k) + 1, 0, W - 1);
+        int ay0 = pk->is2d ? 0 : clampi(y0 - (1 << k) + 1, 0, H - 1);
+        for (int y = ay0; y <= y1; y++) {
+            for (int x = ax0; x <= x1; x++) {
+                long i = (long)y * W + x;
+                float v = a[i];
+                if (x + s < W && a[i + s] < v) v = a[i + s];
+                if (!pk->is2d && y + s < H) {
+                    if (a[i + (long)s * W] < v) v = a[i + (long)s * W];
+                    if (x + s < W && a[i + (long)s * W + s] < v) v = a[i + (long)s * W + s];
+                }
+                d[i] = v;
+            }
+        }
+    }
+    /* sector maxima: rows first, then columns */
+    const int S = pk->sector, Sy = pk->is2d ? 1 : pk->sector;
+    int rx0 = clampi(x0 - S + 1, 0, W - 1);
+    for (int y = y0; y <= y1; y++) {
+        for (int x = rx0; x <= x1; x++) {
+            float v = -PK_BIG;
+            if (x + S > W) v = PK_BIG;
+            else
+                for (int q = 0; q < S; q++) {
+                    float g = pk->g[(long)y * W + x + q];
+                    if (g > v) v = g;
+                }
+            pk->tmp[(long)y * W + x] = v;
+        }
+    }
+    int sy0 = clampi(y0 - Sy + 1, 0, H - 1);
+    for (int y = sy0; y <= y1; y++) {
+        for (int x = rx0; x <= x1; x++) {
+            float v = -PK_BIG;
+            if (y + Sy > H) v = PK_BIG;
+            else
+                for (int q = 0; q < Sy; q++) {
+                    float g = pk->tmp[(long)(y + q) * W + x];
+                    if (g > v) v = g;
+                }
+            pk->smax[(long)y * W + x] = v;
+        }
+    }
+    /* lowest sector: the lowest window wholly inside; without one, the lowest cell */
+    float lo = PK_BIG, lo_cell = PK_BIG;
+    for (long i = 0; i < pk->WH; i++) {
+        if (pk->smax[i] < lo) lo = pk->smax[i];
+        if (pk->g[i] < lo_cell) lo_cell = pk->g[i];
+    }
+    pk->sector_low = lo < PK_BIG * 0.5f ? lo : lo_cell;
+}

@@ -1,0 +1,112 @@
+/* pack_internal.h - the packer's private state, shared by pack*.c. */
+#ifndef RACS_PACK_INTERNAL_H
+#define RACS_PACK_INTERNAL_H
+
+#include "racs/pack.h"
+
+#define PK_BIG 1.0e30f       /* wall / outside height: nothing fits there */
+#define PK_LEVELS 5          /* min pyramid levels 1..5 (blocks up to 32 x 32 positions) */
+#define PK_SAMPLE_COARSE 48  /* footprint cells used for bounds at levels >= 3 */
+#define PK_SAMPLE_FINE 192   /* ... at levels 1-2 */
+
+/* One orientation of the current item, rendered into the rotated grid. */
+typedef struct pk_orient {
+    double yaw, tilt, az;     /* degrees */
+    int w, h;                 /* rotated grid size (trimmed) */
+    double ox, oy;            /* item frame origin in rotated-grid cells */
+    int n;                    /* footprint cells */
+    long cells;               /* offset of this orientation's cell lists in the pools */
+    float bmin;               /* lowest bottom */
+    double com_x, com_y, com_z; /* approximate centre of mass (cells, cells, mm) */
+    int ns_coarse, ns_fine;   /* bound samples (prefixes of the sample pool) */
+} pk_orient;
+
+/* One footprint cell of a rendered orientation. */
+typedef struct pk_cell {
+    int32_t off;      /* dy * W + dx: offset from the position's container cell */
+    int16_t dx, dy;
+    float b, t;       /* bottom and top, mm, in the placed frame before lowering */
+} pk_cell;
+
+/* Block of positions for the branch and bound (level k: 2^k x 2^k). */
+typedef struct pk_block {
+    double lb;
+    int x, y, level;
+} pk_block;
+
+struct racs_pack {
+    racs_pack_config cfg;
+    int W, H;
+    long WH;
+    int is2d;
+    int have_container;
+    /* container */
+    float *given;     /* heights as given (outside cells kept for get) */
+    float *g;         /* working ground: inside heights, PK_BIG outside */
+    uint8_t *inside;
+    uint8_t *walladj; /* inside cell with an outside (or off-grid) 4-neighbour */
+    float *crown;     /* highest allowed item top per cell (PK_BIG: none) */
+    float *mins[PK_LEVELS + 1]; /* mins[k](x,y) = min g over [x,x+2^k) x [y,y+2^k); mins[0] = g */
+    float *smax;      /* max g over the sector window anchored at (x, y) */
+    float *tmp;       /* W*H scratch for separable filters */
+    int sector;       /* sector size in cells */
+    double sector_low;
+    double cx, cy, radius; /* cylinder in cells */
+    /* rotation set */
+    int n_orient;
+    pk_orient *orient;
+    int *order;         /* search order of the orientations */
+    double *okey;
+    /* item copy */
+    int iw, ih;
+    float *ib, *it;
+    uint8_t *im;
+    double settle_tan;  /* tan(settle_deg) */
+    double zc;          /* rotation centre height (centre of the item's z range) */
+    /* per-orientation rendering scratch (R x R) and cell pools */
+    int R;
+    float *rb, *rt;
+    uint8_t *rm;
+    long pool_cap;      /* cells in all orientations together */
+    pk_cell *cells;     /* every orientation's footprint cells, sorted by bottom */
+    int32_t *samples;   /* per orientation: PK_SAMPLE_COARSE then PK_SAMPLE_FINE cell indices */
+    float *ang;         /* stability: contact angles */
+    /* search */
+    pk_block *heap;
+    long heap_cap;
+    /* last result */
+    racs_pack_result last;
+    int can_commit;
+};
+
+/* pack_orient.c */
+int pk_orient_build_set(racs_pack *pk);               /* fills angles; returns count */
+int pk_orient_render(racs_pack *pk, int o, long pool_at); /* renders orientation o, returns cells */
+
+/* pack_ground.c */
+void pk_ground_update(racs_pack *pk, int x0, int y0, int x1, int y1); /* recompute derived maps */
+
+/* pack_search.c */
+typedef struct pk_eval {
+    int feasible;
+    int fail;          /* racs_pack_reason when infeasible */
+    float z;
+    double height;     /* centre of mass height */
+    double bottom;
+    double excess, mean_gap;
+    int contacts;
+    double cost;
+} pk_eval;
+int pk_search(racs_pack *pk, racs_pack_result *res);
+
+/* pack_cost.c */
+typedef struct pk_cost_def {
+    const char *name;
+    double (*cost)(const racs_pack *pk, const pk_orient *o, int x, int y, const pk_eval *e);
+    int bound_is_height;  /* cost = COM height exactly: the branch and bound may use it */
+    int needs_gap_limit;  /* first-fit criterion: mean gap <= first_fit_gap_mm */
+    int descend;          /* after choosing, descend to the locally lowest position */
+} pk_cost_def;
+const pk_cost_def *pk_cost_get(int cost);
+
+#endif

@@ -1,0 +1,419 @@
+/* pack_search.c - evaluating one placement exactly, and finding the best one.
+ *
+ * eval(): lowers the rotated item at one cell position until first contact
+ * (z = max over the footprint of ground - bottom, every cell), then applies
+ * the rules in order: search space, dh, crown, wall, stability, cost
+ * criterion. The exhaustive search calls it at every (orientation, y, x).
+ *
+ * The fast search is a best-first branch and bound per orientation over
+ * blocks of 2^k x 2^k positions: for a block, max over sampled footprint
+ * cells of (min of the ground over the block's window - bottom) is a lower
+ * bound of z at every position of the block (from the min pyramid), so a
+ * block is dropped when its bound cannot beat the incumbent (lowest fit) or
+ * cannot satisfy dh (every cost). Ties are broken by (orientation, y, x) in
+ * both searches, so the fast search returns exactly what brute force does. */
+#include "pack_internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+
+typedef struct pk_best {
+    int have;
+    double cost;
+    int o, x, y;
+    pk_eval e;
+} pk_best;
+
+typedef struct pk_tally {
+    long evals;
+    long fail[8];
+} pk_tally;
+
+static int key_less(int o, int y, int x, const pk_best *b)
+{
+    if (o != b->o) return o < b->o;
+    if (y != b->y) return y < b->y;
+    return x < b->x;
+}
+
+static int better(double c, int o, int y, int x, const pk_best *b)
+{
+    if (!b->have) return 1;
+    if (c < b->cost) return 1;
+    return c == b->cost && key_less(o, y, x, b);
+}
+
+static int cmp_float(const void *a, const void *b)
+{
+    float p = *(const float *)a, q = *(const float *)b;
+    return (p > q) - (p < q);
+}
+
+static int in_space(const racs_pack *pk, const pk_orient *o, int x, int y)
+{
+    if (pk->cfg.space != RACS_PACK_ANNULUS) return 1;
+    double dx = x + o->com_x - pk->cx, dy = pk->is2d ? 0.0 : y + o->com_y - pk->cy;
+    double rin = pk->radius - pk->cfg.annulus_mm / pk->cfg.cell_mm;
+    return dx * dx + dy * dy >= rin * rin;
+}
+
+/* Centre of mass over the convex hull of the contact cells: the largest
+ * angular gap between contacts seen from the centre of mass is at most pi. */
+static int stable(racs_pack *pk, const pk_orient *o, int nang)
+{
+    if (nang < 0) return 1; /* a contact lies under the centre of mass */
+    if (nang < 2) return 0;
+    qsort(pk->ang, (size_t)nang, sizeof *pk->ang, cmp_float);
+    double gap = 6.283185307179586 - pk->ang[nang - 1] + pk->ang[0];
+    for (int i = 1; i < nang; i++) {
+        double d = (double)pk->ang[i] - pk->ang[i - 1];
+        if (d > gap) gap = d;
+    }
+    (void)o;
+    return gap <= 3.14159265358979323846 + 1e-6;
+}
+
+/* bound: when use_bound, give up (infeasible, fail 0) as soon as the height
+ * is certainly above bound. no_criterion: skip the first-fit gap limit. */
+static pk_eval eval(racs_pack *pk, const pk_orient *o, int x, int y, int use_bound, double bound,
+                    int no_criterion)
+{
+    pk_eval e = { 0, RACS_PACK_REJECT_NOFIT, 0, 0, 0, 0, 0, 0, 0 };
+    const pk_cell *cl = pk->cells + o->cells;
+    const long base = (long)y * pk->W + x;
+    const float *g = pk->g + base;
+    const int n = o->n;
+    if (!in_space(pk, o, x, y)) return e;
+    float z = -PK_BIG;
+    int first = 0;
+    if (use_bound) {
+        const float zb = (float)(bound - o->com_z);
+        for (int i = 0; i < n; i++) {
+            float v = g[cl[i].off] - cl[i].b;
+            if (v > z) {
+                z = v;
+                first = i;
+                if (z > zb && (double)z + o->com_z > bound) { e.fail = 0; return e; }
+            }
+        }
+    } else {
+        for (int i = 0; i < n; i++) {
+            float v = g[cl[i].off] - cl[i].b;
+            if (v > z) { z = v; first = i; }
+        }
+    }
+    if (z >= PK_BIG * 0.5f) return e;
+    e.z = z;
+    e.height = (double)z + o->com_z;
+    e.bottom = (double)z + o->bmin;
+    const racs_pack_config *c = &pk->cfg;
+    if (c->dh_mm > 0 && e.bottom - pk->sector_low > c->dh_mm) { e.fail = RACS_PACK_REJECT_DH; return e; }
+    if (pk->crown) {
+        const float *cr = pk->crown + base;
+        for (int i = 0; i < n; i++)
+            if (z + cl[i].t > cr[cl[i].off]) { e.fail = RACS_PACK_REJECT_CROWN; return e; }
+    }
+    if (c->wall_contact_max >= 0) {
+        const uint8_t *wa = pk->walladj + base;
+        double area = 0;
+        double f = pk->is2d ? 1.0 : c->cell_mm;
+        for (int i = 0; i < n; i++)
+            if (wa[cl[i].off]) area += ((double)cl[i].t - cl[i].b) * f;
+        if (area > c->wall_contact_max) { e.fail = RACS_PACK_REJECT_WALL; return e; }
+    }
+    double gaps = 0;
+    int nc = 0, nang = 0;
+    const float tol = (float)c->contact_tol_mm;
+    const double slope = pk->settle_tan * c->cell_mm;
+    const double fx = cl[first].dx, fy = cl[first].dy;
+    for (int i = 0; i < n; i++) {
+        float gap = z + cl[i].b - g[cl[i].off];
+        gaps += gap;
+        if (gap <= tol || (slope > 0 && gap <= tol + slope * sqrt((cl[i].dx - fx) * (cl[i].dx - fx) +
+                                                                   (cl[i].dy - fy) * (cl[i].dy - fy)))) {
+            nc++;
+            if (nang >= 0) {
+                double ddx = cl[i].dx + 0.5 - o->com_x, ddy = cl[i].dy + 0.5 - o->com_y;
+                if (ddx * ddx + ddy * ddy < 0.25) nang = -1;
+                else pk->ang[nang++] = (float)atan2(ddy, ddx);
+            }
+        }
+    }
+    e.contacts = nc;
+    e.mean_gap = gaps / n;
+    e.excess = gaps * (pk->is2d ? c->cell_mm : c->cell_mm * c->cell_mm);
+    if (c->require_stable) {
+        int need = pk->is2d ? 2 : 3;
+        if (nc < need || !stable(pk, o, nang)) { e.fail = RACS_PACK_REJECT_UNSTABLE; return e; }
+    }
+    if (!no_criterion && pk_cost_get(c->cost)->needs_gap_limit && e.mean_gap > c->first_fit_gap_mm) {
+        e.fail = RACS_PACK_REJECT_CRITERION;
+        return e;
+    }
+    e.feasible = 1;
+    e.fail = RACS_PACK_PLACED;
+    return e;
+}
+
+static void consider(racs_pack *pk, const pk_cost_def *def, int oi, int x, int y, pk_best *best,
+                     pk_tally *t, int use_bound)
+{
+    const pk_orient *o = &pk->orient[oi];
+    int ub = use_bound && best->have;
+    pk_eval e = eval(pk, o, x, y, ub, ub ? best->cost : 0.0, 0);
+    t->evals++;
+    if (!e.feasible) { t->fail[e.fail]++; return; }
+    e.cost = def->cost(pk, o, x, y, &e);
+    if (better(e.cost, oi, y, x, best)) {
+        best->have = 1; best->cost = e.cost; best->o = oi; best->x = x; best->y = y; best->e = e;
+    }
+}
+
+/* ---- branch and bound ---- */
+
+static double block_lb(const racs_pack *pk, const pk_orient *o, int oi, int bx, int by, int level)
+{
+    const float *m = pk->mins[level] + (long)by * pk->W + bx;
+    const pk_cell *cl = pk->cells + o->cells;
+    const int32_t *smp = pk->samples + (long)oi * (PK_SAMPLE_COARSE + PK_SAMPLE_FINE);
+    int ns = o->ns_coarse;
+    if (level < 3) { smp += PK_SAMPLE_COARSE; ns = o->ns_fine; }
+    float z = -PK_BIG;
+    for (int s = 0; s < ns; s++) {
+        const pk_cell *c = &cl[smp[s]];
+        float v = m[c->off] - c->b;
+        if (v > z) z = v;
+    }
+    return z;
+}
+
+/* Can some position of the block lie in the annulus? */
+static int block_in_space(const racs_pack *pk, const pk_orient *o, int bx, int by, int size)
+{
+    if (pk->cfg.space != RACS_PACK_ANNULUS) return 1;
+    double x0 = bx + o->com_x - pk->cx, x1 = x0 + size - 1;
+    double y0 = pk->is2d ? 0.0 : by + o->com_y - pk->cy, y1 = pk->is2d ? 0.0 : y0 + size - 1;
+    double fx = fabs(x0) > fabs(x1) ? x0 : x1, fy = fabs(y0) > fabs(y1) ? y0 : y1;
+    double rin = pk->radius - pk->cfg.annulus_mm / pk->cfg.cell_mm;
+    return fx * fx + fy * fy >= rin * rin;
+}
+
+static int heap_less(const pk_block *a, const pk_block *b)
+{
+    if (a->lb != b->lb) return a->lb < b->lb;
+    if (a->y != b->y) return a->y < b->y;
+    return a->x < b->x;
+}
+
+static void heap_push(racs_pack *pk, long *n, pk_block b)
+{
+    long i = (*n)++;
+    while (i > 0) {
+        long p = (i - 1) / 2;
+        if (!heap_less(&b, &pk->heap[p])) break;
+        pk->heap[i] = pk->heap[p];
+        i = p;
+    }
+    pk->heap[i] = b;
+}
+
+static pk_block heap_pop(racs_pack *pk, long *n)
+{
+    pk_block top = pk->heap[0], last = pk->heap[--(*n)];
+    long i = 0;
+    for (;;) {
+        long l = 2 * i + 1, r = l + 1, m = i;
+        const pk_block *mb = &last;
+        if (l < *n && heap_less(&pk->heap[l], mb)) { m = l; mb = &pk->heap[l]; }
+        if (r < *n && heap_less(&pk->heap[r], mb)) { m = r; }
+        if (m == i) break;
+        pk->heap[i] = pk->heap[m];
+        i = m;
+    }
+    if (*n > 0) pk->heap[i] = last;
+    return top;
+}
+
+/* 1 when a block with bound lb (in cost units) and first key (oi, by, bx) cannot beat best. */
+static int dominated(double lb, int oi, int by, int bx, const pk_best *best)
+{
+    if (!best->have) return 0;
+    if (lb > best->cost) return 1;
+    return lb == best->cost && !key_less(oi, by, bx, best);
+}
+
+static void search_orientation(racs_pack *pk, const pk_cost_def *def, int oi, pk_best *best, pk_tally *t)
+{
+    const pk_orient *o = &pk->orient[oi];
+    const int nx = pk->W - o->w + 1, ny = pk->H - o->h + 1;
+    const int by_cost = def->bound_is_height;
+    const double dh = pk->cfg.dh_mm;
+    const int K = PK_LEVELS;
+    long hn = 0;
+    const int step = 1 << K;
+    const int ystep = pk->is2d ? 1 : step;
+    for (int by = 0; by < ny; by += ystep) {
+        for (int bx = 0; bx < nx; bx += step) {
+            pk_block b = { 0, bx, by, K };
+            b.lb = block_lb(pk, o, oi, bx, by, K);
+            heap_push(pk, &hn, b);
+        }
+    }
+    while (hn > 0) {
+        pk_block b = heap_pop(pk, &hn);
+        if (b.lb >= PK_BIG * 0.5f) { t->fail[RACS_PACK_REJECT_NOFIT]++; if (by_cost) break; continue; }
+        if (dh > 0 && b.lb + o->bmin - pk->sector_low > dh) {
+            t->fail[RACS_PACK_REJECT_DH]++;
+            if (by_cost) break; /* ordered by lb: every later block fails dh too */
+            continue;
+        }
+        if (by_cost && dominated(b.lb + o->com_z, oi, b.y, b.x, best)) break;
+        if (b.level == 0) {
+            consider(pk, def, oi, b.x, b.y, best, t, by_cost);
+            continue;
+        }
+        const int lv = b.level - 1, half = 1 << lv;
+        const int yhalf = pk->is2d ? 1 : 2;
+        for (int cy = 0; cy < yhalf; cy++) {
+            for (int cx = 0; cx < 2; cx++) {
+                int x = b.x + cx * half, y = b.y + cy * half;
+                if (x >= nx || y >= ny) continue;
+                if (!block_in_space(pk, o, x, y, half)) continue;
+                pk_block c = { 0, x, y, lv };
+                c.lb = block_lb(pk, o, oi, x, y, lv);
+                if (c.lb >= PK_BIG * 0.5f) { t->fail[RACS_PACK_REJECT_NOFIT]++; continue; }
+                if (dh > 0 && c.lb + o->bmin - pk->sector_low > dh) { t->fail[RACS_PACK_REJECT_DH]++; continue; }
+                if (by_cost && dominated(c.lb + o->com_z, oi, y, x, best)) continue;
+                if (hn < pk->heap_cap) {
+                    heap_push(pk, &hn, c);
+                } else {
+                    /* out of heap: evaluate the block's positions directly (still exact) */
+                    int ye = pk->is2d ? y + 1 : y + half;
+                    for (int yy = y; yy < ye && yy < ny; yy++)
+                        for (int xx = x; xx < x + half && xx < nx; xx++)
+                            consider(pk, def, oi, xx, yy, best, t, by_cost);
+                }
+            }
+        }
+    }
+}
+
+/* Descent after first fit: walk to the lowest feasible neighbour while the
+ * centre of mass goes down. */
+static void descend(racs_pack *pk, pk_best *best, pk_tally *t)
+{
+    const pk_orient *o = &pk->orient[best->o];
+    const int nx = pk->W - o->w + 1, ny = pk->H - o->h + 1;
+    for (int iter = 0; iter < pk->W + pk->H; iter++) {
+        int bx = best->x, by = best->y, found = 0;
+        pk_eval be = best->e;
+        for (int dy = -1; dy <= 1; dy++) {
+            for (int dx = -1; dx <= 1; dx++) {
+                int x = best->x + dx, y = best->y + dy;
+                if ((dx == 0 && dy == 0) || x < 0 || y < 0 || x >= nx || y >= ny) continue;
+                pk_eval e = eval(pk, o, x, y, 0, 0.0, 1);
+                t->evals++;
+                if (e.feasible && e.height < be.height) { be = e; bx = x; by = y; found = 1; }
+            }
+        }
+        if (!found) break;
+        best->x = bx; best->y = by; best->e = be;
+        best->e.cost = be.height;
+        best->cost = be.height;
+    }
+}
+
+/* Is orientation o stable standing on a flat floor? (Its own bottom is the gap.) */
+static int flat_stable(racs_pack *pk, const pk_orient *o)
+{
+    const pk_cell *cl = pk->cells + o->cells;
+    const double slope = pk->settle_tan * pk->cfg.cell_mm;
+    int nc = 0, nang = 0;
+    for (int i = 0; i < o->n; i++) {
+        double gap = (double)cl[i].b - cl[0].b; /* cells are sorted by bottom: cl[0] touches first */
+        double r = sqrt((double)(cl[i].dx - cl[0].dx) * (cl[i].dx - cl[0].dx) +
+                        (double)(cl[i].dy - cl[0].dy) * (cl[i].dy - cl[0].dy));
+        if (gap <= pk->cfg.contact_tol_mm + slope * r) {
+            nc++;
+            double ddx = cl[i].dx + 0.5 - o->com_x, ddy = cl[i].dy + 0.5 - o->com_y;
+            if (nang >= 0) {
+                if (ddx * ddx + ddy * ddy < 0.25) nang = -1;
+                else pk->ang[nang++] = (float)atan2(ddy, ddx);
+            }
+        }
+    }
+    return nc >= (pk->is2d ? 2 : 3) && stable(pk, o, nang);
+}
+
+/* Search order: orientations stable on flat ground first, then by centre
+ * height, so a good incumbent prunes the rest early. The result does not
+ * depend on the order (ties are broken by orientation index). */
+static void order_orientations(racs_pack *pk)
+{
+    for (int i = 0; i < pk->n_orient; i++) {
+        const pk_orient *o = &pk->orient[i];
+        pk->okey[i] = (o->n > 0 && flat_stable(pk, o) ? 0.0 : 1e12) + o->com_z - o->bmin;
+        pk->order[i] = i;
+    }
+    for (int i = 1; i < pk->n_orient; i++) { /* insertion sort: few orientations */
+        int v = pk->order[i], j = i - 1;
+        while (j >= 0 && pk->okey[pk->order[j]] > pk->okey[v]) { pk->order[j + 1] = pk->order[j]; j--; }
+        pk->order[j + 1] = v;
+    }
+}
+
+int pk_search(racs_pack *pk, racs_pack_result *res)
+{
+    const pk_cost_def *def = pk_cost_get(pk->cfg.cost);
+    pk_best best = { 0, 0, 0, 0, 0, { 0, 0, 0, 0, 0, 0, 0, 0, 0 } };
+    pk_tally t = { 0, { 0 } };
+    int any_orient = 0;
+    order_orientations(pk);
+    for (int k = 0; k < pk->n_orient; k++) {
+        const int oi = pk->order[k];
+        const pk_orient *o = &pk->orient[oi];
+        if (o->w > pk->W || o->h > pk->H || o->n == 0) continue;
+        any_orient = 1;
+        if (pk->cfg.exhaustive) {
+            for (int y = 0; y <= pk->H - o->h; y++)
+                for (int x = 0; x <= pk->W - o->w; x++)
+                    consider(pk, def, oi, x, y, &best, &t, pk->cfg.exhaustive == 1 && def->bound_is_height);
+        } else {
+            search_orientation(pk, def, oi, &best, &t);
+        }
+    }
+    if (best.have && def->descend) descend(pk, &best, &t);
+    racs_pack_result r;
+    r.placed = best.have;
+    r.evaluations = t.evals;
+    r.sector_low_mm = pk->sector_low;
+    if (!best.have) {
+        racs_pack_reason why = RACS_PACK_REJECT_NOFIT;
+        const int order[5] = { RACS_PACK_REJECT_CRITERION, RACS_PACK_REJECT_UNSTABLE, RACS_PACK_REJECT_WALL,
+                               RACS_PACK_REJECT_CROWN, RACS_PACK_REJECT_DH };
+        for (int i = 0; i < 5 && any_orient; i++)
+            if (t.fail[order[i]] > 0) { why = (racs_pack_reason)order[i]; break; }
+        r.reason = why;
+        r.x_mm = r.y_mm = r.z_mm = r.yaw_deg = r.tilt_deg = r.tilt_azimuth_deg = 0;
+        r.orientation = -1; r.cell_x = r.cell_y = -1; r.contacts = 0;
+        r.excess = r.cost = r.com_z_mm = r.bottom_mm = 0;
+        *res = r;
+        return RACS_ENOTFOUND;
+    }
+    const pk_orient *o = &pk->orient[best.o];
+    r.reason = RACS_PACK_PLACED;
+    r.orientation = best.o;
+    r.cell_x = best.x;
+    r.cell_y = best.y;
+    r.x_mm = (best.x + o->ox) * pk->cfg.cell_mm;
+    r.y_mm = pk->is2d ? 0.0 : (best.y + o->oy) * pk->cfg.cell_mm;
+    r.z_mm = (double)best.e.z + pk->zc;
+    r.yaw_deg = o->yaw; r.tilt_deg = o->tilt; r.tilt_azimuth_deg = o->az;
+    r.contacts = best.e.contacts;
+    r.excess = best.e.excess;
+    r.cost = best.cost;
+    r.com_z_mm = best.e.height;
+    r.bottom_mm = best.e.bottom;
+    *res = r;
+    return RACS_OK;
+}
