@@ -1,0 +1,424 @@
+/* The VTE packer: exact first contact, the rules, bad input, and the fast
+ * search agreeing with brute force. */
+#include "racs_test.h"
+#include "racs/racs.h"
+
+#include <math.h>
+#include <string.h>
+
+static racs_pack *make2d(int W, double dh, double settle)
+{
+    racs_pack_config c = racs_pack_config_default();
+    c.width = W; c.height = 1; c.cell_mm = 2.0; c.item_max = 24; c.dh_mm = dh; c.settle_deg = settle;
+    racs_pack *pk = NULL;
+    ck_assert_int_eq(racs_pack_create(&c, &pk), RACS_OK);
+    return pk;
+}
+
+static void flat_item(int w, float thick, float *b, float *t)
+{
+    for (int i = 0; i < w; i++) { b[i] = 0.0f; t[i] = thick; }
+}
+
+START_TEST(test_config_and_create_errors)
+{
+    racs_pack_config c = racs_pack_config_default();
+    racs_pack *pk = NULL;
+    racs_pack_destroy(NULL);
+    c.width = 0;
+    ck_assert_int_eq(racs_pack_create(&c, &pk), RACS_EINVAL);
+    c = racs_pack_config_default();
+    c.dh_mm = NAN;
+    ck_assert_int_eq(racs_pack_create(&c, &pk), RACS_ENONFINITE);
+    c = racs_pack_config_default();
+    c.cost = (racs_pack_cost)99;
+    ck_assert_int_eq(racs_pack_create(&c, &pk), RACS_EINVAL);
+    ck_assert_ptr_null(pk);
+    char buf[1024];
+    ck_assert_uint_le(racs_pack_config_size(), sizeof buf);
+    racs_pack_config_init(buf);
+    double v = 0;
+    ck_assert_int_eq(racs_pack_config_set(buf, "dh_mm", 12.5), RACS_OK);
+    ck_assert_int_eq(racs_pack_config_get(buf, "dh_mm", &v), RACS_OK);
+    ck_assert(v == 12.5);
+    ck_assert_int_eq(racs_pack_config_set(buf, "cost", 4), RACS_OK);
+    ck_assert_int_eq(racs_pack_config_get(buf, "cost", &v), RACS_OK);
+    ck_assert(v == 4);
+    ck_assert_int_eq(racs_pack_config_set(buf, "nonsense", 1), RACS_ENOTFOUND);
+    ck_assert_int_eq(racs_pack_config_set(buf, "width", 2.5), RACS_ERANGE);
+    ck_assert_int_eq(racs_pack_config_set(buf, "dh_mm", INFINITY), RACS_ENONFINITE);
+    ck_assert_str_eq(racs_pack_cost_name(RACS_PACK_FIRST_DESCENT), "first_descent");
+    ck_assert_ptr_null(racs_pack_cost_name(RACS_PACK_COST_COUNT_));
+}
+END_TEST
+
+START_TEST(test_rotation_sets)
+{
+    racs_pack_config c = racs_pack_config_default();
+    c.tilt_max_deg = 15; c.tilt_step_deg = 5;
+    racs_pack *pk;
+    ck_assert_int_eq(racs_pack_create(&c, &pk), RACS_OK);
+    ck_assert_int_eq(racs_pack_orientation_count(pk), 7); /* 0, +-5, +-10, +-15 */
+    double y, t, a, mx = 0;
+    for (int i = 0; i < 7; i++) {
+        ck_assert_int_eq(racs_pack_orientation(pk, i, &y, &t, &a), RACS_OK);
+        if (fabs(t) > mx) mx = fabs(t);
+    }
+    ck_assert(mx == 15.0);
+    ck_assert_int_eq(racs_pack_orientation(pk, 7, &y, &t, &a), RACS_ERANGE);
+    racs_pack_destroy(pk);
+    c.width = c.height = 50; c.yaw_steps = 4; c.tilt_max_deg = 30; c.tilt_step_deg = 15; c.tilt_azimuths = 6;
+    ck_assert_int_eq(racs_pack_create(&c, &pk), RACS_OK);
+    ck_assert_int_eq(racs_pack_orientation_count(pk), 4 * (1 + 2 * 6));
+    for (int i = 0; i < racs_pack_orientation_count(pk); i++) {
+        racs_pack_orientation(pk, i, &y, &t, &a);
+        ck_assert(t <= 30.0); /* inside the wrist's 30 deg cone */
+    }
+    racs_pack_destroy(pk);
+}
+END_TEST
+
+START_TEST(test_exact_first_contact_and_commit)
+{
+    racs_pack *pk = make2d(8, 0, 0);
+    const float ground[8] = { 5, 5, 5, 0, 0, 0, 5, 5 };
+    ck_assert_int_eq(racs_pack_set_container(pk, ground, 8, NULL, 0), RACS_OK);
+    float b[3], t[3];
+    flat_item(3, 2.0f, b, t);
+    racs_pack_result r;
+    ck_assert_int_eq(racs_pack_place(pk, 3, 1, b, t, 3, NULL, 0, &r), RACS_OK);
+    ck_assert_int_eq(r.placed, 1);
+    ck_assert_int_eq(r.cell_x, 3);           /* into the pit: lowest fit */
+    ck_assert(fabs(r.bottom_mm) < 1e-6);
+    ck_assert_int_eq(r.contacts, 3);
+    ck_assert(fabs(r.excess) < 1e-9);
+    ck_assert(fabs(r.x_mm - 9.0) < 1e-9);  /* item centre: cells 3..5 at 2 mm */
+    ck_assert_int_eq(racs_pack_commit(pk), RACS_OK);
+    ck_assert_int_eq(racs_pack_commit(pk), RACS_ESTATE); /* once */
+    float out[8];
+    racs_pack_get_container(pk, out, 8);
+    const float want[8] = { 5, 5, 5, 2, 2, 2, 5, 5 };
+    for (int i = 0; i < 8; i++) ck_assert(out[i] == want[i]);
+    racs_pack_destroy(pk);
+}
+END_TEST
+
+START_TEST(test_first_contact_is_max_over_footprint)
+{
+    /* a V-shaped bottom on a sloped ground: z = max(ground - bottom), the excess is the gap */
+    racs_pack *pk = make2d(3, 0, 0);
+    const float ground[3] = { 10, 12, 14 };
+    ck_assert_int_eq(racs_pack_set_container(pk, ground, 3, NULL, 0), RACS_OK);
+    float b[3] = { 0, -3, 0 }, t[3] = { 4, 4, 4 };
+    racs_pack_config c = racs_pack_config_default();
+    (void)c;
+    racs_pack_result r;
+    racs_pack_destroy(pk);
+    pk = make2d(3, 0, 0);
+    racs_pack_set_container(pk, ground, 3, NULL, 0);
+    /* require_stable off: this is about the approach only */
+    char cfg[1024];
+    racs_pack_config_init(cfg);
+    racs_pack_config *pc = (racs_pack_config *)cfg;
+    pc->width = 3; pc->height = 1; pc->item_max = 8; pc->require_stable = 0; pc->dh_mm = 0;
+    racs_pack *p2;
+    ck_assert_int_eq(racs_pack_create(pc, &p2), RACS_OK);
+    racs_pack_set_container(p2, ground, 3, NULL, 0);
+    ck_assert_int_eq(racs_pack_place(p2, 3, 1, b, t, 3, NULL, 0, &r), RACS_OK);
+    /* ground - bottom = 10, 15, 14 -> z = 15; the item's lowest point rests at 12 */
+    ck_assert(fabs(r.bottom_mm - 12.0) < 1e-5);
+    /* gaps: 15+0-10 = 5, 15-3-12 = 0, 15+0-14 = 1 -> 6 mm x 2 mm cells */
+    ck_assert(fabs(r.excess - 12.0) < 1e-4);
+    racs_pack_destroy(p2);
+    racs_pack_destroy(pk);
+}
+END_TEST
+
+START_TEST(test_bad_input_leaves_container)
+{
+    racs_pack *pk = make2d(10, 0, 0);
+    float b[30], t[30];
+    flat_item(30, 3.0f, b, t);
+    racs_pack_result r;
+    memset(&r, 0x5a, sizeof r);
+    racs_pack_result r0 = r;
+    ck_assert_int_eq(racs_pack_place(pk, 3, 1, b, t, 3, NULL, 0, &r), RACS_ESTATE); /* no container yet */
+    float g[10] = { 1, 2, 3, 4, 5, 6, 7, 8, 9, 10 }, bad[10], out[10];
+    ck_assert_int_eq(racs_pack_set_container(pk, g, 10, NULL, 0), RACS_OK);
+    memcpy(bad, g, sizeof g);
+    bad[4] = NAN;
+    ck_assert_int_eq(racs_pack_set_container(pk, bad, 10, NULL, 0), RACS_ENONFINITE);
+    uint8_t none[10] = { 0 };
+    ck_assert_int_eq(racs_pack_set_container(pk, g, 10, none, 10), RACS_EDEGENERATE);
+    ck_assert_int_eq(racs_pack_set_container(pk, g, 5, NULL, 0), RACS_ESIZE);
+    racs_pack_get_container(pk, out, 10);
+    ck_assert_int_eq(memcmp(out, g, sizeof g), 0);
+    ck_assert_int_eq(racs_pack_place(pk, 25, 1, b, t, 30, NULL, 0, &r), RACS_ESIZE);  /* > item_max */
+    ck_assert_int_eq(racs_pack_place(pk, 3, 1, b, t, 2, NULL, 0, &r), RACS_ESIZE);   /* stride */
+    ck_assert_int_eq(racs_pack_place(pk, 0, 1, b, t, 3, NULL, 0, &r), RACS_EINVAL);
+    b[1] = NAN;
+    ck_assert_int_eq(racs_pack_place(pk, 3, 1, b, t, 3, NULL, 0, &r), RACS_ENONFINITE);
+    b[1] = 5.0f; /* above its top */
+    ck_assert_int_eq(racs_pack_place(pk, 3, 1, b, t, 3, NULL, 0, &r), RACS_EINVAL);
+    b[1] = 0.0f;
+    uint8_t m[3] = { 0, 0, 0 };
+    ck_assert_int_eq(racs_pack_place(pk, 3, 1, b, t, 3, m, 3, &r), RACS_EDEGENERATE);
+    ck_assert_int_eq(memcmp(&r, &r0, sizeof r), 0);   /* out untouched */
+    ck_assert_int_eq(racs_pack_commit(pk), RACS_ESTATE);
+    racs_pack_get_container(pk, out, 10);
+    ck_assert_int_eq(memcmp(out, g, sizeof g), 0);
+    racs_pack_destroy(pk);
+    /* an item wider than the container */
+    pk = make2d(4, 0, 0);
+    ck_assert_int_eq(racs_pack_set_container(pk, g, 4, NULL, 0), RACS_OK);
+    ck_assert_int_eq(racs_pack_place(pk, 6, 1, b, t, 6, NULL, 0, &r), RACS_ESIZE);
+    racs_pack_destroy(pk);
+}
+END_TEST
+
+START_TEST(test_unstable_single_contact_rejected)
+{
+    racs_pack *pk = make2d(3, 0, 0);
+    const float g[3] = { 10, 0, 0 }; /* the item can only rest on the left spike */
+    racs_pack_set_container(pk, g, 3, NULL, 0);
+    float b[3], t[3];
+    flat_item(3, 2, b, t);
+    racs_pack_result r;
+    ck_assert_int_eq(racs_pack_place(pk, 3, 1, b, t, 3, NULL, 0, &r), RACS_ENOTFOUND);
+    ck_assert_int_eq(r.placed, 0);
+    ck_assert_int_eq(r.reason, RACS_PACK_REJECT_UNSTABLE);
+    ck_assert_int_eq(racs_pack_commit(pk), RACS_ESTATE);
+    /* two spikes straddling the centre of mass: 2-point contact, stable */
+    const float g2[3] = { 10, 0, 10 };
+    racs_pack_set_container(pk, g2, 3, NULL, 0);
+    ck_assert_int_eq(racs_pack_place(pk, 3, 1, b, t, 3, NULL, 0, &r), RACS_OK);
+    ck_assert_int_eq(r.contacts, 2);
+    racs_pack_destroy(pk);
+}
+END_TEST
+
+START_TEST(test_dh_rejection_is_bulk_fill_signal)
+{
+    float g[40];
+    for (int i = 0; i < 40; i++) g[i] = i < 12 ? 0.0f : 100.0f; /* a 24 mm pit, a high plateau */
+    float b[20], t[20];
+    flat_item(20, 5, b, t);
+    racs_pack_result r;
+    racs_pack *pk = make2d(40, 40.0, 0);
+    racs_pack_set_container(pk, g, 40, NULL, 0);
+    ck_assert(racs_pack_sector_low(pk) == 0.0);
+    ck_assert_int_eq(racs_pack_place(pk, 20, 1, b, t, 20, NULL, 0, &r), RACS_ENOTFOUND);
+    ck_assert_int_eq(r.reason, RACS_PACK_REJECT_DH);
+    racs_pack_destroy(pk);
+    pk = make2d(40, 0, 0); /* no dh: it goes on the plateau */
+    racs_pack_set_container(pk, g, 40, NULL, 0);
+    ck_assert_int_eq(racs_pack_place(pk, 20, 1, b, t, 20, NULL, 0, &r), RACS_OK);
+    ck_assert(fabs(r.bottom_mm - 100.0) < 1e-6);
+    racs_pack_destroy(pk);
+}
+END_TEST
+
+START_TEST(test_crown_and_wall)
+{
+    racs_pack_config c = racs_pack_config_default();
+    c.width = 20; c.height = 1; c.item_max = 20; c.dh_mm = 0; c.settle_deg = 0;
+    c.crown_rim_mm = 50.0;
+    racs_pack *pk;
+    ck_assert_int_eq(racs_pack_create(&c, &pk), RACS_OK);
+    float g[20] = { 0 }, b[20], t[20];
+    racs_pack_set_container(pk, g, 20, NULL, 0);
+    racs_pack_result r;
+    flat_item(5, 60, b, t);
+    ck_assert_int_eq(racs_pack_place(pk, 5, 1, b, t, 5, NULL, 0, &r), RACS_ENOTFOUND);
+    ck_assert_int_eq(r.reason, RACS_PACK_REJECT_CROWN);
+    flat_item(5, 40, b, t);
+    ck_assert_int_eq(racs_pack_place(pk, 5, 1, b, t, 5, NULL, 0, &r), RACS_OK);
+    ck_assert_int_eq(r.cell_x, 0); /* ties go to the first position */
+    racs_pack_destroy(pk);
+    /* planar wall contact forbidden: the same item now keeps off the wall */
+    c.crown_rim_mm = 0; c.wall_contact_max = 5.0;
+    ck_assert_int_eq(racs_pack_create(&c, &pk), RACS_OK);
+    racs_pack_set_container(pk, g, 20, NULL, 0);
+    ck_assert_int_eq(racs_pack_place(pk, 5, 1, b, t, 5, NULL, 0, &r), RACS_OK);
+    ck_assert_int_eq(r.cell_x, 1);
+    flat_item(20, 40, b, t);   /* wall to wall: no way to avoid it */
+    ck_assert_int_eq(racs_pack_place(pk, 20, 1, b, t, 20, NULL, 0, &r), RACS_ENOTFOUND);
+    ck_assert_int_eq(r.reason, RACS_PACK_REJECT_WALL);
+    racs_pack_destroy(pk);
+}
+END_TEST
+
+START_TEST(test_cylinder_and_annulus)
+{
+    ck_assert(fabs(racs_pack_crucible_diameter_mm(18) - 457.2) < 1e-9);
+    ck_assert(fabs(racs_pack_crucible_diameter_mm(36) - 914.4) < 1e-9);
+    enum { N = 60 };
+    static uint8_t mask[N * N];
+    static float g[N * N];
+    ck_assert_int_eq(racs_pack_mask_cylinder(100.0, 2.0, N, N, mask, N), RACS_OK);
+    long in = 0;
+    for (int i = 0; i < N * N; i++) in += mask[i];
+    ck_assert(fabs(in - 3.14159265 * 25 * 25) < 60);  /* pi r^2 in cells */
+    racs_pack_config c = racs_pack_config_default();
+    c.width = c.height = N; c.item_max = 8; c.dh_mm = 0; c.contact_tol_mm = 2; c.settle_deg = 0;
+    c.space = RACS_PACK_ANNULUS; c.annulus_mm = 12.0;
+    racs_pack *pk;
+    ck_assert_int_eq(racs_pack_create(&c, &pk), RACS_OK);
+    ck_assert_int_eq(racs_pack_set_container(pk, g, N, mask, N), RACS_OK);
+    float b[16], t[16];
+    for (int i = 0; i < 16; i++) { b[i] = 0; t[i] = 4; }
+    racs_pack_result r;
+    ck_assert_int_eq(racs_pack_place(pk, 4, 4, b, t, 4, NULL, 0, &r), RACS_OK);
+    double dx = r.x_mm - N, dy = r.y_mm - N; /* centre of the grid is at N cells * 2 mm / 2 */
+    double d = sqrt(dx * dx + dy * dy);
+    ck_assert(d >= 50.0 - 12.0 - 1e-9);
+    ck_assert(d <= 50.0);
+    racs_pack_destroy(pk);
+}
+END_TEST
+
+/* Random rough ground and random nuggets: fast and brute-force pick the same. */
+static void compare_fast_brute(int dim, int cost, int wrist, uint64_t seed)
+{
+    const int N = dim == 3 ? 48 : 120;
+    racs_pack_config c = racs_pack_config_default();
+    c.width = N; c.height = dim == 3 ? N : 1; c.cell_mm = 2.0; c.item_max = 40; c.cost = (racs_pack_cost)cost;
+    c.dh_mm = cost == RACS_PACK_LOWEST ? 0 : 40; c.contact_tol_mm = 2.0; c.settle_deg = 7.5;
+    c.yaw_steps = wrist ? 2 : 1; c.tilt_max_deg = wrist ? (dim == 3 ? 30 : 15) : 0;
+    c.tilt_step_deg = dim == 3 ? 15 : 5; c.tilt_azimuths = 3;
+    racs_pack *fast, *brute;
+    ck_assert_int_eq(racs_pack_create(&c, &fast), RACS_OK);
+    c.exhaustive = 2;
+    ck_assert_int_eq(racs_pack_create(&c, &brute), RACS_OK);
+    static float g[48 * 48 > 120 ? 48 * 48 : 120];
+    static uint8_t mask[48 * 48];
+    uint64_t s = seed;
+    for (int i = 0; i < N * (dim == 3 ? N : 1); i++) g[i] = (float)(30.0 * racs_pack_sim_uniform(&s));
+    const uint8_t *mp = NULL;
+    if (dim == 3) { racs_pack_mask_cylinder(96.0, 2.0, N, N, mask, N); mp = mask; }
+    ck_assert_int_eq(racs_pack_set_container(fast, g, N, mp, N), RACS_OK);
+    ck_assert_int_eq(racs_pack_set_container(brute, g, N, mp, N), RACS_OK);
+    static float b[40 * 40], t[40 * 40];
+    static uint8_t m[40 * 40];
+    for (int k = 0; k < 4; k++) {
+        int w, h = 1;
+        double a;
+        if (dim == 3) ck_assert_int_eq(racs_pack_sim_nugget(&s, 40.0, 2.0, 40, b, t, m, &w, &h, &a, NULL), RACS_OK);
+        else ck_assert_int_eq(racs_pack_sim_polygon(&s, 19, 76, 2.0, 40, b, t, m, &w, &a), RACS_OK);
+        racs_pack_result rf, rb;
+        int cf = racs_pack_place(fast, w, h, b, t, (size_t)w, m, (size_t)w, &rf);
+        int cb = racs_pack_place(brute, w, h, b, t, (size_t)w, m, (size_t)w, &rb);
+        ck_assert_int_eq(cf, cb);
+        if (cf == RACS_OK) {
+            ck_assert_int_eq(rf.orientation, rb.orientation);
+            ck_assert_int_eq(rf.cell_x, rb.cell_x);
+            ck_assert_int_eq(rf.cell_y, rb.cell_y);
+            ck_assert(rf.z_mm == rb.z_mm);
+            ck_assert(rf.cost == rb.cost);
+            ck_assert_int_le(rf.evaluations, rb.evaluations);
+            racs_pack_commit(fast);
+            racs_pack_commit(brute);
+        } else {
+            ck_assert_int_eq(rf.reason, rb.reason);
+        }
+    }
+    float gf[48 * 48], gb[48 * 48];
+    racs_pack_get_container(fast, gf, N);
+    racs_pack_get_container(brute, gb, N);
+    ck_assert_int_eq(memcmp(gf, gb, sizeof(float) * (size_t)N * (dim == 3 ? N : 1)), 0);
+    racs_pack_destroy(fast);
+    racs_pack_destroy(brute);
+}
+
+START_TEST(test_fast_equals_brute_3d)
+{
+    compare_fast_brute(3, RACS_PACK_LOWEST, 1, 11 + (uint64_t)_i);
+    compare_fast_brute(3, RACS_PACK_LOWEST, 0, 21 + (uint64_t)_i);
+}
+END_TEST
+
+START_TEST(test_fast_equals_brute_2d_every_cost)
+{
+    for (int cost = 0; cost < RACS_PACK_COST_COUNT_; cost++) compare_fast_brute(2, cost, 1, 5 + (uint64_t)cost);
+}
+END_TEST
+
+START_TEST(test_sim_harness)
+{
+    uint64_t s = 42, s2 = 42;
+    float b[64], t[64], b2[64], t2[64];
+    uint8_t m[64], m2[64];
+    int w, w2;
+    double area, area2;
+    for (int k = 0; k < 50; k++) {
+        ck_assert_int_eq(racs_pack_sim_polygon(&s, 19, 76, 2.0, 64, b, t, m, &w, &area), RACS_OK);
+        ck_assert_int_eq(racs_pack_sim_polygon(&s2, 19, 76, 2.0, 64, b2, t2, m2, &w2, &area2), RACS_OK);
+        ck_assert_int_eq(w, w2); /* deterministic */
+        ck_assert(area == area2);
+        ck_assert_int_le(w, 38 + 1);
+        double env = 0;
+        for (int i = 0; i < w; i++) if (m[i]) env += (t[i] - b[i]) * 2.0;
+        ck_assert(area > 0);
+        ck_assert(area < env + 4 * 76.0); /* the raster envelope holds the polygon */
+    }
+    ck_assert_int_eq(racs_pack_sim_polygon(&s, 19, 76, 2.0, 5, b, t, m, &w, &area), RACS_ESIZE);
+    static float nb[40 * 40], nt[40 * 40];
+    static uint8_t nm[40 * 40];
+    for (int k = 0; k < 30; k++) {
+        int h;
+        double vol, mass;
+        ck_assert_int_eq(racs_pack_sim_nugget(&s, 76.0, 2.0, 40, nb, nt, nm, &w, &h, &vol, &mass), RACS_OK);
+        ck_assert(mass <= 548.0 * 1.05);
+        ck_assert(mass > 0);
+        ck_assert(fabs(vol * 2.33e-3 - mass) < 1e-9);
+        ck_assert_int_le(w, 40);
+    }
+    /* a small 2-D fill: deterministic and Table 4-4's perf index formula */
+    racs_pack_config c = racs_pack_config_default();
+    c.dh_mm = 0;
+    double d1, d2, sig, pres, pack, perf;
+    for (int rep = 0; rep < 2; rep++) {
+        racs_pack_sim *sim;
+        ck_assert_int_eq(racs_pack_sim_create(&c, RACS_PACK_SHAPE_POLYGON, 9, 200.0, 150.0, 60, &sim), RACS_OK);
+        racs_pack_sim_run(sim);
+        racs_pack_sim_stat(sim, "density_pct", rep ? &d2 : &d1);
+        racs_pack_sim_stat(sim, "sigma_dh", &sig);
+        racs_pack_sim_stat(sim, "presented", &pres);
+        racs_pack_sim_stat(sim, "packed", &pack);
+        racs_pack_sim_stat(sim, "perf_index", &perf);
+        int32_t hist[41];
+        ck_assert_int_eq(racs_pack_sim_histogram(sim, hist, 41), RACS_OK);
+        long tot = 0;
+        for (int i = 0; i < 41; i++) tot += hist[i];
+        ck_assert(tot > 0);
+        double x;
+        ck_assert_int_eq(racs_pack_sim_stat(sim, "nonsense", &x), RACS_ENOTFOUND);
+        racs_pack_sim_destroy(sim);
+    }
+    ck_assert(d1 == d2);
+    ck_assert(d1 > 50.0 && d1 < 100.0);
+    ck_assert(pack <= pres && pack > 10);
+    ck_assert(fabs(perf - sig / (d1 * pack / pres)) < 1e-9);
+}
+END_TEST
+
+int main(void)
+{
+    Suite *s = suite_create("pack");
+    TCase *tc = tcase_create("core");
+    tcase_set_timeout(tc, 120);
+    tcase_add_test(tc, test_config_and_create_errors);
+    tcase_add_test(tc, test_rotation_sets);
+    tcase_add_test(tc, test_exact_first_contact_and_commit);
+    tcase_add_test(tc, test_first_contact_is_max_over_footprint);
+    tcase_add_test(tc, test_bad_input_leaves_container);
+    tcase_add_test(tc, test_unstable_single_contact_rejected);
+    tcase_add_test(tc, test_dh_rejection_is_bulk_fill_signal);
+    tcase_add_test(tc, test_crown_and_wall);
+    tcase_add_test(tc, test_cylinder_and_annulus);
+    tcase_add_loop_test(tc, test_fast_equals_brute_3d, 0, 3);
+    tcase_add_test(tc, test_fast_equals_brute_2d_every_cost);
+    tcase_add_test(tc, test_sim_harness);
+    suite_add_tcase(s, tc);
+    return racs_test_run(s);
+}
