@@ -1,0 +1,343 @@
+"""The Virtual Trial and Error packer (racs/pack.h) and its simulation harness
+(racs/pack_sim.h).
+
+    import numpy as np, racs
+    pk = racs.Packer(width=229, height=1, cell_mm=2.0, dh_mm=0)
+    pk.set_container(np.zeros(229, np.float32))
+    p = pk.place(bottom, top)          # a Placement; p.placed False -> p.reason
+    if p.placed:
+        pk.commit()
+
+    sim = racs.PackSimulation("polygons", seed=1, dh_mm=0)
+    sim.run(); sim.stats()["density_pct"]
+
+The configuration is an opaque buffer set by field name (no struct layout is
+copied here).
+"""
+from __future__ import annotations
+
+import ctypes
+from ctypes import POINTER, c_char_p, c_double, c_int, c_size_t, c_uint64, c_void_p
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _native
+from .errors import check
+
+_f32p = POINTER(ctypes.c_float)
+_u8p = POINTER(ctypes.c_uint8)
+_i32p = POINTER(ctypes.c_int32)
+_ip = POINTER(c_int)
+_dp = POINTER(c_double)
+_u64p = POINTER(c_uint64)
+
+_CFG_SIZE = None
+
+
+def _cfg_struct():
+    """A ctypes type of the config's size, only to receive config_default by value."""
+    size = _native.lib.racs_pack_config_size()
+    return type("racs_pack_config_bytes", (ctypes.Structure,), {"_fields_": [("raw", ctypes.c_char * size)]})
+
+
+_native.declare({"racs_pack_config_size": (c_size_t, [])})
+_ConfigBytes = _cfg_struct()
+
+_native.declare({
+    # returned by value; only its size matters (>16 bytes: returned through memory on every ABI we use)
+    "racs_pack_config_default": (_ConfigBytes, []),
+    "racs_pack_config_init": (None, [c_void_p]),
+    "racs_pack_config_set": (c_int, [c_void_p, c_char_p, c_double]),
+    "racs_pack_config_get": (c_int, [c_void_p, c_char_p, _dp]),
+    "racs_pack_create": (c_int, [c_void_p, POINTER(c_void_p)]),
+    "racs_pack_destroy": (None, [c_void_p]),
+    "racs_pack_set_container": (c_int, [c_void_p, _f32p, c_size_t, _u8p, c_size_t]),
+    "racs_pack_get_container": (c_int, [c_void_p, _f32p, c_size_t]),
+    "racs_pack_orientation_count": (c_int, [c_void_p]),
+    "racs_pack_orientation": (c_int, [c_void_p, c_int, _dp, _dp, _dp]),
+    "racs_pack_sector_low": (c_double, [c_void_p]),
+    "racs_pack_place": (c_int, [c_void_p, c_int, c_int, _f32p, _f32p, c_size_t, _u8p, c_size_t, c_void_p]),
+    "racs_pack_commit": (c_int, [c_void_p]),
+    "racs_pack_last": (c_int, [c_void_p, c_char_p, _dp]),
+    "racs_pack_crucible_diameter_mm": (c_double, [c_int]),
+    "racs_pack_mask_cylinder": (c_int, [c_double, c_double, c_int, c_int, _u8p, c_size_t]),
+    "racs_pack_cost_name": (c_char_p, [c_int]),
+    "racs_pack_sim_uniform": (c_double, [_u64p]),
+    "racs_pack_sim_polygon": (c_int, [_u64p, c_double, c_double, c_double, c_int, _f32p, _f32p, _u8p, _ip, _dp]),
+    "racs_pack_sim_rectangle": (c_int, [_u64p, c_double, c_double, c_double, c_int, _f32p, _f32p, _u8p, _ip, _dp]),
+    "racs_pack_sim_nugget": (c_int, [_u64p, c_double, c_double, c_int, _f32p, _f32p, _u8p, _ip, _ip, _dp, _dp]),
+    "racs_pack_sim_create": (c_int, [c_void_p, c_int, c_uint64, c_double, c_double, c_int, POINTER(c_void_p)]),
+    "racs_pack_sim_destroy": (None, [c_void_p]),
+    "racs_pack_sim_next": (c_int, [c_void_p]),
+    "racs_pack_sim_place": (c_int, [c_void_p]),
+    "racs_pack_sim_step": (c_int, [c_void_p]),
+    "racs_pack_sim_run": (ctypes.c_long, [c_void_p]),
+    "racs_pack_sim_stat": (c_int, [c_void_p, c_char_p, _dp]),
+    "racs_pack_sim_histogram": (c_int, [c_void_p, _i32p, c_int]),
+    "racs_pack_sim_packer": (c_void_p, [c_void_p]),
+    "racs_pack_sim_item": (c_int, [c_void_p, _f32p, _f32p, _u8p, c_int, _ip, _ip]),
+})
+
+_L = _native.lib
+COSTS = [_L.racs_pack_cost_name(i).decode() for i in range(8)]
+REASONS = ["placed", "nofit", "dh", "crown", "wall", "unstable", "criterion"]
+SHAPES = {"polygons": 0, "rectangles": 1, "nuggets": 2}
+OK, ENOTFOUND, ESTATE = 0, -6, -12
+
+
+class Config:
+    """Packer settings by name (racs_pack_config): Config(dh_mm=0, cost="lowest")."""
+
+    def __init__(self, **fields):
+        self._buf = ctypes.create_string_buffer(_L.racs_pack_config_size())
+        _L.racs_pack_config_init(self._buf)
+        for k, v in fields.items():
+            self[k] = v
+
+    def __setitem__(self, name, value):
+        if name == "cost" and isinstance(value, str):
+            value = COSTS.index(value)
+        if name == "space" and isinstance(value, str):
+            value = {"whole": 0, "annulus": 1}[value]
+        check(_L.racs_pack_config_set(self._buf, name.encode(), float(value)), f"config {name}")
+
+    def __getitem__(self, name):
+        v = c_double()
+        check(_L.racs_pack_config_get(self._buf, name.encode(), ctypes.byref(v)), f"config {name}")
+        return v.value
+
+    @property
+    def _ptr(self):
+        return self._buf
+
+
+@dataclass
+class Placement:
+    placed: bool
+    reason: str
+    x_mm: float
+    y_mm: float
+    z_mm: float
+    yaw_deg: float
+    tilt_deg: float
+    tilt_azimuth_deg: float
+    orientation: int
+    cell_x: int
+    cell_y: int
+    contacts: int
+    excess: float
+    cost: float
+    com_z_mm: float
+    bottom_mm: float
+    sector_low_mm: float
+    evaluations: int
+
+
+def _f32(a, shape=None):
+    a = np.ascontiguousarray(a, dtype=np.float32)
+    if a.ndim == 1:
+        a = a.reshape(1, -1)
+    return a
+
+
+def _last(handle) -> Placement:
+    vals = {}
+    for f in Placement.__dataclass_fields__:
+        v = c_double()
+        check(_L.racs_pack_last(handle, f.encode(), ctypes.byref(v)), "racs_pack_last")
+        vals[f] = v.value
+    vals["placed"] = bool(vals["placed"])
+    vals["reason"] = REASONS[int(vals["reason"])]
+    for k in ("orientation", "cell_x", "cell_y", "contacts", "evaluations"):
+        vals[k] = int(vals[k])
+    return Placement(**vals)
+
+
+class Packer:
+    """Owns a racs_pack handle. Matrices are numpy arrays (H, W) or, in 2-D, (W,)."""
+
+    def __init__(self, config: Config | None = None, **fields):
+        self._cfg = config or Config()
+        for k, v in fields.items():
+            self._cfg[k] = v
+        h = c_void_p()
+        check(_L.racs_pack_create(self._cfg._ptr, ctypes.byref(h)), "racs_pack_create")
+        self._h = h
+        self.width = int(self._cfg["width"])
+        self.height = int(self._cfg["height"])
+
+    def close(self):
+        if getattr(self, "_h", None):
+            _L.racs_pack_destroy(self._h)
+            self._h = None
+
+    __del__ = close
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *a):
+        self.close()
+
+    def set_container(self, heights, mask=None):
+        g = _f32(heights)
+        if g.shape != (self.height, self.width):
+            raise ValueError(f"container must be {self.height}x{self.width}, got {g.shape}")
+        mp, ms = None, 0
+        if mask is not None:
+            m = np.ascontiguousarray(mask, dtype=np.uint8).reshape(g.shape)
+            mp, ms = m.ctypes.data_as(_u8p), m.shape[1]
+        check(_L.racs_pack_set_container(self._h, g.ctypes.data_as(_f32p), g.shape[1], mp, ms),
+              "racs_pack_set_container")
+
+    def container(self) -> np.ndarray:
+        out = np.empty((self.height, self.width), np.float32)
+        check(_L.racs_pack_get_container(self._h, out.ctypes.data_as(_f32p), self.width), "racs_pack_get_container")
+        return out[0] if self.height == 1 else out
+
+    def place(self, bottom, top, mask=None) -> Placement:
+        """Searches a placement; a rejection is a Placement with placed False (not an error)."""
+        b, t = _f32(bottom), _f32(top)
+        if b.shape != t.shape:
+            raise ValueError("bottom and top must have the same shape")
+        mp, ms = None, 0
+        if mask is not None:
+            m = np.ascontiguousarray(mask, dtype=np.uint8).reshape(b.shape)
+            mp, ms = m.ctypes.data_as(_u8p), b.shape[1]
+        rc = _L.racs_pack_place(self._h, b.shape[1], b.shape[0], b.ctypes.data_as(_f32p), t.ctypes.data_as(_f32p),
+                                b.shape[1], mp, ms, None)
+        if rc != ENOTFOUND:
+            check(rc, "racs_pack_place")
+        return _last(self._h)
+
+    def commit(self):
+        check(_L.racs_pack_commit(self._h), "racs_pack_commit")
+
+    @property
+    def sector_low(self) -> float:
+        return _L.racs_pack_sector_low(self._h)
+
+    @property
+    def orientations(self):
+        out = []
+        for i in range(_L.racs_pack_orientation_count(self._h)):
+            y, t, a = c_double(), c_double(), c_double()
+            check(_L.racs_pack_orientation(self._h, i, ctypes.byref(y), ctypes.byref(t), ctypes.byref(a)))
+            out.append((y.value, t.value, a.value))
+        return out
+
+
+def crucible_diameter_mm(inches: int) -> float:
+    return _L.racs_pack_crucible_diameter_mm(int(inches))
+
+
+def cylinder_mask(diameter_mm: float, cell_mm: float, width: int, height: int) -> np.ndarray:
+    m = np.empty((height, width), np.uint8)
+    check(_L.racs_pack_mask_cylinder(diameter_mm, cell_mm, width, height, m.ctypes.data_as(_u8p), width),
+          "racs_pack_mask_cylinder")
+    return m
+
+
+class Rng:
+    """The harness' splitmix64 generator state (deterministic from the seed)."""
+
+    def __init__(self, seed: int):
+        self.state = c_uint64(seed)
+
+    def uniform(self) -> float:
+        return _L.racs_pack_sim_uniform(ctypes.byref(self.state))
+
+
+def _profile(fn, rng, lo, hi, cell, cap):
+    b, t = np.zeros(cap, np.float32), np.zeros(cap, np.float32)
+    m = np.zeros(cap, np.uint8)
+    w, area = c_int(), c_double()
+    check(fn(ctypes.byref(rng.state), lo, hi, cell, cap, b.ctypes.data_as(_f32p), t.ctypes.data_as(_f32p),
+             m.ctypes.data_as(_u8p), ctypes.byref(w), ctypes.byref(area)), fn.__name__)
+    n = w.value
+    return b[:n], t[:n], m[:n], area.value
+
+
+def random_polygon(rng: Rng, size_min_mm=19.0, size_max_mm=76.0, cell_mm=2.0, cap=64):
+    """(bottom, top, mask, area_mm2) of a random non-convex polygon."""
+    return _profile(_L.racs_pack_sim_polygon, rng, size_min_mm, size_max_mm, cell_mm, cap)
+
+
+def random_rectangle(rng: Rng, size_min_mm=19.0, size_max_mm=76.0, cell_mm=2.0, cap=64):
+    return _profile(_L.racs_pack_sim_rectangle, rng, size_min_mm, size_max_mm, cell_mm, cap)
+
+
+def random_nugget(rng: Rng, size_max_mm=76.0, cell_mm=1.0, cap=80):
+    """(bottom, top, mask, volume_mm3, mass_g): a polyhedral nugget, appendix H masses."""
+    b, t = np.zeros(cap * cap, np.float32), np.zeros(cap * cap, np.float32)
+    m = np.zeros(cap * cap, np.uint8)
+    w, h, vol, mass = c_int(), c_int(), c_double(), c_double()
+    check(_L.racs_pack_sim_nugget(ctypes.byref(rng.state), size_max_mm, cell_mm, cap, b.ctypes.data_as(_f32p),
+                                  t.ctypes.data_as(_f32p), m.ctypes.data_as(_u8p), ctypes.byref(w), ctypes.byref(h),
+                                  ctypes.byref(vol), ctypes.byref(mass)), "racs_pack_sim_nugget")
+    n = w.value * h.value
+    shape = (h.value, w.value)
+    return b[:n].reshape(shape), t[:n].reshape(shape), m[:n].reshape(shape), vol.value, mass.value
+
+
+STATS = ("presented", "packed", "density_pct", "density_max_pct", "fill_height_mm", "sigma_dh", "perf_index",
+         "item_volume", "rejected_dh", "bulk_filled", "done")
+
+
+class PackSimulation:
+    """An on-line fill (racs_pack_sim): shapes 'polygons', 'rectangles' (2-D bin) or 'nuggets' (cylinder)."""
+
+    def __init__(self, shapes="polygons", seed=1, bin_width_mm=457.2, bin_height_mm=700.0, max_items=4000,
+                 config: Config | None = None, **fields):
+        cfg = config or Config()
+        for k, v in fields.items():
+            cfg[k] = v
+        if shapes not in SHAPES:
+            raise ValueError(f"shapes must be one of {list(SHAPES)}")
+        h = c_void_p()
+        check(_L.racs_pack_sim_create(cfg._ptr, SHAPES[shapes], seed, bin_width_mm, bin_height_mm, max_items,
+                                      ctypes.byref(h)), "racs_pack_sim_create")
+        self._h = h
+        self._cap = 80
+
+    def close(self):
+        if getattr(self, "_h", None):
+            _L.racs_pack_sim_destroy(self._h)
+            self._h = None
+
+    __del__ = close
+
+    def step(self) -> str:
+        """'placed', 'rejected' or 'done'."""
+        rc = _L.racs_pack_sim_step(self._h)
+        if rc == ESTATE:
+            return "done"
+        if rc == ENOTFOUND:
+            return "rejected"
+        check(rc, "racs_pack_sim_step")
+        return "placed"
+
+    def run(self) -> int:
+        return int(_L.racs_pack_sim_run(self._h))
+
+    def stat(self, name: str) -> float:
+        v = c_double()
+        check(_L.racs_pack_sim_stat(self._h, name.encode(), ctypes.byref(v)), f"stat {name}")
+        return v.value
+
+    def stats(self) -> dict:
+        return {k: self.stat(k) for k in STATS}
+
+    def histogram(self, n=121) -> np.ndarray:
+        """Counts of surface deviations in dh units, index i = deviation i - n//2."""
+        out = np.zeros(n, np.int32)
+        check(_L.racs_pack_sim_histogram(self._h, out.ctypes.data_as(_i32p), n), "racs_pack_sim_histogram")
+        return out
+
+    def last_placement(self) -> Placement:
+        return _last(_L.racs_pack_sim_packer(self._h))
+
+
+__all__ = ["Config", "Packer", "Placement", "PackSimulation", "Rng", "random_polygon", "random_rectangle",
+           "random_nugget", "crucible_diameter_mm", "cylinder_mask", "COSTS", "REASONS"]

@@ -1,0 +1,103 @@
+import numpy as np
+import pytest
+
+import racs
+
+
+def flat(w, thick):
+    return np.zeros(w, np.float32), np.full(w, thick, np.float32)
+
+
+def test_lowest_fit_into_pit_and_commit():
+    pk = racs.Packer(width=8, height=1, cell_mm=2.0, item_max=8, dh_mm=0, settle_deg=0)
+    pk.set_container(np.array([5, 5, 5, 0, 0, 0, 5, 5], np.float32))
+    p = pk.place(*flat(3, 2.0))
+    assert p.placed and p.reason == "placed"
+    assert p.cell_x == 3 and p.contacts == 3 and abs(p.bottom_mm) < 1e-6
+    pk.commit()
+    assert pk.container().tolist() == [5, 5, 5, 2, 2, 2, 5, 5]
+    with pytest.raises(racs.RacsError) as e:
+        pk.commit()
+    assert e.value.name == "RACS_ESTATE"
+
+
+def test_rejection_reasons_are_not_errors():
+    g = np.where(np.arange(40) < 12, 0, 100).astype(np.float32)
+    pk = racs.Packer(width=40, height=1, item_max=24, dh_mm=40)
+    pk.set_container(g)
+    p = pk.place(*flat(20, 5))
+    assert not p.placed and p.reason == "dh"   # the bulk-fill signal
+
+
+def test_bad_input_raises_and_keeps_container():
+    pk = racs.Packer(width=10, height=1, item_max=8, dh_mm=0)
+    g = np.arange(10, dtype=np.float32)
+    pk.set_container(g)
+    bad = g.copy()
+    bad[3] = np.nan
+    with pytest.raises(racs.RacsError) as e:
+        pk.set_container(bad)
+    assert e.value.name == "RACS_ENONFINITE"
+    b, t = flat(3, 2)
+    b[1] = np.nan
+    with pytest.raises(racs.RacsError) as e:
+        pk.place(b, t)
+    assert e.value.name == "RACS_ENONFINITE"
+    with pytest.raises(racs.RacsError) as e:
+        pk.place(*flat(9, 2))            # wider than item_max
+    assert e.value.name == "RACS_ESIZE"
+    with pytest.raises(racs.RacsError) as e:
+        pk.place(*flat(3, 2), mask=np.zeros(3, np.uint8))
+    assert e.value.name == "RACS_EDEGENERATE"
+    with pytest.raises(ValueError):
+        pk.set_container(np.zeros(5, np.float32))
+    assert np.array_equal(pk.container(), g)
+
+
+def test_config_by_name():
+    c = racs.PackConfig(cost="area_scaled", dh_mm=12)
+    assert c["cost"] == racs.pack.COSTS.index("area_scaled") and c["dh_mm"] == 12
+    with pytest.raises(racs.RacsError):
+        c["no_such_field"] = 1
+    with pytest.raises(racs.RacsError):
+        racs.Packer(width=0)
+
+
+def test_3d_fast_matches_brute_force():
+    n = 40
+    mask = racs.cylinder_mask(80.0, 2.0, n, n)
+    assert mask.sum() == pytest.approx(np.pi * 20 * 20, rel=0.05)
+    rng = racs.Rng(3)
+    ground = np.array([[30 * rng.uniform() for _ in range(n)] for _ in range(n)], np.float32)
+    kw = dict(width=n, height=n, cell_mm=2.0, item_max=40, dh_mm=0, yaw_steps=2, tilt_max_deg=30,
+              tilt_step_deg=15, tilt_azimuths=3, settle_deg=7.5)
+    fast, brute = racs.Packer(**kw), racs.Packer(exhaustive=2, **kw)
+    assert len(fast.orientations) == 2 * (1 + 2 * 3)
+    for pk in (fast, brute):
+        pk.set_container(ground, mask)
+    b, t, m, vol, mass = racs.random_nugget(rng, 40.0, 2.0, 40)
+    assert mass == pytest.approx(vol * 2.33e-3)
+    pf, pb = fast.place(b, t, m), brute.place(b, t, m)
+    assert pf.placed == pb.placed
+    assert (pf.orientation, pf.cell_x, pf.cell_y, pf.z_mm) == (pb.orientation, pb.cell_x, pb.cell_y, pb.z_mm)
+    assert pf.evaluations <= pb.evaluations
+
+
+def test_harness_shapes_and_simulation():
+    rng = racs.Rng(5)
+    b, t, m, area = racs.random_polygon(rng)
+    assert 0 < area < 76 * 76 and len(b) <= 39 and np.all(t[m > 0] >= b[m > 0])
+    b, t, m, area = racs.random_rectangle(rng)
+    assert area == pytest.approx(len(b) * 2.0 * t[0])
+    s1 = racs.PackSimulation("polygons", seed=4, bin_width_mm=200, bin_height_mm=150, dh_mm=0)
+    s2 = racs.PackSimulation("polygons", seed=4, bin_width_mm=200, bin_height_mm=150, dh_mm=0)
+    s1.run(); s2.run()
+    a, c = s1.stats(), s2.stats()
+    assert a == c                                   # deterministic from the seed
+    assert 50 < a["density_pct"] < 100
+    assert a["perf_index"] == pytest.approx(a["sigma_dh"] / (a["density_pct"] * a["packed"] / a["presented"]))
+    assert s1.histogram().sum() > 0
+    assert s1.step() == "done"
+    with pytest.raises(ValueError):
+        racs.PackSimulation("spheres")
+    assert racs.crucible_diameter_mm(36) == pytest.approx(914.4)
