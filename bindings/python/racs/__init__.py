@@ -19,6 +19,9 @@ from .grid import (grid_from_points, grid_resample, grid_patch, grid_merge, grid
 from .gridio import (write_png, png_size, read_png, read_png_raw, write_npy, write_npy_grid, npy_shape,
                      read_npy, read_sidecar, ply_write, ply_count, ply_read)
 from . import camera, triangulate, resolution, calib, grid, gridio
+from . import pack
+from .pack import (Config as PackConfig, Packer, Placement, PackSimulation, Rng, random_polygon,
+                   random_rectangle, random_nugget, crucible_diameter_mm, cylinder_mask)
 
 
 def library_version() -> str:
@@ -40,4 +43,5 @@ __all__ = ["__version__", "library_version", "RacsError", "check", "strerror",
            "grid_count_known",
            "write_png", "png_size", "read_png", "read_png_raw", "write_npy", "write_npy_grid",
            "npy_shape", "read_npy", "read_sidecar", "ply_write", "ply_count", "ply_read",
-           "camera", "triangulate", "resolution", "calib", "grid", "gridio"]
+           "camera", "triangulate", "resolution", "calib", "grid", "gridio",
+           "pack", "PackConfig", "Packer", "Placement", "PackSimulation", "Rng", "random_polygon", "random_rectangle", "random_nugget", "crucible_diameter_mm", "cylinder_mask"]
