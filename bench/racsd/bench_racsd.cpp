@@ -7,6 +7,7 @@
 #include "config.h"
 #include "log.h"
 #include "lowest_fit.h"
+#include "vte_planner.h"
 #include "rundir.h"
 #include "simrig.h"
 
@@ -17,6 +18,8 @@ extern "C" {
 #include <algorithm>
 #include <condition_variable>
 #include <cstdlib>
+#include <cstring>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -70,7 +73,10 @@ int main(int argc, char **argv)
     racs_bench b;
     if (racs_bench_open(&b, "racsd", argc, argv) != 0) return 1;
     const int cycles = b.quick ? 6 : 25;
+    const char *only = getenv("RACS_BENCH_PLANNER");
+    for (const char *which : {"vte", "lowest_fit"})
     for (double inches : {18.0, 36.0}) {
+        if (only && strcmp(only, which) != 0) continue;
         char tmpl[] = "/tmp/bench-racsd-XXXXXX";
         const char *dir = mkdtemp(tmpl);
         if (!dir) { perror("mkdtemp"); return 1; }
@@ -80,7 +86,16 @@ int main(int argc, char **argv)
         if (getenv("RACS_BENCH_DEBUG")) racs::log_set_level(racs::LogLevel::debug);
         racs::RunDir run(std::string(dir) + "/run");
         racs::SimRig rig(c);
-        racs::LowestFitPlanner planner(c), baseline(c);
+        c.planner = which;
+        std::unique_ptr<racs::Planner> planner_own, baseline_own;
+        if (c.planner == "vte") {
+            planner_own = std::make_unique<racs::VtePlanner>(c);
+            baseline_own = std::make_unique<racs::VtePlanner>(c);
+        } else {
+            planner_own = std::make_unique<racs::LowestFitPlanner>(c);
+            baseline_own = std::make_unique<racs::LowestFitPlanner>(c);
+        }
+        racs::Planner &planner = *planner_own, &baseline = *baseline_own;
         racs::Cell cell(c, run, rig, rig, planner, &rig, nullptr);
         Waiter w;
         std::vector<double> lat, plan_only;

@@ -90,7 +90,9 @@ const std::vector<Field> &fields()
         f("rim_margin_mm", &Config::rim_margin_mm, "packing stops this far below the rim"),
         f("pack_dh_mm", &Config::pack_dh_mm, "stability parameter dh (4.3.3)"),
         f("pack_annulus_mm", &Config::pack_annulus_mm, "width of the packed outer annulus"),
-        f("pack_stride_mm", &Config::pack_stride_mm, "search step"),
+        f("pack_stride_mm", &Config::pack_stride_mm, "search step of the lowest_fit planner"),
+        f("planner", &Config::planner, "vte (libracs packer) | lowest_fit (racsd built-in)"),
+        f("pack_yaw_steps", &Config::pack_yaw_steps, "vte: rotations about the vertical (1 = none)"),
         f("sim_seed", &Config::sim_seed, "simulated rig random seed"),
         f("sim_noise_mm", &Config::sim_noise_mm, "simulated range noise (1 sigma)"),
         f("sim_frame_ms", &Config::sim_frame_ms, "simulated time per camera frame (0 = no waiting)"),
@@ -148,6 +150,8 @@ void validate_config(const Config &c)
     if (!(c.crucible_depth_mm > c.rim_margin_mm)) bad("crucible_depth_mm", "must exceed rim_margin_mm");
     if (!(c.pack_dh_mm > 0) || !(c.pack_stride_mm > 0) || !(c.pack_annulus_mm > 0))
         bad("pack_*", "must be positive");
+    if (c.planner != "vte" && c.planner != "lowest_fit") bad("planner", "must be vte or lowest_fit");
+    if (c.pack_yaw_steps < 1 || c.pack_yaw_steps > 72) bad("pack_yaw_steps", "must lie in [1, 72]");
     if (!(c.sim_frame_ms >= 0 && c.sim_frame_ms <= 1000)) bad("sim_frame_ms", "must lie in [0, 1000]");
     if (!(c.sga_local_band_mm > 0)) bad("sga_local_band_mm", "must be positive");
 }

@@ -52,6 +52,8 @@ struct Config {
     double pack_dh_mm = 2.0;            // stability parameter dh (simulated as 2 mm)
     double pack_annulus_mm = 100.0;     // nuggets are packed in an outer annulus
     double pack_stride_mm = 4.0;        // coarse search step of the fallback planner
+    std::string planner = "vte";        // vte (libracs racs/pack.h) | lowest_fit (racsd's fallback)
+    int pack_yaw_steps = 1;             // wrist rotations about the vertical tried by vte (1: none)
 
     // simulated rig
     unsigned sim_seed = 1;

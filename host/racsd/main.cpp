@@ -6,6 +6,7 @@
 #include "config.h"
 #include "log.h"
 #include "lowest_fit.h"
+#include "vte_planner.h"
 #include "rundir.h"
 #include "server.h"
 #include "simrig.h"
@@ -128,7 +129,10 @@ int main(int argc, char **argv)
         }
         racs::RunDir run(cfg.run_dir);
         racs::SimRig rig(cfg);
-        racs::LowestFitPlanner planner(cfg);
+        std::unique_ptr<racs::Planner> planner_own;
+        if (cfg.planner == "vte") planner_own = std::make_unique<racs::VtePlanner>(cfg);
+        else planner_own = std::make_unique<racs::LowestFitPlanner>(cfg);
+        racs::Planner &planner = *planner_own;
         racs::Server server(cfg);
         racs::Cell cell(cfg, run, rig, rig, planner, &rig, [&server](const std::string &l) { server.post(-1, l); });
         if (!cell.resume()) RLOG_INFO("new run directory %s", run.path().c_str());

@@ -1,0 +1,98 @@
+#include "vte_planner.h"
+
+#include "crucible_map.h"
+
+#include <racs/pack.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace racs {
+
+static std::string st(int rc) { return std::string(racs_strerror(rc)) + " (" + racs_status_name(rc) + ")"; }
+
+VtePlanner::VtePlanner(const Config &c) : c_(c)
+{
+    const Grid m = crucible_map_empty(c);
+    w_ = m.cols;
+    h_ = m.rows;
+    racs_pack_config pc = racs_pack_config_default();
+    pc.width = w_;
+    pc.height = h_;
+    pc.cell_mm = c.sga_cell_mm;
+    pc.item_max = int(std::ceil(160.0 / c.sga_cell_mm));   // larger than any packable nugget (76 mm)
+    pc.cost = RACS_PACK_LOWEST;
+    pc.dh_mm = c.pack_dh_mm;
+    pc.yaw_steps = c.pack_yaw_steps;
+    pc.tilt_max_deg = 0;
+    pc.space = RACS_PACK_ANNULUS;
+    pc.annulus_mm = c.pack_annulus_mm;
+    // Container coordinates start at the edge of cell (0, 0); the crucible axis is the map's centre.
+    pc.cyl_cx_mm = 0.5 * c.sga_cell_mm - m.x0_mm;
+    pc.cyl_cy_mm = 0.5 * c.sga_cell_mm - m.y0_mm;
+    pc.cyl_radius_mm = c.crucible_in * 25.4 / 2;
+    pc.crown_rim_mm = c.crucible_depth_mm - c.rim_margin_mm;
+    pc.crown_height_mm = 0;
+    int rc = racs_pack_create(&pc, &pk_);
+    if (rc < 0) throw std::runtime_error("VTE packer: " + st(rc));
+}
+
+VtePlanner::~VtePlanner() { racs_pack_destroy(pk_); }
+
+Placement VtePlanner::plan(const Grid &C, const Grid &L)
+{
+    if (C.cols != w_ || C.rows != h_) throw std::runtime_error("crucible map does not match the packer's container");
+    if (std::fabs(C.cell_mm - L.cell_mm) > 1e-9) throw std::runtime_error("crucible and nugget grids differ in resolution");
+    // Container: unseen cells and cells outside the crucible are wall.
+    const double R = c_.crucible_in * 25.4 / 2;
+    std::vector<float> heights(C.z.size());
+    std::vector<uint8_t> mask(C.z.size());
+    for (int r = 0; r < h_; r++)
+        for (int col = 0; col < w_; col++) {
+            const size_t i = size_t(r) * w_ + col;
+            const double x = C.x_of(col), y = C.y_of(r);
+            const bool in = x * x + y * y <= R * R && !std::isnan(C.z[i]);
+            mask[i] = in;
+            heights[i] = in ? C.z[i] : float(c_.crucible_depth_mm);
+        }
+    int rc = racs_pack_set_container(pk_, heights.data(), size_t(w_), mask.data(), size_t(w_));
+    if (rc < 0) throw std::runtime_error("VTE container: " + st(rc));
+    // Item: the seen lower half; the top assumed at the TCP (z = 0).
+    std::vector<float> bottom(L.z.size()), top(L.z.size(), 0.f);
+    std::vector<uint8_t> im(L.z.size());
+    for (size_t i = 0; i < L.z.size(); i++) {
+        im[i] = !std::isnan(L.z[i]);
+        bottom[i] = im[i] ? std::min(L.z[i], 0.f) : 0.f;
+    }
+    racs_pack_result res;
+    rc = racs_pack_place(pk_, L.cols, L.rows, bottom.data(), top.data(), size_t(L.cols), im.data(), size_t(L.cols), &res);
+    Placement p;
+    if (rc == RACS_ENOTFOUND) {
+        p.rejected = true;
+        switch (res.reason) {
+        case RACS_PACK_REJECT_DH: p.reason = "dh"; p.bulk_fill = true; break;
+        case RACS_PACK_REJECT_CROWN: p.reason = "full"; p.bulk_fill = false; break;
+        case RACS_PACK_REJECT_WALL: p.reason = "wall"; p.bulk_fill = true; break;
+        case RACS_PACK_REJECT_UNSTABLE: p.reason = "unstable"; p.bulk_fill = true; break;
+        case RACS_PACK_REJECT_CRITERION: p.reason = "criterion"; p.bulk_fill = true; break;
+        default: p.reason = "no_position"; p.bulk_fill = true; break;
+        }
+        return p;
+    }
+    if (rc < 0) throw std::runtime_error("VTE packer: " + st(rc));
+    // The item frame's origin is the matrix centre; the TCP sits at -centre in it.
+    const double cx = L.x0_mm + (0.5 * L.cols - 0.5) * L.cell_mm, cy = L.y0_mm + (0.5 * L.rows - 0.5) * L.cell_mm;
+    const double yaw = res.yaw_deg * 3.14159265358979323846 / 180;
+    const double ox = C.x0_mm - 0.5 * C.cell_mm + res.x_mm, oy = C.y0_mm - 0.5 * C.cell_mm + res.y_mm;
+    p.x_mm = ox + std::cos(yaw) * -cx - std::sin(yaw) * -cy;
+    p.y_mm = oy + std::sin(yaw) * -cx + std::cos(yaw) * -cy;
+    p.z_mm = res.z_mm;
+    p.rz_deg = res.yaw_deg;
+    p.cost = res.cost;
+    p.contacts = res.contacts;
+    return p;
+}
+
+}  // namespace racs

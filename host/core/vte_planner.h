@@ -1,0 +1,34 @@
+// vte_planner.h - libracs' Virtual Trial and Error packer (racs/pack.h, thesis
+// ch. 4) behind racsd's Planner interface.
+//
+// The crucible map becomes the container (cells outside the crucible or never
+// seen are wall), the nugget's scanned lower surface the item's bottom. The
+// upper half is never seen (§4.4): racsd assumes it flat at the TCP, the
+// grasp point on top, which over-estimates the height the nugget adds. The
+// search covers the outer annulus (§4.3.3), the crown stops individual
+// packing rim_margin_mm below the rim, and the wrist may turn the nugget about
+// the vertical in pack_yaw_steps steps (no tilt: a 4-axis placement).
+#pragma once
+#include "config.h"
+#include "pipeline.h"
+
+struct racs_pack;
+
+namespace racs {
+
+class VtePlanner : public Planner {
+public:
+    explicit VtePlanner(const Config &c);   // throws std::runtime_error
+    ~VtePlanner() override;
+    VtePlanner(const VtePlanner &) = delete;
+    VtePlanner &operator=(const VtePlanner &) = delete;
+    Placement plan(const Grid &crucible, const Grid &nugget_lower) override;
+    const char *name() const override { return "vte"; }
+
+private:
+    Config c_;
+    racs_pack *pk_ = nullptr;
+    int w_ = 0, h_ = 0;
+};
+
+}  // namespace racs
