@@ -5,6 +5,9 @@ if(NOT RACS_BUILD_HOST)
   return()
 endif()
 file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+# test_fw_pty runs the real firmware under simavr: not in the sanitizer build
+# (libsimavr is not instrumented; tests/firmware does the same).
+list(REMOVE_ITEM _tests ${CMAKE_CURRENT_SOURCE_DIR}/test_fw_pty.cpp)
 foreach(src ${_tests})
   get_filename_component(name ${src} NAME_WE)
   string(REGEX REPLACE "^test_" "" short ${name})
@@ -23,6 +26,23 @@ endforeach()
 # leak-checked by every other host test.
 if(RACS_SANITIZE)
   set_property(TEST host.camera APPEND PROPERTY ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+endif()
+
+get_property(_fw_elf GLOBAL PROPERTY RACS_FW_ELF)
+if(NOT RACS_SANITIZE AND _fw_elf)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(SIMAVR_HOST REQUIRED IMPORTED_TARGET simavr)
+  add_executable(fw_pty ${CMAKE_CURRENT_SOURCE_DIR}/fw_pty.c)
+  target_link_libraries(fw_pty PRIVATE PkgConfig::SIMAVR_HOST simavrparts elf pthread)
+  target_compile_options(fw_pty PRIVATE -Wall -Wextra -Werror)
+  add_dependencies(fw_pty racs_fw_elf)
+  add_executable(host_test_fw_pty ${CMAKE_CURRENT_SOURCE_DIR}/test_fw_pty.cpp)
+  target_link_libraries(host_test_fw_pty PRIVATE racs_host_core)
+  target_include_directories(host_test_fw_pty PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(host_test_fw_pty PRIVATE -Wall -Wextra -Wpedantic -Werror)
+  add_test(NAME host.fw_pty COMMAND host_test_fw_pty)
+  set_tests_properties(host.fw_pty PROPERTIES
+    ENVIRONMENT "RACS_FW_ELF=${_fw_elf};RACS_FW_PTY=$<TARGET_FILE:fw_pty>" TIMEOUT 120)
 endif()
 
 set(_py ${PROJECT_SOURCE_DIR}/.venv/bin/python)

@@ -1,0 +1,91 @@
+// racsd's controller link against the real firmware (racs-fw.elf under
+// simavr, UART on a pty, tests/host/fw_pty.c): HELLO and limits, a scan whose
+// FRAME timestamps and galvo words come from the firmware, then a controller
+// reset mid-scan (SIGUSR1 -> avr_reset): the link notices it, restores the
+// limits and resumes the scan from the step it had reached.
+#include "controller.h"
+#include "host_check.h"
+
+#include <csignal>
+#include <cstdio>
+#include <sys/wait.h>
+#include <unistd.h>
+
+int main()
+{
+    const char *elf = getenv("RACS_FW_ELF"), *runner = getenv("RACS_FW_PTY");
+    if (!elf || !runner) {
+        fprintf(stderr, "RACS_FW_ELF and RACS_FW_PTY must name the firmware image and the fw_pty runner\n");
+        return 1;
+    }
+    int out[2];
+    if (pipe(out) != 0) return 1;
+    pid_t pid = fork();
+    if (pid == 0) {
+        dup2(out[1], 1);
+        close(out[0]);
+        execl(runner, runner, elf, "100", (char *)nullptr);
+        _exit(127);
+    }
+    close(out[1]);
+    FILE *f = fdopen(out[0], "r");
+    char line[256] = "";
+    bool got = false;   // simavr prints its own lines first
+    while (!got && fgets(line, sizeof line, f)) got = strncmp(line, "PTY ", 4) == 0;
+    if (!got) {
+        fprintf(stderr, "fw_pty did not start: '%s'\n", line);
+        kill(pid, SIGKILL);
+        return 1;
+    }
+    std::string dev(line + 4);
+    while (!dev.empty() && (dev.back() == '\n' || dev.back() == '\r')) dev.pop_back();
+
+    racs::ControllerLink::Options o;
+    o.serial.device = dev;
+    o.serial.baud = 115200;
+    o.limit_lo = 1000;
+    o.limit_hi = 64000;
+    o.timeout_ms = 300;
+    racs::ControllerLink cl(o);
+    bool up = false;
+    for (int i = 0; i < 20 && !up; i++) up = cl.connect();   // the AVR boots in simulated time
+    CHECK_MSG(up, "connect: %s", cl.last_error().c_str());
+    std::vector<uint8_t> st;
+    CHECK(cl.command(RACS_LINK_STATUS, nullptr, 0, &st) == RACS_OK && st.size() == 17);
+    if (st.size() == 17) CHECK(racs_link_get16(&st[13]) == 1000 && racs_link_get16(&st[15]) == 64000);
+
+    // A 200-step scan, one frame per step at 100 frames/s.
+    CHECK(cl.scan(2000, 100, 200, 1) == RACS_OK);
+    std::vector<racs::ControllerFrame> fr;
+    for (int i = 0; i < 100 && fr.size() < 20; i++) cl.poll(20, fr);
+    CHECK_MSG(fr.size() >= 20, "%zu frames", fr.size());
+    for (size_t i = 1; i < fr.size(); i++) {
+        CHECK(fr[i].index == fr[i - 1].index + 1);
+        const double dt = fr[i].t_s - fr[i - 1].t_s;
+        CHECK_MSG(std::abs(dt - 0.01) < 1e-4, "frame interval %.6f s", dt);   // 100 fps, firmware timestamps
+    }
+    uint16_t word_before = fr.empty() ? 0 : fr.back().galvo;
+    CHECK(word_before > 2000);
+
+    // Controller reset mid-scan.
+    kill(pid, SIGUSR1);
+    const size_t before = fr.size();
+    for (int i = 0; i < 300 && (cl.restores() < 2 || fr.size() < before + 20); i++) cl.poll(20, fr);
+    CHECK_MSG(cl.resets() >= 1 && cl.restores() >= 2, "resets %d restores %d", cl.resets(), cl.restores());
+    st.clear();
+    CHECK(cl.command(RACS_LINK_STATUS, nullptr, 0, &st) == RACS_OK && st.size() == 17);
+    if (st.size() == 17) {
+        CHECK_MSG(st[0] & RACS_LINK_ST_SCANNING, "the scan was not resumed");
+        CHECK(racs_link_get16(&st[13]) == 1000 && racs_link_get16(&st[15]) == 64000);   // limits restored
+    }
+    // The resumed scan continues from where it was, not from the start.
+    uint16_t w = fr.back().galvo;
+    CHECK_MSG(w >= word_before, "galvo word %u after the reset, %u before", w, word_before);
+    for (size_t i = before + 1; i < fr.size(); i++) CHECK(fr[i].t_s > fr[i - 1].t_s);
+    cl.stop();
+    kill(pid, SIGTERM);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    fclose(f);
+    return check_exit("host.fw_pty");
+}
