@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <stdexcept>
 
 namespace racs {
@@ -397,9 +398,21 @@ std::string Cell::job_sga(const std::string &mode, const std::string &tag)
     const double t_a = now_s();
     crucible_map_apply(c_, map, s.band, global);
     const double t_b = now_s();
+    // The planner prepares its container while the scan file is fsynced.
+    std::exception_ptr prep_err;
+    std::thread prep([&]() {
+        try { planner_.prepare(map); } catch (...) { prep_err = std::current_exception(); }
+    });
     // The scan file is this step's commit: resume rebuilds the map and the SGA
     // flag from it, so no state.yml write is needed on the way to the placement.
-    run_.write_atomic(RunDir::cycle_file(st.cycle, "sga.grid"), grid_encode(s.band));
+    try {
+        run_.write_atomic(RunDir::cycle_file(st.cycle, "sga.grid"), grid_encode(s.band));
+    } catch (...) {
+        prep.join();
+        throw;
+    }
+    prep.join();
+    if (prep_err) std::rethrow_exception(prep_err);
     RLOG_DEBUG("SGA %s: map update %.2f ms, scan file %.2f ms", global ? "global" : "local", (t_b - t_a) * 1e3,
                (now_s() - t_b) * 1e3);
     std::lock_guard<std::mutex> lk(mu_);

@@ -62,6 +62,10 @@ public:
     virtual ~Planner() = default;
     virtual Placement plan(const Grid &crucible, const Grid &nugget_lower) = 0;
     virtual const char *name() const = 0;
+    // Called with each new crucible map as soon as it exists (during the SGA
+    // job, overlapping the scan file's fsync), so plan() need not redo the
+    // container work. Optional; plan() must work without it.
+    virtual void prepare(const Grid &crucible) { (void)crucible; }
 };
 
 // The robot executed (or will execute) a placement: the simulated rig updates

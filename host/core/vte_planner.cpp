@@ -1,10 +1,14 @@
 #include "vte_planner.h"
 
 #include "crucible_map.h"
+#include "log.h"
+
+#include <chrono>
 
 #include <racs/pack.h>
 
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -41,10 +45,9 @@ VtePlanner::VtePlanner(const Config &c) : c_(c)
 
 VtePlanner::~VtePlanner() { racs_pack_destroy(pk_); }
 
-Placement VtePlanner::plan(const Grid &C, const Grid &L)
+void VtePlanner::set_container(const Grid &C)
 {
     if (C.cols != w_ || C.rows != h_) throw std::runtime_error("crucible map does not match the packer's container");
-    if (std::fabs(C.cell_mm - L.cell_mm) > 1e-9) throw std::runtime_error("crucible and nugget grids differ in resolution");
     // Container: unseen cells and cells outside the crucible are wall.
     const double R = c_.crucible_in * 25.4 / 2;
     std::vector<float> heights(C.z.size());
@@ -57,8 +60,24 @@ Placement VtePlanner::plan(const Grid &C, const Grid &L)
             mask[i] = in;
             heights[i] = in ? C.z[i] : float(c_.crucible_depth_mm);
         }
+    prepared_.clear();
     int rc = racs_pack_set_container(pk_, heights.data(), size_t(w_), mask.data(), size_t(w_));
     if (rc < 0) throw std::runtime_error("VTE container: " + st(rc));
+    prepared_ = C.z;
+}
+
+void VtePlanner::prepare(const Grid &C) { set_container(C); }
+
+Placement VtePlanner::plan(const Grid &C, const Grid &L)
+{
+    if (std::fabs(C.cell_mm - L.cell_mm) > 1e-9) throw std::runtime_error("crucible and nugget grids differ in resolution");
+    auto now = [] { return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count(); };
+    const double t0 = now();
+    // The container is already this map when prepare() saw it (bitwise, NaN included).
+    const bool same = prepared_.size() == C.z.size() &&
+                      std::memcmp(prepared_.data(), C.z.data(), C.z.size() * sizeof(float)) == 0;
+    if (!same) set_container(C);
+    const double t1 = now();
     // Item: the seen lower half; the top assumed at the TCP (z = 0).
     std::vector<float> bottom(L.z.size()), top(L.z.size(), 0.f);
     std::vector<uint8_t> im(L.z.size());
@@ -67,7 +86,9 @@ Placement VtePlanner::plan(const Grid &C, const Grid &L)
         bottom[i] = im[i] ? std::min(L.z[i], 0.f) : 0.f;
     }
     racs_pack_result res;
-    rc = racs_pack_place(pk_, L.cols, L.rows, bottom.data(), top.data(), size_t(L.cols), im.data(), size_t(L.cols), &res);
+    int rc = racs_pack_place(pk_, L.cols, L.rows, bottom.data(), top.data(), size_t(L.cols), im.data(), size_t(L.cols), &res);
+    RLOG_DEBUG("vte: container %.2f ms (%s), search %.2f ms (%ld placements evaluated)", t1 - t0,
+               same ? "prepared" : "set now", now() - t1, res.evaluations);
     Placement p;
     if (rc == RACS_ENOTFOUND) {
         p.rejected = true;

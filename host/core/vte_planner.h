@@ -12,6 +12,8 @@
 #include "config.h"
 #include "pipeline.h"
 
+#include <vector>
+
 struct racs_pack;
 
 namespace racs {
@@ -23,12 +25,15 @@ public:
     VtePlanner(const VtePlanner &) = delete;
     VtePlanner &operator=(const VtePlanner &) = delete;
     Placement plan(const Grid &crucible, const Grid &nugget_lower) override;
+    void prepare(const Grid &crucible) override;
     const char *name() const override { return "vte"; }
 
 private:
     Config c_;
+    void set_container(const Grid &crucible);
     racs_pack *pk_ = nullptr;
     int w_ = 0, h_ = 0;
+    std::vector<float> prepared_;   // the map the container was last set from
 };
 
 }  // namespace racs
