@@ -2,7 +2,8 @@
 // placement sent (PACK job + its plan file + PLACE with its placement file and
 // state commit, every write fsync'd), on the simulated rig, per crucible size.
 // Baseline in the same run: the planner alone on the same maps and nuggets
-// (no persistence, no threads), metric planner_ms.
+// (no persistence, no threads): planner_prepare_ms (the container, once per
+// crucible map) and planner_search_ms (one nugget).
 #include "cell.h"
 #include "config.h"
 #include "log.h"
@@ -117,12 +118,18 @@ int main(int argc, char **argv)
             }
             (void)map;
         }
-        // Baseline: the planner alone, on the final map with fresh nuggets.
+        // Baseline: the planner alone on the final map with fresh nuggets:
+        // container preparation (once per map) and the search (per nugget).
         racs::Grid map = cell.crucible();
         racs::AbortFlag ab{false};
+        std::vector<double> prep_ms;
         for (int i = 0; i < cycles; i++) {
             racs::NuggetScan n = rig.scan_nugget(30, ab);
-            const double t0 = racs_bench_now();
+            map.z[size_t(i)] += 1e-3f;   // a new map each time, as after every SGA
+            double t0 = racs_bench_now();
+            baseline.prepare(map);
+            prep_ms.push_back((racs_bench_now() - t0) * 1000.0);
+            t0 = racs_bench_now();
             racs::Placement p = baseline.plan(map, n.lower);
             plan_only.push_back((racs_bench_now() - t0) * 1000.0);
             racs_bench_consume(&p, sizeof p.x_mm);
@@ -132,7 +139,8 @@ int main(int argc, char **argv)
         snprintf(params, sizeof params, "{\"crucible_in\":%g,\"planner\":\"%s\",\"cycles\":%d}", inches, planner.name(), placed);
         racs_bench_record(&b, params, "plan_latency_ms", lat.empty() ? 0 : median(lat), "ms");
         racs_bench_record(&b, params, "plan_latency_ms_max", lat.empty() ? 0 : *std::max_element(lat.begin(), lat.end()), "ms");
-        racs_bench_record(&b, params, "planner_ms", median(plan_only), "ms");
+        racs_bench_record(&b, params, "planner_prepare_ms", median(prep_ms), "ms");
+        racs_bench_record(&b, params, "planner_search_ms", median(plan_only), "ms");
         std::string cmd = std::string("rm -rf ") + dir;
         if (system(cmd.c_str()) != 0) fprintf(stderr, "bench-racsd: could not remove %s\n", dir);
     }
