@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <algorithm>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -146,6 +147,60 @@ NuggetScan VisionNgaScanner::scan_nugget(double speed, const AbortFlag &abort)
             s.lower.at(c - c0, r - r0) = std::isnan(v) ? NAN : float(v);
         }
     s.nugget_id = ++scans_;
+    return s;
+}
+
+Grid points_to_grid_at(const std::vector<double> &xyz, int nx, int ny, double x0, double y0, double cell, int mode)
+{
+    std::vector<double> z(size_t(nx) * size_t(ny));
+    long used = racs_grid_from_points(xyz.data(), 3, xyz.size() / 3, nx, ny, x0, y0, cell, mode, z.data(), nullptr);
+    if (used < 0) throw std::runtime_error("gridding: " + status_text(int(used)));
+    Grid g(nx, ny, cell);
+    g.x0_mm = x0;
+    g.y0_mm = y0;
+    for (size_t i = 0; i < z.size(); i++) g.z[i] = std::isnan(z[i]) ? NAN : float(z[i]);
+    return g;
+}
+
+VisionSgaScanner::VisionSgaScanner(const StripeSetup &s, const GalvoModel &g, const Config &c, Start start)
+    : tri_(s), g_(g), c_(c), start_(std::move(start))
+{
+}
+
+CrucibleScan VisionSgaScanner::scan_crucible(bool global, double x0, double x1, const AbortFlag &abort)
+{
+    std::unique_ptr<SgaFrameSource> src = start_(global, x0, x1);
+    CrucibleScan s;
+    s.global = global;
+    std::vector<double> xyz;
+    SgaFrame f;
+    while (src->next(f)) {
+        if (abort) throw std::runtime_error("aborted");
+        double plane[4];
+        int rc = racs_triangulate_galvo_plane(g_.axis_point, g_.axis_dir, g_.n_ref, g_.scale, g_.cmd_zero, g_.offset,
+                                              g_.max_mech, double(f.galvo), plane);
+        if (rc < 0) throw std::runtime_error("galvo word " + std::to_string(f.galvo) + ": " + status_text(rc));
+        tri_.add_points(f.gray, plane, nullptr, xyz);
+        s.frames++;
+        s.last_frame_s = f.t_s;
+    }
+    if (s.frames == 0) throw std::runtime_error("the SGA camera delivered no frames");
+    const double R = c_.crucible_in * 25.4 / 2;
+    if (global) {
+        const double cell = c_.sga_global_cell_mm;
+        const int n = int(std::ceil(2 * R / cell)) + 1;
+        s.band = points_to_grid_at(xyz, n, n, -R, -R, cell, RACS_GRID_MAX);
+    } else {
+        const double cell = c_.sga_cell_mm;
+        const double lo = std::max(-R, x0), hi = std::min(R, x1);
+        if (!(hi > lo)) throw std::runtime_error("the local band lies outside the crucible");
+        // Columns on the crucible map's own cell centres, so the patch copies cells exactly.
+        const double c0 = -R + std::ceil((lo + R) / cell) * cell;
+        const int nx = int(std::floor((hi - c0) / cell)) + 1, ny = int(std::ceil(2 * R / cell)) + 1;
+        s.band = points_to_grid_at(xyz, nx, ny, c0, -R, cell, RACS_GRID_MAX);
+    }
+    s.band_x0 = s.band.x0_mm;
+    s.band_x1 = s.band.x_of(s.band.cols - 1);
     return s;
 }
 

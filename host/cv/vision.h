@@ -72,4 +72,43 @@ private:
     uint64_t scans_ = 0;
 };
 
+// ---- SGA: the galvanometer sweeps the laser plane over the crucible ----
+
+struct GalvoModel {                 // racs-calib galvo output; camera frame
+    double axis_point[3] = {0, 0, 0}, axis_dir[3] = {0, 1, 0}, n_ref[3] = {1, 0, 0};
+    double scale = 1e-5, cmd_zero = 32768, offset = 0, max_mech = 0.35;   // rad per count, rad
+};
+
+// One camera frame with the galvo word the controller latched for it.
+struct SgaFrame {
+    cv::Mat gray;
+    uint16_t galvo = 0;
+    double t_s = 0;
+};
+class SgaFrameSource {
+public:
+    virtual ~SgaFrameSource() = default;
+    virtual bool next(SgaFrame &f) = 0;
+};
+
+class VisionSgaScanner : public CrucibleScanner {
+public:
+    // start(global, x0, x1) runs the scan program (controller SCAN + camera)
+    // and returns its frames. The result grid covers the crucible (global, at
+    // sga_global_cell_mm) or the band [x0, x1] (at sga_cell_mm), RACS_GRID_MAX
+    // of the points in the SGA frame (the overhead camera sees the top).
+    using Start = std::function<std::unique_ptr<SgaFrameSource>(bool global, double x0, double x1)>;
+    VisionSgaScanner(const StripeSetup &s, const GalvoModel &g, const Config &c, Start start);
+    CrucibleScan scan_crucible(bool global, double x0, double x1, const AbortFlag &abort) override;
+
+private:
+    StripeTriangulator tri_;
+    GalvoModel g_;
+    Config c_;
+    Start start_;
+};
+
+// Bins points into a given grid geometry (cells without points stay NaN).
+Grid points_to_grid_at(const std::vector<double> &xyz, int nx, int ny, double x0, double y0, double cell, int mode);
+
 }  // namespace racs
