@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <exception>
 #include <stdexcept>
 
@@ -133,8 +134,15 @@ bool Cell::resume()
     s.rejected = int(fs["rejected"]);
     s.cycles_since_global = int(fs["cycles_since_global"]);
     s.last_x_mm = double(fs["last_x_mm"]);
-    s.nugget_id = std::stoull(std::string(fs["nugget_id"]));
-    s.next_nugget = std::stoull(std::string(fs["next_nugget"]));
+    auto u64 = [&](const char *key) {
+        const std::string v = std::string(fs[key]);
+        char *end = nullptr;
+        const unsigned long long x = strtoull(v.c_str(), &end, 10);
+        if (v.empty() || *end) throw std::runtime_error(run_.path() + "/state.yml: '" + key + "' is missing or not a number");
+        return uint64_t(x);
+    };
+    s.nugget_id = u64("nugget_id");
+    s.next_nugget = u64("next_nugget");
     s.last_placed_cycle = int(fs["last_placed_cycle"]);
     // The map is rebuilt from the scans themselves: the last global one and the
     // local bands after it (each SGA writes only what it scanned).

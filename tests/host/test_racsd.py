@@ -379,3 +379,23 @@ def test_robot_registration_feeds_racsd(tmp_path, run_dir):
     bad.write_text("%YAML:1.0\nframe_points: [1, 2]\n")
     r = subprocess.run([RACS_CALIB, "robot", "--in", str(bad)], capture_output=True, text=True, timeout=30)
     assert r.returncode == 1 and "input lacks" in r.stderr
+
+
+def test_corrupt_run_directory_is_refused(tmp_path, run_dir):
+    d = Racsd(run_dir)
+    c = d.client()
+    assert cycle(c) is not None
+    c.close()
+    d.kill9()
+    d.close()
+    (run_dir / "state.yml").write_text("%YAML:1.0\ncycle: [oops\n")
+    r = subprocess.run([RACSD, "-p", "0", "-r", str(run_dir)], capture_output=True, text=True, timeout=10)
+    assert r.returncode == 1 and "state.yml" in r.stderr, r.stderr
+    # A scan file that state.yml needs but is gone: refused, not silently reset.
+    (run_dir / "state.yml").write_text("%YAML:1.0\ncycle: 2\nhave_map: 1\nnga_id: 0\nnugget_id: \"1\"\nnext_nugget: \"2\"\n")
+    (run_dir / "cycles/000001/sga.grid").unlink()
+    r = subprocess.run([RACSD, "-p", "0", "-r", str(run_dir)], capture_output=True, text=True, timeout=10)
+    assert r.returncode == 1 and "SGA scan file" in r.stderr, r.stderr
+    (run_dir / "state.yml").write_text("%YAML:1.0\ncycle: 2\n")
+    r = subprocess.run([RACSD, "-p", "0", "-r", str(run_dir)], capture_output=True, text=True, timeout=10)
+    assert r.returncode == 1 and "'nugget_id' is missing" in r.stderr, r.stderr
