@@ -80,7 +80,7 @@ _native.declare({
 })
 
 _L = _native.lib
-COSTS = [_L.racs_pack_cost_name(i).decode() for i in range(8)]
+COSTS = [_L.racs_pack_cost_name(i).decode() for i in range(9)]
 REASONS = ["placed", "nofit", "dh", "crown", "wall", "unstable", "criterion"]
 SHAPES = {"polygons": 0, "rectangles": 1, "nuggets": 2}
 OK, ENOTFOUND, ESTATE = 0, -6, -12

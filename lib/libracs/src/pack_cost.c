@@ -3,7 +3,7 @@
  * A cost function maps one feasible, stable placement to a number; the lowest
  * wins. Adding one: write a function below, add a row to COSTS and a value to
  * racs_pack_cost in racs/pack.h. Set bound_is_height only if the cost equals
- * the centre-of-mass height, which lets the branch and bound prune with the
+ * z plus a per-orientation constant (bound_offset), which lets the branch and bound prune with the
  * ground's min pyramid; any other cost is searched exhaustively over the
  * positions that the dh limit does not exclude. */
 #include "pack_internal.h"
@@ -14,6 +14,17 @@ static double c_lowest(const racs_pack *pk, const pk_orient *o, int x, int y, co
 {
     (void)pk; (void)o; (void)x; (void)y;
     return e->height;
+}
+
+static double off_com(const pk_orient *o) { return o->com_z; }
+static double off_top(const pk_orient *o) { return o->tmax; }
+
+/* Lowest top: the item's highest point as low as possible (strip packing's
+ * own measure, used by bench-esicup). */
+static double c_lowest_top(const racs_pack *pk, const pk_orient *o, int x, int y, const pk_eval *e)
+{
+    (void)pk; (void)x; (void)y;
+    return (double)e->z + o->tmax;
 }
 
 static double c_lowest_area(const racs_pack *pk, const pk_orient *o, int x, int y, const pk_eval *e)
@@ -54,14 +65,15 @@ static double c_contact(const racs_pack *pk, const pk_orient *o, int x, int y, c
 }
 
 static const pk_cost_def COSTS[RACS_PACK_COST_COUNT_] = {
-    { "lowest", c_lowest, 1, 0, 0 },
-    { "lowest_area", c_lowest_area, 0, 0, 0 },
-    { "first", c_first, 0, 1, 0 },
-    { "first_descent", c_first, 0, 1, 1 },
-    { "area_dh", c_excess, 0, 0, 0 },
-    { "area_scaled", c_scaled, 0, 0, 0 },
-    { "min_excess", c_excess, 0, 0, 0 },
-    { "contact", c_contact, 0, 0, 0 },
+    { "lowest", c_lowest, 1, off_com, 0, 0 },
+    { "lowest_area", c_lowest_area, 0, 0, 0, 0 },
+    { "first", c_first, 0, 0, 1, 0 },
+    { "first_descent", c_first, 0, 0, 1, 1 },
+    { "area_dh", c_excess, 0, 0, 0, 0 },
+    { "area_scaled", c_scaled, 0, 0, 0, 0 },
+    { "min_excess", c_excess, 0, 0, 0, 0 },
+    { "contact", c_contact, 0, 0, 0, 0 },
+    { "lowest_top", c_lowest_top, 1, off_top, 0, 0 },
 };
 
 const pk_cost_def *pk_cost_get(int cost)

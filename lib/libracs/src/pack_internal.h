@@ -17,6 +17,7 @@ typedef struct pk_orient {
     int n;                    /* footprint cells */
     long cells;               /* offset of this orientation's cell lists in the pools */
     float bmin;               /* lowest bottom */
+    float tmax;               /* highest top */
     double com_x, com_y, com_z; /* approximate centre of mass (cells, cells, mm) */
     int ns_coarse, ns_fine;   /* bound samples (prefixes of the sample pool) */
 } pk_orient;
@@ -103,7 +104,8 @@ int pk_search(racs_pack *pk, racs_pack_result *res);
 typedef struct pk_cost_def {
     const char *name;
     double (*cost)(const racs_pack *pk, const pk_orient *o, int x, int y, const pk_eval *e);
-    int bound_is_height;  /* cost = COM height exactly: the branch and bound may use it */
+    int bound_is_height;  /* cost = z + bound_offset(o) exactly: the branch and bound may use it */
+    double (*bound_offset)(const pk_orient *o);
     int needs_gap_limit;  /* first-fit criterion: mean gap <= first_fit_gap_mm */
     int descend;          /* after choosing, descend to the locally lowest position */
 } pk_cost_def;

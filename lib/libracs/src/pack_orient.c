@@ -170,7 +170,7 @@ int pk_orient_render(racs_pack *pk, int oi, long pool_at)
     pk_cell *cl = pk->cells + pool_at;
     int n = 0;
     double sw = 0, sx = 0, sy = 0, sz = 0;
-    float bmin = PK_BIG;
+    float bmin = PK_BIG, tmax = -PK_BIG;
     for (int iy = y0; iy <= y1; iy++) {
         for (int ix = x0; ix <= x1; ix++) {
             long k = (long)iy * R + ix;
@@ -182,6 +182,7 @@ int pk_orient_render(racs_pack *pk, int oi, long pool_at)
             c->b = pk->rb[k];
             c->t = pk->rt[k];
             if (c->b < bmin) bmin = c->b;
+            if (c->t > tmax) tmax = c->t;
             double wt = (double)c->t - (double)c->b;
             if (wt < 1e-6) wt = 1e-6;
             sw += wt;
@@ -194,6 +195,7 @@ int pk_orient_render(racs_pack *pk, int oi, long pool_at)
     o->n = n;
     o->cells = pool_at;
     o->bmin = bmin;
+    o->tmax = tmax;
     o->com_x = sx / sw;
     o->com_y = pk->is2d ? 0.5 : sy / sw;
     o->com_z = sz / sw;

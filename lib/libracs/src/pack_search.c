@@ -76,7 +76,7 @@ static int stable(racs_pack *pk, const pk_orient *o, int nang)
 /* bound: when use_bound, give up (infeasible, fail 0) as soon as the height
  * is certainly above bound. no_criterion: skip the first-fit gap limit. */
 static pk_eval eval(racs_pack *pk, const pk_orient *o, int x, int y, int use_bound, double bound,
-                    int no_criterion)
+                    double offset, int no_criterion)
 {
     pk_eval e = { 0, RACS_PACK_REJECT_NOFIT, 0, 0, 0, 0, 0, 0, 0 };
     const pk_cell *cl = pk->cells + o->cells;
@@ -87,13 +87,13 @@ static pk_eval eval(racs_pack *pk, const pk_orient *o, int x, int y, int use_bou
     float z = -PK_BIG;
     int first = 0;
     if (use_bound) {
-        const float zb = (float)(bound - o->com_z);
+        const float zb = (float)(bound - offset);
         for (int i = 0; i < n; i++) {
             float v = g[cl[i].off] - cl[i].b;
             if (v > z) {
                 z = v;
                 first = i;
-                if (z > zb && (double)z + o->com_z > bound) { e.fail = 0; return e; }
+                if (z > zb && (double)z + offset > bound) { e.fail = 0; return e; }
             }
         }
     } else {
@@ -160,7 +160,7 @@ static void consider(racs_pack *pk, const pk_cost_def *def, int oi, int x, int y
 {
     const pk_orient *o = &pk->orient[oi];
     int ub = use_bound && best->have;
-    pk_eval e = eval(pk, o, x, y, ub, ub ? best->cost : 0.0, 0);
+    pk_eval e = eval(pk, o, x, y, ub, ub ? best->cost : 0.0, ub ? def->bound_offset(o) : 0.0, 0);
     t->evals++;
     if (!e.feasible) { t->fail[e.fail]++; return; }
     e.cost = def->cost(pk, o, x, y, &e);
@@ -247,6 +247,7 @@ static void search_orientation(racs_pack *pk, const pk_cost_def *def, int oi, pk
     const pk_orient *o = &pk->orient[oi];
     const int nx = pk->W - o->w + 1, ny = pk->H - o->h + 1;
     const int by_cost = def->bound_is_height;
+    const double off = by_cost ? def->bound_offset(o) : 0.0;
     const double dh = pk->cfg.dh_mm;
     const int K = PK_LEVELS;
     long hn = 0;
@@ -267,7 +268,7 @@ static void search_orientation(racs_pack *pk, const pk_cost_def *def, int oi, pk
             if (by_cost) break; /* ordered by lb: every later block fails dh too */
             continue;
         }
-        if (by_cost && dominated(b.lb + o->com_z, oi, b.y, b.x, best)) break;
+        if (by_cost && dominated(b.lb + off, oi, b.y, b.x, best)) break;
         if (b.level == 0) {
             consider(pk, def, oi, b.x, b.y, best, t, by_cost);
             continue;
@@ -283,7 +284,7 @@ static void search_orientation(racs_pack *pk, const pk_cost_def *def, int oi, pk
                 c.lb = block_lb(pk, o, oi, x, y, lv);
                 if (c.lb >= PK_BIG * 0.5f) { t->fail[RACS_PACK_REJECT_NOFIT]++; continue; }
                 if (dh > 0 && c.lb + o->bmin - pk->sector_low > dh) { t->fail[RACS_PACK_REJECT_DH]++; continue; }
-                if (by_cost && dominated(c.lb + o->com_z, oi, y, x, best)) continue;
+                if (by_cost && dominated(c.lb + off, oi, y, x, best)) continue;
                 if (hn < pk->heap_cap) {
                     heap_push(pk, &hn, c);
                 } else {
@@ -311,7 +312,7 @@ static void descend(racs_pack *pk, pk_best *best, pk_tally *t)
             for (int dx = -1; dx <= 1; dx++) {
                 int x = best->x + dx, y = best->y + dy;
                 if ((dx == 0 && dy == 0) || x < 0 || y < 0 || x >= nx || y >= ny) continue;
-                pk_eval e = eval(pk, o, x, y, 0, 0.0, 1);
+                pk_eval e = eval(pk, o, x, y, 0, 0.0, 0.0, 1);
                 t->evals++;
                 if (e.feasible && e.height < be.height) { be = e; bx = x; by = y; found = 1; }
             }

@@ -48,7 +48,8 @@ typedef enum racs_pack_cost {
     RACS_PACK_AREA_SCALED = 5,   /* excess scaled by exp(height) and divided by the contact count */
     RACS_PACK_MIN_EXCESS = 6,    /* base: minimum excess area (volume) */
     RACS_PACK_CONTACT = 7,       /* base: most contact points */
-    RACS_PACK_COST_COUNT_ = 8
+    RACS_PACK_LOWEST_TOP = 8,    /* lowest highest point (strip packing's measure) */
+    RACS_PACK_COST_COUNT_ = 9
 } racs_pack_cost;
 
 /* Search space (section 4.3.3). */
