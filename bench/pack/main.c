@@ -130,7 +130,7 @@ static void run_3d(racs_bench *b, int inches, double cell, int wrist, double dep
         racs_pack_mask_cylinder(diam, cell, W, W, mask, (size_t)W);
     }
     while (racs_pack_sim_next(sim) == RACS_OK) {
-        if (bp && nb < brute && nms % 7 == 3) {
+        if (bp && nb < brute && nms % 11 == 10) {
             int w, h;
             racs_pack_get_container(racs_pack_sim_packer(sim), hb, (size_t)W);
             racs_pack_set_container(bp, hb, (size_t)W, mask, (size_t)W);
@@ -197,16 +197,18 @@ int main(int argc, char **argv)
         for (int i = 0; i < nr; i++) run_2d(&b, "rectangles", RACS_PACK_SHAPE_RECTANGLE, &rect[i], 0, seeds);
     }
     if (!only || strcmp(only, "3d") == 0) {
+        /* density runs at 2 mm (1 mm only for the speed case: a full 36" fill
+         * at 1 mm takes too long for a benchmark run) */
         if (b.quick) {
             run_3d(&b, 18, 2.0, 1, 120.0, 400, 0);
         } else {
             for (int in = 18; in <= 36; in += 18)
-                for (int wrist = 0; wrist <= 1; wrist++) run_3d(&b, in, 1.0, wrist, 230.0, 20000, 0);
+                for (int wrist = 0; wrist <= 1; wrist++) run_3d(&b, in, 2.0, wrist, 200.0, 20000, 0);
         }
     }
     if (!only || strcmp(only, "speed") == 0) {
         /* the speed case: 36" at 1 mm, whole crucible, wrist; brute force beside it */
-        run_3d(&b, 36, 1.0, 1, b.quick ? 110.0 : 150.0, b.quick ? 60 : 400, b.quick ? 1 : 3);
+        run_3d(&b, 36, 1.0, 1, b.quick ? 110.0 : 150.0, b.quick ? 30 : 300, b.quick ? 1 : 3);
     }
     if (hist_out) fclose(hist_out);
     racs_bench_close(&b);

@@ -10,7 +10,6 @@
 #include "pack_internal.h"
 
 #include <math.h>
-#include <stdlib.h>
 
 #define PK_PI 3.14159265358979323846
 
@@ -79,13 +78,31 @@ static void rotation(const pk_orient *o, double m[9])
             m[i * 3 + j] = t[i * 3 + 0] * z[0 * 3 + j] + t[i * 3 + 1] * z[1 * 3 + j] + t[i * 3 + 2] * z[2 * 3 + j];
 }
 
-static int cmp_cell(const void *a, const void *b)
+static int cell_less(const pk_cell *p, const pk_cell *q)
 {
-    const pk_cell *p = (const pk_cell *)a, *q = (const pk_cell *)b;
-    if (p->b < q->b) return -1;
-    if (p->b > q->b) return 1;
-    if (p->off < q->off) return -1;
-    return p->off > q->off;
+    return p->b < q->b || (p->b == q->b && p->off < q->off);
+}
+
+static void sift(pk_cell *a, int root, int end)
+{
+    for (;;) {
+        int ch = 2 * root + 1;
+        if (ch >= end) return;
+        if (ch + 1 < end && cell_less(&a[ch], &a[ch + 1])) ch++;
+        if (!cell_less(&a[root], &a[ch])) return;
+        pk_cell t = a[root]; a[root] = a[ch]; a[ch] = t;
+        root = ch;
+    }
+}
+
+/* In-place heapsort by (bottom, offset): no allocation (qsort may allocate). */
+static void sort_cells(pk_cell *a, int n)
+{
+    for (int i = n / 2 - 1; i >= 0; i--) sift(a, i, n);
+    for (int end = n - 1; end > 0; end--) {
+        pk_cell t = a[0]; a[0] = a[end]; a[end] = t;
+        sift(a, 0, end);
+    }
 }
 
 static int is_edge(const racs_pack *pk, int i, int j)
@@ -191,7 +208,7 @@ int pk_orient_render(racs_pack *pk, int oi, long pool_at)
             sz += wt * 0.5 * ((double)c->b + (double)c->t);
         }
     }
-    qsort(cl, (size_t)n, sizeof *cl, cmp_cell);
+    sort_cells(cl, n);
     o->n = n;
     o->cells = pool_at;
     o->bmin = bmin;

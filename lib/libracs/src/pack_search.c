@@ -15,7 +15,6 @@
 #include "pack_internal.h"
 
 #include <math.h>
-#include <stdlib.h>
 
 typedef struct pk_best {
     int have;
@@ -43,12 +42,6 @@ static int better(double c, int o, int y, int x, const pk_best *b)
     return c == b->cost && key_less(o, y, x, b);
 }
 
-static int cmp_float(const void *a, const void *b)
-{
-    float p = *(const float *)a, q = *(const float *)b;
-    return (p > q) - (p < q);
-}
-
 static int in_space(const racs_pack *pk, const pk_orient *o, int x, int y)
 {
     if (pk->cfg.space != RACS_PACK_ANNULUS) return 1;
@@ -57,20 +50,36 @@ static int in_space(const racs_pack *pk, const pk_orient *o, int x, int y)
     return dx * dx + dy * dy >= rin * rin;
 }
 
-/* Centre of mass over the convex hull of the contact cells: the largest
- * angular gap between contacts seen from the centre of mass is at most pi. */
-static int stable(racs_pack *pk, const pk_orient *o, int nang)
+/* Angular occupancy of the contacts seen from the centre of mass, in 256
+ * bins of the "diamond" pseudo-angle (monotone in angle, and the opposite
+ * direction is exactly half a turn away, so no trigonometry is needed). */
+typedef struct pk_fan { uint32_t bits[8]; int over; } pk_fan;
+
+static void fan_add(pk_fan *f, double dx, double dy)
 {
-    if (nang < 0) return 1; /* a contact lies under the centre of mass */
-    if (nang < 2) return 0;
-    qsort(pk->ang, (size_t)nang, sizeof *pk->ang, cmp_float);
-    double gap = 6.283185307179586 - pk->ang[nang - 1] + pk->ang[0];
-    for (int i = 1; i < nang; i++) {
-        double d = (double)pk->ang[i] - pk->ang[i - 1];
-        if (d > gap) gap = d;
+    if (dx * dx + dy * dy < 0.25) { f->over = 1; return; } /* a contact under the centre of mass */
+    double ax = fabs(dx), ay = fabs(dy), p = ay / (ax + ay); /* 0..1 within a quadrant */
+    double a = dy >= 0 ? (dx >= 0 ? p : 2.0 - p) : (dx < 0 ? 2.0 + p : 4.0 - p);
+    int bin = (int)(a * 64.0);
+    if (bin > 255) bin = 255;
+    f->bits[bin >> 5] |= 1u << (bin & 31);
+}
+
+/* Centre of mass inside the contacts' hull: no empty half-turn (128 bins). */
+static int fan_stable(const pk_fan *f)
+{
+    if (f->over) return 1;
+    int first = -1, prev = -1, maxgap = 0;
+    for (int b = 0; b < 256; b++) {
+        if (!(f->bits[b >> 5] & (1u << (b & 31)))) continue;
+        if (first < 0) first = b;
+        else if (b - prev > maxgap) maxgap = b - prev;
+        prev = b;
     }
-    (void)o;
-    return gap <= 3.14159265358979323846 + 1e-6;
+    if (first < 0) return 0;
+    int wrap = first + 256 - prev;
+    if (wrap > maxgap) maxgap = wrap;
+    return maxgap <= 128;
 }
 
 /* bound: when use_bound, give up (infeasible, fail 0) as soon as the height
@@ -122,21 +131,23 @@ static pk_eval eval(racs_pack *pk, const pk_orient *o, int x, int y, int use_bou
         if (area > c->wall_contact_max) { e.fail = RACS_PACK_REJECT_WALL; return e; }
     }
     double gaps = 0;
-    int nc = 0, nang = 0;
+    int nc = 0;
+    pk_fan fan = { { 0, 0, 0, 0, 0, 0, 0, 0 }, 0 };
     const float tol = (float)c->contact_tol_mm;
-    const double slope = pk->settle_tan * c->cell_mm;
-    const double fx = cl[first].dx, fy = cl[first].dy;
+    const double slope2 = pk->settle_tan * c->cell_mm * pk->settle_tan * c->cell_mm;
+    const int fx = cl[first].dx, fy = cl[first].dy;
     for (int i = 0; i < n; i++) {
         float gap = z + cl[i].b - g[cl[i].off];
         gaps += gap;
-        if (gap <= tol || (slope > 0 && gap <= tol + slope * sqrt((cl[i].dx - fx) * (cl[i].dx - fx) +
-                                                                   (cl[i].dy - fy) * (cl[i].dy - fy)))) {
+        int touch = gap <= tol;
+        if (!touch && slope2 > 0) {
+            /* reachable by settling: gap - tol <= r tan(settle) */
+            double d = (double)gap - tol, rx = cl[i].dx - fx, ry = cl[i].dy - fy;
+            touch = d * d <= slope2 * (rx * rx + ry * ry);
+        }
+        if (touch) {
             nc++;
-            if (nang >= 0) {
-                double ddx = cl[i].dx + 0.5 - o->com_x, ddy = cl[i].dy + 0.5 - o->com_y;
-                if (ddx * ddx + ddy * ddy < 0.25) nang = -1;
-                else pk->ang[nang++] = (float)atan2(ddy, ddx);
-            }
+            fan_add(&fan, cl[i].dx + 0.5 - o->com_x, cl[i].dy + 0.5 - o->com_y);
         }
     }
     e.contacts = nc;
@@ -144,7 +155,7 @@ static pk_eval eval(racs_pack *pk, const pk_orient *o, int x, int y, int use_bou
     e.excess = gaps * (pk->is2d ? c->cell_mm : c->cell_mm * c->cell_mm);
     if (c->require_stable) {
         int need = pk->is2d ? 2 : 3;
-        if (nc < need || !stable(pk, o, nang)) { e.fail = RACS_PACK_REJECT_UNSTABLE; return e; }
+        if (nc < need || !fan_stable(&fan)) { e.fail = RACS_PACK_REJECT_UNSTABLE; return e; }
     }
     if (!no_criterion && pk_cost_get(c->cost)->needs_gap_limit && e.mean_gap > c->first_fit_gap_mm) {
         e.fail = RACS_PACK_REJECT_CRITERION;
@@ -329,21 +340,18 @@ static int flat_stable(racs_pack *pk, const pk_orient *o)
 {
     const pk_cell *cl = pk->cells + o->cells;
     const double slope = pk->settle_tan * pk->cfg.cell_mm;
-    int nc = 0, nang = 0;
+    int nc = 0;
+    pk_fan fan = { { 0, 0, 0, 0, 0, 0, 0, 0 }, 0 };
     for (int i = 0; i < o->n; i++) {
         double gap = (double)cl[i].b - cl[0].b; /* cells are sorted by bottom: cl[0] touches first */
         double r = sqrt((double)(cl[i].dx - cl[0].dx) * (cl[i].dx - cl[0].dx) +
                         (double)(cl[i].dy - cl[0].dy) * (cl[i].dy - cl[0].dy));
         if (gap <= pk->cfg.contact_tol_mm + slope * r) {
             nc++;
-            double ddx = cl[i].dx + 0.5 - o->com_x, ddy = cl[i].dy + 0.5 - o->com_y;
-            if (nang >= 0) {
-                if (ddx * ddx + ddy * ddy < 0.25) nang = -1;
-                else pk->ang[nang++] = (float)atan2(ddy, ddx);
-            }
+            fan_add(&fan, cl[i].dx + 0.5 - o->com_x, cl[i].dy + 0.5 - o->com_y);
         }
     }
-    return nc >= (pk->is2d ? 2 : 3) && stable(pk, o, nang);
+    return nc >= (pk->is2d ? 2 : 3) && fan_stable(&fan);
 }
 
 /* Search order: orientations stable on flat ground first, then by centre
