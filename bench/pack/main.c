@@ -200,7 +200,7 @@ int main(int argc, char **argv)
         /* density runs at 2 mm (1 mm only for the speed case: a full 36" fill
          * at 1 mm takes too long for a benchmark run) */
         if (b.quick) {
-            run_3d(&b, 18, 2.0, 1, 120.0, 400, 0);
+            run_3d(&b, 18, 2.0, 1, 100.0, 150, 0);
         } else {
             for (int in = 18; in <= 36; in += 18)
                 for (int wrist = 0; wrist <= 1; wrist++) run_3d(&b, in, 2.0, wrist, 200.0, 20000, 0);
