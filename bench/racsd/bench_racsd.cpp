@@ -105,7 +105,6 @@ int main(int argc, char **argv)
             job(cell, "NGA speed=30", w);
             job(cell, "SGA", w);
             const double t_last = cell.last_frame_s();
-            const racs::Grid map = cell.crucible();
             std::string done = job(cell, "PACK", w);
             if (done.find("result=place") != std::string::npos) {
                 racs::ParseResult pr = racs::parse_request("PLACE");
@@ -116,7 +115,6 @@ int main(int argc, char **argv)
                 racs::ParseResult pr = racs::parse_request("BULK_DONE");
                 cell.handle(pr.req, w.emit());
             }
-            (void)map;
         }
         // Baseline: the planner alone on the final map with fresh nuggets:
         // container preparation (once per map) and the search (per nugget).

@@ -16,14 +16,13 @@ Placement LowestFitPlanner::plan(const Grid &C, const Grid &L)
     // The nugget's known cells as offsets from the TCP, in crucible cells.
     struct Cell { int dc, dr; float z; };
     std::vector<Cell> cells;
-    float lmin = std::numeric_limits<float>::infinity(), lmax = -lmin;
+    float lmin = std::numeric_limits<float>::infinity();
     const int oc = int(std::lround(L.x0_mm / L.cell_mm)), orr = int(std::lround(L.y0_mm / L.cell_mm));
     for (int r = 0; r < L.rows; r++)
         for (int c = 0; c < L.cols; c++)
             if (!std::isnan(L.at(c, r))) {
                 cells.push_back({oc + c, orr + r, L.at(c, r)});
                 lmin = std::min(lmin, L.at(c, r));
-                lmax = std::max(lmax, L.at(c, r));
             }
     if (cells.empty()) throw std::runtime_error("the nugget scan holds no nugget");
     // Deepest cells first: they decide the TCP height most often, so the
@@ -85,7 +84,6 @@ Placement LowestFitPlanner::plan(const Grid &C, const Grid &L)
         p.reason = "dh";
         p.bulk_fill = true;
     }
-    (void)lmax;
     return p;
 }
 
