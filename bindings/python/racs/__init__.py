@@ -3,9 +3,9 @@ from ._version import __version__
 from . import _native
 from .errors import RacsError, check, strerror
 from .peak_fixed import FixedPeak, peakfx_find
+from . import link
 from .peak import PeakFinder, Peaks, detector_name, synth_frame, synth_profile
 from . import peak
-from . import link
 from .camera import Camera
 from .triangulate import (RayPlane, model1, model1_project, model2, model2_project, model2_plane,
                           model3, model3_project, rayplane, galvo_plane, motion_offset)
@@ -19,6 +19,9 @@ from .grid import (grid_from_points, grid_resample, grid_patch, grid_merge, grid
 from .gridio import (write_png, png_size, read_png, read_png_raw, write_npy, write_npy_grid, npy_shape,
                      read_npy, read_sidecar, ply_write, ply_count, ply_read)
 from . import camera, triangulate, resolution, calib, grid, gridio
+from . import pack
+from .pack import (Config as PackConfig, Packer, Placement, PackSimulation, Rng, random_polygon,
+                   random_rectangle, random_nugget, crucible_diameter_mm, cylinder_mask)
 
 
 def library_version() -> str:

@@ -17,5 +17,7 @@
 #include "racs/grid.h"
 #include "racs/gridio.h"
 #include "racs/plyio.h"
+#include "racs/pack.h"
+#include "racs/pack_sim.h"
 
 #endif /* RACS_RACS_H */
