@@ -98,6 +98,7 @@ static void run_3d(racs_bench *b, int inches, double cell, int wrist, double dep
     c.tilt_max_deg = wrist ? 30.0 : 0.0;
     c.tilt_step_deg = 15.0;
     c.tilt_azimuths = 6;
+    c.settle_deg = 2.5;
     double diam = racs_pack_crucible_diameter_mm(inches);
     racs_pack_sim *sim;
     if (racs_pack_sim_create(&c, RACS_PACK_SHAPE_NUGGET, 7 + (uint64_t)inches, diam, depth, max_items, &sim) < 0) {

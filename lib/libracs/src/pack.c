@@ -20,7 +20,7 @@ racs_pack_config racs_pack_config_default(void)
     c.dh_mm = 40.0;           /* 20 dh units at 2 mm */
     c.sector_mm = 19.0;       /* smallest packable nugget */
     c.contact_tol_mm = 2.0;
-    c.settle_deg = 2.5;
+    c.settle_deg = 5.0;
     c.require_stable = 1;
     c.first_fit_gap_mm = 2.0;
     c.scale_height_mm = 20.0;

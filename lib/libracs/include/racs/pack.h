@@ -79,7 +79,7 @@ typedef struct racs_pack_config {
     double contact_tol_mm;    /* a cell is in contact when its gap <= this */
     double settle_deg;        /* stability search: the item may still rotate this much about its
                                * first contact, so a cell at distance r from it is in contact when
-                               * its gap <= contact_tol_mm + r tan(settle_deg) (half the tilt step) */
+                               * its gap <= contact_tol_mm + r tan(settle_deg); default 5 (one 2-D wrist step) */
     int require_stable;       /* 1: keep only statically stable placements */
     double first_fit_gap_mm;  /* first fit: largest mean gap under the item */
     double scale_height_mm;   /* AREA_SCALED: excess * exp(height / this) / contacts */
