@@ -93,7 +93,9 @@ START_TEST(test_exact_first_contact_and_commit)
     ck_assert_int_eq(r.contacts, 3);
     ck_assert(fabs(r.excess) < 1e-9);
     ck_assert(fabs(r.x_mm - 9.0) < 1e-9);  /* item centre: cells 3..5 at 2 mm */
-    ck_assert_int_eq(racs_pack_commit(pk), RACS_OK);
+    float nb[3] = { 0, NAN, 0 };
+    ck_assert_int_eq(racs_pack_place(pk, 3, 1, nb, t, 3, NULL, 0, NULL), RACS_ENONFINITE);
+    ck_assert_int_eq(racs_pack_commit(pk), RACS_OK);  /* the bad call lost nothing */
     ck_assert_int_eq(racs_pack_commit(pk), RACS_ESTATE); /* once */
     float out[8];
     racs_pack_get_container(pk, out, 8);

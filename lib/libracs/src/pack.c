@@ -319,6 +319,7 @@ int racs_pack_place(racs_pack *pk, int w, int h, const float *bottom, const floa
             n++;
         }
     if (n == 0) return RACS_EDEGENERATE;
+    pk->can_commit = 0; /* the item buffers and cell pool are about to be replaced */
     pk->iw = w; pk->ih = h;
     for (int y = 0; y < h; y++)
         for (int x = 0; x < w; x++) {

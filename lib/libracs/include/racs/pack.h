@@ -165,7 +165,9 @@ RACS_API int racs_pack_place(racs_pack *pk, int w, int h, const float *bottom, c
                              racs_pack_result *out);
 
 /* Writes the last successful placement's top surface into the container.
- * RACS_ESTATE when there is no uncommitted successful placement. */
+ * RACS_ESTATE when there is no uncommitted successful placement (a later
+ * valid place() or set_container() replaces the pending one; a place()
+ * rejected for bad input keeps it). */
 RACS_API int racs_pack_commit(racs_pack *pk);
 
 /* The last place() result, field by name ("z_mm", "contacts", "reason", ...), for bindings. */
