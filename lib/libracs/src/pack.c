@@ -259,6 +259,7 @@ int racs_pack_set_container(racs_pack *pk, const float *heights, size_t stride, 
     }
     if (pk->crown) {
         const double R = pk->radius;
+        pk->crown_min = pk->cfg.crown_rim_mm + (pk->cfg.crown_height_mm < 0 ? pk->cfg.crown_height_mm : 0.0);
         for (int y = 0; y < H; y++)
             for (int x = 0; x < W; x++) {
                 double dx = x + 0.5 - pk->cx, dy = pk->is2d ? 0.0 : y + 0.5 - pk->cy;

@@ -117,7 +117,7 @@ static pk_eval eval(racs_pack *pk, const pk_orient *o, int x, int y, int use_bou
     e.bottom = (double)z + o->bmin;
     const racs_pack_config *c = &pk->cfg;
     if (c->dh_mm > 0 && e.bottom - pk->sector_low > c->dh_mm) { e.fail = RACS_PACK_REJECT_DH; return e; }
-    if (pk->crown) {
+    if (pk->crown && (double)z + o->tmax > pk->crown_min) {
         const float *cr = pk->crown + base;
         for (int i = 0; i < n; i++)
             if (z + cl[i].t > cr[cl[i].off]) { e.fail = RACS_PACK_REJECT_CROWN; return e; }
@@ -136,11 +136,13 @@ static pk_eval eval(racs_pack *pk, const pk_orient *o, int x, int y, int use_bou
     const float tol = (float)c->contact_tol_mm;
     const double slope2 = pk->settle_tan * c->cell_mm * pk->settle_tan * c->cell_mm;
     const int fx = cl[first].dx, fy = cl[first].dy;
+    /* no cell farther than the footprint's diagonal: a larger gap cannot settle into contact */
+    const float reach = (float)(tol + sqrt(slope2) * (o->w + o->h));
     for (int i = 0; i < n; i++) {
         float gap = z + cl[i].b - g[cl[i].off];
         gaps += gap;
         int touch = gap <= tol;
-        if (!touch && slope2 > 0) {
+        if (!touch && slope2 > 0 && gap <= reach) {
             /* reachable by settling: gap - tol <= r tan(settle) */
             double d = (double)gap - tol, rx = cl[i].dx - fx, ry = cl[i].dy - fy;
             touch = d * d <= slope2 * (rx * rx + ry * ry);
