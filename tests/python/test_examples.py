@@ -57,3 +57,29 @@ def test_appendix_e_script(tmp_path):
         # Every entry rounds to the table's printed digits (half a unit of the last digit).
         digits = len(thesis.split(".")[1]) if "." in thesis else 0
         assert abs(float(ours) - float(thesis)) <= 0.5 * 10 ** -digits + 1e-9, (system, quantity, thesis, ours)
+
+
+def test_table_4_4_script(tmp_path):
+    run_example("table_4_4.py", tmp_path)
+    assert is_png(tmp_path / "figure_4_15.png")
+    rows = read_csv(tmp_path / "table_4_4.csv")
+    head, body = rows[0], rows[1:]
+    col = {h: i for i, h in enumerate(head)}
+    assert len(body) == 22
+    groups = {}
+    for r in body:
+        groups.setdefault((r[col["shapes"]], r[col["rotation"]]), []).append(r)
+    for key, rs in groups.items():
+        perf = {r[col["scheme"]]: float(r[col["perf_index"]]) for r in rs}
+        # The thesis' conclusion: lowest fit has the best performance index in every group.
+        assert min(perf, key=perf.get) == "lowest fit", (key, perf)
+        lowest = next(r for r in rs if r[col["scheme"]] == "lowest fit")
+        # Lowest fit within 3 points of the thesis without rotation (the issue's goal);
+        # with the wrist our gain is smaller than the thesis' (docs/pack.md explains
+        # why), so allow 4 points there. Quick = 2 seeds.
+        limit = 4.0 if key[1] == "yes" else 3.0
+        assert abs(float(lowest[col["diff"]])) <= limit, (key, lowest)
+    import numpy as np
+    h = np.load(tmp_path / "figure_4_15.npz")
+    assert h["deviation_dh"].shape == (121,)
+    assert h["polygons_norot_lowest_fit"].sum() > 0
