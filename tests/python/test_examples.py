@@ -83,3 +83,18 @@ def test_table_4_4_script(tmp_path):
     h = np.load(tmp_path / "figure_4_15.npz")
     assert h["deviation_dh"].shape == (121,)
     assert h["polygons_norot_lowest_fit"].sum() > 0
+
+
+def test_crucible_fill_script(tmp_path):
+    import numpy as np
+    run_example("crucible_fill.py", tmp_path)
+    assert is_png(tmp_path / "crucible_fill.png")
+    head, row = read_csv(tmp_path / "crucible_fill.csv")
+    r = dict(zip(head, row))
+    assert int(r["nuggets_placed"]) > 50
+    # A shallow lowest-fit layer packs above the human 18" baseline but can't beat solid silicon.
+    assert 49.8 < float(r["density_pct"]) < 85.0, r
+    z = np.load(tmp_path / "crucible_fill.npy")
+    assert z.ndim == 2 and z.shape[0] == z.shape[1]
+    assert np.isnan(z[0, 0]), "cells outside the crucible must be unknown"
+    assert abs(np.nanmean(z) - float(r["fill_height_mm"])) < 0.2
