@@ -7,6 +7,7 @@
 #   make test       build and run every test suite
 #   make demo       run the main job on the simulated rig
 #   make bench      run every benchmark (QUICK=1: the short version)
+#   make lab        run the Python lab scripts (thesis figures) into lab-out/
 #   make bench-NAME run one benchmark
 #   make install PREFIX=/opt/racs
 #   make firmware | flash PORT=/dev/ttyUSB0 | clean
@@ -63,6 +64,11 @@ test: build firmware $(ASAN_BUILD)/build.ninja
 demo: build firmware
 	@scripts/demo.sh $(BUILD)
 
+# The Python lab scripts (bindings/python/examples): figures and tables into lab-out/.
+lab: build
+	@for s in bindings/python/examples/[a-z]*.py; do echo "== $$s"; \
+	  RACS_LIBRARY=$(abspath $(BUILD))/lib/libracs.so.0 $(PY) $$s --out lab-out $(if $(QUICK),--quick,) || exit 1; done
+
 bench: build
 	@found=0; for b in $(BUILD)/bench/bench-*; do [ -x "$$b" ] || continue; found=1; \
 	  echo "== $$(basename $$b)"; "$$b" || exit 1; done; \
@@ -79,4 +85,4 @@ clean:
 	rm -rf $(BUILD) $(ASAN_BUILD) bench/results
 	$(MAKE) -C firmware clean
 
-.PHONY: all deps build firmware flash python test demo bench install clean
+.PHONY: all deps build firmware flash python test demo lab bench install clean
