@@ -4,9 +4,11 @@
 set -eu
 build=${1:-build}
 out=${RACS_DEMO_OUT:-demo-out}
+root=$(cd "$(dirname "$0")/.." && pwd)
 mkdir -p "$out"
 if [ -x "$build/bin/racs-demo" ]; then
   exec "$build/bin/racs-demo" --out "$out"
 fi
-echo "racs-demo is not built (see examples/pipeline); run 'make' first" >&2
-exit 1
+# racsd on its simulated rig, driven by a robot client over TCP.
+exec "$root/.venv/bin/python" "$root/scripts/demo_cell.py" --racsd "$build/bin/racsd" --out "$out" \
+  --nuggets "${DEMO_NUGGETS:-30}"
