@@ -9,6 +9,8 @@
 #   make bench      run every benchmark (QUICK=1: the short version)
 #   make bench-NAME run one benchmark
 #   make install PREFIX=/opt/racs
+#   make fuzz       libFuzzer targets (fuzz/), FUZZ_SECONDS each (default 10)
+#   make soak       every fuzz target >= 60 s, then the long fault-injection runs
 #   make firmware | flash PORT=/dev/ttyUSB0 | clean
 
 PREFIX     ?= /usr/local
@@ -18,6 +20,10 @@ VENV       ?= .venv
 JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_ARGS ?=
 PYTEST_ARGS ?= -q
+FUZZ_BUILD ?= build-fuzz
+FUZZ_SECONDS ?= 10
+SMOKE_SECONDS ?= 3
+SOAK_SECONDS ?= 60
 export QUICK
 
 PY := $(VENV)/bin/python
@@ -59,6 +65,17 @@ test: build firmware $(ASAN_BUILD)/build.ninja
 	@echo "== Python package (pytest)"
 	@RACS_LIBRARY=$(abspath $(BUILD))/lib/libracs.so.0 $(PY) -m pytest $(PYTEST_ARGS) tests/python; \
 	  rc=$$?; if [ $$rc -eq 5 ]; then echo "pytest collected no tests: tests/python must not be empty" >&2; exit 1; fi; exit $$rc
+	@echo "== Fuzz smoke (clang libFuzzer + ASan/UBSan: committed seeds, then $(SMOKE_SECONDS) s per target)"
+	@$(MAKE) -s -C fuzz smoke SMOKE_SECONDS=$(SMOKE_SECONDS) OUT=$(abspath $(FUZZ_BUILD))
+
+# Fuzzing (docs/reliability.md): clang builds of the parsers and detectors in
+# $(FUZZ_BUILD), separate from the GCC build.
+fuzz: deps
+	@$(MAKE) -s -C fuzz fuzz FUZZ_SECONDS=$(FUZZ_SECONDS) OUT=$(abspath $(FUZZ_BUILD))
+
+soak: build deps
+	@$(MAKE) -s -C fuzz soak SOAK_SECONDS=$(SOAK_SECONDS) OUT=$(abspath $(FUZZ_BUILD))
+	@if [ -x scripts/soak.sh ]; then scripts/soak.sh $(BUILD); fi
 
 demo: build firmware
 	@scripts/demo.sh $(BUILD)
@@ -76,7 +93,7 @@ install: build
 	cmake --install $(BUILD) --prefix $(PREFIX)
 
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD) bench/results
+	rm -rf $(BUILD) $(ASAN_BUILD) $(FUZZ_BUILD) bench/results
 	$(MAKE) -C firmware clean
 
-.PHONY: all deps build firmware flash python test demo bench install clean
+.PHONY: all deps build firmware flash python test demo bench install clean fuzz soak

@@ -19,6 +19,7 @@ APT_PACKAGES=(
   python3-venv
   avrdude
   libpng-dev
+  clang-14 libclang-rt-14-dev
 )
 # PyPI packages for the project-local virtualenv.
 PIP_PACKAGES=(numpy pytest)

@@ -1,5 +1,6 @@
 #include "config.h"
 
+#include <opencv2/core.hpp>
 #include <opencv2/core/persistence.hpp>
 
 #include <functional>
@@ -110,14 +111,22 @@ Config load_config(const std::string &path, const Config &defaults)
     }
     cv::FileNode root = fs.root();
     if (!root.isMap() && !root.empty()) throw std::runtime_error("config file '" + path + "' must be a YAML map");
-    std::set<std::string> known;
-    for (const Field &fl : fields()) {
-        known.insert(fl.key);
-        cv::FileNode n = root[fl.key];
-        if (!n.empty() || n.isString()) fl.read(n, c);
+    // OpenCV reports odd documents by throwing cv::Exception from node
+    // accessors (keys() of an empty non-map root, found by fuzz_config);
+    // callers are promised std::runtime_error naming the file.
+    try {
+        std::set<std::string> known;
+        for (const Field &fl : fields()) {
+            known.insert(fl.key);
+            cv::FileNode n = root[fl.key];
+            if (!n.empty() || n.isString()) fl.read(n, c);
+        }
+        if (root.isMap())
+            for (const std::string &k : root.keys())
+                if (!known.count(k)) throw std::runtime_error("config file '" + path + "': unknown key '" + k + "'");
+    } catch (const cv::Exception &e) {
+        throw std::runtime_error("config file '" + path + "' could not be read: " + e.what());
     }
-    for (const std::string &k : root.keys())
-        if (!known.count(k)) throw std::runtime_error("config file '" + path + "': unknown key '" + k + "'");
     validate_config(c);
     return c;
 }

@@ -221,6 +221,35 @@ START_TEST(test_ply_reads_foreign_layouts)
 }
 END_TEST
 
+/* Found by fuzz/targets/fuzz_ply.c: an element before the vertices whose
+ * count the file cannot hold (here 10^18 rows) made the reader loop for
+ * ever; it must be refused at once. An element without properties is legal
+ * and holds nothing. Both encodings. */
+START_TEST(test_ply_huge_counts_refused_at_once)
+{
+    const char *path = tmp("huge.ply");
+    const char *fmt[2] = {"ascii", "binary_little_endian"};
+    double q[6];
+    size_t n;
+    for (int k = 0; k < 2; k++) {
+        FILE *f = fopen(path, "wb");
+        fprintf(f, "ply\nformat %s 1.0\nelement junk 1000000000000000000\nproperty uchar a\n"
+                   "element vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+                   "end_header\n", fmt[k]);
+        fputs(k == 0 ? "1 2 3\n" : "\x01\x02\x03\x04\x05\x06\x07\x08\x09\x0a\x0b\x0c", f);
+        fclose(f);
+        ck_assert_int_eq(racs_ply_read(path, q, 3, 2, &n), RACS_EFORMAT);
+    }
+    FILE *f = fopen(path, "wb");
+    fputs("ply\nformat ascii 1.0\nelement empty 1000000000000000000\nelement vertex 1\n"
+          "property float x\nproperty float y\nproperty float z\nend_header\n1 2 3\n", f);
+    fclose(f);
+    ck_assert_int_eq(racs_ply_read(path, q, 3, 2, &n), RACS_OK);
+    ck_assert_int_eq(n, 1);
+    ck_assert_double_eq(q[2], 3.0);
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("gridio");
@@ -232,6 +261,7 @@ int main(void)
     tcase_add_test(tc, test_npy_round_trip);
     tcase_add_test(tc, test_ply_round_trip_binary_ascii);
     tcase_add_test(tc, test_ply_reads_foreign_layouts);
+    tcase_add_test(tc, test_ply_huge_counts_refused_at_once);
     suite_add_tcase(s, tc);
     return racs_test_run(s);
 }

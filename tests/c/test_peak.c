@@ -462,6 +462,34 @@ START_TEST(test_synth_is_deterministic_and_checked)
 }
 END_TEST
 
+/* Found by fuzz/targets/fuzz_peak.c: a flat zero profile at threshold 0 is a
+ * peak of height 0 whose half-maximum flank interpolation was 0/0, so the
+ * width was NaN (and FIR's sigma, derived from it, an invalid cast). Every
+ * detector must give finite results, on a line and on a whole frame. */
+START_TEST(test_flat_zero_profile_at_threshold_zero)
+{
+    for (int det = 0; det < RACS_PEAK_DETECTOR_COUNT; det++) {
+        racs_peak_config cfg = racs_peak_config_default();
+        cfg.detector = det;
+        cfg.threshold = 0.0f;
+        racs_peak *pk;
+        ck_assert_int_eq(racs_peak_create(&cfg, &pk), RACS_OK);
+        float line[10] = {0};
+        racs_peak_result r;
+        ck_assert_int_eq(racs_peak_find_line(pk, line, 10, &r), RACS_OK);
+        ck_assert_msg(isfinite(r.pos) && isfinite(r.width) && isfinite(r.peak), "detector %d", det);
+        ck_assert(r.width > 0.0f && r.pos >= 0.0f && r.pos <= 9.0f);
+        uint8_t img[4 * 12] = {0};
+        racs_peak_result out[4];
+        racs_peak_frame fr = racs_peak_frame_make(img, 12, 4, 12, 8);
+        ck_assert_int_eq(racs_peak_find(pk, &fr, out, 4), 4);
+        for (int i = 0; i < 4; i++)
+            ck_assert_msg(isfinite(out[i].pos) && isfinite(out[i].width), "detector %d row %d", det, i);
+        racs_peak_destroy(pk);
+    }
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("peak");
@@ -477,6 +505,7 @@ int main(void)
     tcase_add_test(tc, test_saturated_stripe);
     tcase_add_test(tc, test_bad_input);
     tcase_add_test(tc, test_synth_is_deterministic_and_checked);
+    tcase_add_test(tc, test_flat_zero_profile_at_threshold_zero);
     suite_add_tcase(s, tc);
     return racs_test_run(s);
 }

@@ -137,11 +137,15 @@ void racs_peak_refine_(const racs_peak_params *p, const float *v, int saturated,
     while (l > lo && 2.0f * v[l - 1] > pk) l--;
     while (rr < hi && 2.0f * v[rr + 1] > pk) rr++;
     float half = 0.5f * pk;
-    /* A run cut by the line end or the radius gets its edge half a pixel out. */
-    float xl = l > 0 && 2.0f * v[l - 1] <= pk ? (float)(l - 1) + (half - v[l - 1]) / (v[l] - v[l - 1])
-                                              : (float)l - 0.5f;
-    float xr = rr < n - 1 && 2.0f * v[rr + 1] <= pk ? (float)rr + (v[rr] - half) / (v[rr] - v[rr + 1])
-                                                    : (float)rr + 0.5f;
+    /* A run cut by the line end or the radius gets its edge half a pixel out;
+     * so does a flank that does not fall (a peak of 0 at threshold 0: the
+     * interpolation would be 0/0, found by fuzz/targets/fuzz_peak.c). */
+    float xl = l > 0 && 2.0f * v[l - 1] <= pk && v[l] > v[l - 1]
+                   ? (float)(l - 1) + (half - v[l - 1]) / (v[l] - v[l - 1])
+                   : (float)l - 0.5f;
+    float xr = rr < n - 1 && 2.0f * v[rr + 1] <= pk && v[rr] > v[rr + 1]
+                   ? (float)rr + (v[rr] - half) / (v[rr] - v[rr + 1])
+                   : (float)rr + 0.5f;
     r->width = xr - xl;
 
     int det = p->detector;

@@ -244,6 +244,18 @@ static int read_impl(const char *path, double *xyz, size_t stride, size_t cap, s
             p = buf + h.data_off;
             for (int ei = 0; ei <= vi && rc == RACS_OK; ei++) {
                 elem *e = &h.e[ei];
+                /* Every value takes at least one byte (ascii) or its type's
+                 * size (binary): a count the remaining data cannot hold is
+                 * refused before the row loop, and an element without
+                 * properties holds nothing to skip. Without this a header
+                 * claiming 10^18 empty rows spun for ever (fuzz_ply). */
+                if (e->np == 0) continue;
+                size_t row_min = 0;
+                for (int q = 0; q < e->np; q++) row_min += h.format == 0 ? 1u : (size_t)tsize[e->type[q]];
+                if ((size_t)e->count > (size_t)(end - p) / row_min) {
+                    rc = RACS_EFORMAT;
+                    break;
+                }
                 for (long r = 0; r < e->count && rc == RACS_OK; r++) {
                     if (h.format == 0) {
                         double vals[MAXP];
