@@ -3,7 +3,10 @@
 #include <opencv2/core.hpp>
 #include <opencv2/core/persistence.hpp>
 
+#include <cctype>
+#include <fstream>
 #include <functional>
+#include <sstream>
 #include <set>
 #include <stdexcept>
 #include <vector>
@@ -27,7 +30,13 @@ template <class T> Field f(const char *key, T Config::*m, const char *help)
             [key, m](const cv::FileNode &n, Config &c) {
                 if constexpr (std::is_same_v<T, std::string>) {
                     if (!n.isString()) throw std::runtime_error(std::string("config key '") + key + "' must be a string");
-                    c.*m = std::string(n);
+                    std::string v(n);
+                    // cv::FileStorage writes a string opening with a bracket
+                    // as the start of a structure, so --print-config could
+                    // not write it back (found by fuzz_config).
+                    if (!v.empty() && (v[0] == '[' || v[0] == ']' || v[0] == '{' || v[0] == '}'))
+                        throw std::runtime_error(std::string("config key '") + key + "' must not start with a bracket");
+                    c.*m = v;
                 } else if constexpr (std::is_same_v<T, int> || std::is_same_v<T, unsigned>) {
                     if (!n.isInt()) throw std::runtime_error(std::string("config key '") + key + "' must be an integer");
                     c.*m = T(int(n));
@@ -100,9 +109,66 @@ const std::vector<Field> &fields()
 }
 }  // namespace
 
+// OpenCV 4.6's YAML reader loops for ever on some malformed documents (the
+// 20 bytes "%YAML:1.\n---L:1\n--\n-", found by fuzz_config), so a file is
+// first held to the plain subset racsd and racs-calib write: printable ASCII,
+// every line at column 0 a comment, the "%YAML" header, one "---" marker
+// or "key: value"; indented lines continue the value above (matrices), and
+// no block sequences or second documents (both take part in the hangs).
+// The file is not parsed here, only refused early with the line named.
+static void check_config_text(const std::string &path)
+{
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw std::runtime_error("cannot open config file '" + path + "'");
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    const std::string t = ss.str();
+    if (t.size() > (1u << 20)) throw std::runtime_error("config file '" + path + "' is larger than 1 MiB");
+    size_t line_no = 0, pos = 0;
+    bool seen_key = false, seen_marker = false;
+    while (pos < t.size()) {
+        size_t eol = t.find('\n', pos);
+        std::string l = t.substr(pos, eol == std::string::npos ? std::string::npos : eol - pos);
+        pos = eol == std::string::npos ? t.size() : eol + 1;
+        line_no++;
+        if (!l.empty() && l.back() == '\r') l.pop_back();
+        auto bad = [&](const char *why) {
+            throw std::runtime_error("config file '" + path + "' line " + std::to_string(line_no) + ": " + why);
+        };
+        for (char ch : l)
+            if (((unsigned char)ch < 32 && ch != '\t') || (unsigned char)ch >= 127) bad("not printable ASCII");
+        if (l.empty() || l[0] == '#') continue;
+        if (l[0] == ' ' || l[0] == '\t') {
+            size_t q = l.find_first_not_of(" \t");
+            if (q == std::string::npos) continue;
+            if (!seen_key) bad("an indented line before the first key");
+            // continuation of a matrix or a flow list; negative numbers may
+            // open a wrapped data line, block sequences ("- x") never do
+            if (l[q] == '-' && !(q + 1 < l.size() && (isdigit((unsigned char)l[q + 1]) || l[q + 1] == '.')))
+                bad("block sequences are not used in racsd files");
+            continue;
+        }
+        if (l.rfind("%YAML", 0) == 0) {
+            if (line_no != 1) bad("%YAML must be the first line");
+            continue;
+        }
+        if (l == "---") {
+            if (seen_key || seen_marker) bad("one '---' only, before the first key");
+            seen_marker = true;
+            continue;
+        }
+        size_t k = 0;
+        while (k < l.size() && (isalnum((unsigned char)l[k]) || l[k] == '_')) k++;
+        if (k == 0 || k >= l.size() || l[k] != ':' || (k + 1 < l.size() && l[k + 1] != ' '))
+            bad("expected 'key: value'");
+        seen_key = true;
+    }
+}
+
 Config load_config(const std::string &path, const Config &defaults)
 {
     Config c = defaults;
+    check_config_text(path);
     cv::FileStorage fs;
     try {
         if (!fs.open(path, cv::FileStorage::READ)) throw std::runtime_error("cannot open config file '" + path + "'");
@@ -133,12 +199,16 @@ Config load_config(const std::string &path, const Config &defaults)
 
 std::string config_to_yaml(const Config &c)
 {
-    cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
-    for (const Field &fl : fields()) {
-        fs.writeComment(fl.help);
-        fl.write(fs, c);
+    try {
+        cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+        for (const Field &fl : fields()) {
+            fs.writeComment(fl.help);
+            fl.write(fs, c);
+        }
+        return fs.releaseAndGetString();
+    } catch (const cv::Exception &e) {
+        throw std::runtime_error(std::string("configuration cannot be written as YAML: ") + e.what());
     }
-    return fs.releaseAndGetString();
 }
 
 void validate_config(const Config &c)

@@ -12,7 +12,8 @@
 static bool only_runtime_error(const std::string &path)
 {
     try {
-        racs::load_config(path);
+        racs::Config c = racs::load_config(path);
+        (void)racs::config_to_yaml(c);
     } catch (const std::runtime_error &) {
         return true;
     } catch (...) {
@@ -38,6 +39,9 @@ int main()
         {"%YAML:1.0\n---\n- 1\n- 2\n", 22},          // a sequence, not a map
         {"%YAML:1.0\n---\nnga_to_robot: [1, 2]\n", 35}, // a matrix of the wrong shape
         {"\xff\xfe\x00garbage", 10},
+        {"%YAML:1.\n---L:1\n--\n-", 20},                // OpenCV 4.6's reader loops for ever on this
+        {"%YAML:1.0\n---\nrun_dir: \"]x\"\n", 28},
+        {"%YAML:1.0]%ML:1.0]%YL:1.0\n---\n\n -YL:1.0\n---\n\n -", 47},   // a second hang     // could not be written back by --print-config
     };
     for (const auto &k : cases) {
         FILE *f = fopen(path.c_str(), "wb");
