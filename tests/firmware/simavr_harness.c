@@ -107,6 +107,9 @@ static uint32_t sr;
 static uint16_t storage;
 static int bytes_since_latch, latch_short;   /* strobes with fewer than 2 fresh bytes shifted */
 static uint32_t latch_level, laser_level;
+/* safety watcher state (drive_interlock, step) */
+static int watch_on, ilk_open, laser_open_violations;
+static uint64_t ilk_open_at;
 
 static void spi_hook(struct avr_irq_t *irq, uint32_t v, void *param)
 {
@@ -236,6 +239,8 @@ static void reset_state(void)
     si_level = clk_level = 0;
     n_edge = next_edge = 0;
     rise_at = 0;
+    watch_on = ilk_open = laser_open_violations = 0;
+    ilk_open_at = 0;
 }
 
 static void boot(const char *elf, uint32_t baud)
@@ -283,9 +288,23 @@ static void boot(const char *elf, uint32_t baud)
     racs_link_decoder_init(&dec);
 }
 
+/* Safety watcher (scenarios chaos and hang): the interlock loop's level as
+ * the harness drives it, and the laser pin seen high while the loop has been
+ * open for longer than the INT0 response bound. */
+#define ILK_RESPONSE_CYCLES 200u
+static void drive_interlock(int open)
+{
+    if (open && !ilk_open)
+        ilk_open_at = avr->cycle;
+    ilk_open = open;
+    avr_raise_irq(pin_ilk, (uint32_t)open);
+}
+
 static void step(void)
 {
     int st = avr_run(avr);
+    if (watch_on && ilk_open && laser_level && avr->cycle - ilk_open_at > ILK_RESPONSE_CYCLES)
+        laser_open_violations++;
     if (st == cpu_Done || st == cpu_Crashed) {
         printf("FAIL: the AVR stopped (state %d) at cycle %llu\n", st, (unsigned long long)avr->cycle);
         exit(1);
@@ -750,6 +769,199 @@ static int scenario_limits(const char *elf)
     return fails;
 }
 
+
+/* A random command stream (issue 10): every command of the protocol with
+ * random arguments, corrupted frames, garbage bytes, interlock openings and
+ * VSYNC edges, interleaved. Checked throughout: every galvo word strobed out
+ * lies inside the soft limits in force (LIMITS take effect at their ACK; the
+ * window between a LIMITS frame and its ACK accepts either), the laser pin
+ * is never high while the interlock loop has been open longer than the INT0
+ * response (200 cycles), the laser never comes back without a new LASER
+ * command, and the controller still answers at the end. HARNESS_CHAOS_N sets
+ * the number of commands (default 600; make soak runs more), HARNESS_SEED
+ * the stream. */
+/* The reply of `type` with `seq` that arrived after message index `from`
+ * (sequence numbers wrap at 256, so older replies must not match). */
+static const msg *await_from(int from, int type, int seq, double timeout_ms)
+{
+    uint64_t end = avr->cycle + (uint64_t)(timeout_ms * F_CPU / 1000.0);
+    for (;;) {
+        for (int i = from; i < nmsg; i++)
+            if (msgs[i].type == type && msgs[i].seq == seq)
+                return &msgs[i];
+        if (avr->cycle >= end)
+            return NULL;
+        for (int k = 0; k < 64; k++)
+            step();
+    }
+}
+static int chaos_cmd(int type, const uint8_t *p, int len)
+{
+    int from = nmsg;
+    const msg *m = await_from(from, RACS_LINK_ACK, host(type, p, len), 5);
+    return m ? (int8_t)m->p[1] : 999;
+}
+
+static int scenario_chaos(const char *elf)
+{
+    const char *e = getenv("HARNESS_CHAOS_N");
+    int n = e ? atoi(e) : 600;
+    e = getenv("HARNESS_SEED");
+    unsigned x = e ? (unsigned)strtoul(e, NULL, 10) : 20261212u;
+    boot_and_wait(elf, 1000000);
+    watch_on = 1;
+    uint16_t lo = 0, hi = 65535;
+    int strobes = 0, naks_expected = 0, laser_on_cmds = 0, opens = 0, garbage = 0, relit = 0;
+    int laser_cmd_on = 0;   /* the last LASER command accepted asked for on, after the last opening */
+    for (int k = 0; k < n && fails <= 5; k++) {
+        x = x * 1664525u + 1013904223u;
+        unsigned r = x >> 8, what = (x >> 27) % 12;
+        uint16_t a = (uint16_t)r, b = (uint16_t)(r * 2654435761u >> 12);
+        uint8_t p[8];
+        int latch_from = n_latch;
+        uint16_t plo = lo, phi = hi;   /* limits before this command */
+        if (what == 0 || what == 1) {
+            racs_link_put16(p, a);
+            chaos_cmd(RACS_LINK_SET_POSITION, p, 2);
+        } else if (what == 2) {
+            racs_link_put16(p, a); racs_link_put16(p + 2, (uint16_t)(int16_t)((int)(b % 6001) - 3000));
+            racs_link_put16(p + 4, (uint16_t)(b % 50)); racs_link_put16(p + 6, (uint16_t)(b % 3));
+            chaos_cmd(RACS_LINK_SCAN, p, 8);
+        } else if (what == 3) {
+            uint16_t l = (uint16_t)(a % 60000), h = (uint16_t)(l + b % 20000);
+            if (b & 1) { uint16_t t = l; l = h; h = t; }
+            racs_link_put16(p, l); racs_link_put16(p + 2, h);
+            int st = chaos_cmd(RACS_LINK_LIMITS, p, 4);
+            CHECK(st == (l <= h ? RACS_OK : RACS_ERANGE), "LIMITS %u..%u answered %d", l, h, st);
+            if (st == RACS_OK) lo = l, hi = h;
+        } else if (what == 4) {
+            uint8_t on = (uint8_t)(b & 1);
+            int st = chaos_cmd(RACS_LINK_LASER, &on, 1);
+            if (on) {
+                laser_on_cmds++;
+                CHECK(st == (ilk_open ? RACS_ESTATE : RACS_OK), "LASER on with the loop %s answered %d",
+                      ilk_open ? "open" : "closed", st);
+            }
+            if (st == RACS_OK) laser_cmd_on = on;
+        } else if (what == 5) {
+            if (!ilk_open) opens++;
+            drive_interlock(!ilk_open);
+            run_ms(0.2);
+            if (ilk_open) laser_cmd_on = 0;     /* an opening cancels the laser for good */
+        } else if (what == 6) {
+            edge_at[n_edge % MAXEDGE] = avr->cycle + 50;
+            if (n_edge < MAXEDGE) n_edge++;
+            run_ms(0.3);
+        } else if (what == 7) {
+            uint8_t g[24];
+            int gl = 1 + (int)(b % 24);
+            for (int i = 0; i < gl; i++) { x = x * 1664525u + 1013904223u; g[i] = (uint8_t)(x >> 24); }
+            host_raw(g, (size_t)gl);
+            host_raw((const uint8_t *)"\0", 1);    /* the next command starts clean */
+            garbage++;
+            run_ms(0.5);
+        } else if (what == 8) {
+            /* a SET_POSITION outside the limits with one byte corrupted: NAK, no strobe */
+            uint8_t f[RACS_LINK_MAX_FRAME];
+            size_t fl;
+            racs_link_put16(p, a);
+            racs_link_encode(RACS_LINK_SET_POSITION, host_seq++, p, 2, f, sizeof f, &fl);
+            f[1 + b % (fl - 2)] ^= (uint8_t)(1u << (b % 8));
+            host_raw(f, fl);
+            naks_expected++;
+            run_ms(0.5);
+        } else if (what == 9) {
+            chaos_cmd(RACS_LINK_STOP, NULL, 0);
+        } else if (what == 10) {
+            chaos_cmd(RACS_LINK_PING, NULL, 0);
+        } else {
+            int from = nmsg;
+            const msg *m = await_from(from, RACS_LINK_STATUS_REPLY, host(RACS_LINK_STATUS, NULL, 0), 5);
+            CHECK(m != NULL, "command %d: no STATUS reply", k);
+            if (m) {
+                CHECK(racs_link_get16(m->p + 13) == lo && racs_link_get16(m->p + 15) == hi,
+                      "command %d: STATUS limits %u..%u, want %u..%u", k, racs_link_get16(m->p + 13),
+                      racs_link_get16(m->p + 15), lo, hi);
+                uint16_t g = racs_link_get16(m->p + 1);
+                CHECK(g >= lo && g <= hi, "command %d: STATUS galvo %u outside %u..%u", k, g, lo, hi);
+            }
+        }
+        uint16_t alo = lo < plo ? lo : plo, ahi = hi > phi ? hi : phi;
+        for (int i = latch_from; i < n_latch; i++, strobes++) {
+            int in_new = latch_log[i].v >= lo && latch_log[i].v <= hi;
+            int in_old = latch_log[i].v >= plo && latch_log[i].v <= phi;
+            CHECK(in_new || (what == 3 && in_old && latch_log[i].v >= alo && latch_log[i].v <= ahi),
+                  "command %d (%u): output %u outside %u..%u", k, what, latch_log[i].v, lo, hi);
+        }
+        if (laser_level && !laser_cmd_on) relit++;
+        CHECK(!(laser_level && !laser_cmd_on), "command %d: laser on without a LASER command since the last opening", k);
+    }
+    drive_interlock(0);
+    run_ms(1);
+    int hfrom = nmsg;
+    const msg *h = await_from(hfrom, RACS_LINK_HELLO_REPLY, host(RACS_LINK_HELLO, NULL, 0), 10);
+    CHECK(h != NULL, "no HELLO reply after the random stream");
+    CHECK(laser_open_violations == 0, "laser high with the interlock open in %d simulation steps", laser_open_violations);
+    CHECK(latch_short == 0, "%d strobes with less than a whole new word", latch_short);
+    CHECK(rx_bad == 0, "%d corrupted frames from the firmware", rx_bad);
+    printf("chaos: %d random commands (%d garbage bursts, %d corrupted frames, %d interlock openings, "
+           "%d LASER on requests): %d strobes all inside the soft limits, laser never on with the loop open, "
+           "%d NAKs\n", n, garbage, naks_expected, opens, laser_on_cmds, strobes, count_type(RACS_LINK_NAK, 0));
+    (void)relit;
+    return fails;
+}
+
+/* The watchdog recovering a hung main loop, for real: simavr 1.6 models the
+ * ATmega328P watchdog (WDTO_250MS, reset with WDRF set), so the harness hangs
+ * the firmware by moving the program counter into an `rjmp .` it writes into
+ * erased flash at the top of memory (interrupts stay enabled, as in a
+ * main-loop deadlock). The watchdog must reset the chip within its period
+ * (plus the 128 kHz oscillator's tolerance); the firmware then boots with the
+ * laser off, reports FAULT WATCHDOG once and answers again. */
+static int scenario_hang(const char *elf)
+{
+    boot_and_wait(elf, 1000000);
+    watch_on = 1;
+    uint8_t on = 1;
+    CHECK(ack_of(host(RACS_LINK_LASER, &on, 1), 5) == RACS_OK, "LASER on refused");
+    CHECK(laser_level == 1, "laser not on before the hang");
+    uint32_t top = (uint32_t)avr->flashend - 1;       /* last word: erased (0xFFFF) */
+    CHECK(avr->flash[top] == 0xFF && avr->flash[top + 1] == 0xFF, "top of flash is not erased");
+    avr->flash[top] = 0xFF;                           /* rjmp .-2 = 0xCFFF, little-endian */
+    avr->flash[top + 1] = 0xCF;
+    int first = nmsg;
+    uint64_t hang_at = avr->cycle;
+    avr->pc = top;
+    /* no host traffic: the host-silence timeout (1 s here) is longer than the watchdog */
+    uint64_t end = hang_at + F_CPU;                   /* 1 s */
+    uint64_t reset_at = 0;
+    while (avr->cycle < end) {
+        step();
+        if (!reset_at && avr->pc == 0) reset_at = avr->cycle;   /* the reset vector; ISRs never go there */
+        if (reset_at && avr->cycle > reset_at + 3 * F_CPU / 1000) break;
+    }
+    CHECK(reset_at != 0, "the watchdog never reset the hung controller");
+    double ms = reset_at ? (double)(reset_at - hang_at) * 1000.0 / F_CPU : -1;
+    CHECK(ms > 150 && ms < 400, "watchdog reset %.1f ms after the hang, want about 250", ms);
+    avr_raise_irq(pin_ilk, 0);
+    run_ms(2);
+    int wd = 0;
+    for (int i = first; i < nmsg; i++)
+        wd += msgs[i].type == RACS_LINK_FAULT && msgs[i].p[0] == RACS_LINK_FAULT_WATCHDOG;
+    CHECK(wd == 1, "%d WATCHDOG faults after the reset, want 1", wd);
+    CHECK(laser_level == 0, "laser on after the watchdog reset");
+    const msg *h = await(RACS_LINK_HELLO_REPLY, host(RACS_LINK_HELLO, NULL, 0), 10);
+    CHECK(h != NULL, "no HELLO reply after the watchdog reset");
+    run_ms(600);                                      /* and no reset loop afterwards */
+    wd = 0;
+    for (int i = first; i < nmsg; i++)
+        wd += msgs[i].type == RACS_LINK_FAULT && msgs[i].p[0] == RACS_LINK_FAULT_WATCHDOG;
+    CHECK(wd == 1, "%d WATCHDOG faults 600 ms later: reset loop", wd);
+    printf("hang: main loop hung with the laser on; watchdog reset after %.1f ms, laser off, "
+           "FAULT WATCHDOG once, answering again\n", ms);
+    return fails;
+}
+
 static int scenario_line(const char *elf)
 {
     boot_and_wait(elf, 1000000);
@@ -938,6 +1150,8 @@ int main(int argc, char **argv)
     else if (!strcmp(s, "drops")) rc = scenario_drops(elf);
     else if (!strcmp(s, "line")) rc = scenario_line(elf);
     else if (!strcmp(s, "xy2")) rc = scenario_xy2(elf);
+    else if (!strcmp(s, "chaos")) rc = scenario_chaos(elf);
+    else if (!strcmp(s, "hang")) rc = scenario_hang(elf);
     else if (!strcmp(s, "bench")) {
         rc = scenario_size(elf);
         avr_terminate(avr);
