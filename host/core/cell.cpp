@@ -287,6 +287,8 @@ std::vector<std::string> Cell::handle(const Request &r, Emit done)
             return {format_reply("OK", verb, r.tag)};
         case Verb::quit:
             return {format_reply("OK", verb, r.tag)};
+        case Verb::auth:   // answered by the Server before a request reaches the cell
+            return {format_reply("OK", verb, r.tag)};
         case Verb::status:
             lk.unlock();
             return {status_line(r.tag)};

@@ -75,6 +75,8 @@ const std::vector<Field> &fields()
         f("port", &Config::port, "robot port TCP port"),
         f("max_line", &Config::max_line, "longest request line in bytes"),
         f("max_clients", &Config::max_clients, "simultaneous robot-port connections"),
+        f("auth_timeout_ms", &Config::auth_timeout_ms, "unauthenticated robot-port clients are closed after this"),
+        f("auth_token", &Config::auth_token, "robot-port shared secret (AUTH token=...); required off loopback; never printed"),
         f("log_level", &Config::log_level, "debug | info | warn | error"),
         f("run_dir", &Config::run_dir, "folder of the crucible's scans, plans and placements"),
         f("rig", &Config::rig, "sim | hardware"),
@@ -201,9 +203,11 @@ std::string config_to_yaml(const Config &c)
 {
     try {
         cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+        Config shown = c;
+        shown.auth_token.clear();   // the secret stays in its own file
         for (const Field &fl : fields()) {
             fs.writeComment(fl.help);
-            fl.write(fs, c);
+            fl.write(fs, shown);
         }
         return fs.releaseAndGetString();
     } catch (const cv::Exception &e) {
@@ -211,12 +215,22 @@ std::string config_to_yaml(const Config &c)
     }
 }
 
+bool is_loopback(const std::string &ipv4) { return ipv4.rfind("127.", 0) == 0; }
+
 void validate_config(const Config &c)
 {
     auto bad = [](const char *k, const char *why) { throw std::runtime_error(std::string("config: ") + k + " " + why); };
     if (c.port < 0 || c.port > 65535) bad("port", "must lie in [0, 65535] (0 = any free port)");
     if (c.max_line < 16 || c.max_line > 65536) bad("max_line", "must lie in [16, 65536]");
     if (c.max_clients < 1 || c.max_clients > 64) bad("max_clients", "must lie in [1, 64]");
+    // Off this machine the port moves a robot: a secret is mandatory there.
+    if (!is_loopback(c.bind) && c.auth_token.empty())
+        bad("auth_token", "is required when bind is not a loopback address (127.x.x.x)");
+    if (!c.auth_token.empty() && c.auth_token.size() < 16) bad("auth_token", "must have at least 16 characters");
+    for (char ch : c.auth_token)
+        if (ch <= 32 || ch >= 127 || ch == '=' || ch == '"') bad("auth_token", "must be printable ASCII without spaces, '=' or '\"'");
+    if (c.auth_token.size() > 128) bad("auth_token", "must have at most 128 characters");
+    if (c.auth_timeout_ms < 100 || c.auth_timeout_ms > 600000) bad("auth_timeout_ms", "must lie in [100, 600000]");
     if (c.rig != "sim" && c.rig != "hardware") bad("rig", "must be sim or hardware");
     if (!(c.nga_speed_mm_s >= 1 && c.nga_speed_mm_s <= 500)) bad("nga_speed_mm_s", "must lie in [1, 500]");
     if (!(c.nga_frame_rate > 0)) bad("nga_frame_rate", "must be positive");

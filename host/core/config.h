@@ -17,6 +17,10 @@ struct Config {
     int port = 5170;
     int max_line = 256;           // bytes per request line, CR/LF excluded
     int max_clients = 4;
+    // shared secret a client must send (AUTH token=...) before any other
+    // command; required when bind is not a loopback address (docs/security.md)
+    std::string auth_token;
+    int auth_timeout_ms = 10000;  // an unauthenticated client is closed after this
     std::string log_level = "info";
     std::string run_dir = "racs-run";
 
@@ -65,5 +69,7 @@ Config load_config(const std::string &path, const Config &defaults = Config());
 std::string config_to_yaml(const Config &c);
 // Checks ranges; throws std::runtime_error naming the first bad parameter.
 void validate_config(const Config &c);
+// 127.0.0.0/8: connections from this machine only.
+bool is_loopback(const std::string &ipv4);
 
 }  // namespace racs

@@ -13,6 +13,7 @@ const VerbName kVerbs[] = {
     {"NGA", Verb::nga},       {"SGA", Verb::sga},           {"PACK", Verb::pack},
     {"PLACE", Verb::place},   {"STATUS", Verb::status},     {"ABORT", Verb::abort_},
     {"BULK_DONE", Verb::bulk_done}, {"PING", Verb::ping},  {"QUIT", Verb::quit},
+    {"AUTH", Verb::auth},
 };
 
 bool key_char(char c) { return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_'; }
@@ -77,7 +78,7 @@ ParseResult parse_request(std::string_view line)
         f.err_verb = vn->name;
         return f;
     };
-    bool have_speed = false, have_mode = false, have_id = false;
+    bool have_speed = false, have_mode = false, have_id = false, have_token = false;
     for (size_t i = 1; i < tok.size(); i++) {
         const std::string &t = tok[i];
         size_t eq = t.find('=');
@@ -98,6 +99,10 @@ ParseResult parse_request(std::string_view line)
             if (!(s >= 1.0 && s <= 500.0)) return fail_v("ARG", "speed must lie in [1, 500] mm/s");
             have_speed = true;
             r.req.speed_mm_s = s;
+        } else if (key == "token" && vn->verb == Verb::auth) {
+            if (have_token || val.size() > 128) return fail_v("ARG", "token must appear once, at most 128 characters");
+            have_token = true;
+            r.req.token = val;
         } else if (key == "mode" && vn->verb == Verb::sga) {
             if (have_mode || (val != "auto" && val != "global" && val != "local"))
                 return fail_v("ARG", "mode must be auto, global or local");
@@ -108,6 +113,7 @@ ParseResult parse_request(std::string_view line)
         }
     }
     if (vn->verb == Verb::nga && !have_speed) return fail_v("ARG", "NGA needs speed=MM_PER_S");
+    if (vn->verb == Verb::auth && !have_token) return fail_v("ARG", "AUTH needs token=SECRET");
     r.ok = true;
     return r;
 }

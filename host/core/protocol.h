@@ -21,6 +21,7 @@ enum class Verb {
     bulk_done,      // the robot finished a bulk fill (after a BULKFILL notice)
     ping,
     quit,           // close this connection
+    auth,           // AUTH token=SECRET: required first when racsd has an auth_token (docs/security.md)
 };
 
 const char *verb_name(Verb v);
@@ -30,6 +31,7 @@ struct Request {
     double speed_mm_s = 0;         // nga
     std::string mode = "auto";     // sga: auto | global | local
     std::string tag;               // optional id=TAG, echoed in every reply to this request
+    std::string token;             // auth: the shared secret (never logged or echoed)
 };
 
 struct ParseResult {

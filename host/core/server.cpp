@@ -4,6 +4,7 @@
 #include "protocol.h"
 
 #include <arpa/inet.h>
+#include <chrono>
 #include <cerrno>
 #include <cstring>
 #include <fcntl.h>
@@ -24,6 +25,9 @@ struct Server::Client {
     LineReader reader;
     std::string out;
     bool closing = false;   // close once `out` is written (QUIT)
+    bool authed = false;    // sent the right AUTH token (or none is configured)
+    int auth_failures = 0;
+    std::chrono::steady_clock::time_point since = std::chrono::steady_clock::now();
     Client(long i, int f, std::string p, size_t max_line) : id(i), fd(f), peer(std::move(p)), reader(max_line) {}
 };
 
@@ -113,14 +117,52 @@ void Server::accept_one()
     setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
     long id = next_id_++;
     clients_[id] = std::make_unique<Client>(id, fd, peer, size_t(c_.max_line));
-    clients_[id]->out = "HELLO racsd protocol=1 max_line=" + std::to_string(c_.max_line) + "\n";
+    clients_[id]->authed = c_.auth_token.empty();
+    clients_[id]->out = "HELLO racsd protocol=1 max_line=" + std::to_string(c_.max_line) +
+                        (c_.auth_token.empty() ? "" : " auth=token") + "\n";
     RLOG_INFO("client %ld connected from %s", id, peer.c_str());
+}
+
+// Compares in time independent of where the strings differ, so the reply
+// timing tells an attacker nothing about a prefix of the secret.
+static bool same_secret(const std::string &a, const std::string &b)
+{
+    unsigned char d = a.size() == b.size() ? 0 : 1;
+    for (size_t i = 0; i < a.size(); i++) d |= (unsigned char)(a[i] ^ (i < b.size() ? b[i] : 0));
+    return d == 0;
+}
+
+// The gate in front of the cell when an auth_token is configured: until a
+// client has sent it, only AUTH, PING and QUIT are answered; three wrong
+// tokens close the connection. Returns true when the line was handled here.
+bool Server::auth_gate(Client &cl, const ParseResult &pr)
+{
+    if (pr.ok && pr.req.verb == Verb::auth) {
+        if (c_.auth_token.empty() || same_secret(pr.req.token, c_.auth_token)) {
+            cl.authed = true;
+            cl.out += format_reply("OK", "AUTH", pr.req.tag) + "\n";
+            RLOG_INFO("client %ld (%s) authenticated", cl.id, cl.peer.c_str());
+        } else {
+            cl.auth_failures++;
+            cl.out += format_error("AUTH", "AUTH", pr.req.tag, "wrong token") + "\n";
+            RLOG_WARN("client %ld (%s): wrong token (%d)", cl.id, cl.peer.c_str(), cl.auth_failures);
+            if (cl.auth_failures >= 3) cl.closing = true;
+        }
+        return true;
+    }
+    if (cl.authed) return false;
+    if (pr.ok && (pr.req.verb == Verb::ping || pr.req.verb == Verb::quit)) return false;
+    cl.out += format_error("AUTH", pr.ok ? verb_name(pr.req.verb) : "", pr.ok ? pr.req.tag : "",
+                           "authenticate first: AUTH token=SECRET") + "\n";
+    return true;
 }
 
 void Server::on_line(Client &cl, const std::string &line)
 {
-    RLOG_DEBUG("client %ld -> %s", cl.id, line.c_str());
     ParseResult pr = parse_request(line);
+    // the secret never reaches the log
+    RLOG_DEBUG("client %ld -> %s", cl.id, pr.ok && pr.req.verb == Verb::auth ? "AUTH token=..." : line.c_str());
+    if (auth_gate(cl, pr)) return;
     std::vector<std::string> replies;
     if (!pr.ok) {
         replies.push_back(Cell::reject_line(pr));
@@ -183,6 +225,14 @@ void Server::run()
             if (fds[i + 2].revents & (POLLIN | POLLHUP | POLLERR)) on_readable(cl);
         }
         drain_posts();   // replies produced while reading (handled synchronously are already in out)
+        const auto now = std::chrono::steady_clock::now();
+        for (auto &kv : clients_) {
+            Client &cl = *kv.second;
+            if (!cl.authed && !cl.closing && now - cl.since > std::chrono::milliseconds(c_.auth_timeout_ms)) {
+                cl.out += format_error("AUTH", "", "", "no AUTH within the time allowed") + "\n";
+                cl.closing = true;
+            }
+        }
         for (auto it = clients_.begin(); it != clients_.end();) {
             Client &cl = *it->second;
             while (!cl.out.empty()) {

@@ -38,6 +38,7 @@ private:
     void accept_one();
     void on_readable(Client &cl);
     void on_line(Client &cl, const std::string &line);
+    bool auth_gate(Client &cl, const ParseResult &pr);   // the AUTH token check (docs/security.md)
     void drain_posts();
 
     Config c_;

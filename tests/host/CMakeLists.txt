@@ -28,6 +28,12 @@ endif()
 set(_py ${PROJECT_SOURCE_DIR}/.venv/bin/python)
 add_test(NAME host.racsd_tcp
   COMMAND ${_py} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_racsd.py)
+# the robot port's guard (issue 10, docs/security.md)
+add_test(NAME host.racsd_security
+  COMMAND ${_py} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_racsd_security.py)
+set_tests_properties(host.racsd_security PROPERTIES
+  ENVIRONMENT "RACSD=$<TARGET_FILE:racsd>;RACS_CALIB=$<TARGET_FILE:racs-calib>;RACS_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 120)
 set_tests_properties(host.racsd_tcp PROPERTIES
   ENVIRONMENT "RACSD=$<TARGET_FILE:racsd>;RACS_CALIB=$<TARGET_FILE:racs-calib>;RACS_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 300)

@@ -1,0 +1,171 @@
+"""The robot port's guard (issue 10, docs/security.md), over TCP on 127.0.0.1
+only: the default bind is loopback; a non-loopback bind without a token is
+refused at start; with auth_token set, an unauthenticated client can only
+PING and QUIT -- it cannot scan, plan or move the robot -- three wrong
+tokens or no AUTH in time close it; lines and clients are bounded; the
+secret is never printed."""
+import socket
+import subprocess
+import time
+
+import pytest
+
+from test_racsd import RACSD, Client, Racsd, cycle, fields
+
+TOKEN = "s3cret-Token-0123456789"
+
+
+def listening_addresses(port):
+    """Local addresses of LISTEN sockets on `port` from /proc/net/tcp (hex, little-endian IPv4)."""
+    out = []
+    with open("/proc/net/tcp") as f:
+        next(f)
+        for line in f:
+            parts = line.split()
+            addr, st = parts[1], parts[3]
+            ip_hex, port_hex = addr.split(":")
+            if st == "0A" and int(port_hex, 16) == port:
+                b = bytes.fromhex(ip_hex)[::-1]
+                out.append(".".join(str(x) for x in b))
+    return out
+
+
+class RawClient:
+    """A client that does not insist on a clean HELLO and can see the close."""
+
+    def __init__(self, port):
+        self.sock = socket.create_connection(("127.0.0.1", port), timeout=10)
+        self.buf = b""
+
+    def line(self):
+        while b"\n" not in self.buf:
+            chunk = self.sock.recv(4096)
+            if not chunk:
+                return None
+            self.buf += chunk
+        l, self.buf = self.buf.split(b"\n", 1)
+        return l.decode()
+
+    def cmd(self, text):
+        self.sock.sendall((text + "\n").encode())
+        return self.line()
+
+    def closed(self, timeout=5):
+        self.sock.settimeout(timeout)
+        try:
+            while True:
+                if self.line() is None:
+                    return True
+        except socket.timeout:
+            return False
+        except ConnectionResetError:
+            return True
+
+
+@pytest.fixture
+def run_dir(tmp_path):
+    return tmp_path / "run"
+
+
+def token_config(tmp_path, extra=""):
+    cfg = tmp_path / "auth.yml"
+    cfg.write_text(f'%YAML:1.0\nauth_token: "{TOKEN}"\n{extra}')
+    cfg.chmod(0o600)
+    return cfg
+
+
+def test_default_bind_is_loopback_only(run_dir):
+    d = Racsd(run_dir)
+    try:
+        assert listening_addresses(d.port) == ["127.0.0.1"]
+        c = Client(d.port)
+        assert c.cmd("PING") == "OK PING"   # no token configured on loopback: open as before
+        c.close()
+    finally:
+        d.close()
+
+
+def test_non_loopback_bind_without_token_is_refused(run_dir, tmp_path):
+    # validation happens before any socket exists: nothing is ever bound here
+    r = subprocess.run([RACSD, "--bind", "0.0.0.0", "-p", "0", "-r", str(run_dir)],
+                       capture_output=True, text=True, timeout=10)
+    assert r.returncode == 2 and "auth_token" in r.stderr and "loopback" in r.stderr, r.stderr
+    short = tmp_path / "short.yml"
+    short.write_text('%YAML:1.0\nauth_token: "abc"\n')
+    r = subprocess.run([RACSD, "-c", str(short), "-p", "0", "-r", str(run_dir)],
+                       capture_output=True, text=True, timeout=10)
+    assert r.returncode == 2 and "at least 16" in r.stderr, r.stderr
+
+
+def test_unauthenticated_client_cannot_move_the_robot(run_dir, tmp_path):
+    d = Racsd(run_dir, token_config(tmp_path))
+    try:
+        c = RawClient(d.port)
+        hello = c.line()
+        assert hello.startswith("HELLO racsd protocol=1") and "auth=token" in hello, hello
+        for req in ("NGA speed=30 id=a", "SGA", "PACK", "PLACE", "BULK_DONE", "ABORT", "STATUS"):
+            r = c.cmd(req)
+            assert r.startswith("ERR AUTH"), (req, r)
+        assert c.cmd("PING") == "OK PING"
+        assert c.cmd("garbage here").startswith("ERR AUTH")
+        # nothing was started or written: no cycle directory, no scan
+        assert not (run_dir / "cycles").exists() or not any((run_dir / "cycles").rglob("*.grid"))
+        assert c.cmd("AUTH token=wrong-token-000000").startswith("ERR AUTH AUTH")
+        assert c.cmd(f"AUTH token={TOKEN}") == "OK AUTH"
+        st = fields(c.cmd("STATUS"))
+        assert st["nga"] == "0" and st["sga"] == "0" and st["placed"] == "0"
+        c.sock.close()
+        # an authenticated robot runs a whole cycle
+        c = RawClient(d.port)
+        c.line()
+        assert c.cmd(f"AUTH token={TOKEN} id=r1") == "OK AUTH id=r1"
+        cl = Client.__new__(Client)
+        cl.sock, cl.buf = c.sock, c.buf
+        pl = cycle(cl)
+        assert pl is None or "x_mm" in pl
+        c.sock.close()
+    finally:
+        d.close()
+
+
+def test_wrong_tokens_and_silence_close_the_connection(run_dir, tmp_path):
+    d = Racsd(run_dir, token_config(tmp_path, "auth_timeout_ms: 300\n"))
+    try:
+        c = RawClient(d.port)
+        c.line()
+        for _ in range(3):
+            assert c.cmd("AUTH token=wrong-token-000000").startswith("ERR AUTH")
+        assert c.closed(), "three wrong tokens did not close the connection"
+        c = RawClient(d.port)
+        c.line()
+        t0 = time.monotonic()
+        assert c.closed(timeout=5), "an unauthenticated client was not closed"
+        assert time.monotonic() - t0 < 4
+        # the slots are free again: a good client still gets in
+        c = RawClient(d.port)
+        c.line()
+        assert c.cmd(f"AUTH token={TOKEN}") == "OK AUTH"
+    finally:
+        d.close()
+
+
+def test_line_length_and_client_limits(run_dir, tmp_path):
+    d = Racsd(run_dir, token_config(tmp_path, "max_clients: 2\nmax_line: 64\n"))
+    try:
+        a, b = RawClient(d.port), RawClient(d.port)
+        a.line(), b.line()
+        extra = RawClient(d.port)
+        assert extra.line().startswith("ERR BUSY")
+        assert extra.closed()
+        a.sock.sendall(b"X" * 100000 + b"\n")   # before authenticating, too
+        assert a.line().startswith("ERR TOOLONG")
+        assert a.cmd(f"AUTH token={TOKEN}") == "OK AUTH"
+        assert a.cmd("PING") == "OK PING"
+    finally:
+        d.close()
+
+
+def test_token_is_never_printed(tmp_path):
+    cfg = token_config(tmp_path)
+    r = subprocess.run([RACSD, "-c", str(cfg), "--print-config"], capture_output=True, text=True, timeout=10)
+    assert r.returncode == 0 and TOKEN not in r.stdout and 'auth_token: ""' in r.stdout
