@@ -7,6 +7,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <exception>
 #include <stdexcept>
 
 namespace racs {
@@ -132,8 +134,15 @@ bool Cell::resume()
     s.rejected = int(fs["rejected"]);
     s.cycles_since_global = int(fs["cycles_since_global"]);
     s.last_x_mm = double(fs["last_x_mm"]);
-    s.nugget_id = std::stoull(std::string(fs["nugget_id"]));
-    s.next_nugget = std::stoull(std::string(fs["next_nugget"]));
+    auto u64 = [&](const char *key) {
+        const std::string v = std::string(fs[key]);
+        char *end = nullptr;
+        const unsigned long long x = strtoull(v.c_str(), &end, 10);
+        if (v.empty() || *end) throw std::runtime_error(run_.path() + "/state.yml: '" + key + "' is missing or not a number");
+        return uint64_t(x);
+    };
+    s.nugget_id = u64("nugget_id");
+    s.next_nugget = u64("next_nugget");
     s.last_placed_cycle = int(fs["last_placed_cycle"]);
     // The map is rebuilt from the scans themselves: the last global one and the
     // local bands after it (each SGA writes only what it scanned).
@@ -399,9 +408,21 @@ std::string Cell::job_sga(const std::string &mode, const std::string &tag)
     const double t_a = now_s();
     crucible_map_apply(c_, map, s.band, global);
     const double t_b = now_s();
+    // The planner prepares its container while the scan file is fsynced.
+    std::exception_ptr prep_err;
+    std::thread prep([&]() {
+        try { planner_.prepare(map); } catch (...) { prep_err = std::current_exception(); }
+    });
     // The scan file is this step's commit: resume rebuilds the map and the SGA
     // flag from it, so no state.yml write is needed on the way to the placement.
-    run_.write_atomic(RunDir::cycle_file(st.cycle, "sga.grid"), grid_encode(s.band));
+    try {
+        run_.write_atomic(RunDir::cycle_file(st.cycle, "sga.grid"), grid_encode(s.band));
+    } catch (...) {
+        prep.join();
+        throw;
+    }
+    prep.join();
+    if (prep_err) std::rethrow_exception(prep_err);
     RLOG_DEBUG("SGA %s: map update %.2f ms, scan file %.2f ms", global ? "global" : "local", (t_b - t_a) * 1e3,
                (now_s() - t_b) * 1e3);
     std::lock_guard<std::mutex> lk(mu_);
