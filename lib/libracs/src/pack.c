@@ -20,7 +20,7 @@ racs_pack_config racs_pack_config_default(void)
     c.dh_mm = 40.0;           /* 20 dh units at 2 mm */
     c.sector_mm = 19.0;       /* smallest packable nugget */
     c.contact_tol_mm = 2.0;
-    c.settle_deg = 2.5;
+    c.settle_deg = 5.0;
     c.require_stable = 1;
     c.first_fit_gap_mm = 2.0;
     c.scale_height_mm = 20.0;
@@ -319,6 +319,7 @@ int racs_pack_place(racs_pack *pk, int w, int h, const float *bottom, const floa
             n++;
         }
     if (n == 0) return RACS_EDEGENERATE;
+    pk->can_commit = 0; /* the item buffers and cell pool are about to be replaced */
     pk->iw = w; pk->ih = h;
     for (int y = 0; y < h; y++)
         for (int x = 0; x < w; x++) {

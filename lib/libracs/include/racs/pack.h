@@ -79,7 +79,7 @@ typedef struct racs_pack_config {
     double contact_tol_mm;    /* a cell is in contact when its gap <= this */
     double settle_deg;        /* stability search: the item may still rotate this much about its
                                * first contact, so a cell at distance r from it is in contact when
-                               * its gap <= contact_tol_mm + r tan(settle_deg) (half the tilt step) */
+                               * its gap <= contact_tol_mm + r tan(settle_deg); default 5 (one 2-D wrist step) */
     int require_stable;       /* 1: keep only statically stable placements */
     double first_fit_gap_mm;  /* first fit: largest mean gap under the item */
     double scale_height_mm;   /* AREA_SCALED: excess * exp(height / this) / contacts */
@@ -165,7 +165,9 @@ RACS_API int racs_pack_place(racs_pack *pk, int w, int h, const float *bottom, c
                              racs_pack_result *out);
 
 /* Writes the last successful placement's top surface into the container.
- * RACS_ESTATE when there is no uncommitted successful placement. */
+ * RACS_ESTATE when there is no uncommitted successful placement (a later
+ * valid place() or set_container() replaces the pending one; a place()
+ * rejected for bad input keeps it). */
 RACS_API int racs_pack_commit(racs_pack *pk);
 
 /* The last place() result, field by name ("z_mm", "contacts", "reason", ...), for bindings. */
