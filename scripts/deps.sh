@@ -22,7 +22,7 @@ APT_PACKAGES=(
   clang-14 libclang-rt-14-dev
 )
 # PyPI packages for the project-local virtualenv.
-PIP_PACKAGES=(numpy pytest)
+PIP_PACKAGES=(numpy pytest matplotlib)
 
 say() { [ "$QUIET" = 1 ] || echo "deps: $*"; }
 die() { echo "deps: $*" >&2; exit 1; }
