@@ -7,7 +7,7 @@ endif()
 file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 # test_fw_pty runs the real firmware under simavr: not in the sanitizer build
 # (libsimavr is not instrumented; tests/firmware does the same).
-list(REMOVE_ITEM _tests ${CMAKE_CURRENT_SOURCE_DIR}/test_fw_pty.cpp)
+list(REMOVE_ITEM _tests ${CMAKE_CURRENT_SOURCE_DIR}/test_fw_pty.cpp ${CMAKE_CURRENT_SOURCE_DIR}/test_link_faults.cpp)
 foreach(src ${_tests})
   get_filename_component(name ${src} NAME_WE)
   string(REGEX REPLACE "^test_" "" short ${name})
@@ -42,6 +42,14 @@ if(NOT RACS_SANITIZE AND _fw_elf)
   target_compile_options(host_test_fw_pty PRIVATE -Wall -Wextra -Wpedantic -Werror)
   add_test(NAME host.fw_pty COMMAND host_test_fw_pty)
   set_tests_properties(host.fw_pty PROPERTIES
+    ENVIRONMENT "RACS_FW_ELF=${_fw_elf};RACS_FW_PTY=$<TARGET_FILE:fw_pty>" TIMEOUT 120)
+  # serial bit errors and lost frames between the link and the firmware (issue 10)
+  add_executable(host_test_link_faults ${CMAKE_CURRENT_SOURCE_DIR}/test_link_faults.cpp)
+  target_link_libraries(host_test_link_faults PRIVATE racs_host_core util)
+  target_include_directories(host_test_link_faults PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(host_test_link_faults PRIVATE -Wall -Wextra -Wpedantic -Werror)
+  add_test(NAME host.link_faults COMMAND host_test_link_faults)
+  set_tests_properties(host.link_faults PROPERTIES
     ENVIRONMENT "RACS_FW_ELF=${_fw_elf};RACS_FW_PTY=$<TARGET_FILE:fw_pty>" TIMEOUT 120)
 endif()
 
