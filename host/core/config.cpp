@@ -108,6 +108,7 @@ const std::vector<Field> &fields()
         f("sim_seed", &Config::sim_seed, "simulated rig random seed"),
         f("sim_noise_mm", &Config::sim_noise_mm, "simulated range noise (1 sigma)"),
         f("sim_frame_ms", &Config::sim_frame_ms, "simulated time per camera frame (0 = no waiting)"),
+        f("sim_camera_stall_every", &Config::sim_camera_stall_every, "fault injection: every Nth scan the camera stops delivering frames (0 = never)"),
     };
     return t;
 }
@@ -247,6 +248,7 @@ void validate_config(const Config &c)
     if (c.pack_yaw_steps < 1 || c.pack_yaw_steps > 72) bad("pack_yaw_steps", "must lie in [1, 72]");
     if (!(c.sim_frame_ms >= 0 && c.sim_frame_ms <= 1000)) bad("sim_frame_ms", "must lie in [0, 1000]");
     if (!(c.sga_local_band_mm > 0)) bad("sga_local_band_mm", "must be positive");
+    if (c.sim_camera_stall_every < 0) bad("sim_camera_stall_every", "must be 0 (never) or positive");
 }
 
 }  // namespace racs

@@ -63,6 +63,7 @@ struct Config {
     unsigned sim_seed = 1;
     double sim_noise_mm = 0.3;
     double sim_frame_ms = 0;        // simulated camera time per frame (0: as fast as possible)
+    int sim_camera_stall_every = 0; // fault injection: every Nth scan the camera stops delivering frames (0: never)
 };
 
 // Reads path over the defaults. Throws std::runtime_error naming the key.

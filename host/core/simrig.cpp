@@ -110,8 +110,26 @@ std::vector<NgaProfile> SimRig::render_nga(uint64_t id, double speed, std::mt199
     return frames;
 }
 
+// Fault injection (docs/reliability.md): every sim_camera_stall_every-th scan
+// the simulated camera delivers half its frames and then nothing; the scan
+// gives up after a frame timeout, as a real grabber would, and fails the job.
+void SimRig::maybe_stall(int frames, const AbortFlag &abort)
+{
+    int n;
+    {
+        std::lock_guard<std::mutex> lk(mu_);
+        n = ++scans_started_;
+    }
+    if (c_.sim_camera_stall_every <= 0 || n % c_.sim_camera_stall_every != 0) return;
+    frame_wait(c_.sim_frame_ms, frames / 2, abort);
+    frame_wait(50.0, 1, abort);   // the frame timeout
+    throw std::runtime_error("camera stopped delivering frames after " + std::to_string(frames / 2) +
+                             " (simulated stall); nothing was kept");
+}
+
 NuggetScan SimRig::scan_nugget(double speed, const AbortFlag &abort)
 {
+    maybe_stall(120, abort);   // before the nugget id is taken: the retry scans the same nugget
     uint64_t id;
     {
         std::lock_guard<std::mutex> lk(mu_);
@@ -140,6 +158,7 @@ NuggetScan SimRig::scan_nugget(double speed, const AbortFlag &abort)
 
 CrucibleScan SimRig::scan_crucible(bool global, double x0, double x1, const AbortFlag &abort)
 {
+    maybe_stall(global ? 30 : 150, abort);
     frame_wait(c_.sim_frame_ms, global ? 30 : 150, abort);
     std::lock_guard<std::mutex> lk(mu_);
     std::mt19937_64 rng(c_.sim_seed * 131ULL + next_id_ * 7 + (global ? 1 : 0));

@@ -45,6 +45,8 @@ private:
     Config c_;
     Grid world_;        // true surface, SGA frame, cell sga_cell_mm, walls at the rim height
     uint64_t next_id_ = 1;
+    int scans_started_ = 0;                         // for sim_camera_stall_every
+    void maybe_stall(int frames, const AbortFlag &abort);
     int last_cycle_applied_ = 0;
     std::mutex mu_;
 };

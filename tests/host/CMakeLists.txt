@@ -56,6 +56,12 @@ endif()
 set(_py ${PROJECT_SOURCE_DIR}/.venv/bin/python)
 add_test(NAME host.racsd_tcp
   COMMAND ${_py} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_racsd.py)
+# fault injection through racsd: random SIGKILL, client disconnects, camera stalls, disk full (issue 10)
+add_test(NAME host.racsd_faults
+  COMMAND ${_py} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_racsd_faults.py)
+set_tests_properties(host.racsd_faults PROPERTIES
+  ENVIRONMENT "RACSD=$<TARGET_FILE:racsd>;RACS_CALIB=$<TARGET_FILE:racs-calib>;RACS_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 300)
 # the robot port's guard (issue 10, docs/security.md)
 add_test(NAME host.racsd_security
   COMMAND ${_py} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_racsd_security.py)
