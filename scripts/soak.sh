@@ -21,7 +21,7 @@ RACS_FW_ELF=$ELF RACS_FW_PTY=$H/fw_pty RACS_FAULT_N=2000 "$H/host_test_link_faul
 RACS_FW_ELF=$ELF RACS_FW_PTY=$H/fw_pty RACS_FAULT_N=500 RACS_FAULT_BER=1e-2 RACS_FAULT_DROP=3e-2 \
   "$H/host_test_link_faults" 2>/dev/null | grep -E 'link faults|checks'
 echo "== soak: racsd killed, disconnected, starved of frames and disk"
-(cd "$H" && RACSD=$(cd ../.. && pwd)/bin/racsd RACS_FAULT_KILLS=40 RACS_FAULT_CYCLES=30 \
+(cd "$H" && RACSD=$(cd ../.. && pwd)/bin/racsd RACS_FAULT_KILLS=40 RACS_FAULT_CYCLES=30 RACS_FAULT_FRAME_MS=1 \
   "$OLDPWD/$PY" -m pytest -q -s -p no:cacheprovider "$OLDPWD/tests/host/test_racsd_faults.py" 2>&1 \
   | grep -E 'random SIGKILL|disk full|passed|failed|Error')
 echo "== soak: all passed"

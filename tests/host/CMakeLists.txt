@@ -62,6 +62,9 @@ add_test(NAME host.racsd_faults
 set_tests_properties(host.racsd_faults PROPERTIES
   ENVIRONMENT "RACSD=$<TARGET_FILE:racsd>;RACS_CALIB=$<TARGET_FILE:racs-calib>;RACS_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 300)
+if(RACS_SANITIZE)   # the planner is ~10x slower instrumented: fewer cycles, the same checks
+  set_property(TEST host.racsd_faults APPEND PROPERTY ENVIRONMENT "RACS_FAULT_CYCLES=3;RACS_FAULT_KILLS=3")
+endif()
 # the robot port's guard (issue 10, docs/security.md)
 add_test(NAME host.racsd_security
   COMMAND ${_py} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_racsd_security.py)

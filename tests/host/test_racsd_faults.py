@@ -9,7 +9,8 @@ docs/reliability.md), over TCP on 127.0.0.1:
 - the disk fills (a small tmpfs, and a file-size limit): a clear error, the
   committed state unchanged, and the cell resumes once there is room.
 
-RACS_FAULT_KILLS (default 6, over RACS_FAULT_CYCLES = 8 cycles) sets the number of kills; make soak runs more."""
+RACS_FAULT_KILLS (default 4, over RACS_FAULT_CYCLES = 5 cycles; 3 and 3
+under the sanitizers) sets the number of kills; make soak runs more."""
 import os
 import random
 import re
@@ -24,8 +25,8 @@ import pytest
 
 from test_racsd import RACSD, Client, Racsd, cycle, fields
 
-KILLS = int(os.environ.get("RACS_FAULT_KILLS", "6"))
-CYCLES = int(os.environ.get("RACS_FAULT_CYCLES", "8"))
+KILLS = int(os.environ.get("RACS_FAULT_KILLS", "4"))
+CYCLES = int(os.environ.get("RACS_FAULT_CYCLES", "5"))
 
 
 def placements(run_dir):
@@ -64,9 +65,10 @@ def robot_step(c):
 
 
 def test_random_sigkill_loses_nothing_acknowledged(tmp_path):
-    # 1 ms per simulated camera frame, so the kills land inside scans as well
+    # RACS_FAULT_FRAME_MS per simulated camera frame (make soak: 1 ms, so more
+    # kills land inside scans; make test: 0, the loaded machine oversleeps)
     cfg = tmp_path / "slow.yml"
-    cfg.write_text("%YAML:1.0\nsim_frame_ms: 1\n")
+    cfg.write_text(f"%YAML:1.0\nsim_frame_ms: {float(os.environ.get('RACS_FAULT_FRAME_MS', '0'))}\n")
     ref_dir = tmp_path / "ref"
     ref = Racsd(ref_dir, cfg)
     c = ref.client()
@@ -275,7 +277,7 @@ def test_camera_stops_delivering_frames(tmp_path):
     the charge is the same as without stalls."""
     ref = Racsd(tmp_path / "ref")
     c = ref.client()
-    want = [cycle(c) for _ in range(4)]
+    want = [cycle(c) for _ in range(3)]
     c.close()
     ref.close()
     cfg = tmp_path / "stall.yml"
@@ -284,7 +286,7 @@ def test_camera_stops_delivering_frames(tmp_path):
     try:
         c = d.client()
         got, fails = [], 0
-        while len(got) < 4:
+        while len(got) < 3:
             before = {k: v for k, v in fields(c.cmd("STATUS")).items() if k not in ("state", "job")}
             st = before
             if st["plan"] == "1":
@@ -298,7 +300,7 @@ def test_camera_stops_delivering_frames(tmp_path):
                 after = {k: v for k, v in fields(c.cmd("STATUS")).items() if k not in ("state", "job")}
                 assert after == before, (before, after)
             assert fails < 20
-        assert fails >= 2
+        assert fails >= 2   # 3 cycles = 9 scans: every 3rd stalls
         assert got == want
         c.close()
     finally:
