@@ -1,8 +1,12 @@
 #include "config.h"
 
+#include <opencv2/core.hpp>
 #include <opencv2/core/persistence.hpp>
 
+#include <cctype>
+#include <fstream>
 #include <functional>
+#include <sstream>
 #include <set>
 #include <stdexcept>
 #include <vector>
@@ -26,7 +30,13 @@ template <class T> Field f(const char *key, T Config::*m, const char *help)
             [key, m](const cv::FileNode &n, Config &c) {
                 if constexpr (std::is_same_v<T, std::string>) {
                     if (!n.isString()) throw std::runtime_error(std::string("config key '") + key + "' must be a string");
-                    c.*m = std::string(n);
+                    std::string v(n);
+                    // cv::FileStorage writes a string opening with a bracket
+                    // as the start of a structure, so --print-config could
+                    // not write it back (found by fuzz_config).
+                    if (!v.empty() && (v[0] == '[' || v[0] == ']' || v[0] == '{' || v[0] == '}'))
+                        throw std::runtime_error(std::string("config key '") + key + "' must not start with a bracket");
+                    c.*m = v;
                 } else if constexpr (std::is_same_v<T, int> || std::is_same_v<T, unsigned>) {
                     if (!n.isInt()) throw std::runtime_error(std::string("config key '") + key + "' must be an integer");
                     c.*m = T(int(n));
@@ -65,6 +75,8 @@ const std::vector<Field> &fields()
         f("port", &Config::port, "robot port TCP port"),
         f("max_line", &Config::max_line, "longest request line in bytes"),
         f("max_clients", &Config::max_clients, "simultaneous robot-port connections"),
+        f("auth_timeout_ms", &Config::auth_timeout_ms, "unauthenticated robot-port clients are closed after this"),
+        f("auth_token", &Config::auth_token, "robot-port shared secret (AUTH token=...); required off loopback; never printed"),
         f("log_level", &Config::log_level, "debug | info | warn | error"),
         f("run_dir", &Config::run_dir, "folder of the crucible's scans, plans and placements"),
         f("rig", &Config::rig, "sim | hardware"),
@@ -96,14 +108,72 @@ const std::vector<Field> &fields()
         f("sim_seed", &Config::sim_seed, "simulated rig random seed"),
         f("sim_noise_mm", &Config::sim_noise_mm, "simulated range noise (1 sigma)"),
         f("sim_frame_ms", &Config::sim_frame_ms, "simulated time per camera frame (0 = no waiting)"),
+        f("sim_camera_stall_every", &Config::sim_camera_stall_every, "fault injection: every Nth scan the camera stops delivering frames (0 = never)"),
     };
     return t;
 }
 }  // namespace
 
+// OpenCV 4.6's YAML reader loops for ever on some malformed documents (the
+// 20 bytes "%YAML:1.\n---L:1\n--\n-", found by fuzz_config), so a file is
+// first held to the plain subset racsd and racs-calib write: printable ASCII,
+// every line at column 0 a comment, the "%YAML" header, one "---" marker
+// or "key: value"; indented lines continue the value above (matrices), and
+// no block sequences or second documents (both take part in the hangs).
+// The file is not parsed here, only refused early with the line named.
+static void check_config_text(const std::string &path)
+{
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw std::runtime_error("cannot open config file '" + path + "'");
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    const std::string t = ss.str();
+    if (t.size() > (1u << 20)) throw std::runtime_error("config file '" + path + "' is larger than 1 MiB");
+    size_t line_no = 0, pos = 0;
+    bool seen_key = false, seen_marker = false;
+    while (pos < t.size()) {
+        size_t eol = t.find('\n', pos);
+        std::string l = t.substr(pos, eol == std::string::npos ? std::string::npos : eol - pos);
+        pos = eol == std::string::npos ? t.size() : eol + 1;
+        line_no++;
+        if (!l.empty() && l.back() == '\r') l.pop_back();
+        auto bad = [&](const char *why) {
+            throw std::runtime_error("config file '" + path + "' line " + std::to_string(line_no) + ": " + why);
+        };
+        for (char ch : l)
+            if (((unsigned char)ch < 32 && ch != '\t') || (unsigned char)ch >= 127) bad("not printable ASCII");
+        if (l.empty() || l[0] == '#') continue;
+        if (l[0] == ' ' || l[0] == '\t') {
+            size_t q = l.find_first_not_of(" \t");
+            if (q == std::string::npos) continue;
+            if (!seen_key) bad("an indented line before the first key");
+            // continuation of a matrix or a flow list; negative numbers may
+            // open a wrapped data line, block sequences ("- x") never do
+            if (l[q] == '-' && !(q + 1 < l.size() && (isdigit((unsigned char)l[q + 1]) || l[q + 1] == '.')))
+                bad("block sequences are not used in racsd files");
+            continue;
+        }
+        if (l.rfind("%YAML", 0) == 0) {
+            if (line_no != 1) bad("%YAML must be the first line");
+            continue;
+        }
+        if (l == "---") {
+            if (seen_key || seen_marker) bad("one '---' only, before the first key");
+            seen_marker = true;
+            continue;
+        }
+        size_t k = 0;
+        while (k < l.size() && (isalnum((unsigned char)l[k]) || l[k] == '_')) k++;
+        if (k == 0 || k >= l.size() || l[k] != ':' || (k + 1 < l.size() && l[k + 1] != ' '))
+            bad("expected 'key: value'");
+        seen_key = true;
+    }
+}
+
 Config load_config(const std::string &path, const Config &defaults)
 {
     Config c = defaults;
+    check_config_text(path);
     cv::FileStorage fs;
     try {
         if (!fs.open(path, cv::FileStorage::READ)) throw std::runtime_error("cannot open config file '" + path + "'");
@@ -112,27 +182,43 @@ Config load_config(const std::string &path, const Config &defaults)
     }
     cv::FileNode root = fs.root();
     if (!root.isMap() && !root.empty()) throw std::runtime_error("config file '" + path + "' must be a YAML map");
-    std::set<std::string> known;
-    for (const Field &fl : fields()) {
-        known.insert(fl.key);
-        cv::FileNode n = root[fl.key];
-        if (!n.empty() || n.isString()) fl.read(n, c);
+    // OpenCV reports odd documents by throwing cv::Exception from node
+    // accessors (keys() of an empty non-map root, found by fuzz_config);
+    // callers are promised std::runtime_error naming the file.
+    try {
+        std::set<std::string> known;
+        for (const Field &fl : fields()) {
+            known.insert(fl.key);
+            cv::FileNode n = root[fl.key];
+            if (!n.empty() || n.isString()) fl.read(n, c);
+        }
+        if (root.isMap())
+            for (const std::string &k : root.keys())
+                if (!known.count(k)) throw std::runtime_error("config file '" + path + "': unknown key '" + k + "'");
+    } catch (const cv::Exception &e) {
+        throw std::runtime_error("config file '" + path + "' could not be read: " + e.what());
     }
-    for (const std::string &k : root.keys())
-        if (!known.count(k)) throw std::runtime_error("config file '" + path + "': unknown key '" + k + "'");
     validate_config(c);
     return c;
 }
 
 std::string config_to_yaml(const Config &c)
 {
-    cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
-    for (const Field &fl : fields()) {
-        fs.writeComment(fl.help);
-        fl.write(fs, c);
+    try {
+        cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+        Config shown = c;
+        shown.auth_token.clear();   // the secret stays in its own file
+        for (const Field &fl : fields()) {
+            fs.writeComment(fl.help);
+            fl.write(fs, shown);
+        }
+        return fs.releaseAndGetString();
+    } catch (const cv::Exception &e) {
+        throw std::runtime_error(std::string("configuration cannot be written as YAML: ") + e.what());
     }
-    return fs.releaseAndGetString();
 }
+
+bool is_loopback(const std::string &ipv4) { return ipv4.rfind("127.", 0) == 0; }
 
 void validate_config(const Config &c)
 {
@@ -140,6 +226,14 @@ void validate_config(const Config &c)
     if (c.port < 0 || c.port > 65535) bad("port", "must lie in [0, 65535] (0 = any free port)");
     if (c.max_line < 16 || c.max_line > 65536) bad("max_line", "must lie in [16, 65536]");
     if (c.max_clients < 1 || c.max_clients > 64) bad("max_clients", "must lie in [1, 64]");
+    // Off this machine the port moves a robot: a secret is mandatory there.
+    if (!is_loopback(c.bind) && c.auth_token.empty())
+        bad("auth_token", "is required when bind is not a loopback address (127.x.x.x)");
+    if (!c.auth_token.empty() && c.auth_token.size() < 16) bad("auth_token", "must have at least 16 characters");
+    for (char ch : c.auth_token)
+        if (ch <= 32 || ch >= 127 || ch == '=' || ch == '"') bad("auth_token", "must be printable ASCII without spaces, '=' or '\"'");
+    if (c.auth_token.size() > 128) bad("auth_token", "must have at most 128 characters");
+    if (c.auth_timeout_ms < 100 || c.auth_timeout_ms > 600000) bad("auth_timeout_ms", "must lie in [100, 600000]");
     if (c.rig != "sim" && c.rig != "hardware") bad("rig", "must be sim or hardware");
     if (!(c.nga_speed_mm_s >= 1 && c.nga_speed_mm_s <= 500)) bad("nga_speed_mm_s", "must lie in [1, 500]");
     if (!(c.nga_frame_rate > 0)) bad("nga_frame_rate", "must be positive");
@@ -154,6 +248,7 @@ void validate_config(const Config &c)
     if (c.pack_yaw_steps < 1 || c.pack_yaw_steps > 72) bad("pack_yaw_steps", "must lie in [1, 72]");
     if (!(c.sim_frame_ms >= 0 && c.sim_frame_ms <= 1000)) bad("sim_frame_ms", "must lie in [0, 1000]");
     if (!(c.sga_local_band_mm > 0)) bad("sga_local_band_mm", "must be positive");
+    if (c.sim_camera_stall_every < 0) bad("sim_camera_stall_every", "must be 0 (never) or positive");
 }
 
 }  // namespace racs

@@ -7,7 +7,7 @@ endif()
 file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 # test_fw_pty runs the real firmware under simavr: not in the sanitizer build
 # (libsimavr is not instrumented; tests/firmware does the same).
-list(REMOVE_ITEM _tests ${CMAKE_CURRENT_SOURCE_DIR}/test_fw_pty.cpp)
+list(REMOVE_ITEM _tests ${CMAKE_CURRENT_SOURCE_DIR}/test_fw_pty.cpp ${CMAKE_CURRENT_SOURCE_DIR}/test_link_faults.cpp)
 foreach(src ${_tests})
   get_filename_component(name ${src} NAME_WE)
   string(REGEX REPLACE "^test_" "" short ${name})
@@ -43,11 +43,34 @@ if(NOT RACS_SANITIZE AND _fw_elf)
   add_test(NAME host.fw_pty COMMAND host_test_fw_pty)
   set_tests_properties(host.fw_pty PROPERTIES
     ENVIRONMENT "RACS_FW_ELF=${_fw_elf};RACS_FW_PTY=$<TARGET_FILE:fw_pty>" TIMEOUT 120)
+  # serial bit errors and lost frames between the link and the firmware (issue 10)
+  add_executable(host_test_link_faults ${CMAKE_CURRENT_SOURCE_DIR}/test_link_faults.cpp)
+  target_link_libraries(host_test_link_faults PRIVATE racs_host_core util)
+  target_include_directories(host_test_link_faults PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(host_test_link_faults PRIVATE -Wall -Wextra -Wpedantic -Werror)
+  add_test(NAME host.link_faults COMMAND host_test_link_faults)
+  set_tests_properties(host.link_faults PROPERTIES
+    ENVIRONMENT "RACS_FW_ELF=${_fw_elf};RACS_FW_PTY=$<TARGET_FILE:fw_pty>" TIMEOUT 120)
 endif()
 
 set(_py ${PROJECT_SOURCE_DIR}/.venv/bin/python)
 add_test(NAME host.racsd_tcp
   COMMAND ${_py} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_racsd.py)
+# fault injection through racsd: random SIGKILL, client disconnects, camera stalls, disk full (issue 10)
+add_test(NAME host.racsd_faults
+  COMMAND ${_py} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_racsd_faults.py)
+set_tests_properties(host.racsd_faults PROPERTIES
+  ENVIRONMENT "RACSD=$<TARGET_FILE:racsd>;RACS_CALIB=$<TARGET_FILE:racs-calib>;RACS_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 300)
+if(RACS_SANITIZE)   # the planner is ~10x slower instrumented: fewer cycles, the same checks
+  set_property(TEST host.racsd_faults APPEND PROPERTY ENVIRONMENT "RACS_FAULT_CYCLES=3;RACS_FAULT_KILLS=3")
+endif()
+# the robot port's guard (issue 10, docs/security.md)
+add_test(NAME host.racsd_security
+  COMMAND ${_py} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_racsd_security.py)
+set_tests_properties(host.racsd_security PROPERTIES
+  ENVIRONMENT "RACSD=$<TARGET_FILE:racsd>;RACS_CALIB=$<TARGET_FILE:racs-calib>;RACS_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 120)
 set_tests_properties(host.racsd_tcp PROPERTIES
   ENVIRONMENT "RACSD=$<TARGET_FILE:racsd>;RACS_CALIB=$<TARGET_FILE:racs-calib>;RACS_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 300)
