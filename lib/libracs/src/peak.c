@@ -353,10 +353,116 @@ static void gather8(racs_peak *pk, const view *v, int p, int a, int b)
     for (int i = 0; i <= b - a; i++) out[i] = (float)src[(size_t)i * step];
 }
 
+/* Sample i (ROI coordinate along profile p) of an 8-bit frame. */
+static uint8_t px8(const view *v, int p, int i)
+{
+    const racs_peak_frame *f = v->f;
+    return ((const uint8_t *)f->data)[(size_t)(v->y0 + (v->cols ? i : p)) * f->stride
+                                      + (size_t)(v->x0 + (v->cols ? p : i))];
+}
+
+/* The threshold as an integer when it is one (then every CoG weight and
+ * partial sum of an 8-bit profile is an integer below 2^24, which float adds
+ * exactly: integer sums give the float sums bit for bit); 0 otherwise. */
+static int threshold_int(const racs_peak *pk, long *ti)
+{
+    float t = pk->cfg.threshold;
+    if (!(t >= -65535.0f && t <= 65535.0f) || (float)(long)t != t) return 0;
+    *ti = (long)t;
+    return 1;
+}
+
+/* COG (and SATURATION on an unclipped peak, which is COG) on an 8-bit
+ * profile read straight from the image: the arithmetic of racs_peak_refine_
+ * on the span refine_local would copy, in the same span coordinates and
+ * order, so the result is bit-identical (tests/c/test_peak_scalar.c), but
+ * the half-maximum run is walked once, nothing is copied and the sums are
+ * integer when the threshold is (no chain of dependent float adds). */
+static void refine_cog8(const racs_peak *pk, const view *v, int p, int a, int b, int m, racs_peak_result *r)
+{
+    const racs_peak_frame *f = v->f;
+    const uint8_t *base = (const uint8_t *)f->data + (size_t)(v->y0 + (v->cols ? 0 : p)) * f->stride
+                        + (size_t)(v->x0 + (v->cols ? p : 0));
+    const size_t step = v->cols ? f->stride : 1;
+#define PX(i) base[(size_t)(i) * step]
+    const int hw = pk->cfg.half_window, top = PX(m);
+    const float pkf = (float)top, t = pk->cfg.threshold;
+    r->peak = pkf;
+    if (pkf < 2.0f * t) r->flags |= RACS_PEAK_FLAG_LOW_CONTRAST;
+    if (pkf >= v->satlevel) r->flags |= RACS_PEAK_FLAG_SATURATED;
+    /* the half-maximum run, as in local_span and racs_peak_refine_ */
+    int lo = m - hw < a ? a : m - hw, hi = m + hw > b ? b : m + hw;
+    int l = m, rr = m;
+    while (l > lo && 2 * PX(l - 1) > top) l--;
+    while (rr < hi && 2 * PX(rr + 1) > top) rr++;
+    /* the span s..e that refine_local would copy (local_span, COG case) */
+    const int x = (rr - l + 2) / 2, rad = racs_peak_radius_(&pk->par);
+    int s = l - 1 - x, e = rr + 1 + x;
+    if (s < m - rad) s = m - rad;
+    if (e > m + rad) e = m + rad;
+    if (s < a) s = a;
+    if (e > b) e = b;
+    /* width: the interpolated half-level edges, in span coordinates */
+    const float half = 0.5f * pkf;
+    float xl, xr;
+    if (l > s && 2 * PX(l - 1) <= top) {
+        float v0 = (float)PX(l - 1), v1 = (float)PX(l);
+        xl = (float)(l - s - 1) + (half - v0) / (v1 - v0);
+    } else {
+        xl = (float)(l - s) - 0.5f;
+    }
+    if (rr < e && 2 * PX(rr + 1) <= top) {
+        float v0 = (float)PX(rr), v1 = (float)PX(rr + 1);
+        xr = (float)(rr - s) + (v0 - half) / (v0 - v1);
+    } else {
+        xr = (float)(rr - s) + 0.5f;
+    }
+    r->width = xr - xl;
+    /* the CoG window of racs_peak_refine_ */
+    int ew = (rr - l + 2) / 2;
+    if (ew > hw) ew = hw;
+    int ca = l - ew, cb = rr + ew;
+    if (ca < m - hw) ca = m - hw;
+    if (cb > m + hw) cb = m + hw;
+    if (ca < s) { ca = s; r->flags |= RACS_PEAK_FLAG_EDGE; }
+    if (cb > e) { cb = e; r->flags |= RACS_PEAK_FLAG_EDGE; }
+    float s0, s1;
+    long ti;
+    if (threshold_int(pk, &ti)) {
+        long i0 = 0, i1 = 0;
+        for (int i = ca; i <= cb; i++) {
+            long w = (long)PX(i) - ti;
+            w = w > 0 ? w : 0;
+            i0 += w;
+            i1 += (long)(i - m) * w;
+        }
+        s0 = (float)i0;
+        s1 = (float)i1;
+    } else {
+        s0 = 0.0f;
+        s1 = 0.0f;
+        for (int i = ca; i <= cb; i++) {
+            float w = (float)PX(i) - t;
+            w = w > 0.0f ? w : 0.0f;
+            s0 += w;
+            s1 += (float)(i - m) * w;
+        }
+    }
+#undef PX
+    float pos = (float)(m - s);
+    if (s0 > 0.0f) pos = (float)(m - s) + s1 / s0;
+    r->pos = pos + (float)((v->cols ? v->y0 : v->x0) + s);
+}
+
 /* Refines the 8-bit peak at m (ROI coordinate along p) copying only its span. */
 static void refine_local(racs_peak *pk, const view *v, int p, int a, int b, int m, racs_peak_result *r)
 {
     int s, e;
+    const int det = pk->cfg.detector;
+    if (det == RACS_PEAK_COG || (det == RACS_PEAK_SATURATION && !((float)px8(v, p, m) >= v->satlevel))) {
+        refine_cog8(pk, v, p, a, b, m, r);
+        return;
+    }
     local_span(pk, v, p, a, b, m, &s, &e);
     gather8(pk, v, p, s, e);
     racs_peak_refine_(&pk->par, pk->line, pk->line[m - s] >= v->satlevel, e - s + 1, m - s, r);
