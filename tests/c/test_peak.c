@@ -225,6 +225,54 @@ START_TEST(test_fast_path_equals_generic_path)
 }
 END_TEST
 
+START_TEST(test_column_sweep_tall_frame_ties)
+{
+    /* the SIMD column sweep keeps the row of the maximum in bytes per block
+     * of rows and merges blocks: on a frame much taller than 256 rows, with
+     * equal maxima in different blocks (the first row must win), runs
+     * spanning block borders and 3 tail columns, it must agree exactly with
+     * the generic path */
+    enum { W = 51, H = 700 };
+    static uint8_t img[W * H], zero[W * H];
+    memset(img, 0, sizeof img);
+    for (int x = 0; x < W; x++) {
+        int r1 = (x * 13 + 5) % (H - 10) + 4, r2 = (x * 29 + 300) % (H - 10) + 4;
+        int v2 = x % 3 == 0 ? 200 : 150; /* every third column: a tie */
+        for (int d = -3; d <= 3; d++) {
+            int a = 200 - 40 * (d < 0 ? -d : d), b = v2 - 40 * (d < 0 ? -d : d);
+            if (img[(r1 + d) * W + x] < a) img[(r1 + d) * W + x] = (uint8_t)a;
+            if (img[(r2 + d) * W + x] < b) img[(r2 + d) * W + x] = (uint8_t)b;
+        }
+        for (int y = 15 + x; y < H; y += 61) if (!img[y * W + x]) img[y * W + x] = 25; /* single-row runs */
+    }
+    for (int cp = 0; cp <= 1; cp++) {
+        racs_peak_config c = racs_peak_config_default();
+        c.axis = RACS_PEAK_COLS; c.count_peaks = cp; c.threshold = 22;
+        racs_peak *pk = make_cfg(c);
+        racs_peak_result rf[W], rg[W];
+        racs_peak_frame f = racs_peak_frame_make(img, W, H, W, 8);
+        ck_assert_int_eq(racs_peak_find(pk, &f, rf, W), W);
+        f.background = zero; f.bg_width = W; f.bg_height = H; f.bg_stride = W;
+        ck_assert_int_eq(racs_peak_find(pk, &f, rg, W), W);
+        int ties = 0;
+        for (int x = 0; x < W; x++) {
+            ck_assert_msg(fabsf(rf[x].pos - rg[x].pos) < 1e-3f, "x %d: %.4f %.4f", x, rf[x].pos, rg[x].pos);
+            ck_assert_uint_eq(rf[x].count, rg[x].count);
+            ck_assert_uint_eq(rf[x].flags, rg[x].flags);
+            int r1 = (x * 13 + 5) % (H - 10) + 4, r2 = (x * 29 + 300) % (H - 10) + 4;
+            if (x % 3 == 0) {
+                /* a tie: the earlier row wins */
+                ck_assert_msg(fabsf(rf[x].pos - (float)(r1 < r2 ? r1 : r2)) < 0.5f, "x %d", x);
+                ties++;
+            }
+            if (cp) ck_assert_uint_ge(rf[x].count, 3);
+        }
+        ck_assert_int_eq(ties, 17);
+        racs_peak_destroy(pk);
+    }
+}
+END_TEST
+
 START_TEST(test_background_roi_and_window)
 {
     /* a bright static structure (in both frames) beside a weaker laser stripe:
@@ -472,6 +520,7 @@ int main(void)
     tcase_add_test(tc, test_fixed_point_agrees_with_float);
     tcase_add_test(tc, test_rows_cols_8_16_bit_and_stride_agree);
     tcase_add_test(tc, test_fast_path_equals_generic_path);
+    tcase_add_test(tc, test_column_sweep_tall_frame_ties);
     tcase_add_test(tc, test_background_roi_and_window);
     tcase_add_test(tc, test_multi_peak_policy_and_flags);
     tcase_add_test(tc, test_saturated_stripe);

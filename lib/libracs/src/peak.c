@@ -9,9 +9,11 @@
  * Two paths give the same results (tested):
  *  - fast: 8-bit frames, no background, policy STRONGEST (or count_peaks 0).
  *    Rows: a vector max and memchr per row. Columns: one sweep over the frame
- *    in memory order keeps, per column, the running maximum, its first row
- *    and the run count (byte lanes); then only the few samples each detector
- *    needs around the maximum are read. SSE2 where the compiler targets it
+ *    keeps, per column, the running maximum, its first row and the run count
+ *    (byte lanes; 16-column strips over L1-sized blocks of rows, the state in
+ *    registers); then only the few samples each detector needs around the
+ *    maximum are read (COG straight from the image, integer sums when the
+ *    threshold is an integer). SSE2 where the compiler targets it
  *    (every x86-64), plain C otherwise (AVR, Cortex-M; RACS_PEAK_NO_SIMD
  *    forces it, see tests/c/test_peak_scalar.c).
  *  - generic: everything else (background, 16-bit, windows on columns,
@@ -609,6 +611,66 @@ static void rows_fast(racs_peak *pk, const view *v, const out_desc *o)
     }
 }
 
+#ifdef RACS_PEAK_SSE2
+/* The column sweep over 16 columns and n <= 256 rows starting at row y0,
+ * state in registers: the running maximum, the first row that reached it
+ * and (counting) the run count and the samples below threshold since the
+ * last one above, exactly as the plain-C loop in cols_fast keeps them, read
+ * from cm/ca/cs/cc at the start and written back at the end. Within the
+ * block the row of the maximum is kept in a byte per column: since rows only
+ * increase, "keep the old row or take this one" is a max (2 instructions
+ * instead of a 16-bit blend per half); the block's maximum then replaces
+ * the earlier rows' only where strictly greater, so the first row wins. */
+static void strip16_sse2(const uint8_t *src, size_t stride, int y0, int n, int counting, int t8, int g,
+                         uint8_t *cm, uint16_t *ca, uint8_t *cs, uint8_t *cc)
+{
+    const __m128i zero = _mm_setzero_si128(), one = _mm_set1_epi8(1);
+    const __m128i tv = _mm_set1_epi8((char)t8), gv = _mm_set1_epi8((char)g);
+    __m128i mx = zero, a8 = zero, yv = zero;
+    if (counting) {
+        __m128i sp = _mm_loadu_si128((const __m128i *)(const void *)cs);
+        __m128i cn = _mm_loadu_si128((const __m128i *)(const void *)cc);
+        for (int i = 0; i < n; i++, src += stride) {
+            __m128i px = _mm_loadu_si128((const __m128i *)(const void *)src);
+            __m128i mn = _mm_max_epu8(px, mx);
+            a8 = _mm_max_epu8(a8, _mm_andnot_si128(_mm_cmpeq_epi8(mn, mx), yv));
+            mx = mn;
+            __m128i ab = _mm_cmpeq_epi8(_mm_max_epu8(px, tv), px); /* px >= t8 */
+            __m128i nr = _mm_and_si128(ab, _mm_cmpeq_epi8(_mm_subs_epu8(gv, sp), zero)); /* since >= g */
+            cn = _mm_adds_epu8(cn, _mm_and_si128(nr, one));
+            sp = _mm_andnot_si128(ab, _mm_adds_epu8(sp, one));
+            yv = _mm_add_epi8(yv, one);
+        }
+        _mm_storeu_si128((__m128i *)(void *)cs, sp);
+        _mm_storeu_si128((__m128i *)(void *)cc, cn);
+    } else {
+        for (int i = 0; i < n; i++, src += stride) {
+            __m128i px = _mm_loadu_si128((const __m128i *)(const void *)src);
+            __m128i mn = _mm_max_epu8(px, mx);
+            a8 = _mm_max_epu8(a8, _mm_andnot_si128(_mm_cmpeq_epi8(mn, mx), yv));
+            mx = mn;
+            yv = _mm_add_epi8(yv, one);
+        }
+    }
+    __m128i gmx = _mm_loadu_si128((const __m128i *)(const void *)cm);
+    __m128i up = _mm_xor_si128(_mm_cmpeq_epi8(_mm_max_epu8(mx, gmx), gmx), _mm_set1_epi8((char)-1));
+    _mm_storeu_si128((__m128i *)(void *)cm, _mm_max_epu8(mx, gmx));
+    const __m128i base = _mm_set1_epi16((short)y0);
+    __m128i w0 = _mm_add_epi16(_mm_unpacklo_epi8(a8, zero), base);
+    __m128i w1 = _mm_add_epi16(_mm_unpackhi_epi8(a8, zero), base);
+    __m128i u0 = _mm_unpacklo_epi8(up, up), u1 = _mm_unpackhi_epi8(up, up);
+    __m128i g0 = _mm_loadu_si128((const __m128i *)(const void *)ca);
+    __m128i g1 = _mm_loadu_si128((const __m128i *)(const void *)(ca + 8));
+    _mm_storeu_si128((__m128i *)(void *)ca, _mm_or_si128(_mm_and_si128(u0, w0), _mm_andnot_si128(u0, g0)));
+    _mm_storeu_si128((__m128i *)(void *)(ca + 8), _mm_or_si128(_mm_and_si128(u1, w1), _mm_andnot_si128(u1, g1)));
+}
+
+/* Rows swept together per 16-column strip: a block of rows small enough to
+ * stay in L1 while all strips pass over it (16 rows of a 2048-px frame are
+ * 32 KB), so each cache line is fetched once as in a plain row-order sweep. */
+#define RACS_PEAK_SWEEP_ROWS 16
+#endif
+
 static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
 {
     const racs_peak_frame *f = v->f;
@@ -628,46 +690,33 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
         memset(cs, 255, (size_t)w);
         memset(cc, 0, (size_t)w);
     }
-    for (int y = 0; y < v->h; y++) {
-        const uint8_t *row = (const uint8_t *)f->data + (size_t)(v->y0 + y) * f->stride + v->x0;
-        int x = 0;
+    const uint8_t *roi = (const uint8_t *)f->data + (size_t)v->y0 * f->stride + v->x0;
+    int x0 = 0;
 #ifdef RACS_PEAK_SSE2
-        const __m128i yv = _mm_set1_epi16((short)y);
-        const __m128i tv = _mm_set1_epi8((char)t8), gv = _mm_set1_epi8((char)g);
-        const __m128i one = _mm_set1_epi8(1), zero = _mm_setzero_si128();
-        for (; x + 16 <= w; x += 16) {
-            __m128i px = _mm_loadu_si128((const __m128i *)(const void *)(row + x));
-            __m128i mo = _mm_loadu_si128((const __m128i *)(void *)(cm + x));
-            __m128i mn = _mm_max_epu8(px, mo);
-            __m128i keep = _mm_cmpeq_epi8(mn, mo); /* px <= old max: keep the old row */
-            _mm_storeu_si128((__m128i *)(void *)(cm + x), mn);
-            __m128i k0 = _mm_unpacklo_epi8(keep, keep), k1 = _mm_unpackhi_epi8(keep, keep);
-            __m128i a0 = _mm_loadu_si128((const __m128i *)(void *)(ca + x));
-            __m128i a1 = _mm_loadu_si128((const __m128i *)(void *)(ca + x + 8));
-            a0 = _mm_or_si128(_mm_and_si128(k0, a0), _mm_andnot_si128(k0, yv));
-            a1 = _mm_or_si128(_mm_and_si128(k1, a1), _mm_andnot_si128(k1, yv));
-            _mm_storeu_si128((__m128i *)(void *)(ca + x), a0);
-            _mm_storeu_si128((__m128i *)(void *)(ca + x + 8), a1);
-            if (counting) {
-                __m128i ab = _mm_cmpeq_epi8(_mm_max_epu8(px, tv), px); /* px >= t8 */
-                __m128i sp = _mm_loadu_si128((const __m128i *)(void *)(cs + x));
-                __m128i cn = _mm_loadu_si128((const __m128i *)(void *)(cc + x));
-                __m128i nr = _mm_and_si128(ab, _mm_cmpeq_epi8(_mm_subs_epu8(gv, sp), zero)); /* since >= g */
-                cn = _mm_adds_epu8(cn, _mm_and_si128(nr, one));
-                sp = _mm_andnot_si128(ab, _mm_adds_epu8(sp, one));
-                _mm_storeu_si128((__m128i *)(void *)(cs + x), sp);
-                _mm_storeu_si128((__m128i *)(void *)(cc + x), cn);
-            }
+    const int xs = w & ~15;
+    for (int y0 = 0; y0 < v->h && xs > 0; y0 += RACS_PEAK_SWEEP_ROWS) {
+        const int n = v->h - y0 < RACS_PEAK_SWEEP_ROWS ? v->h - y0 : RACS_PEAK_SWEEP_ROWS;
+        const uint8_t *rb = roi + (size_t)y0 * f->stride;
+        for (int x = 0; x < xs; x += 16) {
+            if (counting) strip16_sse2(rb + x, f->stride, y0, n, 1, t8, g, cm + x, ca + x, cs + x, cc + x);
+            else strip16_sse2(rb + x, f->stride, y0, n, 0, t8, g, cm + x, ca + x, cs + x, cc + x);
         }
+    }
+    x0 = xs;
 #endif
-        for (; x < w; x++) {
-            if (row[x] > cm[x]) { cm[x] = row[x]; ca[x] = (uint16_t)y; }
-            if (!counting) continue;
-            if (row[x] >= t8) {
-                if (cs[x] >= g && cc[x] < 255) cc[x]++;
-                cs[x] = 0;
-            } else if (cs[x] < 255) {
-                cs[x]++;
+    /* plain C: the columns right of the 16-lane strips (all of them without SSE2), row by row */
+    if (x0 < w) {
+        for (int y = 0; y < v->h; y++) {
+            const uint8_t *row = roi + (size_t)y * f->stride;
+            for (int x = x0; x < w; x++) {
+                if (row[x] > cm[x]) { cm[x] = row[x]; ca[x] = (uint16_t)y; }
+                if (!counting) continue;
+                if (row[x] >= t8) {
+                    if (cs[x] >= g && cc[x] < 255) cc[x]++;
+                    cs[x] = 0;
+                } else if (cs[x] < 255) {
+                    cs[x]++;
+                }
             }
         }
     }
