@@ -9,9 +9,11 @@
  * Two paths give the same results (tested):
  *  - fast: 8-bit frames, no background, policy STRONGEST (or count_peaks 0).
  *    Rows: a vector max and memchr per row. Columns: one sweep over the frame
- *    in memory order keeps, per column, the running maximum, its first row
- *    and the run count (byte lanes); then only the few samples each detector
- *    needs around the maximum are read. SSE2 where the compiler targets it
+ *    keeps, per column, the running maximum, its first row and the run count
+ *    (byte lanes; 16-column strips over L1-sized blocks of rows, the state in
+ *    registers); then only the few samples each detector needs around the
+ *    maximum are read (COG straight from the image, integer sums when the
+ *    threshold is an integer). SSE2 where the compiler targets it
  *    (every x86-64), plain C otherwise (AVR, Cortex-M; RACS_PEAK_NO_SIMD
  *    forces it, see tests/c/test_peak_scalar.c).
  *  - generic: everything else (background, 16-bit, windows on columns,
@@ -353,10 +355,116 @@ static void gather8(racs_peak *pk, const view *v, int p, int a, int b)
     for (int i = 0; i <= b - a; i++) out[i] = (float)src[(size_t)i * step];
 }
 
+/* Sample i (ROI coordinate along profile p) of an 8-bit frame. */
+static uint8_t px8(const view *v, int p, int i)
+{
+    const racs_peak_frame *f = v->f;
+    return ((const uint8_t *)f->data)[(size_t)(v->y0 + (v->cols ? i : p)) * f->stride
+                                      + (size_t)(v->x0 + (v->cols ? p : i))];
+}
+
+/* The threshold as an integer when it is one (then every CoG weight and
+ * partial sum of an 8-bit profile is an integer below 2^24, which float adds
+ * exactly: integer sums give the float sums bit for bit); 0 otherwise. */
+static int threshold_int(const racs_peak *pk, long *ti)
+{
+    float t = pk->cfg.threshold;
+    if (!(t >= -65535.0f && t <= 65535.0f) || (float)(long)t != t) return 0;
+    *ti = (long)t;
+    return 1;
+}
+
+/* COG (and SATURATION on an unclipped peak, which is COG) on an 8-bit
+ * profile read straight from the image: the arithmetic of racs_peak_refine_
+ * on the span refine_local would copy, in the same span coordinates and
+ * order, so the result is bit-identical (tests/c/test_peak_scalar.c), but
+ * the half-maximum run is walked once, nothing is copied and the sums are
+ * integer when the threshold is (no chain of dependent float adds). */
+static void refine_cog8(const racs_peak *pk, const view *v, int p, int a, int b, int m, racs_peak_result *r)
+{
+    const racs_peak_frame *f = v->f;
+    const uint8_t *base = (const uint8_t *)f->data + (size_t)(v->y0 + (v->cols ? 0 : p)) * f->stride
+                        + (size_t)(v->x0 + (v->cols ? p : 0));
+    const size_t step = v->cols ? f->stride : 1;
+#define PX(i) base[(size_t)(i) * step]
+    const int hw = pk->cfg.half_window, top = PX(m);
+    const float pkf = (float)top, t = pk->cfg.threshold;
+    r->peak = pkf;
+    if (pkf < 2.0f * t) r->flags |= RACS_PEAK_FLAG_LOW_CONTRAST;
+    if (pkf >= v->satlevel) r->flags |= RACS_PEAK_FLAG_SATURATED;
+    /* the half-maximum run, as in local_span and racs_peak_refine_ */
+    int lo = m - hw < a ? a : m - hw, hi = m + hw > b ? b : m + hw;
+    int l = m, rr = m;
+    while (l > lo && 2 * PX(l - 1) > top) l--;
+    while (rr < hi && 2 * PX(rr + 1) > top) rr++;
+    /* the span s..e that refine_local would copy (local_span, COG case) */
+    const int x = (rr - l + 2) / 2, rad = racs_peak_radius_(&pk->par);
+    int s = l - 1 - x, e = rr + 1 + x;
+    if (s < m - rad) s = m - rad;
+    if (e > m + rad) e = m + rad;
+    if (s < a) s = a;
+    if (e > b) e = b;
+    /* width: the interpolated half-level edges, in span coordinates */
+    const float half = 0.5f * pkf;
+    float xl, xr;
+    if (l > s && 2 * PX(l - 1) <= top) {
+        float v0 = (float)PX(l - 1), v1 = (float)PX(l);
+        xl = (float)(l - s - 1) + (half - v0) / (v1 - v0);
+    } else {
+        xl = (float)(l - s) - 0.5f;
+    }
+    if (rr < e && 2 * PX(rr + 1) <= top) {
+        float v0 = (float)PX(rr), v1 = (float)PX(rr + 1);
+        xr = (float)(rr - s) + (v0 - half) / (v0 - v1);
+    } else {
+        xr = (float)(rr - s) + 0.5f;
+    }
+    r->width = xr - xl;
+    /* the CoG window of racs_peak_refine_ */
+    int ew = (rr - l + 2) / 2;
+    if (ew > hw) ew = hw;
+    int ca = l - ew, cb = rr + ew;
+    if (ca < m - hw) ca = m - hw;
+    if (cb > m + hw) cb = m + hw;
+    if (ca < s) { ca = s; r->flags |= RACS_PEAK_FLAG_EDGE; }
+    if (cb > e) { cb = e; r->flags |= RACS_PEAK_FLAG_EDGE; }
+    float s0, s1;
+    long ti;
+    if (threshold_int(pk, &ti)) {
+        long i0 = 0, i1 = 0;
+        for (int i = ca; i <= cb; i++) {
+            long w = (long)PX(i) - ti;
+            w = w > 0 ? w : 0;
+            i0 += w;
+            i1 += (long)(i - m) * w;
+        }
+        s0 = (float)i0;
+        s1 = (float)i1;
+    } else {
+        s0 = 0.0f;
+        s1 = 0.0f;
+        for (int i = ca; i <= cb; i++) {
+            float w = (float)PX(i) - t;
+            w = w > 0.0f ? w : 0.0f;
+            s0 += w;
+            s1 += (float)(i - m) * w;
+        }
+    }
+#undef PX
+    float pos = (float)(m - s);
+    if (s0 > 0.0f) pos = (float)(m - s) + s1 / s0;
+    r->pos = pos + (float)((v->cols ? v->y0 : v->x0) + s);
+}
+
 /* Refines the 8-bit peak at m (ROI coordinate along p) copying only its span. */
 static void refine_local(racs_peak *pk, const view *v, int p, int a, int b, int m, racs_peak_result *r)
 {
     int s, e;
+    const int det = pk->cfg.detector;
+    if (det == RACS_PEAK_COG || (det == RACS_PEAK_SATURATION && !((float)px8(v, p, m) >= v->satlevel))) {
+        refine_cog8(pk, v, p, a, b, m, r);
+        return;
+    }
     local_span(pk, v, p, a, b, m, &s, &e);
     gather8(pk, v, p, s, e);
     racs_peak_refine_(&pk->par, pk->line, pk->line[m - s] >= v->satlevel, e - s + 1, m - s, r);
@@ -503,6 +611,66 @@ static void rows_fast(racs_peak *pk, const view *v, const out_desc *o)
     }
 }
 
+#ifdef RACS_PEAK_SSE2
+/* The column sweep over 16 columns and n <= 256 rows starting at row y0,
+ * state in registers: the running maximum, the first row that reached it
+ * and (counting) the run count and the samples below threshold since the
+ * last one above, exactly as the plain-C loop in cols_fast keeps them, read
+ * from cm/ca/cs/cc at the start and written back at the end. Within the
+ * block the row of the maximum is kept in a byte per column: since rows only
+ * increase, "keep the old row or take this one" is a max (2 instructions
+ * instead of a 16-bit blend per half); the block's maximum then replaces
+ * the earlier rows' only where strictly greater, so the first row wins. */
+static void strip16_sse2(const uint8_t *src, size_t stride, int y0, int n, int counting, int t8, int g,
+                         uint8_t *cm, uint16_t *ca, uint8_t *cs, uint8_t *cc)
+{
+    const __m128i zero = _mm_setzero_si128(), one = _mm_set1_epi8(1);
+    const __m128i tv = _mm_set1_epi8((char)t8), gv = _mm_set1_epi8((char)g);
+    __m128i mx = zero, a8 = zero, yv = zero;
+    if (counting) {
+        __m128i sp = _mm_loadu_si128((const __m128i *)(const void *)cs);
+        __m128i cn = _mm_loadu_si128((const __m128i *)(const void *)cc);
+        for (int i = 0; i < n; i++, src += stride) {
+            __m128i px = _mm_loadu_si128((const __m128i *)(const void *)src);
+            __m128i mn = _mm_max_epu8(px, mx);
+            a8 = _mm_max_epu8(a8, _mm_andnot_si128(_mm_cmpeq_epi8(mn, mx), yv));
+            mx = mn;
+            __m128i ab = _mm_cmpeq_epi8(_mm_max_epu8(px, tv), px); /* px >= t8 */
+            __m128i nr = _mm_and_si128(ab, _mm_cmpeq_epi8(_mm_subs_epu8(gv, sp), zero)); /* since >= g */
+            cn = _mm_adds_epu8(cn, _mm_and_si128(nr, one));
+            sp = _mm_andnot_si128(ab, _mm_adds_epu8(sp, one));
+            yv = _mm_add_epi8(yv, one);
+        }
+        _mm_storeu_si128((__m128i *)(void *)cs, sp);
+        _mm_storeu_si128((__m128i *)(void *)cc, cn);
+    } else {
+        for (int i = 0; i < n; i++, src += stride) {
+            __m128i px = _mm_loadu_si128((const __m128i *)(const void *)src);
+            __m128i mn = _mm_max_epu8(px, mx);
+            a8 = _mm_max_epu8(a8, _mm_andnot_si128(_mm_cmpeq_epi8(mn, mx), yv));
+            mx = mn;
+            yv = _mm_add_epi8(yv, one);
+        }
+    }
+    __m128i gmx = _mm_loadu_si128((const __m128i *)(const void *)cm);
+    __m128i up = _mm_xor_si128(_mm_cmpeq_epi8(_mm_max_epu8(mx, gmx), gmx), _mm_set1_epi8((char)-1));
+    _mm_storeu_si128((__m128i *)(void *)cm, _mm_max_epu8(mx, gmx));
+    const __m128i base = _mm_set1_epi16((short)y0);
+    __m128i w0 = _mm_add_epi16(_mm_unpacklo_epi8(a8, zero), base);
+    __m128i w1 = _mm_add_epi16(_mm_unpackhi_epi8(a8, zero), base);
+    __m128i u0 = _mm_unpacklo_epi8(up, up), u1 = _mm_unpackhi_epi8(up, up);
+    __m128i g0 = _mm_loadu_si128((const __m128i *)(const void *)ca);
+    __m128i g1 = _mm_loadu_si128((const __m128i *)(const void *)(ca + 8));
+    _mm_storeu_si128((__m128i *)(void *)ca, _mm_or_si128(_mm_and_si128(u0, w0), _mm_andnot_si128(u0, g0)));
+    _mm_storeu_si128((__m128i *)(void *)(ca + 8), _mm_or_si128(_mm_and_si128(u1, w1), _mm_andnot_si128(u1, g1)));
+}
+
+/* Rows swept together per 16-column strip: a block of rows small enough to
+ * stay in L1 while all strips pass over it (16 rows of a 2048-px frame are
+ * 32 KB), so each cache line is fetched once as in a plain row-order sweep. */
+#define RACS_PEAK_SWEEP_ROWS 16
+#endif
+
 static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
 {
     const racs_peak_frame *f = v->f;
@@ -522,46 +690,33 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
         memset(cs, 255, (size_t)w);
         memset(cc, 0, (size_t)w);
     }
-    for (int y = 0; y < v->h; y++) {
-        const uint8_t *row = (const uint8_t *)f->data + (size_t)(v->y0 + y) * f->stride + v->x0;
-        int x = 0;
+    const uint8_t *roi = (const uint8_t *)f->data + (size_t)v->y0 * f->stride + v->x0;
+    int x0 = 0;
 #ifdef RACS_PEAK_SSE2
-        const __m128i yv = _mm_set1_epi16((short)y);
-        const __m128i tv = _mm_set1_epi8((char)t8), gv = _mm_set1_epi8((char)g);
-        const __m128i one = _mm_set1_epi8(1), zero = _mm_setzero_si128();
-        for (; x + 16 <= w; x += 16) {
-            __m128i px = _mm_loadu_si128((const __m128i *)(const void *)(row + x));
-            __m128i mo = _mm_loadu_si128((const __m128i *)(void *)(cm + x));
-            __m128i mn = _mm_max_epu8(px, mo);
-            __m128i keep = _mm_cmpeq_epi8(mn, mo); /* px <= old max: keep the old row */
-            _mm_storeu_si128((__m128i *)(void *)(cm + x), mn);
-            __m128i k0 = _mm_unpacklo_epi8(keep, keep), k1 = _mm_unpackhi_epi8(keep, keep);
-            __m128i a0 = _mm_loadu_si128((const __m128i *)(void *)(ca + x));
-            __m128i a1 = _mm_loadu_si128((const __m128i *)(void *)(ca + x + 8));
-            a0 = _mm_or_si128(_mm_and_si128(k0, a0), _mm_andnot_si128(k0, yv));
-            a1 = _mm_or_si128(_mm_and_si128(k1, a1), _mm_andnot_si128(k1, yv));
-            _mm_storeu_si128((__m128i *)(void *)(ca + x), a0);
-            _mm_storeu_si128((__m128i *)(void *)(ca + x + 8), a1);
-            if (counting) {
-                __m128i ab = _mm_cmpeq_epi8(_mm_max_epu8(px, tv), px); /* px >= t8 */
-                __m128i sp = _mm_loadu_si128((const __m128i *)(void *)(cs + x));
-                __m128i cn = _mm_loadu_si128((const __m128i *)(void *)(cc + x));
-                __m128i nr = _mm_and_si128(ab, _mm_cmpeq_epi8(_mm_subs_epu8(gv, sp), zero)); /* since >= g */
-                cn = _mm_adds_epu8(cn, _mm_and_si128(nr, one));
-                sp = _mm_andnot_si128(ab, _mm_adds_epu8(sp, one));
-                _mm_storeu_si128((__m128i *)(void *)(cs + x), sp);
-                _mm_storeu_si128((__m128i *)(void *)(cc + x), cn);
-            }
+    const int xs = w & ~15;
+    for (int y0 = 0; y0 < v->h && xs > 0; y0 += RACS_PEAK_SWEEP_ROWS) {
+        const int n = v->h - y0 < RACS_PEAK_SWEEP_ROWS ? v->h - y0 : RACS_PEAK_SWEEP_ROWS;
+        const uint8_t *rb = roi + (size_t)y0 * f->stride;
+        for (int x = 0; x < xs; x += 16) {
+            if (counting) strip16_sse2(rb + x, f->stride, y0, n, 1, t8, g, cm + x, ca + x, cs + x, cc + x);
+            else strip16_sse2(rb + x, f->stride, y0, n, 0, t8, g, cm + x, ca + x, cs + x, cc + x);
         }
+    }
+    x0 = xs;
 #endif
-        for (; x < w; x++) {
-            if (row[x] > cm[x]) { cm[x] = row[x]; ca[x] = (uint16_t)y; }
-            if (!counting) continue;
-            if (row[x] >= t8) {
-                if (cs[x] >= g && cc[x] < 255) cc[x]++;
-                cs[x] = 0;
-            } else if (cs[x] < 255) {
-                cs[x]++;
+    /* plain C: the columns right of the 16-lane strips (all of them without SSE2), row by row */
+    if (x0 < w) {
+        for (int y = 0; y < v->h; y++) {
+            const uint8_t *row = roi + (size_t)y * f->stride;
+            for (int x = x0; x < w; x++) {
+                if (row[x] > cm[x]) { cm[x] = row[x]; ca[x] = (uint16_t)y; }
+                if (!counting) continue;
+                if (row[x] >= t8) {
+                    if (cs[x] >= g && cc[x] < 255) cc[x]++;
+                    cs[x] = 0;
+                } else if (cs[x] < 255) {
+                    cs[x]++;
+                }
             }
         }
     }
