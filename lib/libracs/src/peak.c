@@ -404,16 +404,18 @@ static void refine_cog8(const racs_peak *pk, const view *v, int p, int a, int b,
     if (e > m + rad) e = m + rad;
     if (s < a) s = a;
     if (e > b) e = b;
-    /* width: the interpolated half-level edges, in span coordinates */
+    /* width: the interpolated half-level edges, in span coordinates; a flank
+     * that does not fall (a peak of 0 at threshold 0) gets its edge half a
+     * pixel out, as in racs_peak_refine_, instead of a 0/0 interpolation */
     const float half = 0.5f * pkf;
     float xl, xr;
-    if (l > s && 2 * PX(l - 1) <= top) {
+    if (l > s && 2 * PX(l - 1) <= top && PX(l) > PX(l - 1)) {
         float v0 = (float)PX(l - 1), v1 = (float)PX(l);
         xl = (float)(l - s - 1) + (half - v0) / (v1 - v0);
     } else {
         xl = (float)(l - s) - 0.5f;
     }
-    if (rr < e && 2 * PX(rr + 1) <= top) {
+    if (rr < e && 2 * PX(rr + 1) <= top && PX(rr) > PX(rr + 1)) {
         float v0 = (float)PX(rr), v1 = (float)PX(rr + 1);
         xr = (float)(rr - s) + (v0 - half) / (v0 - v1);
     } else {
