@@ -1,0 +1,387 @@
+#!/usr/bin/env python3
+"""The robot controller of the simulated cell (issue 9, docs/demo.md).
+
+It starts racs-simcell (racsd's cell on the rendered virtual rig, the firmware
+under simavr), then charges the crucible by the procedure of thesis §1.2,
+talking to racsd over TCP with the §5.1 handshake (NGA, SGA, PACK, PLACE,
+BULK_DONE; docs/robot-protocol.md) exactly as a robot program would, and to
+its own arm (the virtual robot: GRASP, PUT, DISCARD, BULK) on the sim port:
+
+  1. a bed layer of small nuggets in bulk;
+  2. alternating rings of wall nuggets, placed one by one where the packer
+     says, and a bulk centre fill up to the ring's level, until the charge is
+     10 cm below the rim;
+  3. the crown, larger nuggets placed one by one;
+  a rejection sends the nugget to the bulk centre with a bulk fill (§5.1).
+
+At the end it writes the report (summary.json, report.md, PNG figures) into
+--out. Exit status 0 when the charge finished and every planned placement was
+executed.
+"""
+import argparse
+import json
+import math
+import os
+import socket
+import statistics
+import subprocess
+import sys
+import time
+
+
+class Line:
+    """One line-protocol TCP connection."""
+
+    def __init__(self, port, hello=False):
+        self.s = socket.create_connection(("127.0.0.1", port), timeout=60)
+        self.f = self.s.makefile("r")
+        self.hello = self.f.readline().strip() if hello else None
+
+    def send(self, line):
+        self.s.sendall((line + "\n").encode())
+
+    def read(self):
+        line = self.f.readline()
+        if not line:
+            raise RuntimeError("connection closed")
+        return line.strip()
+
+    def ask(self, line):
+        self.send(line)
+        return self.read()
+
+    def close(self):
+        try:
+            self.s.close()
+        except OSError:
+            pass
+
+
+def fields(line):
+    return dict(t.split("=", 1) for t in line.split()[1:] if "=" in t)
+
+
+class Cell:
+    """racsd's robot port and the virtual robot's sim port."""
+
+    def __init__(self, port, sim_port):
+        self.r = Line(port, hello=True)
+        if not self.r.hello.startswith("HELLO racsd"):
+            raise RuntimeError("not racsd: " + self.r.hello)
+        self.sim = Line(sim_port)
+        self.notices = []
+
+    def job(self, line):
+        """Sends a §5.1 request and waits for its final answer (DONE/FAIL/ERR/PLACEMENT)."""
+        self.r.send(line)
+        while True:
+            x = self.r.read()
+            verb = x.split()[0]
+            if verb == "NOTICE":
+                self.notices.append(x)
+                continue
+            if verb == "ACK":
+                continue
+            return x
+
+    def arm(self, line):
+        x = self.sim.ask(line)
+        if not x.startswith("OK"):
+            raise RuntimeError("sim port: %s -> %s" % (line, x))
+        return fields(x)
+
+    def drain_notice(self):
+        # A NOTICE BULKFILL follows its DONE PACK; read it before the next request.
+        self.r.s.settimeout(5)
+        try:
+            x = self.r.read()
+            self.notices.append(x)
+        finally:
+            self.r.s.settimeout(60)
+
+
+class Progress:
+    def __init__(self, total, quiet):
+        self.total, self.quiet, self.t0 = total, quiet, time.time()
+
+    def show(self, placed, rejected, phase, level, rim):
+        if self.quiet:
+            return
+        n = 30
+        k = min(n, int(n * placed / max(1, self.total)))
+        sys.stderr.write("\r[%s%s] %d/%d placed, %d rejected | %-8s level %5.1f / rim %5.1f mm | %5.0f s " % (
+            "#" * k, "." * (n - k), placed, self.total, rejected, phase, level, rim, time.time() - self.t0))
+        sys.stderr.flush()
+
+    def done(self):
+        if not self.quiet:
+            sys.stderr.write("\n")
+
+
+def charge(cell, a, log):
+    R = a.crucible * 25.4 / 2
+    lv = cell.arm("LEVEL")
+    rim = float(lv["rim"])
+    ring_n = a.ring or max(6, round(2 * math.pi * (R - 30) / 45))
+    bed_mm = 40 if a.crucible < 30 else 60
+    crown_start = rim - 100                      # §1.2: rings up to 10 cm below the rim
+    cycles, placements, puts = [], [], []
+    st = {"placed": 0, "rejected": 0, "bulk_fills": 0, "rings": 0, "crown": 0}
+    prog = Progress(a.nuggets, a.quiet)
+
+    def bulk_center(level):
+        r = cell.arm("BULK region=center level=%.1f" % level)
+        st["bulk_fills"] += 1
+        log.append({"event": "bulk_center", "level": level, "dropped": int(r["dropped"])})
+
+    r = cell.arm("BULK region=bed level=%.1f" % bed_mm)
+    log.append({"event": "bed", "level": bed_mm, "dropped": int(r["dropped"])})
+    phase = "ring"
+    sga_mode = "global"
+    in_ring = 0
+
+    def one(kind):
+        """One nugget cycle. Returns 'placed', 'rejected' or 'full'."""
+        nonlocal sga_mode
+        t0 = time.time()
+        g = cell.arm("GRASP kind=%s" % kind)
+        t_nga = time.time()
+        d = cell.job("NGA speed=%g" % a.speed)
+        if d.startswith("FAIL NGA"):             # scanned nothing usable: scan it once more
+            d = cell.job("NGA speed=%g" % a.speed)
+        if d.startswith("FAIL NGA"):             # still nothing: set it aside into the bulk
+            cell.arm("DISCARD")
+            st["rejected"] += 1
+            cycles.append({"nugget": int(g["id"]), "mass_g": float(g["mass_g"]), "kind": kind, "phase": phase,
+                           "result": "reject:nga", "scan_s": 0, "extraction_s": 0, "planning_s": 0,
+                           "cycle_s": time.time() - t0})
+            return "rejected"
+        if not d.startswith("DONE NGA"):
+            raise RuntimeError(d)
+        t_sga = time.time()
+        d = cell.job("SGA mode=%s" % sga_mode)
+        if not d.startswith("DONE SGA"):
+            raise RuntimeError(d)
+        sga_mode = "auto"
+        times = cell.arm("TIMES")
+        t_pack = time.time()
+        d = cell.job("PACK")
+        t_plan = time.time() - t_pack
+        if not d.startswith("DONE PACK"):
+            raise RuntimeError(d)
+        f = fields(d)
+        rec = {"nugget": int(g["id"]), "mass_g": float(g["mass_g"]), "kind": kind, "phase": phase,
+               "scan_s": float(times["nga_scan"]) + float(times["sga_scan"]),
+               "extraction_s": float(times["nga_extract"]) + float(times["sga_extract"]),
+               "planning_s": t_plan, "sga_frames": int(times["sga_frames"]), "nga_frames": int(times["nga_frames"])}
+        if f.get("result") == "reject":
+            rec["result"] = "reject:" + f.get("reason", "")
+            cell.arm("DISCARD")                  # the nugget goes to the bulk centre
+            st["rejected"] += 1
+            if f.get("bulk_fill") == "1":
+                cell.drain_notice()
+                bulk_center(float(cell.arm("LEVEL")["ring"]))
+                ok = cell.r.ask("BULK_DONE")
+                if not ok.startswith("OK BULK_DONE"):
+                    raise RuntimeError(ok)
+            rec["cycle_s"] = time.time() - t0
+            cycles.append(rec)
+            return "full" if f.get("reason") == "full" else "rejected"
+        p = cell.job("PLACE")
+        if not p.startswith("PLACEMENT"):
+            raise RuntimeError(p)
+        pf = fields(p)
+        placements.append(pf)
+        put = cell.arm("PUT x=%s y=%s z=%s rz=%s" % (pf["x_mm"], pf["y_mm"], pf["z_mm"], pf["rz_deg"]))
+        puts.append(put)
+        rec.update(result="placed", cycle=int(pf["cycle"]), fall_mm=float(put["fall_mm"]),
+                   slide_mm=float(put["slide_mm"]), stable=int(put["stable"]), cycle_s=time.time() - t0)
+        cycles.append(rec)
+        st["placed"] += 1
+        return "placed"
+
+    while st["placed"] < a.nuggets:
+        lv = cell.arm("LEVEL")
+        prog.show(st["placed"], st["rejected"], phase, float(lv["all"]), rim)
+        if phase == "ring":
+            if float(lv["ring"]) >= crown_start:
+                if in_ring:
+                    bulk_center(float(lv["ring"]))
+                phase, sga_mode = "crown", "global"
+                continue
+            res = one("wall")
+            if res == "full":
+                phase, sga_mode = "crown", "global"
+                continue
+            in_ring += res == "placed"
+            if in_ring >= ring_n:                # the ring is closed: bulk centre fill to its level
+                bulk_center(float(cell.arm("LEVEL")["ring"]))
+                st["rings"] += 1
+                in_ring, sga_mode = 0, "global"
+        else:
+            res = one("crown")
+            st["crown"] += res == "placed"
+            if res == "full" or st["crown"] >= a.crown:
+                break
+    if phase == "ring" and in_ring:
+        bulk_center(float(cell.arm("LEVEL")["ring"]))   # the last, partial ring gets its centre fill too
+    lv = cell.arm("LEVEL")
+    prog.show(st["placed"], st["rejected"], phase, float(lv["all"]), rim)
+    prog.done()
+    st["phase_reached"] = phase
+    return st, cycles, placements, puts
+
+
+def report(a, out, st, cycles, placements, puts, status_line, world_dir, run_dir, wall_s):
+    import numpy as np
+    W = json.load(open(os.path.join(world_dir, "world.json")))
+    n = W["n"]
+    top = np.fromfile(os.path.join(world_dir, "top.f32"), np.float32).reshape(n, n)
+    sec = np.fromfile(os.path.join(world_dir, "section.u8"), np.uint8).reshape(W["section_rows"], n)
+    slabs = np.array(W["slab_density"])
+    placed = [c for c in cycles if c["result"] == "placed"]
+    executed = len(puts)
+    recorded = sorted(d for d in os.listdir(os.path.join(run_dir, "cycles"))
+                      if os.path.exists(os.path.join(run_dir, "cycles", d, "placement.yml")))
+    baseline = 49.8 if a.crucible < 30 else 59.7
+    med = lambda k, xs: statistics.median([c[k] for c in xs]) if xs else 0.0
+    summary = {
+        "crucible_in": a.crucible,
+        "depth_mm": W["depth_mm"],
+        "density_pct": round(W["density_pct"], 2),
+        "human_baseline_pct": baseline,
+        "nuggets_placed": st["placed"],
+        "nuggets_rejected": st["rejected"],
+        "bulk_fills": st["bulk_fills"],
+        "rings_closed": st["rings"],
+        "crown_nuggets": st["crown"],
+        "phase_reached": st["phase_reached"],
+        "nuggets_in_crucible": W["nuggets"],
+        "charge_kg": round(W["mass_g"] / 1000, 2),
+        "mean_level_mm": round(W["mean_level_mm"], 1),
+        "planned_placements": len(placements),
+        "executed_placements": executed,
+        "racsd_placement_files": len(recorded),
+        "racsd_status": status_line,
+        "cycle_s_median": round(med("cycle_s", cycles), 3),
+        "scan_s_median": round(med("scan_s", cycles), 3),
+        "extraction_s_median": round(med("extraction_s", cycles), 3),
+        "planning_s_median": round(med("planning_s", cycles), 4),
+        "fall_mm_median": round(med("fall_mm", placed), 2),
+        "settled_stable_pct": round(100 * sum(c["stable"] for c in placed) / max(1, len(placed)), 1),
+        "wall_s": round(wall_s, 1),
+        "seed": a.seed,
+    }
+    json.dump(summary, open(os.path.join(out, "summary.json"), "w"), indent=1)
+    json.dump(cycles, open(os.path.join(out, "cycles.json"), "w"), indent=0)
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    R, x0, cell = W["radius_mm"], W["x0_mm"], W["cell_mm"]
+    ext = [x0, x0 + (n - 1) * cell, x0, x0 + (n - 1) * cell]
+    yy, xx = np.mgrid[0:n, 0:n]
+    inside = (x0 + xx * cell) ** 2 + (x0 + yy * cell) ** 2 <= R * R
+    figs = {}
+    fig, ax = plt.subplots(figsize=(5, 4.3))
+    im = ax.imshow(np.where(inside, top, np.nan), origin="lower", extent=ext, cmap="viridis")
+    ax.set_title('%g" crucible, top view: %.1f %% dense' % (a.crucible, W["density_pct"]))
+    ax.set_xlabel("x (mm)"); ax.set_ylabel("y (mm)")
+    fig.colorbar(im, ax=ax, label="height (mm)")
+    fig.tight_layout(); figs["top"] = os.path.join(out, "top_view.png"); fig.savefig(figs["top"], dpi=80); plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(6, 3.2))
+    ax.imshow(sec, origin="lower", extent=[ext[0], ext[1], 0, W["section_rows"] * 2], cmap="Greys", aspect="auto")
+    ax.axhline(W["depth_mm"], color="r", lw=1, label="rim")
+    ax.axvline(-R, color="k", lw=1); ax.axvline(R, color="k", lw=1)
+    ax.set_title("side section through y = 0 (black: silicon)")
+    ax.set_xlabel("x (mm)"); ax.set_ylabel("z (mm)"); ax.legend(loc="upper right")
+    fig.tight_layout(); figs["section"] = os.path.join(out, "side_section.png"); fig.savefig(figs["section"], dpi=80); plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(4.5, 3.6))
+    z = (np.arange(len(slabs)) + 0.5) * W["slab_mm"]
+    keep = z <= W["mean_level_mm"] + 60
+    ax.plot(100 * slabs[keep], z[keep], "-o", ms=2, label="simulated charge")
+    ax.axvline(baseline, color="r", ls="--", label="human %.1f %%" % baseline)
+    ax.axhline(W["mean_level_mm"], color="g", ls=":", label="mean level")
+    ax.set_xlabel("density in the 10 mm slab (%)"); ax.set_ylabel("height (mm)"); ax.legend(fontsize=7)
+    fig.tight_layout(); figs["density"] = os.path.join(out, "density_vs_height.png"); fig.savefig(figs["density"], dpi=80); plt.close(fig)
+
+    with open(os.path.join(out, "report.md"), "w") as f:
+        f.write('# Simulated charge, %g" crucible\n\n' % a.crucible)
+        f.write("| quantity | value |\n|---|---|\n")
+        for k, v in summary.items():
+            f.write("| %s | %s |\n" % (k, v))
+        f.write("\n![top view](top_view.png)\n![side section](side_section.png)\n![density](density_vs_height.png)\n")
+    return summary
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--simcell", required=True)
+    ap.add_argument("--fw-elf", required=True)
+    ap.add_argument("--fw-pty", required=True)
+    ap.add_argument("--out", default="demo-out")
+    ap.add_argument("--crucible", type=float, default=18)
+    ap.add_argument("--depth-mm", type=float, default=0, help="crucible depth (0: appendix E)")
+    ap.add_argument("--nuggets", type=int, default=1500, help="at most this many individually placed nuggets")
+    ap.add_argument("--ring", type=int, default=0, help="wall nuggets per ring (0: from the circumference)")
+    ap.add_argument("--crown", type=int, default=0, help="crown nuggets (0: 15 for 18\", 40 for 36\")")
+    ap.add_argument("--speed", type=float, default=200, help="NGA carry speed, mm/s (1 mm per frame at 200 fps)")
+    ap.add_argument("--fps", type=float, default=200)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--quiet", action="store_true")
+    a = ap.parse_args()
+    a.crown = a.crown or (15 if a.crucible < 30 else 40)
+    os.makedirs(a.out, exist_ok=True)
+    run_dir = os.path.join(a.out, "run")
+    if os.path.exists(run_dir):
+        import shutil
+        shutil.rmtree(run_dir)
+    cfg = os.path.join(a.out, "simcell.yml")
+    with open(cfg, "w") as f:
+        # The packer may build the crown up to 3" above the lip; the procedure itself
+        # switches from rings to the crown 10 cm below the rim (§1.2).
+        f.write("%YAML:1.0\n---\nrim_margin_mm: -76.0\n")
+    cmd = [a.simcell, "--fw-elf", a.fw_elf, "--fw-pty", a.fw_pty, "--crucible", str(a.crucible),
+           "--fps", str(a.fps), "--seed", str(a.seed), "-r", run_dir, "-c", cfg]
+    if a.depth_mm:
+        cmd += ["--depth-mm", str(a.depth_mm)]
+    err = open(os.path.join(a.out, "simcell.log"), "w")
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=err, text=True)
+    t0 = time.time()
+    try:
+        first = proc.stdout.readline()
+        if "listening" not in first:
+            raise RuntimeError("racs-simcell did not start (see %s/simcell.log)" % a.out)
+        info = fields(first.replace("racs-simcell listening", "X"))
+        if not a.quiet:
+            print("cell up: %s" % first.strip(), file=sys.stderr)
+        cell = Cell(int(info["port"]), int(info["sim_port"]))
+        log = []
+        st, cycles, placements, puts = charge(cell, a, log)
+        status = cell.r.ask("STATUS")
+        world_dir = os.path.join(a.out, "world")
+        cell.arm("DUMP dir=%s" % os.path.abspath(world_dir))
+        summary = report(a, a.out, st, cycles, placements, puts, status, world_dir, run_dir, time.time() - t0)
+        json.dump(log, open(os.path.join(a.out, "events.json"), "w"), indent=0)
+        cell.r.ask("QUIT")
+        cell.sim.ask("STOP")
+    finally:
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.terminate()
+            proc.wait(timeout=10)
+    ok = summary["planned_placements"] == summary["executed_placements"] == summary["racsd_placement_files"] == summary["nuggets_placed"]
+    print("density %.1f %% (human %.1f %%), %d placed, %d rejected, %d bulk fills, cycle %.2f s median "
+          "(scan %.2f, extraction %.3f, planning %.4f)" % (
+              summary["density_pct"], summary["human_baseline_pct"], summary["nuggets_placed"],
+              summary["nuggets_rejected"], summary["bulk_fills"], summary["cycle_s_median"],
+              summary["scan_s_median"], summary["extraction_s_median"], summary["planning_s_median"]))
+    print("report: %s" % os.path.abspath(os.path.join(a.out, "report.md")))
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
