@@ -1,12 +1,30 @@
 #!/usr/bin/env bash
-# make demo: run the most complete pipeline that exists on the built-in
-# simulated rig and say what it did. BUILD is the CMake build folder.
+# make demo: the simulated cell end to end (docs/demo.md). racs-simcell runs
+# racsd's cell on the rendered virtual rig with the scanner firmware under
+# simavr; scripts/robot_client.py is the robot controller that charges the
+# crucible by the §1.2 procedure and writes the report.
+#
+#   make demo                      short run: 18" crucible (shallow, 180 mm), 30 placed nuggets
+#   make demo FULL=1               the full 36" charge (appendix E factory geometry, through the crown)
+#   make demo DEMO_ARGS="..."      extra robot_client.py options (--seed 3, --nuggets 60, ...)
+# BUILD is the CMake build folder; RACS_DEMO_OUT (default demo-out) the report folder.
 set -eu
 build=${1:-build}
 out=${RACS_DEMO_OUT:-demo-out}
-mkdir -p "$out"
-if [ -x "$build/bin/racs-demo" ]; then
-  exec "$build/bin/racs-demo" --out "$out"
+root=$(cd "$(dirname "$0")/.." && pwd)
+py="$root/.venv/bin/python"
+simcell="$build/bin/racs-simcell"
+runner="$build/tests/host/fw_pty"
+elf="$build/tests/firmware/fw/racs-fw.elf"
+for f in "$simcell" "$runner" "$elf"; do
+  [ -x "$f" ] || [ -f "$f" ] || { echo "demo: $f is not built (run 'make' first)" >&2; exit 1; }
+done
+if [ "${FULL:-0}" = 1 ]; then
+  args=(--crucible 36 --out "$out")
+else
+  args=(--crucible 18 --depth-mm 180 --nuggets 30 --out "$out")
 fi
-echo "racs-demo is not built (see examples/pipeline); run 'make' first" >&2
-exit 1
+# shellcheck disable=SC2206
+extra=(${DEMO_ARGS:-})
+echo "== simulated cell: racs-simcell (racsd + rendered rig + firmware under simavr) driven by the robot client"
+"$py" "$root/scripts/robot_client.py" --simcell "$simcell" --fw-pty "$runner" --fw-elf "$elf" "${args[@]}" "${extra[@]}"
