@@ -176,11 +176,12 @@ def charge(cell, a, log):
                "planning_s": t_plan, "sga_frames": int(times["sga_frames"]), "nga_frames": int(times["nga_frames"])}
         if f.get("result") == "reject":
             rec["result"] = "reject:" + f.get("reason", "")
-            cell.arm("DISCARD")                  # the nugget goes to the bulk centre
+            cell.arm("DISCARD")                  # the nugget is poured into the bulk centre
             st["rejected"] += 1
             if f.get("bulk_fill") == "1":
+                # The rejected nugget is the bulk fill (§5.1): poured into the centre, then BULK_DONE.
                 cell.drain_notice()
-                bulk_center(float(cell.arm("LEVEL")["ring"]))
+                st["bulk_fills"] += 1
                 ok = cell.r.ask("BULK_DONE")
                 if not ok.startswith("OK BULK_DONE"):
                     raise RuntimeError(ok)

@@ -132,7 +132,7 @@ struct SimPort {
             if (!n) return "ERR DISCARD text=\"the gripper is empty\"";
             std::lock_guard<std::mutex> lk(rig.world_mutex());
             const double ang = double(n->id % 360) * M_PI / 180, rr = (R - cfg.pack_annulus_mm) * 0.5;
-            world.place(*n, 0, rr * std::cos(ang), rr * std::sin(ang), world.depth() + 200);
+            world.pour(*n, 0, rr * std::cos(ang), rr * std::sin(ang), R - cfg.pack_annulus_mm);
             return "OK DISCARD id=" + std::to_string(n->id);
         }
         if (verb == "BULK") {

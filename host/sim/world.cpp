@@ -320,24 +320,28 @@ int World::bulk_fill(Supply kind, double r_min, double r_max, double level, int 
         if (dropped % 20 == 0 && mean_level(r_min, r_max) >= level) break;
         const Nugget n = make_nugget(seed, (*next_id)++, kind);
         const double rr = std::sqrt(r.u(r_min * r_min, r_max * r_max)), th = r.u(0, 2 * kPi);
-        double x = rr * std::cos(th), y = rr * std::sin(th);
-        // Poured nuggets roll down any slope steeper than the angle of repose (~35 degrees):
-        // walk the drop point downhill in 12 mm steps while a neighbour lies 8 mm lower.
-        for (int it = 0; it < 40; it++) {
-            double best = height(x, y) - 8, bx = x, by = y;
-            for (int k = 0; k < 8; k++) {
-                const double nx = x + 12 * std::cos(k * kPi / 4), ny = y + 12 * std::sin(k * kPi / 4);
-                if (nx * nx + ny * ny > r_max * r_max) continue;
-                const double h = height(nx, ny);
-                if (h < best) best = h, bx = nx, by = ny;
-            }
-            if (bx == x && by == y) break;
-            x = bx, y = by;
-        }
-        place(n, r.u(0, 2 * kPi), x, y, depth_ + 200);
+        pour(n, r.u(0, 2 * kPi), rr * std::cos(th), rr * std::sin(th), r_max);
         dropped++;
     }
     return dropped;
+}
+
+PlaceResult World::pour(const Nugget &n, double yaw, double x, double y, double r_max)
+{
+    // Poured nuggets roll down any slope steeper than the angle of repose (~35 degrees):
+    // walk the drop point downhill in 12 mm steps while a neighbour lies 8 mm lower.
+    for (int it = 0; it < 40; it++) {
+        double best = height(x, y) - 8, bx = x, by = y;
+        for (int k = 0; k < 8; k++) {
+            const double nx = x + 12 * std::cos(k * kPi / 4), ny = y + 12 * std::sin(k * kPi / 4);
+            if (nx * nx + ny * ny > r_max * r_max) continue;
+            const double h = height(nx, ny);
+            if (h < best) best = h, bx = nx, by = ny;
+        }
+        if (bx == x && by == y) break;
+        x = bx, y = by;
+    }
+    return place(n, yaw, x, y, depth_ + 200);
 }
 
 std::vector<double> World::slab_density() const

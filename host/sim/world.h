@@ -55,6 +55,9 @@ public:
     // (and r >= r_min) until the mean level there reaches `level_mm` or `max`
     // nuggets were dropped. Returns how many were dropped.
     int bulk_fill(Supply kind, double r_min, double r_max, double level_mm, int max, uint64_t seed, uint64_t *next_id);
+    // Pours one nugget at (x, y): it rolls down slopes steeper than the angle of
+    // repose (staying within r_max), then settles as place() does.
+    PlaceResult pour(const Nugget &n, double yaw_rad, double x, double y, double r_max);
     double mean_level(double r_min, double r_max) const;
     double height(double x, double y) const;          // bilinear, walls outside R
     double radius() const { return R_; }
