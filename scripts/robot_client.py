@@ -331,6 +331,7 @@ def main():
     ap.add_argument("--speed", type=float, default=200, help="NGA carry speed, mm/s (1 mm per frame at 200 fps)")
     ap.add_argument("--fps", type=float, default=200)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--dh", type=float, default=25, help="the packer's stability parameter dh, mm")
     ap.add_argument("--quiet", action="store_true")
     a = ap.parse_args()
     a.crown = a.crown or (15 if a.crucible < 30 else 40)
@@ -343,7 +344,11 @@ def main():
     with open(cfg, "w") as f:
         # The packer may build the crown up to 3" above the lip; the procedure itself
         # switches from rings to the crown 10 cm below the rim (§1.2).
-        f.write("%YAML:1.0\n---\nrim_margin_mm: -76.0\n")
+        # dh: the thesis simulates its stability parameter as 2 mm on a virtual flat
+        # ground; over a real bulk bed the lowest 19 mm sector is a gap down to the
+        # floor between small nuggets, so a physical cell needs dh of about a bed
+        # nugget's size or every nugget is rejected (docs/demo.md).
+        f.write("%%YAML:1.0\n---\nrim_margin_mm: -76.0\npack_dh_mm: %.1f\n" % a.dh)
     cmd = [a.simcell, "--fw-elf", a.fw_elf, "--fw-pty", a.fw_pty, "--crucible", str(a.crucible),
            "--fps", str(a.fps), "--seed", str(a.seed), "-r", run_dir, "-c", cfg]
     if a.depth_mm:

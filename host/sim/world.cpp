@@ -328,17 +328,21 @@ int World::bulk_fill(Supply kind, double r_min, double r_max, double level, int 
 
 PlaceResult World::pour(const Nugget &n, double yaw, double x, double y, double r_max)
 {
-    // Poured nuggets roll down any slope steeper than the angle of repose (~35 degrees):
-    // walk the drop point downhill in 12 mm steps while a neighbour lies 8 mm lower.
-    for (int it = 0; it < 40; it++) {
-        double best = height(x, y) - 8, bx = x, by = y;
-        for (int k = 0; k < 8; k++) {
-            const double nx = x + 12 * std::cos(k * kPi / 4), ny = y + 12 * std::sin(k * kPi / 4);
-            if (nx * nx + ny * ny > r_max * r_max) continue;
-            const double h = height(nx, ny);
-            if (h < best) best = h, bx = nx, by = ny;
-        }
-        if (bx == x && by == y) break;
+    // Poured nuggets roll down any slope steeper than the angle of repose (35 degrees):
+    // move the drop point to the neighbour (12, 25 or 40 mm away) that lies most
+    // below that slope, until none does; piles become cones, not towers.
+    const double k_repose = 0.7;
+    for (int it = 0; it < 60; it++) {
+        const double h0 = height(x, y);
+        double best = 0, bx = x, by = y;
+        for (double d : {12.0, 25.0, 40.0})
+            for (int k = 0; k < 8; k++) {
+                const double nx = x + d * std::cos(k * kPi / 4), ny = y + d * std::sin(k * kPi / 4);
+                if (nx * nx + ny * ny > r_max * r_max) continue;
+                const double excess = h0 - height(nx, ny) - k_repose * d;
+                if (excess > best) best = excess, bx = nx, by = ny;
+            }
+        if (best <= 0) break;
         x = bx, y = by;
     }
     return place(n, yaw, x, y, depth_ + 200);
