@@ -267,8 +267,11 @@ PlaceResult World::place(const Nugget &n, double yaw, double x, double y, double
         // It tips towards the unsupported side: slide one cell that way and drop again.
         const double nx = px + cell_ * std::cos(gap_mid), ny = py + cell_ * std::sin(gap_mid);
         bool f2;
-        (void)settle_at(nx, ny, &f2);
-        if (!f2 && fits) { rest = settle_at(px, py, &fits); break; }   // leaning on the wall
+        const double r2 = settle_at(nx, ny, &f2);
+        // It slides only downhill: where one cell further is no lower (a flat face
+        // under it, or the wall), the real nugget tips onto 3 points in place,
+        // which the height-field model keeps as the resting height found here.
+        if ((!f2 && fits) || r2 >= rest - 0.05) { rest = settle_at(px, py, &fits); break; }
         px = nx, py = ny;
         res.slide_mm += cell_;
     }
