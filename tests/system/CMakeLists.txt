@@ -1,9 +1,25 @@
-# system: end to end: a small crucible charged through the whole simulated cell
-# (racs-simcell: racsd's cell, rendered rig, firmware under simavr) by the
-# robot client. Only in the normal build: fw_pty (simavr) is not built with
-# the sanitizers (tests/host does the same). The folder sorts after firmware/ and host/, whose
-# targets and properties it uses.
-if(NOT RACS_BUILD_HOST OR RACS_SANITIZE)
+# system: end to end. system.render (the renderer, the physics and racsd's
+# vision stages against ground truth) runs in both builds; system.charge (a
+# small crucible charged through the whole simulated cell: racs-simcell with
+# racsd's cell, rendered rig, firmware under simavr, driven by the robot
+# client) only in the normal build: fw_pty (simavr) is not built with the
+# sanitizers (tests/host does the same). The folder sorts after firmware/ and
+# host/, whose targets and properties it uses.
+if(NOT RACS_BUILD_HOST)
+  return()
+endif()
+
+file(GLOB _sim_src ${PROJECT_SOURCE_DIR}/host/sim/*.cpp)
+list(FILTER _sim_src EXCLUDE REGEX "main\\.cpp$")
+add_executable(system_test_render ${CMAKE_CURRENT_SOURCE_DIR}/test_render.cpp ${_sim_src})
+target_include_directories(system_test_render PRIVATE ${PROJECT_SOURCE_DIR}/host/sim ${PROJECT_SOURCE_DIR}/tests/host)
+target_link_libraries(system_test_render PRIVATE racs_host_cv)
+target_compile_options(system_test_render PRIVATE -Wall -Wextra -Wpedantic -Werror)
+add_test(NAME system.render COMMAND system_test_render)
+set_tests_properties(system.render PROPERTIES TIMEOUT 120
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/host/lsan.supp:print_suppressions=0")
+
+if(RACS_SANITIZE)
   return()
 endif()
 get_property(_fw_elf GLOBAL PROPERTY RACS_FW_ELF)
@@ -17,12 +33,3 @@ set_tests_properties(system.charge PROPERTIES
   ENVIRONMENT "RACS_SIMCELL=$<TARGET_FILE:racs-simcell>;RACS_FW_PTY=$<TARGET_FILE:fw_pty>;RACS_FW_ELF=${_fw_elf};RACS_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 240 RUN_SERIAL TRUE)
 
-# The renderer, the physics and racsd's vision stages against ground truth (no firmware).
-file(GLOB _sim_src ${PROJECT_SOURCE_DIR}/host/sim/*.cpp)
-list(FILTER _sim_src EXCLUDE REGEX "main\\.cpp$")
-add_executable(system_test_render ${CMAKE_CURRENT_SOURCE_DIR}/test_render.cpp ${_sim_src})
-target_include_directories(system_test_render PRIVATE ${PROJECT_SOURCE_DIR}/host/sim ${PROJECT_SOURCE_DIR}/tests/host)
-target_link_libraries(system_test_render PRIVATE racs_host_cv)
-target_compile_options(system_test_render PRIVATE -Wall -Wextra -Wpedantic -Werror)
-add_test(NAME system.render COMMAND system_test_render)
-set_tests_properties(system.render PROPERTIES TIMEOUT 120)
