@@ -108,7 +108,8 @@ class Progress:
         if self.quiet:
             return
         n = 30
-        k = min(n, int(n * placed / max(1, self.total)))
+        # the budget of placed nuggets or the fill level, whichever is further along
+        k = min(n, int(n * max(placed / max(1, self.total), level / max(1.0, rim))))
         sys.stderr.write("\r[%s%s] %d/%d placed, %d rejected | %-8s level %5.1f / rim %5.1f mm | %5.0f s " % (
             "#" * k, "." * (n - k), placed, self.total, rejected, phase, level, rim, time.time() - self.t0))
         sys.stderr.flush()
