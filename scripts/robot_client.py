@@ -354,6 +354,9 @@ def main():
            "--fps", str(a.fps), "--seed", str(a.seed), "-r", run_dir, "-c", cfg]
     if a.depth_mm:
         cmd += ["--depth-mm", str(a.depth_mm)]
+    # SIGTERM like Ctrl-C: the finally below stops racs-simcell (and with it the firmware).
+    import signal
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(1))
     err = open(os.path.join(a.out, "simcell.log"), "w")
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=err, text=True)
     t0 = time.time()
@@ -375,6 +378,8 @@ def main():
         cell.r.ask("QUIT")
         cell.sim.ask("STOP")
     finally:
+        if sys.exc_info()[0] is not None:
+            proc.terminate()
         try:
             proc.wait(timeout=10)
         except subprocess.TimeoutExpired:
