@@ -180,9 +180,15 @@ def charge(cell, a, log):
             cell.arm("DISCARD")                  # the nugget is poured into the bulk centre
             st["rejected"] += 1
             if f.get("bulk_fill") == "1":
-                # The rejected nugget is the bulk fill (§5.1): poured into the centre, then BULK_DONE.
+                # §5.1: nothing fits within dh of the lowest sector, which lies in the
+                # centre: the rejected nugget goes into a bulk centre fill up to the
+                # ring's level, then BULK_DONE.
                 cell.drain_notice()
-                st["bulk_fills"] += 1
+                lv = cell.arm("LEVEL")
+                if float(lv["center"]) < float(lv["ring"]):
+                    bulk_center(float(lv["ring"]))
+                else:
+                    st["bulk_fills"] += 1
                 ok = cell.r.ask("BULK_DONE")
                 if not ok.startswith("OK BULK_DONE"):
                     raise RuntimeError(ok)
