@@ -136,6 +136,7 @@ void racs_pack_destroy(racs_pack *pk)
     if (!pk) return;
     free(pk->given); free(pk->g); free(pk->inside); free(pk->walladj); free(pk->crown);
     for (int k = 1; k <= PK_LEVELS; k++) free(pk->mins[k]);
+    for (int k = 0; k <= PK_LEVELS; k++) free(pk->maxs[k]);
     free(pk->smax); free(pk->tmp); free(pk->orient); free(pk->order); free(pk->okey); free(pk->ib); free(pk->it); free(pk->im);
     free(pk->rb); free(pk->rt); free(pk->rm); free(pk->cells); free(pk->samples); free(pk->ang);
     free(pk->heap);
@@ -174,6 +175,10 @@ int racs_pack_create(const racs_pack_config *cfg, racs_pack **out)
     for (int k = 1; k <= PK_LEVELS; k++) {
         pk->mins[k] = (float *)malloc(wh * sizeof(float));
         ok = ok && pk->mins[k];
+    }
+    for (int k = 0; k <= PK_LEVELS; k++) {
+        pk->maxs[k] = (float *)malloc(wh * sizeof(float));
+        ok = ok && pk->maxs[k];
     }
     pk->smax = (float *)malloc(wh * sizeof(float));
     pk->tmp = (float *)malloc(wh * sizeof(float));

@@ -1,6 +1,8 @@
 /* pack_ground.c - maps derived from the ground, kept up to date
  * incrementally after each commit so a placement never rescans them:
  *   mins[k]: min of the ground over a 2^k x 2^k window (bounds of the search),
+ *   maxs[k]: max of the inside ground over the same window (the stability
+ *            pre-check: where no cell can reach the item, nothing touches),
  *   rowmax/smax: max over the sector window (the lowest sector of sec. 4.3.3). */
 #include "pack_internal.h"
 
@@ -11,23 +13,38 @@ void pk_ground_update(racs_pack *pk, int x0, int y0, int x1, int y1)
     const int W = pk->W, H = pk->H;
     x0 = clampi(x0, 0, W - 1); x1 = clampi(x1, 0, W - 1);
     y0 = clampi(y0, 0, H - 1); y1 = clampi(y1, 0, H - 1);
-    /* min pyramid */
+    /* maxs[0]: the ground inside, -PK_BIG outside */
+    for (int y = y0; y <= y1; y++)
+        for (int x = x0; x <= x1; x++) {
+            long i = (long)y * W + x;
+            pk->maxs[0][i] = pk->g[i] >= PK_BIG * 0.5f ? -PK_BIG : pk->g[i];
+        }
+    /* min and max pyramids */
     for (int k = 1; k <= PK_LEVELS; k++) {
         const int s = 1 << (k - 1);
-        const float *a = pk->mins[k - 1];
-        float *d = pk->mins[k];
+        const float *a = pk->mins[k - 1], *am = pk->maxs[k - 1];
+        float *d = pk->mins[k], *dm = pk->maxs[k];
         int ax0 = clampi(x0 - (1 << k) + 1, 0, W - 1);
         int ay0 = pk->is2d ? 0 : clampi(y0 - (1 << k) + 1, 0, H - 1);
         for (int y = ay0; y <= y1; y++) {
             for (int x = ax0; x <= x1; x++) {
                 long i = (long)y * W + x;
-                float v = a[i];
-                if (x + s < W && a[i + s] < v) v = a[i + s];
+                float v = a[i], u = am[i];
+                if (x + s < W) {
+                    if (a[i + s] < v) v = a[i + s];
+                    if (am[i + s] > u) u = am[i + s];
+                }
                 if (!pk->is2d && y + s < H) {
-                    if (a[i + (long)s * W] < v) v = a[i + (long)s * W];
-                    if (x + s < W && a[i + (long)s * W + s] < v) v = a[i + (long)s * W + s];
+                    const long j = i + (long)s * W;
+                    if (a[j] < v) v = a[j];
+                    if (am[j] > u) u = am[j];
+                    if (x + s < W) {
+                        if (a[j + s] < v) v = a[j + s];
+                        if (am[j + s] > u) u = am[j + s];
+                    }
                 }
                 d[i] = v;
+                dm[i] = u;
             }
         }
     }

@@ -15,6 +15,7 @@
 #include "pack_internal.h"
 
 #include <math.h>
+#include <string.h>
 
 typedef struct pk_best {
     int have;
@@ -26,6 +27,7 @@ typedef struct pk_best {
 typedef struct pk_tally {
     long evals;
     long fail[8];
+    long pruned; /* blocks dropped by the stability pre-check (reason unknown) */
 } pk_tally;
 
 static int key_less(int o, int y, int x, const pk_best *b)
@@ -200,6 +202,84 @@ static double block_lb(const racs_pack *pk, const pk_orient *o, int oi, int bx, 
     return z;
 }
 
+/* Upper bound of the inside ground over cells [x0,x1] x [y0,y1] (in the
+ * grid): the coarsest max-pyramid windows tiling it. */
+static float region_max(const racs_pack *pk, int x0, int y0, int x1, int y1)
+{
+    const float *M = pk->maxs[PK_LEVELS];
+    const int S = 1 << PK_LEVELS;
+    float v = -PK_BIG;
+    for (int y = y0; y <= y1; y += S)
+        for (int x = x0; x <= x1; x += S)
+            if (M[(long)y * pk->W + x] > v) v = M[(long)y * pk->W + x];
+    return v;
+}
+
+/* Stability pre-check of a block (positions [bx, bx+2^level) x [by, ...)
+ * whose z is at least zlb everywhere). At a position, the first contact f
+ * has g(f) - b_f = z >= zlb, so f is among the cells whose window's highest
+ * inside ground reaches zlb + b_f (box F); a cell i then touches only if
+ * its gap is at most tol + tan(settle) * (its distance to F's farthest
+ * corner), so only if its window's highest ground reaches zlb + b_i - that.
+ * When even all such cells together do not hold the centre of mass (fewer
+ * than 3 (2-D: 2), or an empty half-turn around it), no position of the
+ * block is stable: returns 1. The candidates are a superset of every
+ * position's contacts and fan_stable only gains from more contacts, so this
+ * never drops a stable position. Cells are sorted by bottom, so both scans
+ * stop at the first bottom too high for the region's highest ground. */
+static int block_unstable(const racs_pack *pk, const pk_orient *o, int bx, int by, int level, float zlb)
+{
+    const float margin = 1e-3f; /* float rounding of z, gaps and bounds (heights well under 1e5 mm) */
+    const int size = 1 << level;
+    const int nx = pk->W - o->w + 1, ny = pk->H - o->h + 1;
+    const int xe = bx + size - 1 < nx - 1 ? bx + size - 1 : nx - 1;
+    const int ye = pk->is2d ? by : (by + size - 1 < ny - 1 ? by + size - 1 : ny - 1);
+    const float top = region_max(pk, bx, by, xe + o->w - 1, ye + o->h - 1) - zlb + margin;
+    const float *m = pk->maxs[level] + (long)by * pk->W + bx;
+    const pk_cell *cl = pk->cells + o->cells;
+    const int n = o->n;
+    int fx0 = 1 << 30, fy0 = 1 << 30, fx1 = -1, fy1 = -1;
+    for (int i = 0; i < n && cl[i].b <= top; i++) {
+        if (m[cl[i].off] < zlb + cl[i].b - margin) continue;
+        if (cl[i].dx < fx0) fx0 = cl[i].dx;
+        if (cl[i].dx > fx1) fx1 = cl[i].dx;
+        if (cl[i].dy < fy0) fy0 = cl[i].dy;
+        if (cl[i].dy > fy1) fy1 = cl[i].dy;
+    }
+    if (fx1 < 0) return 1; /* nothing can touch first: only wall, no position fits */
+    const double slope = pk->settle_tan * pk->cfg.cell_mm, tol = pk->cfg.contact_tol_mm;
+    const double s2 = slope * slope;
+    const double reach_max = tol + slope * (o->w + o->h);
+    const float top2 = (float)(top + reach_max);
+    const int need = pk->is2d ? 2 : 3;
+    pk_fan fan = { { 0, 0, 0, 0, 0, 0, 0, 0 }, 0 };
+    int nc = 0;
+    unsigned words = 0;
+    for (int i = 0; i < n && cl[i].b <= top2; i++) {
+        /* how far the cell stays above its highest ground, beyond tol */
+        double d = (double)zlb + cl[i].b - m[cl[i].off] - tol - margin;
+        if (d > 0) {
+            if (s2 <= 0 || d > reach_max) continue;
+            double ex = cl[i].dx - fx0 > fx1 - cl[i].dx ? cl[i].dx - fx0 : fx1 - cl[i].dx;
+            double ey = cl[i].dy - fy0 > fy1 - cl[i].dy ? cl[i].dy - fy0 : fy1 - cl[i].dy;
+            if (d * d > s2 * (ex * ex + ey * ey)) continue;
+        }
+        nc++;
+        fan_add(&fan, cl[i].dx + 0.5 - o->com_x, cl[i].dy + 0.5 - o->com_y);
+        if (fan.over) return 0;
+        unsigned nw = 0;
+        for (int k = 0; k < 8; k++) nw |= (unsigned)(fan.bits[k] != 0) << k;
+        if (nw != words) {
+            words = nw;
+            /* no run of 3 empty 32-bin words: no empty half-turn (gaps <= 127 bins), stable */
+            unsigned z = ~words & 0xFFu;
+            unsigned r1 = ((z >> 1) | (z << 7)) & 0xFFu, r2 = ((z >> 2) | (z << 6)) & 0xFFu;
+            if (nc >= need && !(z & r1 & r2)) return 0;
+        }
+    }
+    return nc < need || !fan_stable(&fan);
+}
+
 /* Can some position of the block lie in the annulus? */
 static int block_in_space(const racs_pack *pk, const pk_orient *o, int bx, int by, int size)
 {
@@ -255,7 +335,8 @@ static int dominated(double lb, int oi, int by, int bx, const pk_best *best)
     return lb == best->cost && !key_less(oi, by, bx, best);
 }
 
-static void search_orientation(racs_pack *pk, const pk_cost_def *def, int oi, pk_best *best, pk_tally *t)
+static void search_orientation(racs_pack *pk, const pk_cost_def *def, int oi, pk_best *best, pk_tally *t,
+                               int precheck)
 {
     const pk_orient *o = &pk->orient[oi];
     const int nx = pk->W - o->w + 1, ny = pk->H - o->h + 1;
@@ -284,6 +365,10 @@ static void search_orientation(racs_pack *pk, const pk_cost_def *def, int oi, pk
         if (by_cost && dominated(b.lb + off, oi, b.y, b.x, best)) break;
         if (b.level == 0) {
             consider(pk, def, oi, b.x, b.y, best, t, by_cost);
+            continue;
+        }
+        if (precheck && block_unstable(pk, o, b.x, b.y, b.level, (float)b.lb)) {
+            t->pruned++;
             continue;
         }
         const int lv = b.level - 1, half = 1 << lv;
@@ -377,21 +462,30 @@ int pk_search(racs_pack *pk, racs_pack_result *res)
 {
     const pk_cost_def *def = pk_cost_get(pk->cfg.cost);
     pk_best best = { 0, 0, 0, 0, 0, { 0, 0, 0, 0, 0, 0, 0, 0, 0 } };
-    pk_tally t = { 0, { 0 } };
+    pk_tally t = { 0, { 0 }, 0 };
     int any_orient = 0;
     order_orientations(pk);
-    for (int k = 0; k < pk->n_orient; k++) {
-        const int oi = pk->order[k];
-        const pk_orient *o = &pk->orient[oi];
-        if (o->w > pk->W || o->h > pk->H || o->n == 0) continue;
-        any_orient = 1;
-        if (pk->cfg.exhaustive) {
-            for (int y = 0; y <= pk->H - o->h; y++)
-                for (int x = 0; x <= pk->W - o->w; x++)
-                    consider(pk, def, oi, x, y, &best, &t, pk->cfg.exhaustive == 1 && def->bound_is_height);
-        } else {
-            search_orientation(pk, def, oi, &best, &t);
+    /* the stability pre-check drops blocks without saying which rule their
+     * positions would have failed first: when nothing is found, search again
+     * without it, so the rejection reason is the one brute force gives */
+    for (int precheck = pk->cfg.require_stable != 0; precheck >= 0; precheck--) {
+        for (int k = 0; k < pk->n_orient; k++) {
+            const int oi = pk->order[k];
+            const pk_orient *o = &pk->orient[oi];
+            if (o->w > pk->W || o->h > pk->H || o->n == 0) continue;
+            any_orient = 1;
+            if (pk->cfg.exhaustive) {
+                for (int y = 0; y <= pk->H - o->h; y++)
+                    for (int x = 0; x <= pk->W - o->w; x++)
+                        consider(pk, def, oi, x, y, &best, &t, pk->cfg.exhaustive == 1 && def->bound_is_height);
+            } else {
+                search_orientation(pk, def, oi, &best, &t, precheck);
+            }
         }
+        if (best.have || t.pruned == 0 || pk->cfg.exhaustive) break;
+        long evals = t.evals;
+        memset(&t, 0, sizeof t);
+        t.evals = evals;
     }
     if (best.have && def->descend) descend(pk, &best, &t);
     racs_pack_result r;

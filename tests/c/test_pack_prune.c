@@ -1,0 +1,199 @@
+/* The fast search's stability pre-check (blocks whose cells cannot hold the
+ * item's centre of mass are dropped before any position in them is
+ * evaluated): it must pick exactly what brute force picks, report the same
+ * rejection reason, and actually prune on the case it exists for (an item
+ * no orientation makes stable on flat ground, over a mostly flat floor). */
+#include "racs_test.h"
+#include "racs/racs.h"
+
+#include <math.h>
+#include <string.h>
+
+#define N 48
+#define CAP 24
+
+/* Floor at 0 with a few boxes on it: flat almost everywhere, crevices at
+ * the boxes' feet where a pointed item can wedge. */
+static void boxed_floor(uint64_t *s, float *g, int boxes)
+{
+    for (int i = 0; i < N * N; i++) g[i] = 0.0f;
+    for (int k = 0; k < boxes; k++) {
+        int w = 3 + (int)(8 * racs_pack_sim_uniform(s)), h = 3 + (int)(8 * racs_pack_sim_uniform(s));
+        int x0 = 6 + (int)((N - 12 - w) * racs_pack_sim_uniform(s));
+        int y0 = 6 + (int)((N - 12 - h) * racs_pack_sim_uniform(s));
+        float z = (float)(4.0 + 16.0 * racs_pack_sim_uniform(s));
+        for (int y = y0; y < y0 + h; y++)
+            for (int x = x0; x < x0 + w; x++)
+                if (g[y * N + x] < z) g[y * N + x] = z;
+    }
+}
+
+/* An inverted pyramid with its tip off centre (faces steeper than the
+ * wrist's 30 deg tilt plus the settle angle): on flat ground it touches at
+ * the tip only, beside its centre of mass, in every orientation. */
+static void pyramid(uint64_t *s, float *b, float *t, uint8_t *m, int *w)
+{
+    int n = 8 + (int)(8 * racs_pack_sim_uniform(s));
+    double slope = 2.0 * (1.6 + racs_pack_sim_uniform(s)); /* mm per 2 mm cell: 58-74 deg */
+    double c = n / 3;
+    for (int y = 0; y < n; y++)
+        for (int x = 0; x < n; x++) {
+            double r = fabs(x - c) > fabs(y - c) ? fabs(x - c) : fabs(y - c);
+            b[y * n + x] = (float)(slope * r);
+            t[y * n + x] = (float)(slope * (n - c) + 4.0);
+            m[y * n + x] = 1;
+        }
+    *w = n;
+}
+
+static racs_pack_config config(double settle, int cost)
+{
+    racs_pack_config c = racs_pack_config_default();
+    c.width = N; c.height = N; c.cell_mm = 2.0; c.item_max = CAP; c.cost = (racs_pack_cost)cost;
+    c.dh_mm = cost == RACS_PACK_LOWEST ? 0 : 30; c.contact_tol_mm = 1.0; c.settle_deg = settle;
+    c.yaw_steps = 2; c.tilt_max_deg = 30; c.tilt_step_deg = 15; c.tilt_azimuths = 4;
+    return c;
+}
+
+/* Places `items` items (pyramids and nuggets in turn) with both searches on
+ * the same states; returns the fast and brute evaluation totals. */
+static void run(double settle, int cost, int boxes, int items, uint64_t seed, long *ev_fast, long *ev_brute)
+{
+    racs_pack_config c = config(settle, cost);
+    racs_pack *fast, *brute;
+    ck_assert_int_eq(racs_pack_create(&c, &fast), RACS_OK);
+    c.exhaustive = 2;
+    ck_assert_int_eq(racs_pack_create(&c, &brute), RACS_OK);
+    static float g[N * N];
+    static uint8_t mask[N * N];
+    uint64_t s = seed;
+    boxed_floor(&s, g, boxes);
+    racs_pack_mask_cylinder(96.0, 2.0, N, N, mask, N);
+    ck_assert_int_eq(racs_pack_set_container(fast, g, N, mask, N), RACS_OK);
+    ck_assert_int_eq(racs_pack_set_container(brute, g, N, mask, N), RACS_OK);
+    static float b[CAP * CAP], t[CAP * CAP];
+    static uint8_t m[CAP * CAP];
+    *ev_fast = *ev_brute = 0;
+    for (int k = 0; k < items; k++) {
+        int w, h;
+        double a;
+        if (k % 2 == 0) {
+            pyramid(&s, b, t, m, &w);
+            h = w;
+        } else {
+            ck_assert_int_eq(racs_pack_sim_nugget(&s, 2.0 * CAP - 4, 2.0, CAP, b, t, m, &w, &h, &a, NULL), RACS_OK);
+        }
+        racs_pack_result rf, rb;
+        int cf = racs_pack_place(fast, w, h, b, t, (size_t)w, m, (size_t)w, &rf);
+        int cb = racs_pack_place(brute, w, h, b, t, (size_t)w, m, (size_t)w, &rb);
+        *ev_fast += rf.evaluations;
+        *ev_brute += rb.evaluations;
+        ck_assert_int_eq(cf, cb);
+        if (cf == RACS_OK) {
+            ck_assert_int_eq(rf.orientation, rb.orientation);
+            ck_assert_int_eq(rf.cell_x, rb.cell_x);
+            ck_assert_int_eq(rf.cell_y, rb.cell_y);
+            ck_assert(rf.z_mm == rb.z_mm);
+            ck_assert(rf.cost == rb.cost);
+            ck_assert_int_eq(rf.contacts, rb.contacts);
+            ck_assert_int_eq(racs_pack_commit(fast), RACS_OK);
+            ck_assert_int_eq(racs_pack_commit(brute), RACS_OK);
+        } else {
+            ck_assert_int_eq(rf.reason, rb.reason);
+        }
+    }
+    static float gf[N * N], gb[N * N];
+    racs_pack_get_container(fast, gf, N);
+    racs_pack_get_container(brute, gb, N);
+    ck_assert_int_eq(memcmp(gf, gb, sizeof gf), 0);
+    racs_pack_destroy(fast);
+    racs_pack_destroy(brute);
+}
+
+/* Lowest fit with settling (contacts reached by tipping up to settle_deg
+ * count): the pre-check must allow for them. */
+START_TEST(test_precheck_equals_brute_settle)
+{
+    long f, b;
+    run(7.5, RACS_PACK_LOWEST, 4, 6, 100 + (uint64_t)_i, &f, &b);
+}
+END_TEST
+
+/* Without settling (touch = gap within the tolerance only). */
+START_TEST(test_precheck_equals_brute_no_settle)
+{
+    long f, b;
+    run(0.0, RACS_PACK_LOWEST, 5, 6, 200 + (uint64_t)_i, &f, &b);
+}
+END_TEST
+
+/* A cost without a height bound (every block not dropped is searched): the
+ * pre-check is the only pruning besides dh. */
+START_TEST(test_precheck_equals_brute_other_costs)
+{
+    long f, b;
+    run(5.0, RACS_PACK_LOWEST_AREA, 4, 4, 300 + (uint64_t)_i, &f, &b);
+    run(5.0, RACS_PACK_FIRST, 4, 4, 310 + (uint64_t)_i, &f, &b);
+}
+END_TEST
+
+/* The case the pre-check exists for: the first pyramid on a floor with one
+ * box wedges at the box's foot; the flat floor around is dropped block by
+ * block instead of position by position. */
+START_TEST(test_precheck_prunes_flat_floor)
+{
+    long f, b;
+    run(7.5, RACS_PACK_LOWEST, 1, 1, 400, &f, &b);
+    ck_assert_int_gt(b, 0);
+    ck_assert_int_lt(f * 20, b);
+}
+END_TEST
+
+/* On bare flat ground the pyramid is stable nowhere: rejected as unstable,
+ * and under a crown it cannot pass anywhere, rejected for the crown, as
+ * brute force says (the pre-check hides which rule a dropped block fails,
+ * so a rejection is searched again without it). */
+START_TEST(test_precheck_rejection_reason)
+{
+    for (int crown = 0; crown <= 1; crown++) {
+        racs_pack_config c = config(2.5, RACS_PACK_LOWEST);
+        if (crown) { c.crown_rim_mm = 5.0; c.crown_height_mm = 0.0; }
+        racs_pack *fast, *brute;
+        ck_assert_int_eq(racs_pack_create(&c, &fast), RACS_OK);
+        c.exhaustive = 2;
+        ck_assert_int_eq(racs_pack_create(&c, &brute), RACS_OK);
+        static float g[N * N];
+        static uint8_t mask[N * N];
+        for (int i = 0; i < N * N; i++) g[i] = 0.0f;
+        racs_pack_mask_cylinder(96.0, 2.0, N, N, mask, N);
+        ck_assert_int_eq(racs_pack_set_container(fast, g, N, mask, N), RACS_OK);
+        ck_assert_int_eq(racs_pack_set_container(brute, g, N, mask, N), RACS_OK);
+        static float b[CAP * CAP], t[CAP * CAP];
+        static uint8_t m[CAP * CAP];
+        uint64_t s = 500;
+        int w;
+        pyramid(&s, b, t, m, &w);
+        racs_pack_result rf, rb;
+        ck_assert_int_eq(racs_pack_place(fast, w, w, b, t, (size_t)w, m, (size_t)w, &rf), RACS_ENOTFOUND);
+        ck_assert_int_eq(racs_pack_place(brute, w, w, b, t, (size_t)w, m, (size_t)w, &rb), RACS_ENOTFOUND);
+        ck_assert_int_eq(rb.reason, crown ? RACS_PACK_REJECT_CROWN : RACS_PACK_REJECT_UNSTABLE);
+        ck_assert_int_eq(rf.reason, rb.reason);
+        racs_pack_destroy(fast);
+        racs_pack_destroy(brute);
+    }
+}
+END_TEST
+
+int main(void)
+{
+    Suite *s = suite_create("pack_prune");
+    TCase *tc = tcase_create("core");
+    tcase_set_timeout(tc, 120);
+    tcase_add_loop_test(tc, test_precheck_equals_brute_settle, 0, 4);
+    tcase_add_loop_test(tc, test_precheck_equals_brute_no_settle, 0, 3);
+    tcase_add_loop_test(tc, test_precheck_equals_brute_other_costs, 0, 2);
+    tcase_add_test(tc, test_precheck_prunes_flat_floor);
+    tcase_add_test(tc, test_precheck_rejection_reason);
+    suite_add_tcase(s, tc);
+    return racs_test_run(s);
+}
