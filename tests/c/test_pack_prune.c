@@ -139,13 +139,14 @@ END_TEST
 
 /* The case the pre-check exists for: the first pyramid on a floor with one
  * box wedges at the box's foot; the flat floor around is dropped block by
- * block instead of position by position. */
+ * block instead of position by position (evaluations, not time: fixed). */
 START_TEST(test_precheck_prunes_flat_floor)
 {
     long f, b;
     run(7.5, RACS_PACK_LOWEST, 1, 1, 400, &f, &b);
     ck_assert_int_gt(b, 0);
-    ck_assert_int_lt(f * 20, b);
+    /* 10 against 18058 (without the pre-check: 199) */
+    ck_assert_int_lt(f * 200, b);
 }
 END_TEST
 
