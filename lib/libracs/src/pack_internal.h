@@ -20,6 +20,7 @@ typedef struct pk_orient {
     float tmax;               /* highest top */
     double com_x, com_y, com_z; /* approximate centre of mass (cells, cells, mm) */
     int ns_coarse, ns_fine;   /* bound samples (prefixes of the sample pool) */
+    int flat_stable;          /* stable standing on flat ground (set by the search) */
 } pk_orient;
 
 /* One footprint cell of a rendered orientation. */

@@ -245,6 +245,7 @@ static int block_unstable(const racs_pack *pk, const pk_orient *o, int bx, int b
         if (cl[i].dx > fx1) fx1 = cl[i].dx;
         if (cl[i].dy < fy0) fy0 = cl[i].dy;
         if (cl[i].dy > fy1) fy1 = cl[i].dy;
+        if (fx0 == 0 && fy0 == 0 && fx1 == o->w - 1 && fy1 == o->h - 1) break; /* F is the whole box */
     }
     if (fx1 < 0) return 1; /* nothing can touch first: only wall, no position fits */
     const double slope = pk->settle_tan * pk->cfg.cell_mm, tol = pk->cfg.contact_tol_mm;
@@ -344,7 +345,7 @@ static void search_orientation(racs_pack *pk, const pk_cost_def *def, int oi, pk
     const double off = by_cost ? def->bound_offset(o) : 0.0;
     const double dh = pk->cfg.dh_mm;
     const int K = PK_LEVELS;
-    long hn = 0;
+    long hn = 0, checks = 0, drops = 0, skips = 0;
     const int step = 1 << K;
     const int ystep = pk->is2d ? 1 : step;
     for (int by = 0; by < ny; by += ystep) {
@@ -367,9 +368,17 @@ static void search_orientation(racs_pack *pk, const pk_cost_def *def, int oi, pk
             consider(pk, def, oi, b.x, b.y, best, t, by_cost);
             continue;
         }
-        if (precheck && block_unstable(pk, o, b.x, b.y, b.level, (float)b.lb)) {
-            t->pruned++;
-            continue;
+        /* the pre-check costs a footprint scan: used for orientations that
+         * need support beyond flat ground, on every block while it keeps
+         * paying (up to 4 failures per drop), else on every 16th (on rough
+         * ground it rarely drops a block; skipping it is exact) */
+        if (precheck && !o->flat_stable && (checks < 8 + 4 * drops || (++skips & 15) == 0)) {
+            checks++;
+            if (block_unstable(pk, o, b.x, b.y, b.level, (float)b.lb)) {
+                drops++;
+                t->pruned++;
+                continue;
+            }
         }
         const int lv = b.level - 1, half = 1 << lv;
         const int yhalf = pk->is2d ? 1 : 2;
@@ -447,8 +456,9 @@ static int flat_stable(racs_pack *pk, const pk_orient *o)
 static void order_orientations(racs_pack *pk)
 {
     for (int i = 0; i < pk->n_orient; i++) {
-        const pk_orient *o = &pk->orient[i];
-        pk->okey[i] = (o->n > 0 && flat_stable(pk, o) ? 0.0 : 1e12) + o->com_z - o->bmin;
+        pk_orient *o = &pk->orient[i];
+        o->flat_stable = o->n > 0 && flat_stable(pk, o);
+        pk->okey[i] = (o->flat_stable ? 0.0 : 1e12) + o->com_z - o->bmin;
         pk->order[i] = i;
     }
     for (int i = 1; i < pk->n_orient; i++) { /* insertion sort: few orientations */
