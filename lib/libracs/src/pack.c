@@ -138,7 +138,7 @@ void racs_pack_destroy(racs_pack *pk)
     for (int k = 1; k <= PK_LEVELS; k++) free(pk->mins[k]);
     for (int k = 0; k <= PK_LEVELS; k++) free(pk->maxs[k]);
     free(pk->smax); free(pk->tmp); free(pk->orient); free(pk->order); free(pk->okey); free(pk->ib); free(pk->it); free(pk->im);
-    free(pk->rb); free(pk->rt); free(pk->rm); free(pk->cells); free(pk->samples); free(pk->ang);
+    free(pk->rb); free(pk->rt); free(pk->rm); free(pk->cells); free(pk->samples); free(pk->sort_tmp);
     free(pk->heap);
     free(pk);
 }
@@ -194,12 +194,12 @@ int racs_pack_create(const racs_pack_config *cfg, racs_pack **out)
     pk->pool_cap = (long)rr * pk->n_orient;
     pk->cells = (pk_cell *)malloc((size_t)pk->pool_cap * sizeof(pk_cell));
     pk->samples = (int32_t *)malloc((size_t)pk->n_orient * (PK_SAMPLE_COARSE + PK_SAMPLE_FINE) * sizeof(int32_t));
-    pk->ang = (float *)malloc(rr * sizeof(float));
+    pk->sort_tmp = (pk_cell *)malloc(rr * sizeof(pk_cell));
     long top = ((long)pk->W / (1 << PK_LEVELS) + 1) * (pk->is2d ? 1 : (long)pk->H / (1 << PK_LEVELS) + 1);
     pk->heap_cap = top + 4L * 65536;
     pk->heap = (pk_block *)malloc((size_t)pk->heap_cap * sizeof(pk_block));
     ok = ok && pk->smax && pk->tmp && pk->ib && pk->it && pk->im && pk->rb && pk->rt && pk->rm && pk->cells &&
-         pk->samples && pk->ang && pk->heap;
+         pk->samples && pk->sort_tmp && pk->heap;
     if (!ok) { racs_pack_destroy(pk); return RACS_ENOMEM; }
     pk_orient_build_set(pk);
     *out = pk;

@@ -74,7 +74,7 @@ struct racs_pack {
     long pool_cap;      /* cells in all orientations together */
     pk_cell *cells;     /* every orientation's footprint cells, sorted by bottom */
     int32_t *samples;   /* per orientation: PK_SAMPLE_COARSE then PK_SAMPLE_FINE cell indices */
-    float *ang;         /* stability: contact angles */
+    pk_cell *sort_tmp;  /* R x R cells: the radix sort's other buffer */
     /* search */
     pk_block *heap;
     long heap_cap;

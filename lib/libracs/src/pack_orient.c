@@ -78,31 +78,37 @@ static void rotation(const pk_orient *o, double m[9])
             m[i * 3 + j] = t[i * 3 + 0] * z[0 * 3 + j] + t[i * 3 + 1] * z[1 * 3 + j] + t[i * 3 + 2] * z[2 * 3 + j];
 }
 
-static int cell_less(const pk_cell *p, const pk_cell *q)
+/* floor() for values well inside the int range (no library call) */
+static int floor_int(double v)
 {
-    return p->b < q->b || (p->b == q->b && p->off < q->off);
+    int k = (int)v;
+    return k > v ? k - 1 : k;
 }
 
-static void sift(pk_cell *a, int root, int end)
+/* Monotone unsigned key of a float (-0 and +0 equal, as float comparison has them). */
+static uint32_t float_key(float f)
 {
-    for (;;) {
-        int ch = 2 * root + 1;
-        if (ch >= end) return;
-        if (ch + 1 < end && cell_less(&a[ch], &a[ch + 1])) ch++;
-        if (!cell_less(&a[root], &a[ch])) return;
-        pk_cell t = a[root]; a[root] = a[ch]; a[ch] = t;
-        root = ch;
-    }
+    union { float f; uint32_t u; } v;
+    v.f = f == 0.0f ? 0.0f : f;
+    return (v.u & 0x80000000u) ? ~v.u : v.u | 0x80000000u;
 }
 
-/* In-place heapsort by (bottom, offset): no allocation (qsort may allocate). */
-static void sort_cells(pk_cell *a, int n)
+/* Stable LSD radix sort by bottom, 8 bits a pass, through tmp (n cells; no
+ * allocation). The cells arrive in raster order, so ties stay ordered by
+ * offset: the order (bottom, offset) the search relies on. */
+static void sort_cells(pk_cell *a, pk_cell *tmp, int n)
 {
-    for (int i = n / 2 - 1; i >= 0; i--) sift(a, i, n);
-    for (int end = n - 1; end > 0; end--) {
-        pk_cell t = a[0]; a[0] = a[end]; a[end] = t;
-        sift(a, 0, end);
+    pk_cell *src = a, *dst = tmp;
+    for (int shift = 0; shift < 32; shift += 8) {
+        int count[257] = { 0 };
+        for (int i = 0; i < n; i++) count[((float_key(src[i].b) >> shift) & 0xFFu) + 1]++;
+        if (count[((float_key(src[0].b) >> shift) & 0xFFu) + 1] == n) continue; /* one bucket: nothing moves */
+        for (int k = 0; k < 256; k++) count[k + 1] += count[k];
+        for (int i = 0; i < n; i++) dst[count[(float_key(src[i].b) >> shift) & 0xFFu]++] = src[i];
+        pk_cell *t = src; src = dst; dst = t;
     }
+    if (src != a)
+        for (int i = 0; i < n; i++) a[i] = src[i];
 }
 
 static int is_edge(const racs_pack *pk, int i, int j)
@@ -150,13 +156,15 @@ int pk_orient_render(racs_pack *pk, int oi, long pool_at)
                 for (int sx = 0; sx < sub; sx++) {
                     double u = (i + (sx + 0.5) / sub - 0.5 * w) * cell;
                     double v = pk->is2d ? 0.0 : (j + (sy + 0.5) / suby - 0.5 * h) * cell;
+                    /* the (u, v) parts once per sub-sample (same evaluation order, same result) */
+                    const double xuv = m[0] * u + m[1] * v, yuv = m[3] * u + m[4] * v, zuv = m[6] * u + m[7] * v;
                     for (int q = 0; q < nz; q++) {
                         double zz = q == 0 ? b : q == 1 ? t : b + (t - b) * (q - 1) / (nz - 1);
-                        double x = m[0] * u + m[1] * v + m[2] * zz;
-                        double y = m[3] * u + m[4] * v + m[5] * zz;
-                        double z = m[6] * u + m[7] * v + m[8] * zz + zc;
-                        int ix = (int)floor(x / cell + 0.5 * w) + Px;
-                        int iy = pk->is2d ? 0 : (int)floor(y / cell + 0.5 * h) + Py;
+                        double x = xuv + m[2] * zz;
+                        double y = yuv + m[5] * zz;
+                        double z = zuv + m[8] * zz + zc;
+                        int ix = floor_int(x / cell + 0.5 * w) + Px;
+                        int iy = pk->is2d ? 0 : floor_int(y / cell + 0.5 * h) + Py;
                         if (ix < 0 || ix >= R || iy < 0 || iy >= Ry) { overflow = 1; continue; }
                         long k = (long)iy * R + ix;
                         pk->rm[k] = 1;
@@ -208,7 +216,7 @@ int pk_orient_render(racs_pack *pk, int oi, long pool_at)
             sz += wt * 0.5 * ((double)c->b + (double)c->t);
         }
     }
-    sort_cells(cl, n);
+    if (n > 0) sort_cells(cl, pk->sort_tmp, n);
     o->n = n;
     o->cells = pool_at;
     o->bmin = bmin;
