@@ -202,6 +202,35 @@ static double block_lb(const racs_pack *pk, const pk_orient *o, int oi, int bx, 
     return z;
 }
 
+/* block_lb of the 4 x 4 blocks of level `level` (>= 3: coarse samples)
+ * from (bx, by), in one pass over the samples (same values as block_lb;
+ * blocks past the grid edge read clipped windows and are skipped later). */
+static void block_lb_grid(const racs_pack *pk, const pk_orient *o, int oi, int bx, int by, int level,
+                          float out[16])
+{
+    const int W = pk->W, H = pk->H, step = 1 << level;
+    const float *m = pk->mins[level];
+    const pk_cell *cl = pk->cells + o->cells;
+    const int32_t *smp = pk->samples + (long)oi * (PK_SAMPLE_COARSE + PK_SAMPLE_FINE);
+    int nxs = 0, nys = 0;
+    while (nxs < 4 && bx + nxs * step < W) nxs++;
+    while (nys < 4 && by + nys * step < H) nys++;
+    for (int k = 0; k < 16; k++) out[k] = -PK_BIG;
+    for (int s = 0; s < o->ns_coarse; s++) {
+        const pk_cell *c = &cl[smp[s]];
+        for (int cy = 0; cy < nys; cy++) {
+            const int y = by + cy * step + c->dy;
+            if (y >= H) break;
+            const float *row = m + (long)y * W + bx + c->dx;
+            for (int cx = 0; cx < nxs; cx++) {
+                if (bx + cx * step + c->dx >= W) break;
+                float v = row[cx * step] - c->b;
+                if (v > out[cy * 4 + cx]) out[cy * 4 + cx] = v;
+            }
+        }
+    }
+}
+
 /* Upper bound of the inside ground over cells [x0,x1] x [y0,y1] (in the
  * grid): the coarsest max-pyramid windows tiling it. */
 static float region_max(const racs_pack *pk, int x0, int y0, int x1, int y1)
@@ -380,15 +409,21 @@ static void search_orientation(racs_pack *pk, const pk_cost_def *def, int oi, pk
                 continue;
             }
         }
-        const int lv = b.level - 1, half = 1 << lv;
-        const int yhalf = pk->is2d ? 1 : 2;
+        /* 3-D top blocks split straight into 4 x 4 blocks two levels down:
+         * on rough ground the intermediate level's bound rarely prunes, and
+         * the 16 bounds share one pass over the samples */
+        const int lv = (b.level == K && K >= 5 && !pk->is2d) ? K - 2 : b.level - 1, half = 1 << lv;
+        const int nsplit = 1 << (b.level - lv);
+        const int yhalf = pk->is2d ? 1 : nsplit;
+        float lbs[16];
+        if (nsplit == 4) block_lb_grid(pk, o, oi, b.x, b.y, lv, lbs);
         for (int cy = 0; cy < yhalf; cy++) {
-            for (int cx = 0; cx < 2; cx++) {
+            for (int cx = 0; cx < nsplit; cx++) {
                 int x = b.x + cx * half, y = b.y + cy * half;
                 if (x >= nx || y >= ny) continue;
                 if (!block_in_space(pk, o, x, y, half)) continue;
                 pk_block c = { 0, x, y, lv };
-                c.lb = block_lb(pk, o, oi, x, y, lv);
+                c.lb = nsplit == 4 ? lbs[cy * 4 + cx] : block_lb(pk, o, oi, x, y, lv);
                 if (c.lb >= PK_BIG * 0.5f) { t->fail[RACS_PACK_REJECT_NOFIT]++; continue; }
                 if (dh > 0 && c.lb + o->bmin - pk->sector_low > dh) { t->fail[RACS_PACK_REJECT_DH]++; continue; }
                 if (by_cost && dominated(c.lb + off, oi, y, x, best)) continue;
