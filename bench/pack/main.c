@@ -10,6 +10,7 @@
  *     wrist orientations, beside the brute-force search on the same states
  *     (which also checks both pick the same placement).
  * QUICK=1: one seed, fewer rows, shallower fills. */
+#define _POSIX_C_SOURCE 200809L /* clock_gettime */
 #include "bench.h"
 #include "racs/racs.h"
 
@@ -17,6 +18,16 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
+
+/* CPU time of this thread: the machine is shared, so per-placement times
+ * are measured in CPU time (wall clock swings with the other jobs). */
+static double cpu_now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
 
 static int cmp_d(const void *a, const void *b)
 {
@@ -86,9 +97,12 @@ static void run_2d(racs_bench *b, const char *shape_name, int shape, const row *
     }
 }
 
-/* 3-D fill; with brute > 0, also times the brute-force search on the first
- * `brute` placements' states and counts disagreements. */
-static void run_3d(racs_bench *b, int inches, double cell, int wrist, double depth, int max_items, int brute)
+/* 3-D fill; with brute > 0, also times the brute-force search on up to
+ * `brute` states spread over the fill (placement 10, then every
+ * brute_every-th) and counts disagreements. Per-placement times are CPU
+ * time; the speed case also reports the median per quarter of the fill. */
+static void run_3d(racs_bench *b, int inches, double cell, int wrist, double depth, int max_items, int brute,
+                   int brute_every)
 {
     racs_pack_config c = racs_pack_config_default();
     c.cell_mm = cell;
@@ -123,7 +137,7 @@ static void run_3d(racs_bench *b, int inches, double cell, int wrist, double dep
         it = malloc(sizeof(float) * (size_t)cap * cap);
         im = malloc((size_t)cap * cap);
     }
-    static double ms[20000], bms[64];
+    static double ms[20000], wall[20000], bms[64];
     int nms = 0, nb = 0, disagree = 0;
     uint8_t *mask = NULL;
     if (bp) {
@@ -131,23 +145,23 @@ static void run_3d(racs_bench *b, int inches, double cell, int wrist, double dep
         racs_pack_mask_cylinder(diam, cell, W, W, mask, (size_t)W);
     }
     while (racs_pack_sim_next(sim) == RACS_OK) {
-        if (bp && nb < brute && nms % 11 == 10) {
+        if (bp && nb < brute && nms % brute_every == 10) {
             int w, h;
             racs_pack_get_container(racs_pack_sim_packer(sim), hb, (size_t)W);
             racs_pack_set_container(bp, hb, (size_t)W, mask, (size_t)W);
             racs_pack_sim_item(sim, ib, it, im, cap, &w, &h);
             racs_pack_result rb, rf;
-            double t0 = racs_bench_now();
+            double t0 = cpu_now();
             int rcb = racs_pack_place(bp, w, h, ib, it, (size_t)cap, im, (size_t)cap, &rb);
-            bms[nb++] = 1e3 * (racs_bench_now() - t0);
+            bms[nb++] = 1e3 * (cpu_now() - t0);
             int rcf = racs_pack_place(racs_pack_sim_packer(sim), w, h, ib, it, (size_t)cap, im, (size_t)cap, &rf);
             if (rcb != rcf || (rcb == RACS_OK && (rb.cell_x != rf.cell_x || rb.cell_y != rf.cell_y ||
                                                    rb.orientation != rf.orientation)))
                 disagree++;
         }
-        double t0 = racs_bench_now();
+        double t0 = cpu_now(), w0 = racs_bench_now();
         racs_pack_sim_place(sim);
-        if (nms < 20000) ms[nms++] = 1e3 * (racs_bench_now() - t0);
+        if (nms < 20000) { wall[nms] = 1e3 * (racs_bench_now() - w0); ms[nms++] = 1e3 * (cpu_now() - t0); }
     }
     double v;
     char p[256];
@@ -159,7 +173,23 @@ static void run_3d(racs_bench *b, int inches, double cell, int wrist, double dep
     racs_pack_sim_stat(sim, "packed", &v); racs_bench_record(b, p, "packed", v, "items");
     racs_pack_sim_stat(sim, "sigma_dh", &v); racs_bench_record(b, p, "sigma_dh", v, "dh");
     racs_pack_sim_stat(sim, "perf_index", &v); racs_bench_record(b, p, "perf_index", v, "1");
+    if (brute > 0) {
+        /* quarters of the fill in placement order (before sorting for the medians) */
+        for (int q = 0; q < 4; q++) {
+            char name[64];
+            int lo = nms * q / 4, hi = nms * (q + 1) / 4;
+            static double part[20000];
+            memcpy(part, ms + lo, sizeof(double) * (size_t)(hi - lo));
+            snprintf(name, sizeof name, "ms_per_placement_median_q%d", q + 1);
+            racs_bench_record(b, p, name, median(part, hi - lo), "ms");
+        }
+        int over = 0;
+        for (int i = 0; i < nms; i++) over += ms[i] > 50.0;
+        racs_bench_record(b, p, "placements_over_50ms_pct", nms ? 100.0 * over / nms : 0.0, "%");
+        racs_bench_record(b, p, "wall_ms_per_placement_median", median(wall, nms), "ms");
+    }
     racs_bench_record(b, p, "ms_per_placement_median", median(ms, nms), "ms");
+    if (nms > 0) racs_bench_record(b, p, "ms_per_placement_p90", ms[(int)(0.9 * (nms - 1))], "ms");
     if (bp) {
         racs_bench_record(b, p, "brute_ms_per_placement", median(bms, nb), "ms");
         racs_bench_record(b, p, "brute_disagreements", disagree, "placements");
@@ -201,15 +231,16 @@ int main(int argc, char **argv)
         /* density runs at 2 mm (1 mm only for the speed case: a full 36" fill
          * at 1 mm takes too long for a benchmark run) */
         if (b.quick) {
-            run_3d(&b, 18, 2.0, 1, 100.0, 150, 0);
+            run_3d(&b, 18, 2.0, 1, 100.0, 150, 0, 1);
         } else {
             for (int in = 18; in <= 36; in += 18)
-                for (int wrist = 0; wrist <= 1; wrist++) run_3d(&b, in, 2.0, wrist, 200.0, 20000, 0);
+                for (int wrist = 0; wrist <= 1; wrist++) run_3d(&b, in, 2.0, wrist, 200.0, 20000, 0, 1);
         }
     }
     if (!only || strcmp(only, "speed") == 0) {
-        /* the speed case: 36" at 1 mm, whole crucible, wrist; brute force beside it */
-        run_3d(&b, 36, 1.0, 1, b.quick ? 110.0 : 150.0, b.quick ? 30 : 300, b.quick ? 1 : 3);
+        /* the speed case: 36" at 1 mm, whole crucible, wrist, a whole fill
+         * (150 mm deep); brute force beside it on states spread over the fill */
+        run_3d(&b, 36, 1.0, 1, b.quick ? 110.0 : 150.0, b.quick ? 30 : 20000, b.quick ? 1 : 8, b.quick ? 11 : 250);
     }
     if (hist_out) fclose(hist_out);
     racs_bench_close(&b);
