@@ -267,7 +267,7 @@ static int block_unstable(const racs_pack *pk, const pk_orient *o, int bx, int b
     const float *m = pk->maxs[level] + (long)by * pk->W + bx;
     const pk_cell *cl = pk->cells + o->cells;
     const int n = o->n;
-    int fx0 = 1 << 30, fy0 = 1 << 30, fx1 = -1, fy1 = -1;
+    int fx0 = 32767, fy0 = 32767, fx1 = -1, fy1 = -1; /* dx, dy are int16 */
     for (int i = 0; i < n && cl[i].b <= top; i++) {
         if (m[cl[i].off] < zlb + cl[i].b - margin) continue;
         if (cl[i].dx < fx0) fx0 = cl[i].dx;
