@@ -186,7 +186,24 @@ static void consider(racs_pack *pk, const pk_cost_def *def, int oi, int x, int y
 
 /* ---- branch and bound ---- */
 
-static double block_lb(const racs_pack *pk, const pk_orient *o, int oi, int bx, int by, int level)
+/* A cut for the bounds: once a block's partial bound z has z + off > cost
+ * (strictly), the incumbent dominates every position of the block whatever
+ * the remaining samples add, so the scan may stop there (the partial max is
+ * still a lower bound). Without an incumbent (or for costs without a height
+ * bound) nothing is cut. */
+typedef struct pk_cut { float zf; double off, cost; } pk_cut;
+
+static pk_cut make_cut(const pk_best *best, int by_cost, double off)
+{
+    pk_cut c = { PK_BIG, off, 0.0 };
+    if (by_cost && best->have) {
+        c.cost = best->cost;
+        c.zf = (float)(best->cost - off);
+    }
+    return c;
+}
+
+static double block_lb(const racs_pack *pk, const pk_orient *o, int oi, int bx, int by, int level, const pk_cut *cut)
 {
     const float *m = pk->mins[level] + (long)by * pk->W + bx;
     const pk_cell *cl = pk->cells + o->cells;
@@ -197,35 +214,47 @@ static double block_lb(const racs_pack *pk, const pk_orient *o, int oi, int bx, 
     for (int s = 0; s < ns; s++) {
         const pk_cell *c = &cl[smp[s]];
         float v = m[c->off] - c->b;
-        if (v > z) z = v;
+        if (v > z) {
+            z = v;
+            if (z > cut->zf && (double)z + cut->off > cut->cost) return z;
+        }
     }
     return z;
 }
 
 /* block_lb of the 4 x 4 blocks of level `level` (>= 3: coarse samples)
- * from (bx, by), in one pass over the samples (same values as block_lb;
- * blocks past the grid edge read clipped windows and are skipped later). */
+ * from (bx, by), in one pass over the samples (same values as block_lb). */
 static void block_lb_grid(const racs_pack *pk, const pk_orient *o, int oi, int bx, int by, int level,
-                          float out[16])
+                          const pk_cut *cut, float out[16])
 {
     const int W = pk->W, H = pk->H, step = 1 << level;
     const float *m = pk->mins[level];
     const pk_cell *cl = pk->cells + o->cells;
     const int32_t *smp = pk->samples + (long)oi * (PK_SAMPLE_COARSE + PK_SAMPLE_FINE);
+    /* only blocks that start at a position (the others are skipped by the
+     * caller): then every read stays in the grid */
+    const int nx = W - o->w + 1, ny = H - o->h + 1;
     int nxs = 0, nys = 0;
-    while (nxs < 4 && bx + nxs * step < W) nxs++;
-    while (nys < 4 && by + nys * step < H) nys++;
+    while (nxs < 4 && bx + nxs * step < nx) nxs++;
+    while (nys < 4 && by + nys * step < ny) nys++;
     for (int k = 0; k < 16; k++) out[k] = -PK_BIG;
-    for (int s = 0; s < o->ns_coarse; s++) {
+    const int nall = nxs * nys;
+    int ncut = 0; /* blocks already past the cut (their bound stays a lower bound) */
+    unsigned done = 0;
+    for (int s = 0; s < o->ns_coarse && ncut < nall; s++) {
         const pk_cell *c = &cl[smp[s]];
         for (int cy = 0; cy < nys; cy++) {
-            const int y = by + cy * step + c->dy;
-            if (y >= H) break;
-            const float *row = m + (long)y * W + bx + c->dx;
+            const float *row = m + (long)(by + cy * step + c->dy) * W + bx + c->dx;
             for (int cx = 0; cx < nxs; cx++) {
-                if (bx + cx * step + c->dx >= W) break;
+                const int k = cy * 4 + cx;
                 float v = row[cx * step] - c->b;
-                if (v > out[cy * 4 + cx]) out[cy * 4 + cx] = v;
+                if (v > out[k]) {
+                    out[k] = v;
+                    if (!(done & (1u << k)) && v > cut->zf && (double)v + cut->off > cut->cost) {
+                        done |= 1u << k;
+                        ncut++;
+                    }
+                }
             }
         }
     }
@@ -375,12 +404,13 @@ static void search_orientation(racs_pack *pk, const pk_cost_def *def, int oi, pk
     const double dh = pk->cfg.dh_mm;
     const int K = PK_LEVELS;
     long hn = 0, checks = 0, drops = 0, skips = 0;
+    const pk_cut cut = make_cut(best, by_cost, off);
     const int step = 1 << K;
     const int ystep = pk->is2d ? 1 : step;
     for (int by = 0; by < ny; by += ystep) {
         for (int bx = 0; bx < nx; bx += step) {
             pk_block b = { 0, bx, by, K };
-            b.lb = block_lb(pk, o, oi, bx, by, K);
+            b.lb = block_lb(pk, o, oi, bx, by, K, &cut);
             heap_push(pk, &hn, b);
         }
     }
@@ -399,9 +429,9 @@ static void search_orientation(racs_pack *pk, const pk_cost_def *def, int oi, pk
         }
         /* the pre-check costs a footprint scan: used for orientations that
          * need support beyond flat ground, on every block while it keeps
-         * paying (up to 4 failures per drop), else on every 16th (on rough
+         * paying (up to 4 failures per drop), else on every 64th (on rough
          * ground it rarely drops a block; skipping it is exact) */
-        if (precheck && !o->flat_stable && (checks < 8 + 4 * drops || (++skips & 15) == 0)) {
+        if (precheck && !o->flat_stable && (checks < 8 + 4 * drops || (++skips & 63) == 0)) {
             checks++;
             if (block_unstable(pk, o, b.x, b.y, b.level, (float)b.lb)) {
                 drops++;
@@ -416,14 +446,15 @@ static void search_orientation(racs_pack *pk, const pk_cost_def *def, int oi, pk
         const int nsplit = 1 << (b.level - lv);
         const int yhalf = pk->is2d ? 1 : nsplit;
         float lbs[16];
-        if (nsplit == 4) block_lb_grid(pk, o, oi, b.x, b.y, lv, lbs);
+        const pk_cut cut_now = make_cut(best, by_cost, off);
+        if (nsplit == 4) block_lb_grid(pk, o, oi, b.x, b.y, lv, &cut_now, lbs);
         for (int cy = 0; cy < yhalf; cy++) {
             for (int cx = 0; cx < nsplit; cx++) {
                 int x = b.x + cx * half, y = b.y + cy * half;
                 if (x >= nx || y >= ny) continue;
                 if (!block_in_space(pk, o, x, y, half)) continue;
                 pk_block c = { 0, x, y, lv };
-                c.lb = nsplit == 4 ? lbs[cy * 4 + cx] : block_lb(pk, o, oi, x, y, lv);
+                c.lb = nsplit == 4 ? lbs[cy * 4 + cx] : block_lb(pk, o, oi, x, y, lv, &cut_now);
                 if (c.lb >= PK_BIG * 0.5f) { t->fail[RACS_PACK_REJECT_NOFIT]++; continue; }
                 if (dh > 0 && c.lb + o->bmin - pk->sector_low > dh) { t->fail[RACS_PACK_REJECT_DH]++; continue; }
                 if (by_cost && dominated(c.lb + off, oi, y, x, best)) continue;
