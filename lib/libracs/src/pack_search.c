@@ -405,13 +405,26 @@ static void search_orientation(racs_pack *pk, const pk_cost_def *def, int oi, pk
     const int K = PK_LEVELS;
     long hn = 0, checks = 0, drops = 0, skips = 0;
     const pk_cut cut = make_cut(best, by_cost, off);
-    const int step = 1 << K;
-    const int ystep = pk->is2d ? 1 : step;
-    for (int by = 0; by < ny; by += ystep) {
-        for (int bx = 0; bx < nx; bx += step) {
-            pk_block b = { 0, bx, by, K };
-            b.lb = block_lb(pk, o, oi, bx, by, K, &cut);
+    if (pk->is2d) {
+        for (int bx = 0; bx < nx; bx += 1 << K) {
+            pk_block b = { 0, bx, 0, K };
+            b.lb = block_lb(pk, o, oi, bx, 0, K, &cut);
             heap_push(pk, &hn, b);
+        }
+    } else {
+        /* 3-D: top blocks one level down (on rough ground the coarsest
+         * level's bound rarely prunes), 4 x 4 of them per pass over the samples */
+        const int T = K - 1, span = 4 << T;
+        float lbs[16];
+        for (int by = 0; by < ny; by += span) {
+            for (int bx = 0; bx < nx; bx += span) {
+                block_lb_grid(pk, o, oi, bx, by, T, &cut, lbs);
+                for (int cy = 0; cy < 4; cy++)
+                    for (int cx = 0; cx < 4; cx++) {
+                        pk_block b = { lbs[cy * 4 + cx], bx + (cx << T), by + (cy << T), T };
+                        if (b.x < nx && b.y < ny) heap_push(pk, &hn, b);
+                    }
+            }
         }
     }
     while (hn > 0) {
@@ -439,22 +452,16 @@ static void search_orientation(racs_pack *pk, const pk_cost_def *def, int oi, pk
                 continue;
             }
         }
-        /* 3-D top blocks split straight into 4 x 4 blocks two levels down:
-         * on rough ground the intermediate level's bound rarely prunes, and
-         * the 16 bounds share one pass over the samples */
-        const int lv = (b.level == K && K >= 5 && !pk->is2d) ? K - 2 : b.level - 1, half = 1 << lv;
-        const int nsplit = 1 << (b.level - lv);
-        const int yhalf = pk->is2d ? 1 : nsplit;
-        float lbs[16];
+        const int lv = b.level - 1, half = 1 << lv;
+        const int yhalf = pk->is2d ? 1 : 2;
         const pk_cut cut_now = make_cut(best, by_cost, off);
-        if (nsplit == 4) block_lb_grid(pk, o, oi, b.x, b.y, lv, &cut_now, lbs);
         for (int cy = 0; cy < yhalf; cy++) {
-            for (int cx = 0; cx < nsplit; cx++) {
+            for (int cx = 0; cx < 2; cx++) {
                 int x = b.x + cx * half, y = b.y + cy * half;
                 if (x >= nx || y >= ny) continue;
                 if (!block_in_space(pk, o, x, y, half)) continue;
                 pk_block c = { 0, x, y, lv };
-                c.lb = nsplit == 4 ? lbs[cy * 4 + cx] : block_lb(pk, o, oi, x, y, lv, &cut_now);
+                c.lb = block_lb(pk, o, oi, x, y, lv, &cut_now);
                 if (c.lb >= PK_BIG * 0.5f) { t->fail[RACS_PACK_REJECT_NOFIT]++; continue; }
                 if (dh > 0 && c.lb + o->bmin - pk->sector_low > dh) { t->fail[RACS_PACK_REJECT_DH]++; continue; }
                 if (by_cost && dominated(c.lb + off, oi, y, x, best)) continue;
