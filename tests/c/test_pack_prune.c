@@ -185,6 +185,61 @@ START_TEST(test_precheck_rejection_reason)
 }
 END_TEST
 
+/* A wider crucible (256 mm at 2 mm: several 64-position top super-blocks,
+ * blocks cut by the grid edge) on a floor of boxes over small noise, with
+ * nuggets and pyramids; brute force with the cost cut (exhaustive = 1: the
+ * same answer as 2 for lowest fit, a few times faster). */
+#define NW 128
+START_TEST(test_fast_equals_brute_wide)
+{
+    racs_pack_config c = config(2.5, RACS_PACK_LOWEST);
+    c.width = c.height = NW;
+    racs_pack *fast, *brute;
+    ck_assert_int_eq(racs_pack_create(&c, &fast), RACS_OK);
+    c.exhaustive = 1;
+    ck_assert_int_eq(racs_pack_create(&c, &brute), RACS_OK);
+    static float g[NW * NW];
+    static uint8_t mask[NW * NW];
+    uint64_t s = 600 + (uint64_t)_i;
+    for (int i = 0; i < NW * NW; i++) g[i] = (float)(3.0 * racs_pack_sim_uniform(&s));
+    for (int k = 0; k < 24; k++) {
+        int w = 4 + (int)(14 * racs_pack_sim_uniform(&s)), h = 4 + (int)(14 * racs_pack_sim_uniform(&s));
+        int x0 = (int)((NW - w) * racs_pack_sim_uniform(&s)), y0 = (int)((NW - h) * racs_pack_sim_uniform(&s));
+        float z = (float)(5.0 + 25.0 * racs_pack_sim_uniform(&s));
+        for (int y = y0; y < y0 + h; y++)
+            for (int x = x0; x < x0 + w; x++) g[y * NW + x] += z;
+    }
+    racs_pack_mask_cylinder(256.0, 2.0, NW, NW, mask, NW);
+    ck_assert_int_eq(racs_pack_set_container(fast, g, NW, mask, NW), RACS_OK);
+    ck_assert_int_eq(racs_pack_set_container(brute, g, NW, mask, NW), RACS_OK);
+    static float b[CAP * CAP], t[CAP * CAP];
+    static uint8_t m[CAP * CAP];
+    for (int k = 0; k < 6; k++) {
+        int w, h;
+        double a;
+        if (k % 3 == 2) {
+            pyramid(&s, b, t, m, &w);
+            h = w;
+        } else {
+            ck_assert_int_eq(racs_pack_sim_nugget(&s, 2.0 * CAP - 4, 2.0, CAP, b, t, m, &w, &h, &a, NULL), RACS_OK);
+        }
+        racs_pack_result rf, rb;
+        int cf = racs_pack_place(fast, w, h, b, t, (size_t)w, m, (size_t)w, &rf);
+        int cb = racs_pack_place(brute, w, h, b, t, (size_t)w, m, (size_t)w, &rb);
+        ck_assert_int_eq(cf, cb);
+        if (cf != RACS_OK) { ck_assert_int_eq(rf.reason, rb.reason); continue; }
+        ck_assert_int_eq(rf.orientation, rb.orientation);
+        ck_assert_int_eq(rf.cell_x, rb.cell_x);
+        ck_assert_int_eq(rf.cell_y, rb.cell_y);
+        ck_assert(rf.cost == rb.cost);
+        ck_assert_int_eq(racs_pack_commit(fast), RACS_OK);
+        ck_assert_int_eq(racs_pack_commit(brute), RACS_OK);
+    }
+    racs_pack_destroy(fast);
+    racs_pack_destroy(brute);
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("pack_prune");
@@ -195,6 +250,7 @@ int main(void)
     tcase_add_loop_test(tc, test_precheck_equals_brute_other_costs, 0, 2);
     tcase_add_test(tc, test_precheck_prunes_flat_floor);
     tcase_add_test(tc, test_precheck_rejection_reason);
+    tcase_add_loop_test(tc, test_fast_equals_brute_wide, 0, 2);
     suite_add_tcase(s, tc);
     return racs_test_run(s);
 }
