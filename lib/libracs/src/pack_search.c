@@ -273,6 +273,55 @@ static float region_max(const racs_pack *pk, int x0, int y0, int x1, int y1)
     return v;
 }
 
+/* The stability outcome eval() reaches on ground that is G under every
+ * footprint cell (the same float operations in the same order: first
+ * contact, gaps, settle reach, fan), so every position of a block over a
+ * flat region shares it. Keep in step with eval(). */
+static int stable_on_level(const racs_pack *pk, const pk_orient *o, float G)
+{
+    const pk_cell *cl = pk->cells + o->cells;
+    const int n = o->n;
+    float z = -PK_BIG;
+    int first = 0;
+    for (int i = 0; i < n; i++) {
+        float v = G - cl[i].b;
+        if (v > z) { z = v; first = i; }
+    }
+    const racs_pack_config *c = &pk->cfg;
+    const float tol = (float)c->contact_tol_mm;
+    const double slope2 = pk->settle_tan * c->cell_mm * pk->settle_tan * c->cell_mm;
+    const int fx = cl[first].dx, fy = cl[first].dy;
+    const float reach = (float)(tol + sqrt(slope2) * (o->w + o->h));
+    int nc = 0;
+    pk_fan fan = { { 0, 0, 0, 0, 0, 0, 0, 0 }, 0 };
+    for (int i = 0; i < n; i++) {
+        float gap = z + cl[i].b - G;
+        int touch = gap <= tol;
+        if (!touch && slope2 > 0 && gap <= reach) {
+            double d = (double)gap - tol, rx = cl[i].dx - fx, ry = cl[i].dy - fy;
+            touch = d * d <= slope2 * (rx * rx + ry * ry);
+        }
+        if (touch) {
+            nc++;
+            fan_add(&fan, cl[i].dx + 0.5 - o->com_x, cl[i].dy + 0.5 - o->com_y);
+        }
+    }
+    return nc >= (pk->is2d ? 2 : 3) && fan_stable(&fan);
+}
+
+/* Lower bound of the ground over cells [x0,x1] x [y0,y1] (outside cells
+ * count as PK_BIG), tiled like region_max. */
+static float region_min(const racs_pack *pk, int x0, int y0, int x1, int y1)
+{
+    const float *M = pk->mins[PK_LEVELS];
+    const int S = 1 << PK_LEVELS;
+    float v = PK_BIG;
+    for (int y = y0; y <= y1; y += S)
+        for (int x = x0; x <= x1; x += S)
+            if (M[(long)y * pk->W + x] < v) v = M[(long)y * pk->W + x];
+    return v;
+}
+
 /* Stability pre-check of a block (positions [bx, bx+2^level) x [by, ...)
  * whose z is at least zlb everywhere). At a position, the first contact f
  * has g(f) - b_f = z >= zlb, so f is among the cells whose window's highest
@@ -292,7 +341,12 @@ static int block_unstable(const racs_pack *pk, const pk_orient *o, int bx, int b
     const int nx = pk->W - o->w + 1, ny = pk->H - o->h + 1;
     const int xe = bx + size - 1 < nx - 1 ? bx + size - 1 : nx - 1;
     const int ye = pk->is2d ? by : (by + size - 1 < ny - 1 ? by + size - 1 : ny - 1);
-    const float top = region_max(pk, bx, by, xe + o->w - 1, ye + o->h - 1) - zlb + margin;
+    const float gmax = region_max(pk, bx, by, xe + o->w - 1, ye + o->h - 1);
+    /* over a flat region every position that fits sees ground gmax under
+     * every cell: eval()'s own outcome there decides the whole block */
+    if (gmax > -PK_BIG * 0.5f && region_min(pk, bx, by, xe + o->w - 1, ye + o->h - 1) == gmax)
+        return !stable_on_level(pk, o, gmax);
+    const float top = gmax - zlb + margin;
     const float *m = pk->maxs[level] + (long)by * pk->W + bx;
     const pk_cell *cl = pk->cells + o->cells;
     const int n = o->n;
