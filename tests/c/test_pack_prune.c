@@ -240,6 +240,53 @@ START_TEST(test_fast_equals_brute_wide)
 }
 END_TEST
 
+/* A steep wedge: its lowest cells are a whole edge, so on flat ground it
+ * touches along that edge, beside its centre of mass (unstable in every
+ * orientation), and the settle reach measured from the edge's box is too
+ * loose for the candidate test; over flat floor the pre-check decides
+ * blocks by eval's own outcome on that level instead. Same pick as brute
+ * force, and few evaluations (fails without the flat-region decision). */
+START_TEST(test_precheck_flat_region_wedge)
+{
+    racs_pack_config c = config(2.5, RACS_PACK_LOWEST);
+    c.width = c.height = NW;
+    racs_pack *fast, *brute;
+    ck_assert_int_eq(racs_pack_create(&c, &fast), RACS_OK);
+    c.exhaustive = 1;
+    ck_assert_int_eq(racs_pack_create(&c, &brute), RACS_OK);
+    static float g[NW * NW];
+    static uint8_t mask[NW * NW];
+    for (int i = 0; i < NW * NW; i++) g[i] = 0.0f;
+    for (int y = 60; y < 72; y++)
+        for (int x = 50; x < 64; x++) g[y * NW + x] = 12.0f;
+    racs_pack_mask_cylinder(256.0, 2.0, NW, NW, mask, NW);
+    ck_assert_int_eq(racs_pack_set_container(fast, g, NW, mask, NW), RACS_OK);
+    ck_assert_int_eq(racs_pack_set_container(brute, g, NW, mask, NW), RACS_OK);
+    static float b[CAP * CAP], t[CAP * CAP];
+    static uint8_t m[CAP * CAP];
+    const int n = 14;
+    for (int y = 0; y < n; y++)
+        for (int x = 0; x < n; x++) {
+            b[y * n + x] = (float)(4.0 * x); /* 63 deg ramp along x */
+            t[y * n + x] = (float)(4.0 * n + 4.0);
+            m[y * n + x] = 1;
+        }
+    racs_pack_result rf, rb;
+    int cf = racs_pack_place(fast, n, n, b, t, (size_t)n, m, (size_t)n, &rf);
+    int cb = racs_pack_place(brute, n, n, b, t, (size_t)n, m, (size_t)n, &rb);
+    ck_assert_int_eq(cf, cb);
+    ck_assert_int_eq(cf, RACS_OK);
+    ck_assert_int_eq(rf.orientation, rb.orientation);
+    ck_assert_int_eq(rf.cell_x, rb.cell_x);
+    ck_assert_int_eq(rf.cell_y, rb.cell_y);
+    ck_assert(rf.cost == rb.cost);
+    /* 33 against 215904 (without the flat-region decision: 81751) */
+    ck_assert_int_lt(rf.evaluations * 1000, rb.evaluations);
+    racs_pack_destroy(fast);
+    racs_pack_destroy(brute);
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("pack_prune");
@@ -251,6 +298,7 @@ int main(void)
     tcase_add_test(tc, test_precheck_prunes_flat_floor);
     tcase_add_test(tc, test_precheck_rejection_reason);
     tcase_add_loop_test(tc, test_fast_equals_brute_wide, 0, 2);
+    tcase_add_test(tc, test_precheck_flat_region_wedge);
     suite_add_tcase(s, tc);
     return racs_test_run(s);
 }
