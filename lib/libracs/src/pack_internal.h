@@ -20,6 +20,7 @@ typedef struct pk_orient {
     float tmax;               /* highest top */
     double com_x, com_y, com_z; /* approximate centre of mass (cells, cells, mm) */
     int ns_coarse, ns_fine;   /* bound samples (prefixes of the sample pool) */
+    int flat_stable;          /* stable standing on flat ground (set by the search) */
 } pk_orient;
 
 /* One footprint cell of a rendered orientation. */
@@ -49,6 +50,7 @@ struct racs_pack {
     float *crown;     /* highest allowed item top per cell (PK_BIG: none) */
     double crown_min; /* its lowest value: tops below it never cross the crown */
     float *mins[PK_LEVELS + 1]; /* mins[k](x,y) = min g over [x,x+2^k) x [y,y+2^k); mins[0] = g */
+    float *maxs[PK_LEVELS + 1]; /* the same windows' max over inside cells (-PK_BIG: none inside) */
     float *smax;      /* max g over the sector window anchored at (x, y) */
     float *tmp;       /* W*H scratch for separable filters */
     int sector;       /* sector size in cells */
@@ -72,7 +74,7 @@ struct racs_pack {
     long pool_cap;      /* cells in all orientations together */
     pk_cell *cells;     /* every orientation's footprint cells, sorted by bottom */
     int32_t *samples;   /* per orientation: PK_SAMPLE_COARSE then PK_SAMPLE_FINE cell indices */
-    float *ang;         /* stability: contact angles */
+    pk_cell *sort_tmp;  /* R x R cells: the radix sort's other buffer */
     /* search */
     pk_block *heap;
     long heap_cap;

@@ -15,6 +15,7 @@
 #include "pack_internal.h"
 
 #include <math.h>
+#include <string.h>
 
 typedef struct pk_best {
     int have;
@@ -26,6 +27,7 @@ typedef struct pk_best {
 typedef struct pk_tally {
     long evals;
     long fail[8];
+    long pruned; /* blocks dropped by the stability pre-check (reason unknown) */
 } pk_tally;
 
 static int key_less(int o, int y, int x, const pk_best *b)
@@ -184,7 +186,24 @@ static void consider(racs_pack *pk, const pk_cost_def *def, int oi, int x, int y
 
 /* ---- branch and bound ---- */
 
-static double block_lb(const racs_pack *pk, const pk_orient *o, int oi, int bx, int by, int level)
+/* A cut for the bounds: once a block's partial bound z has z + off > cost
+ * (strictly), the incumbent dominates every position of the block whatever
+ * the remaining samples add, so the scan may stop there (the partial max is
+ * still a lower bound). Without an incumbent (or for costs without a height
+ * bound) nothing is cut. */
+typedef struct pk_cut { float zf; double off, cost; } pk_cut;
+
+static pk_cut make_cut(const pk_best *best, int by_cost, double off)
+{
+    pk_cut c = { PK_BIG, off, 0.0 };
+    if (by_cost && best->have) {
+        c.cost = best->cost;
+        c.zf = (float)(best->cost - off);
+    }
+    return c;
+}
+
+static double block_lb(const racs_pack *pk, const pk_orient *o, int oi, int bx, int by, int level, const pk_cut *cut)
 {
     const float *m = pk->mins[level] + (long)by * pk->W + bx;
     const pk_cell *cl = pk->cells + o->cells;
@@ -195,9 +214,183 @@ static double block_lb(const racs_pack *pk, const pk_orient *o, int oi, int bx, 
     for (int s = 0; s < ns; s++) {
         const pk_cell *c = &cl[smp[s]];
         float v = m[c->off] - c->b;
-        if (v > z) z = v;
+        if (v > z) {
+            z = v;
+            if (z > cut->zf && (double)z + cut->off > cut->cost) return z;
+        }
     }
     return z;
+}
+
+/* block_lb of the 4 x 4 blocks of level `level` (>= 3: coarse samples)
+ * from (bx, by), in one pass over the samples (same values as block_lb). */
+static void block_lb_grid(const racs_pack *pk, const pk_orient *o, int oi, int bx, int by, int level,
+                          const pk_cut *cut, float out[16])
+{
+    const int W = pk->W, H = pk->H, step = 1 << level;
+    const float *m = pk->mins[level];
+    const pk_cell *cl = pk->cells + o->cells;
+    const int32_t *smp = pk->samples + (long)oi * (PK_SAMPLE_COARSE + PK_SAMPLE_FINE);
+    /* only blocks that start at a position (the others are skipped by the
+     * caller): then every read stays in the grid */
+    const int nx = W - o->w + 1, ny = H - o->h + 1;
+    int nxs = 0, nys = 0;
+    while (nxs < 4 && bx + nxs * step < nx) nxs++;
+    while (nys < 4 && by + nys * step < ny) nys++;
+    for (int k = 0; k < 16; k++) out[k] = -PK_BIG;
+    const int nall = nxs * nys;
+    int ncut = 0; /* blocks already past the cut (their bound stays a lower bound) */
+    unsigned done = 0;
+    for (int s = 0; s < o->ns_coarse && ncut < nall; s++) {
+        const pk_cell *c = &cl[smp[s]];
+        for (int cy = 0; cy < nys; cy++) {
+            const float *row = m + (long)(by + cy * step + c->dy) * W + bx + c->dx;
+            for (int cx = 0; cx < nxs; cx++) {
+                const int k = cy * 4 + cx;
+                float v = row[cx * step] - c->b;
+                if (v > out[k]) {
+                    out[k] = v;
+                    if (!(done & (1u << k)) && v > cut->zf && (double)v + cut->off > cut->cost) {
+                        done |= 1u << k;
+                        ncut++;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/* Upper bound of the inside ground over cells [x0,x1] x [y0,y1] (in the
+ * grid): the coarsest max-pyramid windows tiling it. */
+static float region_max(const racs_pack *pk, int x0, int y0, int x1, int y1)
+{
+    const float *M = pk->maxs[PK_LEVELS];
+    const int S = 1 << PK_LEVELS;
+    float v = -PK_BIG;
+    for (int y = y0; y <= y1; y += S)
+        for (int x = x0; x <= x1; x += S)
+            if (M[(long)y * pk->W + x] > v) v = M[(long)y * pk->W + x];
+    return v;
+}
+
+/* The stability outcome eval() reaches on ground that is G under every
+ * footprint cell (the same float operations in the same order: first
+ * contact, gaps, settle reach, fan), so every position of a block over a
+ * flat region shares it. Keep in step with eval(). */
+static int stable_on_level(const racs_pack *pk, const pk_orient *o, float G)
+{
+    const pk_cell *cl = pk->cells + o->cells;
+    const int n = o->n;
+    float z = -PK_BIG;
+    int first = 0;
+    for (int i = 0; i < n; i++) {
+        float v = G - cl[i].b;
+        if (v > z) { z = v; first = i; }
+    }
+    const racs_pack_config *c = &pk->cfg;
+    const float tol = (float)c->contact_tol_mm;
+    const double slope2 = pk->settle_tan * c->cell_mm * pk->settle_tan * c->cell_mm;
+    const int fx = cl[first].dx, fy = cl[first].dy;
+    const float reach = (float)(tol + sqrt(slope2) * (o->w + o->h));
+    int nc = 0;
+    pk_fan fan = { { 0, 0, 0, 0, 0, 0, 0, 0 }, 0 };
+    for (int i = 0; i < n; i++) {
+        float gap = z + cl[i].b - G;
+        int touch = gap <= tol;
+        if (!touch && slope2 > 0 && gap <= reach) {
+            double d = (double)gap - tol, rx = cl[i].dx - fx, ry = cl[i].dy - fy;
+            touch = d * d <= slope2 * (rx * rx + ry * ry);
+        }
+        if (touch) {
+            nc++;
+            fan_add(&fan, cl[i].dx + 0.5 - o->com_x, cl[i].dy + 0.5 - o->com_y);
+        }
+    }
+    return nc >= (pk->is2d ? 2 : 3) && fan_stable(&fan);
+}
+
+/* Lower bound of the ground over cells [x0,x1] x [y0,y1] (outside cells
+ * count as PK_BIG), tiled like region_max. */
+static float region_min(const racs_pack *pk, int x0, int y0, int x1, int y1)
+{
+    const float *M = pk->mins[PK_LEVELS];
+    const int S = 1 << PK_LEVELS;
+    float v = PK_BIG;
+    for (int y = y0; y <= y1; y += S)
+        for (int x = x0; x <= x1; x += S)
+            if (M[(long)y * pk->W + x] < v) v = M[(long)y * pk->W + x];
+    return v;
+}
+
+/* Stability pre-check of a block (positions [bx, bx+2^level) x [by, ...)
+ * whose z is at least zlb everywhere). At a position, the first contact f
+ * has g(f) - b_f = z >= zlb, so f is among the cells whose window's highest
+ * inside ground reaches zlb + b_f (box F); a cell i then touches only if
+ * its gap is at most tol + tan(settle) * (its distance to F's farthest
+ * corner), so only if its window's highest ground reaches zlb + b_i - that.
+ * When even all such cells together do not hold the centre of mass (fewer
+ * than 3 (2-D: 2), or an empty half-turn around it), no position of the
+ * block is stable: returns 1. The candidates are a superset of every
+ * position's contacts and fan_stable only gains from more contacts, so this
+ * never drops a stable position. Cells are sorted by bottom, so both scans
+ * stop at the first bottom too high for the region's highest ground. */
+static int block_unstable(const racs_pack *pk, const pk_orient *o, int bx, int by, int level, float zlb)
+{
+    const float margin = 1e-3f; /* float rounding of z, gaps and bounds (heights well under 1e5 mm) */
+    const int size = 1 << level;
+    const int nx = pk->W - o->w + 1, ny = pk->H - o->h + 1;
+    const int xe = bx + size - 1 < nx - 1 ? bx + size - 1 : nx - 1;
+    const int ye = pk->is2d ? by : (by + size - 1 < ny - 1 ? by + size - 1 : ny - 1);
+    const float gmax = region_max(pk, bx, by, xe + o->w - 1, ye + o->h - 1);
+    /* over a flat region every position that fits sees ground gmax under
+     * every cell: eval()'s own outcome there decides the whole block */
+    if (gmax > -PK_BIG * 0.5f && region_min(pk, bx, by, xe + o->w - 1, ye + o->h - 1) == gmax)
+        return !stable_on_level(pk, o, gmax);
+    const float top = gmax - zlb + margin;
+    const float *m = pk->maxs[level] + (long)by * pk->W + bx;
+    const pk_cell *cl = pk->cells + o->cells;
+    const int n = o->n;
+    int fx0 = 32767, fy0 = 32767, fx1 = -1, fy1 = -1; /* dx, dy are int16 */
+    for (int i = 0; i < n && cl[i].b <= top; i++) {
+        if (m[cl[i].off] < zlb + cl[i].b - margin) continue;
+        if (cl[i].dx < fx0) fx0 = cl[i].dx;
+        if (cl[i].dx > fx1) fx1 = cl[i].dx;
+        if (cl[i].dy < fy0) fy0 = cl[i].dy;
+        if (cl[i].dy > fy1) fy1 = cl[i].dy;
+        if (fx0 == 0 && fy0 == 0 && fx1 == o->w - 1 && fy1 == o->h - 1) break; /* F is the whole box */
+    }
+    if (fx1 < 0) return 1; /* nothing can touch first: only wall, no position fits */
+    const double slope = pk->settle_tan * pk->cfg.cell_mm, tol = pk->cfg.contact_tol_mm;
+    const double s2 = slope * slope;
+    const double reach_max = tol + slope * (o->w + o->h);
+    const float top2 = (float)(top + reach_max);
+    const int need = pk->is2d ? 2 : 3;
+    pk_fan fan = { { 0, 0, 0, 0, 0, 0, 0, 0 }, 0 };
+    int nc = 0;
+    unsigned words = 0;
+    for (int i = 0; i < n && cl[i].b <= top2; i++) {
+        /* how far the cell stays above its highest ground, beyond tol */
+        double d = (double)zlb + cl[i].b - m[cl[i].off] - tol - margin;
+        if (d > 0) {
+            if (s2 <= 0 || d > reach_max) continue;
+            double ex = cl[i].dx - fx0 > fx1 - cl[i].dx ? cl[i].dx - fx0 : fx1 - cl[i].dx;
+            double ey = cl[i].dy - fy0 > fy1 - cl[i].dy ? cl[i].dy - fy0 : fy1 - cl[i].dy;
+            if (d * d > s2 * (ex * ex + ey * ey)) continue;
+        }
+        nc++;
+        fan_add(&fan, cl[i].dx + 0.5 - o->com_x, cl[i].dy + 0.5 - o->com_y);
+        if (fan.over) return 0;
+        unsigned nw = 0;
+        for (int k = 0; k < 8; k++) nw |= (unsigned)(fan.bits[k] != 0) << k;
+        if (nw != words) {
+            words = nw;
+            /* no run of 3 empty 32-bin words: no empty half-turn (gaps <= 127 bins), stable */
+            unsigned z = ~words & 0xFFu;
+            unsigned r1 = ((z >> 1) | (z << 7)) & 0xFFu, r2 = ((z >> 2) | (z << 6)) & 0xFFu;
+            if (nc >= need && !(z & r1 & r2)) return 0;
+        }
+    }
+    return nc < need || !fan_stable(&fan);
 }
 
 /* Can some position of the block lie in the annulus? */
@@ -255,7 +448,8 @@ static int dominated(double lb, int oi, int by, int bx, const pk_best *best)
     return lb == best->cost && !key_less(oi, by, bx, best);
 }
 
-static void search_orientation(racs_pack *pk, const pk_cost_def *def, int oi, pk_best *best, pk_tally *t)
+static void search_orientation(racs_pack *pk, const pk_cost_def *def, int oi, pk_best *best, pk_tally *t,
+                               int precheck)
 {
     const pk_orient *o = &pk->orient[oi];
     const int nx = pk->W - o->w + 1, ny = pk->H - o->h + 1;
@@ -263,14 +457,28 @@ static void search_orientation(racs_pack *pk, const pk_cost_def *def, int oi, pk
     const double off = by_cost ? def->bound_offset(o) : 0.0;
     const double dh = pk->cfg.dh_mm;
     const int K = PK_LEVELS;
-    long hn = 0;
-    const int step = 1 << K;
-    const int ystep = pk->is2d ? 1 : step;
-    for (int by = 0; by < ny; by += ystep) {
-        for (int bx = 0; bx < nx; bx += step) {
-            pk_block b = { 0, bx, by, K };
-            b.lb = block_lb(pk, o, oi, bx, by, K);
+    long hn = 0, checks = 0, drops = 0, skips = 0;
+    const pk_cut cut = make_cut(best, by_cost, off);
+    if (pk->is2d) {
+        for (int bx = 0; bx < nx; bx += 1 << K) {
+            pk_block b = { 0, bx, 0, K };
+            b.lb = block_lb(pk, o, oi, bx, 0, K, &cut);
             heap_push(pk, &hn, b);
+        }
+    } else {
+        /* 3-D: top blocks one level down (on rough ground the coarsest
+         * level's bound rarely prunes), 4 x 4 of them per pass over the samples */
+        const int T = K - 1, span = 4 << T;
+        float lbs[16];
+        for (int by = 0; by < ny; by += span) {
+            for (int bx = 0; bx < nx; bx += span) {
+                block_lb_grid(pk, o, oi, bx, by, T, &cut, lbs);
+                for (int cy = 0; cy < 4; cy++)
+                    for (int cx = 0; cx < 4; cx++) {
+                        pk_block b = { lbs[cy * 4 + cx], bx + (cx << T), by + (cy << T), T };
+                        if (b.x < nx && b.y < ny) heap_push(pk, &hn, b);
+                    }
+            }
         }
     }
     while (hn > 0) {
@@ -286,15 +494,28 @@ static void search_orientation(racs_pack *pk, const pk_cost_def *def, int oi, pk
             consider(pk, def, oi, b.x, b.y, best, t, by_cost);
             continue;
         }
+        /* the pre-check costs a footprint scan: used for orientations that
+         * need support beyond flat ground, on every block while it keeps
+         * paying (up to 4 failures per drop), else on every 64th (on rough
+         * ground it rarely drops a block; skipping it is exact) */
+        if (precheck && !o->flat_stable && (checks < 8 + 4 * drops || (++skips & 63) == 0)) {
+            checks++;
+            if (block_unstable(pk, o, b.x, b.y, b.level, (float)b.lb)) {
+                drops++;
+                t->pruned++;
+                continue;
+            }
+        }
         const int lv = b.level - 1, half = 1 << lv;
         const int yhalf = pk->is2d ? 1 : 2;
+        const pk_cut cut_now = make_cut(best, by_cost, off);
         for (int cy = 0; cy < yhalf; cy++) {
             for (int cx = 0; cx < 2; cx++) {
                 int x = b.x + cx * half, y = b.y + cy * half;
                 if (x >= nx || y >= ny) continue;
                 if (!block_in_space(pk, o, x, y, half)) continue;
                 pk_block c = { 0, x, y, lv };
-                c.lb = block_lb(pk, o, oi, x, y, lv);
+                c.lb = block_lb(pk, o, oi, x, y, lv, &cut_now);
                 if (c.lb >= PK_BIG * 0.5f) { t->fail[RACS_PACK_REJECT_NOFIT]++; continue; }
                 if (dh > 0 && c.lb + o->bmin - pk->sector_low > dh) { t->fail[RACS_PACK_REJECT_DH]++; continue; }
                 if (by_cost && dominated(c.lb + off, oi, y, x, best)) continue;
@@ -362,8 +583,9 @@ static int flat_stable(racs_pack *pk, const pk_orient *o)
 static void order_orientations(racs_pack *pk)
 {
     for (int i = 0; i < pk->n_orient; i++) {
-        const pk_orient *o = &pk->orient[i];
-        pk->okey[i] = (o->n > 0 && flat_stable(pk, o) ? 0.0 : 1e12) + o->com_z - o->bmin;
+        pk_orient *o = &pk->orient[i];
+        o->flat_stable = o->n > 0 && flat_stable(pk, o);
+        pk->okey[i] = (o->flat_stable ? 0.0 : 1e12) + o->com_z - o->bmin;
         pk->order[i] = i;
     }
     for (int i = 1; i < pk->n_orient; i++) { /* insertion sort: few orientations */
@@ -377,21 +599,30 @@ int pk_search(racs_pack *pk, racs_pack_result *res)
 {
     const pk_cost_def *def = pk_cost_get(pk->cfg.cost);
     pk_best best = { 0, 0, 0, 0, 0, { 0, 0, 0, 0, 0, 0, 0, 0, 0 } };
-    pk_tally t = { 0, { 0 } };
+    pk_tally t = { 0, { 0 }, 0 };
     int any_orient = 0;
     order_orientations(pk);
-    for (int k = 0; k < pk->n_orient; k++) {
-        const int oi = pk->order[k];
-        const pk_orient *o = &pk->orient[oi];
-        if (o->w > pk->W || o->h > pk->H || o->n == 0) continue;
-        any_orient = 1;
-        if (pk->cfg.exhaustive) {
-            for (int y = 0; y <= pk->H - o->h; y++)
-                for (int x = 0; x <= pk->W - o->w; x++)
-                    consider(pk, def, oi, x, y, &best, &t, pk->cfg.exhaustive == 1 && def->bound_is_height);
-        } else {
-            search_orientation(pk, def, oi, &best, &t);
+    /* the stability pre-check drops blocks without saying which rule their
+     * positions would have failed first: when nothing is found, search again
+     * without it, so the rejection reason is the one brute force gives */
+    for (int precheck = pk->cfg.require_stable != 0; precheck >= 0; precheck--) {
+        for (int k = 0; k < pk->n_orient; k++) {
+            const int oi = pk->order[k];
+            const pk_orient *o = &pk->orient[oi];
+            if (o->w > pk->W || o->h > pk->H || o->n == 0) continue;
+            any_orient = 1;
+            if (pk->cfg.exhaustive) {
+                for (int y = 0; y <= pk->H - o->h; y++)
+                    for (int x = 0; x <= pk->W - o->w; x++)
+                        consider(pk, def, oi, x, y, &best, &t, pk->cfg.exhaustive == 1 && def->bound_is_height);
+            } else {
+                search_orientation(pk, def, oi, &best, &t, precheck);
+            }
         }
+        if (best.have || t.pruned == 0 || pk->cfg.exhaustive) break;
+        long evals = t.evals;
+        memset(&t, 0, sizeof t);
+        t.evals = evals;
     }
     if (best.have && def->descend) descend(pk, &best, &t);
     racs_pack_result r;
