@@ -4,6 +4,7 @@
 // reset mid-scan (SIGUSR1 -> avr_reset): the link notices it, restores the
 // limits and resumes the scan from the step it had reached.
 #include "controller.h"
+#include "fw_pty_launch.h"
 #include "host_check.h"
 
 #include <csignal>
@@ -13,32 +14,11 @@
 
 int main()
 {
-    const char *elf = getenv("RACS_FW_ELF"), *runner = getenv("RACS_FW_PTY");
-    if (!elf || !runner) {
-        fprintf(stderr, "RACS_FW_ELF and RACS_FW_PTY must name the firmware image and the fw_pty runner\n");
-        return 1;
-    }
-    int out[2];
-    if (pipe(out) != 0) return 1;
-    pid_t pid = fork();
-    if (pid == 0) {
-        dup2(out[1], 1);
-        close(out[0]);
-        execl(runner, runner, elf, "100", (char *)nullptr);
-        _exit(127);
-    }
-    close(out[1]);
-    FILE *f = fdopen(out[0], "r");
-    char line[256] = "";
-    bool got = false;   // simavr prints its own lines first
-    while (!got && fgets(line, sizeof line, f)) got = strncmp(line, "PTY ", 4) == 0;
-    if (!got) {
-        fprintf(stderr, "fw_pty did not start: '%s'\n", line);
-        kill(pid, SIGKILL);
-        return 1;
-    }
-    std::string dev(line + 4);
-    while (!dev.empty() && (dev.back() == '\n' || dev.back() == '\r')) dev.pop_back();
+    FwPty fw;
+    if (!fw_pty_start("100", fw)) return 1;
+    pid_t pid = fw.pid;
+    FILE *f = fw.out;
+    const std::string dev = fw.dev;
 
     racs::ControllerLink::Options o;
     o.serial.device = dev;

@@ -12,6 +12,7 @@
 //  - during a scan every FRAME received carries one of the scan's words,
 //    in order (a corrupted FRAME is dropped, never misread).
 #include "controller.h"
+#include "fw_pty_launch.h"
 #include "host_check.h"
 
 #include <atomic>
@@ -93,32 +94,11 @@ double env_d(const char *k, double d)
 
 int main()
 {
-    const char *elf = getenv("RACS_FW_ELF"), *runner = getenv("RACS_FW_PTY");
-    if (!elf || !runner) {
-        fprintf(stderr, "RACS_FW_ELF and RACS_FW_PTY must name the firmware image and the fw_pty runner\n");
-        return 1;
-    }
-    int out[2];
-    if (pipe(out) != 0) return 1;
-    pid_t pid = fork();
-    if (pid == 0) {
-        dup2(out[1], 1);
-        close(out[0]);
-        execl(runner, runner, elf, "200", (char *)nullptr);
-        _exit(127);
-    }
-    close(out[1]);
-    FILE *f = fdopen(out[0], "r");
-    char line[256] = "";
-    bool got = false;
-    while (!got && fgets(line, sizeof line, f)) got = strncmp(line, "PTY ", 4) == 0;
-    if (!got) {
-        fprintf(stderr, "fw_pty did not start: '%s'\n", line);
-        kill(pid, SIGKILL);
-        return 1;
-    }
-    std::string fwdev(line + 4);
-    while (!fwdev.empty() && (fwdev.back() == '\n' || fwdev.back() == '\r')) fwdev.pop_back();
+    FwPty fw;
+    if (!fw_pty_start("200", fw)) return 1;
+    pid_t pid = fw.pid;
+    FILE *f = fw.out;
+    const std::string fwdev = fw.dev;
 
     Relay r;
     r.ber = env_d("RACS_FAULT_BER", 1e-3);
