@@ -14,6 +14,7 @@ import ctypes
 import numpy as np
 
 from . import _native
+from ._handle import Handle
 from ._arrays import D, I, L, P, SZ, dp, pD, pU8, rows, u8p, grid
 from .errors import check
 
@@ -33,12 +34,13 @@ _native.declare({
 _lib = _native.lib
 
 
-class Camera:
+class Camera(Handle):
     """Owns a racs_camera. dist = (k1, k2, p1, p2, k3) as OpenCV's distCoeffs.
 
     errmap=(nu, nv) reserves an E_u/E_v table (thesis eqs. 3-1..3-4) to be
     filled with set_error_map.
     """
+    _destroy = "racs_camera_destroy"
 
     def __init__(self, width, height, fx, fy, cx, cy, dist=(0, 0, 0, 0, 0), errmap=(0, 0)):
         d = list(dist) + [0.0] * (5 - len(dist))
@@ -58,18 +60,9 @@ class Camera:
         dc = np.asarray(dist_coeffs, dtype=float).reshape(-1)[:5]
         return cls(width, height, K[0, 0], K[1, 1], K[0, 2], K[1, 2], dist=tuple(dc))
 
-    def close(self):
-        if getattr(self, "_h", None):
-            _lib.racs_camera_destroy(self._h)
-            self._h = None
 
-    __del__ = close
 
-    def __enter__(self):
-        return self
 
-    def __exit__(self, *exc):
-        self.close()
 
     @property
     def handle(self):

@@ -18,6 +18,7 @@ import struct
 from dataclasses import dataclass
 
 from . import _native
+from ._handle import Handle
 from .errors import RacsError, check
 
 _c = ctypes
@@ -88,30 +89,21 @@ class Frame:
     payload: bytes
 
 
-class Decoder:
+class Decoder(Handle):
     """Streaming decoder: feed it any chunk of received bytes, get whole frames.
 
     Corrupted or malformed frames are counted (crc_errors, format_errors) and
     skipped; the decoder resynchronises at the next 0x00 by itself."""
+    _destroy = "racs_link_decoder_destroy"
 
     def __init__(self):
         h = _c.c_void_p()
         check(_lib.racs_link_decoder_create(_c.byref(h)), "racs_link_decoder_create")
         self._h = h
 
-    def close(self) -> None:
-        if self._h:
-            _lib.racs_link_decoder_destroy(self._h)
-            self._h = None
 
-    def __del__(self):
-        self.close()
 
-    def __enter__(self):
-        return self
 
-    def __exit__(self, *exc):
-        self.close()
 
     def _handle(self):
         if not self._h:

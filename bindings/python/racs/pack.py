@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _native
+from ._handle import Handle
 from .errors import check
 
 _f32p = POINTER(ctypes.c_float)
@@ -154,8 +155,9 @@ def _last(handle) -> Placement:
     return Placement(**vals)
 
 
-class Packer:
+class Packer(Handle):
     """Owns a racs_pack handle. Matrices are numpy arrays (H, W) or, in 2-D, (W,)."""
+    _destroy = "racs_pack_destroy"
 
     def __init__(self, config: Config | None = None, **fields):
         self._cfg = config or Config()
@@ -167,18 +169,9 @@ class Packer:
         self.width = int(self._cfg["width"])
         self.height = int(self._cfg["height"])
 
-    def close(self):
-        if getattr(self, "_h", None):
-            _L.racs_pack_destroy(self._h)
-            self._h = None
 
-    __del__ = close
 
-    def __enter__(self):
-        return self
 
-    def __exit__(self, *a):
-        self.close()
 
     def set_container(self, heights, mask=None):
         g = _f32(heights)
@@ -285,8 +278,9 @@ STATS = ("presented", "packed", "density_pct", "density_max_pct", "fill_height_m
          "item_volume", "rejected_dh", "bulk_filled", "done")
 
 
-class PackSimulation:
+class PackSimulation(Handle):
     """An on-line fill (racs_pack_sim): shapes 'polygons', 'rectangles' (2-D bin) or 'nuggets' (cylinder)."""
+    _destroy = "racs_pack_sim_destroy"
 
     def __init__(self, shapes="polygons", seed=1, bin_width_mm=457.2, bin_height_mm=700.0, max_items=4000,
                  config: Config | None = None, **fields):
@@ -301,12 +295,7 @@ class PackSimulation:
         self._h = h
         self._cap = 80
 
-    def close(self):
-        if getattr(self, "_h", None):
-            _L.racs_pack_sim_destroy(self._h)
-            self._h = None
 
-    __del__ = close
 
     def step(self) -> str:
         """'placed', 'rejected' or 'done'."""

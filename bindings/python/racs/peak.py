@@ -15,6 +15,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import _native
+from ._handle import Handle
 from .errors import check
 
 _c = ctypes
@@ -90,8 +91,9 @@ def _image(a, bits):
     return a, int(bits)
 
 
-class PeakFinder:
+class PeakFinder(Handle):
     """One racs_peak handle: a detector and its settings, scratch owned in C."""
+    _destroy = "racs_peak_destroy"
 
     def __init__(self, detector: str = "cog", axis: str = "rows", policy: str = "strongest",
                  threshold: float = 20.0, saturation: float = 0.0, half_window: int = 12,
@@ -107,19 +109,9 @@ class PeakFinder:
             int(bool(count_peaks)), int(max_length), _c.byref(h)), "racs_peak_create")
         self._h = h
 
-    def close(self):
-        if getattr(self, "_h", None):
-            _native.lib.racs_peak_destroy(self._h)
-            self._h = None
 
-    def __del__(self):
-        self.close()
 
-    def __enter__(self):
-        return self
 
-    def __exit__(self, *exc):
-        self.close()
 
     def find(self, image, background=None, roi=None, window=None, bits=None) -> Peaks:
         """One peak per row (axis "rows") or column of the ROI.

@@ -14,6 +14,7 @@ import ctypes
 import numpy as np
 
 from . import _native
+from ._handle import Handle
 from ._arrays import D, I, L, P, SZ, dp, flat, opt, pD, pU8, rows, u8p, vec
 from .camera import Camera
 from .errors import check
@@ -130,12 +131,13 @@ def motion_offset(direction, speed, t, t0=0.0):
     return out
 
 
-class RayPlane:
+class RayPlane(Handle):
     """Camera-bound ray-plane triangulator (distortion table + Newton refinement).
 
     lut_step_px=0 gives the exact (slow) path. The camera is copied: it may be
     closed afterwards.
     """
+    _destroy = "racs_rayplane_destroy"
 
     def __init__(self, camera: Camera, lut_step_px: int = 4, refine_iters: int = 1):
         h = P()
@@ -143,12 +145,7 @@ class RayPlane:
                                                ctypes.byref(h)), "racs_rayplane_create")
         self._h = h
 
-    def close(self):
-        if getattr(self, "_h", None):
-            _lib.racs_rayplane_destroy(self._h)
-            self._h = None
 
-    __del__ = close
 
     def points(self, plane, uv, offset=None):
         pl = vec(plane, 4, "plane")
