@@ -312,11 +312,8 @@ static void compare_fast_brute(int dim, int cost, int wrist, uint64_t seed)
         int cb = racs_pack_place(brute, w, h, b, t, (size_t)w, m, (size_t)w, &rb);
         ck_assert_int_eq(cf, cb);
         if (cf == RACS_OK) {
-            ck_assert_int_eq(rf.orientation, rb.orientation);
-            ck_assert_int_eq(rf.cell_x, rb.cell_x);
-            ck_assert_int_eq(rf.cell_y, rb.cell_y);
+            ck_assert_same_placement(rf, rb);
             ck_assert(rf.z_mm == rb.z_mm);
-            ck_assert(rf.cost == rb.cost);
             ck_assert_int_le(rf.evaluations, rb.evaluations);
             racs_pack_commit(fast);
             racs_pack_commit(brute);

@@ -90,11 +90,8 @@ static void run(double settle, int cost, int boxes, int items, uint64_t seed, lo
         *ev_brute += rb.evaluations;
         ck_assert_int_eq(cf, cb);
         if (cf == RACS_OK) {
-            ck_assert_int_eq(rf.orientation, rb.orientation);
-            ck_assert_int_eq(rf.cell_x, rb.cell_x);
-            ck_assert_int_eq(rf.cell_y, rb.cell_y);
+            ck_assert_same_placement(rf, rb);
             ck_assert(rf.z_mm == rb.z_mm);
-            ck_assert(rf.cost == rb.cost);
             ck_assert_int_eq(rf.contacts, rb.contacts);
             ck_assert_int_eq(racs_pack_commit(fast), RACS_OK);
             ck_assert_int_eq(racs_pack_commit(brute), RACS_OK);
@@ -228,10 +225,7 @@ START_TEST(test_fast_equals_brute_wide)
         int cb = racs_pack_place(brute, w, h, b, t, (size_t)w, m, (size_t)w, &rb);
         ck_assert_int_eq(cf, cb);
         if (cf != RACS_OK) { ck_assert_int_eq(rf.reason, rb.reason); continue; }
-        ck_assert_int_eq(rf.orientation, rb.orientation);
-        ck_assert_int_eq(rf.cell_x, rb.cell_x);
-        ck_assert_int_eq(rf.cell_y, rb.cell_y);
-        ck_assert(rf.cost == rb.cost);
+        ck_assert_same_placement(rf, rb);
         ck_assert_int_eq(racs_pack_commit(fast), RACS_OK);
         ck_assert_int_eq(racs_pack_commit(brute), RACS_OK);
     }
@@ -276,10 +270,7 @@ START_TEST(test_precheck_flat_region_wedge)
     int cb = racs_pack_place(brute, n, n, b, t, (size_t)n, m, (size_t)n, &rb);
     ck_assert_int_eq(cf, cb);
     ck_assert_int_eq(cf, RACS_OK);
-    ck_assert_int_eq(rf.orientation, rb.orientation);
-    ck_assert_int_eq(rf.cell_x, rb.cell_x);
-    ck_assert_int_eq(rf.cell_y, rb.cell_y);
-    ck_assert(rf.cost == rb.cost);
+    ck_assert_same_placement(rf, rb);
     /* 33 against 215904 (without the flat-region decision: 81751) */
     ck_assert_int_lt(rf.evaluations * 1000, rb.evaluations);
     racs_pack_destroy(fast);

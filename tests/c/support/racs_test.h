@@ -17,6 +17,17 @@ static inline int racs_test_run(Suite *s)
     return failed == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
 }
 
+/* The fast packer search and brute force chose the same placement (two
+ * racs_pack_result values): same orientation, same cell, same cost. A macro so
+ * a failure names the caller's line. */
+#define ck_assert_same_placement(a, b)                         \
+    do {                                                      \
+        ck_assert_int_eq((a).orientation, (b).orientation);   \
+        ck_assert_int_eq((a).cell_x, (b).cell_x);             \
+        ck_assert_int_eq((a).cell_y, (b).cell_y);             \
+        ck_assert((a).cost == (b).cost);                      \
+    } while (0)
+
 /* Path of a file under ../shared relative to the project root, or NULL with a
  * clear message on stderr when the shared data folder is absent. The buffer is
  * the caller's. */
