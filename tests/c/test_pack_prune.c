@@ -278,6 +278,79 @@ START_TEST(test_precheck_flat_region_wedge)
 }
 END_TEST
 
+/* Near the lid (the crown): the lowest centres of mass are those of
+ * orientations too tall to fit under it anywhere. A nugget on flat floor
+ * under a lid just below the top of its best placement: the search must
+ * drop those orientations' blocks by their bound (every position's top
+ * crosses the crown) instead of evaluating each position; same pick as
+ * brute force, and when the lid is too low for every orientation the
+ * rejection reason is still the crown. */
+START_TEST(test_crown_drops_blocks)
+{
+    racs_pack_config c = config(2.5, RACS_PACK_LOWEST);
+    c.width = c.height = NW;
+    static float g[NW * NW], after[NW * NW];
+    static uint8_t mask[NW * NW];
+    uint64_t s = 700 + (uint64_t)_i;
+    for (int i = 0; i < NW * NW; i++) g[i] = (float)(0.5 * racs_pack_sim_uniform(&s));
+    racs_pack_mask_cylinder(256.0, 2.0, NW, NW, mask, NW);
+    static float b[CAP * CAP], t[CAP * CAP];
+    static uint8_t m[CAP * CAP];
+    int w = 0, h = 0, found = 0;
+    double a;
+    racs_pack *free_pk, *fast, *brute;
+    ck_assert_int_eq(racs_pack_create(&c, &free_pk), RACS_OK);
+    ck_assert_int_eq(racs_pack_set_container(free_pk, g, NW, mask, NW), RACS_OK);
+    racs_pack_result r0, rf, rb;
+    /* a nugget stable somewhere on this floor that still fits under a lid
+     * 0.25 mm below the top of its best placement without one */
+    for (int tries = 0; tries < 30 && !found; tries++) {
+        ck_assert_int_eq(racs_pack_sim_nugget(&s, 2.0 * CAP - 4, 2.0, CAP, b, t, m, &w, &h, &a, NULL), RACS_OK);
+        if (racs_pack_place(free_pk, w, h, b, t, (size_t)w, m, (size_t)w, &r0) != RACS_OK) continue;
+        ck_assert_int_eq(racs_pack_commit(free_pk), RACS_OK);
+        ck_assert_int_eq(racs_pack_get_container(free_pk, after, NW), RACS_OK);
+        ck_assert_int_eq(racs_pack_set_container(free_pk, g, NW, mask, NW), RACS_OK);
+        float top = 0;
+        for (int i = 0; i < NW * NW; i++)
+            if (mask[i] && after[i] > top) top = after[i];
+        c.crown_rim_mm = top - 0.25;
+        c.crown_height_mm = 0.0;
+        c.exhaustive = 0;
+        ck_assert_int_eq(racs_pack_create(&c, &fast), RACS_OK);
+        ck_assert_int_eq(racs_pack_set_container(fast, g, NW, mask, NW), RACS_OK);
+        found = racs_pack_place(fast, w, h, b, t, (size_t)w, m, (size_t)w, &rf) == RACS_OK;
+        if (!found) racs_pack_destroy(fast);
+    }
+    ck_assert(found);
+    c.exhaustive = 1;
+    ck_assert_int_eq(racs_pack_create(&c, &brute), RACS_OK);
+    ck_assert_int_eq(racs_pack_set_container(brute, g, NW, mask, NW), RACS_OK);
+    ck_assert_int_eq(racs_pack_place(brute, w, h, b, t, (size_t)w, m, (size_t)w, &rb), RACS_OK);
+    ck_assert_same_placement(rf, rb);
+    ck_assert(rf.z_mm == rb.z_mm);
+    ck_assert(rf.cost > r0.cost); /* the lid moved it */
+    /* few evaluations: 7-195 against 203302-232326 (without the crown drop: 13534-53065) */
+    ck_assert_int_lt(rf.evaluations * 100, rb.evaluations);
+    /* a lid too low for every orientation: rejected for the crown, as brute force says */
+    racs_pack_destroy(fast);
+    racs_pack_destroy(brute);
+    c.crown_rim_mm = 2.0;
+    c.exhaustive = 0;
+    ck_assert_int_eq(racs_pack_create(&c, &fast), RACS_OK);
+    c.exhaustive = 1;
+    ck_assert_int_eq(racs_pack_create(&c, &brute), RACS_OK);
+    ck_assert_int_eq(racs_pack_set_container(fast, g, NW, mask, NW), RACS_OK);
+    ck_assert_int_eq(racs_pack_set_container(brute, g, NW, mask, NW), RACS_OK);
+    ck_assert_int_eq(racs_pack_place(fast, w, h, b, t, (size_t)w, m, (size_t)w, &rf), RACS_ENOTFOUND);
+    ck_assert_int_eq(racs_pack_place(brute, w, h, b, t, (size_t)w, m, (size_t)w, &rb), RACS_ENOTFOUND);
+    ck_assert_int_eq(rb.reason, RACS_PACK_REJECT_CROWN);
+    ck_assert_int_eq(rf.reason, rb.reason);
+    racs_pack_destroy(fast);
+    racs_pack_destroy(brute);
+    racs_pack_destroy(free_pk);
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("pack_prune");
@@ -290,6 +363,7 @@ int main(void)
     tcase_add_test(tc, test_precheck_rejection_reason);
     tcase_add_loop_test(tc, test_fast_equals_brute_wide, 0, 2);
     tcase_add_test(tc, test_precheck_flat_region_wedge);
+    tcase_add_loop_test(tc, test_crown_drops_blocks, 0, 3);
     suite_add_tcase(s, tc);
     return racs_test_run(s);
 }

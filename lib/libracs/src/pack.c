@@ -272,6 +272,9 @@ int racs_pack_set_container(racs_pack *pk, const float *heights, size_t stride, 
                 if (q > 1) q = 1;
                 pk->crown[(long)y * W + x] = (float)(pk->cfg.crown_rim_mm + pk->cfg.crown_height_mm * (1.0 - q));
             }
+        pk->crown_max = -PK_BIG;
+        for (long i = 0; i < pk->WH; i++)
+            if (pk->crown[i] > pk->crown_max) pk->crown_max = pk->crown[i];
     }
     pk_ground_update(pk, 0, 0, W - 1, H - 1);
     pk->have_container = 1;

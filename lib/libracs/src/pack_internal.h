@@ -49,6 +49,7 @@ struct racs_pack {
     uint8_t *walladj; /* inside cell with an outside (or off-grid) 4-neighbour */
     float *crown;     /* highest allowed item top per cell (PK_BIG: none) */
     double crown_min; /* its lowest value: tops below it never cross the crown */
+    float crown_max;  /* its highest value: a top above it crosses the crown wherever it is */
     float *mins[PK_LEVELS + 1]; /* mins[k](x,y) = min g over [x,x+2^k) x [y,y+2^k); mins[0] = g */
     float *maxs[PK_LEVELS + 1]; /* the same windows' max over inside cells (-PK_BIG: none inside) */
     float *smax;      /* max g over the sector window anchored at (x, y) */

@@ -203,11 +203,23 @@ static pk_cut make_cut(const pk_best *best, int by_cost, double off)
     return c;
 }
 
-static double block_lb(const racs_pack *pk, const pk_orient *o, int oi, int bx, int by, int level, const pk_cut *cut)
+/* Moves sample s of a sample list to the front. The bound of a block that
+ * is not cut is the maximum over the whole list, whatever its order; a cut
+ * block only needs one sample past the cut, and neighbouring blocks tend to
+ * be cut by the same cell (the one over the high ground nearby), so the
+ * cell that cut last is read first next time. */
+static void sample_to_front(int32_t *smp, int s)
+{
+    const int32_t v = smp[s];
+    for (; s > 0; s--) smp[s] = smp[s - 1];
+    smp[0] = v;
+}
+
+static double block_lb(racs_pack *pk, const pk_orient *o, int oi, int bx, int by, int level, const pk_cut *cut)
 {
     const float *m = pk->mins[level] + (long)by * pk->W + bx;
     const pk_cell *cl = pk->cells + o->cells;
-    const int32_t *smp = pk->samples + (long)oi * (PK_SAMPLE_COARSE + PK_SAMPLE_FINE);
+    int32_t *smp = pk->samples + (long)oi * (PK_SAMPLE_COARSE + PK_SAMPLE_FINE);
     int ns = o->ns_coarse;
     if (level < 3) { smp += PK_SAMPLE_COARSE; ns = o->ns_fine; }
     float z = -PK_BIG;
@@ -216,7 +228,10 @@ static double block_lb(const racs_pack *pk, const pk_orient *o, int oi, int bx, 
         float v = m[c->off] - c->b;
         if (v > z) {
             z = v;
-            if (z > cut->zf && (double)z + cut->off > cut->cost) return z;
+            if (z > cut->zf && (double)z + cut->off > cut->cost) {
+                if (s > 0) sample_to_front(smp, s);
+                return z;
+            }
         }
     }
     return z;
@@ -224,13 +239,13 @@ static double block_lb(const racs_pack *pk, const pk_orient *o, int oi, int bx, 
 
 /* block_lb of the 4 x 4 blocks of level `level` (>= 3: coarse samples)
  * from (bx, by), in one pass over the samples (same values as block_lb). */
-static void block_lb_grid(const racs_pack *pk, const pk_orient *o, int oi, int bx, int by, int level,
+static void block_lb_grid(racs_pack *pk, const pk_orient *o, int oi, int bx, int by, int level,
                           const pk_cut *cut, float out[16])
 {
     const int W = pk->W, H = pk->H, step = 1 << level;
     const float *m = pk->mins[level];
     const pk_cell *cl = pk->cells + o->cells;
-    const int32_t *smp = pk->samples + (long)oi * (PK_SAMPLE_COARSE + PK_SAMPLE_FINE);
+    int32_t *smp = pk->samples + (long)oi * (PK_SAMPLE_COARSE + PK_SAMPLE_FINE);
     /* only blocks that start at a position (the others are skipped by the
      * caller): then every read stays in the grid */
     const int nx = W - o->w + 1, ny = H - o->h + 1;
@@ -240,9 +255,11 @@ static void block_lb_grid(const racs_pack *pk, const pk_orient *o, int oi, int b
     for (int k = 0; k < 16; k++) out[k] = -PK_BIG;
     const int nall = nxs * nys;
     int ncut = 0; /* blocks already past the cut (their bound stays a lower bound) */
+    int best_s = 0, best_n = 0; /* the sample that cut the most blocks */
     unsigned done = 0;
     for (int s = 0; s < o->ns_coarse && ncut < nall; s++) {
         const pk_cell *c = &cl[smp[s]];
+        int cuts = 0;
         for (int cy = 0; cy < nys; cy++) {
             const float *row = m + (long)(by + cy * step + c->dy) * W + bx + c->dx;
             for (int cx = 0; cx < nxs; cx++) {
@@ -253,11 +270,14 @@ static void block_lb_grid(const racs_pack *pk, const pk_orient *o, int oi, int b
                     if (!(done & (1u << k)) && v > cut->zf && (double)v + cut->off > cut->cost) {
                         done |= 1u << k;
                         ncut++;
+                        cuts++;
                     }
                 }
             }
         }
+        if (cuts > best_n) { best_n = cuts; best_s = s; }
     }
+    if (best_s > 0) sample_to_front(smp, best_s);
 }
 
 /* Upper bound of the inside ground over cells [x0,x1] x [y0,y1] (in the
@@ -440,6 +460,19 @@ static pk_block heap_pop(racs_pack *pk, long *n)
     return top;
 }
 
+/* 1 when every position whose z is at least lb crosses the crown, by the
+ * same float test eval() makes: its highest cell's top z + tmax lies above
+ * the crown's highest value (monotone in z, so it holds for every z >= lb,
+ * and the blocks popped after it, whose lb is larger, cross it too). The
+ * near-lid placements that evaluated millions of positions too tall to fit
+ * under the lid lacked this. */
+static int block_over_crown(const racs_pack *pk, const pk_orient *o, double lb)
+{
+    if (!pk->crown) return 0;
+    const float z = (float)lb;
+    return (double)z + o->tmax > pk->crown_min && z + o->tmax > pk->crown_max;
+}
+
 /* 1 when a block with bound lb (in cost units) and first key (oi, by, bx) cannot beat best. */
 static int dominated(double lb, int oi, int by, int bx, const pk_best *best)
 {
@@ -448,17 +481,98 @@ static int dominated(double lb, int oi, int by, int bx, const pk_best *best)
     return lb == best->cost && !key_less(oi, by, bx, best);
 }
 
+/* The state of one orientation's search, shared by the block expansion. */
+typedef struct pk_walk {
+    racs_pack *pk;
+    const pk_cost_def *def;
+    const pk_orient *o;
+    int oi, nx, ny, by_cost, precheck;
+    double off, dh;
+    pk_best *best;
+    pk_tally *t;
+    long checks, drops, skips; /* the stability pre-check's pay-off counters */
+} pk_walk;
+
+/* 1 when a block with bound lb and first position (x, y) can be dropped
+ * (nothing fits, dh, dominated by the incumbent, over the crown); counts
+ * the reason as the heap loop did. */
+static int block_dropped(pk_walk *w, double lb, int x, int y)
+{
+    if (lb >= PK_BIG * 0.5f) { w->t->fail[RACS_PACK_REJECT_NOFIT]++; return 1; }
+    if (w->dh > 0 && lb + w->o->bmin - w->pk->sector_low > w->dh) { w->t->fail[RACS_PACK_REJECT_DH]++; return 1; }
+    if (w->by_cost && dominated(lb + w->off, w->oi, y, x, w->best)) return 1;
+    if (w->precheck && block_over_crown(w->pk, w->o, lb)) { w->t->pruned++; return 1; }
+    return 0;
+}
+
+/* Expands block b (not dropped) depth first: its children best bound
+ * first, each re-tested against the incumbent when its turn comes. Depth
+ * first keeps the reads of one top block's subtree in one small region of
+ * the pyramid maps (they stay in cache), where best-first over the whole
+ * crucible jumped between regions at every step; the incumbent is good
+ * early (orientations stable on flat ground first), so the order costs
+ * almost no extra expansions, and it never changes the answer. */
+static void expand(pk_walk *w, pk_block b)
+{
+    racs_pack *pk = w->pk;
+    const pk_orient *o = w->o;
+    if (b.level == 0) {
+        consider(pk, w->def, w->oi, b.x, b.y, w->best, w->t, w->by_cost);
+        return;
+    }
+    /* the pre-check costs a footprint scan: used for orientations that
+     * need support beyond flat ground, on every block while it keeps
+     * paying (up to 4 failures per drop), else on every 64th (on rough
+     * ground it rarely drops a block; skipping it is exact) */
+    if (w->precheck && pk->cfg.require_stable && !o->flat_stable &&
+        (w->checks < 8 + 4 * w->drops || (++w->skips & 63) == 0)) {
+        w->checks++;
+        if (block_unstable(pk, o, b.x, b.y, b.level, (float)b.lb)) {
+            w->drops++;
+            w->t->pruned++;
+            return;
+        }
+    }
+    const int lv = b.level - 1, half = 1 << lv;
+    const int yhalf = pk->is2d ? 1 : 2;
+    const pk_cut cut = make_cut(w->best, w->by_cost, w->off);
+    pk_block kids[4];
+    int nk = 0;
+    for (int cy = 0; cy < yhalf; cy++) {
+        for (int cx = 0; cx < 2; cx++) {
+            int x = b.x + cx * half, y = b.y + cy * half;
+            if (x >= w->nx || y >= w->ny) continue;
+            if (!block_in_space(pk, o, x, y, half)) continue;
+            pk_block c = { 0, x, y, lv };
+            c.lb = block_lb(pk, o, w->oi, x, y, lv, &cut);
+            if (block_dropped(w, c.lb, x, y)) continue;
+            int k = nk++; /* insertion by (lb, y, x) */
+            while (k > 0 && heap_less(&c, &kids[k - 1])) { kids[k] = kids[k - 1]; k--; }
+            kids[k] = c;
+        }
+    }
+    for (int k = 0; k < nk; k++) {
+        if (w->by_cost && dominated(kids[k].lb + w->off, w->oi, kids[k].y, kids[k].x, w->best)) continue;
+        expand(w, kids[k]);
+    }
+}
+
 static void search_orientation(racs_pack *pk, const pk_cost_def *def, int oi, pk_best *best, pk_tally *t,
                                int precheck)
 {
     const pk_orient *o = &pk->orient[oi];
-    const int nx = pk->W - o->w + 1, ny = pk->H - o->h + 1;
-    const int by_cost = def->bound_is_height;
-    const double off = by_cost ? def->bound_offset(o) : 0.0;
-    const double dh = pk->cfg.dh_mm;
-    const int K = PK_LEVELS;
-    long hn = 0, checks = 0, drops = 0, skips = 0;
-    const pk_cut cut = make_cut(best, by_cost, off);
+    pk_walk w;
+    w.pk = pk; w.def = def; w.o = o; w.oi = oi;
+    w.nx = pk->W - o->w + 1; w.ny = pk->H - o->h + 1;
+    w.by_cost = def->bound_is_height;
+    w.precheck = precheck;
+    w.off = w.by_cost ? def->bound_offset(o) : 0.0;
+    w.dh = pk->cfg.dh_mm;
+    w.best = best; w.t = t;
+    w.checks = w.drops = w.skips = 0;
+    const int nx = w.nx, ny = w.ny, K = PK_LEVELS;
+    long hn = 0;
+    const pk_cut cut = make_cut(best, w.by_cost, w.off);
     if (pk->is2d) {
         for (int bx = 0; bx < nx; bx += 1 << K) {
             pk_block b = { 0, bx, 0, K };
@@ -481,55 +595,23 @@ static void search_orientation(racs_pack *pk, const pk_cost_def *def, int oi, pk
             }
         }
     }
+    /* the top blocks best bound first; ordered by lb, so once one fails dh
+     * or the crown or is dominated, every later one does too */
     while (hn > 0) {
         pk_block b = heap_pop(pk, &hn);
-        if (b.lb >= PK_BIG * 0.5f) { t->fail[RACS_PACK_REJECT_NOFIT]++; if (by_cost) break; continue; }
-        if (dh > 0 && b.lb + o->bmin - pk->sector_low > dh) {
+        if (b.lb >= PK_BIG * 0.5f) { t->fail[RACS_PACK_REJECT_NOFIT]++; if (w.by_cost) break; continue; }
+        if (w.dh > 0 && b.lb + o->bmin - pk->sector_low > w.dh) {
             t->fail[RACS_PACK_REJECT_DH]++;
-            if (by_cost) break; /* ordered by lb: every later block fails dh too */
+            if (w.by_cost) break;
             continue;
         }
-        if (by_cost && dominated(b.lb + off, oi, b.y, b.x, best)) break;
-        if (b.level == 0) {
-            consider(pk, def, oi, b.x, b.y, best, t, by_cost);
+        if (w.by_cost && dominated(b.lb + w.off, oi, b.y, b.x, best)) break;
+        if (precheck && block_over_crown(pk, o, b.lb)) {
+            t->pruned++;
+            if (w.by_cost) break;
             continue;
         }
-        /* the pre-check costs a footprint scan: used for orientations that
-         * need support beyond flat ground, on every block while it keeps
-         * paying (up to 4 failures per drop), else on every 64th (on rough
-         * ground it rarely drops a block; skipping it is exact) */
-        if (precheck && !o->flat_stable && (checks < 8 + 4 * drops || (++skips & 63) == 0)) {
-            checks++;
-            if (block_unstable(pk, o, b.x, b.y, b.level, (float)b.lb)) {
-                drops++;
-                t->pruned++;
-                continue;
-            }
-        }
-        const int lv = b.level - 1, half = 1 << lv;
-        const int yhalf = pk->is2d ? 1 : 2;
-        const pk_cut cut_now = make_cut(best, by_cost, off);
-        for (int cy = 0; cy < yhalf; cy++) {
-            for (int cx = 0; cx < 2; cx++) {
-                int x = b.x + cx * half, y = b.y + cy * half;
-                if (x >= nx || y >= ny) continue;
-                if (!block_in_space(pk, o, x, y, half)) continue;
-                pk_block c = { 0, x, y, lv };
-                c.lb = block_lb(pk, o, oi, x, y, lv, &cut_now);
-                if (c.lb >= PK_BIG * 0.5f) { t->fail[RACS_PACK_REJECT_NOFIT]++; continue; }
-                if (dh > 0 && c.lb + o->bmin - pk->sector_low > dh) { t->fail[RACS_PACK_REJECT_DH]++; continue; }
-                if (by_cost && dominated(c.lb + off, oi, y, x, best)) continue;
-                if (hn < pk->heap_cap) {
-                    heap_push(pk, &hn, c);
-                } else {
-                    /* out of heap: evaluate the block's positions directly (still exact) */
-                    int ye = pk->is2d ? y + 1 : y + half;
-                    for (int yy = y; yy < ye && yy < ny; yy++)
-                        for (int xx = x; xx < x + half && xx < nx; xx++)
-                            consider(pk, def, oi, xx, yy, best, t, by_cost);
-                }
-            }
-        }
+        expand(&w, b);
     }
 }
 
@@ -602,10 +684,11 @@ int pk_search(racs_pack *pk, racs_pack_result *res)
     pk_tally t = { 0, { 0 }, 0 };
     int any_orient = 0;
     order_orientations(pk);
-    /* the stability pre-check drops blocks without saying which rule their
-     * positions would have failed first: when nothing is found, search again
-     * without it, so the rejection reason is the one brute force gives */
-    for (int precheck = pk->cfg.require_stable != 0; precheck >= 0; precheck--) {
+    /* the stability pre-check and the crown drop remove blocks without
+     * saying which rule their positions would have failed first (crown,
+     * or an earlier one): when nothing is found, search again without them,
+     * so the rejection reason is the one brute force gives */
+    for (int precheck = pk->cfg.require_stable != 0 || pk->crown != 0; precheck >= 0; precheck--) {
         for (int k = 0; k < pk->n_orient; k++) {
             const int oi = pk->order[k];
             const pk_orient *o = &pk->orient[oi];
