@@ -139,7 +139,7 @@ void racs_pack_destroy(racs_pack *pk)
     for (int k = 0; k <= PK_LEVELS; k++) free(pk->maxs[k]);
     free(pk->smax); free(pk->tmp); free(pk->orient); free(pk->order); free(pk->okey); free(pk->ib); free(pk->it); free(pk->im);
     free(pk->rb); free(pk->rt); free(pk->rm); free(pk->cells); free(pk->samples); free(pk->sort_tmp);
-    free(pk->heap);
+    free(pk->heap); free(pk->phase); free(pk->lbrow);
     free(pk);
 }
 
@@ -198,6 +198,15 @@ int racs_pack_create(const racs_pack_config *cfg, racs_pack **out)
     long top = ((long)pk->W / (1 << PK_LEVELS) + 1) * (pk->is2d ? 1 : (long)pk->H / (1 << PK_LEVELS) + 1);
     pk->heap_cap = top + 4L * 65536;
     pk->heap = (pk_block *)malloc((size_t)pk->heap_cap * sizeof(pk_block));
+    if (!pk->is2d) {
+        pk->phase_len = ((pk->W / (1 << PK_TOP) + 2 + 3) & ~3) + 4; /* a row of top blocks in fours, and a margin */
+        size_t np = (size_t)pk->H * (1u << PK_TOP) * (size_t)pk->phase_len;
+        pk->phase = (float *)malloc(np * sizeof(float));
+        pk->lbrow = (float *)malloc((size_t)pk->phase_len * sizeof(float));
+        ok = ok && pk->phase && pk->lbrow;
+        if (pk->phase)
+            for (size_t i = 0; i < np; i++) pk->phase[i] = PK_BIG; /* padding past the last column */
+    }
     ok = ok && pk->smax && pk->tmp && pk->ib && pk->it && pk->im && pk->rb && pk->rt && pk->rm && pk->cells &&
          pk->samples && pk->sort_tmp && pk->heap;
     if (!ok) { racs_pack_destroy(pk); return RACS_ENOMEM; }

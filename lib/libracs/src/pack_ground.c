@@ -1,6 +1,7 @@
 /* pack_ground.c - maps derived from the ground, kept up to date
  * incrementally after each commit so a placement never rescans them:
  *   mins[k]: min of the ground over a 2^k x 2^k window (bounds of the search),
+ *   phase:   mins[PK_TOP] rearranged by x mod 16 (the top blocks' bounds),
  *   maxs[k]: max of the inside ground over the same window (the stability
  *            pre-check: where no cell can reach the item, nothing touches),
  *   rowmax/smax: max over the sector window (the lowest sector of sec. 4.3.3). */
@@ -46,6 +47,12 @@ void pk_ground_update(racs_pack *pk, int x0, int y0, int x1, int y1)
                 d[i] = v;
                 dm[i] = u;
             }
+        }
+        if (k == PK_TOP && pk->phase) {
+            const int S = 1 << PK_TOP, L = pk->phase_len;
+            for (int y = ay0; y <= y1; y++)
+                for (int x = ax0; x <= x1; x++)
+                    pk->phase[((long)y * S + (x & (S - 1))) * L + (x >> PK_TOP)] = d[(long)y * W + x];
         }
     }
     /* sector maxima: rows first, then columns */

@@ -6,6 +6,7 @@
 
 #define PK_BIG 1.0e30f       /* wall / outside height: nothing fits there */
 #define PK_LEVELS 5          /* min pyramid levels 1..5 (blocks up to 32 x 32 positions) */
+#define PK_TOP 4             /* 3-D top blocks: 16 x 16 positions (2-D: PK_LEVELS) */
 #define PK_SAMPLE_COARSE 48  /* footprint cells used for bounds at levels >= 3 */
 #define PK_SAMPLE_FINE 192   /* ... at levels 1-2 */
 
@@ -53,6 +54,11 @@ struct racs_pack {
     float *mins[PK_LEVELS + 1]; /* mins[k](x,y) = min g over [x,x+2^k) x [y,y+2^k); mins[0] = g */
     float *maxs[PK_LEVELS + 1]; /* the same windows' max over inside cells (-PK_BIG: none inside) */
     float *smax;      /* max g over the sector window anchored at (x, y) */
+    /* 3-D: mins[PK_TOP] split into 16 x-phases, phase[(y*16 + x%16)*phase_len + x/16],
+     * so the top blocks' bounds (every 16th x) read contiguous rows */
+    float *phase;
+    int phase_len;
+    float *lbrow;     /* one row of top-block bounds */
     float *tmp;       /* W*H scratch for separable filters */
     int sector;       /* sector size in cells */
     double sector_low;

@@ -237,49 +237,6 @@ static double block_lb(racs_pack *pk, const pk_orient *o, int oi, int bx, int by
     return z;
 }
 
-/* block_lb of the 4 x 4 blocks of level `level` (>= 3: coarse samples)
- * from (bx, by), in one pass over the samples (same values as block_lb). */
-static void block_lb_grid(racs_pack *pk, const pk_orient *o, int oi, int bx, int by, int level,
-                          const pk_cut *cut, float out[16])
-{
-    const int W = pk->W, H = pk->H, step = 1 << level;
-    const float *m = pk->mins[level];
-    const pk_cell *cl = pk->cells + o->cells;
-    int32_t *smp = pk->samples + (long)oi * (PK_SAMPLE_COARSE + PK_SAMPLE_FINE);
-    /* only blocks that start at a position (the others are skipped by the
-     * caller): then every read stays in the grid */
-    const int nx = W - o->w + 1, ny = H - o->h + 1;
-    int nxs = 0, nys = 0;
-    while (nxs < 4 && bx + nxs * step < nx) nxs++;
-    while (nys < 4 && by + nys * step < ny) nys++;
-    for (int k = 0; k < 16; k++) out[k] = -PK_BIG;
-    const int nall = nxs * nys;
-    int ncut = 0; /* blocks already past the cut (their bound stays a lower bound) */
-    int best_s = 0, best_n = 0; /* the sample that cut the most blocks */
-    unsigned done = 0;
-    for (int s = 0; s < o->ns_coarse && ncut < nall; s++) {
-        const pk_cell *c = &cl[smp[s]];
-        int cuts = 0;
-        for (int cy = 0; cy < nys; cy++) {
-            const float *row = m + (long)(by + cy * step + c->dy) * W + bx + c->dx;
-            for (int cx = 0; cx < nxs; cx++) {
-                const int k = cy * 4 + cx;
-                float v = row[cx * step] - c->b;
-                if (v > out[k]) {
-                    out[k] = v;
-                    if (!(done & (1u << k)) && v > cut->zf && (double)v + cut->off > cut->cost) {
-                        done |= 1u << k;
-                        ncut++;
-                        cuts++;
-                    }
-                }
-            }
-        }
-        if (cuts > best_n) { best_n = cuts; best_s = s; }
-    }
-    if (best_s > 0) sample_to_front(smp, best_s);
-}
-
 /* Upper bound of the inside ground over cells [x0,x1] x [y0,y1] (in the
  * grid): the coarsest max-pyramid windows tiling it. */
 static float region_max(const racs_pack *pk, int x0, int y0, int x1, int y1)
@@ -581,17 +538,34 @@ static void search_orientation(racs_pack *pk, const pk_cost_def *def, int oi, pk
         }
     } else {
         /* 3-D: top blocks one level down (on rough ground the coarsest
-         * level's bound rarely prunes), 4 x 4 of them per pass over the samples */
-        const int T = K - 1, span = 4 << T;
-        float lbs[16];
-        for (int by = 0; by < ny; by += span) {
-            for (int bx = 0; bx < nx; bx += span) {
-                block_lb_grid(pk, o, oi, bx, by, T, &cut, lbs);
-                for (int cy = 0; cy < 4; cy++)
-                    for (int cx = 0; cx < 4; cx++) {
-                        pk_block b = { lbs[cy * 4 + cx], bx + (cx << T), by + (cy << T), T };
-                        if (b.x < nx && b.y < ny) heap_push(pk, &hn, b);
-                    }
+         * level's bound rarely prunes): a row of them at a time, each
+         * sample's reads contiguous in the phase copy of the pyramid level
+         * (block_lb's value, without the cut: every sample is read, but
+         * one cache line serves 16 blocks instead of one) */
+        const int T = PK_TOP, S = 1 << T, L = pk->phase_len;
+        const int nbx = (nx + S - 1) / S, nb4 = (nbx + 3) & ~3; /* in fours (the rows are padded) */
+        const pk_cell *cl = pk->cells + o->cells;
+        const int32_t *smp = pk->samples + (long)oi * (PK_SAMPLE_COARSE + PK_SAMPLE_FINE);
+        float *restrict lb = pk->lbrow;
+        for (int by = 0; by < ny; by += S) {
+            for (int i = 0; i < nb4; i++) lb[i] = -PK_BIG;
+            for (int s = 0; s < o->ns_coarse; s++) {
+                const pk_cell *c = &cl[smp[s]];
+                const float *restrict row = pk->phase + ((long)(by + c->dy) * S + (c->dx & (S - 1))) * L + (c->dx >> T);
+                const float bc = c->b;
+                for (int i = 0; i < nb4; i += 4) {
+                    const float v0 = row[i] - bc, v1 = row[i + 1] - bc, v2 = row[i + 2] - bc, v3 = row[i + 3] - bc;
+                    lb[i] = v0 > lb[i] ? v0 : lb[i];
+                    lb[i + 1] = v1 > lb[i + 1] ? v1 : lb[i + 1];
+                    lb[i + 2] = v2 > lb[i + 2] ? v2 : lb[i + 2];
+                    lb[i + 3] = v3 > lb[i + 3] ? v3 : lb[i + 3];
+                }
+            }
+            for (int i = 0; i < nbx; i++) {
+                pk_block b = { lb[i], i * S, by, T };
+                /* a dominated block would only end the loop below */
+                if (w.by_cost && dominated(b.lb + w.off, oi, b.y, b.x, best)) continue;
+                heap_push(pk, &hn, b);
             }
         }
     }
