@@ -211,6 +211,7 @@ int racs_pack_create(const racs_pack_config *cfg, racs_pack **out)
          pk->samples && pk->sort_tmp && pk->heap;
     if (!ok) { racs_pack_destroy(pk); return RACS_ENOMEM; }
     pk_orient_build_set(pk);
+    pk_orient_clear(pk);
     *out = pk;
     return RACS_OK;
 }

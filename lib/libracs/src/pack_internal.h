@@ -93,6 +93,7 @@ struct racs_pack {
 /* pack_orient.c */
 int pk_orient_build_set(racs_pack *pk);               /* fills angles; returns count */
 int pk_orient_render(racs_pack *pk, int o, long pool_at); /* renders orientation o, returns cells */
+void pk_orient_clear(racs_pack *pk);                  /* clears the render grid (once, at create) */
 
 /* pack_ground.c */
 void pk_ground_update(racs_pack *pk, int x0, int y0, int x1, int y1); /* recompute derived maps */

@@ -119,6 +119,21 @@ static int is_edge(const racs_pack *pk, int i, int j)
     return j == 0 || j == h - 1 || !pk->im[(j - 1) * w + i] || !pk->im[(j + 1) * w + i];
 }
 
+/* Clears cells [x0,x1] x [y0,y1] of the render grid (nothing when empty). */
+static void clear_box(racs_pack *pk, int x0, int y0, int x1, int y1)
+{
+    for (int iy = y0; iy <= y1; iy++)
+        for (int ix = x0; ix <= x1; ix++) {
+            long k = (long)iy * pk->R + ix;
+            pk->rm[k] = 0; pk->rb[k] = PK_BIG; pk->rt[k] = -PK_BIG;
+        }
+}
+
+void pk_orient_clear(racs_pack *pk)
+{
+    clear_box(pk, 0, 0, pk->R - 1, (pk->is2d ? 1 : pk->R) - 1);
+}
+
 /* Renders orientation o into the cell pool at pool_at; returns the cell
  * count, or a negative status when the rotated item does not fit the render
  * grid. */
@@ -144,7 +159,13 @@ int pk_orient_render(racs_pack *pk, int oi, long pool_at)
     const double zc = 0.5 * ((double)zlo + (double)zhi);
     pk->zc = zc;
     const int Px = (R - w) / 2, Py = pk->is2d ? 0 : (R - h) / 2;
-    for (long k = 0; k < (long)R * Ry; k++) { pk->rm[k] = 0; pk->rb[k] = PK_BIG; pk->rt[k] = -PK_BIG; }
+    /* the render grid is clear on entry (create clears it, every render
+     * clears the box it wrote); x / cell is x * (1 / cell) exactly when the
+     * cell is a power of two (1 and 2 mm), without the division */
+    int e2;
+    const int pow2 = frexp(cell, &e2) == 0.5;
+    const double inv = 1.0 / cell;
+    int x0 = R, y0 = Ry, x1 = -1, y1 = -1; /* box of the cells written */
     int overflow = 0;
     for (int j = 0; j < h; j++) {
         for (int i = 0; i < w; i++) {
@@ -163,9 +184,13 @@ int pk_orient_render(racs_pack *pk, int oi, long pool_at)
                         double x = xuv + m[2] * zz;
                         double y = yuv + m[5] * zz;
                         double z = zuv + m[8] * zz + zc;
-                        int ix = floor_int(x / cell + 0.5 * w) + Px;
-                        int iy = pk->is2d ? 0 : floor_int(y / cell + 0.5 * h) + Py;
+                        int ix = floor_int((pow2 ? x * inv : x / cell) + 0.5 * w) + Px;
+                        int iy = pk->is2d ? 0 : floor_int((pow2 ? y * inv : y / cell) + 0.5 * h) + Py;
                         if (ix < 0 || ix >= R || iy < 0 || iy >= Ry) { overflow = 1; continue; }
+                        if (ix < x0) x0 = ix;
+                        if (ix > x1) x1 = ix;
+                        if (iy < y0) y0 = iy;
+                        if (iy > y1) y1 = iy;
                         long k = (long)iy * R + ix;
                         pk->rm[k] = 1;
                         if ((float)z < pk->rb[k]) pk->rb[k] = (float)z;
@@ -175,23 +200,14 @@ int pk_orient_render(racs_pack *pk, int oi, long pool_at)
             }
         }
     }
-    if (overflow) return RACS_ESIZE;
-    /* trim and list the cells */
-    int x0 = R, y0 = Ry, x1 = -1, y1 = -1;
-    for (int iy = 0; iy < Ry; iy++)
-        for (int ix = 0; ix < R; ix++)
-            if (pk->rm[(long)iy * R + ix]) {
-                if (ix < x0) x0 = ix;
-                if (ix > x1) x1 = ix;
-                if (iy < y0) y0 = iy;
-                if (iy > y1) y1 = iy;
-            }
+    if (overflow) { clear_box(pk, x0, y0, x1, y1); return RACS_ESIZE; }
+    /* the written box is the trimmed grid; list its cells */
     if (x1 < 0) return RACS_EDEGENERATE;
     o->w = x1 - x0 + 1;
     o->h = y1 - y0 + 1;
     o->ox = Px + 0.5 * w - x0;
     o->oy = pk->is2d ? 0.0 : Py + 0.5 * h - y0;
-    if (o->w > pk->W || o->h > pk->H) return RACS_ESIZE;
+    if (o->w > pk->W || o->h > pk->H) { clear_box(pk, x0, y0, x1, y1); return RACS_ESIZE; }
     pk_cell *cl = pk->cells + pool_at;
     int n = 0;
     double sw = 0, sx = 0, sy = 0, sz = 0;
@@ -216,6 +232,7 @@ int pk_orient_render(racs_pack *pk, int oi, long pool_at)
             sz += wt * 0.5 * ((double)c->b + (double)c->t);
         }
     }
+    clear_box(pk, x0, y0, x1, y1);
     if (n > 0) sort_cells(cl, pk->sort_tmp, n);
     o->n = n;
     o->cells = pool_at;
