@@ -286,7 +286,7 @@ int racs_pack_set_container(racs_pack *pk, const float *heights, size_t stride, 
         for (long i = 0; i < pk->WH; i++)
             if (pk->crown[i] > pk->crown_max) pk->crown_max = pk->crown[i];
     }
-    pk_ground_update(pk, 0, 0, W - 1, H - 1);
+    pk_ground_update(pk, 0, 0, W - 1, H - 1, 0);
     pk->have_container = 1;
     pk->can_commit = 0;
     return RACS_OK;
@@ -378,7 +378,7 @@ int racs_pack_commit(racs_pack *pk)
         float top = z + cl[i].t;
         if (top > pk->g[k]) { pk->g[k] = top; pk->given[k] = top; }
     }
-    pk_ground_update(pk, r->cell_x, r->cell_y, r->cell_x + o->w - 1, r->cell_y + o->h - 1);
+    pk_ground_update(pk, r->cell_x, r->cell_y, r->cell_x + o->w - 1, r->cell_y + o->h - 1, 1);
     pk->can_commit = 0;
     return RACS_OK;
 }

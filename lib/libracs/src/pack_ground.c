@@ -9,7 +9,7 @@
 
 static int clampi(int v, int lo, int hi) { return v < lo ? lo : v > hi ? hi : v; }
 
-void pk_ground_update(racs_pack *pk, int x0, int y0, int x1, int y1)
+void pk_ground_update(racs_pack *pk, int x0, int y0, int x1, int y1, int rising)
 {
     const int W = pk->W, H = pk->H;
     x0 = clampi(x0, 0, W - 1); x1 = clampi(x1, 0, W - 1);
@@ -83,11 +83,21 @@ void pk_ground_update(racs_pack *pk, int x0, int y0, int x1, int y1)
             pk->smax[(long)y * W + x] = v;
         }
     }
-    /* lowest sector: the lowest window wholly inside; without one, the lowest cell */
-    float lo = PK_BIG, lo_cell = PK_BIG;
-    for (long i = 0; i < pk->WH; i++) {
-        if (pk->smax[i] < lo) lo = pk->smax[i];
-        if (pk->g[i] < lo_cell) lo_cell = pk->g[i];
+    /* lowest sector: the lowest window wholly inside; without one, the lowest
+     * cell. After a commit the ground only rose, and only in the region, so
+     * the minima stand unless their cell is in it: then no rescan */
+    const long a = pk->smax_arg, b = pk->g_arg;
+    const int ax = (int)(a % W), ay = (int)(a / W), bx = (int)(b % W), by = (int)(b / W);
+    if (!rising || (ax >= rx0 && ax <= x1 && ay >= sy0 && ay <= y1) || (bx >= x0 && bx <= x1 && by >= y0 && by <= y1)) {
+        float lo = PK_BIG, lo_cell = PK_BIG;
+        long la = 0, lb = 0;
+        for (long i = 0; i < pk->WH; i++) {
+            if (pk->smax[i] < lo) { lo = pk->smax[i]; la = i; }
+            if (pk->g[i] < lo_cell) { lo_cell = pk->g[i]; lb = i; }
+        }
+        pk->smax_arg = la;
+        pk->g_arg = lb;
     }
+    const float lo = pk->smax[pk->smax_arg], lo_cell = pk->g[pk->g_arg];
     pk->sector_low = lo < PK_BIG * 0.5f ? lo : lo_cell;
 }

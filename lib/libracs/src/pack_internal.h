@@ -62,6 +62,7 @@ struct racs_pack {
     float *tmp;       /* W*H scratch for separable filters */
     int sector;       /* sector size in cells */
     double sector_low;
+    long smax_arg, g_arg; /* cells of the lowest sector window and of the lowest ground */
     double cx, cy, radius; /* cylinder in cells */
     /* rotation set */
     int n_orient;
@@ -96,7 +97,8 @@ int pk_orient_render(racs_pack *pk, int o, long pool_at); /* renders orientation
 void pk_orient_clear(racs_pack *pk);                  /* clears the render grid (once, at create) */
 
 /* pack_ground.c */
-void pk_ground_update(racs_pack *pk, int x0, int y0, int x1, int y1); /* recompute derived maps */
+/* recompute the derived maps over a region; rising: the ground there only rose (a commit) */
+void pk_ground_update(racs_pack *pk, int x0, int y0, int x1, int y1, int rising);
 
 /* pack_search.c */
 typedef struct pk_eval {

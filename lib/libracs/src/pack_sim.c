@@ -300,16 +300,17 @@ int racs_pack_sim_next(racs_pack_sim *sim)
     return RACS_OK;
 }
 
-/* pool the surface deviations about the mean level (every 2nd cell in 3-D) */
+/* pool the surface deviations about the mean level (every 2nd cell in 3-D),
+ * read in place from the packer's surface (no copy of the whole map) */
 static void sample_surface(racs_pack_sim *sim)
 {
-    racs_pack_get_container(sim->pk, sim->surf, (size_t)sim->W);
+    const float *surf = sim->pk->given;
     const int st = sim->H > 1 ? 2 : 1;
     double sum = 0, n = 0;
     for (int y = 0; y < sim->H; y += st)
         for (int x = 0; x < sim->W; x += st) {
             long i = (long)y * sim->W + x;
-            if (sim->inside[i]) { sum += sim->surf[i]; n++; }
+            if (sim->inside[i]) { sum += surf[i]; n++; }
         }
     if (n == 0) return;
     double mean = sum / n;
@@ -317,7 +318,7 @@ static void sample_surface(racs_pack_sim *sim)
         for (int x = 0; x < sim->W; x += st) {
             long i = (long)y * sim->W + x;
             if (!sim->inside[i]) continue;
-            double d = (sim->surf[i] - mean) / sim->cell;
+            double d = (surf[i] - mean) / sim->cell;
             sim->dev_sum2 += d * d;
             sim->dev_n += 1;
             long b = (long)floor(d + 0.5) + SIM_HIST / 2;
