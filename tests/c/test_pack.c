@@ -2,6 +2,7 @@
  * search agreeing with brute force. */
 #include "racs_test.h"
 #include "racs/racs.h"
+#include "pack_internal.h" /* the rendered orientations */
 
 #include <math.h>
 #include <string.h>
@@ -74,6 +75,85 @@ START_TEST(test_rotation_sets)
         racs_pack_orientation(pk, i, &y, &t, &a);
         ck_assert(t <= 30.0); /* inside the wrist's 30 deg cone */
     }
+    racs_pack_destroy(pk);
+}
+END_TEST
+
+/* 2-D rotation samples the rotated item at the column centres, as the
+ * identity raster does: a 20 x 10 mm rectangle tilted 15 deg has, in each
+ * column, exactly the extent of the rotated rectangle on the column's
+ * centre line (corners and edges intersected here independently); and over
+ * random polygons the rendered area stays within 3 % of the polygons'
+ * (splatting points kept each column's extremes across its width: +4-6 %). */
+START_TEST(test_2d_rotation_samples_column_centres)
+{
+    racs_pack_config c = racs_pack_config_default();
+    c.width = 120; c.item_max = 40; c.tilt_max_deg = 15; c.tilt_step_deg = 5; c.dh_mm = 0;
+    racs_pack *pk;
+    ck_assert_int_eq(racs_pack_create(&c, &pk), RACS_OK);
+    float g[120] = { 0 };
+    ck_assert_int_eq(racs_pack_set_container(pk, g, 120, NULL, 0), RACS_OK);
+    float b[40], t[40];
+    uint8_t m[40];
+    flat_item(10, 10.0f, b, t);
+    racs_pack_result r;
+    ck_assert_int_eq(racs_pack_place(pk, 10, 1, b, t, 10, NULL, 0, &r), RACS_OK);
+    int checked = 0;
+    for (int oi = 1; oi < pk->n_orient; oi++) {
+        const pk_orient *o = &pk->orient[oi];
+        const double a = o->tilt * 3.14159265358979323846 / 180.0, ca = cos(a), sa = sin(a);
+        /* corners (u, zz) about the centre (zc = 5): x = ca u + sa zz, z = -sa u + ca zz */
+        const double us[4] = { -10, 10, 10, -10 }, zs[4] = { -5, -5, 5, 5 };
+        double px[4], pz[4], xmin = 1e9, xmax = -1e9;
+        for (int k = 0; k < 4; k++) {
+            px[k] = ca * us[k] + sa * zs[k];
+            pz[k] = -sa * us[k] + ca * zs[k];
+            if (px[k] < xmin) xmin = px[k];
+            if (px[k] > xmax) xmax = px[k];
+        }
+        int expected = 0;
+        const pk_cell *cl = pk->cells + o->cells;
+        for (int i = 0; i < o->n; i++) {
+            const double X = (cl[i].dx + 0.5 - o->ox) * 2.0;
+            double lo = 1e9, hi = -1e9;
+            for (int k = 0; k < 4; k++) {
+                const int j = (k + 1) % 4;
+                if ((px[k] - X) * (px[j] - X) > 0 || px[k] == px[j]) continue;
+                const double z = pz[k] + (pz[j] - pz[k]) * (X - px[k]) / (px[j] - px[k]);
+                if (z < lo) lo = z;
+                if (z > hi) hi = z;
+            }
+            ck_assert(lo <= hi);
+            ck_assert(fabs(cl[i].b - (lo + 5.0)) < 1e-4);
+            ck_assert(fabs(cl[i].t - (hi + 5.0)) < 1e-4);
+            checked++;
+        }
+        /* every column whose centre line crosses the rectangle is there */
+        for (int k = -60; k < 60; k++) {
+            const double X = (k + 0.5 - o->ox) * 2.0;
+            if (X > xmin + 1e-9 && X < xmax - 1e-9) expected++;
+        }
+        ck_assert_int_eq(o->n, expected);
+    }
+    ck_assert_int_ge(checked, 6 * 10);
+    /* random polygons: rendered area / polygon area at the largest tilts */
+    uint64_t s = 99;
+    double ratio = 0;
+    const int n = 200;
+    for (int k = 0; k < n; k++) {
+        int w;
+        double area;
+        ck_assert_int_eq(racs_pack_sim_polygon(&s, 19, 76, 2.0, 40, b, t, m, &w, &area), RACS_OK);
+        int rc = racs_pack_place(pk, w, 1, b, t, (size_t)w, m, (size_t)w, &r); /* renders every orientation */
+        ck_assert(rc == RACS_OK || rc == RACS_ENOTFOUND);
+        const pk_orient *o = &pk->orient[pk->n_orient - 1];
+        ck_assert(fabs(o->tilt) == 15.0);
+        const pk_cell *cl = pk->cells + o->cells;
+        double ar = 0;
+        for (int i = 0; i < o->n; i++) ar += 2.0 * ((double)cl[i].t - cl[i].b);
+        ratio += ar / area / n;
+    }
+    ck_assert(ratio > 1.0 && ratio < 1.03);
     racs_pack_destroy(pk);
 }
 END_TEST
@@ -408,6 +488,7 @@ int main(void)
     tcase_set_timeout(tc, 120);
     tcase_add_test(tc, test_config_and_create_errors);
     tcase_add_test(tc, test_rotation_sets);
+    tcase_add_test(tc, test_2d_rotation_samples_column_centres);
     tcase_add_test(tc, test_exact_first_contact_and_commit);
     tcase_add_test(tc, test_first_contact_is_max_over_footprint);
     tcase_add_test(tc, test_bad_input_leaves_container);

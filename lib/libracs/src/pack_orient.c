@@ -134,6 +134,69 @@ void pk_orient_clear(racs_pack *pk)
     clear_box(pk, 0, 0, pk->R - 1, (pk->is2d ? 1 : pk->R) - 1);
 }
 
+/* 2-D: the rotated item sampled at the target column centres, as the
+ * identity is (a column is there when the rotated shape covers its centre
+ * line, from the lowest to the highest point on that line). The item is
+ * the union of its columns, rectangles one cell wide; the vertical line x
+ * = X meets a rotated rectangle in an interval found by rotating back
+ * (u = m0 X + m6 z, zz = m2 X + m8 z must lie in the rectangle). Splatting
+ * points instead keeps per column the lowest and highest point anywhere
+ * across its width, which thickens every slanted edge by |slope| x half a
+ * cell: +4-6 % area at +-5..15 deg for the 19-76 mm polygons at 2 mm,
+ * against +0.5 % for the identity. Returns 1 on overflow of the grid. */
+static int render_2d_rotated(racs_pack *pk, const double m[9], double zc, int Px, int *bx0, int *bx1)
+{
+    const int w = pk->iw, R = pk->R;
+    const double cell = pk->cfg.cell_mm;
+    double xmin = 1e300, xmax = -1e300;
+    for (int i = 0; i < w; i++) {
+        if (!pk->im[i]) continue;
+        const double u0 = (i - 0.5 * w) * cell, u1 = u0 + cell;
+        const double b = pk->ib[i] - zc, t = pk->it[i] - zc;
+        const double xs[4] = { m[0] * u0 + m[2] * b, m[0] * u0 + m[2] * t, m[0] * u1 + m[2] * b, m[0] * u1 + m[2] * t };
+        for (int k = 0; k < 4; k++) {
+            if (xs[k] < xmin) xmin = xs[k];
+            if (xs[k] > xmax) xmax = xs[k];
+        }
+    }
+    const int ia = floor_int(xmin / cell + 0.5 * w) + Px, ib = floor_int(xmax / cell + 0.5 * w) + Px;
+    if (ia < 0 || ib >= R) return 1;
+    for (int ix = ia; ix <= ib; ix++) {
+        const double X = (ix - Px + 0.5 - 0.5 * w) * cell;
+        double lo = 1e300, hi = -1e300;
+        for (int i = 0; i < w; i++) {
+            if (!pk->im[i]) continue;
+            const double u0 = (i - 0.5 * w) * cell, u1 = u0 + cell;
+            const double b = pk->ib[i] - zc, t = pk->it[i] - zc;
+            double za, zb;
+            /* u = m0 X + m6 z in [u0, u1] */
+            if (fabs(m[6]) > 1e-12) {
+                za = (u0 - m[0] * X) / m[6];
+                zb = (u1 - m[0] * X) / m[6];
+                if (za > zb) { double q = za; za = zb; zb = q; }
+            } else {
+                const double u = m[0] * X;
+                if (u < u0 || u > u1) continue;
+                za = -1e300; zb = 1e300;
+            }
+            /* zz = m2 X + m8 z in [b, t] (m8 = cos(tilt) > 0) */
+            const double zc0 = (b - m[2] * X) / m[8], zc1 = (t - m[2] * X) / m[8];
+            if (zc0 > za) za = zc0;
+            if (zc1 < zb) zb = zc1;
+            if (za > zb) continue;
+            if (za < lo) lo = za;
+            if (zb > hi) hi = zb;
+        }
+        if (lo > hi) continue;
+        pk->rm[ix] = 1;
+        pk->rb[ix] = (float)(lo + zc);
+        pk->rt[ix] = (float)(hi + zc);
+        if (ix < *bx0) *bx0 = ix;
+        if (ix > *bx1) *bx1 = ix;
+    }
+    return 0;
+}
+
 /* Renders orientation o into the cell pool at pool_at; returns the cell
  * count, or a negative status when the rotated item does not fit the render
  * grid. */
@@ -167,7 +230,11 @@ int pk_orient_render(racs_pack *pk, int oi, long pool_at)
     const double inv = 1.0 / cell;
     int x0 = R, y0 = Ry, x1 = -1, y1 = -1; /* box of the cells written */
     int overflow = 0;
-    for (int j = 0; j < h; j++) {
+    if (pk->is2d && !ident) {
+        overflow = render_2d_rotated(pk, m, zc, Px, &x0, &x1);
+        if (x1 >= 0) y0 = y1 = 0;
+    }
+    for (int j = 0; j < h && !(pk->is2d && !ident); j++) {
         for (int i = 0; i < w; i++) {
             if (!pk->im[j * w + i]) continue;
             const double b = pk->ib[j * w + i] - zc, t = pk->it[j * w + i] - zc;
