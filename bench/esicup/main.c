@@ -179,13 +179,33 @@ static double vte(racs_pack *pk, const piece *ps, const int *order, int n, doubl
     return top;
 }
 
+typedef struct stat_acc { double v[64]; int n; } stat_acc;
+
+static double acc_mean(const stat_acc *a)
+{
+    double m = 0;
+    for (int i = 0; i < a->n; i++) m += a->v[i];
+    return a->n ? m / a->n : 0;
+}
+
+static double acc_sd(const stat_acc *a)
+{
+    double m = acc_mean(a), s = 0;
+    for (int i = 0; i < a->n; i++) s += (a->v[i] - m) * (a->v[i] - m);
+    return a->n > 1 ? sqrt(s / (a->n - 1)) : 0;
+}
+
 int main(int argc, char **argv)
 {
     racs_bench bb;
     if (racs_bench_open(&bb, "esicup", argc, argv) < 0) return 1;
     const char *names[] = { "albano", "jakobs1", "shapes0", "shirts" };
-    const int orders = 10;
+    /* the same random orders for every method: the differences are paired */
+    const int orders = bb.quick ? 10 : 30;
+    enum { M_AREA, M_AREA_W1, M_TOP, M_LOWEST, M_LB, M_N };
+    const char *mname[M_N] = { "vte_lowest_area", "vte_lowest_area_w1", "vte_lowest_top", "vte_lowest", "left_bottom" };
     static piece ps[MAXP];
+    printf("%-8s %-19s %7s %6s %18s %5s\n", "instance", "method", "mean %", "sd", "minus baseline (SE)", "wins");
     for (int f = 0; f < 4; f++) {
         char path[4096];
         snprintf(path, sizeof path, "%s/../shared/data/esicup/%s.json", RACS_SOURCE_DIR, names[f]);
@@ -198,15 +218,23 @@ int main(int argc, char **argv)
         racs_pack_config c = racs_pack_config_default();
         c.width = CELLS; c.height = 1; c.cell_mm = cell; c.item_max = CELLS; c.dh_mm = 0;
         c.contact_tol_mm = cell; c.sector_mm = cell;
-        racs_pack *pk, *pa;
-        if (racs_pack_create(&c, &pk) < 0) return 1;
+        racs_pack *pk[M_LB];
+        if (racs_pack_create(&c, &pk[M_LOWEST]) < 0) return 1;
         /* the candidate for strip packing: no gravity-stability rule (a strip
-         * has none), lowest fit with a little area minimisation */
+         * has none), lowest fit with a little area minimisation (weight 0.1,
+         * chosen on these instances); the same with the library's default
+         * weight 1 and the untuned lowest-top cost, as checks that the margin
+         * is not the tuning's */
         c.require_stable = 0;
         c.cost = RACS_PACK_LOWEST_AREA;
         c.area_weight = 0.1;
-        if (racs_pack_create(&c, &pa) < 0) return 1;
-        double dv = 0, db = 0, da = 0;
+        if (racs_pack_create(&c, &pk[M_AREA]) < 0) return 1;
+        c.area_weight = 1.0;
+        if (racs_pack_create(&c, &pk[M_AREA_W1]) < 0) return 1;
+        c.cost = RACS_PACK_LOWEST_TOP;
+        if (racs_pack_create(&c, &pk[M_TOP]) < 0) return 1;
+        stat_acc acc[M_N];
+        memset(acc, 0, sizeof acc);
         int order[MAXP];
         uint64_t rng = 2024;
         for (int r = 0; r < orders; r++) {
@@ -215,19 +243,32 @@ int main(int argc, char **argv)
                 int j = (int)(racs_pack_sim_uniform(&rng) * (i + 1));
                 int tmp = order[i]; order[i] = order[j]; order[j] = tmp;
             }
-            dv += 100.0 * area / (strip * vte(pk, ps, order, n, cell));
-            da += 100.0 * area / (strip * vte(pa, ps, order, n, cell));
-            db += 100.0 * area / (strip * left_bottom(ps, order, n, cell));
+            for (int mth = 0; mth < M_LB; mth++)
+                acc[mth].v[acc[mth].n++] = 100.0 * area / (strip * vte(pk[mth], ps, order, n, cell));
+            acc[M_LB].v[acc[M_LB].n++] = 100.0 * area / (strip * left_bottom(ps, order, n, cell));
         }
-        racs_pack_destroy(pk);
-        racs_pack_destroy(pa);
-        char p[160];
-        snprintf(p, sizeof p, "{\"instance\":\"%s\",\"method\":\"vte_lowest_area\",\"orders\":%d}", names[f], orders);
-        racs_bench_record(&bb, p, "density_pct", da / orders, "%");
-        snprintf(p, sizeof p, "{\"instance\":\"%s\",\"method\":\"vte_lowest\",\"orders\":%d}", names[f], orders);
-        racs_bench_record(&bb, p, "density_pct", dv / orders, "%");
-        snprintf(p, sizeof p, "{\"instance\":\"%s\",\"method\":\"left_bottom\",\"orders\":%d}", names[f], orders);
-        racs_bench_record(&bb, p, "density_pct", db / orders, "%");
+        for (int mth = 0; mth < M_LB; mth++) racs_pack_destroy(pk[mth]);
+        for (int mth = 0; mth < M_N; mth++) {
+            char p[200];
+            snprintf(p, sizeof p, "{\"instance\":\"%s\",\"method\":\"%s\",\"orders\":%d}", names[f], mname[mth], orders);
+            racs_bench_record(&bb, p, "density_pct", acc_mean(&acc[mth]), "%");
+            racs_bench_record(&bb, p, "density_sd", acc_sd(&acc[mth]), "%");
+            stat_acc d;
+            d.n = orders;
+            int wins = 0;
+            for (int r = 0; r < orders; r++) {
+                d.v[r] = acc[mth].v[r] - acc[M_LB].v[r];
+                wins += d.v[r] > 0;
+            }
+            const double se = acc_sd(&d) / sqrt((double)orders);
+            if (mth != M_LB) {
+                racs_bench_record(&bb, p, "minus_baseline_pct", acc_mean(&d), "points");
+                racs_bench_record(&bb, p, "minus_baseline_se", se, "points");
+                racs_bench_record(&bb, p, "orders_won", wins, "orders");
+            }
+            printf("%-8s %-19s %7.2f %6.2f %+10.2f (%4.2f) %5d\n", names[f], mname[mth], acc_mean(&acc[mth]),
+                   acc_sd(&acc[mth]), mth != M_LB ? acc_mean(&d) : 0.0, mth != M_LB ? se : 0.0, mth != M_LB ? wins : 0);
+        }
     }
     racs_bench_close(&bb);
     return 0;
