@@ -82,7 +82,7 @@ static void rotation(const pk_orient *o, double m[9])
 static int floor_int(double v)
 {
     int k = (int)v;
-    return k > v ? k - 1 : k;
+    return k - (k > v);
 }
 
 /* Monotone unsigned key of a float (-0 and +0 equal, as float comparison has them). */
@@ -259,9 +259,10 @@ int pk_orient_render(racs_pack *pk, int oi, long pool_at)
                         if (iy < y0) y0 = iy;
                         if (iy > y1) y1 = iy;
                         long k = (long)iy * R + ix;
+                        const float zf = (float)z, lo = pk->rb[k], hi = pk->rt[k];
                         pk->rm[k] = 1;
-                        if ((float)z < pk->rb[k]) pk->rb[k] = (float)z;
-                        if ((float)z > pk->rt[k]) pk->rt[k] = (float)z;
+                        pk->rb[k] = zf < lo ? zf : lo; /* branch-free min and max: the compare is a coin toss */
+                        pk->rt[k] = zf > hi ? zf : hi;
                     }
                 }
             }
