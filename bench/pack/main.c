@@ -190,6 +190,7 @@ static void run_3d(racs_bench *b, int inches, double cell, int wrist, double dep
     }
     racs_bench_record(b, p, "ms_per_placement_median", median(ms, nms), "ms");
     if (nms > 0) racs_bench_record(b, p, "ms_per_placement_p90", ms[(int)(0.9 * (nms - 1))], "ms");
+    if (nms > 0) racs_bench_record(b, p, "ms_per_placement_max", ms[nms - 1], "ms");
     if (bp) {
         racs_bench_record(b, p, "brute_ms_per_placement", median(bms, nb), "ms");
         racs_bench_record(b, p, "brute_disagreements", disagree, "placements");

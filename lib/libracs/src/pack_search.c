@@ -479,10 +479,12 @@ static void expand(pk_walk *w, pk_block b)
     }
     /* the pre-check costs a footprint scan: used for orientations that
      * need support beyond flat ground, on every block while it keeps
-     * paying (up to 4 failures per drop), else on every 64th (on rough
-     * ground it rarely drops a block; skipping it is exact) */
+     * paying (up to 4 failures per drop), else on every 1024th (on rough
+     * ground it rarely drops a block; skipping it is exact). Every 64th
+     * cost 15 ms of a 55 ms placement on the rough surface of a 36" fill
+     * at 1 mm (660 footprint scans of a random-access map) */
     if (w->precheck && pk->cfg.require_stable && !o->flat_stable &&
-        (w->checks < 8 + 4 * w->drops || (++w->skips & 63) == 0)) {
+        (w->checks < 8 + 4 * w->drops || (++w->skips & 1023) == 0)) {
         w->checks++;
         if (block_unstable(pk, o, b.x, b.y, b.level, (float)b.lb)) {
             w->drops++;
