@@ -74,11 +74,14 @@ def test_table_4_4_script(tmp_path):
         # The thesis' conclusion: lowest fit has the best performance index in every group.
         assert min(perf, key=perf.get) == "lowest fit", (key, perf)
         lowest = next(r for r in rs if r[col["scheme"]] == "lowest fit")
-        # Lowest fit within 3 points of the thesis without rotation (the issue's goal);
-        # with the wrist our gain is smaller than the thesis' (docs/pack.md explains
-        # why), so allow 4 points there. Quick = 2 seeds.
-        limit = 4.0 if key[1] == "yes" else 3.0
-        assert abs(float(lowest[col["diff"]])) <= limit, (key, lowest)
+        # Lowest fit within 3 points of the thesis, with and without the wrist
+        # (the issue's goal; quick = 2 seeds: -0.09, -1.04 and -2.57 points).
+        assert abs(float(lowest[col["diff"]])) <= 3.0, (key, lowest)
+    # the wrist's gain is the thesis' "approximately 3 %" (our rotated items are
+    # sampled at the column centres like the identity, docs/pack.md)
+    lf = {r[col["rotation"]]: float(r[col["density_pct"]]) for r in groups[("polygons", "no")] + groups[("polygons", "yes")]
+          if r[col["scheme"]] == "lowest fit"}
+    assert lf["yes"] - lf["no"] > 2.0, lf
     import numpy as np
     h = np.load(tmp_path / "figure_4_15.npz")
     assert h["deviation_dh"].shape == (121,)
