@@ -148,7 +148,7 @@ static int render_2d_rotated(racs_pack *pk, const double m[9], double zc, int Px
 {
     const int w = pk->iw, R = pk->R;
     const double cell = pk->cfg.cell_mm;
-    double xmin = 1e300, xmax = -1e300;
+    double xmin = 1e30, xmax = -1e30;
     for (int i = 0; i < w; i++) {
         if (!pk->im[i]) continue;
         const double u0 = (i - 0.5 * w) * cell, u1 = u0 + cell;
@@ -163,7 +163,7 @@ static int render_2d_rotated(racs_pack *pk, const double m[9], double zc, int Px
     if (ia < 0 || ib >= R) return 1;
     for (int ix = ia; ix <= ib; ix++) {
         const double X = (ix - Px + 0.5 - 0.5 * w) * cell;
-        double lo = 1e300, hi = -1e300;
+        double lo = 1e30, hi = -1e30;
         for (int i = 0; i < w; i++) {
             if (!pk->im[i]) continue;
             const double u0 = (i - 0.5 * w) * cell, u1 = u0 + cell;
@@ -177,7 +177,7 @@ static int render_2d_rotated(racs_pack *pk, const double m[9], double zc, int Px
             } else {
                 const double u = m[0] * X;
                 if (u < u0 || u > u1) continue;
-                za = -1e300; zb = 1e300;
+                za = -1e30; zb = 1e30;
             }
             /* zz = m2 X + m8 z in [b, t] (m8 = cos(tilt) > 0) */
             const double zc0 = (b - m[2] * X) / m[8], zc1 = (t - m[2] * X) / m[8];
