@@ -6,6 +6,7 @@
 #include <opencv2/core/persistence.hpp>
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <exception>
@@ -53,8 +54,11 @@ std::string placement_yaml(int cycle, uint64_t nugget, const Placement &p, const
     return yaml_out([&](cv::FileStorage &fs) {
         fs << "cycle" << cycle << "nugget_id" << std::to_string(nugget) << "rejected" << int(p.rejected)
            << "bulk_fill" << int(p.bulk_fill) << "reason" << p.reason << "x_mm" << p.x_mm << "y_mm" << p.y_mm
-           << "z_mm" << p.z_mm << "rz_deg" << p.rz_deg << "cost" << p.cost << "contacts" << p.contacts;
-        if (rp) fs << "robot_x_mm" << rp->x << "robot_y_mm" << rp->y << "robot_z_mm" << rp->z << "robot_rz_deg" << rp->rz_deg;
+           << "z_mm" << p.z_mm << "rz_deg" << p.rz_deg << "tilt_deg" << p.tilt_deg << "tilt_azimuth_deg"
+           << p.tilt_azimuth_deg << "cost" << p.cost << "contacts" << p.contacts;
+        if (rp)
+            fs << "robot_x_mm" << rp->x << "robot_y_mm" << rp->y << "robot_z_mm" << rp->z << "robot_rx_deg" << rp->rx_deg
+               << "robot_ry_deg" << rp->ry_deg << "robot_rz_deg" << rp->rz_deg;
     });
 }
 
@@ -68,6 +72,8 @@ Placement placement_from(const cv::FileStorage &fs, uint64_t *nugget)
     p.y_mm = double(fs["y_mm"]);
     p.z_mm = double(fs["z_mm"]);
     p.rz_deg = double(fs["rz_deg"]);
+    p.tilt_deg = double(fs["tilt_deg"]);   // absent in session-1 run directories: 0
+    p.tilt_azimuth_deg = double(fs["tilt_azimuth_deg"]);
     p.cost = double(fs["cost"]);
     p.contacts = int(fs["contacts"]);
     if (nugget) *nugget = std::stoull(std::string(fs["nugget_id"]));
@@ -82,15 +88,41 @@ std::string grid_bytes_checked(const RunDir &run, const std::string &rel)
 }
 }  // namespace
 
+void placement_rotation(const Placement &p, double m[9])
+{
+    const double d = 3.14159265358979323846 / 180;
+    const double yw = p.rz_deg * d, tl = p.tilt_deg * d, az = p.tilt_azimuth_deg * d;
+    const double cz = std::cos(yw), sz = std::sin(yw), kx = -std::sin(az), ky = std::cos(az);
+    const double ca = std::cos(tl), sa = std::sin(tl), va = 1 - ca;
+    // Rtilt: about the horizontal axis (-sin az, cos az, 0), as racs/pack.h
+    const double t[9] = {ca + kx * kx * va, kx * ky * va, ky * sa, kx * ky * va, ca + ky * ky * va, -kx * sa,
+                         -ky * sa, kx * sa, ca};
+    const double z[9] = {cz, -sz, 0, sz, cz, 0, 0, 0, 1};
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) m[i * 3 + j] = t[i * 3] * z[j] + t[i * 3 + 1] * z[3 + j] + t[i * 3 + 2] * z[6 + j];
+}
+
 RobotPlacement to_robot(const Mat4 &T, const Placement &p)
 {
     RobotPlacement r;
     r.x = T[0] * p.x_mm + T[1] * p.y_mm + T[2] * p.z_mm + T[3];
     r.y = T[4] * p.x_mm + T[5] * p.y_mm + T[6] * p.z_mm + T[7];
     r.z = T[8] * p.x_mm + T[9] * p.y_mm + T[10] * p.z_mm + T[11];
-    // The rotation about the vertical adds the frames' yaw (T is a rotation about z
-    // after the mechanical alignment of §3.4.2).
-    r.rz_deg = p.rz_deg + std::atan2(T[4], T[0]) * 180.0 / 3.14159265358979323846;
+    // The tool's turn in robot axes: A R A^T, A the rotation of sga_to_robot.
+    double R[9], AR[9], M[9];
+    placement_rotation(p, R);
+    const double A[9] = {T[0], T[1], T[2], T[4], T[5], T[6], T[8], T[9], T[10]};
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) AR[i * 3 + j] = A[i * 3] * R[j] + A[i * 3 + 1] * R[3 + j] + A[i * 3 + 2] * R[6 + j];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) M[i * 3 + j] = AR[i * 3] * A[j * 3] + AR[i * 3 + 1] * A[j * 3 + 1] + AR[i * 3 + 2] * A[j * 3 + 2];
+    // M = Rz(rz) Ry(ry) Rx(rx)
+    const double k = 180.0 / 3.14159265358979323846;
+    r.ry_deg = std::asin(std::max(-1.0, std::min(1.0, -M[6]))) * k;
+    r.rx_deg = std::atan2(M[7], M[8]) * k;
+    r.rz_deg = std::atan2(M[3], M[0]) * k;
+    for (double *v : {&r.rx_deg, &r.ry_deg, &r.rz_deg})
+        if (std::fabs(*v) < 5e-10) *v = 0;   // no "-0.000" in the reply
     return r;
 }
 
@@ -260,8 +292,9 @@ void Cell::start_job(const char *verb, const std::string &tag, Emit done, std::f
             line = body();
         } catch (const std::exception &e) {
             const bool aborted = abort_.load();
+            const auto *se = dynamic_cast<const StageError *>(&e);
             RLOG_WARN("%s failed: %s", verb, e.what());
-            line = format_reply("FAIL", verb, tag, {{"reason", aborted ? "aborted" : "error"}});
+            line = format_reply("FAIL", verb, tag, {{"reason", aborted ? "aborted" : se ? se->reason : "error"}});
             std::string t;
             for (const char *p = e.what(); *p; p++)
                 if (*p != '"' && (unsigned char)*p >= 32 && (unsigned char)*p < 127) t += *p;
@@ -505,7 +538,10 @@ std::string Cell::do_place(const std::string &tag)
                          {"x_mm", fmt_num(rp.x)},
                          {"y_mm", fmt_num(rp.y)},
                          {"z_mm", fmt_num(rp.z)},
-                         {"rz_deg", fmt_num(rp.rz_deg)}});
+                         {"rz_deg", fmt_num(rp.rz_deg)},
+                         // appended after the 4-axis fields, so readers of those keep working
+                         {"rx_deg", fmt_num(rp.rx_deg)},
+                         {"ry_deg", fmt_num(rp.ry_deg)}});
 }
 
 }  // namespace racs

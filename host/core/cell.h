@@ -38,9 +38,14 @@ struct CellState {              // everything in state.yml
     int last_placed_cycle = 0;
 };
 
-// Robot-frame placement: the TCP target through sga_to_robot (§3.4.2).
-struct RobotPlacement { double x, y, z, rz_deg; };
+// Robot-frame placement (§3.4.2): the TCP target through sga_to_robot, and the
+// turn of the tool relative to how it held the nugget during the NGA pass, in
+// robot axes: R = Rz(rz) Ry(ry) Rx(rx) (the packer's SGA-frame rotation
+// conjugated by sga_to_robot's rotation), about the TCP.
+struct RobotPlacement { double x, y, z, rx_deg, ry_deg, rz_deg; };
 RobotPlacement to_robot(const Mat4 &sga_to_robot, const Placement &p);
+// The packer's rotation Rtilt(azimuth, tilt) Rz(yaw) as a row-major 3x3 matrix.
+void placement_rotation(const Placement &p, double m[9]);
 
 class Cell {
 public:

@@ -4,6 +4,7 @@
 #include <opencv2/core/persistence.hpp>
 
 #include <cctype>
+#include <cmath>
 #include <fstream>
 #include <functional>
 #include <sstream>
@@ -68,6 +69,28 @@ Field fmat(const char *key, Mat4 Config::*m, const char *help)
             }};
 }
 
+template <size_t N> Field fvec(const char *key, std::array<double, N> Config::*m, const char *help)
+{
+    return {key, help,
+            [key, m](const cv::FileNode &n, Config &c) {
+                cv::Mat a;
+                try { n >> a; } catch (const std::exception &) {}
+                if (a.total() != N || a.channels() != 1)
+                    throw std::runtime_error(std::string("config key '") + key + "' must be an opencv-matrix of " +
+                                             std::to_string(N) + " numbers");
+                a.convertTo(a, CV_64F);
+                for (size_t i = 0; i < N; i++) {
+                    const double v = a.at<double>(int(i));
+                    if (!std::isfinite(v)) throw std::runtime_error(std::string("config key '") + key + "' must be finite");
+                    (c.*m)[i] = v;
+                }
+            },
+            [key, m](cv::FileStorage &fs, const Config &c) {
+                cv::Mat a(1, int(N), CV_64F, const_cast<double *>((c.*m).data()));
+                fs << key << a;
+            }};
+}
+
 const std::vector<Field> &fields()
 {
     static const std::vector<Field> t = {
@@ -85,6 +108,8 @@ const std::vector<Field> &fields()
         f("serial_reconnect_ms", &Config::serial_reconnect_ms, "pause between reconnect attempts"),
         f("nga_camera", &Config::nga_camera, "NGA camera: v4l2:/dev/videoN | file:PATH | folder:DIR"),
         f("sga_camera", &Config::sga_camera, "SGA camera: v4l2:/dev/videoN | file:PATH | folder:DIR"),
+        f("sga_frame_rate", &Config::sga_frame_rate, "SGA camera frames per second"),
+        f("hw_max_unpaired_pct", &Config::hw_max_unpaired_pct, "hardware: refuse a scan when more camera frames (%) lack a FRAME record"),
         f("nga_intrinsics", &Config::nga_intrinsics, "racs-calib intrinsics YAML of the NGA camera"),
         f("sga_intrinsics", &Config::sga_intrinsics, "racs-calib intrinsics YAML of the SGA camera"),
         fmat("nga_to_robot", &Config::nga_to_robot, "NGA frame -> robot frame (eq. 3-17)"),
@@ -93,10 +118,25 @@ const std::vector<Field> &fields()
         f("nga_frame_rate", &Config::nga_frame_rate, "NGA camera frames per second"),
         f("nga_z_ref_mm", &Config::nga_z_ref_mm, "reference plane z' of the manipulator (3.4.1)"),
         f("nga_cell_mm", &Config::nga_cell_mm, "nugget height-matrix resolution"),
+        fmat("nga_cam_to_nga", &Config::nga_cam_to_nga, "hardware: NGA camera frame -> NGA frame"),
+        fvec("nga_laser_plane", &Config::nga_laser_plane, "hardware: NGA laser sheet n.X = d in the camera frame (nx ny nz d)"),
+        fvec("nga_motion_dir", &Config::nga_motion_dir, "hardware: robot-frame direction of the NGA pass"),
+        fvec("nga_tcp_index_mm", &Config::nga_tcp_index_mm, "hardware: robot-frame TCP at the scan's first (index) frame"),
+        f("nga_scan_length_mm", &Config::nga_scan_length_mm, "hardware: length of the NGA pass"),
+        f("nga_peak_threshold", &Config::nga_peak_threshold, "hardware: NGA stripe detector threshold"),
         f("sga_global_every", &Config::sga_global_every, "coarse global SGA scan every N cycles"),
         f("sga_global_cell_mm", &Config::sga_global_cell_mm, "global scan resolution"),
         f("sga_local_band_mm", &Config::sga_local_band_mm, "width of the fine local band"),
         f("sga_cell_mm", &Config::sga_cell_mm, "crucible map resolution"),
+        fmat("sga_cam_to_sga", &Config::sga_cam_to_sga, "hardware: SGA camera frame -> SGA frame"),
+        fvec("sga_galvo_axis_point", &Config::sga_galvo_axis_point, "hardware: galvo mirror axis point (camera frame)"),
+        fvec("sga_galvo_axis_dir", &Config::sga_galvo_axis_dir, "hardware: galvo mirror axis direction (camera frame)"),
+        fvec("sga_galvo_n_ref", &Config::sga_galvo_n_ref, "hardware: laser-sheet normal at cmd_zero (camera frame)"),
+        f("sga_galvo_scale", &Config::sga_galvo_scale, "hardware: galvo radians per command count"),
+        f("sga_galvo_cmd_zero", &Config::sga_galvo_cmd_zero, "hardware: galvo command at n_ref"),
+        f("sga_galvo_offset", &Config::sga_galvo_offset, "hardware: galvo angle offset (rad)"),
+        f("sga_galvo_max_mech", &Config::sga_galvo_max_mech, "hardware: galvo mechanical limit (rad)"),
+        f("sga_peak_threshold", &Config::sga_peak_threshold, "hardware: SGA stripe detector threshold"),
         f("crucible_in", &Config::crucible_in, "crucible diameter in inches (18 or 36)"),
         f("crucible_depth_mm", &Config::crucible_depth_mm, "crucible depth"),
         f("rim_margin_mm", &Config::rim_margin_mm, "packing stops this far below the rim"),
@@ -105,6 +145,7 @@ const std::vector<Field> &fields()
         f("pack_stride_mm", &Config::pack_stride_mm, "search step of the lowest_fit planner"),
         f("planner", &Config::planner, "vte (libracs packer) | lowest_fit (racsd built-in)"),
         f("pack_yaw_steps", &Config::pack_yaw_steps, "vte: rotations about the vertical (1 = none)"),
+        f("pack_tilt_max_deg", &Config::pack_tilt_max_deg, "vte: largest wrist tilt (0 = 4-axis placements)"),
         f("sim_seed", &Config::sim_seed, "simulated rig random seed"),
         f("sim_noise_mm", &Config::sim_noise_mm, "simulated range noise (1 sigma)"),
         f("sim_frame_ms", &Config::sim_frame_ms, "simulated time per camera frame (0 = no waiting)"),
@@ -248,6 +289,16 @@ void validate_config(const Config &c)
     if (c.pack_yaw_steps < 1 || c.pack_yaw_steps > 72) bad("pack_yaw_steps", "must lie in [1, 72]");
     if (!(c.sim_frame_ms >= 0 && c.sim_frame_ms <= 1000)) bad("sim_frame_ms", "must lie in [0, 1000]");
     if (!(c.sga_local_band_mm > 0)) bad("sga_local_band_mm", "must be positive");
+    if (!(c.pack_tilt_max_deg >= 0 && c.pack_tilt_max_deg <= 30)) bad("pack_tilt_max_deg", "must lie in [0, 30] (the 3-dof wrist's cone)");
+    if (!(c.sga_frame_rate > 0)) bad("sga_frame_rate", "must be positive");
+    if (c.hw_max_unpaired_pct < 0 || c.hw_max_unpaired_pct > 100) bad("hw_max_unpaired_pct", "must lie in [0, 100]");
+    if (!(c.nga_scan_length_mm > 0)) bad("nga_scan_length_mm", "must be positive");
+    if (std::sqrt(c.nga_motion_dir[0] * c.nga_motion_dir[0] + c.nga_motion_dir[1] * c.nga_motion_dir[1] +
+                  c.nga_motion_dir[2] * c.nga_motion_dir[2]) < 1e-9)
+        bad("nga_motion_dir", "must not be zero");
+    if (c.rig == "hardware" && (c.serial_device.empty() || c.nga_camera.empty() || c.sga_camera.empty() ||
+                                c.nga_intrinsics.empty() || c.sga_intrinsics.empty()))
+        bad("rig", "hardware needs serial_device, nga_camera, sga_camera, nga_intrinsics and sga_intrinsics");
     if (c.sim_camera_stall_every < 0) bad("sim_camera_stall_every", "must be 0 (never) or positive");
 }
 

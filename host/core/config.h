@@ -9,6 +9,8 @@
 namespace racs {
 
 using Mat4 = std::array<double, 16>;   // row-major homogeneous transform
+using Vec3d = std::array<double, 3>;
+using Vec4d = std::array<double, 4>;
 Mat4 mat4_identity();
 
 struct Config {
@@ -31,6 +33,8 @@ struct Config {
     int serial_reconnect_ms = 500;
     std::string nga_camera;       // "v4l2:/dev/video0", "file:scan.avi", "folder:DIR"
     std::string sga_camera;
+    double sga_frame_rate = 30.0;   // SGA camera frames per second (both cameras on the controller's VSYNC)
+    int hw_max_unpaired_pct = 10;   // a scan with more camera frames lacking a FRAME record is refused
 
     // calibration (racs-calib output files; empty = not calibrated)
     std::string nga_intrinsics, sga_intrinsics;
@@ -42,12 +46,25 @@ struct Config {
     double nga_frame_rate = 30.0;
     double nga_z_ref_mm = 60.0;     // reference plane z': manipulator at or above it (§3.4.1)
     double nga_cell_mm = 1.0;
+    // rig: hardware - the NGA calibration (racs-calib laser-plane, robot):
+    Mat4 nga_cam_to_nga = mat4_identity();   // NGA camera frame -> NGA frame
+    Vec4d nga_laser_plane = {1, 0, 0, 0};    // fixed laser sheet in the camera frame, n.X = d
+    Vec3d nga_motion_dir = {1, 0, 0};        // robot frame: direction of the pass across the sheet
+    Vec3d nga_tcp_index_mm = {0, 0, 60};     // robot frame: the TCP at the scan's first (index) frame
+    double nga_scan_length_mm = 110;         // length of the pass (frames = length / speed x rate)
+    double nga_peak_threshold = 25;          // stripe detector threshold (8-bit DN)
 
     // SGA: coarse global scan every N cycles, fine local band otherwise (§3.2.1)
     int sga_global_every = 10;
     double sga_global_cell_mm = 15.0;
     double sga_local_band_mm = 152.4;   // 6" band around the last placement
     double sga_cell_mm = 1.0;
+    // rig: hardware - the SGA calibration (racs-calib galvo, extrinsics), camera frame:
+    Mat4 sga_cam_to_sga = mat4_identity();   // SGA camera frame -> SGA (crucible) frame
+    Vec3d sga_galvo_axis_point = {0, 0, 0}, sga_galvo_axis_dir = {0, 1, 0}, sga_galvo_n_ref = {1, 0, 0};
+    double sga_galvo_scale = 1e-5;           // rad per command count
+    double sga_galvo_cmd_zero = 32768, sga_galvo_offset = 0, sga_galvo_max_mech = 0.35;
+    double sga_peak_threshold = 25;
 
     // crucible and packer (§4.3.3)
     double crucible_in = 18.0;
@@ -58,6 +75,7 @@ struct Config {
     double pack_stride_mm = 4.0;        // coarse search step of the fallback planner
     std::string planner = "vte";        // vte (libracs racs/pack.h) | lowest_fit (racsd's fallback)
     int pack_yaw_steps = 1;             // wrist rotations about the vertical tried by vte (1: none)
+    double pack_tilt_max_deg = 0;       // vte: wrist tilts up to this (5-degree steps, 6 azimuths; 0: none)
 
     // simulated rig
     unsigned sim_seed = 1;

@@ -8,10 +8,18 @@
 
 #include <atomic>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace racs {
+
+// A stage failure with its own FAIL reason (`FAIL VERB reason=R text=...`),
+// e.g. controller_reset, pairing; any other exception answers reason=error.
+struct StageError : std::runtime_error {
+    std::string reason;
+    StageError(std::string why, const std::string &text) : std::runtime_error(text), reason(std::move(why)) {}
+};
 
 // Cooperative cancellation: stages poll it between frames.
 using AbortFlag = std::atomic<bool>;
@@ -37,7 +45,8 @@ struct Placement {                // where the nugget goes, in the crucible (SGA
     bool bulk_fill = false;       // rejection triggers a bulk fill (§5.1)
     std::string reason;           // why rejected
     double x_mm = 0, y_mm = 0, z_mm = 0;   // TCP target in the SGA frame
-    double rz_deg = 0;            // rotation about the vertical
+    double rz_deg = 0;            // rotation about the vertical (the packer's yaw)
+    double tilt_deg = 0, tilt_azimuth_deg = 0;   // wrist tilt: R = Rtilt(azimuth, tilt) Rz(yaw), racs/pack.h
     double cost = 0;
     int contacts = 0;
 };

@@ -1,5 +1,6 @@
 #include "vte_planner.h"
 
+#include "cell.h"   // placement_rotation
 #include "crucible_map.h"
 #include "log.h"
 
@@ -30,7 +31,7 @@ VtePlanner::VtePlanner(const Config &c) : c_(c)
     pc.cost = RACS_PACK_LOWEST;
     pc.dh_mm = c.pack_dh_mm;
     pc.yaw_steps = c.pack_yaw_steps;
-    pc.tilt_max_deg = 0;
+    pc.tilt_max_deg = c.pack_tilt_max_deg;   // the 3-dof wrist's cone (§4.3.1), 0: 4-axis placements
     pc.space = RACS_PACK_ANNULUS;
     pc.annulus_mm = c.pack_annulus_mm;
     // Container coordinates start at the edge of cell (0, 0); the crucible axis is the map's centre.
@@ -105,12 +106,30 @@ Placement VtePlanner::plan(const Grid &C, const Grid &L)
     if (rc < 0) throw std::runtime_error("VTE packer: " + st(rc));
     // The item frame's origin is the matrix centre; the TCP sits at -centre in it.
     const double cx = L.x0_mm + (0.5 * L.cols - 0.5) * L.cell_mm, cy = L.y0_mm + (0.5 * L.rows - 0.5) * L.cell_mm;
-    const double yaw = res.yaw_deg * 3.14159265358979323846 / 180;
-    const double ox = C.x0_mm - 0.5 * C.cell_mm + res.x_mm, oy = C.y0_mm - 0.5 * C.cell_mm + res.y_mm;
-    p.x_mm = ox + std::cos(yaw) * -cx - std::sin(yaw) * -cy;
-    p.y_mm = oy + std::sin(yaw) * -cx + std::cos(yaw) * -cy;
-    p.z_mm = res.z_mm;
     p.rz_deg = res.yaw_deg;
+    p.tilt_deg = res.tilt_deg;
+    p.tilt_azimuth_deg = res.tilt_azimuth_deg;
+    // The result is where the item's rotation centre goes: the matrix centre at
+    // zc, the middle of the item's z range (pack_orient.c); an item point q goes
+    // to result + R (q - (0, 0, zc)). The TCP is q = (-cx, -cy, 0), so it sits
+    // -zc above the result, not at it (session 1 sent res.z_mm: half the
+    // nugget's height too low).
+    float zlo = 0, zhi = 0;
+    bool first = true;
+    for (size_t i = 0; i < L.z.size(); i++)
+        if (im[i]) {
+            if (first || bottom[i] < zlo) zlo = bottom[i];
+            if (first || top[i] > zhi) zhi = top[i];
+            first = false;
+        }
+    const double zc = 0.5 * (double(zlo) + double(zhi));
+    double R[9];
+    placement_rotation(p, R);
+    const double ox = C.x0_mm - 0.5 * C.cell_mm + res.x_mm, oy = C.y0_mm - 0.5 * C.cell_mm + res.y_mm;
+    const double q[3] = {-cx, -cy, -zc};
+    p.x_mm = ox + R[0] * q[0] + R[1] * q[1] + R[2] * q[2];
+    p.y_mm = oy + R[3] * q[0] + R[4] * q[1] + R[5] * q[2];
+    p.z_mm = res.z_mm + R[6] * q[0] + R[7] * q[1] + R[8] * q[2];
     p.cost = res.cost;
     p.contacts = res.contacts;
     return p;

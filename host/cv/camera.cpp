@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include <cctype>
 #include <chrono>
 #include <stdexcept>
 #include <vector>
@@ -72,12 +73,24 @@ public:
     {
         files_ = list_images(dir);
         if (files_.empty()) throw std::runtime_error("camera '" + spec + "': no images in the folder");
+        // Files numbered by the camera (frame_000123.png) keep their number, so a
+        // missing file is a dropped frame; otherwise the position counts.
+        for (const std::string &f : files_) {
+            const size_t dot = f.find_last_of('.');
+            size_t e = dot == std::string::npos ? f.size() : dot, b = e;
+            while (b > 0 && isdigit((unsigned char)f[b - 1])) b--;
+            if (b == e || e - b > 9) { numbers_.clear(); break; }
+            const long v = std::stol(f.substr(b, e - b));
+            if (!numbers_.empty() && v <= numbers_.back()) { numbers_.clear(); break; }   // not a frame sequence
+            numbers_.push_back(v);
+        }
     }
     bool grab(Frame &f) override
     {
         while (next_ < files_.size()) {
             cv::Mat m = cv::imread(files_[next_], cv::IMREAD_UNCHANGED);
-            const long i = long(next_++);
+            const long i = numbers_.empty() ? long(next_) : numbers_[next_];
+            next_++;
             if (m.empty()) continue;   // unreadable file: skipped, like a dropped frame
             f.gray = to_gray(m, ch_);
             f.index = i;
@@ -95,6 +108,7 @@ private:
     int ch_;
     double fps_;
     std::vector<std::string> files_;
+    std::vector<long> numbers_;   // frame number of each file (empty: by position)
     size_t next_ = 0;
 };
 }  // namespace

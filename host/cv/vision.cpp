@@ -204,4 +204,22 @@ CrucibleScan VisionSgaScanner::scan_crucible(bool global, double x0, double x1, 
     return s;
 }
 
+void fill_single_holes(Grid &g)
+{
+    const Grid o = g;
+    for (int r = 0; r < g.rows; r++)
+        for (int c = 0; c < g.cols; c++) {
+            if (!std::isnan(o.at(c, r))) continue;
+            double s = 0;
+            int k = 0;
+            for (int dr = -1; dr <= 1; dr++)
+                for (int dc = -1; dc <= 1; dc++) {
+                    const int cc = c + dc, rr = r + dr;
+                    if (cc < 0 || rr < 0 || cc >= g.cols || rr >= g.rows || std::isnan(o.at(cc, rr))) continue;
+                    s += o.at(cc, rr), k++;
+                }
+            if (k >= 4) g.at(c, r) = float(s / k);
+        }
+}
+
 }  // namespace racs

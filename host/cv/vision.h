@@ -108,6 +108,11 @@ private:
     Start start_;
 };
 
+// Single missing cells between scan lines and sensor rows: the mean of their
+// known 8-neighbours when at least 4 are known (the thesis interpolates its
+// images to an even matrix, §4.4). Larger holes (blind zones) stay unknown.
+void fill_single_holes(Grid &g);
+
 // Bins points into a given grid geometry (cells without points stay NaN).
 Grid points_to_grid_at(const std::vector<double> &xyz, int nx, int ny, double x0, double y0, double cell, int mode);
 

@@ -10,6 +10,8 @@
 #include "rundir.h"
 #include "server.h"
 #include "simrig.h"
+#include "controller.h"
+#include "hw_rig.h"
 
 #include <racs/racs.h>
 
@@ -29,7 +31,8 @@ const char kUsage[] =
     "\n"
     "Runs one RACS packing cell: NGA and SGA scans, the packer, and the robot-controller\n"
     "port (line protocol, docs/robot-protocol.md). With no hardware configured it runs the\n"
-    "built-in simulated rig.\n"
+    "built-in simulated rig; rig: hardware drives the scanner controller (serial_device) and\n"
+    "the NGA and SGA cameras (v4l2:, file:, folder:) instead (docs/racsd.md).\n"
     "\n"
     "options:\n"
     "  -c, --config FILE     YAML configuration (cv::FileStorage); every key is optional;\n"
@@ -110,11 +113,6 @@ int main(int argc, char **argv)
         return 2;
     }
     racs::log_set_level(lv);
-    if (cfg.rig != "sim") {
-        RLOG_ERROR("rig 'hardware' needs the stripe-peak and triangulation modules of libracs, which this "
-                   "build does not have yet; use rig: sim");
-        return 2;
-    }
 
     signal(SIGPIPE, SIG_IGN);
     try {
@@ -128,13 +126,40 @@ int main(int argc, char **argv)
                       in.camera_matrix.at<double>(1, 2), in.rms_px);
         }
         racs::RunDir run(cfg.run_dir);
-        racs::SimRig rig(cfg);
+        // rig: hardware - the scanner controller on its serial port and the two
+        // cameras (host/cv/hw_rig.h); rig: sim - the built-in simulated cell.
+        std::unique_ptr<racs::ControllerLink> link;
+        std::unique_ptr<racs::HardwareRig> hw;
+        std::unique_ptr<racs::SimRig> sim;
+        racs::NuggetScanner *nga = nullptr;
+        racs::CrucibleScanner *sga = nullptr;
+        racs::PlacementSink *sink = nullptr;
+        if (cfg.rig == "hardware") {
+            racs::ControllerLink::Options o;
+            o.serial.device = cfg.serial_device;
+            o.serial.baud = cfg.serial_baud;
+            o.serial.reconnect_ms = cfg.serial_reconnect_ms;
+            o.timeout_ms = 300;
+            link = std::make_unique<racs::ControllerLink>(o);
+            bool up = false;
+            for (int i = 0; i < 20 && !up && !g_stop; i++) up = link->connect();   // a controller may still be booting
+            if (!up) throw std::runtime_error("the scanner controller on " + cfg.serial_device + " does not answer: " + link->last_error());
+            RLOG_INFO("scanner controller on %s connected", cfg.serial_device.c_str());
+            hw = std::make_unique<racs::HardwareRig>(cfg, *link);
+            nga = hw.get();
+            sga = hw.get();
+        } else {
+            sim = std::make_unique<racs::SimRig>(cfg);
+            nga = sim.get();
+            sga = sim.get();
+            sink = sim.get();
+        }
         std::unique_ptr<racs::Planner> planner_own;
         if (cfg.planner == "vte") planner_own = std::make_unique<racs::VtePlanner>(cfg);
         else planner_own = std::make_unique<racs::LowestFitPlanner>(cfg);
         racs::Planner &planner = *planner_own;
         racs::Server server(cfg);
-        racs::Cell cell(cfg, run, rig, rig, planner, &rig, [&server](const std::string &l) { server.post(-1, l); });
+        racs::Cell cell(cfg, run, *nga, *sga, planner, sink, [&server](const std::string &l) { server.post(-1, l); });
         if (!cell.resume()) RLOG_INFO("new run directory %s", run.path().c_str());
         server.set_cell(&cell);
         g_wake_fd = server.wake_fd();

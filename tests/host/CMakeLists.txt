@@ -74,3 +74,18 @@ set_tests_properties(host.racsd_security PROPERTIES
 set_tests_properties(host.racsd_tcp PROPERTIES
   ENVIRONMENT "RACSD=$<TARGET_FILE:racsd>;RACS_CALIB=$<TARGET_FILE:racs-calib>;RACS_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 300)
+
+# rig: hardware through the real racsd: the firmware under simavr on a pty as the
+# scanner controller, image folders rendered by hw_scene as the cameras (issue 7).
+if(NOT RACS_SANITIZE AND _fw_elf)
+  add_executable(hw_scene ${CMAKE_CURRENT_SOURCE_DIR}/hw_scene.cpp
+    ${PROJECT_SOURCE_DIR}/host/sim/render.cpp ${PROJECT_SOURCE_DIR}/host/sim/world.cpp)
+  target_include_directories(hw_scene PRIVATE ${PROJECT_SOURCE_DIR}/host/sim)
+  target_link_libraries(hw_scene PRIVATE racs_host_cv)
+  target_compile_options(hw_scene PRIVATE -Wall -Wextra -Wpedantic -Werror)
+  add_test(NAME host.racsd_hw
+    COMMAND ${_py} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_racsd_hw.py)
+  set_tests_properties(host.racsd_hw PROPERTIES
+    ENVIRONMENT "RACSD=$<TARGET_FILE:racsd>;HW_SCENE=$<TARGET_FILE:hw_scene>;RACS_FW_ELF=${_fw_elf};RACS_FW_PTY=$<TARGET_FILE:fw_pty>"
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 300)
+endif()

@@ -107,7 +107,9 @@ typedef struct racs_pack_config {
 typedef struct racs_pack_result {
     int placed;                /* 1 placed, 0 rejected */
     racs_pack_reason reason;
-    double x_mm, y_mm, z_mm;   /* where the item frame's origin (matrix centre, z = 0) goes */
+    double x_mm, y_mm, z_mm;   /* where the item's rotation centre goes: the matrix centre at the
+                                * middle of the item's z range, zc = (min bottom + max top) / 2;
+                                * an item point q goes to (x, y, z) + R (q - (0, 0, zc)) */
     double yaw_deg, tilt_deg, tilt_azimuth_deg; /* R = Rtilt(azimuth, tilt) * Rz(yaw) */
     int orientation;           /* index in the rotation set */
     int cell_x, cell_y;        /* container cell of the rotated footprint's (0, 0) */

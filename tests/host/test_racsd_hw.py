@@ -1,0 +1,209 @@
+"""racsd with `rig: hardware`, without hardware: the real firmware under simavr
+on a pty is the scanner controller (tests/host/fw_pty.c), image folders
+rendered by hw_scene (host/sim/render.h) are the NGA and SGA cameras. The
+real racsd binary is driven over TCP like a robot controller.
+
+The scene (hw_scene.cpp): a 12" crucible whose floor is covered 40 mm high
+except for one pocket at the wall; the nugget is a 30 x 20 x 20 mm box held
+8 mm off its centre. nga_to_robot and sga_to_robot turn by -20 and +30 degrees
+about the vertical and shift by hundreds of mm, so a placement is right only
+if racsd goes through both transforms.
+
+Ground truth: `hw_scene check` lowers the box, as it was held, at racsd's
+placement (taken back to the SGA frame through the inverse of sga_to_robot)
+onto the true surface. Tolerances:
+  - the whole footprint lies on the pocket floor (true ground under it <= 1 mm,
+    the slabs being 40 mm high): the pose is in the one place it fits;
+  - the commanded TCP height is within 2 mm of where the box comes to rest on
+    the true surface: 2 mm is the packer's stability parameter dh and contact
+    tolerance, and the map's cell; the scan noise (SGA ~0.13 mm median,
+    NGA ~0.3 mm, docs/demo.md) and the packer's max over ~150 footprint
+    cells stay well inside it.
+"""
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from test_racsd import Racsd, fields  # noqa: E402  (the shared robot-client helpers)
+
+HW_SCENE = os.environ.get("HW_SCENE", "build/tests/host/hw_scene")
+FW_ELF = os.environ.get("RACS_FW_ELF")
+FW_PTY = os.environ.get("RACS_FW_PTY")
+FPS = 100
+SPEED = 100   # mm/s: 1 mm per frame at 100 frames/s
+GRASP_YAW_SGA = -20 - 30   # the box's yaw in the SGA frame as held: nga_to_robot's, then back through sga_to_robot
+
+
+def rz(deg, t):
+    a = math.radians(deg)
+    return [[math.cos(a), -math.sin(a), 0, t[0]], [math.sin(a), math.cos(a), 0, t[1]], [0, 0, 1, t[2]]]
+
+
+SGA_TO_ROBOT = rz(30, (-800, 250, -120))
+
+
+def robot_to_sga(p):
+    T = SGA_TO_ROBOT
+    d = [p[i] - T[i][3] for i in range(3)]
+    return [sum(T[r][c] * d[r] for r in range(3)) for c in range(3)]
+
+
+@pytest.fixture(scope="module")
+def scene(tmp_path_factory):
+    out = tmp_path_factory.mktemp("scene")
+    info = json.loads(subprocess.run([HW_SCENE, "render", str(out), "--fps", str(FPS), "--speed", str(SPEED)],
+                                     check=True, capture_output=True, text=True).stdout)
+    info["dir"] = out
+    return info
+
+
+class Firmware:
+    """racs-fw.elf under simavr, its UART on a pty; SIGUSR1 resets the MCU."""
+
+    def __init__(self):
+        assert FW_ELF and FW_PTY, "RACS_FW_ELF and RACS_FW_PTY must be set (CTest sets them)"
+        self.proc = subprocess.Popen([FW_PTY, FW_ELF, str(FPS)], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+        self.dev = None
+        for _ in range(50):
+            line = self.proc.stdout.readline()
+            if line.startswith("PTY "):
+                self.dev = line[4:].strip()
+                break
+        assert self.dev, "fw_pty did not print its pty"
+
+    def reset(self):
+        self.proc.send_signal(signal.SIGUSR1)
+
+    def close(self):
+        self.proc.terminate()
+        try:
+            self.proc.wait(10)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait(10)
+        self.proc.stdout.close()
+
+
+@pytest.fixture
+def cell(scene, tmp_path):
+    """A fresh firmware and a racsd on it (rig: hardware); extra config lines by cell.start(...)."""
+    fw = Firmware()
+    started = []
+
+    def start(extra=""):
+        dev = tmp_path / "hardware.yml"
+        dev.write_text(f"%YAML:1.0\n---\nrig: hardware\nserial_device: \"{fw.dev}\"\n{extra}")
+        r = Racsd(tmp_path / "run", scene["dir"] / "racsd.yml", extra=["-c", str(dev)])
+        started.append(r)
+        return r
+
+    start.fw = fw
+    yield start
+    for r in started:
+        r.close()
+    fw.close()
+
+
+def check_placement(scene, pl):
+    """The placement against the true scene (see the module docstring)."""
+    assert pl["frame"] == "robot"
+    x, y, z = robot_to_sga([float(pl["x_mm"]), float(pl["y_mm"]), float(pl["z_mm"])])
+    rot = [float(pl[k]) for k in ("rx_deg", "ry_deg", "rz_deg")]
+    assert rot == [0.0, 0.0, 0.0], rot   # no wrist turn: a yaw-less, tilt-less packer config
+    truth = json.loads(subprocess.run([HW_SCENE, "check", str(scene["dir"]), str(x), str(y), str(z), str(GRASP_YAW_SGA)],
+                                      check=True, capture_output=True, text=True).stdout)
+    assert truth["ground_max"] <= 1.0, (x, y, z, truth)             # on the pocket floor, not on a slab
+    assert abs(z - truth["rest_z"]) <= 2.0, (x, y, z, truth)        # at the height it really rests at
+    assert x <= scene["pocket_x1"] and abs(y) <= scene["pocket_half_y"], (x, y)
+    return x, y, z, truth
+
+
+def test_a_hardware_cycle_places_the_nugget_where_the_scene_has_room(scene, cell):
+    r = cell()
+    c = r.client()
+    done = c.job(f"NGA speed={SPEED}")
+    assert done.startswith("DONE NGA") and int(fields(done)["frames"]) == scene["nga_frames"], done
+    done = c.job("SGA")
+    assert done.startswith("DONE SGA") and fields(done)["mode"] == "global", done
+    assert int(fields(done)["frames"]) == scene["sga_frames"], done
+    done = c.job("PACK")
+    assert fields(done).get("result") == "place", done
+    pl = fields(c.cmd("PLACE"))
+    x, y, z, truth = check_placement(scene, pl)
+    # The placement file holds both frames: robot = sga_to_robot x SGA.
+    import re
+    text = (Path(r.proc.args[4]) / "cycles" / "000001" / "placement.yml").read_text()
+    v = {k: float(m) for k, m in re.findall(r"^(\w+): ([-0-9.e+]+)$", text, re.M)}
+    assert abs(v["x_mm"] - x) < 1e-2 and abs(v["y_mm"] - y) < 1e-2 and abs(v["z_mm"] - z) < 1e-2
+    c.close()
+    rc, _ = r.term()
+    assert rc == 0
+
+
+def test_a_controller_reset_mid_scan_voids_the_scan_and_the_repeat_places(scene, cell):
+    r = cell()
+    c = r.client()
+    # NGA: reset the MCU a third of the way through the 0.8 s pass.
+    assert c.cmd(f"NGA speed={SPEED}").startswith("ACK NGA")
+    time.sleep(0.3)
+    cell.fw.reset()
+    done = c.line()
+    assert done.startswith("FAIL NGA reason=controller_reset"), done
+    assert "void" in done
+    st = fields(c.cmd("STATUS"))
+    assert st["nga"] == "0" and st["state"] == "idle", st
+    # SGA: the same half way through the 1.6 s scan.
+    assert c.cmd("SGA").startswith("ACK SGA")
+    time.sleep(0.7)
+    cell.fw.reset()
+    done = c.line()
+    assert done.startswith("FAIL SGA reason=controller_reset"), done
+    st = fields(c.cmd("STATUS"))
+    assert st["sga"] == "0" and st["nga"] == "0", st
+    assert c.cmd("PACK").startswith("ERR ORDER PACK"), "no plan from half scans"
+    # The link restored the controller: the repeated scans are whole and the placement is right.
+    done = c.job(f"NGA speed={SPEED}")
+    assert done.startswith("DONE NGA") and int(fields(done)["frames"]) == scene["nga_frames"], done
+    done = c.job("SGA")
+    assert done.startswith("DONE SGA") and int(fields(done)["frames"]) == scene["sga_frames"], done
+    done = c.job("PACK")
+    assert fields(done).get("result") == "place", done
+    check_placement(scene, fields(c.cmd("PLACE")))
+    c.close()
+
+
+def test_a_camera_off_the_controllers_vsync_is_refused(scene, cell):
+    # The folder's frames timed at 50 Hz while the controller's VSYNC runs at 100.
+    r = cell("nga_frame_rate: 50.\n")
+    c = r.client()
+    done = c.job(f"NGA speed={SPEED}")
+    assert done.startswith("FAIL NGA reason=pairing") and "VSYNC" in done, done
+    assert fields(c.cmd("STATUS"))["nga"] == "0"
+    c.close()
+
+
+def test_dropped_camera_frames_are_tolerated(scene, cell, tmp_path):
+    # Every 10th SGA camera frame never arrived (gaps in the frame numbers).
+    sga = tmp_path / "sga"
+    sga.mkdir()
+    files = sorted((scene["dir"] / "sga").iterdir())
+    for i, f in enumerate(files):
+        if i % 10 != 5:
+            (sga / f.name).symlink_to(f)
+    r = cell(f"sga_camera: \"folder:{sga}\"\n")
+    c = r.client()
+    assert c.job(f"NGA speed={SPEED}").startswith("DONE NGA")
+    done = c.job("SGA")
+    assert done.startswith("DONE SGA") and int(fields(done)["frames"]) == len(files) - len(files[5::10]), done
+    done = c.job("PACK")
+    assert fields(done).get("result") == "place", done
+    check_placement(scene, fields(c.cmd("PLACE")))
+    c.close()
