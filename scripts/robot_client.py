@@ -200,6 +200,10 @@ def charge(cell, a, log):
             raise RuntimeError(p)
         pf = fields(p)
         placements.append(pf)
+        # PLACEMENT: x, y, z and the tool's turn R = Rz(rz) Ry(ry) Rx(rx) (docs/robot-protocol.md);
+        # the virtual arm is 4-axis: it cannot follow a wrist tilt (pack_tilt_max_deg > 0).
+        if abs(float(pf.get("rx_deg", 0))) > 1e-3 or abs(float(pf.get("ry_deg", 0))) > 1e-3:
+            raise RuntimeError("the simulated arm places with 4 axes; this placement tilts the wrist: " + p)
         put = cell.arm("PUT x=%s y=%s z=%s rz=%s" % (pf["x_mm"], pf["y_mm"], pf["z_mm"], pf["rz_deg"]))
         puts.append(put)
         rec.update(result="placed", cycle=int(pf["cycle"]), fall_mm=float(put["fall_mm"]),

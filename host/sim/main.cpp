@@ -117,7 +117,8 @@ struct SimPort {
             const double p[3] = {d("x") - T[3], d("y") - T[7], d("z") - T[11]};
             const double x = T[0] * p[0] + T[4] * p[1] + T[8] * p[2], y = T[1] * p[0] + T[5] * p[1] + T[9] * p[2],
                          z = T[2] * p[0] + T[6] * p[1] + T[10] * p[2];
-            const double yaw = (d("rz") - std::atan2(T[4], T[0]) * 180 / M_PI) * M_PI / 180;
+            // rz is the tool's turn about the vertical (the frames share it), not an absolute yaw
+            const double yaw = d("rz") * M_PI / 180;
             std::unique_ptr<sim::Nugget> n = rig.release();
             if (!n) return "ERR PUT text=\"the gripper is empty\"";
             std::lock_guard<std::mutex> lk(rig.world_mutex());

@@ -4,6 +4,7 @@ nothing, kill -9 and restart resumes the same crucible, SIGTERM stops cleanly.
 
 RACSD is the racsd binary (set by CTest); each test gets its own run directory
 and an ephemeral port (racsd prints the one it bound)."""
+import math
 import os
 import re
 import signal
@@ -150,6 +151,8 @@ def test_full_cycle_returns_a_placement(tmp_path, run_dir):
         assert fields(done)["result"] == "place" and int(fields(done)["contacts"]) >= 3
         pl = c.cmd("PLACE id=p1")
         assert pl.startswith("PLACEMENT id=p1 cycle=1 frame=robot")
+        # the 4-axis fields first, where session-1 clients read them, the tilts appended
+        assert [kv.split("=")[0] for kv in pl.split()[4:]] == ["x_mm", "y_mm", "z_mm", "rz_deg", "rx_deg", "ry_deg"], pl
         p = fields(pl)
         x, y, z = float(p["x_mm"]) - 1000, float(p["y_mm"]) + 200, float(p["z_mm"]) - 500
         R = 18 * 25.4 / 2
@@ -399,3 +402,65 @@ def test_corrupt_run_directory_is_refused(tmp_path, run_dir):
     (run_dir / "state.yml").write_text("%YAML:1.0\ncycle: 2\n")
     r = subprocess.run([RACSD, "-p", "0", "-r", str(run_dir)], capture_output=True, text=True, timeout=10)
     assert r.returncode == 1 and "'nugget_id' is missing" in r.stderr, r.stderr
+
+
+def _rot_sga(yaw, tilt, az):
+    """racs/pack.h: R = Rtilt(az, tilt) Rz(yaw), Rtilt about (-sin az, cos az, 0)."""
+    d = math.pi / 180
+    cz, sz = math.cos(yaw * d), math.sin(yaw * d)
+    kx, ky = -math.sin(az * d), math.cos(az * d)
+    ca, sa = math.cos(tilt * d), math.sin(tilt * d)
+    va = 1 - ca
+    t = [[ca + kx * kx * va, kx * ky * va, ky * sa], [kx * ky * va, ca + ky * ky * va, -kx * sa], [-ky * sa, kx * sa, ca]]
+    z = [[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]]
+    return _mm(t, z)
+
+
+def _mm(a, b):
+    return [[sum(a[i][k] * b[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
+
+
+def _euler(rx, ry, rz):
+    """Rz(rz) Ry(ry) Rx(rx), degrees: the PLACEMENT's rotation."""
+    d = math.pi / 180
+    a, b, c = rx * d, ry * d, rz * d
+    X = [[1, 0, 0], [0, math.cos(a), -math.sin(a)], [0, math.sin(a), math.cos(a)]]
+    Y = [[math.cos(b), 0, math.sin(b)], [0, 1, 0], [-math.sin(b), 0, math.cos(b)]]
+    Z = [[math.cos(c), -math.sin(c), 0], [math.sin(c), math.cos(c), 0], [0, 0, 1]]
+    return _mm(Z, _mm(Y, X))
+
+
+def test_placement_goes_through_a_rotated_sga_to_robot_with_the_wrist(tmp_path, run_dir):
+    """§3.4.2 with a non-identity transform: sga_to_robot turns by 90 degrees about z
+    and shifts; the packer may yaw and tilt the wrist. The PLACEMENT must be the
+    plan's SGA pose (placement.yml) through the transform: position T p, and the
+    tool's turn A R A^T in robot axes (A = T's rotation)."""
+    cfg = tmp_path / "rot.yml"
+    cfg.write_text("%YAML:1.0\n---\ncrucible_in: 12.\ncrucible_depth_mm: 200.\nrim_margin_mm: 60.\n"
+                   "pack_yaw_steps: 4\npack_tilt_max_deg: 10.\nsga_cell_mm: 2.\nnga_cell_mm: 2.\n"
+                   "sga_to_robot: !!opencv-matrix\n   rows: 4\n   cols: 4\n   dt: d\n"
+                   "   data: [0, -1, 0, 1000, 1, 0, 0, -200, 0, 0, 1, 50, 0, 0, 0, 1]\n")
+    d = Racsd(run_dir, cfg)
+    try:
+        c = d.client()
+        seen_turn = False
+        for cy in (1, 2, 3):
+            p = cycle(c)
+            if p is None:
+                continue
+            text = (run_dir / f"cycles/{cy:06d}/placement.yml").read_text()
+            v = {k: float(m) for k, m in re.findall(r"^(\w+): ([-0-9.e+]+)$", text, re.M)}
+            x, y, z = v["x_mm"], v["y_mm"], v["z_mm"]
+            assert abs(float(p["x_mm"]) - (1000 - y)) < 2e-3 and abs(float(p["y_mm"]) - (x - 200)) < 2e-3
+            assert abs(float(p["z_mm"]) - (z + 50)) < 2e-3
+            R = _rot_sga(v["rz_deg"], v["tilt_deg"], v["tilt_azimuth_deg"])
+            A = [[0, -1, 0], [1, 0, 0], [0, 0, 1]]
+            At = [list(r) for r in zip(*A)]
+            want = _mm(A, _mm(R, At))
+            got = _euler(float(p["rx_deg"]), float(p["ry_deg"]), float(p["rz_deg"]))
+            assert all(abs(got[i][j] - want[i][j]) < 1e-4 for i in range(3) for j in range(3)), (p, v)
+            seen_turn = seen_turn or abs(v["rz_deg"]) > 1 or v["tilt_deg"] > 1
+        assert seen_turn, "no placement turned the wrist: the rotation check was trivial"
+        c.close()
+    finally:
+        d.close()
