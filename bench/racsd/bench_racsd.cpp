@@ -2,8 +2,9 @@
 // placement sent (PACK job + its plan file + PLACE with its placement file and
 // state commit, every write fsync'd), on the simulated rig, per crucible size.
 // Baseline in the same run: the planner alone on the same maps and nuggets
-// (no persistence, no threads): planner_prepare_ms (the container, once per
-// crucible map) and planner_search_ms (one nugget).
+// (no persistence, no threads): planner_prepare_ms (the container set whole,
+// after a global scan), planner_prepare_band_ms (a local scan's 6" band
+// patched in, racs_pack_update_container) and planner_search_ms (one nugget).
 #include "cell.h"
 #include "config.h"
 #include "log.h"
@@ -75,9 +76,13 @@ int main(int argc, char **argv)
     if (racs_bench_open(&b, "racsd", argc, argv) != 0) return 1;
     const int cycles = b.quick ? 6 : 25;
     const char *only = getenv("RACS_BENCH_PLANNER");
-    for (const char *which : {"vte", "lowest_fit"})
+    // vte_whole: the VTE planner resetting its whole container for every new map
+    // (session 1), the baseline of the incremental band update in the same run.
+    for (const char *which : {"vte", "vte_whole", "lowest_fit"})
     for (double inches : {18.0, 36.0}) {
         if (only && strcmp(only, which) != 0) continue;
+        const bool whole = strcmp(which, "vte_whole") == 0;
+        if (whole) which = "vte";
         char tmpl[] = "/tmp/bench-racsd-XXXXXX";
         const char *dir = mkdtemp(tmpl);
         if (!dir) { perror("mkdtemp"); return 1; }
@@ -92,6 +97,7 @@ int main(int argc, char **argv)
         if (c.planner == "vte") {
             planner_own = std::make_unique<racs::VtePlanner>(c);
             baseline_own = std::make_unique<racs::VtePlanner>(c);
+            static_cast<racs::VtePlanner &>(*planner_own).set_incremental(!whole);
         } else {
             planner_own = std::make_unique<racs::LowestFitPlanner>(c);
             baseline_own = std::make_unique<racs::LowestFitPlanner>(c);
@@ -120,13 +126,23 @@ int main(int argc, char **argv)
         // container preparation (once per map) and the search (per nugget).
         racs::Grid map = cell.crucible();
         racs::AbortFlag ab{false};
-        std::vector<double> prep_ms;
+        std::vector<double> prep_ms, band_ms;
+        const int band = int(c.sga_local_band_mm / c.sga_cell_mm);
         for (int i = 0; i < cycles; i++) {
             racs::NuggetScan n = rig.scan_nugget(30, ab);
-            map.z[size_t(i)] += 1e-3f;   // a new map each time, as after every SGA
+            // A new map everywhere, as after a global SGA: the container set whole
+            // (what session 1 did after every scan) ...
+            for (float &z : map.z) z += 1e-3f;
             double t0 = racs_bench_now();
             baseline.prepare(map);
             prep_ms.push_back((racs_bench_now() - t0) * 1000.0);
+            // ... and a map changed in one 6" band, as after a local SGA: only the band.
+            const int c0 = (i * 37) % std::max(1, map.cols - band);
+            for (int r = 0; r < map.rows; r++)
+                for (int col = c0; col < std::min(map.cols, c0 + band); col++) map.at(col, r) += 1e-3f;
+            t0 = racs_bench_now();
+            baseline.prepare(map);
+            band_ms.push_back((racs_bench_now() - t0) * 1000.0);
             t0 = racs_bench_now();
             racs::Placement p = baseline.plan(map, n.lower);
             plan_only.push_back((racs_bench_now() - t0) * 1000.0);
@@ -134,10 +150,12 @@ int main(int argc, char **argv)
         }
         cell.shutdown();
         char params[96];
-        snprintf(params, sizeof params, "{\"crucible_in\":%g,\"planner\":\"%s\",\"cycles\":%d}", inches, planner.name(), placed);
+        snprintf(params, sizeof params, "{\"crucible_in\":%g,\"planner\":\"%s\",\"cycles\":%d}", inches,
+                 whole ? "vte_whole" : planner.name(), placed);
         racs_bench_record(&b, params, "plan_latency_ms", lat.empty() ? 0 : median(lat), "ms");
         racs_bench_record(&b, params, "plan_latency_ms_max", lat.empty() ? 0 : *std::max_element(lat.begin(), lat.end()), "ms");
         racs_bench_record(&b, params, "planner_prepare_ms", median(prep_ms), "ms");
+        racs_bench_record(&b, params, "planner_prepare_band_ms", median(band_ms), "ms");
         racs_bench_record(&b, params, "planner_search_ms", median(plan_only), "ms");
         std::string cmd = std::string("rm -rf ") + dir;
         if (system(cmd.c_str()) != 0) fprintf(stderr, "bench-racsd: could not remove %s\n", dir);

@@ -8,6 +8,7 @@
 
 #include <racs/pack.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -51,19 +52,49 @@ void VtePlanner::set_container(const Grid &C)
     if (C.cols != w_ || C.rows != h_) throw std::runtime_error("crucible map does not match the packer's container");
     // Container: unseen cells and cells outside the crucible are wall.
     const double R = c_.crucible_in * 25.4 / 2;
-    std::vector<float> heights(C.z.size());
-    std::vector<uint8_t> mask(C.z.size());
-    for (int r = 0; r < h_; r++)
-        for (int col = 0; col < w_; col++) {
-            const size_t i = size_t(r) * w_ + col;
-            const double x = C.x_of(col), y = C.y_of(r);
-            const bool in = x * x + y * y <= R * R && !std::isnan(C.z[i]);
-            mask[i] = in;
-            heights[i] = in ? C.z[i] : float(c_.crucible_depth_mm);
+    auto fill = [&](int c0, int r0, int c1, int r1) {
+        for (int r = r0; r <= r1; r++)
+            for (int col = c0; col <= c1; col++) {
+                const size_t i = size_t(r) * w_ + col;
+                const double x = C.x_of(col), y = C.y_of(r);
+                const bool in = x * x + y * y <= R * R && !std::isnan(C.z[i]);
+                mask_[i] = in;
+                heights_[i] = in ? C.z[i] : float(c_.crucible_depth_mm);
+            }
+    };
+    // Only the cells that changed since the container was last set (a local
+    // SGA patches one band; bitwise, NaN included): their bounding box goes
+    // to racs_pack_update_container, the rest of the packer's maps stay.
+    int c0 = w_, c1 = -1, r0 = h_, r1 = -1;
+    const bool have = incremental_ && prepared_.size() == C.z.size();
+    if (have) {
+        for (int r = 0; r < h_; r++) {
+            const float *a = &prepared_[size_t(r) * w_], *b = &C.z[size_t(r) * w_];
+            if (std::memcmp(a, b, size_t(w_) * sizeof(float)) == 0) continue;
+            int lo = 0, hi = w_ - 1;
+            while (std::memcmp(&a[lo], &b[lo], sizeof(float)) == 0) lo++;
+            while (std::memcmp(&a[hi], &b[hi], sizeof(float)) == 0) hi--;
+            c0 = std::min(c0, lo), c1 = std::max(c1, hi), r0 = std::min(r0, r), r1 = std::max(r1, r);
         }
-    prepared_.clear();
-    int rc = racs_pack_set_container(pk_, heights.data(), size_t(w_), mask.data(), size_t(w_));
+        if (c1 < 0) return;   // the same map
+    }
+    const bool whole = !have || double(c1 - c0 + 1) * double(r1 - r0 + 1) > 0.5 * double(w_) * double(h_);
+    prepared_.clear();   // unknown until the packer has taken it
+    int rc;
+    if (whole) {
+        heights_.resize(C.z.size());
+        mask_.resize(C.z.size());
+        fill(0, 0, w_ - 1, h_ - 1);
+        rc = racs_pack_set_container(pk_, heights_.data(), size_t(w_), mask_.data(), size_t(w_));
+    } else {
+        fill(c0, r0, c1, r1);
+        const size_t at = size_t(r0) * w_ + c0;
+        rc = racs_pack_update_container(pk_, c0, r0, c1 - c0 + 1, r1 - r0 + 1, heights_.data() + at, size_t(w_),
+                                        mask_.data() + at, size_t(w_));
+    }
     if (rc < 0) throw std::runtime_error("VTE container: " + st(rc));
+    RLOG_DEBUG("vte: container %s (%d x %d cells)", whole ? "set whole" : "band updated", whole ? w_ : c1 - c0 + 1,
+               whole ? h_ : r1 - r0 + 1);
     prepared_ = C.z;
 }
 

@@ -27,13 +27,18 @@ public:
     Placement plan(const Grid &crucible, const Grid &nugget_lower) override;
     void prepare(const Grid &crucible) override;
     const char *name() const override { return "vte"; }
+    // false: every new map resets the whole container (session 1; bench-racsd's baseline)
+    void set_incremental(bool on) { incremental_ = on; }
 
 private:
     Config c_;
     void set_container(const Grid &crucible);
     racs_pack *pk_ = nullptr;
     int w_ = 0, h_ = 0;
-    std::vector<float> prepared_;   // the map the container was last set from
+    std::vector<float> prepared_;   // the map the container was last set from (empty: unknown)
+    std::vector<float> heights_;    // the container given to the packer (walls at the rim height)
+    std::vector<uint8_t> mask_;
+    bool incremental_ = true;
 };
 
 }  // namespace racs

@@ -101,3 +101,30 @@ def test_harness_shapes_and_simulation():
     with pytest.raises(ValueError):
         racs.PackSimulation("spheres")
     assert racs.crucible_diameter_mm(36) == pytest.approx(914.4)
+
+
+def test_update_container_patches_a_band_like_a_whole_set():
+    rng = np.random.default_rng(3)
+    kw = dict(width=40, height=30, item_max=10, dh_mm=0, cyl_cx_mm=40, cyl_cy_mm=30, cyl_radius_mm=29)
+    whole, patched = racs.Packer(**kw), racs.Packer(**kw)
+    g = rng.uniform(0, 3, (30, 40)).astype(np.float32)
+    patched.set_container(g)
+    g2 = g.copy()
+    g2[:, 12:20] += 5                       # a band the SGA rescanned
+    whole.set_container(g2)
+    patched.update_container(12, 0, g2[:, 12:20])
+    assert np.array_equal(whole.container(), patched.container())
+    b, t = flat(6, 2)
+    b2 = np.tile(b, (6, 1)) if b.ndim == 1 else b
+    t2 = np.tile(t, (6, 1)) if t.ndim == 1 else t
+    pa, pb = whole.place(b2, t2), patched.place(b2, t2)
+    assert pa.placed and (pa.x_mm, pa.y_mm, pa.z_mm) == (pb.x_mm, pb.y_mm, pb.z_mm)
+    with pytest.raises(racs.RacsError) as e:
+        patched.update_container(38, 0, g2[:, 0:5])      # off the container
+    assert e.value.name == "RACS_ERANGE"
+    bad = g2[:, 12:20].copy()
+    bad[4, 3] = np.nan
+    with pytest.raises(racs.RacsError) as e:
+        patched.update_container(12, 0, bad)
+    assert e.value.name == "RACS_ENONFINITE"
+    assert np.array_equal(whole.container(), patched.container())   # unchanged by the errors

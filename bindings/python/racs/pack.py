@@ -55,6 +55,7 @@ _native.declare({
     "racs_pack_destroy": (None, [c_void_p]),
     "racs_pack_set_container": (c_int, [c_void_p, _f32p, c_size_t, _u8p, c_size_t]),
     "racs_pack_get_container": (c_int, [c_void_p, _f32p, c_size_t]),
+    "racs_pack_update_container": (c_int, [c_void_p, c_int, c_int, c_int, c_int, _f32p, c_size_t, _u8p, c_size_t]),
     "racs_pack_orientation_count": (c_int, [c_void_p]),
     "racs_pack_orientation": (c_int, [c_void_p, c_int, _dp, _dp, _dp]),
     "racs_pack_sector_low": (c_double, [c_void_p]),
@@ -183,6 +184,20 @@ class Packer(Handle):
             mp, ms = m.ctypes.data_as(_u8p), m.shape[1]
         check(_L.racs_pack_set_container(self._h, g.ctypes.data_as(_f32p), g.shape[1], mp, ms),
               "racs_pack_set_container")
+
+    def update_container(self, x0, y0, heights, mask=None):
+        """Replaces the rectangle of the container whose first cell is (x0, y0)
+        with heights (h x w; mask nonzero = inside, None = all inside)."""
+        g = _f32(heights)
+        if g.ndim == 1:
+            g = g.reshape(1, -1)
+        mp, ms = None, 0
+        if mask is not None:
+            m = np.ascontiguousarray(mask, dtype=np.uint8).reshape(g.shape)
+            mp, ms = m.ctypes.data_as(_u8p), m.shape[1]
+        check(_L.racs_pack_update_container(self._h, int(x0), int(y0), g.shape[1], g.shape[0],
+                                            g.ctypes.data_as(_f32p), g.shape[1], mp, ms),
+              "racs_pack_update_container")
 
     def container(self) -> np.ndarray:
         out = np.empty((self.height, self.width), np.float32)

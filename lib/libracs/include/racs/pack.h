@@ -145,6 +145,19 @@ RACS_API void racs_pack_destroy(racs_pack *pk);
 RACS_API int racs_pack_set_container(racs_pack *pk, const float *heights, size_t stride,
                                      const uint8_t *mask, size_t mask_stride);
 
+/* Replaces one rectangle of the container: cells [x0, x0+w) x [y0, y0+h),
+ * heights and mask pointing at its first cell (strides in elements; mask
+ * NULL = all inside), and updates only what depends on it (wall adjacency
+ * and the ground maps), so a container patched band by band equals one set
+ * whole by racs_pack_set_container, at the cost of the band. The inside mask
+ * may change only when the cylinder is given (cyl_radius_mm > 0), since
+ * otherwise the cylinder follows the whole mask: RACS_ESTATE. Errors
+ * (EINVAL, ERANGE rectangle off the container, ESIZE stride, ENONFINITE
+ * height inside, EDEGENERATE no inside cell left, ESTATE no container) leave
+ * the container unchanged. A pending placement can no longer be committed. */
+RACS_API int racs_pack_update_container(racs_pack *pk, int x0, int y0, int w, int h, const float *heights,
+                                        size_t stride, const uint8_t *mask, size_t mask_stride);
+
 /* Writes the current surface (outside cells as given at set_container). */
 RACS_API int racs_pack_get_container(const racs_pack *pk, float *heights, size_t stride);
 
