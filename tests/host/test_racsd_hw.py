@@ -85,7 +85,7 @@ class Firmware:
     def close(self):
         self.proc.terminate()
         try:
-            self.proc.wait(10)
+            self.proc.wait(2)   # simavr's uart_pty thread may not stop once the peer is gone
         except subprocess.TimeoutExpired:
             self.proc.kill()
             self.proc.wait(10)
