@@ -24,6 +24,7 @@ extern "C" {
 #include <memory>
 #include <mutex>
 #include <string>
+#include <ctime>
 #include <vector>
 
 namespace {
@@ -62,6 +63,13 @@ std::string job(racs::Cell &cell, const char *text, Waiter &w)
     return w.wait();
 }
 
+double cpu_s()   // this thread's CPU time: the planner's cost without the shared machine's waits
+{
+    timespec t;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return double(t.tv_sec) + t.tv_nsec * 1e-9;
+}
+
 double median(std::vector<double> v)
 {
     std::sort(v.begin(), v.end());
@@ -78,11 +86,11 @@ int main(int argc, char **argv)
     const char *only = getenv("RACS_BENCH_PLANNER");
     // vte_whole: the VTE planner resetting its whole container for every new map
     // (session 1), the baseline of the incremental band update in the same run.
-    for (const char *which : {"vte", "vte_whole", "lowest_fit"})
+    for (const char *label : {"vte", "vte_whole", "lowest_fit"})
     for (double inches : {18.0, 36.0}) {
-        if (only && strcmp(only, which) != 0) continue;
-        const bool whole = strcmp(which, "vte_whole") == 0;
-        if (whole) which = "vte";
+        if (only && strcmp(only, label) != 0) continue;
+        const bool whole = strcmp(label, "vte_whole") == 0;
+        const char *which = whole ? "vte" : label;
         char tmpl[] = "/tmp/bench-racsd-XXXXXX";
         const char *dir = mkdtemp(tmpl);
         if (!dir) { perror("mkdtemp"); return 1; }
@@ -126,23 +134,25 @@ int main(int argc, char **argv)
         // container preparation (once per map) and the search (per nugget).
         racs::Grid map = cell.crucible();
         racs::AbortFlag ab{false};
-        std::vector<double> prep_ms, band_ms;
+        std::vector<double> prep_ms, band_ms, prep_cpu, band_cpu;   // wall and this thread's CPU time
         const int band = int(c.sga_local_band_mm / c.sga_cell_mm);
         for (int i = 0; i < cycles; i++) {
             racs::NuggetScan n = rig.scan_nugget(30, ab);
             // A new map everywhere, as after a global SGA: the container set whole
             // (what session 1 did after every scan) ...
             for (float &z : map.z) z += 1e-3f;
-            double t0 = racs_bench_now();
+            double t0 = racs_bench_now(), c0 = cpu_s();
             baseline.prepare(map);
             prep_ms.push_back((racs_bench_now() - t0) * 1000.0);
+            prep_cpu.push_back((cpu_s() - c0) * 1000.0);
             // ... and a map changed in one 6" band, as after a local SGA: only the band.
-            const int c0 = (i * 37) % std::max(1, map.cols - band);
+            const int b0 = (i * 37) % std::max(1, map.cols - band);
             for (int r = 0; r < map.rows; r++)
-                for (int col = c0; col < std::min(map.cols, c0 + band); col++) map.at(col, r) += 1e-3f;
-            t0 = racs_bench_now();
+                for (int col = b0; col < std::min(map.cols, b0 + band); col++) map.at(col, r) += 1e-3f;
+            t0 = racs_bench_now(), c0 = cpu_s();
             baseline.prepare(map);
             band_ms.push_back((racs_bench_now() - t0) * 1000.0);
+            band_cpu.push_back((cpu_s() - c0) * 1000.0);
             t0 = racs_bench_now();
             racs::Placement p = baseline.plan(map, n.lower);
             plan_only.push_back((racs_bench_now() - t0) * 1000.0);
@@ -156,6 +166,8 @@ int main(int argc, char **argv)
         racs_bench_record(&b, params, "plan_latency_ms_max", lat.empty() ? 0 : *std::max_element(lat.begin(), lat.end()), "ms");
         racs_bench_record(&b, params, "planner_prepare_ms", median(prep_ms), "ms");
         racs_bench_record(&b, params, "planner_prepare_band_ms", median(band_ms), "ms");
+        racs_bench_record(&b, params, "planner_prepare_cpu_ms", median(prep_cpu), "ms");
+        racs_bench_record(&b, params, "planner_prepare_band_cpu_ms", median(band_cpu), "ms");
         racs_bench_record(&b, params, "planner_search_ms", median(plan_only), "ms");
         std::string cmd = std::string("rm -rf ") + dir;
         if (system(cmd.c_str()) != 0) fprintf(stderr, "bench-racsd: could not remove %s\n", dir);

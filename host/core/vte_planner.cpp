@@ -66,6 +66,8 @@ void VtePlanner::set_container(const Grid &C)
     // SGA patches one band; bitwise, NaN included): their bounding box goes
     // to racs_pack_update_container, the rest of the packer's maps stay.
     int c0 = w_, c1 = -1, r0 = h_, r1 = -1;
+    auto ms = [] { return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count(); };
+    const double t0 = ms();
     const bool have = incremental_ && prepared_.size() == C.z.size();
     if (have) {
         for (int r = 0; r < h_; r++) {
@@ -78,6 +80,7 @@ void VtePlanner::set_container(const Grid &C)
         }
         if (c1 < 0) return;   // the same map
     }
+    const double t1 = ms();
     const bool whole = !have || double(c1 - c0 + 1) * double(r1 - r0 + 1) > 0.5 * double(w_) * double(h_);
     prepared_.clear();   // unknown until the packer has taken it
     int rc;
@@ -93,9 +96,10 @@ void VtePlanner::set_container(const Grid &C)
                                         mask_.data() + at, size_t(w_));
     }
     if (rc < 0) throw std::runtime_error("VTE container: " + st(rc));
-    RLOG_DEBUG("vte: container %s (%d x %d cells)", whole ? "set whole" : "band updated", whole ? w_ : c1 - c0 + 1,
-               whole ? h_ : r1 - r0 + 1);
+    const double t2 = ms();
     prepared_ = C.z;
+    RLOG_DEBUG("vte: container %s (%d x %d cells): diff %.2f ms, packer %.2f ms, copy %.2f ms", whole ? "set whole" : "band updated",
+               whole ? w_ : c1 - c0 + 1, whole ? h_ : r1 - r0 + 1, t1 - t0, t2 - t1, ms() - t2);
 }
 
 void VtePlanner::prepare(const Grid &C) { set_container(C); }
