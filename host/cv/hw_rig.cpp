@@ -208,6 +208,16 @@ SgaProgram sga_program(const Config &c, bool global, double x0, double x1, doubl
     p.start = uint16_t(w0);
     p.step = int16_t(step);
     p.count = uint16_t(count);
+    // The word range must reach the ends: a bisection that ran into a range
+    // limit gives a program that stops short of the crucible or the band.
+    double xs, xe;
+    if (!sheet_x(c, g, p.word(0), level, &xs) || !sheet_x(c, g, p.word(count - 1), level, &xe) ||
+        std::fabs(xs - x0) > cell || std::fabs(xe - x1) > cell) {
+        char m[200];
+        snprintf(m, sizeof m, "the galvo cannot sweep the sheet over %.1f .. %.1f mm at %.1f mm (it reaches %.1f .. %.1f)", x0,
+                 x1, level, xs, xe);
+        throw std::runtime_error(m);
+    }
     return p;
 }
 

@@ -1,0 +1,90 @@
+// rig: hardware's geometry from the config (hw_rig.h): the galvo scan program
+// sweeps the sheet over what was asked (global: the crucible, local: the
+// band) at the requested step, and the NGA set-up goes camera -> NGA ->
+// robot (nga_to_robot) -> SGA axes, TCP-relative.
+#include "config.h"
+#include "hw_rig.h"
+#include "host_check.h"
+
+#include <racs/triangulate.h>
+
+#include <cmath>
+
+namespace {
+const double kPi = 3.14159265358979323846;
+
+// The lab SGA of appendix E: camera 1372 mm above the floor looking down, the
+// galvo mirror 914 mm to the side at its height (as host/sim/render.cpp).
+racs::Config lab()
+{
+    racs::Config c;
+    c.crucible_in = 12;
+    c.sga_cell_mm = 2;
+    c.sga_global_cell_mm = 6;
+    const double H = 1371.6, b = 914.4;
+    c.sga_cam_to_sga = {1, 0, 0, 0, 0, -1, 0, 0, 0, 0, -1, H, 0, 0, 0, 1};
+    c.sga_galvo_axis_point = {b, 0, 0};
+    c.sga_galvo_axis_dir = {0, 1, 0};
+    c.sga_galvo_n_ref = {H, 0, b};
+    c.sga_galvo_scale = 6.0 * kPi / 180 / 32768;
+    c.sga_galvo_cmd_zero = 32768;
+    c.sga_galvo_max_mech = 20 * kPi / 180;
+    return c;
+}
+
+// Where the sheet of word w meets the height z (SGA frame, y = 0).
+double sheet_x(const racs::Config &c, int w, double z)
+{
+    const racs::GalvoModel g = racs::galvo_from_config(c);
+    double pl[4];
+    racs_triangulate_galvo_plane(g.axis_point, g.axis_dir, g.n_ref, g.scale, g.cmd_zero, g.offset, g.max_mech, w, pl);
+    const racs::Mat4 &T = c.sga_cam_to_sga;
+    const double n[3] = {T[0] * pl[0] + T[1] * pl[1] + T[2] * pl[2], T[4] * pl[0] + T[5] * pl[1] + T[6] * pl[2],
+                         T[8] * pl[0] + T[9] * pl[1] + T[10] * pl[2]};
+    const double d = pl[3] + n[0] * T[3] + n[1] * T[7] + n[2] * T[11];
+    return (d - n[2] * z) / n[0];
+}
+}  // namespace
+
+int main()
+{
+    const racs::Config c = lab();
+    const double R = 12 * 25.4 / 2;
+    // Global: the whole crucible (a cell beyond each wall) at the global cell.
+    const racs::SgaProgram g = racs::sga_program(c, true, 0, 0, 0);
+    const double a = sheet_x(c, g.word(0), 0), b = sheet_x(c, g.word(g.count - 1), 0);
+    CHECK_MSG(std::min(a, b) <= -R - 5 && std::max(a, b) >= R + 5, "global sweep %.1f .. %.1f", a, b);
+    // one word step per frame: the pitch on the floor follows tan(angle), 6 mm on average
+    double pmax = 0;
+    for (int k = 1; k < g.count; k++) pmax = std::max(pmax, std::fabs(sheet_x(c, g.word(k), 0) - sheet_x(c, g.word(k - 1), 0)));
+    const double mean = std::fabs(b - a) / (g.count - 1);
+    CHECK_MSG(std::fabs(mean - 6) < 0.2 && pmax < 1.2 * 6, "global pitch: mean %.2f, max %.2f mm", mean, pmax);
+    // Local: the band at half the fine cell, aimed at the surface height given.
+    const racs::SgaProgram l = racs::sga_program(c, false, -60, 20, 40);
+    const double la = sheet_x(c, l.word(0), 40), lb = sheet_x(c, l.word(l.count - 1), 40);
+    CHECK_MSG(std::min(la, lb) <= -61 && std::max(la, lb) >= 21 && std::max(la, lb) - std::min(la, lb) < 90,
+              "local sweep %.1f .. %.1f", la, lb);
+    CHECK_MSG(std::fabs(std::fabs(sheet_x(c, l.word(1), 40) - la) - 1) < 0.2, "local pitch");
+    CHECK(l.word(-1) != l.start && g.word(100000) <= 65535);
+    // A galvo that cannot reach the crucible is refused.
+    racs::Config far = c;
+    far.sga_galvo_scale = 1e-9;
+    CHECK_THROWS(racs::sga_program(far, true, 0, 0, 0));
+
+    // NGA: nga_to_robot turns by 90 degrees and shifts; sga_to_robot turns by 90 too,
+    // so the NGA frame's axes are the SGA frame's turned by 0: the index TCP and the
+    // pass direction come back in SGA axes.
+    racs::Config n = c;
+    n.nga_to_robot = {0, -1, 0, 100, 1, 0, 0, 200, 0, 0, 1, 300, 0, 0, 0, 1};
+    n.sga_to_robot = {0, -1, 0, 0, 1, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    n.nga_motion_dir = {0, 1, 0};          // robot frame: along +y
+    n.nga_tcp_index_mm = {150, 160, 360};
+    n.nga_z_ref_mm = 360;
+    const racs::NgaGeometry ng = racs::nga_geometry_from_config(n);
+    CHECK_MSG(std::fabs(ng.dir[0] - 1) < 1e-12 && std::fabs(ng.dir[1]) < 1e-12, "dir %g %g", ng.dir[0], ng.dir[1]);
+    CHECK_MSG(std::fabs(ng.tcp_index[0] - 160) < 1e-9 && std::fabs(ng.tcp_index[1] + 150) < 1e-9 && std::fabs(ng.tcp_index[2] - 360) < 1e-9,
+              "tcp %g %g %g", ng.tcp_index[0], ng.tcp_index[1], ng.tcp_index[2]);
+    CHECK(std::fabs(ng.z_ref_mm - 360) < 1e-9);
+    CHECK(racs::nga_frame_count(n, 30) == int(std::ceil(110 / 30.0 * 30)) + 1);
+    return check_exit("host.hw_rig");
+}
