@@ -12,6 +12,7 @@ FramePairer::FramePairer(double rate, int start_word) : rate_(rate), start_word_
 
 void FramePairer::add(const ControllerFrame &r)
 {
+    drops_ = r.drops;
     if (!have_first_) {
         if (start_word_ >= 0 && r.galvo != start_word_) return;   // a VSYNC before the program's first latch
         have_first_ = true;

@@ -51,6 +51,7 @@ public:
     bool started() const { return have_first_; }
     long missing_count() const { return missing_; }
     long paired_count() const { return paired_; }
+    uint16_t last_drops() const { return drops_; }   // the controller's count of records it could not send
 
 private:
     double rate_;
@@ -61,6 +62,7 @@ private:
     uint32_t max_index_ = 0;
     std::deque<ControllerFrame> q_;   // records from the index frame on, not yet passed
     long missing_ = 0, paired_ = 0;
+    uint16_t drops_ = 0;
 };
 
 }  // namespace racs

@@ -256,6 +256,8 @@ struct HardwareRig::NgaSource : FrameSource {
         }
         done = true;
         const long miss = pairer.missing_count(), all = miss + pairer.paired_count();
+        RLOG_INFO("NGA scan: %ld camera frames paired, %ld without a FRAME record (controller drops so far: %u)",
+                  pairer.paired_count(), miss, unsigned(pairer.last_drops()));
         if (all > 0 && miss * 100 > long(r.c_.hw_max_unpaired_pct) * all)
             throw PairingError("NGA scan: " + std::to_string(miss) + " of " + std::to_string(all) +
                                " camera frames have no FRAME record (limit hw_max_unpaired_pct)");
@@ -272,6 +274,7 @@ struct HardwareRig::SgaSource : SgaFrameSource {
     FramePairer pairer;
     ScanLink sl;
     bool done = false;
+    long last_step = -1, held = 0;   // program step of the last frame; frames whose position was held longer
     SgaSource(HardwareRig &rig, const AbortFlag &ab, const SgaProgram &p)
         : r(rig), abort(ab), prog(p), pairer(rig.c_.sga_frame_rate, p.start), sl(rig.link_, "SGA")
     {
@@ -291,12 +294,22 @@ struct HardwareRig::SgaSource : SgaFrameSource {
             const FramePairer::Result res = sl.pair(pairer, cf.t_s, &pf, abort);
             if (res == FramePairer::missing) continue;
             if (pf.seq >= prog.count) break;
-            if (pf.rec.galvo != prog.word(pf.seq)) {
-                char m[220];
-                snprintf(m, sizeof m, "SGA camera frame %ld is paired with FRAME %u whose latched galvo word %u is not the program's %u: "
-                         "camera and controller are out of step", pf.seq, pf.rec.index, pf.rec.galvo, prog.word(pf.seq));
+            // The latched word is the truth about this exposure: a controller whose
+            // main loop runs late (a congested link) holds a position a frame longer,
+            // and says so. A word that is not the program's for this frame or the
+            // two before it, or that goes back, means the pairing is out of step.
+            long j = -1;
+            for (long d = 0; d <= 2 && j < 0; d++)
+                if (pf.seq - d >= 0 && prog.word(pf.seq - d) == pf.rec.galvo) j = pf.seq - d;
+            if (j < 0 || j < last_step) {
+                char m[240];
+                snprintf(m, sizeof m, "SGA camera frame %ld is paired with FRAME %u whose latched galvo word %u is not the program's "
+                         "%u (or of the two frames before): camera and controller are out of step", pf.seq, pf.rec.index,
+                         pf.rec.galvo, prog.word(pf.seq));
                 throw PairingError(m);
             }
+            if (j < pf.seq) held++;
+            last_step = j;
             f.gray = cf.gray;
             f.galvo = pf.rec.galvo;
             f.t_s = pf.rec.t_s;
@@ -305,6 +318,8 @@ struct HardwareRig::SgaSource : SgaFrameSource {
         }
         done = true;
         const long miss = pairer.missing_count(), all = miss + pairer.paired_count();
+        RLOG_INFO("SGA scan: %ld camera frames paired, %ld without a FRAME record (controller drops so far: %u), "
+                  "%ld at a position held a frame longer", pairer.paired_count(), miss, unsigned(pairer.last_drops()), held);
         if (all > 0 && miss * 100 > long(r.c_.hw_max_unpaired_pct) * all)
             throw PairingError("SGA scan: " + std::to_string(miss) + " of " + std::to_string(all) +
                                " camera frames have no FRAME record (limit hw_max_unpaired_pct)");
