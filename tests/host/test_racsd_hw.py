@@ -90,6 +90,10 @@ class Firmware:
         self.proc.send_signal(signal.SIGUSR1)
 
     def close(self):
+        if self.proc.poll() is not None:
+            if not self.proc.stdout.closed:
+                self.proc.stdout.close()
+            return
         self.proc.terminate()
         try:
             self.proc.wait(2)   # simavr's uart_pty thread may not stop once the peer is gone
@@ -214,3 +218,42 @@ def test_dropped_camera_frames_are_tolerated(scene, cell, tmp_path):
     assert fields(done).get("result") == "place", done
     check_placement(scene, fields(c.cmd("PLACE")))
     c.close()
+
+
+def test_an_unplugged_controller_is_reconnected_and_restored(scene, tmp_path):
+    """The controller disappears mid-scan (its process killed: the pty hangs up)
+    and another appears on the same device path (a symlink, as udev gives a
+    USB serial adapter): racsd voids the scan, reopens the port, restores the
+    new controller (HELLO, soft limits) and the repeated scan places right."""
+    link = tmp_path / "ttyRACS"
+    fw = Firmware()
+    link.symlink_to(fw.dev)
+    cfg = tmp_path / "hardware.yml"
+    cfg.write_text(f"%YAML:1.0\n---\nrig: hardware\nserial_device: \"{link}\"\nserial_reconnect_ms: 100\n")
+    r = Racsd(tmp_path / "run", scene["dir"] / "racsd.yml", extra=["-c", str(cfg)])
+    fw2 = None
+    try:
+        c = r.client()
+        assert c.job(f"NGA speed={SPEED}").startswith("DONE NGA")
+        assert c.cmd("SGA").startswith("ACK SGA")
+        time.sleep(0.5)
+        fw.proc.kill()                      # unplugged
+        fw.close()
+        fw2 = Firmware()                    # plugged in again, a fresh controller
+        tmp = tmp_path / "ttyRACS.new"
+        tmp.symlink_to(fw2.dev)
+        os.replace(tmp, link)
+        done = c.line()
+        assert done.startswith("FAIL SGA reason=controller_reset"), done
+        assert fields(c.cmd("STATUS"))["sga"] == "0"
+        done = c.job("SGA")
+        assert done.startswith("DONE SGA") and frames_ok(done, scene["sga_frames"]), done
+        done = c.job("PACK")
+        assert fields(done).get("result") == "place", done
+        check_placement(scene, fields(c.cmd("PLACE")))
+        c.close()
+    finally:
+        r.close()
+        if fw2:
+            fw2.close()
+        fw.close()
