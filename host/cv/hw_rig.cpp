@@ -7,6 +7,7 @@
 #include <racs/peak.h>
 #include <racs/triangulate.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -295,17 +296,18 @@ struct HardwareRig::SgaSource : SgaFrameSource {
             if (res == FramePairer::missing) continue;
             if (pf.seq >= prog.count) break;
             // The latched word is the truth about this exposure: a controller whose
-            // main loop runs late (a congested link) holds a position a frame longer,
-            // and says so. A word that is not the program's for this frame or the
-            // two before it, or that goes back, means the pairing is out of step.
+            // main loop runs late holds a position a frame longer (and every later
+            // one with it), and says so. The word must be a program step between
+            // the last frame's and this frame's: anything else (a word the program
+            // never had, a step back, a step ahead of the frames) is refused.
             long j = -1;
-            for (long d = 0; d <= 2 && j < 0; d++)
-                if (pf.seq - d >= 0 && prog.word(pf.seq - d) == pf.rec.galvo) j = pf.seq - d;
-            if (j < 0 || j < last_step) {
+            for (long d = pf.seq; d >= std::max(0L, last_step) && j < 0; d--)
+                if (prog.word(d) == pf.rec.galvo) j = d;
+            if (j < 0) {
                 char m[240];
-                snprintf(m, sizeof m, "SGA camera frame %ld is paired with FRAME %u whose latched galvo word %u is not the program's "
-                         "%u (or of the two frames before): camera and controller are out of step", pf.seq, pf.rec.index,
-                         pf.rec.galvo, prog.word(pf.seq));
+                snprintf(m, sizeof m, "SGA camera frame %ld is paired with FRAME %u whose latched galvo word %u is no program step "
+                         "from %ld to %ld: camera and controller are out of step", pf.seq, pf.rec.index, pf.rec.galvo,
+                         std::max(0L, last_step), pf.seq);
                 throw PairingError(m);
             }
             if (j < pf.seq) held++;
@@ -319,7 +321,8 @@ struct HardwareRig::SgaSource : SgaFrameSource {
         done = true;
         const long miss = pairer.missing_count(), all = miss + pairer.paired_count();
         RLOG_INFO("SGA scan: %ld camera frames paired, %ld without a FRAME record (controller drops so far: %u), "
-                  "%ld at a position held a frame longer", pairer.paired_count(), miss, unsigned(pairer.last_drops()), held);
+                  "%ld at a position held longer (reached step %ld of %u)", pairer.paired_count(), miss,
+                  unsigned(pairer.last_drops()), held, last_step, unsigned(prog.count));
         if (all > 0 && miss * 100 > long(r.c_.hw_max_unpaired_pct) * all)
             throw PairingError("SGA scan: " + std::to_string(miss) + " of " + std::to_string(all) +
                                " camera frames have no FRAME record (limit hw_max_unpaired_pct)");
