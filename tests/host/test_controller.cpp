@@ -208,7 +208,9 @@ int main()
     fake2.start_on(m2);
     const size_t n_before = fr.size();
     for (int i = 0; i < 150 && (fr.size() < n_before + 5 || cl.restores() < 3); i++) cl.poll(20, fr);
-    CHECK_MSG(cl.restores() == 3 && fake2.hellos == 1 && fake2.limits == 1 && fake2.scans == 1,
+    // HELLO may go out twice: on the loaded machine its reply can take longer than
+    // the link's 200 ms timeout, and the link repeats it (make test saw hellos 2).
+    CHECK_MSG(cl.restores() == 3 && fake2.hellos >= 1 && fake2.hellos <= 2 && fake2.limits == 1 && fake2.scans == 1,
               "restores %d hellos %d limits %d scans %d", cl.restores(), fake2.hellos, fake2.limits, fake2.scans);
     CHECK(fr.size() >= n_before + 5);
     for (size_t i = n_before + 1; i < fr.size(); i++) CHECK(fr[i].t_s > fr[i - 1].t_s);   // rebased, not reset
