@@ -1,5 +1,6 @@
 #include "vte_planner.h"
 
+#include "cell.h"   // placement_rotation
 #include "crucible_map.h"
 #include "log.h"
 
@@ -7,6 +8,7 @@
 
 #include <racs/pack.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -30,7 +32,7 @@ VtePlanner::VtePlanner(const Config &c) : c_(c)
     pc.cost = RACS_PACK_LOWEST;
     pc.dh_mm = c.pack_dh_mm;
     pc.yaw_steps = c.pack_yaw_steps;
-    pc.tilt_max_deg = 0;
+    pc.tilt_max_deg = c.pack_tilt_max_deg;   // the 3-dof wrist's cone (§4.3.1), 0: 4-axis placements
     pc.space = RACS_PACK_ANNULUS;
     pc.annulus_mm = c.pack_annulus_mm;
     // Container coordinates start at the edge of cell (0, 0); the crucible axis is the map's centre.
@@ -50,20 +52,54 @@ void VtePlanner::set_container(const Grid &C)
     if (C.cols != w_ || C.rows != h_) throw std::runtime_error("crucible map does not match the packer's container");
     // Container: unseen cells and cells outside the crucible are wall.
     const double R = c_.crucible_in * 25.4 / 2;
-    std::vector<float> heights(C.z.size());
-    std::vector<uint8_t> mask(C.z.size());
-    for (int r = 0; r < h_; r++)
-        for (int col = 0; col < w_; col++) {
-            const size_t i = size_t(r) * w_ + col;
-            const double x = C.x_of(col), y = C.y_of(r);
-            const bool in = x * x + y * y <= R * R && !std::isnan(C.z[i]);
-            mask[i] = in;
-            heights[i] = in ? C.z[i] : float(c_.crucible_depth_mm);
+    auto fill = [&](int c0, int r0, int c1, int r1) {
+        for (int r = r0; r <= r1; r++)
+            for (int col = c0; col <= c1; col++) {
+                const size_t i = size_t(r) * w_ + col;
+                const double x = C.x_of(col), y = C.y_of(r);
+                const bool in = x * x + y * y <= R * R && !std::isnan(C.z[i]);
+                mask_[i] = in;
+                heights_[i] = in ? C.z[i] : float(c_.crucible_depth_mm);
+            }
+    };
+    // Only the cells that changed since the container was last set (a local
+    // SGA patches one band; bitwise, NaN included): their bounding box goes
+    // to racs_pack_update_container, the rest of the packer's maps stay.
+    int c0 = w_, c1 = -1, r0 = h_, r1 = -1;
+    auto ms = [] { return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count(); };
+    const double t0 = ms();
+    const bool have = incremental_ && prepared_.size() == C.z.size();
+    if (have) {
+        for (int r = 0; r < h_; r++) {
+            const float *a = &prepared_[size_t(r) * w_], *b = &C.z[size_t(r) * w_];
+            if (std::memcmp(a, b, size_t(w_) * sizeof(float)) == 0) continue;
+            int lo = 0, hi = w_ - 1;
+            while (std::memcmp(&a[lo], &b[lo], sizeof(float)) == 0) lo++;
+            while (std::memcmp(&a[hi], &b[hi], sizeof(float)) == 0) hi--;
+            c0 = std::min(c0, lo), c1 = std::max(c1, hi), r0 = std::min(r0, r), r1 = std::max(r1, r);
         }
-    prepared_.clear();
-    int rc = racs_pack_set_container(pk_, heights.data(), size_t(w_), mask.data(), size_t(w_));
+        if (c1 < 0) return;   // the same map
+    }
+    const double t1 = ms();
+    const bool whole = !have || double(c1 - c0 + 1) * double(r1 - r0 + 1) > 0.5 * double(w_) * double(h_);
+    prepared_.clear();   // unknown until the packer has taken it
+    int rc;
+    if (whole) {
+        heights_.resize(C.z.size());
+        mask_.resize(C.z.size());
+        fill(0, 0, w_ - 1, h_ - 1);
+        rc = racs_pack_set_container(pk_, heights_.data(), size_t(w_), mask_.data(), size_t(w_));
+    } else {
+        fill(c0, r0, c1, r1);
+        const size_t at = size_t(r0) * w_ + c0;
+        rc = racs_pack_update_container(pk_, c0, r0, c1 - c0 + 1, r1 - r0 + 1, heights_.data() + at, size_t(w_),
+                                        mask_.data() + at, size_t(w_));
+    }
     if (rc < 0) throw std::runtime_error("VTE container: " + st(rc));
+    const double t2 = ms();
     prepared_ = C.z;
+    RLOG_DEBUG("vte: container %s (%d x %d cells): diff %.2f ms, packer %.2f ms, copy %.2f ms", whole ? "set whole" : "band updated",
+               whole ? w_ : c1 - c0 + 1, whole ? h_ : r1 - r0 + 1, t1 - t0, t2 - t1, ms() - t2);
 }
 
 void VtePlanner::prepare(const Grid &C) { set_container(C); }
@@ -105,12 +141,30 @@ Placement VtePlanner::plan(const Grid &C, const Grid &L)
     if (rc < 0) throw std::runtime_error("VTE packer: " + st(rc));
     // The item frame's origin is the matrix centre; the TCP sits at -centre in it.
     const double cx = L.x0_mm + (0.5 * L.cols - 0.5) * L.cell_mm, cy = L.y0_mm + (0.5 * L.rows - 0.5) * L.cell_mm;
-    const double yaw = res.yaw_deg * 3.14159265358979323846 / 180;
-    const double ox = C.x0_mm - 0.5 * C.cell_mm + res.x_mm, oy = C.y0_mm - 0.5 * C.cell_mm + res.y_mm;
-    p.x_mm = ox + std::cos(yaw) * -cx - std::sin(yaw) * -cy;
-    p.y_mm = oy + std::sin(yaw) * -cx + std::cos(yaw) * -cy;
-    p.z_mm = res.z_mm;
     p.rz_deg = res.yaw_deg;
+    p.tilt_deg = res.tilt_deg;
+    p.tilt_azimuth_deg = res.tilt_azimuth_deg;
+    // The result is where the item's rotation centre goes: the matrix centre at
+    // zc, the middle of the item's z range (pack_orient.c); an item point q goes
+    // to result + R (q - (0, 0, zc)). The TCP is q = (-cx, -cy, 0), so it sits
+    // -zc above the result, not at it (session 1 sent res.z_mm: half the
+    // nugget's height too low).
+    float zlo = 0, zhi = 0;
+    bool first = true;
+    for (size_t i = 0; i < L.z.size(); i++)
+        if (im[i]) {
+            if (first || bottom[i] < zlo) zlo = bottom[i];
+            if (first || top[i] > zhi) zhi = top[i];
+            first = false;
+        }
+    const double zc = 0.5 * (double(zlo) + double(zhi));
+    double R[9];
+    placement_rotation(p, R);
+    const double ox = C.x0_mm - 0.5 * C.cell_mm + res.x_mm, oy = C.y0_mm - 0.5 * C.cell_mm + res.y_mm;
+    const double q[3] = {-cx, -cy, -zc};
+    p.x_mm = ox + R[0] * q[0] + R[1] * q[1] + R[2] * q[2];
+    p.y_mm = oy + R[3] * q[0] + R[4] * q[1] + R[5] * q[2];
+    p.z_mm = res.z_mm + R[6] * q[0] + R[7] * q[1] + R[8] * q[2];
     p.cost = res.cost;
     p.contacts = res.contacts;
     return p;
