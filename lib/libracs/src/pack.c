@@ -137,7 +137,7 @@ void racs_pack_destroy(racs_pack *pk)
     free(pk->given); free(pk->g); free(pk->inside); free(pk->walladj); free(pk->crown);
     for (int k = 1; k <= PK_LEVELS; k++) free(pk->mins[k]);
     for (int k = 0; k <= PK_LEVELS; k++) free(pk->maxs[k]);
-    free(pk->smax); free(pk->tmp); free(pk->orient); free(pk->order); free(pk->okey); free(pk->ib); free(pk->it); free(pk->im);
+    free(pk->smax); free(pk->tmp); free(pk->wline); free(pk->orient); free(pk->order); free(pk->okey); free(pk->ib); free(pk->it); free(pk->im);
     free(pk->rb); free(pk->rt); free(pk->rm); free(pk->cells); free(pk->samples); free(pk->sort_tmp);
     free(pk->heap); free(pk->phase); free(pk->lbrow);
     free(pk);
@@ -182,6 +182,7 @@ int racs_pack_create(const racs_pack_config *cfg, racs_pack **out)
     }
     pk->smax = (float *)malloc(wh * sizeof(float));
     pk->tmp = (float *)malloc(wh * sizeof(float));
+    pk->wline = (float *)malloc(3 * (size_t)(pk->W > pk->H ? pk->W : pk->H) * sizeof(float));
     size_t im = (size_t)cfg->item_max * (size_t)(pk->is2d ? 1 : cfg->item_max);
     pk->ib = (float *)malloc(im * sizeof(float));
     pk->it = (float *)malloc(im * sizeof(float));
@@ -207,7 +208,7 @@ int racs_pack_create(const racs_pack_config *cfg, racs_pack **out)
         if (pk->phase)
             for (size_t i = 0; i < np; i++) pk->phase[i] = PK_BIG; /* padding past the last column */
     }
-    ok = ok && pk->smax && pk->tmp && pk->ib && pk->it && pk->im && pk->rb && pk->rt && pk->rm && pk->cells &&
+    ok = ok && pk->smax && pk->tmp && pk->wline && pk->ib && pk->it && pk->im && pk->rb && pk->rt && pk->rm && pk->cells &&
          pk->samples && pk->sort_tmp && pk->heap;
     if (!ok) { racs_pack_destroy(pk); return RACS_ENOMEM; }
     pk_orient_build_set(pk);

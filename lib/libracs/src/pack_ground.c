@@ -9,6 +9,35 @@
 
 static int clampi(int v, int lo, int hi) { return v < lo ? lo : v > hi ? hi : v; }
 
+/* dst[x] = max of src[x .. x+S-1] for x in [lo, hi], PK_BIG where the window
+ * runs off the end (n). Van Herk / Gil-Werman: block prefix and suffix maxima
+ * over blocks of S starting at lo, so each window is two lookups whatever S
+ * is (the naive loop cost S per cell: ~40 % of an SGA band update at 36").
+ * Exact: a max of the same values. work: 3 x n floats. */
+static void window_max(const float *src, long sstride, int n, int lo, int hi, int S,
+                       float *dst, long dstride, float *work)
+{
+    int end = hi + S - 1 < n - 1 ? hi + S - 1 : n - 1;
+    const int len = end - lo + 1;
+    float *line = work, *pre = work + n, *suf = work + 2 * (long)n;
+    for (int j = 0; j < len; j++) line[j] = src[(long)(lo + j) * sstride];
+    for (int j = 0; j < len; j++)
+        pre[j] = (j % S == 0 || line[j] > pre[j - 1]) ? line[j] : pre[j - 1];
+    for (int j = len - 1; j >= 0; j--)
+        suf[j] = (j == len - 1 || (j + 1) % S == 0 || line[j] > suf[j + 1]) ? line[j] : suf[j + 1];
+    for (int x = lo; x <= hi; x++) {
+        const int j = x - lo;
+        float v;
+        if (x + S > n) v = PK_BIG;
+        else {
+            v = suf[j];
+            if (pre[j + S - 1] > v) v = pre[j + S - 1];
+            if (v < -PK_BIG) v = -PK_BIG;
+        }
+        dst[(long)x * dstride] = v;
+    }
+}
+
 void pk_ground_update(racs_pack *pk, int x0, int y0, int x1, int y1, int rising)
 {
     const int W = pk->W, H = pk->H;
@@ -55,34 +84,14 @@ void pk_ground_update(racs_pack *pk, int x0, int y0, int x1, int y1, int rising)
                     pk->phase[((long)y * S + (x & (S - 1))) * L + (x >> PK_TOP)] = d[(long)y * W + x];
         }
     }
-    /* sector maxima: rows first, then columns */
+    /* sector maxima: rows first, then columns, each a sliding-window max */
     const int S = pk->sector, Sy = pk->is2d ? 1 : pk->sector;
     int rx0 = clampi(x0 - S + 1, 0, W - 1);
-    for (int y = y0; y <= y1; y++) {
-        for (int x = rx0; x <= x1; x++) {
-            float v = -PK_BIG;
-            if (x + S > W) v = PK_BIG;
-            else
-                for (int q = 0; q < S; q++) {
-                    float g = pk->g[(long)y * W + x + q];
-                    if (g > v) v = g;
-                }
-            pk->tmp[(long)y * W + x] = v;
-        }
-    }
+    for (int y = y0; y <= y1; y++)
+        window_max(pk->g + (long)y * W, 1, W, rx0, x1, S, pk->tmp + (long)y * W, 1, pk->wline);
     int sy0 = clampi(y0 - Sy + 1, 0, H - 1);
-    for (int y = sy0; y <= y1; y++) {
-        for (int x = rx0; x <= x1; x++) {
-            float v = -PK_BIG;
-            if (y + Sy > H) v = PK_BIG;
-            else
-                for (int q = 0; q < Sy; q++) {
-                    float g = pk->tmp[(long)(y + q) * W + x];
-                    if (g > v) v = g;
-                }
-            pk->smax[(long)y * W + x] = v;
-        }
-    }
+    for (int x = rx0; x <= x1; x++)
+        window_max(pk->tmp + x, W, H, sy0, y1, Sy, pk->smax + x, W, pk->wline);
     /* lowest sector: the lowest window wholly inside; without one, the lowest
      * cell. After a commit the ground only rose, and only in the region, so
      * the minima stand unless their cell is in it: then no rescan */

@@ -60,6 +60,7 @@ struct racs_pack {
     int phase_len;
     float *lbrow;     /* one row of top-block bounds */
     float *tmp;       /* W*H scratch for separable filters */
+    float *wline;     /* 3 x max(W, H): one line and its block prefix/suffix maxima */
     int sector;       /* sector size in cells */
     double sector_low;
     long smax_arg, g_arg; /* cells of the lowest sector window and of the lowest ground */
