@@ -16,6 +16,14 @@ target_include_directories(racs_objects PUBLIC
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_options(racs_objects PRIVATE ${RACS_WARNINGS})
 target_compile_definitions(racs_objects PRIVATE RACS_BUILDING_LIBRARY)
+# The packer's ground maps are rebuilt for every scan band: GCC's -O2 cost
+# model ("very cheap") will not vectorise a loop that needs a scalar tail, so
+# their min/max loops ran one float at a time. "cheap" lets them; no
+# fast-math, so the results stay bit-identical.
+if(CMAKE_C_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/pack_ground.c
+    PROPERTIES COMPILE_OPTIONS "-fvect-cost-model=cheap")
+endif()
 set_target_properties(racs_objects PROPERTIES
   POSITION_INDEPENDENT_CODE ON
   C_VISIBILITY_PRESET hidden

@@ -182,7 +182,7 @@ int racs_pack_create(const racs_pack_config *cfg, racs_pack **out)
     }
     pk->smax = (float *)malloc(wh * sizeof(float));
     pk->tmp = (float *)malloc(wh * sizeof(float));
-    pk->wline = (float *)malloc(3 * (size_t)(pk->W > pk->H ? pk->W : pk->H) * sizeof(float));
+    pk->wline = (float *)malloc(3 * (size_t)(pk->W > pk->H ? pk->W : pk->H) * PK_WLANES * sizeof(float));
     size_t im = (size_t)cfg->item_max * (size_t)(pk->is2d ? 1 : cfg->item_max);
     pk->ib = (float *)malloc(im * sizeof(float));
     pk->it = (float *)malloc(im * sizeof(float));

@@ -9,32 +9,49 @@
 
 static int clampi(int v, int lo, int hi) { return v < lo ? lo : v > hi ? hi : v; }
 
-/* dst[x] = max of src[x .. x+S-1] for x in [lo, hi], PK_BIG where the window
- * runs off the end (n). Van Herk / Gil-Werman: block prefix and suffix maxima
- * over blocks of S starting at lo, so each window is two lookups whatever S
- * is (the naive loop cost S per cell: ~40 % of an SGA band update at 36").
- * Exact: a max of the same values. work: 3 x n floats. */
-static void window_max(const float *src, long sstride, int n, int lo, int hi, int S,
+/* Sliding-window max over S cells along one axis, for nc adjacent lanes at
+ * once: lane c of position x is dst[x*dstride + c] = max of src[(x+q)*sstride
+ * + c], q < S, for x in [lo, hi]; PK_BIG where the window runs off the end
+ * (n). Van Herk / Gil-Werman: block prefix and suffix maxima over blocks of S
+ * starting at lo, so a window is two lookups whatever S is (the naive loop
+ * cost S per cell: ~40 % of an SGA band update at 36"). The lanes let the
+ * column pass read rows contiguously instead of striding down one column.
+ * Exact: a max of the same values. work: 3 * n * nc floats. */
+static void window_max(const float *src, long sstride, int nc, int n, int lo, int hi, int S,
                        float *dst, long dstride, float *work)
 {
-    int end = hi + S - 1 < n - 1 ? hi + S - 1 : n - 1;
+    const int end = hi + S - 1 < n - 1 ? hi + S - 1 : n - 1;
     const int len = end - lo + 1;
-    float *line = work, *pre = work + n, *suf = work + 2 * (long)n;
-    for (int j = 0; j < len; j++) line[j] = src[(long)(lo + j) * sstride];
+    float *line = work, *pre = work + (long)n * nc, *suf = work + 2L * n * nc;
     for (int j = 0; j < len; j++)
-        pre[j] = (j % S == 0 || line[j] > pre[j - 1]) ? line[j] : pre[j - 1];
-    for (int j = len - 1; j >= 0; j--)
-        suf[j] = (j == len - 1 || (j + 1) % S == 0 || line[j] > suf[j + 1]) ? line[j] : suf[j + 1];
+        for (int c = 0; c < nc; c++) line[j * nc + c] = src[(long)(lo + j) * sstride + c];
+    for (int b = 0; b < len; b += S) {           /* blocks of S from lo: no division per cell */
+        const int e = b + S < len ? b + S : len;
+        for (int c = 0; c < nc; c++) pre[b * nc + c] = line[b * nc + c];
+        for (int j = b + 1; j < e; j++)
+            for (int c = 0; c < nc; c++) {
+                const float v = line[j * nc + c], p = pre[(j - 1) * nc + c];
+                pre[j * nc + c] = v > p ? v : p;
+            }
+        for (int c = 0; c < nc; c++) suf[(e - 1) * nc + c] = line[(e - 1) * nc + c];
+        for (int j = e - 2; j >= b; j--)
+            for (int c = 0; c < nc; c++) {
+                const float v = line[j * nc + c], q = suf[(j + 1) * nc + c];
+                suf[j * nc + c] = v > q ? v : q;
+            }
+    }
     for (int x = lo; x <= hi; x++) {
         const int j = x - lo;
-        float v;
-        if (x + S > n) v = PK_BIG;
-        else {
-            v = suf[j];
-            if (pre[j + S - 1] > v) v = pre[j + S - 1];
-            if (v < -PK_BIG) v = -PK_BIG;
+        for (int c = 0; c < nc; c++) {
+            float v;
+            if (x + S > n) v = PK_BIG;
+            else {
+                v = suf[j * nc + c];
+                if (pre[(j + S - 1) * nc + c] > v) v = pre[(j + S - 1) * nc + c];
+                if (v < -PK_BIG) v = -PK_BIG;
+            }
+            dst[(long)x * dstride + c] = v;
         }
-        dst[(long)x * dstride] = v;
     }
 }
 
@@ -56,25 +73,33 @@ void pk_ground_update(racs_pack *pk, int x0, int y0, int x1, int y1, int rising)
         float *d = pk->mins[k], *dm = pk->maxs[k];
         int ax0 = clampi(x0 - (1 << k) + 1, 0, W - 1);
         int ay0 = pk->is2d ? 0 : clampi(y0 - (1 << k) + 1, 0, H - 1);
+        /* the interior (both neighbours on the grid) without branches, so it
+         * vectorises; the last s columns and rows keep what is on the grid */
+        const int xin = x1 < W - 1 - s ? x1 : W - 1 - s;
         for (int y = ay0; y <= y1; y++) {
-            for (int x = ax0; x <= x1; x++) {
-                long i = (long)y * W + x;
-                float v = a[i], u = am[i];
-                if (x + s < W) {
-                    if (a[i + s] < v) v = a[i + s];
-                    if (am[i + s] > u) u = am[i + s];
-                }
-                if (!pk->is2d && y + s < H) {
-                    const long j = i + (long)s * W;
-                    if (a[j] < v) v = a[j];
-                    if (am[j] > u) u = am[j];
-                    if (x + s < W) {
-                        if (a[j + s] < v) v = a[j + s];
-                        if (am[j + s] > u) u = am[j + s];
-                    }
-                }
-                d[i] = v;
-                dm[i] = u;
+            const long r = (long)y * W;
+            const int down = !pk->is2d && y + s < H;
+            const float *restrict a0 = a + r, *restrict am0 = am + r;
+            const float *restrict a1 = a0 + (down ? (long)s * W : 0), *restrict am1 = am0 + (down ? (long)s * W : 0);
+            float *restrict d0 = d + r, *restrict dm0 = dm + r;
+            int x = ax0;
+            for (; x <= xin; x++) {
+                float v = a0[x], u = am0[x];
+                v = a0[x + s] < v ? a0[x + s] : v;
+                u = am0[x + s] > u ? am0[x + s] : u;
+                v = a1[x] < v ? a1[x] : v;
+                u = am1[x] > u ? am1[x] : u;
+                v = a1[x + s] < v ? a1[x + s] : v;
+                u = am1[x + s] > u ? am1[x + s] : u;
+                d0[x] = v;
+                dm0[x] = u;
+            }
+            for (; x <= x1; x++) {
+                float v = a0[x], u = am0[x];
+                v = a1[x] < v ? a1[x] : v;
+                u = am1[x] > u ? am1[x] : u;
+                d0[x] = v;
+                dm0[x] = u;
             }
         }
         if (k == PK_TOP && pk->phase) {
@@ -88,10 +113,12 @@ void pk_ground_update(racs_pack *pk, int x0, int y0, int x1, int y1, int rising)
     const int S = pk->sector, Sy = pk->is2d ? 1 : pk->sector;
     int rx0 = clampi(x0 - S + 1, 0, W - 1);
     for (int y = y0; y <= y1; y++)
-        window_max(pk->g + (long)y * W, 1, W, rx0, x1, S, pk->tmp + (long)y * W, 1, pk->wline);
+        window_max(pk->g + (long)y * W, 1, 1, W, rx0, x1, S, pk->tmp + (long)y * W, 1, pk->wline);
     int sy0 = clampi(y0 - Sy + 1, 0, H - 1);
-    for (int x = rx0; x <= x1; x++)
-        window_max(pk->tmp + x, W, H, sy0, y1, Sy, pk->smax + x, W, pk->wline);
+    for (int x = rx0; x <= x1; x += PK_WLANES) {
+        const int nc = x1 - x + 1 < PK_WLANES ? x1 - x + 1 : PK_WLANES;
+        window_max(pk->tmp + x, W, nc, H, sy0, y1, Sy, pk->smax + x, W, pk->wline);
+    }
     /* lowest sector: the lowest window wholly inside; without one, the lowest
      * cell. After a commit the ground only rose, and only in the region, so
      * the minima stand unless their cell is in it: then no rescan */

@@ -6,6 +6,7 @@
 
 #define PK_BIG 1.0e30f       /* wall / outside height: nothing fits there */
 #define PK_LEVELS 5          /* min pyramid levels 1..5 (blocks up to 32 x 32 positions) */
+#define PK_WLANES 16         /* columns the sector filter's column pass takes at once */
 #define PK_TOP 4             /* 3-D top blocks: 16 x 16 positions (2-D: PK_LEVELS) */
 #define PK_SAMPLE_COARSE 48  /* footprint cells used for bounds at levels >= 3 */
 #define PK_SAMPLE_FINE 192   /* ... at levels 1-2 */
@@ -60,7 +61,7 @@ struct racs_pack {
     int phase_len;
     float *lbrow;     /* one row of top-block bounds */
     float *tmp;       /* W*H scratch for separable filters */
-    float *wline;     /* 3 x max(W, H): one line and its block prefix/suffix maxima */
+    float *wline;     /* 3 x max(W, H) x PK_WLANES: lines and their block prefix/suffix maxima */
     int sector;       /* sector size in cells */
     double sector_low;
     long smax_arg, g_arg; /* cells of the lowest sector window and of the lowest ground */
