@@ -22,82 +22,38 @@ import argparse
 import json
 import math
 import os
-import socket
 import statistics
 import subprocess
 import sys
 import time
 
 
-class Line:
-    """One line-protocol TCP connection."""
-
-    def __init__(self, port, hello=False):
-        self.s = socket.create_connection(("127.0.0.1", port), timeout=60)
-        self.f = self.s.makefile("r")
-        self.hello = self.f.readline().strip() if hello else None
-
-    def send(self, line):
-        self.s.sendall((line + "\n").encode())
-
-    def read(self):
-        line = self.f.readline()
-        if not line:
-            raise RuntimeError("connection closed")
-        return line.strip()
-
-    def ask(self, line):
-        self.send(line)
-        return self.read()
-
-    def close(self):
-        try:
-            self.s.close()
-        except OSError:
-            pass
-
-
-def fields(line):
-    return dict(t.split("=", 1) for t in line.split()[1:] if "=" in t)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "bindings", "python"))
+from racs.robot import Client, SimArm, fields  # noqa: E402  (the shared robot-side client)
 
 
 class Cell:
-    """racsd's robot port and the virtual robot's sim port."""
+    """racsd's robot port (self.r) and the virtual robot's sim port (self.sim)."""
 
     def __init__(self, port, sim_port):
-        self.r = Line(port, hello=True)
-        if not self.r.hello.startswith("HELLO racsd"):
-            raise RuntimeError("not racsd: " + self.r.hello)
-        self.sim = Line(sim_port)
-        self.notices = []
+        self.r = Client(port, timeout=60)
+        self.sim = SimArm(sim_port, timeout=60)
+        self.notices = self.r.notices
 
     def job(self, line):
         """Sends a §5.1 request and waits for its final answer (DONE/FAIL/ERR/PLACEMENT)."""
-        self.r.send(line)
-        while True:
-            x = self.r.read()
-            verb = x.split()[0]
-            if verb == "NOTICE":
-                self.notices.append(x)
-                continue
-            if verb == "ACK":
-                continue
-            return x
+        return self.r.job(line)
 
     def arm(self, line):
-        x = self.sim.ask(line)
-        if not x.startswith("OK"):
-            raise RuntimeError("sim port: %s -> %s" % (line, x))
-        return fields(x)
+        return self.sim.ask(line)
 
     def drain_notice(self):
         # A NOTICE BULKFILL follows its DONE PACK; read it before the next request.
-        self.r.s.settimeout(5)
+        self.r.settimeout(5)
         try:
-            x = self.r.read()
-            self.notices.append(x)
+            self.notices.append(self.r.line())
         finally:
-            self.r.s.settimeout(60)
+            self.r.settimeout(60)
 
 
 class Progress:
@@ -189,7 +145,7 @@ def charge(cell, a, log):
                     bulk_center(float(lv["ring"]))
                 else:
                     st["bulk_fills"] += 1
-                ok = cell.r.ask("BULK_DONE")
+                ok = cell.r.cmd("BULK_DONE")
                 if not ok.startswith("OK BULK_DONE"):
                     raise RuntimeError(ok)
             rec["cycle_s"] = time.time() - t0
@@ -376,13 +332,13 @@ def main():
         cell = Cell(int(info["port"]), int(info["sim_port"]))
         log = []
         st, cycles, placements, puts = charge(cell, a, log)
-        status = cell.r.ask("STATUS")
+        status = cell.r.cmd("STATUS")
         world_dir = os.path.join(a.out, "world")
         cell.arm("DUMP dir=%s" % os.path.abspath(world_dir))
         summary = report(a, a.out, st, cycles, placements, puts, status, world_dir, run_dir, time.time() - t0)
         json.dump(log, open(os.path.join(a.out, "events.json"), "w"), indent=0)
-        cell.r.ask("QUIT")
-        cell.sim.ask("STOP")
+        cell.r.cmd("QUIT")
+        cell.sim.cmd("STOP")
     finally:
         if sys.exc_info()[0] is not None:
             proc.terminate()

@@ -74,6 +74,18 @@ Placement placement_from(const cv::FileStorage &fs, uint64_t *nugget)
     return p;
 }
 
+// The PLACEMENT reply: the same line for PLACE and for GET_PLACEMENT of that cycle.
+std::string placement_reply(int cycle, const RobotPlacement &rp, const std::string &tag)
+{
+    return format_reply("PLACEMENT", "", tag,
+                        {{"cycle", std::to_string(cycle)},
+                         {"frame", "robot"},
+                         {"x_mm", fmt_num(rp.x)},
+                         {"y_mm", fmt_num(rp.y)},
+                         {"z_mm", fmt_num(rp.z)},
+                         {"rz_deg", fmt_num(rp.rz_deg)}});
+}
+
 std::string grid_bytes_checked(const RunDir &run, const std::string &rel)
 {
     std::string b;
@@ -346,6 +358,19 @@ std::vector<std::string> Cell::handle(const Request &r, Emit done)
         case Verb::place:
             if (!st_.plan) return err("ORDER", "no placement to transfer: PACK this cycle first");
             return {do_place(r.tag)};
+        case Verb::get_placement: {
+            // Read-only: the committed placement file of an acknowledged cycle (a
+            // placement.yml of the cycle in progress was never acknowledged).
+            const int cy = r.cycle ? r.cycle : st_.last_placed_cycle;
+            if (cy == 0) return err("ORDER", "no placement has been acknowledged yet");
+            std::string text;
+            if (cy >= st_.cycle || !run_.read(RunDir::cycle_file(cy, "placement.yml"), &text))
+                return err("ARG", "cycle " + std::to_string(cy) + " has no acknowledged placement (rejected, aborted or not reached)");
+            cv::FileStorage fs = yaml_in(text, "placement.yml");
+            const RobotPlacement rp{double(fs["robot_x_mm"]), double(fs["robot_y_mm"]), double(fs["robot_z_mm"]),
+                                    double(fs["robot_rz_deg"])};
+            return {placement_reply(cy, rp, r.tag)};
+        }
         }
     } catch (const std::exception &e) {
         RLOG_ERROR("%s: %s", verb, e.what());
@@ -499,13 +524,7 @@ std::string Cell::do_place(const std::string &tag)
     if (sink_) sink_->placed(cycle, nugget_, plan_);
     const double latency_ms = (now_s() - last_frame_s_) * 1000.0;
     RLOG_INFO("cycle %d placement sent, %.2f ms after the last scan frame", cycle, latency_ms);
-    return format_reply("PLACEMENT", "", tag,
-                        {{"cycle", std::to_string(cycle)},
-                         {"frame", "robot"},
-                         {"x_mm", fmt_num(rp.x)},
-                         {"y_mm", fmt_num(rp.y)},
-                         {"z_mm", fmt_num(rp.z)},
-                         {"rz_deg", fmt_num(rp.rz_deg)}});
+    return placement_reply(cycle, rp, tag);
 }
 
 }  // namespace racs

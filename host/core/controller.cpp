@@ -65,6 +65,7 @@ bool ControllerLink::read_frame(int timeout_ms, int *type, int *seq, std::vector
             payload->assign(p, p + racs_link_decoder_len(&dec_));
             return true;
         }
+        if (rc == RACS_ECRC || rc == RACS_EFORMAT) corrupt_++;
         if (rc == RACS_ECRC || rc == RACS_EFORMAT) RLOG_DEBUG("controller link: dropped a corrupt frame (%s)", racs_status_name(rc));
     }
 }
@@ -106,9 +107,16 @@ void ControllerLink::on_event(int type, const std::vector<uint8_t> &p, std::vect
 
 int ControllerLink::command(int type, const uint8_t *payload, size_t len, std::vector<uint8_t> *reply)
 {
+    bool nak = false;
     if (need_restore_ && !restoring_ && port_.is_open()) restore();
     for (int attempt = 0; attempt <= o_.retries; attempt++) {
         const uint8_t seq = seq_;
+        if (attempt > 0) {   // counted and logged: the fault tests and the operator see every retry
+            retries_++;
+            RLOG_WARN("controller link: retry %d of command %d (seq %u): %s", attempt, type, seq,
+                      nak ? "NAK (corrupted on the way)" : "no reply in time");
+        }
+        nak = false;
         if (!send(type, seq, payload, len)) {
             if (!port_.ensure_open()) continue;
             if (need_restore_ && !restoring_) restore();
@@ -123,7 +131,7 @@ int ControllerLink::command(int type, const uint8_t *payload, size_t len, std::v
                 continue;
             }
             if (s != seq) continue;   // a late reply to an earlier attempt
-            if (t == RACS_LINK_NAK) break;   // corrupted on the way: send again
+            if (t == RACS_LINK_NAK) { nak = true; break; }   // corrupted on the way: send again
             seq_++;
             if (reply) *reply = p;
             if (t == RACS_LINK_ACK && p.size() >= 2) return int(int8_t(p[1]));

@@ -13,7 +13,7 @@ const VerbName kVerbs[] = {
     {"NGA", Verb::nga},       {"SGA", Verb::sga},           {"PACK", Verb::pack},
     {"PLACE", Verb::place},   {"STATUS", Verb::status},     {"ABORT", Verb::abort_},
     {"BULK_DONE", Verb::bulk_done}, {"PING", Verb::ping},  {"QUIT", Verb::quit},
-    {"AUTH", Verb::auth},
+    {"AUTH", Verb::auth},     {"GET_PLACEMENT", Verb::get_placement},
 };
 
 bool key_char(char c) { return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_'; }
@@ -78,7 +78,7 @@ ParseResult parse_request(std::string_view line)
         f.err_verb = vn->name;
         return f;
     };
-    bool have_speed = false, have_mode = false, have_id = false, have_token = false;
+    bool have_speed = false, have_mode = false, have_id = false, have_token = false, have_cycle = false;
     for (size_t i = 1; i < tok.size(); i++) {
         const std::string &t = tok[i];
         size_t eq = t.find('=');
@@ -103,6 +103,14 @@ ParseResult parse_request(std::string_view line)
             if (have_token || val.size() > 128) return fail_v("ARG", "token must appear once, at most 128 characters");
             have_token = true;
             r.req.token = val;
+        } else if (key == "cycle" && vn->verb == Verb::get_placement) {
+            // a positive decimal integer of at most 9 digits (no sign, no exponent)
+            bool digits = val.size() <= 9;
+            for (char c : val) digits = digits && c >= '0' && c <= '9';
+            if (have_cycle || !digits || std::atol(val.c_str()) < 1)
+                return fail_v("ARG", "cycle must be one whole number >= 1");
+            have_cycle = true;
+            r.req.cycle = int(std::atol(val.c_str()));
         } else if (key == "mode" && vn->verb == Verb::sga) {
             if (have_mode || (val != "auto" && val != "global" && val != "local"))
                 return fail_v("ARG", "mode must be auto, global or local");

@@ -22,6 +22,7 @@ enum class Verb {
     ping,
     quit,           // close this connection
     auth,           // AUTH token=SECRET: required first when racsd has an auth_token (docs/security.md)
+    get_placement,  // GET_PLACEMENT [cycle=N]: an acknowledged placement again (a reply lost with the connection)
 };
 
 const char *verb_name(Verb v);
@@ -32,6 +33,7 @@ struct Request {
     std::string mode = "auto";     // sga: auto | global | local
     std::string tag;               // optional id=TAG, echoed in every reply to this request
     std::string token;             // auth: the shared secret (never logged or echoed)
+    int cycle = 0;                 // get_placement: the cycle (0: the last placed one)
 };
 
 struct ParseResult {

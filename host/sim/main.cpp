@@ -11,6 +11,8 @@
 //   BULK region=bed|center level=MM [max=N]   bulk fill up to a mean level
 //   LEVEL                      true mean levels: ring (outer annulus), center, all
 //   TIMES                      the last NGA and SGA scan split into capture and extraction
+//   CAMERA state=stop|run      fault injection: the camera stops (scans time out) / delivers again
+//   LINK                       what the rig saw of the serial link (frames, lost, misread, retries, resets)
 //   DUMP dir=PATH              the world for the report (height field, section, slabs)
 //   STOP                       shut the cell down
 #include "cell.h"
@@ -159,6 +161,20 @@ struct SimPort {
             return "OK TIMES nga_scan=" + num(t.nga_scan, 4) + " nga_extract=" + num(t.nga_extract, 4) +
                    " sga_scan=" + num(t.sga_scan, 4) + " sga_extract=" + num(t.sga_extract, 4) +
                    " nga_frames=" + std::to_string(t.nga_frames) + " sga_frames=" + std::to_string(t.sga_frames);
+        }
+        if (verb == "CAMERA") {
+            if (a["state"] != "stop" && a["state"] != "run") return "ERR CAMERA text=\"state must be stop or run\"";
+            rig.set_camera(a["state"] == "run");
+            return "OK CAMERA state=" + a["state"];
+        }
+        if (verb == "LINK") {
+            const sim::LinkStats l = rig.link_stats();
+            return "OK LINK frames=" + std::to_string(l.frames) + " lost=" + std::to_string(l.lost) +
+                   " tail_ends=" + std::to_string(l.tail_ends) + " misread_words=" + std::to_string(l.misread_words) +
+                   " misread_times=" + std::to_string(l.misread_times) +
+                   " camera_timeouts=" + std::to_string(l.camera_timeouts) + " retries=" + std::to_string(l.retries) +
+                   " corrupt=" + std::to_string(l.corrupt) + " resets=" + std::to_string(l.resets) +
+                   " restores=" + std::to_string(l.restores);
         }
         if (verb == "DUMP") return dump(a["dir"]);
         if (verb == "STOP") {

@@ -1,8 +1,11 @@
 #include "rig.h"
 
+#include "log.h"
+
 #include <opencv2/imgcodecs.hpp>
 
 #include <chrono>
+#include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <cmath>
@@ -16,17 +19,138 @@ static double now_s()
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-// Waits for the firmware's next FRAME event (its VSYNC timestamp and latched galvo word).
-static ControllerFrame next_frame(ControllerLink &link, std::vector<ControllerFrame> &q, size_t &i, const AbortFlag *ab)
-{
-    const double t0 = now_s();
-    while (i >= q.size()) {
-        if (ab && *ab) throw std::runtime_error("aborted");
-        if (now_s() - t0 > 3) throw std::runtime_error("the scanner controller sent no FRAME for 3 s");
-        link.poll(20, q);
+// How long a scan waits for the camera's next frame before it gives up (a
+// real grabber's frame timeout): the job fails with a clear error instead of
+// hanging, and the robot scans again (docs/reliability.md).
+static const double kCameraTimeoutS = 1.5;
+
+// The frames of one firmware scan as the rig's camera delivers them: one per
+// FRAME event (its VSYNC timestamp and latched galvo word), in index order.
+//  - A lost FRAME event (CRC, a dropped frame: an index gap) is a camera frame
+//    without its timestamp and word: it is dropped, never guessed.
+//  - The mirror is where the scan program put it: the rig renders the SGA
+//    sheet from the program's word for the frame's index and hands racsd the
+//    word the link received; a difference is counted as a misread (wrong data
+//    racsd would plan from; the tests require none). Timestamps are checked
+//    against the VSYNC period the same way.
+//  - A controller reset (the index restarts) re-anchors on the next frame
+//    whose word fits the program (the link restarts the scan where it was).
+//  - The trailing frames of a scan may be lost: after a quiet spell with the
+//    scan (almost) complete it ends; otherwise no frame for 3 s is an error.
+//  - While the camera is stopped (CAMERA state=stop on the sim port) no frame
+//    is delivered; after kCameraTimeoutS the scan fails.
+struct ScanFrames {
+    RenderRig &r;
+    ControllerLink &link;
+    std::atomic<bool> &camera_on;
+    LinkStats &st;
+    std::mutex &st_mu;
+    int count;
+    uint16_t w0;
+    int16_t step;
+    bool sga;
+    double period_s;
+    std::vector<ControllerFrame> q;
+    size_t i = 0;
+    bool anchored = false, have_prev = false;
+    int64_t i0 = 0;
+    int last_k = -1;
+    bool have_any = false;
+    uint32_t prev_idx = 0, any_idx = 0;
+    double prev_t = 0, last_delivered;
+
+    ScanFrames(RenderRig &rig, ControllerLink &l, std::atomic<bool> &cam, LinkStats &s, std::mutex &m, int n,
+               uint16_t start, int16_t st_, bool is_sga, double fps)
+        : r(rig), link(l), camera_on(cam), st(s), st_mu(m), count(n), w0(start), step(st_), sga(is_sga),
+          period_s(double(uint64_t(16000000.0 / fps)) / 16e6), last_delivered(now_s())
+    {
     }
-    return q[i++];
-}
+
+    // The step of the program whose word is w (-1: none). The NGA program holds
+    // one word (step 0): its frames are the ones after the scan started, in turn.
+    int k_of_word(uint16_t w) const
+    {
+        const int d = int(w) - int(w0);
+        if (step == 0) return d == 0 ? last_k + 1 : -1;
+        if (d % step != 0) return -1;
+        const int k = d / step;
+        return k >= 0 && k < count ? k : -1;
+    }
+
+    // The next frame (true) or the end of the scan (false); *truth: the program's word.
+    bool next(ControllerFrame &cf, uint16_t *truth)
+    {
+        for (;;) {
+            if (last_k >= count - 1) return false;
+            const double t0 = now_s();
+            while (i >= q.size()) {
+                const double t = now_s();
+                if (!camera_on) {
+                    q.clear(), i = 0;   // VSYNCs go on, but no image comes with them
+                    if (t - last_delivered > kCameraTimeoutS) {
+                        std::lock_guard<std::mutex> lk(st_mu);
+                        st.camera_timeouts++;
+                        throw std::runtime_error("camera stopped delivering frames: no frame for " +
+                                                 std::to_string(int(kCameraTimeoutS * 1000)) + " ms (" +
+                                                 (sga ? "SGA" : "NGA") + " scan, frame " + std::to_string(last_k + 1) +
+                                                 " of " + std::to_string(count) + "); nothing was kept");
+                    }
+                } else if (last_k >= count - 4 && last_k >= 0 && t - t0 > 10 * period_s + 0.1) {
+                    std::lock_guard<std::mutex> lk(st_mu);
+                    st.lost += count - 1 - last_k;   // the scan's last FRAME events were lost
+                    st.tail_ends++;
+                    return false;
+                } else if (t - t0 > 3) {
+                    throw std::runtime_error("the scanner controller sent no FRAME for 3 s");
+                }
+                link.poll(20, q);
+                if (!camera_on) q.clear(), i = 0;
+            }
+            cf = q[i++];
+            last_delivered = now_s();
+            // The frame index going back is a controller reset (as the link sees it,
+            // frame by frame: one poll may hold frames from before and after it).
+            const bool reset = have_any && cf.index < any_idx;
+            have_any = true;
+            any_idx = cf.index;
+            if (reset) anchored = false, have_prev = false;
+            if (!anchored) {
+                // Before the first latch (or after a reset, before the restore) the FRAME
+                // events carry a word outside this program: not this scan's frames.
+                const int kw = k_of_word(cf.galvo);
+                if (kw < 0 || kw <= last_k) continue;
+                i0 = int64_t(cf.index) - kw;
+                anchored = true;
+            }
+            const int64_t kk = int64_t(cf.index) - i0;
+            if (kk <= last_k) continue;          // a step repeated by the restore
+            if (kk >= count) return false;
+            const int k = int(kk);
+            *truth = uint16_t(int(w0) + k * step);
+            std::lock_guard<std::mutex> lk(st_mu);
+            st.frames++;
+            if (k > last_k + 1) st.lost += k - last_k - 1;
+            if (cf.galvo != *truth) {
+                st.misread_words++;
+                RLOG_WARN("rig: FRAME %u carries galvo word %u, the program's is %u (step %d of %d)", cf.index, cf.galvo,
+                          *truth, k, count);
+            }
+            if (have_prev && !reset) {
+                const double want = double(cf.index - prev_idx) * period_s;
+                if (std::fabs((cf.t_s - prev_t) - want) > 1.5e-6) {
+                    st.misread_times++;
+                    RLOG_WARN("rig: FRAME %u at %.6f s, %.6f s after FRAME %u (want %.6f)", cf.index, cf.t_s,
+                              cf.t_s - prev_t, prev_idx, want);
+                }
+            }
+            have_prev = true;
+            prev_idx = cf.index;
+            prev_t = cf.t_s;
+            last_k = k;
+            return true;
+        }
+    }
+};
 
 // Starts a firmware scan and returns once it is acknowledged; stale frames are dropped.
 // The laser stays under the interlock alone: the firmware's LASER command would
@@ -46,8 +170,7 @@ static void end_scan(ControllerLink &link)
 struct RenderRig::Source : FrameSource {
     RenderRig &r;
     Raster nug;
-    std::vector<ControllerFrame> q;
-    size_t i = 0;
+    std::unique_ptr<ScanFrames> sf;
     int count = 0, got = 0;
     double t0 = 0;
     explicit Source(RenderRig &rig) : r(rig)
@@ -59,13 +182,16 @@ struct RenderRig::Source : FrameSource {
         if (count > 60000) throw std::runtime_error("NGA scan too slow for the frame rate");
         // The NGA sheet is fixed: the galvo word stays put (step 0); only the timestamps matter.
         start_scan(r.link_, 32768, 0, uint16_t(count));
+        sf = std::make_unique<ScanFrames>(r, r.link_, r.camera_on_, r.stats_, r.mu_stats_, count, 32768, 0, false,
+                                          r.c_.nga_frame_rate);
     }
     ~Source() override { end_scan(r.link_); }
     bool grab(Frame &f) override
     {
-        if (got >= count) return false;
         const double a = now_s();
-        const ControllerFrame cf = next_frame(r.link_, q, i, nullptr);
+        ControllerFrame cf;
+        uint16_t truth;
+        if (!sf->next(cf, &truth)) return false;
         if (got == 0) t0 = cf.t_s;
         const double tcp_x = -r.half_len_ + r.speed_ * (cf.t_s - t0);   // where the robot is at this VSYNC
         f.gray = r.ren_.nga_frame(nug, tcp_x);
@@ -82,8 +208,7 @@ struct RenderRig::Source : FrameSource {
 
 struct RenderRig::SgaSource : SgaFrameSource {
     RenderRig &r;
-    std::vector<ControllerFrame> q;
-    size_t i = 0;
+    std::unique_ptr<ScanFrames> sf;
     int count = 0, got = 0;
     uint16_t first_word = 0;
     int side;
@@ -116,19 +241,19 @@ struct RenderRig::SgaSource : SgaFrameSource {
         if (step == 0 || std::abs(step) > 32767) throw std::runtime_error("SGA scan program out of the galvo range");
         first_word = uint16_t(w0);
         start_scan(r.link_, uint16_t(w0), int16_t(step), uint16_t(count));
+        sf = std::make_unique<ScanFrames>(r, r.link_, r.camera_on_, r.stats_, r.mu_stats_, count, uint16_t(w0),
+                                          int16_t(step), true, r.c_.nga_frame_rate);
     }
     ~SgaSource() override { end_scan(r.link_); }
     bool next(SgaFrame &f) override
     {
-        if (got >= count) return false;
         const double a = now_s();
-        ControllerFrame cf = next_frame(r.link_, q, i, nullptr);
-        // FRAME events of VSYNCs before the scan's first latch carry the previous word.
-        // (A lost FRAME event must not stall the scan: give up waiting after a few VSYNCs.)
-        for (int k = 0; got == 0 && cf.galvo != first_word && k < 6; k++) cf = next_frame(r.link_, q, i, nullptr);
+        ControllerFrame cf;
+        uint16_t truth;
+        if (!sf->next(cf, &truth)) return false;
         {
             std::lock_guard<std::mutex> lk(r.world_mu_);
-            f.gray = r.ren_.sga_frame(r.w_, side, cf.galvo);   // the sheet of the word the firmware latched
+            f.gray = r.ren_.sga_frame(r.w_, side, truth);   // the sheet where the mirror really is
         }
         if (const char *d = getenv("RACS_SIM_FRAMES"))   // debugging aid: keep the rendered frames
             cv::imwrite(std::string(d) + "/sga" + std::to_string(side) + "_" + std::to_string(r.frames_) + ".png", f.gray);
@@ -243,6 +368,17 @@ std::unique_ptr<Nugget> RenderRig::release()
 {
     std::lock_guard<std::mutex> lk(mu_);
     return std::move(hand_);
+}
+
+LinkStats RenderRig::link_stats()
+{
+    std::lock_guard<std::mutex> lk(mu_stats_);
+    LinkStats s = stats_;
+    s.retries = link_.retries();
+    s.corrupt = link_.corrupt_frames();
+    s.resets = link_.resets();
+    s.restores = link_.restores();
+    return s;
 }
 
 StageTimes RenderRig::times()

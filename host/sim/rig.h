@@ -11,6 +11,7 @@
 #include "vision.h"
 #include "world.h"
 
+#include <atomic>
 #include <memory>
 #include <mutex>
 
@@ -20,6 +21,17 @@ namespace sim {
 struct StageTimes {                  // seconds, last scan of each kind
     double nga_scan = 0, nga_extract = 0, sga_scan = 0, sga_extract = 0;
     int nga_frames = 0, sga_frames = 0;
+};
+
+// What the rig saw of the serial link and the camera (fault tests, LINK on the sim port).
+struct LinkStats {
+    long frames = 0;          // FRAME events used as camera frames
+    long lost = 0;            // scan frames whose FRAME event never arrived (index gaps, lost tails)
+    long tail_ends = 0;       // scans ended by a quiet spell after their last frames were lost
+    long misread_words = 0;   // a received galvo word that is not the program's for its index
+    long misread_times = 0;   // a timestamp off the VSYNC period
+    long camera_timeouts = 0; // scans given up because the camera delivered nothing
+    int retries = 0, corrupt = 0, resets = 0, restores = 0;   // from ControllerLink
 };
 
 class RenderRig : public NuggetScanner, public CrucibleScanner {
@@ -32,6 +44,9 @@ public:
     void grasp(std::unique_ptr<Nugget> n);
     std::unique_ptr<Nugget> release();
     StageTimes times();
+    LinkStats link_stats();
+    // The camera knob (fault injection): stopped, it delivers no frame; scans time out.
+    void set_camera(bool on) { camera_on_ = on; }
     std::mutex &world_mutex() { return world_mu_; }
     double nga_half_len() const { return half_len_; }
 
@@ -54,6 +69,9 @@ private:
     StageTimes t_;
     double speed_ = 30, grab_s_ = 0, half_len_ = 55;
     int frames_ = 0;
+    std::atomic<bool> camera_on_{true};
+    std::mutex mu_stats_;
+    LinkStats stats_;
 };
 
 }  // namespace sim

@@ -6,12 +6,32 @@
  *
  *   usage: fw_pty racs-fw.elf [fps]
  *   prints "PTY /dev/pts/N" once the UART is connected; SIGUSR1 resets the
- *   AVR (a controller reset), SIGTERM stops.
+ *   AVR (a controller reset), SIGTERM stops. It also stops when the process
+ *   that started it dies (even by SIGKILL): no orphaned simulator.
+ *
+ * Serial faults (issue 10, docs/reliability.md), from the environment so
+ * they pass through racs-simcell unchanged:
+ *   RACS_FW_FAULT_BER=P    each byte, both directions, has one random bit
+ *                          flipped with probability P (a byte error rate)
+ *   RACS_FW_FAULT_DROP=Q   after each frame delimiter (0x00) the next whole
+ *                          frame is lost with probability Q
+ *   RACS_FW_FAULT_SEED=N   the fault RNG's seed (default 1): repeatable
+ *   RACS_FW_FAULT_STATS=F  "pid= bytes= flipped= dropped=" written to F
+ *                          (atomically) at start, as they change and at exit
+ *                          (also without faults: the pid, for SIGUSR1)
+ * With BER or DROP set, "PTY" names a second pty and a relay thread passes
+ * the bytes between it and simavr's, injecting the faults on the way.
  */
 #define _POSIX_C_SOURCE 200809L
 #define _DEFAULT_SOURCE
+#define _GNU_SOURCE
+#include <fcntl.h>
+#include <poll.h>
+#include <pthread.h>
 #include <signal.h>
 #include <stdint.h>
+#include <sys/prctl.h>
+#include <termios.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -35,6 +55,135 @@ static double wall(void)
     return (double)t.tv_sec + t.tv_nsec * 1e-9;
 }
 
+/* ---- the fault relay ---------------------------------------------------- */
+typedef struct {
+    int outer, inner;            /* outer: our pty master (racsd's side); inner: simavr's pty slave */
+    double ber, drop;
+    uint64_t rng;
+    long bytes, flipped, dropped;
+    const char *stats;
+    int dropping[2];             /* per direction: swallowing a frame up to its delimiter */
+} relay_t;
+
+static relay_t g_relay;
+static pthread_mutex_t g_relay_mu = PTHREAD_MUTEX_INITIALIZER;
+
+static uint64_t rng_next(uint64_t *s)   /* splitmix64: small, seeded, repeatable */
+{
+    uint64_t z = (*s += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+}
+static double rng_unit(uint64_t *s) { return (double)(rng_next(s) >> 11) * (1.0 / 9007199254740992.0); }
+
+static void relay_write_stats(relay_t *r)
+{
+    if (!r->stats) return;
+    char tmp[1024];
+    snprintf(tmp, sizeof tmp, "%s.tmp", r->stats);
+    FILE *f = fopen(tmp, "w");
+    if (!f) return;
+    pthread_mutex_lock(&g_relay_mu);
+    fprintf(f, "pid=%ld bytes=%ld flipped=%ld dropped=%ld ber=%g drop=%g\n", (long)getpid(), r->bytes, r->flipped,
+            r->dropped, r->ber, r->drop);
+    pthread_mutex_unlock(&g_relay_mu);
+    fclose(f);
+    rename(tmp, r->stats);
+}
+
+static void relay_pump(relay_t *r, int from, int to, int dir)
+{
+    uint8_t in[256], out[256];
+    ssize_t n = read(from, in, sizeof in);
+    if (n <= 0) return;
+    size_t m = 0;
+    pthread_mutex_lock(&g_relay_mu);
+    for (ssize_t i = 0; i < n; i++) {
+        uint8_t c = in[i];
+        r->bytes++;
+        if (r->dropping[dir]) {   /* the lost frame ends at its (uncorrupted) delimiter */
+            if (c == 0) r->dropping[dir] = 0;
+            continue;
+        }
+        if (r->ber > 0 && rng_unit(&r->rng) < r->ber) {
+            c ^= (uint8_t)(1u << (rng_next(&r->rng) & 7));
+            r->flipped++;
+        }
+        out[m++] = c;
+        if (in[i] == 0 && r->drop > 0 && rng_unit(&r->rng) < r->drop) {
+            r->dropping[dir] = 1;
+            r->dropped++;
+        }
+    }
+    pthread_mutex_unlock(&g_relay_mu);
+    size_t off = 0;
+    while (off < m) {   /* the ptys are blocking for writes: a full buffer waits, bytes are never lost here */
+        ssize_t w = write(to, out + off, m - off);
+        if (w <= 0) break;
+        off += (size_t)w;
+    }
+}
+
+static void *relay_loop(void *arg)
+{
+    relay_t *r = arg;
+    long last = -1;
+    double next_stats = 0;
+    while (!g_stop) {
+        struct pollfd p[2] = {{r->outer, POLLIN, 0}, {r->inner, POLLIN, 0}};
+        int k = poll(p, 2, 50);
+        if (k > 0 && (p[0].revents & POLLIN)) relay_pump(r, r->outer, r->inner, 0);
+        if (k > 0 && (p[1].revents & POLLIN)) relay_pump(r, r->inner, r->outer, 1);
+        const long now = r->flipped + r->dropped * 1000003L;
+        const double t = wall();
+        if (now != last && t >= next_stats) {   /* at most every 100 ms */
+            relay_write_stats(r);
+            last = now;
+            next_stats = t + 0.1;
+        }
+    }
+    return NULL;
+}
+
+static void raw_mode(int fd)
+{
+    struct termios t;
+    if (tcgetattr(fd, &t) != 0) return;
+    cfmakeraw(&t);
+    tcsetattr(fd, TCSANOW, &t);
+}
+
+/* Opens the outer pty and the relay; returns the outer slave's name or NULL. */
+static const char *relay_start(const char *inner_name, pthread_t *th)
+{
+    relay_t *r = &g_relay;
+    const char *ber = getenv("RACS_FW_FAULT_BER"), *drop = getenv("RACS_FW_FAULT_DROP");
+    const char *seed = getenv("RACS_FW_FAULT_SEED");
+    r->ber = ber ? atof(ber) : 0;
+    r->drop = drop ? atof(drop) : 0;
+    r->rng = seed ? strtoull(seed, NULL, 10) : 1;
+    r->stats = getenv("RACS_FW_FAULT_STATS");
+    if (!(r->ber > 0) && !(r->drop > 0)) {
+        relay_write_stats(r);   /* no relay: the stats file still names our pid (SIGUSR1 resets) */
+        return NULL;
+    }
+    r->inner = open(inner_name, O_RDWR | O_NOCTTY);
+    r->outer = posix_openpt(O_RDWR | O_NOCTTY);
+    if (r->inner < 0 || r->outer < 0 || grantpt(r->outer) != 0 || unlockpt(r->outer) != 0) return NULL;
+    raw_mode(r->inner);
+    static char name[128];
+    if (ptsname_r(r->outer, name, sizeof name) != 0) return NULL;
+    /* Keep one slave fd open (raw) so the master never reads a hang-up before racsd opens it. */
+    int keep = open(name, O_RDWR | O_NOCTTY);
+    if (keep < 0) return NULL;
+    raw_mode(keep);
+    relay_write_stats(r);
+    if (pthread_create(th, NULL, relay_loop, r) != 0) return NULL;
+    return name;
+}
+
+
 int main(int argc, char **argv)
 {
     if (argc < 2) {
@@ -42,6 +191,10 @@ int main(int argc, char **argv)
         return 2;
     }
     const double fps = argc > 2 ? atof(argv[2]) : 100.0;
+    /* Stop with the process that started us (racs-simcell, a test), however it dies. */
+    const pid_t parent = getppid();
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) return 1;
     static elf_firmware_t fw;
     if (elf_read_firmware(argv[1], &fw) != 0) {
         fprintf(stderr, "fw_pty: cannot read %s\n", argv[1]);
@@ -66,7 +219,13 @@ int main(int argc, char **argv)
     avr_raise_irq(ilk, 0);
     signal(SIGUSR1, on_usr1);
     signal(SIGTERM, on_term);
-    printf("PTY %s\n", pty.pty.slavename);
+    pthread_t relay_th;
+    const char *outer = relay_start(pty.pty.slavename, &relay_th);
+    if (!outer && (getenv("RACS_FW_FAULT_BER") || getenv("RACS_FW_FAULT_DROP")) && (g_relay.ber > 0 || g_relay.drop > 0)) {
+        fprintf(stderr, "fw_pty: cannot start the fault relay\n");
+        return 1;
+    }
+    printf("PTY %s\n", outer ? outer : pty.pty.slavename);
     fflush(stdout);
 
     const uint64_t period = (uint64_t)(16000000.0 / fps);
@@ -100,6 +259,10 @@ int main(int argc, char **argv)
         /* throttle to wall-clock time (2 ms granularity) */
         const double ahead = (double)sim / 16e6 - (wall() - t0);
         if (ahead > 0.002) usleep((useconds_t)(ahead * 1e6));
+    }
+    if (outer) {
+        pthread_join(relay_th, NULL);
+        relay_write_stats(&g_relay);
     }
     uart_pty_stop(&pty);
     return 0;

@@ -9,6 +9,7 @@ import re
 import signal
 import socket
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -17,6 +18,11 @@ import pytest
 RACSD = os.environ.get("RACSD", "build/bin/racsd")
 RACS_CALIB = os.environ.get("RACS_CALIB", "build/bin/racs-calib")
 SRC = Path(os.environ.get("RACS_SOURCE_DIR", Path(__file__).resolve().parents[2]))
+
+# The robot side of the protocol is the package's (bindings/python/racs/robot.py),
+# the same module lab scripts and scripts/robot_client.py use.
+sys.path.insert(0, str(SRC / "bindings" / "python"))
+from racs.robot import Client, LineConnection, fields  # noqa: E402
 
 
 class Racsd:
@@ -52,55 +58,9 @@ class Racsd:
             s.close()
 
 
-class Client:
-    def __init__(self, port):
-        self.sock = socket.create_connection(("127.0.0.1", port), timeout=20)
-        self.buf = b""
-        hello = self.line()
-        assert hello.startswith("HELLO racsd protocol=1"), hello
-
-    def line(self):
-        while b"\n" not in self.buf:
-            chunk = self.sock.recv(4096)
-            if not chunk:
-                raise ConnectionError("racsd closed the connection")
-            self.buf += chunk
-        l, self.buf = self.buf.split(b"\n", 1)
-        return l.decode()
-
-    def send(self, text):
-        self.sock.sendall(text.encode() if isinstance(text, str) else text)
-
-    def cmd(self, text):
-        self.send(text + "\n")
-        return self.line()
-
-    def job(self, text):
-        """A scan or PACK: ACK now, DONE (or FAIL) when finished."""
-        ack = self.cmd(text)
-        assert ack.startswith("ACK "), f"{text}: {ack}"
-        return self.line()
-
-    def close(self):
-        self.sock.close()
-
-
-def fields(line):
-    return dict(kv.split("=", 1) for kv in line.split() if "=" in kv)
-
-
 def cycle(c, speed=30):
-    done = c.job(f"NGA speed={speed}")
-    assert done.startswith("DONE NGA"), done
-    done = c.job("SGA")
-    assert done.startswith("DONE SGA"), done
-    done = c.job("PACK")
-    assert done.startswith("DONE PACK"), done
-    if fields(done)["result"] != "place":
-        return None
-    pl = c.cmd("PLACE")
-    assert pl.startswith("PLACEMENT "), pl
-    return fields(pl)
+    """NGA, SGA, PACK, PLACE: the PLACEMENT's fields, None for a rejection."""
+    return c.cycle(speed)
 
 
 @pytest.fixture

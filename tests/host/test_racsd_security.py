@@ -10,7 +10,7 @@ import time
 
 import pytest
 
-from test_racsd import RACSD, Client, Racsd, cycle, fields
+from test_racsd import RACSD, Client, LineConnection, Racsd, cycle, fields
 
 TOKEN = "s3cret-Token-0123456789"
 
@@ -30,36 +30,14 @@ def listening_addresses(port):
     return out
 
 
-class RawClient:
-    """A client that does not insist on a clean HELLO and can see the close."""
+class RawClient(LineConnection):
+    """A client that does not insist on a clean HELLO and can see the close
+    (`line` is None once racsd has closed the connection)."""
 
-    def __init__(self, port):
-        self.sock = socket.create_connection(("127.0.0.1", port), timeout=10)
-        self.buf = b""
+    def __init__(self, port, host="127.0.0.1"):
+        super().__init__(port, host, timeout=10)
 
-    def line(self):
-        while b"\n" not in self.buf:
-            chunk = self.sock.recv(4096)
-            if not chunk:
-                return None
-            self.buf += chunk
-        l, self.buf = self.buf.split(b"\n", 1)
-        return l.decode()
-
-    def cmd(self, text):
-        self.sock.sendall((text + "\n").encode())
-        return self.line()
-
-    def closed(self, timeout=5):
-        self.sock.settimeout(timeout)
-        try:
-            while True:
-                if self.line() is None:
-                    return True
-        except socket.timeout:
-            return False
-        except ConnectionResetError:
-            return True
+    line = LineConnection.try_line
 
 
 @pytest.fixture
@@ -119,11 +97,11 @@ def test_unauthenticated_client_cannot_move_the_robot(run_dir, tmp_path):
         c = RawClient(d.port)
         c.line()
         assert c.cmd(f"AUTH token={TOKEN} id=r1") == "OK AUTH id=r1"
-        cl = Client.__new__(Client)
-        cl.sock, cl.buf = c.sock, c.buf
+        c.sock.close()
+        cl = Client(d.port, token=TOKEN)
         pl = cycle(cl)
         assert pl is None or "x_mm" in pl
-        c.sock.close()
+        cl.close()
     finally:
         d.close()
 

@@ -20,6 +20,7 @@ from .gridio import (write_png, png_size, read_png, read_png_raw, write_npy, wri
                      read_npy, read_sidecar, ply_write, ply_count, ply_read)
 from . import camera, triangulate, resolution, calib, grid, gridio
 from . import pack
+from . import robot
 from .pack import (Config as PackConfig, Packer, Placement, PackSimulation, Rng, random_polygon,
                    random_rectangle, random_nugget, crucible_diameter_mm, cylinder_mask)
 

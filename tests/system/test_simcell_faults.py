@@ -1,0 +1,484 @@
+"""Fault injection end to end on the simulated cell (issue 10,
+docs/reliability.md): racs-simcell (racsd's cell, the rendered rig, the real
+firmware under simavr behind fw_pty) driven over TCP by a robot client
+(racs.robot), with the faults a factory cell sees:
+
+- serial bytes corrupted (1e-3 per byte) and whole frames dropped (1e-2) on
+  the racsd <-> firmware link (fw_pty's fault relay): never a wrong
+  placement, retries counted and logged;
+- the scanner controller reset in the middle of NGA and SGA scans;
+- the camera stops delivering frames: a clear FAIL, not a hang, and the next
+  scan works once frames return;
+- the robot client disconnects mid-command and reconnects (a lost PLACEMENT
+  is fetched again with GET_PLACEMENT);
+- racs-simcell SIGKILLed at random points of a cycle: every acknowledged
+  placement and the crucible survive (racsd resumes the run directory), and
+  the firmware simulator does not outlive it;
+- the disk fills during the run: a clear error, no corrupt state, and the
+  cell carries on once there is room.
+
+Quick versions here (make test); make soak scales them with RACS_SIMCELL_*:
+FAULT_CYCLES (cycles under serial faults, default 6), KILLS (default 3),
+BER / DROP (default 1e-3 / 1e-2). Figures go to stdout (pytest -s) and to
+RACS_SIMCELL_FIGURES (a JSON-lines file) when set."""
+import json
+import os
+import random
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+SRC = Path(os.environ.get("RACS_SOURCE_DIR", Path(__file__).resolve().parents[2]))
+sys.path.insert(0, str(SRC / "bindings" / "python"))
+from racs.robot import Client, ProtocolError, SimArm, fields  # noqa: E402
+
+SIMCELL = os.environ.get("RACS_SIMCELL", "build/bin/racs-simcell")
+RACSD = os.environ.get("RACSD", "build/bin/racsd")
+FW_PTY = os.environ.get("RACS_FW_PTY", "build/tests/host/fw_pty")
+FW_ELF = os.environ.get("RACS_FW_ELF", "build/tests/firmware/fw/racs-fw.elf")
+FAULT_CYCLES = int(os.environ.get("RACS_SIMCELL_FAULT_CYCLES", "6"))
+KILLS = int(os.environ.get("RACS_SIMCELL_KILLS", "3"))
+BER = float(os.environ.get("RACS_SIMCELL_BER", "1e-3"))
+DROP = float(os.environ.get("RACS_SIMCELL_DROP", "1e-2"))
+# a small crucible so that cycles are short: 12", 140 mm deep, 2 mm cells (racs-simcell's)
+CELL_ARGS = ["--crucible", "12", "--depth-mm", "140", "--fps", "200"]
+RACSD_YAML = ("%YAML:1.0\n---\ncrucible_in: 12\ncrucible_depth_mm: 140\nsga_cell_mm: 2\nnga_cell_mm: 2\n"
+              "rim_margin_mm: -76.0\npack_dh_mm: 25.0\n")
+
+
+def figure(name, **kv):
+    """A measured figure: printed, and appended to RACS_SIMCELL_FIGURES."""
+    line = json.dumps({"figure": name, **kv})
+    print(line)
+    out = os.environ.get("RACS_SIMCELL_FIGURES")
+    if out:
+        with open(out, "a") as f:
+            f.write(line + "\n")
+
+
+def pid_alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    try:   # a zombie is dead for our purpose
+        return Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+class SimCell:
+    """racs-simcell on a fresh run directory, its stderr in log, fw_pty's stats in stats."""
+
+    def __init__(self, tmp, name, seed=2, env=None, run_dir=None):
+        self.dir = Path(tmp) / name
+        self.dir.mkdir(parents=True, exist_ok=True)
+        self.run = Path(run_dir) if run_dir else self.dir / "run"
+        cfg = self.dir / "simcell.yml"
+        cfg.write_text("%YAML:1.0\n---\nrim_margin_mm: -76.0\npack_dh_mm: 25.0\n")
+        self.stats = self.dir / "fw_stats"
+        e = dict(os.environ, RACS_FW_FAULT_STATS=str(self.stats))
+        for k in ("RACS_FW_FAULT_BER", "RACS_FW_FAULT_DROP", "RACS_FW_FAULT_SEED"):
+            e.pop(k, None)
+        e.update(env or {})
+        self.log = self.dir / "simcell.log"
+        self.proc = subprocess.Popen([SIMCELL, "--fw-elf", FW_ELF, "--fw-pty", FW_PTY, *CELL_ARGS, "--seed", str(seed),
+                                      "-r", str(self.run), "-c", str(cfg), "-l", "warn"],
+                                     stdout=subprocess.PIPE, stderr=open(self.log, "w"), text=True, env=e)
+        first = self.proc.stdout.readline()
+        if "listening" not in first:
+            self.close()
+            raise AssertionError("racs-simcell did not start: %r %s" % (first, self.log.read_text()))
+        info = fields(first)
+        self.port, self.sim_port = int(info["port"]), int(info["sim_port"])
+        self.arm = SimArm(self.sim_port, timeout=60)
+        self.fw_pid = self.fw_stats()["pid"]
+
+    def fw_stats(self):
+        for _ in range(100):
+            if self.stats.exists():
+                return {k: float(v) if "." in v or "e" in v else int(v) for k, v in fields(self.stats.read_text()).items()}
+            time.sleep(0.02)
+        raise AssertionError("fw_pty wrote no stats file")
+
+    def client(self):
+        return Client(self.port, timeout=60)
+
+    def link(self):
+        return {k: int(v) for k, v in self.arm.ask("LINK").items()}
+
+    def kill9(self):
+        self.proc.send_signal(signal.SIGKILL)
+        self.proc.wait(10)
+
+    def close(self):
+        if self.proc.poll() is None:
+            self.proc.terminate()
+            try:
+                self.proc.wait(20)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait(10)
+        self.proc.stdout.close()
+
+
+@pytest.fixture
+def cells():
+    started = []
+    yield started
+    for c in started:
+        c.close()
+        # fw_pty stops with its parent (PR_SET_PDEATHSIG); never leave a simulator behind
+        for _ in range(100):
+            if not pid_alive(c.fw_pid):
+                break
+            time.sleep(0.05)
+        else:
+            os.kill(c.fw_pid, signal.SIGKILL)
+            raise AssertionError("fw_pty %d outlived racs-simcell" % c.fw_pid)
+
+
+def start(cells, *a, **k):
+    c = SimCell(*a, **k)
+    cells.append(c)
+    return c
+
+
+def bed(cell):
+    cell.arm.ask("BULK region=bed level=40")
+
+
+def cycle(cell, c, speed=200, sga="auto", retries=0):
+    """One robot cycle (GRASP, NGA, SGA, PACK, PLACE, PUT). Returns (placement
+    fields or None for a rejection, number of scans repeated after a FAIL)."""
+    cell.arm.ask("GRASP kind=wall")
+    repeated = 0
+    for req, want in ((f"NGA speed={speed}", "DONE NGA"), (f"SGA mode={sga}", "DONE SGA")):
+        for attempt in range(retries + 1):
+            r = c.job(req)
+            if r.startswith(want) or attempt == retries:
+                break
+            repeated += 1
+        assert r.startswith(want), (req, r)
+    r = c.job("PACK")
+    assert r.startswith("DONE PACK"), r
+    if fields(r)["result"] != "place":
+        cell.arm.ask("DISCARD")
+        if fields(r).get("bulk_fill") == "1":
+            c.settimeout(5)
+            assert c.line().startswith("NOTICE BULKFILL")
+            c.settimeout(60)
+            assert c.cmd("BULK_DONE").startswith("OK BULK_DONE")
+        return None, repeated
+    pl = c.place()
+    put = cell.arm.ask("PUT x=%s y=%s z=%s rz=%s" % (pl["x_mm"], pl["y_mm"], pl["z_mm"], pl["rz_deg"]))
+    pl["fall_mm"], pl["slide_mm"] = float(put["fall_mm"]), float(put["slide_mm"])
+    return pl, repeated
+
+
+def committed(run):
+    """cycle -> the placement file's robot pose, as racsd formats it (3 decimals)."""
+    out = {}
+    for f in sorted((Path(run) / "cycles").glob("*/placement.yml")):
+        t = f.read_text()
+        g = {k: float(re.search(r"\n%s: *([-+0-9.e]+)" % k, t).group(1))
+             for k in ("robot_x_mm", "robot_y_mm", "robot_z_mm", "robot_rz_deg")}
+        out[int(f.parent.name)] = ["%.3f" % g[k] for k in ("robot_x_mm", "robot_y_mm", "robot_z_mm", "robot_rz_deg")]
+    return out
+
+
+def pose(pl):
+    return [pl["x_mm"], pl["y_mm"], pl["z_mm"], pl["rz_deg"]]
+
+
+def charge(cell, n, **kw):
+    c = cell.client()
+    bed(cell)
+    got, repeated = [], 0
+    for _ in range(n):
+        pl, rep = cycle(cell, c, **kw)
+        repeated += rep
+        if pl:
+            got.append(pl)
+    st = c.status()
+    c.close()
+    return got, repeated, st
+
+
+def test_serial_faults_never_a_wrong_placement(tmp_path, cells):
+    ref = start(cells, tmp_path, "ref")
+    want, _, _ = charge(ref, min(FAULT_CYCLES, 4))
+    ref_link = ref.link()
+    ref.close()
+
+    t0 = time.monotonic()
+    cell = start(cells, tmp_path, "faulty", env={"RACS_FW_FAULT_BER": str(BER), "RACS_FW_FAULT_DROP": str(DROP),
+                                                 "RACS_FW_FAULT_SEED": "20261212"})
+    got, repeated, st = charge(cell, FAULT_CYCLES, retries=2)
+    wall = time.monotonic() - t0
+    link = cell.link()
+    cell.arm.ask("STOP")
+    cell.proc.wait(20)
+    fw = cell.fw_stats()
+    # the faults were real: bits flipped and frames lost on the wire, seen by the rig and the link
+    assert fw["flipped"] > 0 and fw["dropped"] > 0, fw
+    assert link["lost"] + link["corrupt"] > 0, link
+    # never a wrong placement: every frame racsd planned from carried the firmware's
+    # true galvo word and VSYNC timestamp (the rig renders from the truth and checks)
+    assert link["misread_words"] == 0 and link["misread_times"] == 0, link
+    assert ref_link["misread_words"] == 0 and ref_link["lost"] == 0 and ref_link["retries"] == 0, ref_link
+    # every PLACEMENT the robot executed is the one racsd committed, and racsd counts them all
+    files = committed(cell.run)
+    assert len(got) == int(st["placed"]) == len(files) >= FAULT_CYCLES - 1
+    for pl in got:
+        assert files[int(pl["cycle"])] == pose(pl)
+    # and they are placements of the same quality as the fault-free run: each nugget
+    # came to rest where it was planned as closely as in the reference (physics = truth)
+    worst = lambda xs: max(abs(p["fall_mm"]) for p in xs), lambda xs: max(p["slide_mm"] for p in xs)
+    assert worst[0](got) <= worst[0](want) + 15 and worst[1](got) <= worst[1](want) + 10, (got, want)
+    # retries are explicit: counted by the link and logged one line each
+    logged = len(re.findall(r"controller link: retry \d+ of command", cell.log.read_text()))
+    assert logged == link["retries"], (logged, link)
+    dev = [max(abs(float(a) - float(b)) for a, b in list(zip(pose(p), pose(q)))[:3]) for p, q in zip(got, want)]
+    figure("serial_faults", ber=BER, drop=DROP, cycles=FAULT_CYCLES, placed=len(got), correct=len(got),
+           wrong=0, bytes=fw["bytes"], flipped=fw["flipped"], frames_dropped=fw["dropped"],
+           frames_used=link["frames"], frames_lost=link["lost"], tail_ends=link["tail_ends"],
+           corrupt_frames=link["corrupt"], retries=link["retries"], retries_per_cycle=round(link["retries"] / FAULT_CYCLES, 2),
+           scans_repeated=repeated, misread=link["misread_words"] + link["misread_times"],
+           max_dev_vs_fault_free_mm=round(max(dev), 1) if dev else None, wall_s=round(wall, 1))
+
+
+def test_controller_reset_mid_scan(tmp_path, cells):
+    cell = start(cells, tmp_path, "reset")
+    c = cell.client()
+    bed(cell)
+    cycle(cell, c)   # the first map (global SGA)
+    recovered = []
+    for req in ("NGA speed=60", "SGA mode=global"):
+        if req.startswith("NGA"):
+            cell.arm.ask("GRASP kind=wall")
+        assert c.cmd(req).startswith("ACK")
+        time.sleep(0.15)                        # inside the scan: a 60 mm/s NGA takes ~2 s, a global SGA ~0.5 s
+        t = time.monotonic()
+        os.kill(cell.fw_pid, signal.SIGUSR1)    # fw_pty: avr_reset(), a controller reset
+        r = c.line()
+        recovered.append(time.monotonic() - t)
+        assert r.startswith(("DONE NGA", "DONE SGA")), r
+    r = c.job("PACK")
+    assert r.startswith("DONE PACK"), r
+    if fields(r)["result"] == "place":
+        pl = c.place()
+        assert committed(cell.run)[int(pl["cycle"])] == pose(pl)
+    link = cell.link()
+    assert link["resets"] >= 2 and link["restores"] >= 2, link
+    assert link["misread_words"] == 0 and link["misread_times"] == 0, link
+    figure("controller_reset", resets=link["resets"], restores=link["restores"],
+           scan_done_after_reset_s=[round(x, 2) for x in recovered])
+
+
+def test_camera_stops_and_recovers(tmp_path, cells):
+    cell = start(cells, tmp_path, "camera")
+    c = cell.client()
+    bed(cell)
+    cycle(cell, c)
+    cell.arm.ask("GRASP kind=wall")
+    before = c.status()
+    cell.arm.ask("CAMERA state=stop")           # before the scan: no frame at all
+    t = time.monotonic()
+    r = c.job("NGA speed=200")
+    t_fail = time.monotonic() - t
+    assert r.startswith("FAIL NGA reason=error") and "camera stopped delivering frames" in r, r
+    assert t_fail < 10, t_fail                  # a timeout, not a hang
+    after = c.status()
+    assert after["nga"] == "0" and after["cycle"] == before["cycle"] and after["state"] == "idle"
+    assert c.cmd("CAMERA") .startswith("ERR")   # not a racsd verb: the knob is on the sim port
+    assert c.cmd("PING") == "OK PING"
+    # in the middle of an SGA scan
+    assert c.job("NGA speed=200").startswith("FAIL NGA")   # still stopped
+    cell.arm.ask("CAMERA state=run")
+    t = time.monotonic()
+    assert c.job("NGA speed=200").startswith("DONE NGA")   # frames are back: the scan works
+    t_recover = time.monotonic() - t
+    assert c.cmd("SGA mode=global").startswith("ACK")
+    time.sleep(0.1)
+    cell.arm.ask("CAMERA state=stop")
+    r = c.line()
+    assert r.startswith("FAIL SGA reason=error") and "camera stopped" in r, r
+    assert c.status()["sga"] == "0"
+    # a short stall (below the frame timeout) is ridden through
+    cell.arm.ask("CAMERA state=run")
+    assert c.cmd("SGA mode=global").startswith("ACK")
+    time.sleep(0.1)
+    cell.arm.ask("CAMERA state=stop")
+    time.sleep(0.5)
+    cell.arm.ask("CAMERA state=run")
+    assert c.line().startswith("DONE SGA")
+    r = c.job("PACK")
+    assert r.startswith("DONE PACK"), r
+    link = cell.link()
+    assert link["camera_timeouts"] == 3, link
+    figure("camera_stall", fail_after_s=round(t_fail, 2), timeouts=link["camera_timeouts"],
+           next_scan_s=round(t_recover, 2))
+
+
+def test_robot_disconnects_mid_command_and_fetches_the_lost_placement(tmp_path, cells):
+    cell = start(cells, tmp_path, "disconnect")
+    bed(cell)
+    cell.arm.ask("GRASP kind=wall")
+    for req in ("NGA speed=200", "SGA mode=global", "PACK"):
+        c = cell.client()
+        assert c.cmd(req).startswith("ACK")
+        c.close()                               # gone before the DONE
+        c = cell.client()
+        t = time.monotonic()
+        while c.status()["state"] != "idle":
+            assert time.monotonic() - t < 30
+            time.sleep(0.05)
+        c.close()
+    c = cell.client()
+    st = c.status()
+    assert st["nga"] == "1" and st["sga"] == "1" and st["plan"] == "1", st
+    c.send("PLACE\n")
+    c.close()                                   # the PLACEMENT reply is lost with the connection
+    c = cell.client()
+    st = c.status()
+    assert st["plan"] == "0" and st["placed"] == "1" and st["last_placed_cycle"] == "1", st
+    t = time.monotonic()
+    pl = c.get_placement()                      # fetched again, nothing re-planned
+    t_fetch = time.monotonic() - t
+    assert pl == c.get_placement(1) and pl["cycle"] == "1"
+    assert committed(cell.run)[1] == pose(pl)
+    assert c.status() == st                     # idempotent: the cell did not move on
+    cell.arm.ask("PUT x=%s y=%s z=%s rz=%s" % (pl["x_mm"], pl["y_mm"], pl["z_mm"], pl["rz_deg"]))
+    nxt, _ = cycle(cell, c)                     # and the next cycle runs normally
+    assert nxt is None or nxt["cycle"] == "2"
+    figure("disconnect", points=4, losses=0, get_placement_ms=round(1000 * t_fetch, 2))
+
+
+def test_sigkill_at_random_points_loses_no_acknowledged_placement(tmp_path, cells):
+    rng = random.Random(20261212)
+    figs = []
+    for k in range(KILLS):
+        cell = start(cells, tmp_path, f"kill{k}", seed=2 + k)
+        c = cell.client()
+        bed(cell)
+        got = {}
+        pl, _ = cycle(cell, c)                  # one acknowledged placement at least
+        if pl:
+            got[int(pl["cycle"])] = pl
+        # somewhere in the next ~1.8 s cycle (scans, planning, PLACE), spread over the kills
+        when = (k + rng.random()) * 1.8 / KILLS
+        timer = threading.Timer(when, cell.proc.send_signal, (signal.SIGKILL,))
+        timer.start()
+        try:
+            while True:
+                pl, _ = cycle(cell, c)
+                if pl:
+                    got[int(pl["cycle"])] = pl
+        except (OSError, ProtocolError, RuntimeError, AssertionError):
+            pass                                # the cell died under us
+        timer.join()
+        cell.proc.wait(10)
+        t = time.monotonic()
+        while pid_alive(cell.fw_pid):           # the simulator goes with it
+            assert time.monotonic() - t < 5, "fw_pty outlived the SIGKILLed racs-simcell"
+            time.sleep(0.02)
+        # restart: racsd on the same run directory resumes the crucible
+        cfg = cell.dir / "racsd.yml"
+        cfg.write_text(RACSD_YAML)
+        d = subprocess.Popen([RACSD, "-p", "0", "-r", str(cell.run), "-c", str(cfg), "-l", "warn"],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            line = d.stdout.readline()
+            m = re.search(r"127\.0\.0\.1:(\d+)", line)
+            assert m, (line, d.stderr.read() if d.poll() is not None else "")
+            r = Client(int(m.group(1)))
+            st = r.status()
+            files = committed(cell.run)
+            # every placement the robot received is committed, unchanged, and racsd counts it
+            for cy, p in got.items():
+                assert files[cy] == pose(p)
+                assert r.get_placement(cy) == {k: v for k, v in p.items() if k not in ("fall_mm", "slide_mm")}
+            assert int(st["placed"]) == len(files) and len(files) in (len(got), len(got) + 1), (st, got.keys())
+            assert not list(cell.run.rglob("*.tmp"))
+            # and the resumed cell goes on charging the same crucible
+            pl2 = r.cycle(30)
+            assert pl2 is None or int(pl2["cycle"]) == int(st["cycle"])
+            r.close()
+        finally:
+            d.kill()
+            d.wait(10)
+            d.stdout.close()
+            d.stderr.close()
+        figs.append({"at_s": round(when, 2), "acknowledged": len(got), "committed": len(files),
+                     "state": st["nga"] + st["sga"] + st["plan"]})
+    figure("sigkill", kills=KILLS, lost=0, runs=figs)
+
+
+def test_disk_full_during_the_cell_run(tmp_path, cells):
+    mnt = tmp_path / "disk"
+    mnt.mkdir()
+    r = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=8m", "tmpfs", str(mnt)], capture_output=True, text=True)
+    assert r.returncode == 0, "mounting a tmpfs needs root (make test runs as root): " + r.stderr
+    try:
+        cell = start(cells, tmp_path, "disk", run_dir=mnt / "run")
+        c = cell.client()
+        bed(cell)
+        first, _ = cycle(cell, c)
+        assert first
+        # fill the disk to the last byte
+        filler = mnt / "filler"
+        fd = os.open(filler, os.O_WRONLY | os.O_CREAT, 0o600)
+        for chunk in (1 << 16, 512, 1):
+            try:
+                while True:
+                    os.write(fd, b"\0" * chunk)
+            except OSError:
+                pass
+        os.close(fd)
+        before = c.status()
+        snap = {p: p.read_bytes() for p in cell.run.rglob("*") if p.is_file()}
+        cell.arm.ask("GRASP kind=wall")
+        errors = []
+        for req in ("NGA speed=200", "SGA mode=global"):
+            r = c.job(req)
+            if not r.startswith("DONE"):
+                errors.append(r)
+        assert errors, "nothing failed on a full disk"
+        for e in errors:
+            assert "No space left on device" in e and (e.startswith("FAIL") or e.startswith("ERR INTERNAL")), e
+        # no corrupt state: every committed file as it was, no temporary left over
+        after = c.status()
+        for k in ("cycle", "placed", "rejected", "last_placed_cycle"):
+            assert after[k] == before[k]
+        for p, b in snap.items():
+            if p.name == "state.yml" and after["nga"] + after["sga"] != before["nga"] + before["sga"]:
+                continue   # a scan that did fit may have been committed
+            assert p.read_bytes() == b or p.name == "state.yml", p
+        assert not list(cell.run.rglob("*.tmp"))
+        assert c.cmd("PING") == "OK PING"
+        # room again: the same cell finishes the cycle and the next
+        filler.unlink()
+        st = c.status()
+        for req, key in (("NGA speed=200", "nga"), ("SGA", "sga")):
+            if st[key] == "0":                  # the scans the full disk refused
+                r = c.job(req)
+                assert r.startswith("DONE"), r
+        r = c.job("PACK")
+        assert r.startswith("DONE PACK"), r
+        if fields(r)["result"] == "place":
+            pl = c.place()
+            assert committed(cell.run)[int(pl["cycle"])] == pose(pl)
+        assert committed(cell.run)[int(first["cycle"])] == pose(first)
+        figure("disk_full", errors=len(errors), text=errors[0][:120])
+        c.close()
+        cell.close()
+    finally:
+        subprocess.run(["umount", "-l", str(mnt)], capture_output=True)
