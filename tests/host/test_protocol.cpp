@@ -7,6 +7,7 @@
 
 using racs::parse_request;
 using racs::Verb;
+using racs::verb_name;
 
 int main()
 {
@@ -45,6 +46,20 @@ int main()
     CHECK(code("PACK\x01") == "SYNTAX");
     CHECK(code("PACK \xc3\xa9") == "SYNTAX");
     CHECK(code("STATUS a=1 b=2 c=3 d=4 e=5 f=6 g=7 h=8") == "SYNTAX");
+    // GET_PLACEMENT [cycle=N]: N a whole number >= 1 (0 in the request: the last placed cycle)
+    r = parse_request("GET_PLACEMENT");
+    CHECK(r.ok && r.req.verb == Verb::get_placement && r.req.cycle == 0);
+    r = parse_request("get_placement cycle=17 id=x");
+    CHECK(r.ok && r.req.verb == Verb::get_placement && r.req.cycle == 17 && r.req.tag == "x");
+    CHECK(parse_request("GET_PLACEMENT cycle=999999999").req.cycle == 999999999);
+    CHECK(code("GET_PLACEMENT cycle=0") == "ARG");
+    CHECK(code("GET_PLACEMENT cycle=-3") == "ARG");
+    CHECK(code("GET_PLACEMENT cycle=1.5") == "ARG");
+    CHECK(code("GET_PLACEMENT cycle=1e3") == "ARG");
+    CHECK(code("GET_PLACEMENT cycle=1234567890") == "ARG");   // more than 9 digits
+    CHECK(code("GET_PLACEMENT cycle=2 cycle=3") == "ARG");
+    CHECK(code("PLACE cycle=2") == "ARG");                     // cycle belongs to GET_PLACEMENT
+    CHECK(std::string(verb_name(Verb::get_placement)) == "GET_PLACEMENT");
 
     // Line reader: CRLF, split input, overlong lines reported once and skipped.
     racs::LineReader lr(16);

@@ -359,3 +359,40 @@ def test_corrupt_run_directory_is_refused(tmp_path, run_dir):
     (run_dir / "state.yml").write_text("%YAML:1.0\ncycle: 2\n")
     r = subprocess.run([RACSD, "-p", "0", "-r", str(run_dir)], capture_output=True, text=True, timeout=10)
     assert r.returncode == 1 and "'nugget_id' is missing" in r.stderr, r.stderr
+
+
+def test_get_placement_fetches_a_lost_reply_again(tmp_path, run_dir):
+    """GET_PLACEMENT [cycle=N] returns an acknowledged PLACEMENT line again,
+    byte for byte, changes nothing, survives a restart, and refuses what was
+    never acknowledged."""
+    d = Racsd(run_dir)
+    try:
+        c = d.client()
+        assert c.cmd("GET_PLACEMENT").startswith("ERR ORDER GET_PLACEMENT")   # nothing placed yet
+        assert c.job("NGA speed=30").startswith("DONE NGA")
+        assert c.job("SGA").startswith("DONE SGA")
+        assert " result=place " in c.job("PACK")
+        # a plan waits, PLACE not sent: that cycle has no acknowledged placement
+        assert c.cmd("GET_PLACEMENT cycle=1").startswith("ERR ARG GET_PLACEMENT")
+        first = c.cmd("PLACE")
+        assert first.startswith("PLACEMENT cycle=1 ")
+        st = c.cmd("STATUS")
+        assert c.cmd("GET_PLACEMENT") == first
+        assert c.cmd("GET_PLACEMENT cycle=1") == first
+        assert c.cmd("GET_PLACEMENT cycle=1 id=r9") == first.replace("PLACEMENT ", "PLACEMENT id=r9 ", 1)
+        assert c.cmd("STATUS") == st                                          # idempotent
+        assert c.cmd("GET_PLACEMENT cycle=2").startswith("ERR ARG")
+        assert c.cmd("GET_PLACEMENT cycle=0").startswith("ERR ARG")
+        second = c.cycle()
+        assert second and second["cycle"] == "2"
+        # answered while a job is in flight, too (it is not a motion)
+        assert c.cmd("NGA speed=30").startswith("ACK")
+        assert c.cmd("GET_PLACEMENT cycle=1") == first
+        assert c.line().startswith("DONE NGA")
+        d.kill9()
+        d = Racsd(run_dir)
+        c = d.client()
+        assert c.cmd("GET_PLACEMENT cycle=1") == first                       # from the run directory
+        assert c.get_placement() == second
+    finally:
+        d.close()
