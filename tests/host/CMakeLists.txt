@@ -71,6 +71,12 @@ add_test(NAME host.racsd_security
 set_tests_properties(host.racsd_security PROPERTIES
   ENVIRONMENT "RACSD=$<TARGET_FILE:racsd>;RACS_CALIB=$<TARGET_FILE:racs-calib>;RACS_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 120)
+# a non-loopback bind across a veth pair between two network namespaces (needs root; fails, never skips)
+add_test(NAME host.racsd_netns
+  COMMAND ${_py} -m pytest -q -s -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_racsd_netns.py)
+set_tests_properties(host.racsd_netns PROPERTIES
+  ENVIRONMENT "RACSD=$<TARGET_FILE:racsd>;RACS_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 120)
 set_tests_properties(host.racsd_tcp PROPERTIES
   ENVIRONMENT "RACSD=$<TARGET_FILE:racsd>;RACS_CALIB=$<TARGET_FILE:racs-calib>;RACS_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 300)
