@@ -6,6 +6,9 @@
 #   link:     2,000 commands at a 1e-3 bit-error rate and 1e-2 lost frames,
 #             then 500 at 1e-2 / 3e-2
 #   racsd:    40 random SIGKILLs over 30 cycles, plus the other fault tests
+#   simcell:  40 cycles at 1e-3 byte errors / 1e-2 lost frames through racsd's
+#             cell, 20 SIGKILLs of racs-simcell, resets, camera, disk; then
+#             20 cycles at 1e-2 / 3e-2
 set -eu
 B=${1:-build}
 ELF=$B/tests/firmware/fw/racs-fw.elf
@@ -24,4 +27,17 @@ echo "== soak: racsd killed, disconnected, starved of frames and disk"
 (cd "$H" && RACSD=$(cd ../.. && pwd)/bin/racsd RACS_FAULT_KILLS=40 RACS_FAULT_CYCLES=30 RACS_FAULT_FRAME_MS=1 \
   "$OLDPWD/$PY" -m pytest -q -s -p no:cacheprovider "$OLDPWD/tests/host/test_racsd_faults.py" 2>&1 \
   | grep -E 'random SIGKILL|disk full|passed|failed|Error')
+echo "== soak: the simulated cell end to end (racs-simcell + firmware under simavr), faults through racsd's cell"
+FIG=$(pwd)/$B/soak-simcell-figures.jsonl
+rm -f "$FIG"
+(cd "$B/tests/system" && RACS_SIMCELL=$(cd ../.. && pwd)/bin/racs-simcell RACSD=$(cd ../.. && pwd)/bin/racsd \
+  RACS_FW_PTY=$(cd ../.. && pwd)/tests/host/fw_pty RACS_FW_ELF=$(cd ../.. && pwd)/tests/firmware/fw/racs-fw.elf \
+  RACS_SIMCELL_FAULT_CYCLES=40 RACS_SIMCELL_KILLS=20 RACS_SIMCELL_FIGURES=$FIG \
+  "$OLDPWD/$PY" -m pytest -q -s -p no:cacheprovider "$OLDPWD/tests/system/test_simcell_faults.py" 2>&1 \
+  | grep -E '"figure"|passed|failed|Error')
+(cd "$B/tests/system" && RACS_SIMCELL=$(cd ../.. && pwd)/bin/racs-simcell RACSD=$(cd ../.. && pwd)/bin/racsd \
+  RACS_FW_PTY=$(cd ../.. && pwd)/tests/host/fw_pty RACS_FW_ELF=$(cd ../.. && pwd)/tests/firmware/fw/racs-fw.elf \
+  RACS_SIMCELL_FAULT_CYCLES=20 RACS_SIMCELL_BER=1e-2 RACS_SIMCELL_DROP=3e-2 RACS_SIMCELL_FIGURES=$FIG \
+  "$OLDPWD/$PY" -m pytest -q -s -p no:cacheprovider "$OLDPWD/tests/system/test_simcell_faults.py" -k serial 2>&1 \
+  | grep -E '"figure"|passed|failed|Error')
 echo "== soak: all passed"

@@ -69,6 +69,8 @@ def main():
     reqs = (b"PING\nNGA speed=30 id=n1\r\nSGA mode=local\nPACK id=p\nPLACE\nSTATUS\n"
             b"ABORT\nBULK_DONE\nQUIT\n")
     put("protocol", "exchange", bytes([200, 17]) + reqs)
+    put("protocol", "refetch", bytes([64, 5]) + b"GET_PLACEMENT\nGET_PLACEMENT cycle=12 id=r\n"
+        b"get_placement cycle=0\nGET_PLACEMENT cycle=1e3\n")
     put("protocol", "errors", bytes([20, 3]) + b"nga speed=abc\nFOO\nSGA mode=x y\n" + b"A" * 80 + b"\n")
 
     # config: racsd's own default file and a small one.

@@ -57,12 +57,12 @@ struct ScanFrames {
     int last_k = -1;
     bool have_any = false;
     uint32_t prev_idx = 0, any_idx = 0;
-    double prev_t = 0, last_delivered;
+    double prev_t = 0, last_delivered, last_accept;
 
     ScanFrames(RenderRig &rig, ControllerLink &l, std::atomic<bool> &cam, LinkStats &s, std::mutex &m, int n,
                uint16_t start, int16_t st_, bool is_sga, double fps)
         : r(rig), link(l), camera_on(cam), st(s), st_mu(m), count(n), w0(start), step(st_), sga(is_sga),
-          period_s(double(uint64_t(16000000.0 / fps)) / 16e6), last_delivered(now_s())
+          period_s(double(uint64_t(16000000.0 / fps)) / 16e6), last_delivered(now_s()), last_accept(now_s())
     {
     }
 
@@ -82,8 +82,10 @@ struct ScanFrames {
     {
         for (;;) {
             if (last_k >= count - 1) return false;
-            const double t0 = now_s();
             while (i >= q.size()) {
+                // timed from the last frame of this scan: frames that are not the
+                // scan's (a controller that forgot it) must not keep it waiting
+                const double t0 = last_accept;
                 const double t = now_s();
                 if (!camera_on) {
                     q.clear(), i = 0;   // VSYNCs go on, but no image comes with them
@@ -101,7 +103,8 @@ struct ScanFrames {
                     st.tail_ends++;
                     return false;
                 } else if (t - t0 > 3) {
-                    throw std::runtime_error("the scanner controller sent no FRAME for 3 s");
+                    throw std::runtime_error("the scanner controller sent no FRAME of the scan for 3 s (frame " +
+                                             std::to_string(last_k + 1) + " of " + std::to_string(count) + ")");
                 }
                 link.poll(20, q);
                 if (!camera_on) q.clear(), i = 0;
@@ -147,6 +150,7 @@ struct ScanFrames {
             prev_idx = cf.index;
             prev_t = cf.t_s;
             last_k = k;
+            last_accept = now_s();
             return true;
         }
     }
