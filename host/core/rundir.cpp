@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <dirent.h>
 #include <fcntl.h>
 #include <stdexcept>
 #include <sys/stat.h>
@@ -84,6 +85,37 @@ RunDir::RunDir(const std::string &path) : path_(path)
 {
     while (path_.size() > 1 && path_.back() == '/') path_.pop_back();
     mkdir_p(path_ + "/cycles");
+    remove_stale_temporaries();
+}
+
+static bool is_tmp(const char *name)
+{
+    const size_t n = strlen(name);
+    return n > 4 && strcmp(name + n - 4, ".tmp") == 0;
+}
+
+// Unlinks DIR/*.tmp; returns how many (the folder is fsynced when any went).
+static int remove_tmp_in(const std::string &dir)
+{
+    DIR *d = opendir(dir.c_str());
+    if (!d) return 0;
+    int n = 0;
+    while (const dirent *e = readdir(d))
+        if (is_tmp(e->d_name) && unlink((dir + "/" + e->d_name).c_str()) == 0) n++;
+    closedir(d);
+    if (n) fsync_dir(dir);
+    return n;
+}
+
+void RunDir::remove_stale_temporaries()
+{
+    stale_ = remove_tmp_in(path_);
+    const std::string cyc = path_ + "/cycles";
+    DIR *d = opendir(cyc.c_str());
+    if (!d) return;
+    while (const dirent *e = readdir(d))
+        if (e->d_name[0] != '.') stale_ += remove_tmp_in(cyc + "/" + e->d_name);
+    closedir(d);
 }
 
 void RunDir::write_atomic(const std::string &rel, const std::string &bytes) const

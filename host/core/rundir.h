@@ -15,8 +15,11 @@ namespace racs {
 class RunDir {
 public:
     // Creates the folder (and cycles/) when missing; throws std::runtime_error.
+    // Removes NAME.tmp files left in RUN/ and RUN/cycles/*/ by a write that a
+    // crash (SIGKILL, power) interrupted: they were never committed.
     explicit RunDir(const std::string &path);
     const std::string &path() const { return path_; }
+    int stale_removed() const { return stale_; }   // temporaries removed on opening
     // rel may contain one folder level below RUN (created when missing).
     // Throws std::runtime_error with errno's text (disk full, permissions).
     void write_atomic(const std::string &rel, const std::string &bytes) const;
@@ -28,7 +31,9 @@ public:
     static std::string cycle_file(int cycle, const char *name);  // "cycles/000007/NAME"
 
 private:
+    void remove_stale_temporaries();
     std::string path_;
+    int stale_ = 0;
 };
 
 // Writes bytes to path atomically (see above). Throws std::runtime_error.

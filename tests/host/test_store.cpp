@@ -52,6 +52,18 @@ int main()
     }
     // Writing below a regular file fails cleanly.
     CHECK_THROWS(run.write_atomic("state.yml/x", "y"));
+    // a crash in the middle of a write leaves NAME.tmp: never committed, removed on opening
+    CHECK(run.stale_removed() == 0);
+    write_text(dir + "/run/state.yml.tmp", "half");
+    write_text(dir + "/run/cycles/000007/plan.yml.tmp", "half");
+    write_text(dir + "/run/cycles/000007/keep.tmpx", "other");
+    {
+        racs::RunDir again(dir + "/run");
+        CHECK(again.stale_removed() == 2);
+        CHECK(!again.exists("state.yml.tmp") && !again.exists("cycles/000007/plan.yml.tmp"));
+        CHECK(again.exists("cycles/000007/keep.tmpx") && again.read("state.yml", &got) && got == "two");
+        CHECK(again.read("cycles/000007/nga.grid", &got) && got == b);
+    }
 
     // Configuration: defaults, overrides, errors that name the key.
     racs::Config d;

@@ -425,6 +425,7 @@ def test_sigkill_at_random_points_loses_no_acknowledged_placement(tmp_path, cell
         # restart: racsd on the same run directory resumes the crucible
         cfg = cell.dir / "racsd.yml"
         cfg.write_text(RACSD_YAML)
+        t_restart = time.monotonic()
         d = subprocess.Popen([RACSD, "-p", "0", "-r", str(cell.run), "-c", str(cfg), "-l", "warn"],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
@@ -433,6 +434,7 @@ def test_sigkill_at_random_points_loses_no_acknowledged_placement(tmp_path, cell
             assert m, (line, d.stderr.read() if d.poll() is not None else "")
             r = Client(int(m.group(1)))
             st = r.status()
+            resume_s = time.monotonic() - t_restart     # restart to the first answered STATUS
             files = committed(cell.run)
             # every placement the robot received is committed, unchanged, and racsd counts it
             for cy, p in got.items():
@@ -449,7 +451,8 @@ def test_sigkill_at_random_points_loses_no_acknowledged_placement(tmp_path, cell
             d.wait(10)
             d.stdout.close()
             d.stderr.close()
-        figs.append({"step": phase, "at_s": round(when, 3), "acknowledged": len(got), "committed": len(files),
+        figs.append({"step": phase, "at_s": round(when, 3), "resume_s": round(resume_s, 3),
+                     "acknowledged": len(got), "committed": len(files),
                      "state": st["nga"] + st["sga"] + st["plan"]})
     figure("sigkill", kills=KILLS, lost=0, runs=figs)
 
