@@ -9,7 +9,7 @@
 #   simcell:  40 cycles at 1e-3 byte errors / 1e-2 lost frames through racsd's
 #             cell, 20 SIGKILLs of racs-simcell, resets, camera, disk; then
 #             20 cycles at 1e-2 / 3e-2
-set -eu
+set -eu -o pipefail   # a failed run fails the soak even though its output is filtered by grep
 B=${1:-build}
 ELF=$B/tests/firmware/fw/racs-fw.elf
 H=$B/tests/host
