@@ -40,7 +40,6 @@ static const double kCameraTimeoutS = 1.5;
 //  - While the camera is stopped (CAMERA state=stop on the sim port) no frame
 //    is delivered; after kCameraTimeoutS the scan fails.
 struct ScanFrames {
-    RenderRig &r;
     ControllerLink &link;
     std::atomic<bool> &camera_on;
     LinkStats &st;
@@ -59,9 +58,9 @@ struct ScanFrames {
     uint32_t prev_idx = 0, any_idx = 0;
     double prev_t = 0, last_delivered, last_accept;
 
-    ScanFrames(RenderRig &rig, ControllerLink &l, std::atomic<bool> &cam, LinkStats &s, std::mutex &m, int n,
-               uint16_t start, int16_t st_, bool is_sga, double fps)
-        : r(rig), link(l), camera_on(cam), st(s), st_mu(m), count(n), w0(start), step(st_), sga(is_sga),
+    ScanFrames(ControllerLink &l, std::atomic<bool> &cam, LinkStats &s, std::mutex &m, int n, uint16_t start,
+               int16_t st_, bool is_sga, double fps)
+        : link(l), camera_on(cam), st(s), st_mu(m), count(n), w0(start), step(st_), sga(is_sga),
           period_s(double(uint64_t(16000000.0 / fps)) / 16e6), last_delivered(now_s()), last_accept(now_s())
     {
     }
@@ -186,7 +185,7 @@ struct RenderRig::Source : FrameSource {
         if (count > 60000) throw std::runtime_error("NGA scan too slow for the frame rate");
         // The NGA sheet is fixed: the galvo word stays put (step 0); only the timestamps matter.
         start_scan(r.link_, 32768, 0, uint16_t(count));
-        sf = std::make_unique<ScanFrames>(r, r.link_, r.camera_on_, r.stats_, r.mu_stats_, count, 32768, 0, false,
+        sf = std::make_unique<ScanFrames>(r.link_, r.camera_on_, r.stats_, r.mu_stats_, count, 32768, 0, false,
                                           r.c_.nga_frame_rate);
     }
     ~Source() override { end_scan(r.link_); }
@@ -245,7 +244,7 @@ struct RenderRig::SgaSource : SgaFrameSource {
         if (step == 0 || std::abs(step) > 32767) throw std::runtime_error("SGA scan program out of the galvo range");
         first_word = uint16_t(w0);
         start_scan(r.link_, uint16_t(w0), int16_t(step), uint16_t(count));
-        sf = std::make_unique<ScanFrames>(r, r.link_, r.camera_on_, r.stats_, r.mu_stats_, count, uint16_t(w0),
+        sf = std::make_unique<ScanFrames>(r.link_, r.camera_on_, r.stats_, r.mu_stats_, count, uint16_t(w0),
                                           int16_t(step), true, r.c_.nga_frame_rate);
     }
     ~SgaSource() override { end_scan(r.link_); }

@@ -375,6 +375,22 @@ def test_robot_disconnects_mid_command_and_fetches_the_lost_placement(tmp_path, 
     figure("disconnect", points=4, losses=0, get_placement_ms=round(1000 * t_fetch, 2))
 
 
+def finish_cycle(r, st):
+    """A robot resuming from STATUS: the steps of the cycle that are not yet
+    done (a kill after PACK leaves plan=1: PLACE is next)."""
+    if st["bulk_pending"] == "1":
+        assert r.cmd("BULK_DONE").startswith("OK")
+    if st["plan"] == "0":
+        for req, key in (("NGA speed=30", "nga"), ("SGA", "sga")):
+            if st[key] == "0":
+                assert r.job(req).startswith("DONE"), req
+        d = r.job("PACK")
+        assert d.startswith("DONE PACK"), d
+        if fields(d)["result"] != "place":
+            return None
+    return r.place()
+
+
 def test_sigkill_at_random_points_loses_no_acknowledged_placement(tmp_path, cells):
     rng = random.Random(20261212)
     figs = []
@@ -443,7 +459,7 @@ def test_sigkill_at_random_points_loses_no_acknowledged_placement(tmp_path, cell
             assert int(st["placed"]) == len(files) and len(files) in (len(got), len(got) + 1), (st, got.keys())
             assert not list(cell.run.rglob("*.tmp"))
             # and the resumed cell goes on charging the same crucible
-            pl2 = r.cycle(30)
+            pl2 = finish_cycle(r, st)
             assert pl2 is None or int(pl2["cycle"]) == int(st["cycle"])
             r.close()
         finally:
