@@ -451,7 +451,12 @@ def test_sigkill_at_random_points_loses_no_acknowledged_placement(tmp_path, cell
             r = Client(int(m.group(1)))
             st = r.status()
             resume_s = time.monotonic() - t_restart     # restart to the first answered STATUS
-            files = committed(cell.run)
+            # a placement.yml of the cycle in progress was written but never committed
+            # (killed between it and state.yml): not acknowledged, PLACE rewrites it
+            files = {cy: v for cy, v in committed(cell.run).items() if cy < int(st["cycle"])}
+            pending = int(st["cycle"]) in committed(cell.run)
+            if pending:
+                assert st["plan"] == "1" and r.cmd("GET_PLACEMENT cycle=" + st["cycle"]).startswith("ERR ARG"), st
             # every placement the robot received is committed, unchanged, and racsd counts it
             for cy, p in got.items():
                 assert files[cy] == pose(p)
@@ -468,7 +473,7 @@ def test_sigkill_at_random_points_loses_no_acknowledged_placement(tmp_path, cell
             d.stdout.close()
             d.stderr.close()
         figs.append({"step": phase, "at_s": round(when, 3), "resume_s": round(resume_s, 3),
-                     "acknowledged": len(got), "committed": len(files),
+                     "acknowledged": len(got), "committed": len(files), "uncommitted_placement_file": pending,
                      "state": st["nga"] + st["sga"] + st["plan"]})
     figure("sigkill", kills=KILLS, lost=0, runs=figs)
 
