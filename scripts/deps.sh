@@ -20,6 +20,7 @@ APT_PACKAGES=(
   avrdude
   libpng-dev
   clang-14 libclang-rt-14-dev
+  iproute2 util-linux
 )
 # PyPI packages for the project-local virtualenv.
 PIP_PACKAGES=(numpy pytest matplotlib)
