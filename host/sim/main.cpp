@@ -170,7 +170,7 @@ struct SimPort {
         if (verb == "LINK") {
             const sim::LinkStats l = rig.link_stats();
             return "OK LINK frames=" + std::to_string(l.frames) + " lost=" + std::to_string(l.lost) +
-                   " tail_ends=" + std::to_string(l.tail_ends) + " misread_words=" + std::to_string(l.misread_words) +
+                   " tail_lost=" + std::to_string(l.tail_lost) + " tail_ends=" + std::to_string(l.tail_ends) + " misread_words=" + std::to_string(l.misread_words) +
                    " misread_times=" + std::to_string(l.misread_times) +
                    " camera_timeouts=" + std::to_string(l.camera_timeouts) + " retries=" + std::to_string(l.retries) +
                    " corrupt=" + std::to_string(l.corrupt) + " resets=" + std::to_string(l.resets) +

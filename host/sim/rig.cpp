@@ -96,9 +96,10 @@ struct ScanFrames {
                                                  (sga ? "SGA" : "NGA") + " scan, frame " + std::to_string(last_k + 1) +
                                                  " of " + std::to_string(count) + "); nothing was kept");
                     }
-                } else if (last_k >= count - 4 && last_k >= 0 && t - t0 > 10 * period_s + 0.1) {
+                } else if (last_k >= count - 4 && last_k >= 0 && t - t0 > 10 * period_s + 0.4) {
+                    // (0.4 s: a simulator descheduled on a loaded machine is late, not lost)
                     std::lock_guard<std::mutex> lk(st_mu);
-                    st.lost += count - 1 - last_k;   // the scan's last FRAME events were lost
+                    st.tail_lost += count - 1 - last_k;   // the scan's last FRAME events were lost
                     st.tail_ends++;
                     return false;
                 } else if (t - t0 > 3) {

@@ -26,7 +26,8 @@ struct StageTimes {                  // seconds, last scan of each kind
 // What the rig saw of the serial link and the camera (fault tests, LINK on the sim port).
 struct LinkStats {
     long frames = 0;          // FRAME events used as camera frames
-    long lost = 0;            // scan frames whose FRAME event never arrived (index gaps, lost tails)
+    long lost = 0;            // scan frames whose FRAME event never arrived (index gaps)
+    long tail_lost = 0;       // frames missing at the end of scans ended by a quiet spell
     long tail_ends = 0;       // scans ended by a quiet spell after their last frames were lost
     long misread_words = 0;   // a received galvo word that is not the program's for its index
     long misread_times = 0;   // a timestamp off the VSYNC period

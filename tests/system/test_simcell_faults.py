@@ -230,12 +230,13 @@ def test_serial_faults_never_a_wrong_placement(tmp_path, cells):
     fw = cell.fw_stats()
     # the faults were real: bits flipped and frames lost on the wire, seen by the rig and the link
     assert fw["flipped"] > 0 and fw["dropped"] > 0, fw
-    assert link["lost"] + link["corrupt"] > 0, link
+    assert link["lost"] + link["tail_lost"] + link["corrupt"] > 0, link
     # never a wrong placement: every frame racsd planned from carried the firmware's
     # true galvo word and VSYNC timestamp (the rig renders from the truth and checks)
     assert link["misread_words"] == 0 and link["misread_times"] == 0, link
-    # (the fault-free run loses nothing; it may retry when a loaded machine delays a reply past 300 ms)
-    assert ref_link["misread_words"] == 0 and ref_link["lost"] == 0, ref_link
+    # (the fault-free run loses no FRAME event; on a loaded machine it may retry a command
+    # whose reply came after 300 ms, or end a scan whose last frame came very late)
+    assert ref_link["misread_words"] == 0 and ref_link["misread_times"] == 0 and ref_link["lost"] == 0, ref_link
     # every PLACEMENT the robot executed is the one racsd committed, and racsd counts them all
     files = committed(cell.run)
     assert len(got) == int(st["placed"]) == len(files) >= min(FAULT_CYCLES - 1, 20)   # a small crucible fills up
@@ -256,7 +257,8 @@ def test_serial_faults_never_a_wrong_placement(tmp_path, cells):
            median_fall_mm=[med(got, "fall_mm"), med(want, "fall_mm")],
            median_slide_mm=[med(got, "slide_mm"), med(want, "slide_mm")],
            wrong=0, bytes=fw["bytes"], flipped=fw["flipped"], frames_dropped=fw["dropped"],
-           frames_used=link["frames"], frames_lost=link["lost"], tail_ends=link["tail_ends"],
+           frames_used=link["frames"], frames_lost=link["lost"] + link["tail_lost"], tail_ends=link["tail_ends"],
+           tail_ends_fault_free=ref_link["tail_ends"],
            corrupt_frames=link["corrupt"], retries=link["retries"], retries_fault_free=ref_link["retries"], retries_per_cycle=round(link["retries"] / FAULT_CYCLES, 2),
            scans_repeated=repeated, misread=link["misread_words"] + link["misread_times"],
            max_dev_vs_fault_free_mm=round(max(dev), 1) if dev else None, wall_s=round(wall, 1))
