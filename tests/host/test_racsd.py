@@ -10,6 +10,7 @@ import re
 import signal
 import socket
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -18,6 +19,11 @@ import pytest
 RACSD = os.environ.get("RACSD", "build/bin/racsd")
 RACS_CALIB = os.environ.get("RACS_CALIB", "build/bin/racs-calib")
 SRC = Path(os.environ.get("RACS_SOURCE_DIR", Path(__file__).resolve().parents[2]))
+
+# The robot side of the protocol is the package's (bindings/python/racs/robot.py),
+# the same module lab scripts and scripts/robot_client.py use.
+sys.path.insert(0, str(SRC / "bindings" / "python"))
+from racs.robot import Client, LineConnection, fields  # noqa: E402
 
 
 class Racsd:
@@ -53,55 +59,9 @@ class Racsd:
             s.close()
 
 
-class Client:
-    def __init__(self, port):
-        self.sock = socket.create_connection(("127.0.0.1", port), timeout=20)
-        self.buf = b""
-        hello = self.line()
-        assert hello.startswith("HELLO racsd protocol=1"), hello
-
-    def line(self):
-        while b"\n" not in self.buf:
-            chunk = self.sock.recv(4096)
-            if not chunk:
-                raise ConnectionError("racsd closed the connection")
-            self.buf += chunk
-        l, self.buf = self.buf.split(b"\n", 1)
-        return l.decode()
-
-    def send(self, text):
-        self.sock.sendall(text.encode() if isinstance(text, str) else text)
-
-    def cmd(self, text):
-        self.send(text + "\n")
-        return self.line()
-
-    def job(self, text):
-        """A scan or PACK: ACK now, DONE (or FAIL) when finished."""
-        ack = self.cmd(text)
-        assert ack.startswith("ACK "), f"{text}: {ack}"
-        return self.line()
-
-    def close(self):
-        self.sock.close()
-
-
-def fields(line):
-    return dict(kv.split("=", 1) for kv in line.split() if "=" in kv)
-
-
 def cycle(c, speed=30):
-    done = c.job(f"NGA speed={speed}")
-    assert done.startswith("DONE NGA"), done
-    done = c.job("SGA")
-    assert done.startswith("DONE SGA"), done
-    done = c.job("PACK")
-    assert done.startswith("DONE PACK"), done
-    if fields(done)["result"] != "place":
-        return None
-    pl = c.cmd("PLACE")
-    assert pl.startswith("PLACEMENT "), pl
-    return fields(pl)
+    """NGA, SGA, PACK, PLACE: the PLACEMENT's fields, None for a rejection."""
+    return c.cycle(speed)
 
 
 @pytest.fixture
@@ -402,6 +362,43 @@ def test_corrupt_run_directory_is_refused(tmp_path, run_dir):
     (run_dir / "state.yml").write_text("%YAML:1.0\ncycle: 2\n")
     r = subprocess.run([RACSD, "-p", "0", "-r", str(run_dir)], capture_output=True, text=True, timeout=10)
     assert r.returncode == 1 and "'nugget_id' is missing" in r.stderr, r.stderr
+
+
+def test_get_placement_fetches_a_lost_reply_again(tmp_path, run_dir):
+    """GET_PLACEMENT [cycle=N] returns an acknowledged PLACEMENT line again,
+    byte for byte, changes nothing, survives a restart, and refuses what was
+    never acknowledged."""
+    d = Racsd(run_dir)
+    try:
+        c = d.client()
+        assert c.cmd("GET_PLACEMENT").startswith("ERR ORDER GET_PLACEMENT")   # nothing placed yet
+        assert c.job("NGA speed=30").startswith("DONE NGA")
+        assert c.job("SGA").startswith("DONE SGA")
+        assert " result=place " in c.job("PACK")
+        # a plan waits, PLACE not sent: that cycle has no acknowledged placement
+        assert c.cmd("GET_PLACEMENT cycle=1").startswith("ERR ARG GET_PLACEMENT")
+        first = c.cmd("PLACE")
+        assert first.startswith("PLACEMENT cycle=1 ")
+        st = c.cmd("STATUS")
+        assert c.cmd("GET_PLACEMENT") == first
+        assert c.cmd("GET_PLACEMENT cycle=1") == first
+        assert c.cmd("GET_PLACEMENT cycle=1 id=r9") == first.replace("PLACEMENT ", "PLACEMENT id=r9 ", 1)
+        assert c.cmd("STATUS") == st                                          # idempotent
+        assert c.cmd("GET_PLACEMENT cycle=2").startswith("ERR ARG")
+        assert c.cmd("GET_PLACEMENT cycle=0").startswith("ERR ARG")
+        second = c.cycle()
+        assert second and second["cycle"] == "2"
+        # answered while a job is in flight, too (it is not a motion)
+        assert c.cmd("NGA speed=30").startswith("ACK")
+        assert c.cmd("GET_PLACEMENT cycle=1") == first
+        assert c.line().startswith("DONE NGA")
+        d.kill9()
+        d = Racsd(run_dir)
+        c = d.client()
+        assert c.cmd("GET_PLACEMENT cycle=1") == first                       # from the run directory
+        assert c.get_placement() == second
+    finally:
+        d.close()
 
 
 def _rot_sga(yaw, tilt, az):
