@@ -15,6 +15,7 @@
 //   STOP                       shut the cell down
 #include "cell.h"
 #include "config.h"
+#include "fw_pty_launch.h"
 #include "log.h"
 #include "rig.h"
 #include "rundir.h"
@@ -233,34 +234,6 @@ struct SimPort {
     }
 };
 
-pid_t start_firmware(const std::string &runner, const std::string &elf, double fps, std::string *pty)
-{
-    int out[2];
-    if (pipe(out) != 0) throw std::runtime_error("pipe");
-    const std::string f = num(fps, 1);
-    pid_t pid = fork();
-    if (pid == 0) {
-        dup2(out[1], 1);
-        close(out[0]);
-        execl(runner.c_str(), runner.c_str(), elf.c_str(), f.c_str(), (char *)nullptr);
-        _exit(127);
-    }
-    close(out[1]);
-    FILE *fp = fdopen(out[0], "r");
-    char line[256] = "";
-    bool got = false;
-    while (!got && fgets(line, sizeof line, fp)) got = strncmp(line, "PTY ", 4) == 0;
-    if (!got) {
-        kill(pid, SIGKILL);
-        waitpid(pid, nullptr, 0);
-        throw std::runtime_error("the firmware runner " + runner + " did not start");
-    }
-    std::string d(line + 4);
-    while (!d.empty() && (d.back() == '\n' || d.back() == '\r')) d.pop_back();
-    *pty = d;
-    return pid;
-}
-
 }  // namespace
 
 int main(int argc, char **argv)
@@ -306,7 +279,7 @@ int main(int argc, char **argv)
     cfg.run_dir = run_dir;
     cfg.log_level = level;
     cfg.sim_seed = unsigned(seed);
-    int pid = -1;
+    FwPty fw;
     try {
         for (const std::string &f : configs) cfg = load_config(f, cfg);
         validate_config(cfg);
@@ -314,8 +287,9 @@ int main(int argc, char **argv)
         if (!log_parse_level(cfg.log_level, &lv)) throw std::runtime_error("bad log level");
         log_set_level(lv);
         signal(SIGPIPE, SIG_IGN);
-        std::string pty;
-        pid = start_firmware(runner, elf, fps, &pty);
+        std::string err;
+        if (!fw_pty_launch(runner.c_str(), elf.c_str(), num(fps, 1).c_str(), fw, &err)) throw std::runtime_error(err);
+        const std::string pty = fw.dev;
         ControllerLink::Options o;
         o.serial.device = pty;
         o.serial.baud = 115200;
@@ -354,9 +328,9 @@ int main(int argc, char **argv)
         g_wake = -1;
     } catch (const std::exception &e) {
         fprintf(stderr, "racs-simcell: %s\n", e.what());
-        if (pid > 0) { kill(pid, SIGTERM); waitpid(pid, nullptr, 0); }
+        fw_pty_stop(fw);
         return 1;
     }
-    if (pid > 0) { kill(pid, SIGTERM); waitpid(pid, nullptr, 0); }
+    fw_pty_stop(fw);
     return 0;
 }
