@@ -202,8 +202,10 @@ def charge(cell, a, log):
         placements.append(pf)
         put = cell.arm("PUT x=%s y=%s z=%s rz=%s" % (pf["x_mm"], pf["y_mm"], pf["z_mm"], pf["rz_deg"]))
         puts.append(put)
-        rec.update(result="placed", cycle=int(pf["cycle"]), fall_mm=float(put["fall_mm"]),
-                   slide_mm=float(put["slide_mm"]), stable=int(put["stable"]), cycle_s=time.time() - t0)
+        rec.update(result="placed", cycle=int(pf["cycle"]), plan_z=float(pf["z_mm"]), fall_mm=float(put["fall_mm"]),
+                   contact_z=float(put["contact_z"]), rest_z=float(put["z"]), tilt_deg=float(put["tilt_deg"]),
+                   slide_mm=float(put["slide_mm"]), contacts=int(put["contacts"]), supports=int(put["supports"]),
+                   steps=int(put["steps"]), stable=int(put["stable"]), wall=int(put["wall"]), cycle_s=time.time() - t0)
         cycles.append(rec)
         st["placed"] += 1
         return "placed"

@@ -125,7 +125,10 @@ struct SimPort {
             const sim::PlaceResult r = world.place(*n, yaw, x, y, z);
             return "OK PUT id=" + std::to_string(n->id) + " x=" + num(r.x) + " y=" + num(r.y) + " z=" + num(r.z) +
                    " fall_mm=" + num(r.fall_mm) + " slide_mm=" + num(r.slide_mm, 1) +
-                   " contacts=" + std::to_string(r.contacts) + " stable=" + std::to_string(int(r.stable)) +
+                   " contact_z=" + num(r.contact_z) + " tilt_deg=" + num(r.tilt_deg, 2) + " bottom_z=" + num(r.bottom_z) +
+                   " contacts=" + std::to_string(r.contacts) + " supports=" + std::to_string(r.supports) +
+                   " steps=" + std::to_string(r.steps) + " stable=" + std::to_string(int(r.stable)) +
+                   " wall=" + std::to_string(int(r.wall)) +
                    " volume_mm3=" + num(n->volume_mm3, 0);
         }
         if (verb == "DISCARD") {

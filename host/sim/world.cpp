@@ -201,92 +201,320 @@ double World::height(double x, double y) const
     return (1 - b) * ((1 - a) * at(c, r) + a * at(c + 1, r)) + b * ((1 - a) * at(c, r + 1) + a * at(c + 1, r + 1));
 }
 
+namespace {
+
+// Rotation matrices, row-major.
+struct Mat3 {
+    double m[9];
+};
+Mat3 mat_mul(const Mat3 &a, const Mat3 &b)
+{
+    Mat3 r;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) r.m[3 * i + j] = a.m[3 * i] * b.m[j] + a.m[3 * i + 1] * b.m[3 + j] + a.m[3 * i + 2] * b.m[6 + j];
+    return r;
+}
+Vec3 mat_apply(const Mat3 &a, const Vec3 &v)
+{
+    return {a.m[0] * v.x + a.m[1] * v.y + a.m[2] * v.z, a.m[3] * v.x + a.m[4] * v.y + a.m[5] * v.z,
+            a.m[6] * v.x + a.m[7] * v.y + a.m[8] * v.z};
+}
+// Rotation by th about the unit axis u (Rodrigues).
+Mat3 axis_angle(const Vec3 &u, double th)
+{
+    const double c = std::cos(th), s = std::sin(th), k = 1 - c;
+    return {{c + u.x * u.x * k, u.x * u.y * k - u.z * s, u.x * u.z * k + u.y * s,
+             u.y * u.x * k + u.z * s, c + u.y * u.y * k, u.y * u.z * k - u.x * s,
+             u.z * u.x * k - u.y * s, u.z * u.y * k + u.x * s, c + u.z * u.z * k}};
+}
+Vec3 sub(const Vec3 &a, const Vec3 &b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+Vec3 add(const Vec3 &a, const Vec3 &b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+Vec3 cross(const Vec3 &a, const Vec3 &b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+Vec3 unit(const Vec3 &a)
+{
+    const double n = std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z);
+    return n > 0 ? Vec3{a.x / n, a.y / n, a.z / n} : Vec3{1, 0, 0};
+}
+
+// Centre of mass of a closed, outward triangle mesh of uniform density.
+Vec3 centre_of_mass(const std::vector<Vec3> &v, const std::vector<int> &t)
+{
+    double m = 0, x = 0, y = 0, z = 0;
+    for (size_t i = 0; i < t.size(); i += 3) {
+        const Vec3 &a = v[size_t(t[i])], &b = v[size_t(t[i + 1])], &c = v[size_t(t[i + 2])];
+        const double d = a.x * (b.y * c.z - b.z * c.y) - a.y * (b.x * c.z - b.z * c.x) + a.z * (b.x * c.y - b.y * c.x);
+        m += d, x += d * (a.x + b.x + c.x), y += d * (a.y + b.y + c.y), z += d * (a.z + b.z + c.z);
+    }
+    if (std::fabs(m) < 1e-12) return {0, 0, 0};
+    return {x / (4 * m), y / (4 * m), z / (4 * m)};
+}
+
+// The posed nugget on the world grid: per cell its lowest and highest surface
+// point. Cell (c, r) of the world has its centre at (gx0 + c cell, gx0 + r cell).
+struct Foot {
+    int c0 = 0, r0 = 0, cols = 0, rows = 0;
+    std::vector<float> lo, hi;
+};
+void raster_on_grid(const std::vector<Vec3> &v, const std::vector<int> &tri, double gx0, double cell, Foot &f)
+{
+    double x0 = 1e18, x1 = -1e18, y0 = 1e18, y1 = -1e18;
+    for (const Vec3 &q : v) x0 = std::min(x0, q.x), x1 = std::max(x1, q.x), y0 = std::min(y0, q.y), y1 = std::max(y1, q.y);
+    f.c0 = int(std::floor((x0 - gx0) / cell));
+    f.r0 = int(std::floor((y0 - gx0) / cell));
+    f.cols = int(std::ceil((x1 - gx0) / cell)) - f.c0 + 1;
+    f.rows = int(std::ceil((y1 - gx0) / cell)) - f.r0 + 1;
+    f.lo.assign(size_t(f.cols) * f.rows, NAN);
+    f.hi.assign(f.lo.size(), NAN);
+    for (size_t t = 0; t < tri.size(); t += 3) {
+        const Vec3 &a = v[size_t(tri[t])], &b = v[size_t(tri[t + 1])], &c = v[size_t(tri[t + 2])];
+        const double den = (b.y - c.y) * (a.x - c.x) + (c.x - b.x) * (a.y - c.y);
+        if (std::fabs(den) < 1e-12) continue;   // a vertical facet: its edges are in the neighbours
+        const int i0 = std::max(0, int(std::floor((std::min({a.x, b.x, c.x}) - gx0) / cell)) - f.c0),
+                  i1 = std::min(f.cols - 1, int(std::ceil((std::max({a.x, b.x, c.x}) - gx0) / cell)) - f.c0),
+                  j0 = std::max(0, int(std::floor((std::min({a.y, b.y, c.y}) - gx0) / cell)) - f.r0),
+                  j1 = std::min(f.rows - 1, int(std::ceil((std::max({a.y, b.y, c.y}) - gx0) / cell)) - f.r0);
+        for (int j = j0; j <= j1; j++)
+            for (int i = i0; i <= i1; i++) {
+                const double px = gx0 + (f.c0 + i) * cell, py = gx0 + (f.r0 + j) * cell;
+                const double l1 = ((b.y - c.y) * (px - c.x) + (c.x - b.x) * (py - c.y)) / den;
+                const double l2 = ((c.y - a.y) * (px - c.x) + (a.x - c.x) * (py - c.y)) / den;
+                const double l3 = 1 - l1 - l2;
+                if (l1 < -1e-9 || l2 < -1e-9 || l3 < -1e-9) continue;
+                const float z = float(l1 * a.z + l2 * b.z + l3 * c.z);
+                float &lo = f.lo[size_t(j) * f.cols + i], &hi = f.hi[size_t(j) * f.cols + i];
+                if (std::isnan(lo) || z < lo) lo = z;
+                if (std::isnan(hi) || z > hi) hi = z;
+            }
+    }
+}
+
+struct P2 {
+    double x, y;
+    int k;   // index of the contact it came from
+};
+double cross2(const P2 &o, const P2 &a, const P2 &b) { return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x); }
+
+// Convex hull, counter-clockwise, collinear points dropped (Andrew's monotone chain).
+std::vector<P2> hull2(std::vector<P2> p)
+{
+    std::sort(p.begin(), p.end(), [](const P2 &a, const P2 &b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+    if (p.size() < 3) return p;
+    std::vector<P2> h(2 * p.size());
+    size_t k = 0;
+    for (size_t i = 0; i < p.size(); i++) {
+        while (k >= 2 && cross2(h[k - 2], h[k - 1], p[i]) <= 1e-9) k--;
+        h[k++] = p[i];
+    }
+    for (size_t i = p.size() - 1, t = k + 1; i-- > 0;) {
+        while (k >= t && cross2(h[k - 2], h[k - 1], p[i]) <= 1e-9) k--;
+        h[k++] = p[i];
+    }
+    h.resize(k - 1);
+    return h;
+}
+
+}  // namespace
+
 PlaceResult World::place(const Nugget &n, double yaw, double x, double y, double z)
 {
-    const Raster ras = rasterize(n, yaw, cell_);
-    const double tol = 0.6;   // mm: a gap this small is a contact
-    auto inside = [&](double px, double py) { return px * px + py * py <= R_ * R_; };
-    // Keep the outline inside the wall (the gripper cannot push a nugget into it).
-    double best_x = x, best_y = y;
-    PlaceResult res;
-    std::vector<double> cx, cy;
-    double rest = 0;
-    auto settle_at = [&](double px, double py, bool *fits) {
-        const int c0 = int(std::lround((px + ras.x0 + half_) / cell_)), r0 = int(std::lround((py + ras.y0 + half_) / cell_));
-        double top = -1e9;
-        *fits = true;
-        for (int j = 0; j < ras.rows; j++)
-            for (int i = 0; i < ras.cols; i++) {
-                const float lo = ras.lo[size_t(j) * ras.cols + i];
+    const double tol = 0.5;   // mm: a gap this small is a contact
+    const double rim = depth_;
+    const Vec3 com_b = centre_of_mass(n.v, n.tri);
+    std::vector<Vec3> wv(n.v.size());
+    Foot f;
+    // Poses the nugget (world = R body + t), rasterises it and measures its
+    // smallest gap to the surface and how far it overlaps the crucible wall
+    // below the rim (radially, mm).
+    auto eval = [&](const Mat3 &R, const Vec3 &t, double *gap, double *over) {
+        for (size_t i = 0; i < wv.size(); i++) wv[i] = add(mat_apply(R, n.v[i]), t);
+        raster_on_grid(wv, n.tri, -half_, cell_, f);
+        double g = 1e18, o = 0, lowest = 1e18;
+        for (int j = 0; j < f.rows; j++)
+            for (int i = 0; i < f.cols; i++) {
+                const float lo = f.lo[size_t(j) * f.cols + i];
                 if (std::isnan(lo)) continue;
-                const int wc = c0 + i, wr = r0 + j;
-                if (wc < 0 || wr < 0 || wc >= n_ || wr >= n_ || !inside(-half_ + wc * cell_, -half_ + wr * cell_)) {
-                    *fits = false;
-                    continue;
-                }
-                top = std::max(top, double(at(wc, wr)) - lo);
-            }
-        cx.clear();
-        cy.clear();
-        for (int j = 0; j < ras.rows; j++)
-            for (int i = 0; i < ras.cols; i++) {
-                const float lo = ras.lo[size_t(j) * ras.cols + i];
-                if (std::isnan(lo)) continue;
-                const int wc = c0 + i, wr = r0 + j;
+                lowest = std::min(lowest, double(lo));
+                const int wc = f.c0 + i, wr = f.r0 + j;
                 if (wc < 0 || wr < 0 || wc >= n_ || wr >= n_) continue;
-                if (!inside(-half_ + wc * cell_, -half_ + wr * cell_)) {
-                    cx.push_back(ras.x0 + i * cell_ - ras.com_x), cy.push_back(ras.y0 + j * cell_ - ras.com_y);   // wall
-                    continue;
+                const double px = -half_ + wc * cell_, py = -half_ + wr * cell_, rr = std::sqrt(px * px + py * py);
+                if (rr <= R_) g = std::min(g, lo - double(at(wc, wr)));
+                else if (rr <= R_ + 10) {
+                    if (lo < rim) o = std::max(o, rr - R_);
+                    else g = std::min(g, lo - rim);   // over the lip (the crown)
                 }
-                if (double(at(wc, wr)) - lo >= top - tol)
-                    cx.push_back(ras.x0 + i * cell_ - ras.com_x), cy.push_back(ras.y0 + j * cell_ - ras.com_y);
             }
-        return top;
+        if (g > 1e17) g = lowest;   // nothing below it inside: the cell floor
+        *gap = g, *over = o;
     };
-    double px = x, py = y;
-    bool fits = true;
-    for (int it = 0; it < 60; it++) {
-        rest = settle_at(px, py, &fits);
-        best_x = px, best_y = py;
-        // Resting on 3 contacts around the centre of mass: no angular gap of half a turn or more.
-        bool under = false;
-        std::vector<double> ang;
-        for (size_t k = 0; k < cx.size(); k++) {
-            if (cx[k] * cx[k] + cy[k] * cy[k] < 2.25) under = true;
-            ang.push_back(std::atan2(cy[k], cx[k]));
+    // The gripper cannot push a nugget into the wall: inward until the outline clears it.
+    auto clear_wall = [&](const Mat3 &R, Vec3 &t, double *gap, double *moved) {
+        double over;
+        eval(R, t, gap, &over);
+        for (int k = 0; k < 40 && over > 0; k++) {
+            const Vec3 c = add(mat_apply(R, com_b), t);
+            const double r = std::hypot(c.x, c.y), d = over + 0.5 * cell_;
+            if (r < 1e-9) break;
+            t.x -= d * c.x / r, t.y -= d * c.y / r;
+            if (moved) *moved += d;
+            eval(R, t, gap, &over);
         }
-        std::sort(ang.begin(), ang.end());
-        double gap = 0, gap_mid = 0;
-        for (size_t k = 0; k < ang.size(); k++) {
-            const double a0 = ang[k], a1 = k + 1 < ang.size() ? ang[k + 1] : ang[0] + 2 * kPi;
-            if (a1 - a0 > gap) gap = a1 - a0, gap_mid = (a0 + a1) / 2;
+    };
+    const Mat3 R0 = {{std::cos(yaw), -std::sin(yaw), 0, std::sin(yaw), std::cos(yaw), 0, 0, 0, 1}};
+    Mat3 R = R0;
+    Vec3 t = {x, y, z};
+    PlaceResult res;
+    double gap, moved = 0;
+    // The robot lowers it at the commanded pose and lets go: it falls (or, where
+    // the plan lies below the true surface, the arm stops at the first contact).
+    clear_wall(R, t, &gap, &moved);
+    t.z -= gap;
+    res.contact_z = t.z;
+    // Contacts of the pose last evaluated: cells within tol of the surface, and
+    // cells against the wall below the rim.
+    auto contacts_of = [&](std::vector<P2> &pts, std::vector<Vec3> &p3, bool *wall) {
+        for (int j = 0; j < f.rows; j++)
+            for (int i = 0; i < f.cols; i++) {
+                const float lo = f.lo[size_t(j) * f.cols + i];
+                if (std::isnan(lo)) continue;
+                const int wc = f.c0 + i, wr = f.r0 + j;
+                if (wc < 0 || wr < 0 || wc >= n_ || wr >= n_) continue;
+                const double px = -half_ + wc * cell_, py = -half_ + wr * cell_, rr = std::sqrt(px * px + py * py);
+                bool c = false;
+                if (rr <= R_) {
+                    c = lo - at(wc, wr) <= tol;
+                    if (!c && rr > R_ - 1.5 * cell_ && lo < rim) c = *wall = true;   // against the wall
+                } else if (rr <= R_ + 10 && lo >= rim) c = lo - rim <= tol;
+                if (!c) continue;
+                pts.push_back({px, py, int(p3.size())});
+                p3.push_back({px, py, double(lo)});
+            }
+    };
+    std::vector<P2> pts, extra_pts;
+    std::vector<Vec3> p3, extra_p3;
+    for (;;) {
+        double over;
+        eval(R, t, &gap, &over);
+        pts.clear();
+        p3.clear();
+        bool wall_contact = false;
+        contacts_of(pts, p3, &wall_contact);
+        // Side contacts found when the last turn was blocked (a steep neighbour
+        // the outline touches only once it turns) hold it as well.
+        for (size_t k = 0; k < extra_pts.size(); k++) {
+            pts.push_back({extra_pts[k].x, extra_pts[k].y, int(p3.size())});
+            p3.push_back(extra_p3[k]);
         }
-        res.contacts = int(cx.size());
-        if (under || (ang.size() >= 3 && gap < kPi)) { res.stable = true; break; }
-        if (ang.empty()) break;
-        // It tips towards the unsupported side: slide one cell that way and drop again.
-        const double nx = px + cell_ * std::cos(gap_mid), ny = py + cell_ * std::sin(gap_mid);
-        bool f2;
-        const double r2 = settle_at(nx, ny, &f2);
-        // It slides only downhill: where one cell further is no lower (a flat face
-        // under it, or the wall), the real nugget tips onto 3 points in place,
-        // which the height-field model keeps as the resting height found here.
-        if ((!f2 && fits) || r2 >= rest - 0.05) { rest = settle_at(px, py, &fits); break; }
-        px = nx, py = ny;
-        res.slide_mm += cell_;
+        res.contacts = int(pts.size());
+        const Vec3 com = add(mat_apply(R, com_b), t);
+        const std::vector<P2> h = hull2(pts);
+        res.supports = int(h.size());
+        // Stable: the centre of mass projects into the support polygon.
+        bool inside = h.size() >= 3;
+        for (size_t k = 0; inside && k < h.size(); k++)
+            inside = cross2(h[k], h[(k + 1) % h.size()], {com.x, com.y, 0}) > 0;
+        if (inside) {
+            res.stable = true;
+            res.wall = wall_contact;
+            break;
+        }
+        if (res.steps >= steps_ || h.empty()) break;
+        // Pivot: the nearest point of the support polygon (a point, an edge or
+        // the polygon's boundary) to the centre of mass's projection.
+        Vec3 piv = p3[size_t(h[0].k)], axis{0, 0, 0};
+        double best = 1e18;
+        const P2 g = {com.x, com.y, 0};
+        auto vertex_axis = [&](const Vec3 &p) {
+            const double dx = com.x - p.x, dy = com.y - p.y;
+            return std::hypot(dx, dy) > 1e-6 ? unit({-dy, dx, 0}) : Vec3{1, 0, 0};
+        };
+        for (size_t k = 0; k < h.size(); k++) {
+            const P2 &a = h[k], &b = h[(k + 1) % h.size()];
+            const double ex = b.x - a.x, ey = b.y - a.y, l2 = ex * ex + ey * ey;
+            double s = l2 > 0 ? ((g.x - a.x) * ex + (g.y - a.y) * ey) / l2 : 0;
+            s = std::min(1.0, std::max(0.0, s));
+            const double d = std::hypot(a.x + s * ex - g.x, a.y + s * ey - g.y);
+            if (d >= best) continue;
+            best = d;
+            if (s > 0.02 && s < 0.98) piv = p3[size_t(a.k)], axis = unit(sub(p3[size_t(b.k)], p3[size_t(a.k)]));
+            else piv = p3[size_t(s <= 0.02 ? a.k : b.k)], axis = vertex_axis(piv);
+            if (h.size() == 2) break;   // a segment: one edge
+        }
+        if (h.size() == 1) axis = vertex_axis(piv);
+        // Turn the way gravity turns it: the centre of mass goes down.
+        if (cross(axis, sub(com, piv)).z > 0) axis = {-axis.x, -axis.y, -axis.z};
+        bool moved_down = false;
+        std::vector<P2> blk_pts;
+        std::vector<Vec3> blk_p3;
+        for (double th = 4 * kPi / 180; th >= 0.1 * kPi / 180; th /= 2) {
+            const Mat3 Q = axis_angle(axis, th);
+            const Mat3 R2 = mat_mul(Q, R);
+            Vec3 t2 = add(mat_apply(Q, sub(t, piv)), piv);
+            double g2, m2 = 0;
+            clear_wall(R2, t2, &g2, &m2);
+            t2.z -= g2;   // it stays on (or drops back onto) the surface
+            const Vec3 c2 = add(mat_apply(R2, com_b), t2);
+            if (c2.z < com.z - 1e-3) {
+                R = R2, t = t2, moved += m2;
+                moved_down = true;
+                break;
+            }
+            // Blocked: what it meets after the smallest turn is a contact of the current pose.
+            blk_pts.clear();
+            blk_p3.clear();
+            eval(R2, t2, &g2, &m2);
+            bool wl = false;
+            contacts_of(blk_pts, blk_p3, &wl);
+        }
+        // A steep flank resting on an edge cannot turn about it: it slips along
+        // it (sideways and down, towards the side the centre of mass hangs over).
+        if (!moved_down) {
+            const double dx = com.x - piv.x, dy = com.y - piv.y, dl = std::hypot(dx, dy);
+            const double base = dl > 1e-6 ? std::atan2(dy, dx) : 0;
+            for (double d = 2 * cell_; d >= 0.25 * cell_ && !moved_down; d /= 2)
+                for (double off : {0.0, kPi / 4, -kPi / 4, kPi / 2, -kPi / 2}) {
+                    Vec3 t2 = {t.x + d * std::cos(base + off), t.y + d * std::sin(base + off), t.z};
+                    double g2, m2 = 0;
+                    clear_wall(R, t2, &g2, &m2);
+                    t2.z -= g2;
+                    if (add(mat_apply(R, com_b), t2).z < com.z - 1e-3) {
+                        t = t2;
+                        moved_down = true;
+                        break;
+                    }
+                }
+        }
+        if (moved_down) {
+            extra_pts.clear();
+            extra_p3.clear();
+        } else {
+            // No turn lowers it: the contacts that blocked the turn join the
+            // support set (once); where they do not hold it either, it stays.
+            if (!extra_pts.empty() || blk_pts.empty()) { res.wall = wall_contact; break; }
+            extra_pts = blk_pts;
+            extra_p3 = blk_p3;
+            continue;
+        }
+        res.steps++;
     }
-    res.x = best_x, res.y = best_y, res.z = rest;
-    res.fall_mm = z - rest;
+    res.x = t.x, res.y = t.y, res.z = t.z;
+    res.slide_mm = std::hypot(t.x - x, t.y - y);
+    (void)moved;
+    res.fall_mm = z - t.z;
+    const Mat3 D = mat_mul(R, {{R0.m[0], R0.m[3], R0.m[6], R0.m[1], R0.m[4], R0.m[7], R0.m[2], R0.m[5], R0.m[8]}});
+    res.tilt_deg = std::acos(std::min(1.0, std::max(-1.0, (D.m[0] + D.m[4] + D.m[8] - 1) / 2))) * 180 / kPi;
     // Write the nugget into the world: its top into the height field, its volume into the slabs and the section.
-    const int c0 = int(std::lround((best_x + ras.x0 + half_) / cell_)), r0 = int(std::lround((best_y + ras.y0 + half_) / cell_));
+    eval(R, t, &gap, &moved);
+    double bottom = 1e18;
     const int mid_row = (n_ - 1) / 2;
-    for (int j = 0; j < ras.rows; j++)
-        for (int i = 0; i < ras.cols; i++) {
-            const size_t k = size_t(j) * ras.cols + i;
-            if (std::isnan(ras.lo[k])) continue;
-            const int wc = c0 + i, wr = r0 + j;
-            if (wc < 0 || wr < 0 || wc >= n_ || wr >= n_ || !inside(-half_ + wc * cell_, -half_ + wr * cell_)) continue;
-            const double lo = rest + ras.lo[k], hi = rest + ras.hi[k];
+    for (int j = 0; j < f.rows; j++)
+        for (int i = 0; i < f.cols; i++) {
+            const size_t k = size_t(j) * f.cols + i;
+            if (std::isnan(f.lo[k])) continue;
+            bottom = std::min(bottom, double(f.lo[k]));
+            const int wc = f.c0 + i, wr = f.r0 + j;
+            const double px = -half_ + wc * cell_, py = -half_ + wr * cell_;
+            if (wc < 0 || wr < 0 || wc >= n_ || wr >= n_ || px * px + py * py > R_ * R_) continue;
+            const double lo = f.lo[k], hi = f.hi[k];
             at(wc, wr) = std::max(at(wc, wr), float(hi));
             for (int s = std::max(0, int(lo / slab_)); s <= int(hi / slab_) && s < int(slabs_.size()); s++) {
                 const double a = std::max(lo, s * slab_), b = std::min(hi, (s + 1) * slab_);
@@ -295,6 +523,7 @@ PlaceResult World::place(const Nugget &n, double yaw, double x, double y, double
             if (wr == mid_row)
                 for (int zr = std::max(0, int(lo / 2)); zr <= int(hi / 2) && zr < zrows_; zr++) section_[size_t(zr) * n_ + wc] = 1;
         }
+    res.bottom_z = bottom;
     vol_ += n.volume_mm3;
     mass_ += n.mass_g;
     count_++;

@@ -3,7 +3,12 @@
 // and the crucible (a true height field plus the volume bookkeeping the report
 // needs). Placing a nugget drops it along gravity from the commanded pose
 // until it rests on at least 3 contacts around its centre of mass, so the
-// crucible holds what physics allows, not what the packer believed.
+// crucible holds what physics allows, not what the packer believed. The
+// settle is quasi-static rigid-body motion of the 3-D polyhedron over the
+// height field: drop to the first contact, then pivot about the contact
+// point (one contact) or the contact edge (two) in the sense gravity turns
+// it, until the centre of mass lies over the support polygon of >= 3
+// contacts (or the wall holds it, or the step limit is reached).
 #pragma once
 #include <cstdint>
 #include <random>
@@ -40,10 +45,16 @@ Raster rasterize(const Nugget &n, double yaw_rad, double cell_mm);
 
 struct PlaceResult {
     double x = 0, y = 0, z = 0;              // where the TCP came to rest (SGA frame)
-    double slide_mm = 0;                     // horizontal travel while settling
+    double slide_mm = 0;                     // horizontal travel of the TCP while settling (incl. wall push)
     double fall_mm = 0;                      // commanded z minus resting z (< 0: the plan was below the surface)
-    int contacts = 0;
-    bool stable = false;                     // 3 contacts around the centre of mass found
+    double contact_z = 0;                    // TCP z at the first contact of the vertical drop (before tipping)
+    double tilt_deg = 0;                     // rotation while settling (angle of the rotation from the commanded pose)
+    double bottom_z = 0;                     // lowest point of the nugget at rest
+    int contacts = 0;                        // contact cells at rest (gap <= 0.5 mm, wall included)
+    int supports = 0;                        // corners of the support polygon at rest
+    int steps = 0;                           // pivot steps taken
+    bool stable = false;                     // centre of mass over a support polygon of >= 3 contacts
+    bool wall = false;                       // the crucible wall is one of the supports (leaning / wedged)
 };
 
 class World {
@@ -55,6 +66,8 @@ public:
     // (and r >= r_min) until the mean level there reaches `level_mm` or `max`
     // nuggets were dropped. Returns how many were dropped.
     int bulk_fill(Supply kind, double r_min, double r_max, double level_mm, int max, uint64_t seed, uint64_t *next_id);
+    // The settle's step limit (pivot steps per nugget; 0: drop only, no tipping).
+    void set_settle_steps(int n) { steps_ = n; }
     // Pours one nugget at (x, y): it rolls down slopes steeper than the angle of
     // repose (staying within r_max), then settles as place() does.
     PlaceResult pour(const Nugget &n, double yaw_rad, double x, double y, double r_max);
@@ -86,7 +99,7 @@ private:
     std::vector<double> slabs_;
     std::vector<uint8_t> section_;
     double vol_ = 0, mass_ = 0;
-    int count_ = 0;
+    int count_ = 0, steps_ = 200;
 };
 
 }  // namespace sim

@@ -53,6 +53,17 @@ struct NgaFrames : FrameSource {
     std::string describe() const override { return "test"; }
 };
 
+// An axis-aligned cube of side a hanging from its top face's centre (the TCP).
+sim::Nugget box_nugget(double a)
+{
+    const double h = a / 2;
+    sim::Nugget c;
+    c.v = {{-h, -h, -a}, {h, -h, -a}, {h, h, -a}, {-h, h, -a}, {-h, -h, 0}, {h, -h, 0}, {h, h, 0}, {-h, h, 0}};
+    c.tri = {0, 2, 1, 0, 3, 2, 4, 5, 6, 4, 6, 7, 0, 1, 5, 0, 5, 4, 1, 2, 6, 1, 6, 5, 2, 3, 7, 2, 7, 6, 3, 0, 4, 3, 4, 7};
+    c.volume_mm3 = a * a * a;
+    return c;
+}
+
 double median(std::vector<double> v)
 {
     if (v.empty()) return NAN;
@@ -63,31 +74,63 @@ double median(std::vector<double> v)
 
 int main()
 {
-    // --- physics
-    sim::World w(12, 140, 1.0, 100);
-    const sim::Nugget a = sim::make_nugget(7, 1, sim::Supply::wall), b = sim::make_nugget(7, 2, sim::Supply::wall);
-    const sim::Raster ra = sim::rasterize(a, 0, 1.0);
-    float lo_min = 0;
-    for (float v : ra.lo)
-        if (!std::isnan(v)) lo_min = std::min(lo_min, v);
-    CHECK(a.volume_mm3 > 0 && a.size_mm <= 76.01 && a.mass_g >= 9.9);
-    const sim::PlaceResult pa = w.place(a, 0, 0, 0, 200);
-    CHECK_MSG(std::abs(pa.z + lo_min) < 0.01, "rest z %.3f, lowest point %.3f", pa.z, lo_min);
-    // On a flat floor it does not travel: there is no lower position to slide to.
-    CHECK_MSG(pa.contacts >= 1 && pa.slide_mm == 0, "contacts %d slide %.1f", pa.contacts, pa.slide_mm);
-    CHECK(std::abs(w.nugget_volume() - a.volume_mm3) < 1e-6 && w.nuggets() == 1);
-    const sim::PlaceResult pb = w.place(b, 0, 0, 0, 200);
-    CHECK_MSG(pb.z > pa.z, "the second nugget rests on the first: %.2f vs %.2f", pb.z, pa.z);
-    // Unlike the plan, physics never lets a nugget rest below the surface it meets.
-    CHECK(pb.fall_mm < 200 - pb.z + 1e-9);
+    // --- physics: rigid 3-D settle over the height field
+    {
+        // A 40 mm cube turned 20 degrees about x, dropped on the flat floor of a
+        // 12" crucible: it first touches with one edge, pivots about it and comes
+        // to rest on its face (tilted back by 20 degrees, its bottom on the floor).
+        sim::World w(12, 140, 1.0, 100);
+        sim::Nugget cube = box_nugget(40);
+        const double a = 20 * M_PI / 180;
+        for (sim::Vec3 &q : cube.v) {
+            const double y = q.y, z = q.z + 20;   // about the cube's centre
+            q = {q.x, std::cos(a) * y - std::sin(a) * z, std::sin(a) * y + std::cos(a) * z - 20};
+        }
+        const sim::PlaceResult r = w.place(cube, 0, 0, 0, 100);
+        CHECK_MSG(r.stable && r.supports >= 3 && !r.wall, "stable %d supports %d wall %d", r.stable, r.supports, r.wall);
+        CHECK_MSG(std::abs(r.tilt_deg - 20) < 1.0, "tilted back by %.2f deg", r.tilt_deg);
+        CHECK_MSG(std::abs(r.bottom_z) < 0.6 && r.steps > 0, "bottom %.2f after %d steps", r.bottom_z, r.steps);
+        CHECK_MSG(r.contact_z > r.z, "the first contact (an edge) holds the TCP higher: %.2f vs %.2f", r.contact_z, r.z);
+        // Resting on its face, the top of the field is the cube's top: 40 mm.
+        CHECK_MSG(std::abs(w.height(r.x, r.y) - 40) < 0.7, "top %.2f", w.height(r.x, r.y));
+        // A second, untilted cube on top of it rests flat without turning.
+        const sim::PlaceResult r2 = w.place(box_nugget(20), 0, r.x, r.y, 200);
+        CHECK_MSG(r2.stable && r2.tilt_deg < 0.01 && std::abs(r2.bottom_z - 40) < 0.7, "stacked: stable %d tilt %.2f bottom %.2f",
+                  r2.stable, r2.tilt_deg, r2.bottom_z);
+        CHECK(std::abs(w.nugget_volume() - cube.volume_mm3 - 8000) < 1e-6 && w.nuggets() == 2);
+    }
+    {
+        // A nugget commanded half into the wall is held inside it.
+        sim::World w(12, 140, 1.0, 100);
+        const sim::Nugget n = sim::make_nugget(7, 3, sim::Supply::wall);
+        const double R = w.radius();
+        const sim::PlaceResult r = w.place(n, 0, R - 5, 0, 100);
+        CHECK_MSG(r.x < R - 5 && r.slide_mm > 0, "pushed in: x %.1f of R %.1f", r.x, R);
+        CHECK(w.height(R + 5, 0) == w.depth());   // the wall is untouched
+    }
+    {
+        // Random non-convex nuggets onto a bulk bed: (nearly) all come to rest
+        // over >= 3 contacts, none below the surface it met.
+        sim::World w(18, 180, 1.0, 100);
+        uint64_t id = 1000000;
+        w.bulk_fill(sim::Supply::bulk_small, 0, w.radius(), 40, 20000, 1, &id);
+        std::mt19937_64 g(5);
+        std::uniform_real_distribution<double> U(0, 1);
+        int stable = 0, N = 40;
+        for (int i = 0; i < N; i++) {
+            const sim::Nugget n = sim::make_nugget(1, uint64_t(i + 1), sim::Supply::wall);
+            const double r = (w.radius() - 40) * std::sqrt(U(g)), th = U(g) * 2 * M_PI;
+            const sim::PlaceResult p = w.place(n, U(g) * 2 * M_PI, r * std::cos(th), r * std::sin(th), 150);
+            stable += p.stable && p.supports >= 3;
+            CHECK(p.z <= p.contact_z + 40 && p.fall_mm > 0);
+        }
+        printf("physics: %d of %d random nuggets on a bulk bed rest on >= 3 contacts\n", stable, N);
+        CHECK_MSG(stable >= N * 85 / 100, "%d of %d stable", stable, N);
+    }
 
     // --- SGA: a box (a 60 mm cube on the floor) in an 18" crucible
     sim::World sw(18, 356, 1.0, 100);
-    sim::Nugget cube;
-    cube.v = {{-30, -30, -60}, {30, -30, -60}, {30, 30, -60}, {-30, 30, -60}, {-30, -30, 0}, {30, -30, 0}, {30, 30, 0}, {-30, 30, 0}};
-    cube.tri = {0, 2, 1, 0, 3, 2, 4, 5, 6, 4, 6, 7, 0, 1, 5, 0, 5, 4, 1, 2, 6, 1, 6, 5, 2, 3, 7, 2, 7, 6, 3, 0, 4, 3, 4, 7};
-    cube.volume_mm3 = 216000;
-    sw.place(cube, 0, -80, 0, 300);
+    sw.place(box_nugget(60), 0, -80, 0, 300);
     const sim::RigGeometry g = sim::rig_geometry("lab", 1.0, 0.5);
     sim::Renderer ren(g, 3);
     Config c;
