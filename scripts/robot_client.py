@@ -127,7 +127,7 @@ def charge(cell, a, log):
     bed_mm = 40 if a.crucible < 30 else 60
     crown_start = rim - 100                      # §1.2: rings up to 10 cm below the rim
     cycles, placements, puts = [], [], []
-    st = {"placed": 0, "rejected": 0, "bulk_fills": 0, "rings": 0, "crown": 0}
+    st = {"placed": 0, "rejected": 0, "bulk_fills": 0, "rings": 0, "crown": 0, "streak": 0}
     prog = Progress(a.nuggets, a.quiet)
 
     def bulk_center(level):
@@ -177,18 +177,29 @@ def charge(cell, a, log):
                "planning_s": t_plan, "sga_frames": int(times["sga_frames"]), "nga_frames": int(times["nga_frames"])}
         if f.get("result") == "reject":
             rec["result"] = "reject:" + f.get("reason", "")
+            sec = cell.arm("SECTOR")             # where the lowest sector lay (dh is measured from it)
+            lv = cell.arm("LEVEL")
+            rec.update(sector_r=float(sec["r"]), sector_z=float(sec["z"]), ring_level=float(lv["ring"]),
+                       center_level=float(lv["center"]))
             cell.arm("DISCARD")                  # the nugget is poured into the bulk centre
             st["rejected"] += 1
             if f.get("bulk_fill") == "1":
-                # §5.1: nothing fits within dh of the lowest sector, which lies in the
-                # centre: the rejected nugget goes into a bulk centre fill up to the
-                # ring's level, then BULK_DONE.
+                # §5.1: nothing fits within dh of the lowest sector: the rejection
+                # starts a bulk fill where that sector lies, then BULK_DONE. In the
+                # centre: a centre fill of all sizes above the ring's level (a fill
+                # only up to the ring's mean leaves the centre's lowest 19 mm hole
+                # where it was, and every wall nugget after it is rejected again);
+                # in the annulus: small nuggets into its gaps.
                 cell.drain_notice()
-                lv = cell.arm("LEVEL")
-                if float(lv["center"]) < float(lv["ring"]):
-                    bulk_center(float(lv["ring"]))
+                st["streak"] += 1
+                lift = 10.0 * st["streak"]       # repeated rejections fill further
+                annulus = float(a.annulus)
+                if rec["sector_r"] < R - annulus:
+                    bulk_center(max(rec["center_level"], rec["ring_level"]) + lift)
                 else:
+                    r = cell.arm("BULK region=ring level=%.1f max=60" % (rec["ring_level"] + lift / 2))
                     st["bulk_fills"] += 1
+                    log.append({"event": "bulk_ring", "dropped": int(r["dropped"])})
                 ok = cell.r.ask("BULK_DONE")
                 if not ok.startswith("OK BULK_DONE"):
                     raise RuntimeError(ok)
@@ -205,12 +216,17 @@ def charge(cell, a, log):
         rec.update(result="placed", cycle=int(pf["cycle"]), plan_z=float(pf["z_mm"]), fall_mm=float(put["fall_mm"]),
                    contact_z=float(put["contact_z"]), rest_z=float(put["z"]), tilt_deg=float(put["tilt_deg"]),
                    slide_mm=float(put["slide_mm"]), contacts=int(put["contacts"]), supports=int(put["supports"]),
-                   steps=int(put["steps"]), stable=int(put["stable"]), wall=int(put["wall"]), cycle_s=time.time() - t0)
+                   steps=int(put["steps"]), stable=int(put["stable"]), wall=int(put["wall"]),
+                   map_z=float(put["map_z"]), scan_z=float(put["scan_z"]),
+                   cycle_s=time.time() - t0)
         cycles.append(rec)
         st["placed"] += 1
+        st["streak"] = 0
         return "placed"
 
-    while st["placed"] < a.nuggets:
+    while st["placed"] < a.nuggets and st["rejected"] < a.max_rejects:
+        if len(cycles) % 20 == 19:               # a long run can be followed (and judged if stopped)
+            json.dump({"state": st, "cycles": cycles, "events": log}, open(os.path.join(a.out, "partial.json"), "w"))
         lv = cell.arm("LEVEL")
         prog.show(st["placed"], st["rejected"], phase, float(lv["all"]), rim)
         if phase == "ring":
@@ -240,6 +256,15 @@ def charge(cell, a, log):
     prog.done()
     st["phase_reached"] = phase
     return st, cycles, placements, puts
+
+
+def pct(xs, f):
+    """median, 10th and 90th percentile of f over xs (None when empty)."""
+    v = sorted(f(x) for x in xs)
+    if not v:
+        return None
+    q = lambda p: round(v[int(p * (len(v) - 1))], 2)
+    return {"median": round(statistics.median(v), 2), "p10": q(0.1), "p90": q(0.9)}
 
 
 def report(a, out, st, cycles, placements, puts, status_line, world_dir, run_dir, wall_s):
@@ -279,6 +304,19 @@ def report(a, out, st, cycles, placements, puts, status_line, world_dir, run_dir
         "planning_s_median": round(med("planning_s", cycles), 4),
         "fall_mm_median": round(med("fall_mm", placed), 2),
         "settled_stable_pct": round(100 * sum(c["stable"] for c in placed) / max(1, len(placed)), 1),
+        "settled_3contacts_pct": round(100 * sum(c["stable"] and c["supports"] >= 3 for c in placed) / max(1, len(placed)), 1),
+        "settled_on_wall": sum(c["wall"] for c in placed),
+        # where the TCP rested against the plan, and why: first contact of the
+        # vertical drop minus plan = NGA share (true nugget vs scanned bottom on
+        # racsd's map) + map share (true surface vs racsd's map); rest minus
+        # first contact = the settle (tipping onto 3 contacts)
+        "rest_minus_plan_abs_mm": pct(placed, lambda c: abs(c["rest_z"] - c["plan_z"])),
+        "contact_minus_plan_mm": pct(placed, lambda c: c["contact_z"] - c["plan_z"]),
+        "nga_share_mm": pct(placed, lambda c: c["map_z"] - c["plan_z"]),
+        "map_share_mm": pct(placed, lambda c: c["contact_z"] - c["map_z"]),
+        "settle_dz_mm": pct(placed, lambda c: c["rest_z"] - c["contact_z"]),
+        "settle_tilt_deg": pct(placed, lambda c: c["tilt_deg"]),
+        "settle_shift_mm": pct(placed, lambda c: c["slide_mm"]),
         "wall_s": round(wall_s, 1),
         "seed": a.seed,
     }
@@ -341,6 +379,8 @@ def main():
     ap.add_argument("--fps", type=float, default=200)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--dh", type=float, default=25, help="the packer's stability parameter dh, mm")
+    ap.add_argument("--annulus", type=float, default=100, help="racsd's pack_annulus_mm (the packed outer annulus), mm")
+    ap.add_argument("--max-rejects", type=int, default=400, help="stop after this many rejections")
     ap.add_argument("--quiet", action="store_true")
     a = ap.parse_args()
     a.crown = a.crown or (15 if a.crucible < 30 else 40)

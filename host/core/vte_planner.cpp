@@ -81,9 +81,11 @@ Placement VtePlanner::plan(const Grid &C, const Grid &L)
     // Item: the seen lower half; the top assumed at the TCP (z = 0).
     std::vector<float> bottom(L.z.size()), top(L.z.size(), 0.f);
     std::vector<uint8_t> im(L.z.size());
+    float bmin = 0;
     for (size_t i = 0; i < L.z.size(); i++) {
         im[i] = !std::isnan(L.z[i]);
         bottom[i] = im[i] ? std::min(L.z[i], 0.f) : 0.f;
+        if (im[i]) bmin = std::min(bmin, bottom[i]);
     }
     racs_pack_result res;
     int rc = racs_pack_place(pk_, L.cols, L.rows, bottom.data(), top.data(), size_t(L.cols), im.data(), size_t(L.cols), &res);
@@ -109,7 +111,11 @@ Placement VtePlanner::plan(const Grid &C, const Grid &L)
     const double ox = C.x0_mm - 0.5 * C.cell_mm + res.x_mm, oy = C.y0_mm - 0.5 * C.cell_mm + res.y_mm;
     p.x_mm = ox + std::cos(yaw) * -cx - std::sin(yaw) * -cy;
     p.y_mm = oy + std::sin(yaw) * -cx + std::cos(yaw) * -cy;
-    p.z_mm = res.z_mm;
+    // The TCP height from the item's lowest point: res.z_mm is the height of the
+    // packer's rotation centre (the middle of the item's z range), not of the
+    // item frame's origin as racs/pack.h says (half the nugget too low);
+    // bottom_mm is unambiguous without tilt.
+    p.z_mm = res.bottom_mm - bmin;
     p.rz_deg = res.yaw_deg;
     p.cost = res.cost;
     p.contacts = res.contacts;

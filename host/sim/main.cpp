@@ -8,13 +8,15 @@
 //   GRASP kind=wall|crown      take the next nugget of the supply into the gripper
 //   PUT x= y= z= rz=           lower the held nugget at a robot-frame pose and let go
 //   DISCARD                    drop the held nugget into the bulk centre (a rejection)
-//   BULK region=bed|center level=MM [max=N]   bulk fill up to a mean level
+//   BULK region=bed|center|ring level=MM [max=N]   bulk fill up to a mean level
 //   LEVEL                      true mean levels: ring (outer annulus), center, all
+//   SECTOR                     where the packer's lowest sector lay in the last plan's map
 //   TIMES                      the last NGA and SGA scan split into capture and extraction
 //   DUMP dir=PATH              the world for the report (height field, section, slabs)
 //   STOP                       shut the cell down
 #include "cell.h"
 #include "config.h"
+#include "diag_planner.h"
 #include "fw_pty_launch.h"
 #include "log.h"
 #include "rig.h"
@@ -86,10 +88,26 @@ std::string num(double v, int prec = 3)
     return b;
 }
 
+// Vertical drop of a surface (cells of `lo`, TCP-relative, z up) posed at
+// (x, y, yaw) onto a height function: the TCP height of the first contact.
+template <class H>
+double first_contact(const std::vector<double> &lx, const std::vector<double> &ly, const std::vector<double> &lz, double x,
+                     double y, double yaw, H height)
+{
+    const double c = std::cos(yaw), s = std::sin(yaw);
+    double z = -1e18;
+    for (size_t k = 0; k < lx.size(); k++) {
+        const double h = height(x + c * lx[k] - s * ly[k], y + s * lx[k] + c * ly[k]);
+        if (!std::isnan(h)) z = std::max(z, h - lz[k]);
+    }
+    return z;
+}
+
 struct SimPort {
     sim::World &world;
     sim::RenderRig &rig;
     const Config &cfg;
+    sim::DiagPlanner &diag;
     uint64_t seed;
     uint64_t next_id = 1, next_bulk = 1000000;
     int fd = -1, port = 0;
@@ -121,10 +139,37 @@ struct SimPort {
             const double yaw = (d("rz") - std::atan2(T[4], T[0]) * 180 / M_PI) * M_PI / 180;
             std::unique_ptr<sim::Nugget> n = rig.release();
             if (!n) return "ERR PUT text=\"the gripper is empty\"";
+            // Why plan and rest differ: the true nugget on racsd's map (the NGA's
+            // share) and the scanned bottom on the true surface (the map's share).
+            Grid C, L;
+            diag.last(&C, &L);
+            std::vector<double> tx, ty, tz, sx, sy, sz;
+            const sim::Raster tr = sim::rasterize(*n, 0, 1.0);
+            for (int j = 0; j < tr.rows; j++)
+                for (int i = 0; i < tr.cols; i++)
+                    if (!std::isnan(tr.lo[size_t(j) * tr.cols + i]))
+                        tx.push_back(tr.x0 + i), ty.push_back(tr.y0 + j), tz.push_back(tr.lo[size_t(j) * tr.cols + i]);
+            for (int j = 0; j < L.rows; j++)
+                for (int i = 0; i < L.cols; i++)
+                    if (!std::isnan(L.at(i, j))) sx.push_back(L.x_of(i)), sy.push_back(L.y_of(j)), sz.push_back(std::min(0.f, L.at(i, j)));
+            auto on_map = [&](double px, double py) -> double {
+                if (C.empty()) return NAN;
+                const int c = int(std::lround((px - C.x0_mm) / C.cell_mm)), r = int(std::lround((py - C.y0_mm) / C.cell_mm));
+                return c < 0 || r < 0 || c >= C.cols || r >= C.rows ? NAN : double(C.at(c, r));
+            };
             std::lock_guard<std::mutex> lk(rig.world_mutex());
+            auto on_true = [&](double px, double py) -> double {   // the highest point of the 2 mm cell
+                const double h = 0.5 * (L.cell_mm > 0 ? L.cell_mm : 2);
+                double m = -1e18;
+                for (double dy : {-h / 2, h / 2})
+                    for (double dx : {-h / 2, h / 2}) m = std::max(m, world.height(px + dx, py + dy));
+                return px * px + py * py > R * R ? NAN : m;
+            };
+            const double map_z = first_contact(tx, ty, tz, x, y, yaw, on_map);
+            const double scan_z = first_contact(sx, sy, sz, x, y, yaw, on_true);
             const sim::PlaceResult r = world.place(*n, yaw, x, y, z);
             return "OK PUT id=" + std::to_string(n->id) + " x=" + num(r.x) + " y=" + num(r.y) + " z=" + num(r.z) +
-                   " fall_mm=" + num(r.fall_mm) + " slide_mm=" + num(r.slide_mm, 1) +
+                   " fall_mm=" + num(r.fall_mm) + " map_z=" + num(map_z) + " scan_z=" + num(scan_z) + " slide_mm=" + num(r.slide_mm, 1) +
                    " contact_z=" + num(r.contact_z) + " tilt_deg=" + num(r.tilt_deg, 2) + " bottom_z=" + num(r.bottom_z) +
                    " contacts=" + std::to_string(r.contacts) + " supports=" + std::to_string(r.supports) +
                    " steps=" + std::to_string(r.steps) + " stable=" + std::to_string(int(r.stable)) +
@@ -148,7 +193,9 @@ struct SimPort {
             if (region == "bed") n = world.bulk_fill(sim::Supply::bulk_small, 0, R, level, mx, seed, &next_bulk);
             else if (region == "center")
                 n = world.bulk_fill(sim::Supply::bulk_all, 0, R - cfg.pack_annulus_mm, level, mx, seed, &next_bulk);
-            else return "ERR BULK text=\"region must be bed or center\"";
+            else if (region == "ring")   // small nuggets into the gaps of the outer annulus
+                n = world.bulk_fill(sim::Supply::bulk_small, R - cfg.pack_annulus_mm, R, level, mx, seed, &next_bulk);
+            else return "ERR BULK text=\"region must be bed, center or ring\"";
             return "OK BULK dropped=" + std::to_string(n) + " level=" + num(world.mean_level(0, R), 1);
         }
         if (verb == "LEVEL") {
@@ -157,6 +204,11 @@ struct SimPort {
                    " center=" + num(world.mean_level(0, R - cfg.pack_annulus_mm), 1) +
                    " all=" + num(world.mean_level(0, R), 1) + " rim=" + num(world.depth(), 1) +
                    " density_pct=" + num(world.density_pct(), 2) + " nuggets=" + std::to_string(world.nuggets());
+        }
+        if (verb == "SECTOR") {   // the lowest sector of the map racsd last planned on
+            const sim::SectorLow sl = diag.sector_low();
+            return "OK SECTOR x=" + num(sl.x, 1) + " y=" + num(sl.y, 1) + " r=" + num(std::hypot(sl.x, sl.y), 1) +
+                   " z=" + num(sl.z, 2);
         }
         if (verb == "TIMES") {
             const sim::StageTimes t = rig.times();
@@ -306,13 +358,14 @@ int main(int argc, char **argv)
         sim::World world(cfg.crucible_in, cfg.crucible_depth_mm, 1.0, 200);
         sim::RenderRig rig(cfg, g, world, link, seed);
         RunDir run(cfg.run_dir);
-        VtePlanner planner(cfg);
+        VtePlanner vte(cfg);
+        sim::DiagPlanner planner(vte, cfg.crucible_in * 25.4 / 2);
         Server server(cfg);
         Cell cell(cfg, run, rig, rig, planner, nullptr, [&server](const std::string &l) { server.post(-1, l); });
         if (cell.resume()) throw std::runtime_error("run directory " + run_dir + " exists: the simulated world cannot be resumed; use a new one");
         server.set_cell(&cell);
         g_wake = server.wake_fd();
-        SimPort sp{world, rig, cfg, seed};
+        SimPort sp{world, rig, cfg, planner, seed};
         sp.listen_on(sim_port);
         struct sigaction sa {};
         sa.sa_handler = on_signal;
