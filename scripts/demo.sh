@@ -20,7 +20,11 @@ for f in "$simcell" "$runner" "$elf"; do
   [ -x "$f" ] || [ -f "$f" ] || { echo "demo: $f is not built (run 'make' first)" >&2; exit 1; }
 done
 if [ "${FULL:-0}" = 1 ]; then
-  args=(--crucible 36 --out "$out")
+  # The full 36" charge is ~700 nugget cycles: to finish on 2 cores the camera
+  # runs at 500 frames/s (the robot carries the nugget at 500 mm/s: still 1 mm
+  # per frame) and the SGA camera has appendix C's 500 x 500 pixels instead of
+  # the factory 1000 px scaled to 750 (docs/demo.md).
+  args=(--crucible 36 --fps 500 --speed 500 --simcell-arg=--sga-px-scale=0.5 --out "$out")
 else
   args=(--crucible 18 --depth-mm 180 --nuggets 30 --out "$out")
 fi

@@ -379,6 +379,7 @@ def main():
     ap.add_argument("--fps", type=float, default=200)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--dh", type=float, default=25, help="the packer's stability parameter dh, mm")
+    ap.add_argument("--simcell-arg", action="append", default=[], help="extra racs-simcell option (repeatable), e.g. --simcell-arg=--sga-px-scale=0.5")
     ap.add_argument("--annulus", type=float, default=100, help="racsd's pack_annulus_mm (the packed outer annulus), mm")
     ap.add_argument("--max-rejects", type=int, default=400, help="stop after this many rejections")
     ap.add_argument("--quiet", action="store_true")
@@ -402,6 +403,8 @@ def main():
            "--fps", str(a.fps), "--seed", str(a.seed), "-r", run_dir, "-c", cfg]
     if a.depth_mm:
         cmd += ["--depth-mm", str(a.depth_mm)]
+    for x in a.simcell_arg:
+        cmd += x.split("=", 1) if x.startswith("--") and "=" in x else [x]
     # SIGTERM like Ctrl-C: the finally below stops racs-simcell (and with it the firmware).
     import signal
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(1))

@@ -185,15 +185,7 @@ cv::Mat Renderer::sga_frame(const World &w, int side, uint16_t word)
     dir[0] /= dl, dir[2] /= dl;
     // The charge's highest point (the walls aside): rays march finely only below it.
     const double R = w.radius();
-    float cmax = 0;
-    {
-        const int n = w.cols();
-        for (int r = 0; r < n; r++)
-            for (int c = 0; c < n; c++) {
-                const double x = w.x0() + c * w.cell(), y = w.x0() + r * w.cell();
-                if (x * x + y * y <= R * R) cmax = std::max(cmax, w.field()[size_t(r) * n + c]);
-            }
-    }
+    const float cmax = float(w.top_inside());   // kept by the world (a scan of the 36" field per frame cost more than the frame)
     const double rim = w.depth(), top = std::max<double>(cmax, 0) + 1;
     const double half = -w.x0();
     const double dy = 0.7 * (H - std::max(top, rim * 0.5)) / f;

@@ -516,6 +516,7 @@ PlaceResult World::place(const Nugget &n, double yaw, double x, double y, double
             if (wc < 0 || wr < 0 || wc >= n_ || wr >= n_ || px * px + py * py > R_ * R_) continue;
             const double lo = f.lo[k], hi = f.hi[k];
             at(wc, wr) = std::max(at(wc, wr), float(hi));
+            top_ = std::max(top_, float(hi));
             for (int s = std::max(0, int(lo / slab_)); s <= int(hi / slab_) && s < int(slabs_.size()); s++) {
                 const double a = std::max(lo, s * slab_), b = std::min(hi, (s + 1) * slab_);
                 if (b > a) slabs_[size_t(s)] += (b - a) * cell_ * cell_;

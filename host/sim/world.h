@@ -73,6 +73,7 @@ public:
     PlaceResult pour(const Nugget &n, double yaw_rad, double x, double y, double r_max);
     double mean_level(double r_min, double r_max) const;
     double height(double x, double y) const;          // bilinear, walls outside R
+    double top_inside() const { return top_; }        // highest point of the charge inside the wall
     double radius() const { return R_; }
     double depth() const { return depth_; }
     double cell() const { return cell_; }
@@ -100,6 +101,7 @@ private:
     std::vector<uint8_t> section_;
     double vol_ = 0, mass_ = 0;
     int count_ = 0, steps_ = 200;
+    float top_ = 0;
 };
 
 }  // namespace sim
