@@ -20,11 +20,14 @@ for f in "$simcell" "$runner" "$elf"; do
   [ -x "$f" ] || [ -f "$f" ] || { echo "demo: $f is not built (run 'make' first)" >&2; exit 1; }
 done
 if [ "${FULL:-0}" = 1 ]; then
-  # The full 36" charge is ~700 nugget cycles: to finish on 2 cores the camera
+  # The full 36" charge is ~800 nugget cycles: to finish on 2 cores the camera
   # runs at 500 frames/s (the robot carries the nugget at 500 mm/s: still 1 mm
-  # per frame) and the SGA camera has appendix C's 500 x 500 pixels instead of
-  # the factory 1000 px scaled to 750 (docs/demo.md).
-  args=(--crucible 36 --fps 500 --speed 500 --simcell-arg=--sga-px-scale=0.5 --out "$out")
+  # per frame), the SGA camera has appendix C's 500 x 500 pixels instead of
+  # the factory 1000 px scaled to 750, the NGA camera 250 x 250 (as the lab
+  # default), and the packed annulus is one wall nugget wide, 60 mm (§4.4:
+  # "an annulus of characteristic packable nugget width"; docs/demo.md).
+  args=(--crucible 36 --fps 500 --speed 500 --annulus 60 --simcell-arg=--sga-px-scale=0.5
+        --simcell-arg=--nga-px-scale=0.25 --out "$out")
 else
   args=(--crucible 18 --depth-mm 180 --nuggets 30 --out "$out")
 fi

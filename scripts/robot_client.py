@@ -137,6 +137,7 @@ def charge(cell, a, log):
 
     r = cell.arm("BULK region=bed level=%.1f" % bed_mm)
     log.append({"event": "bed", "level": bed_mm, "dropped": int(r["dropped"])})
+    st["bed_density_pct"] = float(cell.arm("LEVEL")["density_pct"])   # the bulk-poured bed alone
     phase = "ring"
     sga_mode = "global"
     in_ring = 0
@@ -213,6 +214,7 @@ def charge(cell, a, log):
         placements.append(pf)
         put = cell.arm("PUT x=%s y=%s z=%s rz=%s" % (pf["x_mm"], pf["y_mm"], pf["z_mm"], pf["rz_deg"]))
         puts.append(put)
+        st["placed_volume_mm3"] = st.get("placed_volume_mm3", 0.0) + float(put["volume_mm3"])
         rec.update(result="placed", cycle=int(pf["cycle"]), plan_z=float(pf["z_mm"]), fall_mm=float(put["fall_mm"]),
                    contact_z=float(put["contact_z"]), rest_z=float(put["z"]), tilt_deg=float(put["tilt_deg"]),
                    slide_mm=float(put["slide_mm"]), contacts=int(put["contacts"]), supports=int(put["supports"]),
@@ -292,6 +294,8 @@ def report(a, out, st, cycles, placements, puts, status_line, world_dir, run_dir
         "crown_nuggets": st["crown"],
         "phase_reached": st["phase_reached"],
         "nuggets_in_crucible": W["nuggets"],
+        "bed_density_pct": round(st.get("bed_density_pct", 0.0), 2),
+        "placed_volume_fraction": round(st.get("placed_volume_mm3", 0.0) / max(1.0, W["volume_mm3"]), 4),
         "charge_kg": round(W["mass_g"] / 1000, 2),
         "mean_level_mm": round(W["mean_level_mm"], 1),
         "planned_placements": len(placements),
@@ -398,7 +402,7 @@ def main():
         # ground; over a real bulk bed the lowest 19 mm sector is a gap down to the
         # floor between small nuggets, so a physical cell needs dh of about a bed
         # nugget's size or every nugget is rejected (docs/demo.md).
-        f.write("%%YAML:1.0\n---\nrim_margin_mm: -76.0\npack_dh_mm: %.1f\n" % a.dh)
+        f.write("%%YAML:1.0\n---\nrim_margin_mm: -76.0\npack_dh_mm: %.1f\npack_annulus_mm: %.1f\n" % (a.dh, a.annulus))
     cmd = [a.simcell, "--fw-elf", a.fw_elf, "--fw-pty", a.fw_pty, "--crucible", str(a.crucible),
            "--fps", str(a.fps), "--seed", str(a.seed), "-r", run_dir, "-c", cfg]
     if a.depth_mm:

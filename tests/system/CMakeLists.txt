@@ -30,7 +30,7 @@ set(_py ${PROJECT_SOURCE_DIR}/.venv/bin/python)
 add_test(NAME system.charge
   COMMAND ${_py} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_charge.py)
 set_tests_properties(system.charge PROPERTIES
-  ENVIRONMENT "RACS_SIMCELL=$<TARGET_FILE:racs-simcell>;RACS_FW_PTY=$<TARGET_FILE:fw_pty>;RACS_FW_ELF=${_fw_elf};RACS_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  ENVIRONMENT "RACS_SIMCELL=$<TARGET_FILE:racs-simcell>;RACS_FW_PTY=$<TARGET_FILE:fw_pty>;RACS_FW_ELF=${_fw_elf};RACS_SOURCE_DIR=${PROJECT_SOURCE_DIR};RACS_LIBRARY=$<TARGET_FILE:racs>"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 240 RUN_SERIAL TRUE)
 add_test(NAME system.simcell_kill
   COMMAND ${_py} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_simcell_kill.py)

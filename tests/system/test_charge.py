@@ -6,25 +6,49 @@ that the density lies in the band the packer's own benchmark predicts."""
 import glob
 import json
 import os
+import statistics
 import subprocess
 import sys
 
 SRC = os.environ.get("RACS_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
+sys.path.insert(0, os.path.join(SRC, "bindings", "python"))
 
-# docs/pack.md: 3-D whole-crucible lowest fit on the packer's own virtual
-# crucible, 18": 57.91 %. The simulated cell adds what the virtual packer run
-# does not have: physics (the nugget settles where the true surface is, not the
-# belief), unseen upper halves, blind zones and random bulk fills; the band
-# allows 20 points below and 5 above (docs/demo.md, "The end-to-end test").
-BENCH_3D_PCT = 57.91
-BAND = (BENCH_3D_PCT - 20, BENCH_3D_PCT + 5)
+CRUCIBLE_IN, DEPTH_MM, CELL_MM = 12, 140.0, 2.0
+SEEDS = 5
+
+
+def packer_prediction():
+    """The packer's own benchmark for this crucible: racs_pack_sim's 3-D fill
+    (appendix H nuggets presented one by one, lowest fit, the cell's 2 mm
+    resolution, no wrist) of the same 12" x 140 mm crucible, over SEEDS
+    seeds: mean density and its seed-to-seed standard deviation."""
+    import racs
+    d = []
+    for seed in range(1, SEEDS + 1):
+        sim = racs.PackSimulation("nuggets", seed=seed, bin_width_mm=CRUCIBLE_IN * 25.4, bin_height_mm=DEPTH_MM,
+                                  max_items=4000, cell_mm=CELL_MM, cost="lowest", dh_mm=0)
+        sim.run()
+        d.append(sim.stat("density_pct"))
+    return statistics.mean(d), statistics.stdev(d)
+
+
+def predicted_band(mu, sigma, placed_fraction, bulk_pct):
+    """The charge is part packed (the placed nuggets' volume fraction f, at
+    the packer's predicted density mu) and part poured in bulk (at the
+    density the bed reached on its own, measured in the same run). Volumes
+    add, so the predicted density is 1 / (f / mu + (1 - f) / bulk). The
+    tolerance is the packer's own 3 sigma, not shrunk by f, which leaves the
+    bulk share's scatter room (docs/demo.md)."""
+    f = placed_fraction
+    pred = 1.0 / (f / mu + (1.0 - f) / bulk_pct)
+    return pred, (pred - 3 * sigma, pred + 3 * sigma)
 
 
 def test_small_crucible_is_charged_as_planned(tmp_path):
     out = tmp_path / "charge"
     cmd = [sys.executable, os.path.join(SRC, "scripts", "robot_client.py"),
            "--simcell", os.environ["RACS_SIMCELL"], "--fw-pty", os.environ["RACS_FW_PTY"],
-           "--fw-elf", os.environ["RACS_FW_ELF"], "--crucible", "12", "--depth-mm", "140",
+           "--fw-elf", os.environ["RACS_FW_ELF"], "--crucible", str(CRUCIBLE_IN), "--depth-mm", str(DEPTH_MM),
            "--nuggets", "8", "--ring", "8", "--seed", "2", "--quiet", "--out", str(out)]
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=220)
     assert r.returncode == 0, r.stdout + r.stderr
@@ -43,7 +67,15 @@ def test_small_crucible_is_charged_as_planned(tmp_path):
     assert s["extraction_s_median"] > 0 and s["planning_s_median"] > 0
     # the charge: bed + wall ring + bulk centre, density in the predicted band
     assert s["bulk_fills"] >= 1 and s["nuggets_in_crucible"] > 100
-    assert BAND[0] <= s["density_pct"] <= BAND[1], s["density_pct"]
+    mu, sigma = packer_prediction()
+    assert 50 < mu < 70 and 0 < sigma < 5, (mu, sigma)
+    assert 0 < s["placed_volume_fraction"] < 1 and 30 < s["bed_density_pct"] < 70
+    pred, band = predicted_band(mu, sigma, s["placed_volume_fraction"], s["bed_density_pct"])
+    assert band[0] <= s["density_pct"] <= band[1], (s["density_pct"], pred, band, mu, sigma)
+    # physics: the nuggets rest where they were planned (the TCP within a few
+    # mm of the plan, most often), each over >= 3 contacts
+    assert s["rest_minus_plan_abs_mm"]["median"] < 8, s["rest_minus_plan_abs_mm"]
+    assert s["settled_3contacts_pct"] >= 75, s["settled_3contacts_pct"]
     for f in ("top_view.png", "side_section.png", "density_vs_height.png"):
         assert (out / f).stat().st_size > 1000
     assert "density_pct" in (out / "report.md").read_text()
