@@ -359,6 +359,11 @@ def report(a, out, st, cycles, placements, puts, status_line, world_dir, run_dir
     ax.set_xlabel("density in the 10 mm slab (%)"); ax.set_ylabel("height (mm)"); ax.legend(fontsize=7)
     fig.tight_layout(); figs["density"] = os.path.join(out, "density_vs_height.png"); fig.savefig(figs["density"], dpi=80); plt.close(fig)
 
+    if a.figure:                                 # the README's figure: the three side by side
+        imgs = [plt.imread(figs[k]) for k in ("top", "section", "density")]
+        h = max(i.shape[0] for i in imgs)
+        pad = lambda i: np.pad(i, ((0, h - i.shape[0]), (0, 0), (0, 0)), constant_values=1.0)
+        plt.imsave(a.figure, np.concatenate([pad(i) for i in imgs], axis=1))
     with open(os.path.join(out, "report.md"), "w") as f:
         f.write('# Simulated charge, %g" crucible\n\n' % a.crucible)
         f.write("| quantity | value |\n|---|---|\n")
@@ -386,6 +391,7 @@ def main():
     ap.add_argument("--simcell-arg", action="append", default=[], help="extra racs-simcell option (repeatable), e.g. --simcell-arg=--sga-px-scale=0.5")
     ap.add_argument("--annulus", type=float, default=100, help="racsd's pack_annulus_mm (the packed outer annulus), mm")
     ap.add_argument("--max-rejects", type=int, default=400, help="stop after this many rejections")
+    ap.add_argument("--figure", default="", help="also write the three figures side by side into this PNG")
     ap.add_argument("--quiet", action="store_true")
     a = ap.parse_args()
     a.crown = a.crown or (15 if a.crucible < 30 else 40)

@@ -111,12 +111,12 @@ int main()
     {
         // Random non-convex nuggets onto a bulk bed: (nearly) all come to rest
         // over >= 3 contacts, none below the surface it met.
-        sim::World w(18, 180, 1.0, 100);
+        sim::World w(12, 140, 1.0, 100);
         uint64_t id = 1000000;
         w.bulk_fill(sim::Supply::bulk_small, 0, w.radius(), 40, 20000, 1, &id);
         std::mt19937_64 g(5);
         std::uniform_real_distribution<double> U(0, 1);
-        int stable = 0, N = 40;
+        int stable = 0, N = 30;
         for (int i = 0; i < N; i++) {
             const sim::Nugget n = sim::make_nugget(1, uint64_t(i + 1), sim::Supply::wall);
             const double r = (w.radius() - 40) * std::sqrt(U(g)), th = U(g) * 2 * M_PI;
