@@ -186,20 +186,26 @@ def charge(cell, a, log):
             st["rejected"] += 1
             if f.get("bulk_fill") == "1":
                 # §5.1: nothing fits within dh of the lowest sector: the rejection
-                # starts a bulk fill where that sector lies, then BULK_DONE. In the
-                # centre: a centre fill of all sizes above the ring's level (a fill
-                # only up to the ring's mean leaves the centre's lowest 19 mm hole
-                # where it was, and every wall nugget after it is rejected again);
-                # in the annulus: small nuggets into its gaps.
+                # starts a bulk fill, then BULK_DONE. Where the centre lies below
+                # the ring, a centre fill of all sizes up to just above the ring
+                # (a fill only up to the ring's mean leaves the centre's lowest
+                # 19 mm hole where it was, and the next wall nugget is rejected
+                # again); where the centre is already the higher, the annulus is
+                # the low part (often a trench the SGA cannot see into, which the
+                # packer treats as wall): small nuggets into its gaps. Repeated
+                # rejections fill a little further, never more than 30 mm above
+                # the ring (no centre pile running away from the rings).
                 cell.drain_notice()
                 st["streak"] += 1
-                lift = 10.0 * st["streak"]       # repeated rejections fill further
-                annulus = float(a.annulus)
-                if rec["sector_r"] < R - annulus:
-                    bulk_center(max(rec["center_level"], rec["ring_level"]) + lift)
+                lift = min(30.0, 10.0 * st["streak"])
+                ring, center = rec["ring_level"], rec["center_level"]
+                if center < ring + lift:
+                    bulk_center(ring + lift)
+                    rec["bulk"] = "center"
                 else:
-                    r = cell.arm("BULK region=ring level=%.1f max=60" % (rec["ring_level"] + lift / 2))
+                    r = cell.arm("BULK region=ring level=%.1f max=80" % min(center, ring + lift))
                     st["bulk_fills"] += 1
+                    rec["bulk"] = "ring"
                     log.append({"event": "bulk_ring", "dropped": int(r["dropped"])})
                 ok = cell.r.ask("BULK_DONE")
                 if not ok.startswith("OK BULK_DONE"):
