@@ -347,7 +347,7 @@ PlaceResult World::place(const Nugget &n, double yaw, double x, double y, double
         *gap = g, *over = o;
     };
     // The gripper cannot push a nugget into the wall: inward until the outline clears it.
-    auto clear_wall = [&](const Mat3 &R, Vec3 &t, double *gap, double *moved) {
+    auto clear_wall = [&](const Mat3 &R, Vec3 &t, double *gap) {
         double over;
         eval(R, t, gap, &over);
         for (int k = 0; k < 40 && over > 0; k++) {
@@ -355,7 +355,6 @@ PlaceResult World::place(const Nugget &n, double yaw, double x, double y, double
             const double r = std::hypot(c.x, c.y), d = over + 0.5 * cell_;
             if (r < 1e-9) break;
             t.x -= d * c.x / r, t.y -= d * c.y / r;
-            if (moved) *moved += d;
             eval(R, t, gap, &over);
         }
     };
@@ -363,10 +362,10 @@ PlaceResult World::place(const Nugget &n, double yaw, double x, double y, double
     Mat3 R = R0;
     Vec3 t = {x, y, z};
     PlaceResult res;
-    double gap, moved = 0;
+    double gap, over;
     // The robot lowers it at the commanded pose and lets go: it falls (or, where
     // the plan lies below the true surface, the arm stops at the first contact).
-    clear_wall(R, t, &gap, &moved);
+    clear_wall(R, t, &gap);
     t.z -= gap;
     res.contact_z = t.z;
     // Contacts of the pose last evaluated: cells within tol of the surface, and
@@ -392,7 +391,6 @@ PlaceResult World::place(const Nugget &n, double yaw, double x, double y, double
     std::vector<P2> pts, extra_pts;
     std::vector<Vec3> p3, extra_p3;
     for (;;) {
-        double over;
         eval(R, t, &gap, &over);
         pts.clear();
         p3.clear();
@@ -449,19 +447,19 @@ PlaceResult World::place(const Nugget &n, double yaw, double x, double y, double
             const Mat3 Q = axis_angle(axis, th);
             const Mat3 R2 = mat_mul(Q, R);
             Vec3 t2 = add(mat_apply(Q, sub(t, piv)), piv);
-            double g2, m2 = 0;
-            clear_wall(R2, t2, &g2, &m2);
+            double g2, o2;
+            clear_wall(R2, t2, &g2);
             t2.z -= g2;   // it stays on (or drops back onto) the surface
             const Vec3 c2 = add(mat_apply(R2, com_b), t2);
             if (c2.z < com.z - 1e-3) {
-                R = R2, t = t2, moved += m2;
+                R = R2, t = t2;
                 moved_down = true;
                 break;
             }
             // Blocked: what it meets after the smallest turn is a contact of the current pose.
             blk_pts.clear();
             blk_p3.clear();
-            eval(R2, t2, &g2, &m2);
+            eval(R2, t2, &g2, &o2);
             bool wl = false;
             contacts_of(blk_pts, blk_p3, &wl);
         }
@@ -473,8 +471,8 @@ PlaceResult World::place(const Nugget &n, double yaw, double x, double y, double
             for (double d = 2 * cell_; d >= 0.25 * cell_ && !moved_down; d /= 2)
                 for (double off : {0.0, kPi / 4, -kPi / 4, kPi / 2, -kPi / 2}) {
                     Vec3 t2 = {t.x + d * std::cos(base + off), t.y + d * std::sin(base + off), t.z};
-                    double g2, m2 = 0;
-                    clear_wall(R, t2, &g2, &m2);
+                    double g2;
+                    clear_wall(R, t2, &g2);
                     t2.z -= g2;
                     if (add(mat_apply(R, com_b), t2).z < com.z - 1e-3) {
                         t = t2;
@@ -498,12 +496,11 @@ PlaceResult World::place(const Nugget &n, double yaw, double x, double y, double
     }
     res.x = t.x, res.y = t.y, res.z = t.z;
     res.slide_mm = std::hypot(t.x - x, t.y - y);
-    (void)moved;
     res.fall_mm = z - t.z;
     const Mat3 D = mat_mul(R, {{R0.m[0], R0.m[3], R0.m[6], R0.m[1], R0.m[4], R0.m[7], R0.m[2], R0.m[5], R0.m[8]}});
     res.tilt_deg = std::acos(std::min(1.0, std::max(-1.0, (D.m[0] + D.m[4] + D.m[8] - 1) / 2))) * 180 / kPi;
     // Write the nugget into the world: its top into the height field, its volume into the slabs and the section.
-    eval(R, t, &gap, &moved);
+    eval(R, t, &gap, &over);
     double bottom = 1e18;
     const int mid_row = (n_ - 1) / 2;
     for (int j = 0; j < f.rows; j++)
