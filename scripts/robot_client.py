@@ -180,7 +180,7 @@ def charge(cell, a, log):
             rec["result"] = "reject:" + f.get("reason", "")
             sec = cell.arm("SECTOR")             # where the lowest sector lay (dh is measured from it)
             lv = cell.arm("LEVEL")
-            rec.update(sector_r=float(sec["r"]), sector_z=float(sec["z"]), ring_level=float(lv["ring"]),
+            rec.update(sector_r=float(sec["r"]), sector_z=float(sec["z"]), sector_true_z=float(sec.get("true_z", "nan")), ring_level=float(lv["ring"]),
                        center_level=float(lv["center"]))
             cell.arm("DISCARD")                  # the nugget is poured into the bulk centre
             st["rejected"] += 1

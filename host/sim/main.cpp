@@ -207,8 +207,15 @@ struct SimPort {
         }
         if (verb == "SECTOR") {   // the lowest sector of the map racsd last planned on
             const sim::SectorLow sl = diag.sector_low();
+            // The same 19 mm window on the true surface: is the map's hole still there?
+            double tz = -1e18;
+            {
+                std::lock_guard<std::mutex> lk(rig.world_mutex());
+                for (double dy = -9; dy <= 9; dy += 1)
+                    for (double dx = -9; dx <= 9; dx += 1) tz = std::max(tz, world.height(sl.x + dx, sl.y + dy));
+            }
             return "OK SECTOR x=" + num(sl.x, 1) + " y=" + num(sl.y, 1) + " r=" + num(std::hypot(sl.x, sl.y), 1) +
-                   " z=" + num(sl.z, 2);
+                   " z=" + num(sl.z, 2) + " true_z=" + num(tz, 2);
         }
         if (verb == "TIMES") {
             const sim::StageTimes t = rig.times();
