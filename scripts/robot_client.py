@@ -162,6 +162,10 @@ def charge(cell, a, log):
             raise RuntimeError(d)
         t_sga = time.time()
         d = cell.job("SGA mode=%s" % sga_mode)
+        if d.startswith("FAIL SGA"):             # e.g. a map with nothing seen: scan the whole crucible once more
+            st["sga_retries"] = st.get("sga_retries", 0) + 1
+            log.append({"event": "sga_retry", "reply": d})
+            d = cell.job("SGA mode=global")
         if not d.startswith("DONE SGA"):
             raise RuntimeError(d)
         sga_mode = "auto"
@@ -296,6 +300,7 @@ def report(a, out, st, cycles, placements, puts, status_line, world_dir, run_dir
         "nuggets_placed": st["placed"],
         "nuggets_rejected": st["rejected"],
         "bulk_fills": st["bulk_fills"],
+        "sga_retries": st.get("sga_retries", 0),
         "rings_closed": st["rings"],
         "crown_nuggets": st["crown"],
         "phase_reached": st["phase_reached"],
