@@ -112,8 +112,12 @@ struct RenderRig::SgaSource : SgaFrameSource {
         const int w0 = word_for(x0), w1 = word_for(x1);
         // Local bands at half the cell (the sheet's x on the surface wanders with the height).
         count = int(std::ceil(std::fabs(x1 - x0) / (global ? cell : cell / 2))) + 1;
-        const int step = int(std::lround(double(w1 - w0) / (count - 1)));
-        if (step == 0 || std::abs(step) > 32767) throw std::runtime_error("SGA scan program out of the galvo range");
+        int step = int(std::lround(double(w1 - w0) / (count - 1)));
+        // Near the rim a band by the wall can lie beyond the mirror's reach at
+        // this level: both ends clamp to the same word. Scan what it reaches
+        // (one word per frame) rather than fail the cycle; the rest stays unseen.
+        if (step == 0) step = w1 >= w0 ? 1 : -1;
+        if (std::abs(step) > 32767) throw std::runtime_error("SGA scan program out of the galvo range");
         first_word = uint16_t(w0);
         start_scan(r.link_, uint16_t(w0), int16_t(step), uint16_t(count));
     }
