@@ -116,7 +116,7 @@ struct RenderRig::SgaSource : SgaFrameSource {
         // Near the rim a band by the wall can lie beyond the mirror's reach at
         // this level: both ends clamp to the same word. Scan what it reaches
         // (one word per frame) rather than fail the cycle; the rest stays unseen.
-        if (step == 0) step = w1 >= w0 ? 1 : -1;
+        if (step == 0) step = w0 > 32767 ? -1 : 1;   // away from the end of the word range
         if (std::abs(step) > 32767) throw std::runtime_error("SGA scan program out of the galvo range");
         first_word = uint16_t(w0);
         start_scan(r.link_, uint16_t(w0), int16_t(step), uint16_t(count));
