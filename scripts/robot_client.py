@@ -83,7 +83,7 @@ def charge(cell, a, log):
     bed_mm = 40 if a.crucible < 30 else 60
     crown_start = rim - 100                      # §1.2: rings up to 10 cm below the rim
     cycles, placements, puts = [], [], []
-    st = {"placed": 0, "rejected": 0, "bulk_fills": 0, "rings": 0, "crown": 0}
+    st = {"placed": 0, "rejected": 0, "bulk_fills": 0, "rings": 0, "crown": 0, "streak": 0}
     prog = Progress(a.nuggets, a.quiet)
 
     def bulk_center(level):
@@ -93,6 +93,7 @@ def charge(cell, a, log):
 
     r = cell.arm("BULK region=bed level=%.1f" % bed_mm)
     log.append({"event": "bed", "level": bed_mm, "dropped": int(r["dropped"])})
+    st["bed_density_pct"] = float(cell.arm("LEVEL")["density_pct"])   # the bulk-poured bed alone
     phase = "ring"
     sga_mode = "global"
     in_ring = 0
@@ -117,6 +118,10 @@ def charge(cell, a, log):
             raise RuntimeError(d)
         t_sga = time.time()
         d = cell.job("SGA mode=%s" % sga_mode)
+        if d.startswith("FAIL SGA"):             # e.g. a map with nothing seen: scan the whole crucible once more
+            st["sga_retries"] = st.get("sga_retries", 0) + 1
+            log.append({"event": "sga_retry", "reply": d})
+            d = cell.job("SGA mode=global")
         if not d.startswith("DONE SGA"):
             raise RuntimeError(d)
         sga_mode = "auto"
@@ -133,18 +138,35 @@ def charge(cell, a, log):
                "planning_s": t_plan, "sga_frames": int(times["sga_frames"]), "nga_frames": int(times["nga_frames"])}
         if f.get("result") == "reject":
             rec["result"] = "reject:" + f.get("reason", "")
+            sec = cell.arm("SECTOR")             # where the lowest sector lay (dh is measured from it)
+            lv = cell.arm("LEVEL")
+            rec.update(sector_r=float(sec["r"]), sector_z=float(sec["z"]), sector_true_z=float(sec.get("true_z", "nan")), ring_level=float(lv["ring"]),
+                       center_level=float(lv["center"]))
             cell.arm("DISCARD")                  # the nugget is poured into the bulk centre
             st["rejected"] += 1
             if f.get("bulk_fill") == "1":
-                # §5.1: nothing fits within dh of the lowest sector, which lies in the
-                # centre: the rejected nugget goes into a bulk centre fill up to the
-                # ring's level, then BULK_DONE.
+                # §5.1: nothing fits within dh of the lowest sector: the rejection
+                # starts a bulk fill, then BULK_DONE. Where the centre lies below
+                # the ring, a centre fill of all sizes up to just above the ring
+                # (a fill only up to the ring's mean leaves the centre's lowest
+                # 19 mm hole where it was, and the next wall nugget is rejected
+                # again); where the centre is already the higher, the annulus is
+                # the low part (often a trench the SGA cannot see into, which the
+                # packer treats as wall): small nuggets into its gaps. Repeated
+                # rejections fill a little further, never more than 30 mm above
+                # the ring (no centre pile running away from the rings).
                 cell.drain_notice()
-                lv = cell.arm("LEVEL")
-                if float(lv["center"]) < float(lv["ring"]):
-                    bulk_center(float(lv["ring"]))
+                st["streak"] += 1
+                lift = min(30.0, 10.0 * st["streak"])
+                ring, center = rec["ring_level"], rec["center_level"]
+                if center < ring + lift:
+                    bulk_center(ring + lift)
+                    rec["bulk"] = "center"
                 else:
+                    r = cell.arm("BULK region=ring level=%.1f max=80" % min(center, ring + lift))
                     st["bulk_fills"] += 1
+                    rec["bulk"] = "ring"
+                    log.append({"event": "bulk_ring", "dropped": int(r["dropped"])})
                 ok = cell.r.cmd("BULK_DONE")
                 if not ok.startswith("OK BULK_DONE"):
                     raise RuntimeError(ok)
@@ -162,13 +184,21 @@ def charge(cell, a, log):
             raise RuntimeError("the simulated arm places with 4 axes; this placement tilts the wrist: " + p)
         put = cell.arm("PUT x=%s y=%s z=%s rz=%s" % (pf["x_mm"], pf["y_mm"], pf["z_mm"], pf["rz_deg"]))
         puts.append(put)
-        rec.update(result="placed", cycle=int(pf["cycle"]), fall_mm=float(put["fall_mm"]),
-                   slide_mm=float(put["slide_mm"]), stable=int(put["stable"]), cycle_s=time.time() - t0)
+        st["placed_volume_mm3"] = st.get("placed_volume_mm3", 0.0) + float(put["volume_mm3"])
+        rec.update(result="placed", cycle=int(pf["cycle"]), plan_z=float(pf["z_mm"]), fall_mm=float(put["fall_mm"]),
+                   contact_z=float(put["contact_z"]), rest_z=float(put["z"]), tilt_deg=float(put["tilt_deg"]),
+                   slide_mm=float(put["slide_mm"]), contacts=int(put["contacts"]), supports=int(put["supports"]),
+                   steps=int(put["steps"]), stable=int(put["stable"]), wall=int(put["wall"]),
+                   map_z=float(put["map_z"]), scan_z=float(put["scan_z"]),
+                   cycle_s=time.time() - t0)
         cycles.append(rec)
         st["placed"] += 1
+        st["streak"] = 0
         return "placed"
 
-    while st["placed"] < a.nuggets:
+    while st["placed"] < a.nuggets and st["rejected"] < a.max_rejects:
+        if len(cycles) % 20 == 19:               # a long run can be followed (and judged if stopped)
+            json.dump({"state": st, "cycles": cycles, "events": log}, open(os.path.join(a.out, "partial.json"), "w"))
         lv = cell.arm("LEVEL")
         prog.show(st["placed"], st["rejected"], phase, float(lv["all"]), rim)
         if phase == "ring":
@@ -200,6 +230,15 @@ def charge(cell, a, log):
     return st, cycles, placements, puts
 
 
+def pct(xs, f):
+    """median, 10th and 90th percentile of f over xs (None when empty)."""
+    v = sorted(f(x) for x in xs)
+    if not v:
+        return None
+    q = lambda p: round(v[int(p * (len(v) - 1))], 2)
+    return {"median": round(statistics.median(v), 2), "p10": q(0.1), "p90": q(0.9)}
+
+
 def report(a, out, st, cycles, placements, puts, status_line, world_dir, run_dir, wall_s):
     import numpy as np
     W = json.load(open(os.path.join(world_dir, "world.json")))
@@ -221,10 +260,13 @@ def report(a, out, st, cycles, placements, puts, status_line, world_dir, run_dir
         "nuggets_placed": st["placed"],
         "nuggets_rejected": st["rejected"],
         "bulk_fills": st["bulk_fills"],
+        "sga_retries": st.get("sga_retries", 0),
         "rings_closed": st["rings"],
         "crown_nuggets": st["crown"],
         "phase_reached": st["phase_reached"],
         "nuggets_in_crucible": W["nuggets"],
+        "bed_density_pct": round(st.get("bed_density_pct", 0.0), 2),
+        "placed_volume_fraction": round(st.get("placed_volume_mm3", 0.0) / max(1.0, W["volume_mm3"]), 4),
         "charge_kg": round(W["mass_g"] / 1000, 2),
         "mean_level_mm": round(W["mean_level_mm"], 1),
         "planned_placements": len(placements),
@@ -237,6 +279,19 @@ def report(a, out, st, cycles, placements, puts, status_line, world_dir, run_dir
         "planning_s_median": round(med("planning_s", cycles), 4),
         "fall_mm_median": round(med("fall_mm", placed), 2),
         "settled_stable_pct": round(100 * sum(c["stable"] for c in placed) / max(1, len(placed)), 1),
+        "settled_3contacts_pct": round(100 * sum(c["stable"] and c["supports"] >= 3 for c in placed) / max(1, len(placed)), 1),
+        "settled_on_wall": sum(c["wall"] for c in placed),
+        # where the TCP rested against the plan, and why: first contact of the
+        # vertical drop minus plan = NGA share (true nugget vs scanned bottom on
+        # racsd's map) + map share (true surface vs racsd's map); rest minus
+        # first contact = the settle (tipping onto 3 contacts)
+        "rest_minus_plan_abs_mm": pct(placed, lambda c: abs(c["rest_z"] - c["plan_z"])),
+        "contact_minus_plan_mm": pct(placed, lambda c: c["contact_z"] - c["plan_z"]),
+        "nga_share_mm": pct(placed, lambda c: c["map_z"] - c["plan_z"]),
+        "map_share_mm": pct(placed, lambda c: c["contact_z"] - c["map_z"]),
+        "settle_dz_mm": pct(placed, lambda c: c["rest_z"] - c["contact_z"]),
+        "settle_tilt_deg": pct(placed, lambda c: c["tilt_deg"]),
+        "settle_shift_mm": pct(placed, lambda c: c["slide_mm"]),
         "wall_s": round(wall_s, 1),
         "seed": a.seed,
     }
@@ -275,6 +330,11 @@ def report(a, out, st, cycles, placements, puts, status_line, world_dir, run_dir
     ax.set_xlabel("density in the 10 mm slab (%)"); ax.set_ylabel("height (mm)"); ax.legend(fontsize=7)
     fig.tight_layout(); figs["density"] = os.path.join(out, "density_vs_height.png"); fig.savefig(figs["density"], dpi=80); plt.close(fig)
 
+    if a.figure:                                 # the README's figure: the three side by side
+        imgs = [plt.imread(figs[k]) for k in ("top", "section", "density")]
+        h = max(i.shape[0] for i in imgs)
+        pad = lambda i: np.pad(i, ((0, h - i.shape[0]), (0, 0), (0, 0)), constant_values=1.0)
+        plt.imsave(a.figure, np.concatenate([pad(i) for i in imgs], axis=1))
     with open(os.path.join(out, "report.md"), "w") as f:
         f.write('# Simulated charge, %g" crucible\n\n' % a.crucible)
         f.write("| quantity | value |\n|---|---|\n")
@@ -299,6 +359,10 @@ def main():
     ap.add_argument("--fps", type=float, default=200)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--dh", type=float, default=25, help="the packer's stability parameter dh, mm")
+    ap.add_argument("--simcell-arg", action="append", default=[], help="extra racs-simcell option (repeatable), e.g. --simcell-arg=--sga-px-scale=0.5")
+    ap.add_argument("--annulus", type=float, default=100, help="racsd's pack_annulus_mm (the packed outer annulus), mm")
+    ap.add_argument("--max-rejects", type=int, default=400, help="stop after this many rejections")
+    ap.add_argument("--figure", default="", help="also write the three figures side by side into this PNG")
     ap.add_argument("--quiet", action="store_true")
     a = ap.parse_args()
     a.crown = a.crown or (15 if a.crucible < 30 else 40)
@@ -315,11 +379,13 @@ def main():
         # ground; over a real bulk bed the lowest 19 mm sector is a gap down to the
         # floor between small nuggets, so a physical cell needs dh of about a bed
         # nugget's size or every nugget is rejected (docs/demo.md).
-        f.write("%%YAML:1.0\n---\nrim_margin_mm: -76.0\npack_dh_mm: %.1f\n" % a.dh)
+        f.write("%%YAML:1.0\n---\nrim_margin_mm: -76.0\npack_dh_mm: %.1f\npack_annulus_mm: %.1f\n" % (a.dh, a.annulus))
     cmd = [a.simcell, "--fw-elf", a.fw_elf, "--fw-pty", a.fw_pty, "--crucible", str(a.crucible),
            "--fps", str(a.fps), "--seed", str(a.seed), "-r", run_dir, "-c", cfg]
     if a.depth_mm:
         cmd += ["--depth-mm", str(a.depth_mm)]
+    for x in a.simcell_arg:
+        cmd += x.split("=", 1) if x.startswith("--") and "=" in x else [x]
     # SIGTERM like Ctrl-C: the finally below stops racs-simcell (and with it the firmware).
     import signal
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(1))

@@ -117,9 +117,11 @@ Placement VtePlanner::plan(const Grid &C, const Grid &L)
     // Item: the seen lower half; the top assumed at the TCP (z = 0).
     std::vector<float> bottom(L.z.size()), top(L.z.size(), 0.f);
     std::vector<uint8_t> im(L.z.size());
+    float bmin = 0;
     for (size_t i = 0; i < L.z.size(); i++) {
         im[i] = !std::isnan(L.z[i]);
         bottom[i] = im[i] ? std::min(L.z[i], 0.f) : 0.f;
+        if (im[i]) bmin = std::min(bmin, bottom[i]);
     }
     racs_pack_result res;
     int rc = racs_pack_place(pk_, L.cols, L.rows, bottom.data(), top.data(), size_t(L.cols), im.data(), size_t(L.cols), &res);

@@ -8,8 +8,9 @@
 //   GRASP kind=wall|crown      take the next nugget of the supply into the gripper
 //   PUT x= y= z= rz=           lower the held nugget at a robot-frame pose and let go
 //   DISCARD                    drop the held nugget into the bulk centre (a rejection)
-//   BULK region=bed|center level=MM [max=N]   bulk fill up to a mean level
+//   BULK region=bed|center|ring level=MM [max=N]   bulk fill up to a mean level
 //   LEVEL                      true mean levels: ring (outer annulus), center, all
+//   SECTOR                     where the packer's lowest sector lay in the last plan's map
 //   TIMES                      the last NGA and SGA scan split into capture and extraction
 //   CAMERA state=stop|run      fault injection: the camera stops (scans time out) / delivers again
 //   LINK                       what the rig saw of the serial link (frames, lost, misread, retries, resets)
@@ -17,6 +18,8 @@
 //   STOP                       shut the cell down
 #include "cell.h"
 #include "config.h"
+#include "diag_planner.h"
+#include "fw_pty_launch.h"
 #include "log.h"
 #include "rig.h"
 #include "rundir.h"
@@ -87,10 +90,26 @@ std::string num(double v, int prec = 3)
     return b;
 }
 
+// Vertical drop of a surface (cells of `lo`, TCP-relative, z up) posed at
+// (x, y, yaw) onto a height function: the TCP height of the first contact.
+template <class H>
+double first_contact(const std::vector<double> &lx, const std::vector<double> &ly, const std::vector<double> &lz, double x,
+                     double y, double yaw, H height)
+{
+    const double c = std::cos(yaw), s = std::sin(yaw);
+    double z = -1e18;
+    for (size_t k = 0; k < lx.size(); k++) {
+        const double h = height(x + c * lx[k] - s * ly[k], y + s * lx[k] + c * ly[k]);
+        if (!std::isnan(h)) z = std::max(z, h - lz[k]);
+    }
+    return z;
+}
+
 struct SimPort {
     sim::World &world;
     sim::RenderRig &rig;
     const Config &cfg;
+    sim::DiagPlanner &diag;
     uint64_t seed;
     uint64_t next_id = 1, next_bulk = 1000000;
     int fd = -1, port = 0;
@@ -123,11 +142,41 @@ struct SimPort {
             const double yaw = d("rz") * M_PI / 180;
             std::unique_ptr<sim::Nugget> n = rig.release();
             if (!n) return "ERR PUT text=\"the gripper is empty\"";
+            // Why plan and rest differ: the true nugget on racsd's map (the NGA's
+            // share) and the scanned bottom on the true surface (the map's share).
+            Grid C, L;
+            diag.last(&C, &L);
+            std::vector<double> tx, ty, tz, sx, sy, sz;
+            const sim::Raster tr = sim::rasterize(*n, 0, 1.0);
+            for (int j = 0; j < tr.rows; j++)
+                for (int i = 0; i < tr.cols; i++)
+                    if (!std::isnan(tr.lo[size_t(j) * tr.cols + i]))
+                        tx.push_back(tr.x0 + i), ty.push_back(tr.y0 + j), tz.push_back(tr.lo[size_t(j) * tr.cols + i]);
+            for (int j = 0; j < L.rows; j++)
+                for (int i = 0; i < L.cols; i++)
+                    if (!std::isnan(L.at(i, j))) sx.push_back(L.x_of(i)), sy.push_back(L.y_of(j)), sz.push_back(std::min(0.f, L.at(i, j)));
+            auto on_map = [&](double px, double py) -> double {
+                if (C.empty()) return NAN;
+                const int c = int(std::lround((px - C.x0_mm) / C.cell_mm)), r = int(std::lround((py - C.y0_mm) / C.cell_mm));
+                return c < 0 || r < 0 || c >= C.cols || r >= C.rows ? NAN : double(C.at(c, r));
+            };
             std::lock_guard<std::mutex> lk(rig.world_mutex());
+            auto on_true = [&](double px, double py) -> double {   // the highest point of the 2 mm cell
+                const double h = 0.5 * (L.cell_mm > 0 ? L.cell_mm : 2);
+                double m = -1e18;
+                for (double dy : {-h / 2, h / 2})
+                    for (double dx : {-h / 2, h / 2}) m = std::max(m, world.height(px + dx, py + dy));
+                return px * px + py * py > R * R ? NAN : m;
+            };
+            const double map_z = first_contact(tx, ty, tz, x, y, yaw, on_map);
+            const double scan_z = first_contact(sx, sy, sz, x, y, yaw, on_true);
             const sim::PlaceResult r = world.place(*n, yaw, x, y, z);
             return "OK PUT id=" + std::to_string(n->id) + " x=" + num(r.x) + " y=" + num(r.y) + " z=" + num(r.z) +
-                   " fall_mm=" + num(r.fall_mm) + " slide_mm=" + num(r.slide_mm, 1) +
-                   " contacts=" + std::to_string(r.contacts) + " stable=" + std::to_string(int(r.stable)) +
+                   " fall_mm=" + num(r.fall_mm) + " map_z=" + num(map_z) + " scan_z=" + num(scan_z) + " slide_mm=" + num(r.slide_mm, 1) +
+                   " contact_z=" + num(r.contact_z) + " tilt_deg=" + num(r.tilt_deg, 2) + " bottom_z=" + num(r.bottom_z) +
+                   " contacts=" + std::to_string(r.contacts) + " supports=" + std::to_string(r.supports) +
+                   " steps=" + std::to_string(r.steps) + " stable=" + std::to_string(int(r.stable)) +
+                   " wall=" + std::to_string(int(r.wall)) +
                    " volume_mm3=" + num(n->volume_mm3, 0);
         }
         if (verb == "DISCARD") {
@@ -147,7 +196,9 @@ struct SimPort {
             if (region == "bed") n = world.bulk_fill(sim::Supply::bulk_small, 0, R, level, mx, seed, &next_bulk);
             else if (region == "center")
                 n = world.bulk_fill(sim::Supply::bulk_all, 0, R - cfg.pack_annulus_mm, level, mx, seed, &next_bulk);
-            else return "ERR BULK text=\"region must be bed or center\"";
+            else if (region == "ring")   // small nuggets into the gaps of the outer annulus
+                n = world.bulk_fill(sim::Supply::bulk_small, R - cfg.pack_annulus_mm, R, level, mx, seed, &next_bulk);
+            else return "ERR BULK text=\"region must be bed, center or ring\"";
             return "OK BULK dropped=" + std::to_string(n) + " level=" + num(world.mean_level(0, R), 1);
         }
         if (verb == "LEVEL") {
@@ -156,6 +207,18 @@ struct SimPort {
                    " center=" + num(world.mean_level(0, R - cfg.pack_annulus_mm), 1) +
                    " all=" + num(world.mean_level(0, R), 1) + " rim=" + num(world.depth(), 1) +
                    " density_pct=" + num(world.density_pct(), 2) + " nuggets=" + std::to_string(world.nuggets());
+        }
+        if (verb == "SECTOR") {   // the lowest sector of the map racsd last planned on
+            const sim::SectorLow sl = diag.sector_low();
+            // The same 19 mm window on the true surface: is the map's hole still there?
+            double tz = -1e18;
+            {
+                std::lock_guard<std::mutex> lk(rig.world_mutex());
+                for (double dy = -9; dy <= 9; dy += 1)
+                    for (double dx = -9; dx <= 9; dx += 1) tz = std::max(tz, world.height(sl.x + dx, sl.y + dy));
+            }
+            return "OK SECTOR x=" + num(sl.x, 1) + " y=" + num(sl.y, 1) + " r=" + num(std::hypot(sl.x, sl.y), 1) +
+                   " z=" + num(sl.z, 2) + " true_z=" + num(tz, 2);
         }
         if (verb == "TIMES") {
             const sim::StageTimes t = rig.times();
@@ -250,34 +313,6 @@ struct SimPort {
     }
 };
 
-pid_t start_firmware(const std::string &runner, const std::string &elf, double fps, std::string *pty)
-{
-    int out[2];
-    if (pipe(out) != 0) throw std::runtime_error("pipe");
-    const std::string f = num(fps, 1);
-    pid_t pid = fork();
-    if (pid == 0) {
-        dup2(out[1], 1);
-        close(out[0]);
-        execl(runner.c_str(), runner.c_str(), elf.c_str(), f.c_str(), (char *)nullptr);
-        _exit(127);
-    }
-    close(out[1]);
-    FILE *fp = fdopen(out[0], "r");
-    char line[256] = "";
-    bool got = false;
-    while (!got && fgets(line, sizeof line, fp)) got = strncmp(line, "PTY ", 4) == 0;
-    if (!got) {
-        kill(pid, SIGKILL);
-        waitpid(pid, nullptr, 0);
-        throw std::runtime_error("the firmware runner " + runner + " did not start");
-    }
-    std::string d(line + 4);
-    while (!d.empty() && (d.back() == '\n' || d.back() == '\r')) d.pop_back();
-    *pty = d;
-    return pid;
-}
-
 }  // namespace
 
 int main(int argc, char **argv)
@@ -323,7 +358,7 @@ int main(int argc, char **argv)
     cfg.run_dir = run_dir;
     cfg.log_level = level;
     cfg.sim_seed = unsigned(seed);
-    int pid = -1;
+    FwPty fw;
     try {
         for (const std::string &f : configs) cfg = load_config(f, cfg);
         validate_config(cfg);
@@ -331,8 +366,9 @@ int main(int argc, char **argv)
         if (!log_parse_level(cfg.log_level, &lv)) throw std::runtime_error("bad log level");
         log_set_level(lv);
         signal(SIGPIPE, SIG_IGN);
-        std::string pty;
-        pid = start_firmware(runner, elf, fps, &pty);
+        std::string err;
+        if (!fw_pty_launch(runner.c_str(), elf.c_str(), num(fps, 1).c_str(), fw, &err)) throw std::runtime_error(err);
+        const std::string pty = fw.dev;
         ControllerLink::Options o;
         o.serial.device = pty;
         o.serial.baud = 115200;
@@ -346,13 +382,14 @@ int main(int argc, char **argv)
         sim::World world(cfg.crucible_in, cfg.crucible_depth_mm, 1.0, 200);
         sim::RenderRig rig(cfg, g, world, link, seed);
         RunDir run(cfg.run_dir);
-        VtePlanner planner(cfg);
+        VtePlanner vte(cfg);
+        sim::DiagPlanner planner(vte, cfg.crucible_in * 25.4 / 2);
         Server server(cfg);
         Cell cell(cfg, run, rig, rig, planner, nullptr, [&server](const std::string &l) { server.post(-1, l); });
         if (cell.resume()) throw std::runtime_error("run directory " + run_dir + " exists: the simulated world cannot be resumed; use a new one");
         server.set_cell(&cell);
         g_wake = server.wake_fd();
-        SimPort sp{world, rig, cfg, seed};
+        SimPort sp{world, rig, cfg, planner, seed};
         sp.listen_on(sim_port);
         struct sigaction sa {};
         sa.sa_handler = on_signal;
@@ -371,9 +408,9 @@ int main(int argc, char **argv)
         g_wake = -1;
     } catch (const std::exception &e) {
         fprintf(stderr, "racs-simcell: %s\n", e.what());
-        if (pid > 0) { kill(pid, SIGTERM); waitpid(pid, nullptr, 0); }
+        fw_pty_stop(fw);
         return 1;
     }
-    if (pid > 0) { kill(pid, SIGTERM); waitpid(pid, nullptr, 0); }
+    fw_pty_stop(fw);
     return 0;
 }
