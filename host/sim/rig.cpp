@@ -289,27 +289,6 @@ RenderRig::RenderRig(const Config &c, const RigGeometry &g, World &world, Contro
 {
 }
 
-// Single missing cells between scan lines and sensor rows: the mean of their
-// known 8-neighbours when at least 4 are known (the thesis interpolates its
-// images to an even matrix too, §4.4). Blind zones, being larger, stay unknown.
-static void fill_holes(Grid &g)
-{
-    Grid o = g;
-    for (int r = 0; r < g.rows; r++)
-        for (int c = 0; c < g.cols; c++) {
-            if (!std::isnan(o.at(c, r))) continue;
-            double s = 0;
-            int k = 0;
-            for (int dr = -1; dr <= 1; dr++)
-                for (int dc = -1; dc <= 1; dc++) {
-                    const int cc = c + dc, rr = r + dr;
-                    if (cc < 0 || rr < 0 || cc >= g.cols || rr >= g.rows || std::isnan(o.at(cc, rr))) continue;
-                    s += o.at(cc, rr), k++;
-                }
-            if (k >= 4) g.at(c, r) = float(s / k);
-        }
-}
-
 NuggetScan RenderRig::scan_nugget(double speed, const AbortFlag &abort)
 {
     std::lock_guard<std::mutex> lk(mu_);
@@ -358,7 +337,7 @@ CrucibleScan RenderRig::scan_crucible(bool global, double x0, double x1, const A
         s.band_x0 = m.x0_mm;
         s.band_x1 = m.x_of(m.cols - 1);
     }
-    fill_holes(s.band);
+    fill_single_holes(s.band);   // the hardware rig's rule (vision.h)
     const double total = now_s() - a;
     t_.sga_scan = grab_s_;
     t_.sga_extract = total - grab_s_;

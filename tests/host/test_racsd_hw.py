@@ -183,12 +183,17 @@ def test_a_controller_reset_mid_scan_voids_the_scan_and_the_repeat_places(scene,
     # The link restored the controller: the repeated scans are whole and the placement is right.
     done = c.job(f"NGA speed={SPEED}")
     assert done.startswith("DONE NGA") and frames_ok(done, scene["nga_frames"]), done
+    finish_cycle(c, scene)
+    c.close()
+
+
+def finish_cycle(c, scene):
+    """SGA, PACK and PLACE of a cycle whose NGA is in: whole scans, the right placement."""
     done = c.job("SGA")
     assert done.startswith("DONE SGA") and frames_ok(done, scene["sga_frames"]), done
     done = c.job("PACK")
     assert fields(done).get("result") == "place", done
     check_placement(scene, fields(c.cmd("PLACE")))
-    c.close()
 
 
 def test_a_camera_off_the_controllers_vsync_is_refused(scene, cell):
@@ -246,11 +251,7 @@ def test_an_unplugged_controller_is_reconnected_and_restored(scene, tmp_path):
         done = c.line()
         assert done.startswith("FAIL SGA reason=controller_reset"), done
         assert fields(c.cmd("STATUS"))["sga"] == "0"
-        done = c.job("SGA")
-        assert done.startswith("DONE SGA") and frames_ok(done, scene["sga_frames"]), done
-        done = c.job("PACK")
-        assert fields(done).get("result") == "place", done
-        check_placement(scene, fields(c.cmd("PLACE")))
+        finish_cycle(c, scene)
         c.close()
     finally:
         r.close()
