@@ -15,7 +15,9 @@ its own arm (the virtual robot: GRASP, PUT, DISCARD, BULK) on the sim port:
   a rejection sends the nugget to the bulk centre with a bulk fill (§5.1).
 
 At the end it writes the report (summary.json, report.md, PNG figures) into
---out. Exit status 0 when the charge finished and every planned placement was
+--out, also when the run stops on an error or a signal: then summary.json says
+`completed: false` with the error, and the report shows what was charged so
+far. Exit status 0 when the charge finished and every planned placement was
 executed.
 """
 import argparse
@@ -75,7 +77,9 @@ class Progress:
             sys.stderr.write("\n")
 
 
-def charge(cell, a, log):
+def charge(cell, a, log, acc):
+    """Charges by §1.2. acc receives the run's state, cycles, placements and
+    PUTs as they grow, so a run stopped by an error can still be reported."""
     R = a.crucible * 25.4 / 2
     lv = cell.arm("LEVEL")
     rim = float(lv["rim"])
@@ -83,7 +87,8 @@ def charge(cell, a, log):
     bed_mm = 40 if a.crucible < 30 else 60
     crown_start = rim - 100                      # §1.2: rings up to 10 cm below the rim
     cycles, placements, puts = [], [], []
-    st = {"placed": 0, "rejected": 0, "bulk_fills": 0, "rings": 0, "crown": 0, "streak": 0}
+    st = {"placed": 0, "rejected": 0, "bulk_fills": 0, "rings": 0, "crown": 0, "streak": 0, "phase_reached": "bed"}
+    acc.update(st=st, cycles=cycles, placements=placements, puts=puts)
     prog = Progress(a.nuggets, a.quiet)
 
     def bulk_center(level):
@@ -116,6 +121,8 @@ def charge(cell, a, log):
             return "rejected"
         if not d.startswith("DONE NGA"):
             raise RuntimeError(d)
+        if a.fail_camera_after >= 0 and st["placed"] >= a.fail_camera_after:
+            cell.arm("CAMERA state=stop")        # fault injection (the report of a failed run is tested)
         t_sga = time.time()
         d = cell.job("SGA mode=%s" % sga_mode)
         if d.startswith("FAIL SGA"):             # e.g. a map with nothing seen: scan the whole crucible once more
@@ -201,6 +208,7 @@ def charge(cell, a, log):
             json.dump({"state": st, "cycles": cycles, "events": log}, open(os.path.join(a.out, "partial.json"), "w"))
         lv = cell.arm("LEVEL")
         prog.show(st["placed"], st["rejected"], phase, float(lv["all"]), rim)
+        st["phase_reached"] = phase
         if phase == "ring":
             if float(lv["ring"]) >= crown_start:
                 if in_ring:
@@ -239,7 +247,7 @@ def pct(xs, f):
     return {"median": round(statistics.median(v), 2), "p10": q(0.1), "p90": q(0.9)}
 
 
-def report(a, out, st, cycles, placements, puts, status_line, world_dir, run_dir, wall_s):
+def report(a, out, st, cycles, placements, puts, status_line, world_dir, run_dir, wall_s, error=None):
     import numpy as np
     W = json.load(open(os.path.join(world_dir, "world.json")))
     n = W["n"]
@@ -253,6 +261,8 @@ def report(a, out, st, cycles, placements, puts, status_line, world_dir, run_dir
     baseline = 49.8 if a.crucible < 30 else 59.7
     med = lambda k, xs: statistics.median([c[k] for c in xs]) if xs else 0.0
     summary = {
+        "completed": error is None,
+        "error": error,
         "crucible_in": a.crucible,
         "depth_mm": W["depth_mm"],
         "density_pct": round(W["density_pct"], 2),
@@ -337,6 +347,9 @@ def report(a, out, st, cycles, placements, puts, status_line, world_dir, run_dir
         plt.imsave(a.figure, np.concatenate([pad(i) for i in imgs], axis=1))
     with open(os.path.join(out, "report.md"), "w") as f:
         f.write('# Simulated charge, %g" crucible\n\n' % a.crucible)
+        if error is not None:
+            f.write("**The run stopped on an error** (phase %s, %d placed): `%s`. The figures show the charge so far.\n\n"
+                    % (st.get("phase_reached"), st["placed"], error))
         f.write("| quantity | value |\n|---|---|\n")
         for k, v in summary.items():
             f.write("| %s | %s |\n" % (k, v))
@@ -364,6 +377,8 @@ def main():
     ap.add_argument("--max-rejects", type=int, default=400, help="stop after this many rejections")
     ap.add_argument("--figure", default="", help="also write the three figures side by side into this PNG")
     ap.add_argument("--quiet", action="store_true")
+    ap.add_argument("--fail-camera-after", type=int, default=-1,
+                    help="fault injection: stop the camera before the SGA once this many nuggets are placed (tests the report of a failed run)")
     a = ap.parse_args()
     a.crown = a.crown or (15 if a.crucible < 30 else 40)
     os.makedirs(a.out, exist_ok=True)
@@ -388,10 +403,17 @@ def main():
         cmd += x.split("=", 1) if x.startswith("--") and "=" in x else [x]
     # SIGTERM like Ctrl-C: the finally below stops racs-simcell (and with it the firmware).
     import signal
-    signal.signal(signal.SIGTERM, lambda *_: sys.exit(1))
+
+    class Terminated(Exception):
+        pass
+
+    def on_term(*_):
+        raise Terminated("stopped by SIGTERM")
+    signal.signal(signal.SIGTERM, on_term)
     err = open(os.path.join(a.out, "simcell.log"), "w")
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=err, text=True)
     t0 = time.time()
+    error = None
     try:
         first = proc.stdout.readline()
         if "listening" not in first:
@@ -400,15 +422,29 @@ def main():
         if not a.quiet:
             print("cell up: %s" % first.strip(), file=sys.stderr)
         cell = Cell(int(info["port"]), int(info["sim_port"]))
-        log = []
-        st, cycles, placements, puts = charge(cell, a, log)
-        status = cell.r.cmd("STATUS")
+        log, acc = [], {}
+        try:
+            charge(cell, a, log, acc)
+        except (Exception, KeyboardInterrupt) as e:   # report what was charged so far, then fail
+            error = "%s: %s" % (type(e).__name__, e)
+            if not a.quiet:
+                sys.stderr.write("\nrun stopped: %s\n" % error)
+            if "st" not in acc:
+                raise
+        try:
+            status = cell.r.cmd("STATUS")
+        except Exception as e:                  # racsd itself may be what failed
+            status = "unavailable: %s" % e
         world_dir = os.path.join(a.out, "world")
         cell.arm("DUMP dir=%s" % os.path.abspath(world_dir))
-        summary = report(a, a.out, st, cycles, placements, puts, status, world_dir, run_dir, time.time() - t0)
+        summary = report(a, a.out, acc["st"], acc["cycles"], acc["placements"], acc["puts"], status, world_dir,
+                         run_dir, time.time() - t0, error)
         json.dump(log, open(os.path.join(a.out, "events.json"), "w"), indent=0)
-        cell.r.cmd("QUIT")
-        cell.sim.cmd("STOP")
+        if error is None:
+            cell.r.cmd("QUIT")
+            cell.sim.cmd("STOP")
+        else:
+            proc.terminate()
     finally:
         if sys.exc_info()[0] is not None:
             proc.terminate()
@@ -417,13 +453,17 @@ def main():
         except subprocess.TimeoutExpired:
             proc.terminate()
             proc.wait(timeout=10)
+    print("report: %s" % os.path.abspath(os.path.join(a.out, "report.md")))
+    if error is not None:
+        print("run stopped after %d placed, %d rejected (phase %s): %s" % (
+            summary["nuggets_placed"], summary["nuggets_rejected"], summary["phase_reached"], error))
+        return 1
     ok = summary["planned_placements"] == summary["executed_placements"] == summary["racsd_placement_files"] == summary["nuggets_placed"]
     print("density %.1f %% (human %.1f %%), %d placed, %d rejected, %d bulk fills, cycle %.2f s median "
           "(scan %.2f, extraction %.3f, planning %.4f)" % (
               summary["density_pct"], summary["human_baseline_pct"], summary["nuggets_placed"],
               summary["nuggets_rejected"], summary["bulk_fills"], summary["cycle_s_median"],
               summary["scan_s_median"], summary["extraction_s_median"], summary["planning_s_median"]))
-    print("report: %s" % os.path.abspath(os.path.join(a.out, "report.md")))
     return 0 if ok else 1
 
 

@@ -47,3 +47,10 @@ add_test(NAME system.simcell_kill
 set_tests_properties(system.simcell_kill PROPERTIES
   ENVIRONMENT "RACS_SIMCELL=$<TARGET_FILE:racs-simcell>;RACS_FW_PTY=$<TARGET_FILE:fw_pty>;RACS_FW_ELF=${_fw_elf}"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 60)
+
+# a run stopped by an error still writes its report (completed: false)
+add_test(NAME system.failed_run_report
+  COMMAND ${_py} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_failed_run_report.py)
+set_tests_properties(system.failed_run_report PROPERTIES
+  ENVIRONMENT "RACS_SIMCELL=$<TARGET_FILE:racs-simcell>;RACS_FW_PTY=$<TARGET_FILE:fw_pty>;RACS_FW_ELF=${_fw_elf};RACS_SOURCE_DIR=${PROJECT_SOURCE_DIR};RACS_LIBRARY=$<TARGET_FILE:racs>"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 200 RUN_SERIAL TRUE)
