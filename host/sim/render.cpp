@@ -20,7 +20,20 @@ RigGeometry rig_geometry(const std::string &name, double s, double sn)
     if (name == "factory") {           // figure E-1/E-2, factory column
         g.sga_b_mm = 47 * 25.4;
         g.sga_px = 1000;
-        g.sga_fov_mm = 36 * 25.4 + 120;
+        // Figure E-1's W (36") is the view at the top of the charge, not at
+        // the floor: the camera looks down from H on the axis, so its view
+        // narrows with height. Sized at the floor (36" + 120 mm, session 1)
+        // it saw only r < 292 mm at the rim and the crown's map stood still
+        // (docs/demo.md). Here W plus the wall (2 x 10 mm) fits at h' + crown
+        // (23.5" + 3"): 1 835 mm at the floor.
+        const double top = (23.5 + 3) * 25.4;
+        g.sga_fov_mm = (36 * 25.4 + 20) * g.sga_H_mm / (g.sga_H_mm - top);
+        // The sheet must reach the far wall from the floor (50 deg from the
+        // vertical at b = 47") up to h' + crown (67 deg) and the axis at the
+        // floor (41 deg, the word's zero): +-14 deg mechanical (+-28 optical),
+        // within the 6860's 20 deg. +-6 deg reached only 53 deg: above ~400 mm
+        // the far half was out of reach and a global scan saw nothing.
+        g.sga_galvo_half_deg = 14;
         g.nga_gamma_deg = 12;
         g.nga_px = 1000;
         g.nga_fov_mm = 110;            // 0.11 mm per pixel
@@ -64,7 +77,7 @@ GalvoModel sga_galvo(const RigGeometry &g, int side)
     m.axis_point[1] = m.axis_point[2] = 0;
     m.axis_dir[0] = 0, m.axis_dir[1] = 1, m.axis_dir[2] = 0;
     m.n_ref[0] = g.sga_H_mm, m.n_ref[1] = 0, m.n_ref[2] = b;
-    m.scale = 6.0 * kPi / 180 / 32768;   // +-6 degrees mechanical over the word range
+    m.scale = g.sga_galvo_half_deg * kPi / 180 / 32768;   // mechanical, over the word range
     m.cmd_zero = 32768;
     m.offset = 0;
     m.max_mech = 20.0 * kPi / 180;       // the 6860 galvanometer's limit

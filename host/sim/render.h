@@ -26,6 +26,7 @@ struct RigGeometry {
     double sga_H_mm = 54 * 25.4, sga_b_mm = 36 * 25.4;
     int sga_px = 500;                 // square sensor
     double sga_fov_mm = 600;          // field of view at the floor
+    double sga_galvo_half_deg = 6;    // the mirror's mechanical half range over the 16-bit word
     // NGA (figure E-2): camera h from the nugget, at gamma to the laser sheet.
     double nga_h_mm = 10 * 25.4, nga_gamma_deg = 21;
     int nga_px = 500;

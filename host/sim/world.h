@@ -10,6 +10,7 @@
 // it, until the centre of mass lies over the support polygon of >= 3
 // contacts (or the wall holds it, or the step limit is reached).
 #pragma once
+#include <algorithm>
 #include <cstdint>
 #include <random>
 #include <vector>
@@ -71,6 +72,19 @@ public:
     // Pours one nugget at (x, y): it rolls down slopes steeper than the angle of
     // repose (staying within r_max), then settles as place() does.
     PlaceResult pour(const Nugget &n, double yaw_rad, double x, double y, double r_max);
+    // Raises the surface inside the wall to z(x, y) where that is higher (a
+    // solid, not booked as nuggets: tests of the scanners at any height
+    // without pouring a whole charge).
+    template <class F> void raise_surface(F z)
+    {
+        for (int r = 0; r < n_; r++)
+            for (int c = 0; c < n_; c++) {
+                const double x = -half_ + c * cell_, y = -half_ + r * cell_;
+                if (x * x + y * y > R_ * R_) continue;
+                at(c, r) = std::max(at(c, r), float(z(x, y)));
+                top_ = std::max(top_, at(c, r));
+            }
+    }
     double mean_level(double r_min, double r_max) const;
     double height(double x, double y) const;          // bilinear, walls outside R
     double top_inside() const { return top_; }        // highest point of the charge inside the wall

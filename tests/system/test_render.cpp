@@ -179,6 +179,76 @@ int main()
     CHECK_MSG(bad < int(err.size() / 50), "%d of %zu cells off by > 2 mm", bad, err.size());
     CHECK_MSG(box > 500 && floor_n > 10000, "box %d floor %d", box, floor_n);
 
+    // --- SGA above the rim: the factory rig (36", rim 23.5", the crown up to
+    // 3" above it) must map a charge that stands above the lip, out to the
+    // wall, in a global scan of both halves (the words chosen as racs-simcell
+    // does: where the sheet meets the current level). Session 1's factory rig
+    // saw the floor's 36" only at the floor (r < 292 mm at the rim) and its
+    // mirror's +-6 degrees did not reach that high: the crown map stood still.
+    {
+        const double depth = 23.5 * 25.4;
+        sim::World fw(36, depth, 1.0, 100);
+        auto surf = [&](double x, double y) { return depth + 30 + 0.03 * x + 8 * std::sin(y / 60); };
+        fw.raise_surface(surf);
+        const sim::RigGeometry fg = sim::rig_geometry("factory", 0.5, 0.25);
+        sim::Renderer fren(fg, 4);
+        Config fc;
+        fc.crucible_in = 36;
+        fc.sga_cell_mm = 2;
+        const double R = fw.radius(), level = depth + 30;
+        std::vector<Grid> fh;
+        for (int side = 0; side < 2; side++) {
+            VisionSgaScanner sga(sim::sga_setup(fg), sim::sga_galvo(fg, side), fc,
+                                 [&](bool, double x0, double x1) -> std::unique_ptr<SgaFrameSource> {
+                                     auto p = std::make_unique<Program>();
+                                     p->ren = &fren, p->w = &fw, p->side = side;
+                                     int last = -1000000;
+                                     for (int wd = 0; wd < 65536; wd += 2) {
+                                         const double x = fren.sga_sheet_x(side, uint16_t(wd), level);
+                                         if (!(x >= x0 && x <= x1)) continue;
+                                         const int k = int(std::floor(x));   // one frame per mm (the band cells are 2 mm)
+                                         if (k == last) continue;
+                                         last = k;
+                                         p->words.push_back(uint16_t(wd));
+                                     }
+                                     return p;
+                                 });
+            AbortFlag ab{false};
+            CrucibleScan s;
+            try {
+                s = sga.scan_crucible(false, side == 0 ? -R : 0, side == 0 ? 0 : R, ab);
+            } catch (const std::exception &e) {
+                CHECK_MSG(false, "factory SGA side %d above the rim: %s", side, e.what());
+                continue;
+            }
+            fh.push_back(s.band);
+        }
+        std::vector<double> ein, eout;
+        int n_in = 0, n_out = 0;
+        for (int r = -int(R); r <= int(R); r += 4)
+            for (int q = -int(R); q <= int(R); q += 4) {
+                const double x = q, y = r, rr = std::sqrt(x * x + y * y);
+                if (rr > R - 12) continue;   // the wall's own 2 mm cells aside
+                const bool outer = rr > R - 60;   // the packed annulus
+                (outer ? n_out : n_in)++;
+                for (const Grid &band : fh) {
+                    const int col = int(std::lround((x - band.x0_mm) / band.cell_mm)),
+                              row = int(std::lround((y - band.y0_mm) / band.cell_mm));
+                    if (col < 0 || row < 0 || col >= band.cols || row >= band.rows) continue;
+                    const float z = band.at(col, row);
+                    if (std::isnan(z)) continue;
+                    (outer ? eout : ein).push_back(std::abs(z - fw.height(band.x_of(col), band.y_of(row))));
+                    break;
+                }
+            }
+        const double mi = median(ein), mo = median(eout);
+        printf("SGA factory, surface %.0f..%.0f mm over the %.0f mm rim: centre %zu of %d seen (median |error| %.2f mm), "
+               "annulus %zu of %d seen (median |error| %.2f mm)\n",
+               depth + 30 - 0.03 * R - 8, depth + 30 + 0.03 * R + 8, depth, ein.size(), n_in, mi, eout.size(), n_out, mo);
+        CHECK_MSG(ein.size() > 0.9 * n_in && mi < 1.5, "centre: %zu of %d seen, median %.2f", ein.size(), n_in, mi);
+        CHECK_MSG(eout.size() > 0.7 * n_out && mo < 2.0, "annulus: %zu of %d seen, median %.2f", eout.size(), n_out, mo);
+    }
+
     // --- NGA: the grasped nugget's lower surface
     const sim::Nugget n = sim::make_nugget(7, 5, sim::Supply::wall);
     const sim::Raster truth = sim::rasterize(n, 0, 0.5);
