@@ -185,17 +185,18 @@ int main()
     // does: where the sheet meets the current level). Session 1's factory rig
     // saw the floor's 36" only at the floor (r < 292 mm at the rim) and its
     // mirror's +-6 degrees did not reach that high: the crown map stood still.
-    {
+    // The same rig on a bed (60 mm) keeps mapping the low charge.
+    for (const double base : {60.0, 23.5 * 25.4 + 30}) {
         const double depth = 23.5 * 25.4;
         sim::World fw(36, depth, 1.0, 100);
-        auto surf = [&](double x, double y) { return depth + 30 + 0.03 * x + 8 * std::sin(y / 60); };
+        auto surf = [&](double x, double y) { return base + 0.03 * x + 8 * std::sin(y / 60); };
         fw.raise_surface(surf);
         const sim::RigGeometry fg = sim::rig_geometry("factory", 0.5, 0.25);
         sim::Renderer fren(fg, 4);
         Config fc;
         fc.crucible_in = 36;
         fc.sga_cell_mm = 2;
-        const double R = fw.radius(), level = depth + 30;
+        const double R = fw.radius(), level = base;
         std::vector<Grid> fh;
         for (int side = 0; side < 2; side++) {
             VisionSgaScanner sga(sim::sga_setup(fg), sim::sga_galvo(fg, side), fc,
@@ -206,7 +207,7 @@ int main()
                                      for (int wd = 0; wd < 65536; wd += 2) {
                                          const double x = fren.sga_sheet_x(side, uint16_t(wd), level);
                                          if (!(x >= x0 && x <= x1)) continue;
-                                         const int k = int(std::floor(x));   // one frame per mm (the band cells are 2 mm)
+                                         const int k = int(std::floor(x / 2));   // one frame per 2 mm cell (the holes between: filled)
                                          if (k == last) continue;
                                          last = k;
                                          p->words.push_back(uint16_t(wd));
@@ -221,6 +222,7 @@ int main()
                 CHECK_MSG(false, "factory SGA side %d above the rim: %s", side, e.what());
                 continue;
             }
+            fill_single_holes(s.band);   // as the cell does (the 2 mm cells between sensor rows)
             fh.push_back(s.band);
         }
         std::vector<double> ein, eout;
@@ -242,11 +244,16 @@ int main()
                 }
             }
         const double mi = median(ein), mo = median(eout);
-        printf("SGA factory, surface %.0f..%.0f mm over the %.0f mm rim: centre %zu of %d seen (median |error| %.2f mm), "
+        printf("SGA factory, surface %.0f..%.0f mm (rim %.0f mm): centre %zu of %d seen (median |error| %.2f mm), "
                "annulus %zu of %d seen (median |error| %.2f mm)\n",
-               depth + 30 - 0.03 * R - 8, depth + 30 + 0.03 * R + 8, depth, ein.size(), n_in, mi, eout.size(), n_out, mo);
-        CHECK_MSG(ein.size() > 0.9 * n_in && mi < 1.5, "centre: %zu of %d seen, median %.2f", ein.size(), n_in, mi);
-        CHECK_MSG(eout.size() > 0.7 * n_out && mo < 2.0, "annulus: %zu of %d seen, median %.2f", eout.size(), n_out, mo);
+               base - 0.03 * R - 8, base + 0.03 * R + 8, depth, ein.size(), n_in, mi, eout.size(), n_out, mo);
+        // On the bed the wall's lip shadows a strip about the axis from both
+        // mirrors (b = 47" aims over the near lip: the floor is lit from
+        // |x| > 40 mm on, and less far out at large |y|): 59 % of the centre
+        // is seen there (the same with the session-1 rig); above the rim all.
+        const double need_in = base > depth ? 0.9 : 0.5, need_out = base > depth ? 0.9 : 0.5;
+        CHECK_MSG(ein.size() > need_in * n_in && mi < 1.5, "centre: %zu of %d seen, median %.2f", ein.size(), n_in, mi);
+        CHECK_MSG(eout.size() > need_out * n_out && mo < 2.0, "annulus: %zu of %d seen, median %.2f", eout.size(), n_out, mo);
     }
 
     // --- NGA: the grasped nugget's lower surface
