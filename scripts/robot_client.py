@@ -98,6 +98,16 @@ def charge(cell, a, log, acc):
 
     r = cell.arm("BULK region=bed level=%.1f" % bed_mm)
     log.append({"event": "bed", "level": bed_mm, "dropped": int(r["dropped"])})
+    if a.prefill_mm > 0:
+        # Not the §1.2 procedure: the rings below prefill_mm are poured in bulk
+        # (to reach the crown phase in minutes; the report says so).
+        for _ in range(100):
+            if float(cell.arm("LEVEL")["all"]) >= a.prefill_mm:
+                break
+            r = cell.arm("BULK region=center level=%.1f" % a.prefill_mm)
+            r2 = cell.arm("BULK region=ring level=%.1f" % a.prefill_mm)
+            log.append({"event": "prefill", "level": a.prefill_mm, "dropped": int(r["dropped"]) + int(r2["dropped"])})
+        st["prefill_mm"] = a.prefill_mm
     st["bed_density_pct"] = float(cell.arm("LEVEL")["density_pct"])   # the bulk-poured bed alone
     phase = "ring"
     sga_mode = "global"
@@ -177,6 +187,12 @@ def charge(cell, a, log, acc):
                 ok = cell.r.cmd("BULK_DONE")
                 if not ok.startswith("OK BULK_DONE"):
                     raise RuntimeError(ok)
+                # A bulk fill changes the surface all over its region, not in
+                # the last placement's band: the next scan is global (with
+                # local bands only, the crown's lowest sector stayed at its
+                # level before the fills, 28 mm below the truth, and every
+                # crown nugget was rejected for dh).
+                sga_mode = "global"
             rec["cycle_s"] = time.time() - t0
             cycles.append(rec)
             return "full" if f.get("reason") == "full" else "rejected"
@@ -276,6 +292,7 @@ def report(a, out, st, cycles, placements, puts, status_line, world_dir, run_dir
         "phase_reached": st["phase_reached"],
         "nuggets_in_crucible": W["nuggets"],
         "bed_density_pct": round(st.get("bed_density_pct", 0.0), 2),
+        "prefilled_in_bulk_to_mm": st.get("prefill_mm", 0),
         "placed_volume_fraction": round(st.get("placed_volume_mm3", 0.0) / max(1.0, W["volume_mm3"]), 4),
         "charge_kg": round(W["mass_g"] / 1000, 2),
         "mean_level_mm": round(W["mean_level_mm"], 1),
@@ -377,6 +394,8 @@ def main():
     ap.add_argument("--max-rejects", type=int, default=400, help="stop after this many rejections")
     ap.add_argument("--figure", default="", help="also write the three figures side by side into this PNG")
     ap.add_argument("--quiet", action="store_true")
+    ap.add_argument("--prefill-mm", type=float, default=0,
+                    help="pour the charge in bulk up to this level before placing (reaches the crown in minutes; not the §1.2 rings)")
     ap.add_argument("--fail-camera-after", type=int, default=-1,
                     help="fault injection: stop the camera before the SGA once this many nuggets are placed (tests the report of a failed run)")
     a = ap.parse_args()
@@ -431,6 +450,15 @@ def main():
                 sys.stderr.write("\nrun stopped: %s\n" % error)
             if "st" not in acc:
                 raise
+            # The error may have cut a command short: its reply would still be
+            # on the old connections and answer the next request. Fresh ones.
+            # (The sim port serves one connection at a time: close the old first.)
+            try:
+                cell.r.close()
+                cell.sim.close()
+                cell = Cell(int(info["port"]), int(info["sim_port"]))
+            except Exception as e2:
+                error += " (and reconnecting failed: %s)" % e2
         try:
             status = cell.r.cmd("STATUS")
         except Exception as e:                  # racsd itself may be what failed
