@@ -188,10 +188,8 @@ def charge(cell, a, log, acc):
                 if not ok.startswith("OK BULK_DONE"):
                     raise RuntimeError(ok)
                 # A bulk fill changes the surface all over its region, not in
-                # the last placement's band: the next scan is global (with
-                # local bands only, the crown's lowest sector stayed at its
-                # level before the fills, 28 mm below the truth, and every
-                # crown nugget was rejected for dh).
+                # the last placement's band: the next scan is global (racsd's
+                # auto mode forces that after BULK_DONE too; said here).
                 sga_mode = "global"
             rec["cycle_s"] = time.time() - t0
             cycles.append(rec)
