@@ -394,6 +394,7 @@ def main():
     ap.add_argument("--quiet", action="store_true")
     ap.add_argument("--prefill-mm", type=float, default=0,
                     help="pour the charge in bulk up to this level before placing (reaches the crown in minutes; not the §1.2 rings)")
+    ap.add_argument("--global-cell-mm", type=float, default=0, help="racsd's sga_global_cell_mm (0: its default, 15)")
     ap.add_argument("--fail-camera-after", type=int, default=-1,
                     help="fault injection: stop the camera before the SGA once this many nuggets are placed (tests the report of a failed run)")
     a = ap.parse_args()
@@ -412,6 +413,8 @@ def main():
         # floor between small nuggets, so a physical cell needs dh of about a bed
         # nugget's size or every nugget is rejected (docs/demo.md).
         f.write("%%YAML:1.0\n---\nrim_margin_mm: -76.0\npack_dh_mm: %.1f\npack_annulus_mm: %.1f\n" % (a.dh, a.annulus))
+        if a.global_cell_mm > 0:
+            f.write("sga_global_cell_mm: %.1f\n" % a.global_cell_mm)
     cmd = [a.simcell, "--fw-elf", a.fw_elf, "--fw-pty", a.fw_pty, "--crucible", str(a.crucible),
            "--fps", str(a.fps), "--seed", str(a.seed), "-r", run_dir, "-c", cfg]
     if a.depth_mm:
