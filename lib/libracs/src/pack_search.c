@@ -86,6 +86,46 @@ static int fan_stable(const pk_fan *f)
 
 /* bound: when use_bound, give up (infeasible, fail 0) as soon as the height
  * is certainly above bound. no_criterion: skip the first-fit gap limit. */
+/* The stability search's contact count (sec. 4.3.3): with the item's lowest
+ * point at z (its first contact at cell index first), the cells in contact
+ * within tol or reachable by settling about that contact (gap - tol <= r
+ * tan(settle)), their directions added to the fan, the gaps summed. Ground:
+ * g[cell offset], or the flat level G when g is NULL. One source for eval()
+ * and stable_on_level(), so the pre-check decides exactly as eval() does;
+ * inlined, so each caller's ground read is a constant choice. */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline int settle_contacts(const racs_pack *pk, const pk_orient *o, int first, float z,
+                                  const float *g, float G, double *gaps, pk_fan *fan)
+{
+    const pk_cell *cl = pk->cells + o->cells;
+    const int n = o->n;
+    const racs_pack_config *c = &pk->cfg;
+    const float tol = (float)c->contact_tol_mm;
+    const double slope2 = pk->settle_tan * c->cell_mm * pk->settle_tan * c->cell_mm;
+    const int fx = cl[first].dx, fy = cl[first].dy;
+    /* no cell farther than the footprint's diagonal: a larger gap cannot settle into contact */
+    const float reach = (float)(tol + sqrt(slope2) * (o->w + o->h));
+    double sum = 0;
+    int nc = 0;
+    for (int i = 0; i < n; i++) {
+        float gap = z + cl[i].b - (g ? g[cl[i].off] : G);
+        sum += gap;
+        int touch = gap <= tol;
+        if (!touch && slope2 > 0 && gap <= reach) {
+            double d = (double)gap - tol, rx = cl[i].dx - fx, ry = cl[i].dy - fy;
+            touch = d * d <= slope2 * (rx * rx + ry * ry);
+        }
+        if (touch) {
+            nc++;
+            fan_add(fan, cl[i].dx + 0.5 - o->com_x, cl[i].dy + 0.5 - o->com_y);
+        }
+    }
+    *gaps += sum;
+    return nc;
+}
+
 static pk_eval eval(racs_pack *pk, const pk_orient *o, int x, int y, int use_bound, double bound,
                     double offset, int no_criterion)
 {
@@ -133,27 +173,8 @@ static pk_eval eval(racs_pack *pk, const pk_orient *o, int x, int y, int use_bou
         if (area > c->wall_contact_max) { e.fail = RACS_PACK_REJECT_WALL; return e; }
     }
     double gaps = 0;
-    int nc = 0;
     pk_fan fan = { { 0, 0, 0, 0, 0, 0, 0, 0 }, 0 };
-    const float tol = (float)c->contact_tol_mm;
-    const double slope2 = pk->settle_tan * c->cell_mm * pk->settle_tan * c->cell_mm;
-    const int fx = cl[first].dx, fy = cl[first].dy;
-    /* no cell farther than the footprint's diagonal: a larger gap cannot settle into contact */
-    const float reach = (float)(tol + sqrt(slope2) * (o->w + o->h));
-    for (int i = 0; i < n; i++) {
-        float gap = z + cl[i].b - g[cl[i].off];
-        gaps += gap;
-        int touch = gap <= tol;
-        if (!touch && slope2 > 0 && gap <= reach) {
-            /* reachable by settling: gap - tol <= r tan(settle) */
-            double d = (double)gap - tol, rx = cl[i].dx - fx, ry = cl[i].dy - fy;
-            touch = d * d <= slope2 * (rx * rx + ry * ry);
-        }
-        if (touch) {
-            nc++;
-            fan_add(&fan, cl[i].dx + 0.5 - o->com_x, cl[i].dy + 0.5 - o->com_y);
-        }
-    }
+    const int nc = settle_contacts(pk, o, first, z, g, 0.0f, &gaps, &fan);
     e.contacts = nc;
     e.mean_gap = gaps / n;
     e.excess = gaps * (pk->is2d ? c->cell_mm : c->cell_mm * c->cell_mm);
@@ -253,7 +274,7 @@ static float region_max(const racs_pack *pk, int x0, int y0, int x1, int y1)
 /* The stability outcome eval() reaches on ground that is G under every
  * footprint cell (the same float operations in the same order: first
  * contact, gaps, settle reach, fan), so every position of a block over a
- * flat region shares it. Keep in step with eval(). */
+ * flat region shares it. The count is eval()'s own (settle_contacts). */
 static int stable_on_level(const racs_pack *pk, const pk_orient *o, float G)
 {
     const pk_cell *cl = pk->cells + o->cells;
@@ -264,25 +285,9 @@ static int stable_on_level(const racs_pack *pk, const pk_orient *o, float G)
         float v = G - cl[i].b;
         if (v > z) { z = v; first = i; }
     }
-    const racs_pack_config *c = &pk->cfg;
-    const float tol = (float)c->contact_tol_mm;
-    const double slope2 = pk->settle_tan * c->cell_mm * pk->settle_tan * c->cell_mm;
-    const int fx = cl[first].dx, fy = cl[first].dy;
-    const float reach = (float)(tol + sqrt(slope2) * (o->w + o->h));
-    int nc = 0;
+    double gaps = 0;
     pk_fan fan = { { 0, 0, 0, 0, 0, 0, 0, 0 }, 0 };
-    for (int i = 0; i < n; i++) {
-        float gap = z + cl[i].b - G;
-        int touch = gap <= tol;
-        if (!touch && slope2 > 0 && gap <= reach) {
-            double d = (double)gap - tol, rx = cl[i].dx - fx, ry = cl[i].dy - fy;
-            touch = d * d <= slope2 * (rx * rx + ry * ry);
-        }
-        if (touch) {
-            nc++;
-            fan_add(&fan, cl[i].dx + 0.5 - o->com_x, cl[i].dy + 0.5 - o->com_y);
-        }
-    }
+    const int nc = settle_contacts(pk, o, first, z, NULL, G, &gaps, &fan);
     return nc >= (pk->is2d ? 2 : 3) && fan_stable(&fan);
 }
 
