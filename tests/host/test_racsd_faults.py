@@ -145,6 +145,16 @@ def test_random_sigkill_loses_nothing_acknowledged(tmp_path):
           f"{CYCLES - len(got)} committed with the reply lost (visible as last_placed_cycle)")
 
 
+def wait_idle(c, tries=500):
+    """STATUS until the cell is idle (up to tries x 10 ms); the last STATUS fields."""
+    for _ in range(tries):
+        st = fields(c.cmd("STATUS"))
+        if st["state"] == "idle":
+            break
+        time.sleep(0.01)
+    return st
+
+
 def test_client_disconnects_mid_command_and_reconnects(tmp_path):
     run = tmp_path / "run"
     d = Racsd(run)
@@ -153,21 +163,13 @@ def test_client_disconnects_mid_command_and_reconnects(tmp_path):
         c.send("NGA speed=30\n")
         c.close()                               # gone before the ACK
         c = d.client()
-        for _ in range(500):
-            st = fields(c.cmd("STATUS"))
-            if st["state"] == "idle":
-                break
-            time.sleep(0.01)
+        st = wait_idle(c)
         assert st["state"] == "idle" and st["nga"] == "1", st   # the job finished and is kept
         assert c.job("SGA").startswith("DONE SGA")
         c.send("PACK\n")
         c.close()                               # gone while the planner runs
         c = d.client()
-        for _ in range(500):
-            st = fields(c.cmd("STATUS"))
-            if st["state"] == "idle":
-                break
-            time.sleep(0.01)
+        st = wait_idle(c)
         assert st["plan"] == "1", st
         c.send("PLACE\n")
         c.close()                               # the PLACEMENT reply is lost
