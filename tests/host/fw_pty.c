@@ -260,10 +260,13 @@ int main(int argc, char **argv)
         const double ahead = (double)sim / 16e6 - (wall() - t0);
         if (ahead > 0.002) usleep((useconds_t)(ahead * 1e6));
     }
-    if (outer) {
-        pthread_join(relay_th, NULL);
-        relay_write_stats(&g_relay);
-    }
-    uart_pty_stop(&pty);
-    return 0;
+    /* Exit without joining anything: simavr's uart_pty_stop() interrupts its
+     * thread with SIGINT and joins it, which waits forever when SIGINT is
+     * ignored (inherited from a background shell, as under CI), and the relay
+     * thread may sit in a blocking write to a pty nobody reads any more. The
+     * kernel closes the ptys; the stats file is all that must be written. */
+    (void)relay_th;
+    if (outer) relay_write_stats(&g_relay);
+    fflush(NULL);
+    _exit(0);
 }
