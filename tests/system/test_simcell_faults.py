@@ -181,6 +181,11 @@ def cycle(cell, c, speed=200, sga="auto", retries=2):
     pl = c.place()
     put = cell.arm.ask("PUT x=%s y=%s z=%s rz=%s" % (pl["x_mm"], pl["y_mm"], pl["z_mm"], pl["rz_deg"]))
     pl["fall_mm"], pl["slide_mm"] = float(put["fall_mm"]), float(put["slide_mm"])
+    # the plan's own error: how far above (or below) the first contact of its
+    # vertical drop racsd released the nugget (commanded z - contact z, SGA
+    # frame), before the physics tips and slides it (which is chaotic: two
+    # fault-free runs differ in fall and slide medians by several mm)
+    pl["drop_mm"] = float(put["z"]) + pl["fall_mm"] - float(put["contact_z"])
     return pl, repeated
 
 
@@ -242,13 +247,17 @@ def test_serial_faults_never_a_wrong_placement(tmp_path, cells):
     assert len(got) == int(st["placed"]) == len(files) >= min(FAULT_CYCLES - 1, 20)   # a small crucible fills up
     for pl in got:
         assert files[int(pl["cycle"])] == pose(pl)
-    # and they are placements of the same quality as the fault-free run of the same
-    # length: the nuggets came to rest as close to their planned poses (the physics is
-    # the truth). Medians: two fault-free runs differ by ~1 mm (frame timing), a
-    # misplaced band of heights would move them by centimetres.
+    # and they are plans of the same quality as the fault-free run of the same
+    # length: racsd released each nugget as close to the first contact of its
+    # vertical drop on the true surface (the physics is the truth). Fault-free
+    # runs: median |drop| 0.6-1.6 mm (the upper median of 6), worst 4-9 mm; a
+    # misplaced band of heights (a misread galvo word) or a nugget scan with a
+    # wrong row would miss by centimetres. (Fall and slide after the contact are reported, not compared:
+    # tipping and sliding are chaotic, their medians over 6 cycles differ by up
+    # to 8 mm between two fault-free runs of the same seed.)
     med = lambda xs, k: sorted(abs(p[k]) for p in xs)[len(xs) // 2]
-    assert med(got, "fall_mm") <= med(want, "fall_mm") + 5, (got, want)
-    assert med(got, "slide_mm") <= med(want, "slide_mm") + 5, (got, want)
+    assert med(got, "drop_mm") <= med(want, "drop_mm") + 4.0, (got, want)
+    assert max(abs(p["drop_mm"]) for p in got) <= 20.0, got
     # retries are explicit: counted by the link and logged one line each
     logged = len(re.findall(r"controller link: retry \d+ of command", cell.log.read_text()))
     assert logged == link["retries"], (logged, link)
@@ -256,6 +265,8 @@ def test_serial_faults_never_a_wrong_placement(tmp_path, cells):
     figure("serial_faults", ber=BER, drop=DROP, cycles=FAULT_CYCLES, placed=len(got), correct=len(got),
            median_fall_mm=[med(got, "fall_mm"), med(want, "fall_mm")],
            median_slide_mm=[med(got, "slide_mm"), med(want, "slide_mm")],
+           median_drop_mm=[med(got, "drop_mm"), med(want, "drop_mm")],
+           drop_mm=[[round(p["drop_mm"], 2) for p in got], [round(p["drop_mm"], 2) for p in want]],
            wrong=0, bytes=fw["bytes"], flipped=fw["flipped"], frames_dropped=fw["dropped"],
            frames_used=link["frames"], frames_lost=link["lost"] + link["tail_lost"], tail_ends=link["tail_ends"],
            tail_ends_fault_free=ref_link["tail_ends"],
