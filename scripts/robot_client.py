@@ -144,7 +144,9 @@ def charge(cell, a, log, acc):
         sga_mode = "auto"
         times = cell.arm("TIMES")
         t_pack = time.time()
-        d = cell.job("PACK")
+        # §1.2: the rings' wall nuggets go into the outer annulus; the crown's
+        # anywhere in the crucible (racsd searches the whole map then)
+        d = cell.job("PACK space=whole" if kind == "crown" else "PACK")
         t_plan = time.time() - t_pack
         if not d.startswith("DONE PACK"):
             raise RuntimeError(d)

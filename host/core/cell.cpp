@@ -55,7 +55,8 @@ std::string placement_yaml(int cycle, uint64_t nugget, const Placement &p, const
         fs << "cycle" << cycle << "nugget_id" << std::to_string(nugget) << "rejected" << int(p.rejected)
            << "bulk_fill" << int(p.bulk_fill) << "reason" << p.reason << "x_mm" << p.x_mm << "y_mm" << p.y_mm
            << "z_mm" << p.z_mm << "rz_deg" << p.rz_deg << "tilt_deg" << p.tilt_deg << "tilt_azimuth_deg"
-           << p.tilt_azimuth_deg << "cost" << p.cost << "contacts" << p.contacts;
+           << p.tilt_azimuth_deg << "cost" << p.cost << "contacts" << p.contacts << "search_space"
+           << (p.whole_space ? "whole" : "annulus");
         if (rp)
             fs << "robot_x_mm" << rp->x << "robot_y_mm" << rp->y << "robot_z_mm" << rp->z << "robot_rx_deg" << rp->rx_deg
                << "robot_ry_deg" << rp->ry_deg << "robot_rz_deg" << rp->rz_deg;
@@ -76,6 +77,7 @@ Placement placement_from(const cv::FileStorage &fs, uint64_t *nugget)
     p.tilt_azimuth_deg = double(fs["tilt_azimuth_deg"]);
     p.cost = double(fs["cost"]);
     p.contacts = int(fs["contacts"]);
+    p.whole_space = std::string(fs["search_space"]) == "whole";   // absent before session 3: the annulus
     if (nugget) *nugget = std::stoull(std::string(fs["nugget_id"]));
     return p;
 }
@@ -386,8 +388,9 @@ std::vector<std::string> Cell::handle(const Request &r, Emit done)
                 return err("ORDER", "no crucible map yet: the first SGA scan must be global");
             const double speed = r.speed_mm_s;
             const std::string mode = r.mode, tag = r.tag;
-            start_job(verb, tag, done, [this, v = r.verb, speed, mode, tag]() {
-                return v == Verb::nga ? job_nga(speed, tag) : v == Verb::sga ? job_sga(mode, tag) : job_pack(tag);
+            const bool whole = r.space == "whole";
+            start_job(verb, tag, done, [this, v = r.verb, speed, mode, tag, whole]() {
+                return v == Verb::nga ? job_nga(speed, tag) : v == Verb::sga ? job_sga(mode, tag) : job_pack(tag, whole);
             });
             return {format_reply("ACK", verb, r.tag, {{"cycle", std::to_string(st_.cycle)}})};
         }
@@ -502,7 +505,7 @@ std::string Cell::job_sga(const std::string &mode, const std::string &tag)
                          {"frames", std::to_string(s.frames)}});
 }
 
-std::string Cell::job_pack(const std::string &tag)
+std::string Cell::job_pack(const std::string &tag, bool whole_space)
 {
     Grid map;
     NuggetScan nugget;
@@ -514,7 +517,9 @@ std::string Cell::job_pack(const std::string &tag)
         cycle = st_.cycle;
     }
     const double t_a = now_s();
+    planner_.set_whole_space(whole_space);
     Placement p = planner_.plan(map, nugget.lower);
+    p.whole_space = whole_space;
     const double t_b = now_s();
     if (abort_) throw std::runtime_error("aborted");
     run_.write_atomic(RunDir::cycle_file(cycle, "plan.yml"), placement_yaml(cycle, nugget.nugget_id, p, nullptr));
@@ -532,6 +537,7 @@ std::string Cell::job_pack(const std::string &tag)
         std::string line = format_reply("DONE", "PACK", tag,
                                         {{"cycle", std::to_string(cycle)},
                                          {"result", "reject"},
+                                         {"space", p.whole_space ? "whole" : "annulus"},
                                          {"reason", p.reason.empty() ? "unspecified" : p.reason},
                                          {"bulk_fill", std::to_string(int(p.bulk_fill))}});
         if (p.bulk_fill) pending_notice_ = format_reply("NOTICE", "BULKFILL", "", {{"cycle", std::to_string(cycle)}});
@@ -541,6 +547,7 @@ std::string Cell::job_pack(const std::string &tag)
     return format_reply("DONE", "PACK", tag,
                         {{"cycle", std::to_string(cycle)},
                          {"result", "place"},
+                         {"space", p.whole_space ? "whole" : "annulus"},
                          {"contacts", std::to_string(p.contacts)},
                          {"planner", planner_.name()}});
 }

@@ -78,7 +78,7 @@ private:
     void start_job(const char *verb, const std::string &tag, Emit done, std::function<std::string()> body);
     std::string job_nga(double speed, const std::string &tag);
     std::string job_sga(const std::string &mode, const std::string &tag);
-    std::string job_pack(const std::string &tag);
+    std::string job_pack(const std::string &tag, bool whole_space);
     std::string do_place(const std::string &tag);
     void replay_sim_placements();
 

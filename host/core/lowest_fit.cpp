@@ -30,7 +30,7 @@ Placement LowestFitPlanner::plan(const Grid &C, const Grid &L)
     std::sort(cells.begin(), cells.end(), [](const Cell &a, const Cell &b) { return a.z < b.z; });
 
     const double R = c_.crucible_in * 25.4 / 2;
-    const double rin = std::max(0.0, R - c_.pack_annulus_mm);
+    const double rin = whole_ ? 0.0 : std::max(0.0, R - c_.pack_annulus_mm);
     const int step = std::max(1, int(std::lround(c_.pack_stride_mm / C.cell_mm)));
     double best = std::numeric_limits<double>::infinity(), lowest_sector = best;
     int bc = -1, br = -1;

@@ -49,6 +49,7 @@ struct Placement {                // where the nugget goes, in the crucible (SGA
     double tilt_deg = 0, tilt_azimuth_deg = 0;   // wrist tilt: R = Rtilt(azimuth, tilt) Rz(yaw), racs/pack.h
     double cost = 0;
     int contacts = 0;
+    bool whole_space = false;     // searched over the whole crucible (the crown), not the annulus
 };
 
 class NuggetScanner {
@@ -75,6 +76,13 @@ public:
     // job, overlapping the scan file's fsync), so plan() need not redo the
     // container work. Optional; plan() must work without it.
     virtual void prepare(const Grid &crucible) { (void)crucible; }
+    // Where later plan() calls search (§1.2, §4.3.3): the outer annulus while the
+    // rings are built (the default), the whole crucible for the crown.
+    virtual void set_whole_space(bool whole) { whole_ = whole; }
+    bool whole_space() const { return whole_; }
+
+protected:
+    bool whole_ = false;
 };
 
 // The robot executed (or will execute) a placement: the simulated rig updates

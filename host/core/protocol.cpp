@@ -78,7 +78,7 @@ ParseResult parse_request(std::string_view line)
         f.err_verb = vn->name;
         return f;
     };
-    bool have_speed = false, have_mode = false, have_id = false, have_token = false, have_cycle = false;
+    bool have_speed = false, have_mode = false, have_space = false, have_id = false, have_token = false, have_cycle = false;
     for (size_t i = 1; i < tok.size(); i++) {
         const std::string &t = tok[i];
         size_t eq = t.find('=');
@@ -116,6 +116,11 @@ ParseResult parse_request(std::string_view line)
                 return fail_v("ARG", "mode must be auto, global or local");
             have_mode = true;
             r.req.mode = val;
+        } else if (key == "space" && vn->verb == Verb::pack) {
+            if (have_space || (val != "annulus" && val != "whole"))
+                return fail_v("ARG", "space must be annulus or whole");
+            have_space = true;
+            r.req.space = val;
         } else {
             return fail_v("ARG", "argument '" + key + "' is not accepted by " + vn->name);
         }

@@ -14,7 +14,7 @@ namespace racs {
 enum class Verb {
     nga,            // §5.1 signal 1: initiate the NGA scan (on-line timing) at speed=MM_PER_S
     sga,            // §5.1 signal 2: initiate the SGA crucible scan (mode=auto|global|local)
-    pack,           // §5.1 signal 3: initiate packing (image extraction and placement)
+    pack,           // §5.1 signal 3: initiate packing (image extraction and placement), space=annulus|whole
     place,          // §5.1 signal 4: transfer of the placement command
     status,         // the cell's state
     abort_,         // cancel the command in flight
@@ -31,6 +31,7 @@ struct Request {
     Verb verb = Verb::ping;
     double speed_mm_s = 0;         // nga
     std::string mode = "auto";     // sga: auto | global | local
+    std::string space = "annulus"; // pack: annulus (the rings) | whole (the crown, §1.2)
     std::string tag;               // optional id=TAG, echoed in every reply to this request
     std::string token;             // auth: the shared secret (never logged or echoed)
     int cycle = 0;                 // get_placement: the cycle (0: the last placed one)

@@ -104,6 +104,14 @@ void VtePlanner::set_container(const Grid &C)
 
 void VtePlanner::prepare(const Grid &C) { set_container(C); }
 
+void VtePlanner::set_whole_space(bool whole)
+{
+    // One packer for both phases: the container and its ground maps stay.
+    const int rc = racs_pack_set_space(pk_, whole ? RACS_PACK_WHOLE : RACS_PACK_ANNULUS, c_.pack_annulus_mm);
+    if (rc < 0) throw std::runtime_error("VTE search space: " + st(rc));
+    Planner::set_whole_space(whole);
+}
+
 Placement VtePlanner::plan(const Grid &C, const Grid &L)
 {
     if (std::fabs(C.cell_mm - L.cell_mm) > 1e-9) throw std::runtime_error("crucible and nugget grids differ in resolution");

@@ -31,6 +31,11 @@ public:
         return in_.plan(crucible, nugget_lower);
     }
     void prepare(const Grid &crucible) override { in_.prepare(crucible); }
+    void set_whole_space(bool whole) override
+    {
+        in_.set_whole_space(whole);
+        Planner::set_whole_space(whole);
+    }
     const char *name() const override { return in_.name(); }
 
     // Copies of the last plan's inputs.

@@ -344,6 +344,12 @@ START_TEST(test_cylinder_and_annulus)
     racs_pack_config c = racs_pack_config_default();
     c.width = c.height = N; c.item_max = 8; c.dh_mm = 0; c.contact_tol_mm = 2; c.settle_deg = 0;
     c.space = RACS_PACK_ANNULUS; c.annulus_mm = 12.0;
+    /* a pit in the middle: the lowest place of the whole crucible, outside the annulus */
+    for (int y = 0; y < N; y++)
+        for (int x = 0; x < N; x++) {
+            const double rx = x + 0.5 - N / 2.0, ry = y + 0.5 - N / 2.0;
+            g[y * N + x] = rx * rx + ry * ry < 8 * 8 ? 0.f : 10.f;
+        }
     racs_pack *pk;
     ck_assert_int_eq(racs_pack_create(&c, &pk), RACS_OK);
     ck_assert_int_eq(racs_pack_set_container(pk, g, N, mask, N), RACS_OK);
@@ -355,6 +361,27 @@ START_TEST(test_cylinder_and_annulus)
     double d = sqrt(dx * dx + dy * dy);
     ck_assert(d >= 50.0 - 12.0 - 1e-9);
     ck_assert(d <= 50.0);
+    ck_assert(fabs(r.bottom_mm - 10.0) < 1e-6);
+    /* the crown phase: the same handle searches the whole crucible and finds the pit */
+    ck_assert_int_eq(racs_pack_set_space(pk, RACS_PACK_WHOLE, 0), RACS_OK);
+    ck_assert_int_eq(racs_pack_place(pk, 4, 4, b, t, 4, NULL, 0, &r), RACS_OK);
+    dx = r.x_mm - N, dy = r.y_mm - N;
+    ck_assert(sqrt(dx * dx + dy * dy) < 16.0);
+    ck_assert(fabs(r.bottom_mm) < 1e-6);
+    /* bad arguments change nothing: the search stays over the whole crucible */
+    ck_assert_int_eq(racs_pack_set_space(pk, (racs_pack_space)7, 12.0), RACS_EINVAL);
+    ck_assert_int_eq(racs_pack_set_space(pk, RACS_PACK_ANNULUS, NAN), RACS_ENONFINITE);
+    ck_assert_int_eq(racs_pack_set_space(pk, RACS_PACK_ANNULUS, -1.0), RACS_ERANGE);
+    ck_assert_int_eq(racs_pack_set_space(NULL, RACS_PACK_WHOLE, 0), RACS_EINVAL);
+    ck_assert_int_eq(racs_pack_place(pk, 4, 4, b, t, 4, NULL, 0, &r), RACS_OK);
+    ck_assert(fabs(r.bottom_mm) < 1e-6);
+    /* and back to the annulus: on the ring again, the pending placement still commits */
+    ck_assert_int_eq(racs_pack_set_space(pk, RACS_PACK_ANNULUS, 12.0), RACS_OK);
+    ck_assert_int_eq(racs_pack_commit(pk), RACS_OK);
+    ck_assert_int_eq(racs_pack_place(pk, 4, 4, b, t, 4, NULL, 0, &r), RACS_OK);
+    dx = r.x_mm - N, dy = r.y_mm - N;
+    d = sqrt(dx * dx + dy * dy);
+    ck_assert(d >= 50.0 - 12.0 - 1e-9 && d <= 50.0);
     racs_pack_destroy(pk);
 }
 END_TEST

@@ -52,6 +52,35 @@ int main()
     CHECK_MSG(std::fabs(fx - std::round(fx)) < 1e-6 && std::fabs(fy - std::round(fy)) < 1e-6, "box off the cell grid: %.3f %.3f", fx, fy);
     CHECK(std::sqrt(p.x_mm * p.x_mm + p.y_mm * p.y_mm) > c.crucible_in * 25.4 / 2 - c.pack_annulus_mm - 20);
 
+    // --- the search space (§1.2): a pit in the middle, 10 mm below the floor. The
+    // rings' annulus search keeps to the wall; the crown's (PACK space=whole) finds the pit.
+    {
+        racs::Config k = c;
+        k.pack_dh_mm = 25;
+        racs::Grid P = C;
+        for (int r = 0; r < P.rows; r++)
+            for (int col = 0; col < P.cols; col++)
+                if (std::hypot(P.x_of(col), P.y_of(r)) < 40) P.at(col, r) = 10.f;
+        racs::VtePlanner v(k);
+        const racs::Placement ring = v.plan(P, L);
+        CHECK_MSG(!ring.rejected && std::fabs(ring.z_mm - 36) < 0.01, "ring: %s z %.2f", ring.reason.c_str(), ring.z_mm);
+        CHECK(std::hypot(ring.x_mm, ring.y_mm) > k.crucible_in * 25.4 / 2 - k.pack_annulus_mm - 20);
+        v.set_whole_space(true);
+        CHECK(v.whole_space());
+        const racs::Placement crown = v.plan(P, L);
+        CHECK_MSG(!crown.rejected && std::fabs(crown.z_mm - 26) < 0.01, "crown: %s z %.2f (the pit 10 + 16)", crown.reason.c_str(), crown.z_mm);
+        CHECK_MSG(std::hypot(crown.x_mm, crown.y_mm) < 40, "crown at %.1f %.1f", crown.x_mm, crown.y_mm);
+        v.set_whole_space(false);
+        CHECK(std::fabs(v.plan(P, L).z_mm - 36) < 0.01);
+        // with dh under the pit's depth the annulus is out of reach: the bulk-fill signal
+        k.pack_dh_mm = 5;
+        racs::VtePlanner d(k);
+        const racs::Placement rej = d.plan(P, L);
+        CHECK_MSG(rej.rejected && rej.reason == "dh" && rej.bulk_fill, "expected dh, got %s", rej.reason.c_str());
+        d.set_whole_space(true);
+        CHECK(!d.plan(P, L).rejected);
+    }
+
     // --- to_robot: sga_to_robot = Rz(90) + (1000, -200, 50); a placement yawed 30, tilted 10 towards +x
     const racs::Mat4 T = {0, -1, 0, 1000, 1, 0, 0, -200, 0, 0, 1, 50, 0, 0, 0, 1};
     racs::Placement q;

@@ -22,6 +22,9 @@ int main()
     CHECK(r.ok && r.req.verb == Verb::sga && r.req.mode == "local");
     CHECK(parse_request("SGA").req.mode == "auto");
     CHECK(parse_request("PACK").req.verb == Verb::pack);
+    CHECK(parse_request("PACK").req.space == "annulus");
+    CHECK(parse_request("PACK space=whole").req.space == "whole");
+    CHECK(parse_request("pack space=annulus id=4").req.space == "annulus");
     CHECK(parse_request("place id=9").req.verb == Verb::place);
     CHECK(ok("STATUS") && ok("ABORT") && ok("BULK_DONE") && ok("PING") && ok("QUIT"));
 
@@ -38,6 +41,9 @@ int main()
     CHECK(code("NGA speed=30 speed=31") == "ARG");
     CHECK(code("NGA speed=30 mode=local") == "ARG");  // mode belongs to SGA
     CHECK(code("SGA mode=sideways") == "ARG");
+    CHECK(code("PACK space=centre") == "ARG");
+    CHECK(code("PACK space=whole space=whole") == "ARG");
+    CHECK(code("SGA space=whole") == "ARG");           // space belongs to PACK
     CHECK(code("PACK now") == "SYNTAX");
     CHECK(code("PACK =x") == "SYNTAX");
     CHECK(code("PACK Id=3") == "SYNTAX");        // keys are lower case

@@ -128,3 +128,25 @@ def test_update_container_patches_a_band_like_a_whole_set():
         patched.update_container(12, 0, bad)
     assert e.value.name == "RACS_ENONFINITE"
     assert np.array_equal(whole.container(), patched.container())   # unchanged by the errors
+
+
+def test_set_space_annulus_then_crown():
+    n = 60
+    mask = racs.pack.cylinder_mask(100.0, 2.0, n, n)
+    yy, xx = np.mgrid[0:n, 0:n] + 0.5 - n / 2
+    g = np.where(xx ** 2 + yy ** 2 < 64, 0, 10).astype(np.float32)   # a pit in the middle
+    pk = racs.Packer(width=n, height=n, item_max=8, dh_mm=0, settle_deg=0, space=1, annulus_mm=12)
+    pk.set_container(g, mask)
+    item = np.zeros((4, 4), np.float32), np.full((4, 4), 4, np.float32)
+    ring = pk.place(*item)
+    assert ring.placed and abs(ring.bottom_mm - 10) < 1e-6 and np.hypot(ring.x_mm - n, ring.y_mm - n) >= 38
+    pk.set_space("whole")
+    crown = pk.place(*item)
+    assert crown.placed and abs(crown.bottom_mm) < 1e-6 and np.hypot(crown.x_mm - n, crown.y_mm - n) < 16
+    with pytest.raises(ValueError):
+        pk.set_space("centre")
+    with pytest.raises(racs.RacsError) as e:
+        pk.set_space("annulus", -1)
+    assert e.value.name == "RACS_ERANGE"
+    pk.set_space("annulus", 12)
+    assert abs(pk.place(*item).bottom_mm - 10) < 1e-6

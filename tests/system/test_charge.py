@@ -79,3 +79,29 @@ def test_small_crucible_is_charged_as_planned(tmp_path):
     for f in ("top_view.png", "side_section.png", "density_vs_height.png"):
         assert (out / f).stat().st_size > 1000
     assert "density_pct" in (out / "report.md").read_text()
+
+
+def test_crown_is_packed_over_the_whole_crucible(tmp_path):
+    """§1.2's last phase: from 10 cm below the rim (in this shallow crucible
+    the bed reaches it after one ring) the crown's nuggets are planned over
+    the whole crucible (PACK space=whole), the rings' in the annulus; racsd
+    records the space of every plan, and every crown placement is executed."""
+    import re
+    out = tmp_path / "crown"
+    cmd = [sys.executable, os.path.join(SRC, "scripts", "robot_client.py"),
+           "--simcell", os.environ["RACS_SIMCELL"], "--fw-pty", os.environ["RACS_FW_PTY"],
+           "--fw-elf", os.environ["RACS_FW_ELF"], "--crucible", str(CRUCIBLE_IN), "--depth-mm", str(DEPTH_MM),
+           "--crown", "6", "--seed", "2", "--quiet", "--out", str(out)]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=220)
+    assert r.returncode == 0, r.stdout + r.stderr
+    s = json.load(open(out / "summary.json"))
+    assert s["completed"] and s["phase_reached"] == "crown" and s["crown_nuggets"] == 6, s
+    assert s["planned_placements"] == s["executed_placements"] == s["racsd_placement_files"] == s["nuggets_placed"]
+    phase = {c["cycle"]: c["phase"] for c in json.load(open(out / "cycles.json")) if c["result"] == "placed"}
+    space = {}
+    for f in glob.glob(str(out / "run" / "cycles" / "*" / "placement.yml")):
+        space[int(os.path.basename(os.path.dirname(f)))] = re.search(r"\nsearch_space: *(\w+)", open(f).read()).group(1)
+    assert sorted(space) == sorted(phase)
+    assert all(space[c] == ("whole" if p == "crown" else "annulus") for c, p in phase.items()), (space, phase)
+    assert sum(p == "crown" for p in phase.values()) == 6 and sum(p == "ring" for p in phase.values()) >= 1
+    assert s["settled_3contacts_pct"] >= 75, s["settled_3contacts_pct"]

@@ -59,6 +59,7 @@ _native.declare({
     "racs_pack_orientation_count": (c_int, [c_void_p]),
     "racs_pack_orientation": (c_int, [c_void_p, c_int, _dp, _dp, _dp]),
     "racs_pack_sector_low": (c_double, [c_void_p]),
+    "racs_pack_set_space": (c_int, [c_void_p, c_int, c_double]),
     "racs_pack_place": (c_int, [c_void_p, c_int, c_int, _f32p, _f32p, c_size_t, _u8p, c_size_t, c_void_p]),
     "racs_pack_commit": (c_int, [c_void_p]),
     "racs_pack_last": (c_int, [c_void_p, c_char_p, _dp]),
@@ -170,9 +171,17 @@ class Packer(Handle):
         self.width = int(self._cfg["width"])
         self.height = int(self._cfg["height"])
 
+    SPACES = {"whole": 0, "annulus": 1}
 
-
-
+    def set_space(self, space, annulus_mm=0.0):
+        """Searches later placements in space: "annulus" (footprint centre within
+        annulus_mm of the cylinder wall, the rings of section 1.2) or "whole" (the
+        crown). The container stays."""
+        if isinstance(space, str):
+            if space not in self.SPACES:
+                raise ValueError(f"space must be one of {sorted(self.SPACES)}, got {space!r}")
+            space = self.SPACES[space]
+        check(_L.racs_pack_set_space(self._h, int(space), float(annulus_mm)), "racs_pack_set_space")
 
     def set_container(self, heights, mask=None):
         g = _f32(heights)

@@ -316,6 +316,18 @@ int racs_pack_orientation(const racs_pack *pk, int i, double *yaw, double *tilt,
     return RACS_OK;
 }
 
+int racs_pack_set_space(racs_pack *pk, racs_pack_space space, double annulus_mm)
+{
+    if (!pk || (unsigned)space > (unsigned)RACS_PACK_ANNULUS) return RACS_EINVAL;
+    if (space == RACS_PACK_ANNULUS) {
+        if (!isfinite(annulus_mm)) return RACS_ENONFINITE;
+        if (annulus_mm < 0) return RACS_ERANGE;
+        pk->cfg.annulus_mm = annulus_mm;
+    }
+    pk->cfg.space = space;   /* read by the search only (pack_search.c in_space) */
+    return RACS_OK;
+}
+
 double racs_pack_sector_low(const racs_pack *pk) { return pk && pk->have_container ? pk->sector_low : 0.0; }
 
 /* ---- place / commit ---- */

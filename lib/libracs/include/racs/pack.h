@@ -166,6 +166,15 @@ RACS_API int racs_pack_orientation_count(const racs_pack *pk);
 RACS_API int racs_pack_orientation(const racs_pack *pk, int i, double *yaw_deg, double *tilt_deg,
                                    double *azimuth_deg);
 
+/* Changes the search space of later place() calls: the charging procedure
+ * of section 1.2 packs rings in the outer annulus, then the crown over the
+ * whole crucible, with one handle (the container, its ground maps and a
+ * pending placement stay). The dh limit always counts from the lowest sector
+ * of the whole container. RACS_EINVAL unknown space or NULL handle,
+ * RACS_ENONFINITE annulus_mm, RACS_ERANGE annulus_mm < 0 with ANNULUS; then
+ * nothing changes. annulus_mm is ignored with WHOLE. */
+RACS_API int racs_pack_set_space(racs_pack *pk, racs_pack_space space, double annulus_mm);
+
 /* Current lowest sector height (mm). */
 RACS_API double racs_pack_sector_low(const racs_pack *pk);
 
