@@ -94,7 +94,7 @@ void ControllerLink::on_event(int type, const std::vector<uint8_t> &p, std::vect
         last_index_ = f.index;
         last_ticks_ = ticks;
         f.t_s = double(tick_base_ + ticks) * 0.5e-6;
-        if (scanning_) count_scan_frame(f.galvo);
+        if (scanning_) scan_frames_seen_++;
         if (frames) frames->push_back(f);
         else pending_.push_back(f);
     } else if (type == RACS_LINK_FAULT && !p.empty()) {
@@ -153,28 +153,6 @@ bool ControllerLink::connect()
     return need_restore_ == false;
 }
 
-void ControllerLink::count_scan_frame(uint16_t galvo)
-{
-    scan_frames_seen_++;
-    // which program step (start + k step, 16-bit words) this frame's word is, if any
-    // (the offset in the program's direction: a global scan may span most of the 16-bit range)
-    const int32_t d = scan_step_ > 0 ? int32_t(uint16_t(galvo - scan_start_)) : -int32_t(uint16_t(scan_start_ - galvo));
-    if (scan_step_ == 0 || d % scan_step_ != 0) return;
-    const int32_t k = d / scan_step_;
-    if (k < 0 || k >= int32_t(scan_count_) || k < last_step_) return;
-    if (k > last_step_) last_step_ = k, last_step_frames_ = 0;
-    last_step_frames_++;
-}
-
-// Steps wholly exposed: those before the last one seen, and that one once all
-// its frames came. A step whose frames were lost is exposed again on a resume
-// (a repeated line), never skipped.
-uint32_t ControllerLink::scan_steps_done() const
-{
-    if (last_step_ < 0) return 0;
-    return uint32_t(last_step_) + (last_step_frames_ >= scan_fps_ ? 1u : 0u);
-}
-
 void ControllerLink::restore()
 {
     restoring_ = true;
@@ -193,7 +171,7 @@ void ControllerLink::restore()
     }
     if (ok && scanning_) {
         // Resume the scan program where the lost controller left it.
-        const uint32_t done_steps = scan_steps_done();
+        const uint32_t done_steps = scan_frames_seen_ / scan_fps_;
         if (done_steps < scan_count_) {
             uint8_t p[8];
             racs_link_put16(p, uint16_t(scan_start_ + int32_t(scan_step_) * int32_t(done_steps)));
@@ -225,8 +203,6 @@ int ControllerLink::scan(uint16_t start, int16_t step, uint16_t count, uint16_t 
         scanning_ = true;
         scan_start_ = start, scan_step_ = step, scan_count_ = count, scan_fps_ = fps ? fps : 1;
         scan_frames_seen_ = 0;
-        last_step_ = -1;
-        last_step_frames_ = 0;
     }
     return rc;
 }
@@ -266,7 +242,7 @@ bool ControllerLink::check_alive()
     std::vector<uint8_t> r;
     if (command(RACS_LINK_STATUS, nullptr, 0, &r) != RACS_OK || r.size() < 17) return false;
     if (scanning_ && !(r[0] & RACS_LINK_ST_SCANNING)) {
-        const uint32_t done_steps = scan_steps_done();
+        const uint32_t done_steps = scan_frames_seen_ / scan_fps_;
         if (done_steps < scan_count_) {   // it forgot the scan: it was reset
             resets_++;
             RLOG_WARN("controller reset detected (scan forgotten after %u frames)", scan_frames_seen_);

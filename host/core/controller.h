@@ -77,15 +77,6 @@ private:
     uint16_t scan_start_ = 0, scan_count_ = 0, scan_fps_ = 1;
     int16_t scan_step_ = 0;
     uint32_t scan_frames_seen_ = 0;
-    // Progress by the words the frames carried, not by the frame count: the
-    // first frames after SCAN may still carry the word latched before it (the
-    // galvo moves at the next VSYNC), and counting them skipped 1-2 steps on
-    // a resume. last_step_ is the highest program step seen (-1: none), with
-    // last_step_frames_ frames at its word.
-    int32_t last_step_ = -1;
-    uint32_t last_step_frames_ = 0;
-    void count_scan_frame(uint16_t galvo);
-    uint32_t scan_steps_done() const;
     // timestamp extension
     bool have_last_ = false, reopened_ = false;
     uint32_t last_index_ = 0, last_ticks_ = 0;
