@@ -253,8 +253,9 @@ def test_serial_faults_never_a_wrong_placement(tmp_path, cells):
     # runs: median |drop| 0.6-1.6 mm (the upper median of 6), worst 4-9 mm; a
     # misplaced band of heights (a misread galvo word) or a nugget scan with a
     # wrong row would move the median by centimetres. (The worst single plan is
-    # reported, not bounded: under the load of a parallel test run one plan in
-    # 6 missed by 24 mm, faulty or not; misread words are counted above.) (Fall and slide after the contact are reported, not compared:
+    # reported, not bounded: with the 36" demo and the test suite running beside
+    # it, one faulty-run plan in 6 missed by 24 mm, fault-free ones by up to 9;
+    # misread words, the faults' own failure, are counted above.) (Fall and slide after the contact are reported, not compared:
     # tipping and sliding are chaotic, their medians over 6 cycles differ by up
     # to 8 mm between two fault-free runs of the same seed.)
     med = lambda xs, k: sorted(abs(p[k]) for p in xs)[len(xs) // 2]
