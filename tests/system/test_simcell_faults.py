@@ -155,6 +155,10 @@ def bed(cell):
     cell.arm.ask("BULK region=bed level=40")
 
 
+# what cycle() adds to a PLACEMENT's fields from the virtual robot's PUT
+MEASURED = ("fall_mm", "slide_mm", "drop_mm")
+
+
 def cycle(cell, c, speed=200, sga="auto", retries=2):
     """One robot cycle (GRASP, NGA, SGA, PACK, PLACE, PUT). Returns (placement
     fields or None for a rejection, number of scans repeated after a FAIL: a robot
@@ -476,7 +480,7 @@ def test_sigkill_at_random_points_loses_no_acknowledged_placement(tmp_path, cell
             # every placement the robot received is committed, unchanged, and racsd counts it
             for cy, p in got.items():
                 assert files[cy] == pose(p)
-                assert r.get_placement(cy) == {k: v for k, v in p.items() if k not in ("fall_mm", "slide_mm")}
+                assert r.get_placement(cy) == {k: v for k, v in p.items() if k not in MEASURED}
             assert int(st["placed"]) == len(files) and len(files) in (len(got), len(got) + 1), (st, got.keys())
             assert not list(cell.run.rglob("*.tmp"))
             # and the resumed cell goes on charging the same crucible
