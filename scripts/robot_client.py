@@ -101,12 +101,17 @@ def charge(cell, a, log, acc):
     if a.prefill_mm > 0:
         # Not the §1.2 procedure: the rings below prefill_mm are poured in bulk
         # (to reach the crown phase in minutes; the report says so).
-        for _ in range(100):
-            if float(cell.arm("LEVEL")["all"]) >= a.prefill_mm:
+        # in 25 mm lifts: one BULK request of ~20 000 nuggets outlasts the sim
+        # port's 60 s reply timeout on a loaded machine
+        for _ in range(400):
+            now = float(cell.arm("LEVEL")["all"])
+            if now >= a.prefill_mm:
                 break
-            r = cell.arm("BULK region=center level=%.1f" % a.prefill_mm)
-            r2 = cell.arm("BULK region=ring level=%.1f" % a.prefill_mm)
-            log.append({"event": "prefill", "level": a.prefill_mm, "dropped": int(r["dropped"]) + int(r2["dropped"])})
+            lift = min(a.prefill_mm, now + 25)
+            r = cell.arm("BULK region=center level=%.1f" % lift)
+            r2 = cell.arm("BULK region=ring level=%.1f" % lift)
+            log.append({"event": "prefill", "level": lift, "dropped": int(r["dropped"]) + int(r2["dropped"])})
+            prog.show(0, 0, "prefill", now, rim)
         st["prefill_mm"] = a.prefill_mm
     st["bed_density_pct"] = float(cell.arm("LEVEL")["density_pct"])   # the bulk-poured bed alone
     phase = "ring"
