@@ -58,6 +58,9 @@ class Cell:
             self.r.settimeout(60)
 
 
+CROWN_FULL_STREAK = 5   # "full" rejections in a row that end the crown
+
+
 class Progress:
     def __init__(self, total, quiet):
         self.total, self.quiet, self.t0 = total, quiet, time.time()
@@ -117,6 +120,7 @@ def charge(cell, a, log, acc):
     phase = "ring"
     sga_mode = "global"
     in_ring = 0
+    full_streak = 0
 
     def one(kind):
         """One nugget cycle. Returns 'placed', 'rejected' or 'full'."""
@@ -248,7 +252,11 @@ def charge(cell, a, log, acc):
         else:
             res = one("crown")
             st["crown"] += res == "placed"
-            if res == "full" or st["crown"] >= a.crown:
+            # reason=full rejects one nugget whose top would rise through the
+            # virtual crown: a smaller one may still fit. The crown is done
+            # after CROWN_FULL_STREAK such rejections in a row.
+            full_streak = full_streak + 1 if res == "full" else 0
+            if full_streak >= CROWN_FULL_STREAK or (a.crown and st["crown"] >= a.crown):
                 break
     if phase == "ring" and in_ring:
         bulk_center(float(cell.arm("LEVEL")["ring"]))   # the last, partial ring gets its centre fill too
@@ -387,9 +395,9 @@ def main():
     ap.add_argument("--out", default="demo-out")
     ap.add_argument("--crucible", type=float, default=18)
     ap.add_argument("--depth-mm", type=float, default=0, help="crucible depth (0: appendix E)")
-    ap.add_argument("--nuggets", type=int, default=1500, help="at most this many individually placed nuggets")
+    ap.add_argument("--nuggets", type=int, default=4000, help="at most this many individually placed nuggets")
     ap.add_argument("--ring", type=int, default=0, help="wall nuggets per ring (0: from the circumference)")
-    ap.add_argument("--crown", type=int, default=0, help="crown nuggets (0: 15 for 18\", 40 for 36\")")
+    ap.add_argument("--crown", type=int, default=0, help="at most this many crown nuggets (0: until the crown is full, 5 nuggets in a row rejected by the virtual crown)")
     ap.add_argument("--speed", type=float, default=200, help="NGA carry speed, mm/s (1 mm per frame at 200 fps)")
     ap.add_argument("--fps", type=float, default=200)
     ap.add_argument("--seed", type=int, default=1)
@@ -405,7 +413,6 @@ def main():
     ap.add_argument("--fail-camera-after", type=int, default=-1,
                     help="fault injection: stop the camera before the SGA once this many nuggets are placed (tests the report of a failed run)")
     a = ap.parse_args()
-    a.crown = a.crown or (15 if a.crucible < 30 else 40)
     os.makedirs(a.out, exist_ok=True)
     run_dir = os.path.join(a.out, "run")
     if os.path.exists(run_dir):
