@@ -56,6 +56,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             top[i] = bot[i] + (float)fuzz_u8(&in) * 0.25f;
             im[i] = (uint8_t)(fuzz_u8(&in) % 5 != 0);
         }
+        /* the search space may change between placements (rings, crown): 2 is no space */
+        const int sp = fuzz_range(&in, 0, 2);
+        const double ann = (double)fuzz_range(&in, 0, 30) - 2.0;
+        const int src = racs_pack_set_space(pk, (racs_pack_space)sp, ann);
+        if (src != (sp == 2 ? RACS_EINVAL : sp == RACS_PACK_ANNULUS && ann < 0 ? RACS_ERANGE : RACS_OK)) abort();
         racs_pack_result r;
         rc = racs_pack_place(pk, iw, ih, bot, top, (size_t)iw, im, (size_t)iw, &r);
         racs_pack_get_container(pk, after, (size_t)W);

@@ -26,6 +26,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             for (char c : reply)
                 if ((unsigned char)c < 32 || (unsigned char)c >= 127) abort();
             if (r.ok && r.req.verb == racs::Verb::nga && !(r.req.speed_mm_s >= 1 && r.req.speed_mm_s <= 500)) abort();
+            if (r.ok && r.req.space != "annulus" && r.req.space != "whole") abort();
         }
     }
     return 0;

@@ -67,7 +67,7 @@ def main():
 
     # protocol: a whole exchange's requests (byte 0: max_line, byte 1: split).
     reqs = (b"PING\nNGA speed=30 id=n1\r\nSGA mode=local\nPACK id=p\nPLACE\nSTATUS\n"
-            b"ABORT\nBULK_DONE\nQUIT\n")
+            b"ABORT\nBULK_DONE\nPACK space=whole\nPACK space=annulus id=q\nQUIT\n")
     put("protocol", "exchange", bytes([200, 17]) + reqs)
     put("protocol", "refetch", bytes([64, 5]) + b"GET_PLACEMENT\nGET_PLACEMENT cycle=12 id=r\n"
         b"get_placement cycle=0\nGET_PLACEMENT cycle=1e3\n")

@@ -77,7 +77,10 @@ Placement placement_from(const cv::FileStorage &fs, uint64_t *nugget)
     p.tilt_azimuth_deg = double(fs["tilt_azimuth_deg"]);
     p.cost = double(fs["cost"]);
     p.contacts = int(fs["contacts"]);
-    p.whole_space = std::string(fs["search_space"]) == "whole";   // absent before session 3: the annulus
+    // absent before session 3: the annulus
+    const std::string space = fs["search_space"].empty() ? std::string("annulus") : std::string(fs["search_space"]);
+    if (space != "annulus" && space != "whole") throw std::runtime_error("search_space must be annulus or whole, not '" + space + "'");
+    p.whole_space = space == "whole";
     if (nugget) *nugget = std::stoull(std::string(fs["nugget_id"]));
     return p;
 }
@@ -537,9 +540,9 @@ std::string Cell::job_pack(const std::string &tag, bool whole_space)
         std::string line = format_reply("DONE", "PACK", tag,
                                         {{"cycle", std::to_string(cycle)},
                                          {"result", "reject"},
-                                         {"space", p.whole_space ? "whole" : "annulus"},
                                          {"reason", p.reason.empty() ? "unspecified" : p.reason},
-                                         {"bulk_fill", std::to_string(int(p.bulk_fill))}});
+                                         {"bulk_fill", std::to_string(int(p.bulk_fill))},
+                                         {"space", p.whole_space ? "whole" : "annulus"}});
         if (p.bulk_fill) pending_notice_ = format_reply("NOTICE", "BULKFILL", "", {{"cycle", std::to_string(cycle)}});
         return line;
     }
@@ -547,9 +550,9 @@ std::string Cell::job_pack(const std::string &tag, bool whole_space)
     return format_reply("DONE", "PACK", tag,
                         {{"cycle", std::to_string(cycle)},
                          {"result", "place"},
-                         {"space", p.whole_space ? "whole" : "annulus"},
                          {"contacts", std::to_string(p.contacts)},
-                         {"planner", planner_.name()}});
+                         {"planner", planner_.name()},
+                         {"space", p.whole_space ? "whole" : "annulus"}});
 }
 
 std::string Cell::do_place(const std::string &tag)

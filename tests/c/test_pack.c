@@ -34,6 +34,9 @@ START_TEST(test_config_and_create_errors)
     c = racs_pack_config_default();
     c.cost = (racs_pack_cost)99;
     ck_assert_int_eq(racs_pack_create(&c, &pk), RACS_EINVAL);
+    c = racs_pack_config_default();
+    c.space = RACS_PACK_ANNULUS, c.annulus_mm = -1;   /* as racs_pack_set_space refuses it */
+    ck_assert_int_eq(racs_pack_create(&c, &pk), RACS_ERANGE);
     ck_assert_ptr_null(pk);
     char buf[1024];
     ck_assert_uint_le(racs_pack_config_size(), sizeof buf);
@@ -368,14 +371,24 @@ START_TEST(test_cylinder_and_annulus)
     dx = r.x_mm - N, dy = r.y_mm - N;
     ck_assert(sqrt(dx * dx + dy * dy) < 16.0);
     ck_assert(fabs(r.bottom_mm) < 1e-6);
-    /* bad arguments change nothing: the search stays over the whole crucible */
+    /* back to the annulus: on the ring again */
+    ck_assert_int_eq(racs_pack_set_space(pk, RACS_PACK_ANNULUS, 12.0), RACS_OK);
+    ck_assert_int_eq(racs_pack_place(pk, 4, 4, b, t, 4, NULL, 0, &r), RACS_OK);
+    ck_assert(fabs(r.bottom_mm - 10.0) < 1e-6);
+    /* bad arguments change nothing: the search stays in the 12 mm annulus */
     ck_assert_int_eq(racs_pack_set_space(pk, (racs_pack_space)7, 12.0), RACS_EINVAL);
     ck_assert_int_eq(racs_pack_set_space(pk, RACS_PACK_ANNULUS, NAN), RACS_ENONFINITE);
     ck_assert_int_eq(racs_pack_set_space(pk, RACS_PACK_ANNULUS, -1.0), RACS_ERANGE);
+    ck_assert_int_eq(racs_pack_set_space(pk, RACS_PACK_ANNULUS, 1e9), RACS_OK);   /* wider than the crucible: whole */
+    ck_assert_int_eq(racs_pack_set_space(pk, RACS_PACK_ANNULUS, 12.0), RACS_OK);
     ck_assert_int_eq(racs_pack_set_space(NULL, RACS_PACK_WHOLE, 0), RACS_EINVAL);
     ck_assert_int_eq(racs_pack_place(pk, 4, 4, b, t, 4, NULL, 0, &r), RACS_OK);
+    ck_assert(fabs(r.bottom_mm - 10.0) < 1e-6);
+    /* the width counts: a 40 mm annulus reaches the pit (r < 16 mm) */
+    ck_assert_int_eq(racs_pack_set_space(pk, RACS_PACK_ANNULUS, 40.0), RACS_OK);
+    ck_assert_int_eq(racs_pack_place(pk, 4, 4, b, t, 4, NULL, 0, &r), RACS_OK);
     ck_assert(fabs(r.bottom_mm) < 1e-6);
-    /* and back to the annulus: on the ring again, the pending placement still commits */
+    /* and at 12 mm again: on the ring, the pending placement still commits */
     ck_assert_int_eq(racs_pack_set_space(pk, RACS_PACK_ANNULUS, 12.0), RACS_OK);
     ck_assert_int_eq(racs_pack_commit(pk), RACS_OK);
     ck_assert_int_eq(racs_pack_place(pk, 4, 4, b, t, 4, NULL, 0, &r), RACS_OK);

@@ -461,3 +461,34 @@ def test_placement_goes_through_a_rotated_sga_to_robot_with_the_wrist(tmp_path, 
         c.close()
     finally:
         d.close()
+
+
+def test_pack_space_whole_is_kept_over_a_restart(tmp_path, run_dir):
+    """PACK space=whole (the crown) is echoed, written to the plan and, after a
+    SIGKILL between PACK and PLACE, to the placement; plain PACK is the annulus."""
+    d = Racsd(run_dir)
+    c = d.client()
+    assert c.cmd("PACK space=centre").startswith("ERR ARG PACK")
+    assert c.job("NGA speed=30").startswith("DONE NGA")
+    assert c.job("SGA").startswith("DONE SGA")
+    done = fields(c.job("PACK space=whole"))
+    assert done["result"] == "place" and done["space"] == "whole", done
+    assert "\nsearch_space: whole" in (run_dir / "cycles/000001/plan.yml").read_text()
+    d.kill9()
+    d.close()
+    d = Racsd(run_dir)
+    c = d.client()
+    assert c.cmd("PLACE").startswith("PLACEMENT cycle=1")
+    assert "\nsearch_space: whole" in (run_dir / "cycles/000001/placement.yml").read_text()
+    assert c.cycle() is not None
+    assert "\nsearch_space: annulus" in (run_dir / "cycles/000002/placement.yml").read_text()
+    assert c.job("NGA speed=30").startswith("DONE NGA") and c.job("SGA").startswith("DONE SGA")
+    assert fields(c.job("PACK"))["space"] == "annulus"
+    c.close()
+    d.kill9()
+    d.close()
+    # a plan file whose space is neither: refused at start, not read as the annulus
+    plan = run_dir / "cycles/000003/plan.yml"
+    plan.write_text(plan.read_text().replace("search_space: annulus", "search_space: sideways"))
+    r = subprocess.run([RACSD, "-p", "0", "-r", str(run_dir)], capture_output=True, text=True, timeout=10)
+    assert r.returncode == 1 and "search_space must be annulus or whole" in r.stderr, r.stderr

@@ -148,5 +148,10 @@ def test_set_space_annulus_then_crown():
     with pytest.raises(racs.RacsError) as e:
         pk.set_space("annulus", -1)
     assert e.value.name == "RACS_ERANGE"
-    pk.set_space("annulus", 12)
+    pk.set_space("annulus")              # the configured 12 mm
     assert abs(pk.place(*item).bottom_mm - 10) < 1e-6
+    pk.set_space("annulus", 40)          # wide enough to reach the pit's edge (r < 16 mm)
+    assert abs(pk.place(*item).bottom_mm) < 1e-6
+    pk.set_space("whole")
+    pk.set_space("annulus")              # the width last given stays
+    assert abs(pk.place(*item).bottom_mm) < 1e-6

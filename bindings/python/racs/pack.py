@@ -89,6 +89,17 @@ SHAPES = {"polygons": 0, "rectangles": 1, "nuggets": 2}
 OK, ENOTFOUND, ESTATE = 0, -6, -12
 
 
+SPACES = {"whole": 0, "annulus": 1}   # racs_pack_space
+
+
+def _space_code(space):
+    if isinstance(space, str):
+        if space not in SPACES:
+            raise ValueError(f"space must be one of {sorted(SPACES)}, got {space!r}")
+        return SPACES[space]
+    return int(space)
+
+
 class Config:
     """Packer settings by name (racs_pack_config): Config(dh_mm=0, cost="lowest")."""
 
@@ -102,7 +113,7 @@ class Config:
         if name == "cost" and isinstance(value, str):
             value = COSTS.index(value)
         if name == "space" and isinstance(value, str):
-            value = {"whole": 0, "annulus": 1}[value]
+            value = _space_code(value)
         check(_L.racs_pack_config_set(self._buf, name.encode(), float(value)), f"config {name}")
 
     def __getitem__(self, name):
@@ -170,18 +181,19 @@ class Packer(Handle):
         self._h = h
         self.width = int(self._cfg["width"])
         self.height = int(self._cfg["height"])
+        self._annulus_mm = float(self._cfg["annulus_mm"])
 
-    SPACES = {"whole": 0, "annulus": 1}
-
-    def set_space(self, space, annulus_mm=0.0):
+    def set_space(self, space, annulus_mm=None):
         """Searches later placements in space: "annulus" (footprint centre within
-        annulus_mm of the cylinder wall, the rings of section 1.2) or "whole" (the
-        crown). The container stays."""
-        if isinstance(space, str):
-            if space not in self.SPACES:
-                raise ValueError(f"space must be one of {sorted(self.SPACES)}, got {space!r}")
-            space = self.SPACES[space]
-        check(_L.racs_pack_set_space(self._h, int(space), float(annulus_mm)), "racs_pack_set_space")
+        annulus_mm of the cylinder wall, the rings of section 1.2; None: the width
+        last given, at first the config's annulus_mm) or "whole" (the crown).
+        The container stays."""
+        code = _space_code(space)
+        if annulus_mm is None:
+            annulus_mm = self._annulus_mm
+        check(_L.racs_pack_set_space(self._h, code, float(annulus_mm)), "racs_pack_set_space")
+        if code == SPACES["annulus"]:
+            self._annulus_mm = float(annulus_mm)
 
     def set_container(self, heights, mask=None):
         g = _f32(heights)

@@ -142,11 +142,13 @@ class Client(LineConnection):
             raise ProtocolError("GET_PLACEMENT: " + r)
         return fields(r)
 
-    def cycle(self, speed: float = 30, sga: Optional[str] = None) -> Optional[dict]:
+    def cycle(self, speed: float = 30, sga: Optional[str] = None, space: Optional[str] = None) -> Optional[dict]:
         """NGA, SGA, PACK and PLACE: the placement's fields, or None when PACK
-        rejected the nugget. ProtocolError on any other answer."""
+        rejected the nugget. sga: the SGA mode (auto, global, local); space:
+        where PACK searches (annulus, the default, or whole: the crown).
+        ProtocolError on any other answer."""
         for req, want in ((f"NGA speed={speed:g}", "DONE NGA"), ("SGA" + (f" mode={sga}" if sga else ""), "DONE SGA"),
-                          ("PACK", "DONE PACK")):
+                          ("PACK" + (f" space={space}" if space else ""), "DONE PACK")):
             r = self.job(req)
             if not r.startswith(want):
                 raise ProtocolError(f"{req}: {r}")

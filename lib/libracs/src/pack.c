@@ -124,6 +124,7 @@ static int config_check(const racs_pack_config *c)
         return RACS_ERANGE;
     if ((unsigned)c->cost >= (unsigned)RACS_PACK_COST_COUNT_) return RACS_EINVAL;
     if ((unsigned)c->space > (unsigned)RACS_PACK_ANNULUS) return RACS_EINVAL;
+    if (c->space == RACS_PACK_ANNULUS && c->annulus_mm < 0) return RACS_ERANGE;   /* as racs_pack_set_space */
     if (c->yaw_steps < 1 || c->yaw_steps > 360 || c->tilt_azimuths < 1 || c->tilt_azimuths > 360) return RACS_ERANGE;
     if (c->tilt_max_deg < 0 || c->tilt_max_deg > 60 || c->tilt_step_deg < 0) return RACS_ERANGE;
     if (c->tilt_max_deg > 0 && c->tilt_step_deg < 0.5) return RACS_ERANGE;

@@ -134,7 +134,8 @@ RACS_API void racs_pack_config_init(void *cfg);
 RACS_API int racs_pack_config_set(void *cfg, const char *name, double value);
 RACS_API int racs_pack_config_get(const void *cfg, const char *name, double *value);
 
-/* Validates cfg (RACS_EINVAL/ERANGE) and allocates all workspace. */
+/* Validates cfg (RACS_EINVAL/ERANGE; ERANGE also for a negative annulus_mm with
+ * ANNULUS) and allocates all workspace. */
 RACS_API int racs_pack_create(const racs_pack_config *cfg, racs_pack **out);
 RACS_API void racs_pack_destroy(racs_pack *pk);
 
