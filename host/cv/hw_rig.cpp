@@ -117,16 +117,23 @@ GalvoModel galvo_from_config(const Config &c)
     return g;
 }
 
-StripeSetup nga_stripe_from_config(const Config &c)
+// Both scanners: a stripe across the rows, found by the 3-point Gaussian fit.
+static StripeSetup stripe_setup(const std::string &intrinsics, double threshold, const Mat4 &cam_to_rig)
 {
     StripeSetup s;
-    s.intrinsics = read_intrinsics(c.nga_intrinsics);
+    s.intrinsics = read_intrinsics(intrinsics);
     s.peak_axis = RACS_PEAK_ROWS;
     s.detector = RACS_PEAK_GAUSS3;
-    s.threshold = float(c.nga_peak_threshold);
-    // camera -> NGA -> robot (§3.4.2) -> the SGA frame's axes
-    s.cam_to_rig = mul(robot_to_sga_axes(c), mul(c.nga_to_robot, c.nga_cam_to_nga));
+    s.threshold = float(threshold);
+    s.cam_to_rig = cam_to_rig;
     return s;
+}
+
+StripeSetup nga_stripe_from_config(const Config &c)
+{
+    // camera -> NGA -> robot (§3.4.2) -> the SGA frame's axes
+    return stripe_setup(c.nga_intrinsics, c.nga_peak_threshold,
+                        mul(robot_to_sga_axes(c), mul(c.nga_to_robot, c.nga_cam_to_nga)));
 }
 
 NgaGeometry nga_geometry_from_config(const Config &c)
@@ -146,13 +153,7 @@ NgaGeometry nga_geometry_from_config(const Config &c)
 
 StripeSetup sga_stripe_from_config(const Config &c)
 {
-    StripeSetup s;
-    s.intrinsics = read_intrinsics(c.sga_intrinsics);
-    s.peak_axis = RACS_PEAK_ROWS;
-    s.detector = RACS_PEAK_GAUSS3;
-    s.threshold = float(c.sga_peak_threshold);
-    s.cam_to_rig = c.sga_cam_to_sga;
-    return s;
+    return stripe_setup(c.sga_intrinsics, c.sga_peak_threshold, c.sga_cam_to_sga);
 }
 
 int nga_frame_count(const Config &c, double speed)
