@@ -124,6 +124,35 @@ Nugget make_nugget(uint64_t seed, uint64_t id, Supply kind)
     return n;
 }
 
+// Per cell the lowest and highest point of a triangle mesh seen from above:
+// cell (i, j) of a cols x rows window has its centre at (bx + (c0 + i) cell,
+// by + (r0 + j) cell); lo and hi start NaN (no surface).
+static void raster_triangles(const std::vector<Vec3> &v, const std::vector<int> &tri, double bx, double by, int c0, int r0,
+                             double cell, int cols, int rows, float *lo_out, float *hi_out)
+{
+    for (size_t t = 0; t < tri.size(); t += 3) {
+        const Vec3 &a = v[size_t(tri[t])], &b = v[size_t(tri[t + 1])], &c = v[size_t(tri[t + 2])];
+        const double den = (b.y - c.y) * (a.x - c.x) + (c.x - b.x) * (a.y - c.y);
+        if (std::fabs(den) < 1e-12) continue;   // a vertical facet: its edges are in the neighbours
+        const int i0 = std::max(0, int(std::floor((std::min({a.x, b.x, c.x}) - bx) / cell)) - c0),
+                  i1 = std::min(cols - 1, int(std::ceil((std::max({a.x, b.x, c.x}) - bx) / cell)) - c0),
+                  j0 = std::max(0, int(std::floor((std::min({a.y, b.y, c.y}) - by) / cell)) - r0),
+                  j1 = std::min(rows - 1, int(std::ceil((std::max({a.y, b.y, c.y}) - by) / cell)) - r0);
+        for (int j = j0; j <= j1; j++)
+            for (int i = i0; i <= i1; i++) {
+                const double px = bx + (c0 + i) * cell, py = by + (r0 + j) * cell;
+                const double l1 = ((b.y - c.y) * (px - c.x) + (c.x - b.x) * (py - c.y)) / den;
+                const double l2 = ((c.y - a.y) * (px - c.x) + (a.x - c.x) * (py - c.y)) / den;
+                const double l3 = 1 - l1 - l2;
+                if (l1 < -1e-9 || l2 < -1e-9 || l3 < -1e-9) continue;
+                const float z = float(l1 * a.z + l2 * b.z + l3 * c.z);
+                float &lo = lo_out[size_t(j) * cols + i], &hi = hi_out[size_t(j) * cols + i];
+                if (std::isnan(lo) || z < lo) lo = z;
+                if (std::isnan(hi) || z > hi) hi = z;
+            }
+    }
+}
+
 Raster rasterize(const Nugget &n, double yaw, double cell)
 {
     const double cs = std::cos(yaw), sn = std::sin(yaw);
@@ -141,27 +170,7 @@ Raster rasterize(const Nugget &n, double yaw, double cell)
     r.rows = int(std::ceil((y1 - r.y0) / cell)) + 1;
     r.lo.assign(size_t(r.cols) * r.rows, NAN);
     r.hi.assign(r.lo.size(), NAN);
-    for (size_t t = 0; t < n.tri.size(); t += 3) {
-        const Vec3 &a = v[size_t(n.tri[t])], &b = v[size_t(n.tri[t + 1])], &c = v[size_t(n.tri[t + 2])];
-        const double den = (b.y - c.y) * (a.x - c.x) + (c.x - b.x) * (a.y - c.y);
-        if (std::fabs(den) < 1e-12) continue;   // a vertical facet: its edges are in the neighbours
-        const int i0 = std::max(0, int(std::floor((std::min({a.x, b.x, c.x}) - r.x0) / cell))),
-                  i1 = std::min(r.cols - 1, int(std::ceil((std::max({a.x, b.x, c.x}) - r.x0) / cell))),
-                  j0 = std::max(0, int(std::floor((std::min({a.y, b.y, c.y}) - r.y0) / cell))),
-                  j1 = std::min(r.rows - 1, int(std::ceil((std::max({a.y, b.y, c.y}) - r.y0) / cell)));
-        for (int j = j0; j <= j1; j++)
-            for (int i = i0; i <= i1; i++) {
-                const double px = r.x0 + i * cell, py = r.y0 + j * cell;
-                const double l1 = ((b.y - c.y) * (px - c.x) + (c.x - b.x) * (py - c.y)) / den;
-                const double l2 = ((c.y - a.y) * (px - c.x) + (a.x - c.x) * (py - c.y)) / den;
-                const double l3 = 1 - l1 - l2;
-                if (l1 < -1e-9 || l2 < -1e-9 || l3 < -1e-9) continue;
-                const float z = float(l1 * a.z + l2 * b.z + l3 * c.z);
-                float &lo = r.lo[size_t(j) * r.cols + i], &hi = r.hi[size_t(j) * r.cols + i];
-                if (std::isnan(lo) || z < lo) lo = z;
-                if (std::isnan(hi) || z > hi) hi = z;
-            }
-    }
+    raster_triangles(v, n.tri, r.x0, r.y0, 0, 0, cell, r.cols, r.rows, r.lo.data(), r.hi.data());
     double m = 0, mx = 0, my = 0;
     for (int j = 0; j < r.rows; j++)
         for (int i = 0; i < r.cols; i++) {
@@ -265,27 +274,7 @@ void raster_on_grid(const std::vector<Vec3> &v, const std::vector<int> &tri, dou
     f.rows = int(std::ceil((y1 - gx0) / cell)) - f.r0 + 1;
     f.lo.assign(size_t(f.cols) * f.rows, NAN);
     f.hi.assign(f.lo.size(), NAN);
-    for (size_t t = 0; t < tri.size(); t += 3) {
-        const Vec3 &a = v[size_t(tri[t])], &b = v[size_t(tri[t + 1])], &c = v[size_t(tri[t + 2])];
-        const double den = (b.y - c.y) * (a.x - c.x) + (c.x - b.x) * (a.y - c.y);
-        if (std::fabs(den) < 1e-12) continue;   // a vertical facet: its edges are in the neighbours
-        const int i0 = std::max(0, int(std::floor((std::min({a.x, b.x, c.x}) - gx0) / cell)) - f.c0),
-                  i1 = std::min(f.cols - 1, int(std::ceil((std::max({a.x, b.x, c.x}) - gx0) / cell)) - f.c0),
-                  j0 = std::max(0, int(std::floor((std::min({a.y, b.y, c.y}) - gx0) / cell)) - f.r0),
-                  j1 = std::min(f.rows - 1, int(std::ceil((std::max({a.y, b.y, c.y}) - gx0) / cell)) - f.r0);
-        for (int j = j0; j <= j1; j++)
-            for (int i = i0; i <= i1; i++) {
-                const double px = gx0 + (f.c0 + i) * cell, py = gx0 + (f.r0 + j) * cell;
-                const double l1 = ((b.y - c.y) * (px - c.x) + (c.x - b.x) * (py - c.y)) / den;
-                const double l2 = ((c.y - a.y) * (px - c.x) + (a.x - c.x) * (py - c.y)) / den;
-                const double l3 = 1 - l1 - l2;
-                if (l1 < -1e-9 || l2 < -1e-9 || l3 < -1e-9) continue;
-                const float z = float(l1 * a.z + l2 * b.z + l3 * c.z);
-                float &lo = f.lo[size_t(j) * f.cols + i], &hi = f.hi[size_t(j) * f.cols + i];
-                if (std::isnan(lo) || z < lo) lo = z;
-                if (std::isnan(hi) || z > hi) hi = z;
-            }
-    }
+    raster_triangles(v, tri, gx0, gx0, f.c0, f.r0, cell, f.cols, f.rows, f.lo.data(), f.hi.data());
 }
 
 struct P2 {
