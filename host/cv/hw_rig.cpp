@@ -77,6 +77,25 @@ struct ScanLink {
             }
         }
     }
+    // The next camera frame with its FRAME record, inside the program's count
+    // frames; false when the camera or the program has ended. A camera frame
+    // whose FRAME record was lost cannot be placed: it is skipped.
+    bool next_paired(FrameSource &cam, FramePairer &p, long count, const AbortFlag &abort, Frame *cf, PairedFrame *pf)
+    {
+        while (cam.grab(*cf)) {
+            if (pair(p, cf->t_s, pf, abort) == FramePairer::missing) continue;
+            return pf->seq < count;
+        }
+        return false;
+    }
+    // At the end of the scan: more than max_pct of the camera frames without a record void it.
+    void check_unpaired(const FramePairer &p, double max_pct) const
+    {
+        const long miss = p.missing_count(), all = miss + p.paired_count();
+        if (all > 0 && miss * 100 > long(max_pct) * all)
+            throw PairingError(std::string(what) + " scan: " + std::to_string(miss) + " of " + std::to_string(all) +
+                               " camera frames have no FRAME record (limit hw_max_unpaired_pct)");
+    }
 };
 
 void start_program(ControllerLink &link, uint16_t pre, uint16_t start, int16_t step, uint16_t count)
@@ -245,11 +264,8 @@ struct HardwareRig::NgaSource : FrameSource {
     bool grab(Frame &f) override
     {
         Frame cf;
-        while (!done && cam->grab(cf)) {
-            PairedFrame pf;
-            const FramePairer::Result res = sl.pair(pairer, cf.t_s, &pf, abort);
-            if (res == FramePairer::missing) continue;   // its FRAME record was lost: the frame cannot be placed
-            if (pf.seq >= count) break;                  // past the pass
+        PairedFrame pf;
+        if (!done && sl.next_paired(*cam, pairer, count, abort, &cf, &pf)) {
             f = cf;
             f.t_s = pf.rec.t_s;   // the controller's VSYNC time: on-line timing (§3.3.3)
             f.index = pf.seq;
@@ -257,12 +273,9 @@ struct HardwareRig::NgaSource : FrameSource {
             return true;
         }
         done = true;
-        const long miss = pairer.missing_count(), all = miss + pairer.paired_count();
         RLOG_INFO("NGA scan: %ld camera frames paired, %ld without a FRAME record (controller drops so far: %u)",
-                  pairer.paired_count(), miss, unsigned(pairer.last_drops()));
-        if (all > 0 && miss * 100 > long(r.c_.hw_max_unpaired_pct) * all)
-            throw PairingError("NGA scan: " + std::to_string(miss) + " of " + std::to_string(all) +
-                               " camera frames have no FRAME record (limit hw_max_unpaired_pct)");
+                  pairer.paired_count(), pairer.missing_count(), unsigned(pairer.last_drops()));
+        sl.check_unpaired(pairer, r.c_.hw_max_unpaired_pct);
         return false;
     }
     std::string describe() const override { return "hardware NGA " + cam->describe(); }
@@ -291,11 +304,8 @@ struct HardwareRig::SgaSource : SgaFrameSource {
     bool next(SgaFrame &f) override
     {
         Frame cf;
-        while (!done && cam->grab(cf)) {
-            PairedFrame pf;
-            const FramePairer::Result res = sl.pair(pairer, cf.t_s, &pf, abort);
-            if (res == FramePairer::missing) continue;
-            if (pf.seq >= prog.count) break;
+        PairedFrame pf;
+        if (!done && sl.next_paired(*cam, pairer, prog.count, abort, &cf, &pf)) {
             // The latched word is the truth about this exposure: a controller whose
             // main loop runs late holds a position a frame longer (and every later
             // one with it), and says so. The word must be a program step between
@@ -320,13 +330,10 @@ struct HardwareRig::SgaSource : SgaFrameSource {
             return true;
         }
         done = true;
-        const long miss = pairer.missing_count(), all = miss + pairer.paired_count();
         RLOG_INFO("SGA scan: %ld camera frames paired, %ld without a FRAME record (controller drops so far: %u), "
-                  "%ld at a position held longer (reached step %ld of %u)", pairer.paired_count(), miss,
+                  "%ld at a position held longer (reached step %ld of %u)", pairer.paired_count(), pairer.missing_count(),
                   unsigned(pairer.last_drops()), held, last_step, unsigned(prog.count));
-        if (all > 0 && miss * 100 > long(r.c_.hw_max_unpaired_pct) * all)
-            throw PairingError("SGA scan: " + std::to_string(miss) + " of " + std::to_string(all) +
-                               " camera frames have no FRAME record (limit hw_max_unpaired_pct)");
+        sl.check_unpaired(pairer, r.c_.hw_max_unpaired_pct);
         return false;
     }
 };
