@@ -30,6 +30,10 @@ struct Fake {
     int hellos = 0, limits = 0, scans = 0, pings = 0;
     std::vector<std::array<uint16_t, 4>> scan_args;
     bool drop_next_ping_reply = false;
+    // The fake resets itself when its scan reaches this frame (0: never), so the
+    // reset lands mid-scan however late the test thread runs.
+    std::atomic<uint32_t> reset_at_scan_frame{0};
+    std::atomic<int> self_resets{0};
     std::thread th;
 
     void sendf(int type, uint8_t seq, const uint8_t *p, size_t n)
@@ -43,13 +47,6 @@ struct Fake {
     {
         uint8_t p[2] = {uint8_t(type), 0};
         sendf(RACS_LINK_ACK, seq, p, 2);
-    }
-    void reset()
-    {
-        std::lock_guard<std::mutex> lk(mu);
-        index = ticks = 0;
-        scanning = false;
-        word = 32768;
     }
     void loop()
     {
@@ -99,6 +96,13 @@ struct Fake {
                 // A VSYNC every 4 ms: FRAME with the word latched for it.
                 std::lock_guard<std::mutex> lk(mu);
                 next_frame += std::chrono::milliseconds(4);
+                if (scanning && reset_at_scan_frame && scan_frames == reset_at_scan_frame) {
+                    reset_at_scan_frame = 0;
+                    index = ticks = 0;
+                    scanning = false;
+                    word = 32768;
+                    self_resets++;
+                }
                 if (scanning) {
                     word = uint16_t(start + step * int(scan_frames / fps));
                     if (++scan_frames > uint32_t(count) * fps) {
@@ -143,6 +147,15 @@ bool make_pty(int *m, std::string *path)
     return true;
 }
 
+// Calls step until done() holds; a test failure after 30 s (a wait by condition,
+// not by a fixed window, so a loaded machine only makes it slower).
+template <class Done, class Step>
+void wait_until(Done done, Step step)
+{
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (!done() && std::chrono::steady_clock::now() < end) step();
+}
+
 }  // namespace
 
 int main()
@@ -161,10 +174,11 @@ int main()
     o.serial.reconnect_ms = 20;
     o.limit_lo = 1000;
     o.limit_hi = 60000;
-    // 600 ms, not the 100 a fast machine needs: under ASan on a loaded 2-core box a
-    // reply took > 100 ms and the link (rightly) repeated the command, which made
-    // the exact counts below flaky (make test saw pings 3).
-    o.timeout_ms = 600;
+    // The counts below are exact only if no reply takes longer than the link's
+    // timeout; the fake answers at once, so 3 s is a margin of several hundred
+    // over the replies seen (well under 10 ms, 100+ ms under ASan beside other
+    // builds). The lost ping then costs one 3 s wait.
+    o.timeout_ms = 3000;
     racs::ControllerLink cl(o);
     CHECK_MSG(cl.connect(), "connect: %s", cl.last_error().c_str());
     CHECK(fake.hellos == 1 && fake.limits == 1);
@@ -172,20 +186,21 @@ int main()
     // A lost reply: the command is sent again with the same sequence number.
     fake.drop_next_ping_reply = true;
     CHECK(cl.command(RACS_LINK_PING, nullptr, 0) == RACS_OK);
-    CHECK_MSG(fake.pings >= 2 && fake.pings <= 3, "pings %d", fake.pings);
+    CHECK_MSG(fake.pings == 2, "pings %d", fake.pings);
 
-    // A scan: 40 steps of 100 counts, 2 frames per step.
+    // A scan: 40 steps of 100 counts, 2 frames per step; the fake resets itself
+    // at its 30th scan frame (the controller forgets the scan and restarts its
+    // counters), so the reset is mid-scan on any machine.
+    fake.reset_at_scan_frame = 30;
     CHECK(cl.scan(2000, 100, 40, 2) == RACS_OK);
     std::vector<racs::ControllerFrame> fr;
-    while (fr.size() < 25) cl.poll(20, fr);
-    for (size_t i = 1; i < fr.size(); i++) {
+    wait_until([&] { return fake.self_resets == 1 && fr.size() >= 25; }, [&] { cl.poll(20, fr); });
+    for (size_t i = 1; i < 25; i++) {
         CHECK(fr[i].index == fr[i - 1].index + 1);
         CHECK(std::abs((fr[i].t_s - fr[i - 1].t_s) - 0.004) < 1e-9);   // 8000 ticks of 0.5 us
     }
-    // Reset mid-scan: the controller forgets the scan and restarts its counters.
-    const size_t before = fr.size();
-    fake.reset();
-    for (int i = 0; i < 150 && cl.restores() < 2; i++) cl.poll(20, fr);
+    const size_t before = 25;
+    wait_until([&] { return cl.restores() >= 2; }, [&] { cl.poll(20, fr); });
     CHECK_MSG(cl.resets() == 1 && cl.restores() == 2, "resets %d restores %d", cl.resets(), cl.restores());
     CHECK(fake.hellos == 2 && fake.limits == 2 && fake.scans == 2);
     if (fake.scan_args.size() == 2) {
@@ -210,10 +225,8 @@ int main()
     Fake fake2;
     fake2.start_on(m2);
     const size_t n_before = fr.size();
-    for (int i = 0; i < 150 && (fr.size() < n_before + 5 || cl.restores() < 3); i++) cl.poll(20, fr);
-    // HELLO may go out twice: on the loaded machine its reply can take longer than
-    // the link's 200 ms timeout, and the link repeats it (make test saw hellos 2).
-    CHECK_MSG(cl.restores() == 3 && fake2.hellos >= 1 && fake2.hellos <= 2 && fake2.limits == 1 && fake2.scans == 1,
+    wait_until([&] { return fr.size() >= n_before + 5 && cl.restores() >= 3; }, [&] { cl.poll(20, fr); });
+    CHECK_MSG(cl.restores() == 3 && fake2.hellos == 1 && fake2.limits == 1 && fake2.scans == 1,
               "restores %d hellos %d limits %d scans %d", cl.restores(), fake2.hellos, fake2.limits, fake2.scans);
     CHECK(fr.size() >= n_before + 5);
     for (size_t i = n_before + 1; i < fr.size(); i++) CHECK(fr[i].t_s > fr[i - 1].t_s);   // rebased, not reset
