@@ -15,6 +15,16 @@
 namespace racs {
 
 namespace {
+// The state after a cycle ends, placed or rejected: the next cycle starts with
+// no scan and no plan, one more cycle since the last global map.
+CellState cycle_ended(CellState s)
+{
+    s.cycle++;
+    s.nga = s.sga = s.plan = false;
+    s.cycles_since_global++;
+    return s;
+}
+
 double now_s()
 {
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -242,11 +252,8 @@ bool Cell::resume()
     }
     st_ = s;
     if (reject_pending) {   // killed between the rejected plan and its commit
-        CellState r = st_;
-        r.cycle++;
-        r.nga = r.sga = r.plan = false;
+        CellState r = cycle_ended(st_);
         r.rejected++;
-        r.cycles_since_global++;
         r.bulk_pending = plan_.bulk_fill;
         commit(r);
     }
@@ -652,10 +659,8 @@ std::string Cell::job_pack(const std::string &tag, bool whole_space)
     plan_ = p;
     if (p.rejected) {
         // The nugget is set aside; the cycle ends without a placement (§5.1).
-        st.cycle++;
-        st.nga = st.sga = st.plan = false;
+        st = cycle_ended(st);
         st.rejected++;
-        st.cycles_since_global++;
         st.bulk_pending = p.bulk_fill;
         commit(st, moves);
         std::string line = format_reply("DONE", "PACK", tag,
@@ -683,11 +688,8 @@ std::string Cell::do_place(const std::string &tag)
     const RobotPlacement rp = to_robot(c_.sga_to_robot, plan_);
     const std::string rel = RunDir::cycle_file(cycle, "placement.yml");
     const std::vector<RunDir::Move> moves{{run_.stage(rel, placement_yaml(cycle, nugget_.nugget_id, plan_, &rp)), rel}};
-    CellState st = st_;
-    st.cycle++;
-    st.nga = st.sga = st.plan = false;
+    CellState st = cycle_ended(st_);
     st.placed++;
-    st.cycles_since_global++;
     st.last_x_mm = plan_.x_mm;
     st.last_placed_cycle = cycle;
     commit(st, moves);   // from here the placement is acknowledged
