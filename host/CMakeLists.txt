@@ -18,6 +18,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)   # the simulated world's rigid-body engine
 find_package(CLI11 REQUIRED CONFIG)   # the command lines of racsd, racs-calib, racs-simcell (tools/cli.h)
 find_package(yaml-cpp REQUIRED)       # racsd's configuration reader (cell/config.cpp)
+pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)   # GenICam cameras (vision/camera_aravis.cpp)
 
 set(RACS_HOST_WARNINGS -Wall -Wextra -Wpedantic -Werror)
 
@@ -30,7 +31,7 @@ file(GLOB _host CONFIGURE_DEPENDS
 add_library(racs_host STATIC ${_host})
 target_include_directories(racs_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(racs_host PUBLIC racs_static Threads::Threads Eigen3::Eigen
-  opencv_core opencv_imgproc opencv_calib3d opencv_videoio opencv_imgcodecs yaml-cpp)
+  opencv_core opencv_imgproc opencv_calib3d opencv_videoio opencv_imgcodecs yaml-cpp PkgConfig::ARAVIS)
 target_compile_options(racs_host PRIVATE ${RACS_HOST_WARNINGS})
 
 # racs_sim: the simulated world and rig (renderer, physics, the rendered

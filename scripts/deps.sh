@@ -24,6 +24,7 @@ APT_PACKAGES=(
   iproute2 util-linux
   locales
   libcli11-dev libyaml-cpp-dev
+  libaravis-dev aravis-tools libusb-1.0-0-dev   # GenICam cameras (vision/camera_aravis); aravis-0.8.pc needs libusb-1.0.pc
 )
 # PyPI packages for the project-local virtualenv.
 PIP_PACKAGES=(numpy pytest matplotlib build auditwheel patchelf mypy)

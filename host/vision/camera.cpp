@@ -1,5 +1,6 @@
 #include "vision/camera.h"
 
+#include "vision/camera_aravis.h"
 #include "vision/intrinsics.h"   // list_images
 
 #include <opencv2/imgcodecs.hpp>
@@ -15,8 +16,7 @@ namespace racs {
 
 const char *camera_tag_name(CameraTag t) { return t == CameraTag::nga ? "NGA" : "SGA"; }
 
-namespace {
-cv::Mat to_gray(const cv::Mat &in, int channel)
+cv::Mat camera_gray(const cv::Mat &in, int channel)
 {
     cv::Mat g;
     if (in.channels() == 1) g = in;
@@ -26,6 +26,7 @@ cv::Mat to_gray(const cv::Mat &in, int channel)
     return g;
 }
 
+namespace {
 class CaptureSource : public FrameSource {
 public:
     CaptureSource(const std::string &spec, bool device, const std::string &target, CameraTag tag, int ch)
@@ -45,7 +46,7 @@ public:
     {
         cv::Mat m;
         if (!cap_.read(m) || m.empty()) return false;
-        f.gray = to_gray(m, ch_);
+        f.gray = camera_gray(m, ch_);
         f.index = n_++;
         f.tag = tag_;
         if (device_) {
@@ -92,7 +93,7 @@ public:
             const long i = numbers_.empty() ? long(next_) : numbers_[next_];
             next_++;
             if (m.empty()) continue;   // unreadable file: skipped, like a dropped frame
-            f.gray = to_gray(m, ch_);
+            f.gray = camera_gray(m, ch_);
             f.index = i;
             f.t_s = i / fps_;
             f.tag = tag_;
@@ -113,19 +114,20 @@ private:
 };
 }  // namespace
 
-std::unique_ptr<FrameSource> open_camera(const std::string &spec, CameraTag tag, int channel, double folder_fps)
+std::unique_ptr<FrameSource> open_camera(const std::string &spec, CameraTag tag, int channel, double frame_rate)
 {
     const size_t colon = spec.find(':');
     if (colon == std::string::npos || colon + 1 == spec.size())
-        throw std::runtime_error("camera '" + spec + "' must be v4l2:DEVICE, file:PATH or folder:DIR");
+        throw std::runtime_error("camera '" + spec + "' must be v4l2:DEVICE, file:PATH, folder:DIR or aravis:DEVICE");
     const std::string kind = spec.substr(0, colon), target = spec.substr(colon + 1);
     if (kind == "v4l2") return std::make_unique<CaptureSource>(spec, true, target, tag, channel);
     if (kind == "file") return std::make_unique<CaptureSource>(spec, false, target, tag, channel);
     if (kind == "folder") {
-        if (!(folder_fps > 0)) throw std::runtime_error("folder_fps must be positive");
-        return std::make_unique<FolderSource>(spec, target, tag, channel, folder_fps);
+        if (!(frame_rate > 0)) throw std::runtime_error("a folder camera's frame rate must be positive");
+        return std::make_unique<FolderSource>(spec, target, tag, channel, frame_rate);
     }
-    throw std::runtime_error("camera '" + spec + "': unknown kind '" + kind + "' (v4l2, file, folder)");
+    if (kind == "aravis") return open_aravis_camera(spec, target, tag, channel, frame_rate);
+    throw std::runtime_error("camera '" + spec + "': unknown kind '" + kind + "' (v4l2, file, folder, aravis)");
 }
 
 }  // namespace racs

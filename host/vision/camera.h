@@ -2,6 +2,7 @@
 //   "v4l2:/dev/video0" (or "v4l2:0")  a V4L2 camera (cv::CAP_V4L2)
 //   "file:scan.avi"                   a video file
 //   "folder:DIR"                      the images of a folder, sorted by name
+//   "aravis:DEVICE[?options]"         a GenICam (GigE Vision, USB3 Vision) camera (camera_aravis.h)
 // Frames come out 8-bit grey (colour converted with cv::COLOR_BGR2GRAY, or one
 // channel when `channel` >= 0, e.g. 2 = red for a red laser).
 #pragma once
@@ -30,8 +31,13 @@ public:
     virtual std::string describe() const = 0;
 };
 
+// One camera image (1, 3 or 4 channels, 8 or 16 bits) as 8-bit grey: one
+// channel when 0 <= channel < channels, else the luminance.
+cv::Mat camera_gray(const cv::Mat &in, int channel);
+
 // Throws std::runtime_error naming the spec when it cannot be opened.
+// frame_rate: a folder's frames per second, a GenICam camera's AcquisitionFrameRate.
 std::unique_ptr<FrameSource> open_camera(const std::string &spec, CameraTag tag, int channel = -1,
-                                         double folder_fps = 30.0);
+                                         double frame_rate = 30.0);
 
 }  // namespace racs

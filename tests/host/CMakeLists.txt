@@ -7,7 +7,8 @@ endif()
 file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 # test_fw_pty runs the real firmware under simavr: not in the sanitizer build
 # (libsimavr is not instrumented; tests/firmware does the same).
-list(REMOVE_ITEM _tests ${CMAKE_CURRENT_SOURCE_DIR}/test_fw_pty.cpp ${CMAKE_CURRENT_SOURCE_DIR}/test_link_faults.cpp)
+list(REMOVE_ITEM _tests ${CMAKE_CURRENT_SOURCE_DIR}/test_fw_pty.cpp ${CMAKE_CURRENT_SOURCE_DIR}/test_link_faults.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/test_camera_aravis.cpp)
 foreach(src ${_tests})
   get_filename_component(name ${src} NAME_WE)
   string(REGEX REPLACE "^test_" "" short ${name})
@@ -30,6 +31,20 @@ target_include_directories(host_test_planner PRIVATE ${PROJECT_SOURCE_DIR}/bench
 if(RACS_SANITIZE)
   set_property(TEST host.camera APPEND PROPERTY ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()
+
+# GenICam cameras against Aravis' simulated GigE camera on 127.0.0.1, in a network
+# namespace of its own: GigE Vision's control port (UDP 3956) is fixed, so a
+# second run on the machine's loopback would collide. Needs root for `unshare -n`
+# (as host.racsd_netns does); fails without it, never skips.
+add_executable(host_test_camera_aravis ${CMAKE_CURRENT_SOURCE_DIR}/test_camera_aravis.cpp)
+target_link_libraries(host_test_camera_aravis PRIVATE racs_host)
+target_include_directories(host_test_camera_aravis PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(host_test_camera_aravis PRIVATE -Wall -Wextra -Wpedantic -Werror)
+add_test(NAME host.camera_aravis
+  COMMAND unshare -n sh -c "ip link set lo up && exec \"$0\"" $<TARGET_FILE:host_test_camera_aravis>)
+# glib's type system and Aravis' GenICam cache keep their allocations until exit
+set_tests_properties(host.camera_aravis PROPERTIES TIMEOUT 120
+  ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 
 get_property(_fw_elf GLOBAL PROPERTY RACS_FW_ELF)
 if(NOT RACS_SANITIZE AND _fw_elf)

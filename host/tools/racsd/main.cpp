@@ -30,7 +30,7 @@ const char kDescription[] =
     "Runs one RACS packing cell: NGA and SGA scans, the packer, and the robot-controller\n"
     "port (line protocol, docs/robot-protocol.md). The configuration must name the rig:\n"
     "rig: hardware drives the scanner controller (serial_device) and the NGA and SGA cameras\n"
-    "(v4l2:, file:, folder:); rig: sim runs the built-in simulated rig (docs/racsd.md).";
+    "(v4l2:, file:, folder:, aravis:); rig: sim runs the built-in simulated rig (docs/racsd.md).";
 const char kFooter[] =
     "SIGTERM or SIGINT: finish or abort the command in flight, close the port, exit 0.\n"
     "Exit status: 0 ok, 1 runtime error, 2 usage or configuration error.";

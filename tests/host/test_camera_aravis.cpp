@@ -1,0 +1,155 @@
+// GenICam cameras through Aravis (vision/camera_aravis): Aravis' own simulated
+// GigE Vision camera (arv-fake-gv-camera-0.8), started and stopped here on
+// 127.0.0.1, opened through open_camera("aravis:...") like racsd opens one.
+// The frames' size and pixel format, the camera's timestamps (increasing, on the
+// frame rate's grid) and frame numbers, and the errors an integrator meets: no
+// such camera, a pixel format it does not offer or racs does not read, a
+// camera without a strobe line, a misspelt option.
+//
+// GigE Vision's control port is fixed (UDP 3956), so two fake cameras on one
+// loopback would collide: ctest runs this in a network namespace of its own
+// (`unshare -n`, tests/host/CMakeLists.txt), where 127.0.0.1 is ours alone.
+#include "vision/camera.h"
+#include "host_check.h"
+
+#include <arv.h>
+
+#include <csignal>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <thread>
+#include <vector>
+
+namespace {
+const char *kSerial = "RACS01";
+const std::string kDevice = std::string("Aravis-Fake-") + kSerial;
+
+pid_t start_fake_camera()
+{
+    const char *bin = getenv("RACS_ARV_FAKE_GV_CAMERA");
+    if (!bin) bin = "arv-fake-gv-camera-0.8";
+    const pid_t pid = fork();
+    if (pid == 0) {
+        prctl(PR_SET_PDEATHSIG, SIGKILL);   // never outlives the test
+        execlp(bin, bin, "-i", "127.0.0.1", "-s", kSerial, (char *)nullptr);
+        fprintf(stderr, "cannot run %s (aravis-tools, scripts/deps.sh)\n", bin);
+        _exit(127);
+    }
+    return pid;
+}
+
+// Waits until the fake camera answers discovery (it binds its port at start).
+bool wait_for_camera(pid_t pid)
+{
+    for (int i = 0; i < 100; i++) {
+        int st;
+        if (waitpid(pid, &st, WNOHANG) == pid) return false;
+        arv_update_device_list();
+        for (unsigned d = 0; d < arv_get_n_devices(); d++)
+            if (kDevice == arv_get_device_id(d)) return true;
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    return false;
+}
+
+// The error an integrator reads (printed, so the log shows it whole).
+std::string open_error(const std::string &spec)
+{
+    try {
+        racs::open_camera(spec, racs::CameraTag::sga, -1, 20);
+    } catch (const std::exception &e) {
+        printf("%s\n  -> %s\n", spec.c_str(), e.what());
+        return e.what();
+    }
+    return "";
+}
+
+bool has(const std::string &s, const char *part) { return s.find(part) != std::string::npos; }
+
+// Grabs n frames at `rate` and checks them; returns the frames' timestamps.
+std::vector<double> grab_frames(const std::string &spec, int channel, double rate, int n)
+{
+    std::vector<double> ts;
+    auto cam = racs::open_camera(spec, racs::CameraTag::sga, channel, rate);
+    CHECK_MSG(has(cam->describe(), "SGA aravis:") && has(cam->describe(), "Aravis Fake"), "%s", cam->describe().c_str());
+    racs::Frame f;
+    long last_index = -1;
+    for (int i = 0; i < n && cam->grab(f); i++) {
+        CHECK_MSG(f.gray.type() == CV_8UC1 && f.gray.cols == 512 && f.gray.rows == 512, "frame %d: %dx%d type %d", i,
+                  f.gray.cols, f.gray.rows, f.gray.type());
+        CHECK(f.tag == racs::CameraTag::sga);
+        CHECK_MSG(f.index > last_index, "frame numbers %ld after %ld", f.index, last_index);
+        CHECK_MSG(ts.empty() || f.t_s > ts.back(), "timestamp %.6f after %.6f", f.t_s, ts.back());
+        last_index = f.index;
+        ts.push_back(f.t_s);
+    }
+    CHECK_MSG(int(ts.size()) == n, "%zu of %d frames", ts.size(), n);
+    return ts;
+}
+}  // namespace
+
+int main()
+{
+    const pid_t fake = start_fake_camera();
+    if (!wait_for_camera(fake)) {
+        fprintf(stderr, "the fake GigE camera %s did not come up on 127.0.0.1\n", kDevice.c_str());
+        kill(fake, SIGKILL);
+        return EXIT_FAILURE;
+    }
+
+    // Mono8 at 20 Hz: the camera's own clock steps by one frame period. The
+    // fake camera stamps a frame when its thread wakes up for it, so single
+    // intervals jitter by a few ms under load; the mean over 30 frames is the
+    // set rate within 25 % (measured in docs/reliability.md), the pairer's
+    // real check (0.35 frame per frame) is for a camera with a hardware clock.
+    const std::string spec = "aravis:" + kDevice + "?strobe=none";
+    std::vector<double> ts = grab_frames(spec, -1, 20, 30);
+    if (ts.size() == 30) {
+        const double mean = (ts.back() - ts.front()) / 29;
+        printf("Mono8 at 20 Hz: mean frame interval %.4f s over 30 frames\n", mean);
+        CHECK_MSG(std::fabs(mean - 0.05) < 0.0125, "mean frame interval %.4f s at 20 Hz", mean);
+    }
+    // Mono16 and RGB8 come out 8-bit grey as well (RGB8: the red channel).
+    grab_frames(spec + "&pixel=Mono16", -1, 20, 3);
+    grab_frames(spec + "&pixel=RGB8", 2, 20, 3);
+    // the camera's address opens it too
+    grab_frames("aravis:127.0.0.1?strobe=none", -1, 20, 3);
+
+    std::string e = open_error("aravis:No-Such-Camera?strobe=none");
+    CHECK_MSG(has(e, "cannot open GenICam camera 'aravis:No-Such-Camera") && has(e, kDevice.c_str()), "%s", e.c_str());
+    e = open_error(spec + "&pixel=BGR8");
+    CHECK_MSG(has(e, "offers no pixel format 'BGR8'") && has(e, "Mono8") && has(e, "Mono16"), "%s", e.c_str());
+    e = open_error(spec + "&pixel=Mono12p");
+    CHECK_MSG(has(e, "racs reads the pixel formats Mono8, Mono16, RGB8, BGR8, not 'Mono12p'"), "%s", e.c_str());
+    e = open_error("aravis:" + kDevice);   // the default strobe line: the fake camera has none
+    CHECK_MSG(has(e, "has no LineSelector/LineSource") && has(e, "strobe=none"), "%s", e.c_str());
+    e = open_error(spec + "&exposure=10");
+    CHECK_MSG(has(e, "unknown option 'exposure=10'"), "%s", e.c_str());
+    e = open_error(spec + "&timeout_ms=0");
+    CHECK_MSG(has(e, "timeout_ms must be"), "%s", e.c_str());
+    e = open_error("aravis:");
+    CHECK_MSG(has(e, "must be"), "%s", e.c_str());
+
+    // a camera that stops delivering: grab() reports no frame after timeout_ms
+    {
+        auto cam = racs::open_camera(spec + "&timeout_ms=300", racs::CameraTag::nga, -1, 20);
+        racs::Frame f;
+        CHECK(cam->grab(f));
+        kill(fake, SIGSTOP);
+        const auto t0 = std::chrono::steady_clock::now();
+        while (cam->grab(f)) {   // the frames already in the stream's buffers, then none
+            CHECK(std::chrono::steady_clock::now() - t0 < std::chrono::seconds(5));
+        }
+        kill(fake, SIGCONT);
+    }
+
+    kill(fake, SIGTERM);
+    int st = 0;
+    waitpid(fake, &st, 0);
+    arv_shutdown();
+    return check_exit("host.camera_aravis");
+}
