@@ -99,7 +99,7 @@ int main(int argc, char **argv)
         c.log_level = "warn";
         if (getenv("RACS_BENCH_DEBUG")) racs::log_set_level(racs::LogLevel::debug);
         racs::RunDir run(std::string(dir) + "/run");
-        racs::SimRig rig(c);
+        racs::SimRig rig(c, racs::SimRigOptions());
         c.planner = which;
         std::unique_ptr<racs::Planner> planner_own, baseline_own;
         if (c.planner == "vte") {

@@ -21,7 +21,8 @@ namespace racs {
 
 namespace {
 // The line of a node (1-based) for error messages.
-std::string at_line(const YAML::Node &n) { return "line " + std::to_string(n.Mark().line + 1) + ": "; }
+std::string line_of(const YAML::Node &n) { return "line " + std::to_string(n.Mark().line + 1); }
+std::string at_line(const YAML::Node &n) { return line_of(n) + ": "; }
 
 bool scalar_is(const YAML::Node &n, const char *what)
 {
@@ -191,10 +192,6 @@ const std::vector<Field> &fields()
         f("planner", &Config::planner, "vte (libracs' VTE packer, racs/pack.h)"),
         f("pack_yaw_steps", &Config::pack_yaw_steps, "vte: rotations about the vertical (1 = none)"),
         f("pack_tilt_max_deg", &Config::pack_tilt_max_deg, "vte: largest wrist tilt (0 = 4-axis placements)"),
-        f("sim_seed", &Config::sim_seed, "simulated rig random seed"),
-        f("sim_noise_mm", &Config::sim_noise_mm, "simulated range noise (1 sigma)"),
-        f("sim_frame_ms", &Config::sim_frame_ms, "simulated time per camera frame (0 = no waiting)"),
-        f("sim_camera_stall_every", &Config::sim_camera_stall_every, "fault injection: every Nth scan the camera stops delivering frames (0 = never)"),
     };
     return t;
 }
@@ -256,7 +253,8 @@ static void check_config_text(const std::string &path)
     }
 }
 
-Config load_config(const std::string &path, const Config &defaults)
+Config load_config(const std::string &path, const Config &defaults, const std::set<std::string> &sections,
+                   ConfigSections *out)
 {
     Config c = defaults;
     check_config_text(path);
@@ -285,7 +283,24 @@ Config load_config(const std::string &path, const Config &defaults)
         for (const Field &fl : fields()) known.insert(fl.key);
         for (const auto &kv : root) {
             const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : "?";
-            if (!known.count(k)) throw std::runtime_error(at_line(kv.first) + "unknown key '" + k + "'");
+            if (sections.count(k)) {
+                if (kv.second.IsNull()) continue;
+                if (!kv.second.IsMap()) throw std::runtime_error(at_line(kv.first) + "'" + k + ":' must be a section of indented 'key: value' lines");
+                for (const auto &e : kv.second) {
+                    const std::string sk = e.first.IsScalar() ? e.first.Scalar() : "?";
+                    if (!e.second.IsScalar())
+                        throw std::runtime_error(at_line(e.first) + "'" + k + ": " + sk + "' must be a single value");
+                    if (out) (*out)[k].keys[sk] = {e.second.Scalar(), file + line_of(e.first)};
+                }
+                continue;
+            }
+            if (known.count(k)) continue;
+            // The simulated rig's settings are not the product's: they live in its own section.
+            if (k.rfind("sim_", 0) == 0)
+                throw std::runtime_error(at_line(kv.first) + "'" + k + "' is a setting of the simulated rig (rig: sim), no longer a "
+                                         "racsd key: write it in the rig's own section, 'sim:' with '  " + k.substr(4) +
+                                         ": VALUE' indented below it (docs/racsd.md)");
+            throw std::runtime_error(at_line(kv.first) + "unknown key '" + k + "'");
         }
         for (const Field &fl : fields()) {
             const YAML::Node n = root[fl.key];
@@ -344,7 +359,6 @@ void validate_config(const Config &c)
         bad("pack_*", "must be positive");
     if (c.planner != "vte") bad("planner", "must be vte (libracs' packer; the lowest-fit rule is bench-racsd's comparison only)");
     if (c.pack_yaw_steps < 1 || c.pack_yaw_steps > 72) bad("pack_yaw_steps", "must lie in [1, 72]");
-    if (!(c.sim_frame_ms >= 0 && c.sim_frame_ms <= 1000)) bad("sim_frame_ms", "must lie in [0, 1000]");
     if (!(c.sga_local_band_mm > 0)) bad("sga_local_band_mm", "must be positive");
     if (!(c.pack_tilt_max_deg >= 0 && c.pack_tilt_max_deg <= 30)) bad("pack_tilt_max_deg", "must lie in [0, 30] (the 3-dof wrist's cone)");
     if (!(c.sga_frame_rate > 0)) bad("sga_frame_rate", "must be positive");
@@ -356,7 +370,6 @@ void validate_config(const Config &c)
     if (c.rig == "hardware" && (c.serial_device.empty() || c.nga_camera.empty() || c.sga_camera.empty() ||
                                 c.nga_intrinsics.empty() || c.sga_intrinsics.empty()))
         bad("rig", "hardware needs serial_device, nga_camera, sga_camera, nga_intrinsics and sga_intrinsics");
-    if (c.sim_camera_stall_every < 0) bad("sim_camera_stall_every", "must be 0 (never) or positive");
 }
 
 }  // namespace racs

@@ -6,6 +6,8 @@
 #include "base/rigid.h"
 
 #include <array>
+#include <map>
+#include <set>
 #include <string>
 
 namespace racs {
@@ -27,13 +29,14 @@ struct Config {
     std::string run_dir = "racs-run";
 
     // devices: rig = "hardware" (the scanner controller and cameras) or "sim"
-    // (racsd's built-in simulated rig, for tests); no default: racsd refuses
-    // to start without it, so it never plans from a fake world by omission
+    // (racsd's built-in simulated rig, for tests, configured in its own `sim:`
+    // section); no default: racsd refuses to start without it, so it never
+    // plans from a fake world by omission
     std::string rig;
     std::string serial_device;    // scanner controller, e.g. /dev/ttyUSB0
     int serial_baud = 115200;
     int serial_reconnect_ms = 500;
-    std::string nga_camera;       // "v4l2:/dev/video0", "file:scan.avi", "folder:DIR"
+    std::string nga_camera;       // "v4l2:/dev/video0", "file:scan.avi", "folder:DIR", "aravis:DEVICE"
     std::string sga_camera;
     double sga_frame_rate = 30.0;   // SGA camera frames per second (both cameras on the controller's VSYNC)
     int hw_max_unpaired_pct = 10;   // a scan with more camera frames lacking a FRAME record is refused
@@ -78,16 +81,24 @@ struct Config {
     std::string planner = "vte";        // vte: libracs' packer (racs/pack.h), the only planner of racsd
     int pack_yaw_steps = 1;             // wrist rotations about the vertical tried by vte (1: none)
     double pack_tilt_max_deg = 0;       // vte: wrist tilts up to this (5-degree steps, 6 azimuths; 0: none)
-
-    // simulated rig
-    unsigned sim_seed = 1;
-    double sim_noise_mm = 0.3;
-    double sim_frame_ms = 0;        // simulated camera time per frame (0: as fast as possible)
-    int sim_camera_stall_every = 0; // fault injection: every Nth scan the camera stops delivering frames (0: never)
 };
 
+// A section of a configuration file that another part of the program reads
+// (racsd: `sim:`, the simulated rig's own settings, rigs/simulated/simrig.h):
+// its keys with their scalar values and where each was set ("FILE line N").
+struct ConfigSection {
+    struct Value {
+        std::string text, where;
+    };
+    std::map<std::string, Value> keys;
+};
+using ConfigSections = std::map<std::string, ConfigSection>;
+
 // Reads path over the defaults. Throws std::runtime_error naming the key.
-Config load_config(const std::string &path, const Config &defaults = Config());
+// Top-level maps named in `sections` are not Config keys: their scalars are
+// merged into (*out)[name] (a later file's value wins), for their owner to read.
+Config load_config(const std::string &path, const Config &defaults = Config(),
+                   const std::set<std::string> &sections = {}, ConfigSections *out = nullptr);
 // The whole configuration as YAML (what --print-config prints).
 std::string config_to_yaml(const Config &c);
 // Checks ranges; throws std::runtime_error naming the first bad parameter.

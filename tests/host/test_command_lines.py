@@ -54,3 +54,26 @@ def test_runtime_errors_exit_1(tmp_path):
     assert r.returncode == 1 and "cannot read" in r.stderr, r.stderr
     r = run(RACS_CALIB, "intrinsics", "--images", str(tmp_path))
     assert r.returncode == 1 and "no images" in r.stderr, r.stderr
+
+
+def test_racsd_refuses_sim_settings_outside_the_sim_section(tmp_path):
+    # the simulated rig's settings are its own `sim:` section, read only for `rig: sim`
+    old = tmp_path / "old.yml"
+    old.write_text("%YAML:1.0\nrig: sim\nsim_frame_ms: 10\n")
+    r = run(RACSD, "-c", str(old), "--print-config")
+    assert r.returncode == 2 and "'sim_frame_ms' is a setting of the simulated rig" in r.stderr, r.stderr
+    assert "'sim:' with '  frame_ms: VALUE'" in r.stderr, r.stderr
+    hw = tmp_path / "hw.yml"
+    hw.write_text("rig: hardware\nserial_device: /dev/null\nnga_camera: folder:x\nsga_camera: folder:x\n"
+                  "nga_intrinsics: a.yml\nsga_intrinsics: b.yml\nsim:\n  seed: 3\n")
+    r = run(RACSD, "-c", str(hw), "--print-config")
+    assert r.returncode == 2 and "hw.yml' line 8: the 'sim:' section configures the simulated rig" in r.stderr, r.stderr
+    assert "rig: hardware" in r.stderr, r.stderr
+    bad = tmp_path / "bad.yml"
+    bad.write_text("rig: sim\nsim:\n  frame_ms: fast\n")
+    r = run(RACSD, "-c", str(bad), "--print-config")
+    assert r.returncode == 2 and "line 3: sim: frame_ms must be a number in [0, 1000], not 'fast'" in r.stderr, r.stderr
+    good = tmp_path / "good.yml"
+    good.write_text("rig: sim\nsim:\n  frame_ms: 5\n  seed: 2\n")
+    r = run(RACSD, "-c", str(good), "--print-config")
+    assert r.returncode == 0 and "sim_" not in r.stdout and "frame_ms" not in r.stdout, r.stdout

@@ -66,13 +66,14 @@ int main()
 
     // The simulated rig's scan recovers its nugget's lower surface.
     racs::Config c;
-    c.sim_noise_mm = 0;
-    racs::SimRig rig(c);
+    racs::SimRigOptions so;
+    so.noise_mm = 0;
+    racs::SimRig rig(c, so);
     racs::AbortFlag ab{false};
     rig.resume_nuggets(5);
     racs::NuggetScan s = rig.scan_nugget(30, ab);
     CHECK(s.nugget_id == 5 && rig.next_nugget() == 6);
-    racs::SimNugget truth = racs::SimRig::make_nugget(c.sim_seed, 5, 1.0);
+    racs::SimNugget truth = racs::SimRig::make_nugget(so.seed, 5, 1.0);
     int compared = 0, far = 0, flange = 0;
     for (int r = 0; r < s.lower.rows; r++)
         for (int col = 0; col < s.lower.cols; col++) {

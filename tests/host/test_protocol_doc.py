@@ -11,7 +11,7 @@ is the next line racsd must send; `... drop ...` closes the connection without
 reading, `... reconnect ...` opens a new one (its HELLO is read, not shown).
 
 Timing: only the `ERR BUSY` example depends on it. racsd answers a request
-at once, while the example's NGA scan runs for 120 frames of sim_frame_ms=10
+at once, while the example's NGA scan runs for 120 frames of the simulated rig's frame_ms=10
 ms (>= 1.2 s), and the ERR BUSY and OK ABORT come within milliseconds of the
 ACK: 20 of 20 runs passed beside two busy loops at load 12-16 on 2 cores
 (docs/reliability.md).

@@ -233,7 +233,7 @@ def test_malformed_and_out_of_order_change_nothing(daemon, run_dir):
 
 def test_one_command_in_flight_and_abort(tmp_path, run_dir):
     cfg = tmp_path / "slow.yml"
-    cfg.write_text("%YAML:1.0\nsim_frame_ms: 10.\n")    # a real-time-ish scan: about 1.2 s
+    cfg.write_text("%YAML:1.0\nsim:\n  frame_ms: 10.\n")    # a real-time-ish scan: about 1.2 s
     d = Racsd(run_dir, cfg)
     try:
         c, other = d.client(), d.client()

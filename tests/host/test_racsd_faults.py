@@ -68,7 +68,7 @@ def test_random_sigkill_loses_nothing_acknowledged(tmp_path):
     # RACS_FAULT_FRAME_MS per simulated camera frame (make soak: 1 ms, so more
     # kills land inside scans; make test: 0, the loaded machine oversleeps)
     cfg = tmp_path / "slow.yml"
-    cfg.write_text(f"%YAML:1.0\nsim_frame_ms: {float(os.environ.get('RACS_FAULT_FRAME_MS', '0'))}\n")
+    cfg.write_text(f"%YAML:1.0\nsim:\n  frame_ms: {float(os.environ.get('RACS_FAULT_FRAME_MS', '0'))}\n")
     ref_dir = tmp_path / "ref"
     ref = Racsd(ref_dir, cfg)
     c = ref.client()
@@ -283,7 +283,7 @@ def test_camera_stops_delivering_frames(tmp_path):
     c.close()
     ref.close()
     cfg = tmp_path / "stall.yml"
-    cfg.write_text("%YAML:1.0\nsim_camera_stall_every: 3\n")
+    cfg.write_text("%YAML:1.0\nsim:\n  camera_stall_every: 3\n")
     d = Racsd(tmp_path / "run", cfg)
     try:
         c = d.client()

@@ -1,10 +1,12 @@
 // Grids, the run directory's atomic writes and the YAML configuration.
 #include "cell/config.h"
 #include "base/grid.h"
-#include "host_check.h"
 #include "cell/rundir.h"
+#include "rigs/simulated/simrig.h"
+#include "host_check.h"
 
 #include <cmath>
+#include <functional>
 #include <fstream>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -85,7 +87,7 @@ int main()
     write_text(cfg, racs::config_to_yaml(c));
     racs::Config c2 = racs::load_config(cfg);
     CHECK(c2.port == 6000 && c2.sga_to_robot.matrix() == c.sga_to_robot.matrix() && c2.pack_dh_mm == c.pack_dh_mm &&
-          c2.bind == c.bind && c2.sim_seed == c.sim_seed);
+          c2.bind == c.bind);
     write_text(cfg, "%YAML:1.0\nprot: 6000\n");
     CHECK_THROWS(racs::load_config(cfg));       // misspelt key
     write_text(cfg, "%YAML:1.0\nport: \"six\"\n");
@@ -103,5 +105,43 @@ int main()
     write_text(cfg, "%YAML:1.0\nport: [unclosed\n");
     CHECK_THROWS(racs::load_config(cfg));       // not YAML
     CHECK_THROWS(racs::load_config(dir + "/none.yml"));
+
+    // The simulated rig's settings: its own `sim:` section, read by the rig
+    // (rigs/simulated/simrig.h); racsd's Config has none of them.
+    auto error_of = [](const std::function<void()> &f) {
+        try { f(); } catch (const std::exception &e) { return std::string(e.what()); }
+        return std::string();
+    };
+    write_text(cfg, "%YAML:1.0\nrig: sim\nsim:\n  seed: 7\n  frame_ms: 10\nport: 6000\n");
+    racs::ConfigSections sec;
+    c = racs::load_config(cfg, racs::Config(), {"sim"}, &sec);
+    CHECK(c.port == 6000 && c.rig == "sim" && sec.count("sim") && sec["sim"].keys.size() == 2);
+    CHECK_MSG(sec["sim"].keys["seed"].where.find("line 4") != std::string::npos, "%s", sec["sim"].keys["seed"].where.c_str());
+    racs::SimRigOptions so = racs::sim_rig_options(sec["sim"]);
+    CHECK(so.seed == 7 && so.frame_ms == 10 && so.noise_mm == racs::SimRigOptions().noise_mm && so.camera_stall_every == 0);
+    // a later file's value wins
+    const std::string cfg2 = dir + "/sim2.yml";
+    write_text(cfg2, "sim:\n  seed: 9\n  camera_stall_every: 3\n");
+    racs::load_config(cfg2, c, {"sim"}, &sec);
+    so = racs::sim_rig_options(sec["sim"]);
+    CHECK(so.seed == 9 && so.frame_ms == 10 && so.camera_stall_every == 3);
+    // a program that reads no `sim:` section refuses it like any unknown key
+    std::string e = error_of([&] { racs::load_config(cfg); });
+    CHECK_MSG(e.find("unknown key 'sim'") != std::string::npos, "%s", e.c_str());
+    // an old file with the sim_ keys is refused, naming the new place
+    write_text(cfg, "%YAML:1.0\nrig: sim\nsim_frame_ms: 10\n");
+    e = error_of([&] { racs::load_config(cfg, racs::Config(), {"sim"}, &sec); });
+    CHECK_MSG(e.find("line 3") != std::string::npos && e.find("'sim_frame_ms' is a setting of the simulated rig") != std::string::npos &&
+              e.find("'sim:' with '  frame_ms: VALUE'") != std::string::npos, "%s", e.c_str());
+    // the section's own errors name the key and its line
+    for (const char *bad : {"sim:\n  frame_ms: -1\n", "sim:\n  seed: 1.5\n", "sim:\n  sead: 1\n", "sim:\n  noise_mm: abc\n"}) {
+        racs::ConfigSections s2;
+        write_text(cfg, bad);
+        e = error_of([&] { racs::load_config(cfg, racs::Config(), {"sim"}, &s2); racs::sim_rig_options(s2["sim"]); });
+        CHECK_MSG(e.find("line 2") != std::string::npos && e.find("sim: ") != std::string::npos, "%s -> %s", bad, e.c_str());
+    }
+    write_text(cfg, "sim: 3\n");
+    e = error_of([&] { racs::load_config(cfg, racs::Config(), {"sim"}, &sec); });
+    CHECK_MSG(e.find("must be a section") != std::string::npos, "%s", e.c_str());
     return check_exit("host.store");
 }

@@ -1,7 +1,9 @@
 #include "rigs/simulated/simrig.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <chrono>
 #include <stdexcept>
 #include <thread>
@@ -10,7 +12,7 @@ namespace racs {
 
 static const double kPi = 3.14159265358979323846;
 
-// Simulated camera time: frames arrive sim_frame_ms apart; an abort is seen between frames.
+// Simulated camera time: frames arrive frame_ms apart; an abort is seen between frames.
 static void frame_wait(double ms, int frames, const AbortFlag &abort)
 {
     for (int i = 0; i < frames && ms > 0; i++) {
@@ -20,13 +22,47 @@ static void frame_wait(double ms, int frames, const AbortFlag &abort)
     if (abort) throw std::runtime_error("aborted");
 }
 
-SimRig::SimRig(const Config &c) : c_(c)
+SimRigOptions sim_rig_options(const ConfigSection &section, const SimRigOptions &defaults)
+{
+    SimRigOptions o = defaults;
+    for (const auto &kv : section.keys) {
+        const std::string &k = kv.first, &v = kv.second.text;
+        const std::string where = kv.second.where + ": sim: " + k;
+        char *end = nullptr;
+        errno = 0;
+        const double x = strtod(v.c_str(), &end);
+        const bool number = !v.empty() && *end == 0 && errno == 0 && std::isfinite(x);
+        const bool integer = number && v.find_first_of(".eE") == std::string::npos && std::fabs(x) < 2e9;
+        auto need = [&](bool ok, const char *what) {
+            if (!ok) throw std::runtime_error(where + " must be " + what + ", not '" + v + "'");
+        };
+        if (k == "seed") {
+            need(integer && x >= 0, "a non-negative integer");
+            o.seed = unsigned(x);
+        } else if (k == "noise_mm") {
+            need(number && x >= 0 && x <= 10, "a number in [0, 10]");
+            o.noise_mm = x;
+        } else if (k == "frame_ms") {
+            need(number && x >= 0 && x <= 1000, "a number in [0, 1000]");
+            o.frame_ms = x;
+        } else if (k == "camera_stall_every") {
+            need(integer && x >= 0, "0 (never) or a positive integer");
+            o.camera_stall_every = int(x);
+        } else {
+            throw std::runtime_error(kv.second.where + ": unknown key 'sim: " + k +
+                                     "' (the simulated rig's keys: seed, noise_mm, frame_ms, camera_stall_every)");
+        }
+    }
+    return o;
+}
+
+SimRig::SimRig(const Config &c, const SimRigOptions &o) : c_(c), o_(o)
 {
     const double R = c.crucible_in * 25.4 / 2;
     const int n = int(std::ceil(2 * R / c.sga_cell_mm)) + 1;
     world_ = Grid(n, n, c.sga_cell_mm);
     world_.x0_mm = world_.y0_mm = -R;
-    std::mt19937_64 rng(c.sim_seed * 7919ULL + 17);
+    std::mt19937_64 rng(o.seed * 7919ULL + 17);
     std::uniform_real_distribution<double> ph(0, 2 * kPi);
     const double p1 = ph(rng), p2 = ph(rng);
     for (int r = 0; r < n; r++)
@@ -76,8 +112,8 @@ SimNugget SimRig::make_nugget(unsigned seed, uint64_t id, double cell)
 
 std::vector<NgaProfile> SimRig::render_nga(uint64_t id, double speed, std::mt19937_64 &rng) const
 {
-    const SimNugget n = make_nugget(c_.sim_seed, id, c_.nga_cell_mm);
-    std::normal_distribution<double> noise(0, c_.sim_noise_mm), jitter(0, 0.002);
+    const SimNugget n = make_nugget(o_.seed, id, c_.nga_cell_mm);
+    std::normal_distribution<double> noise(0, o_.noise_mm), jitter(0, 0.002);
     const double zt = c_.nga_z_ref_mm;          // TCP at the reference plane z'
     const double flange_r = 45;                 // the manipulator's flange, seen beside small nuggets
     const double period = 1.0 / c_.nga_frame_rate;
@@ -110,7 +146,7 @@ std::vector<NgaProfile> SimRig::render_nga(uint64_t id, double speed, std::mt199
     return frames;
 }
 
-// Fault injection (docs/reliability.md): every sim_camera_stall_every-th scan
+// Fault injection (docs/reliability.md): every camera_stall_every-th scan
 // the simulated camera delivers half its frames and then nothing; the scan
 // gives up after a frame timeout, as a real grabber would, and fails the job.
 void SimRig::maybe_stall(int frames, const AbortFlag &abort)
@@ -120,8 +156,8 @@ void SimRig::maybe_stall(int frames, const AbortFlag &abort)
         std::lock_guard<std::mutex> lk(mu_);
         n = ++scans_started_;
     }
-    if (c_.sim_camera_stall_every <= 0 || n % c_.sim_camera_stall_every != 0) return;
-    frame_wait(c_.sim_frame_ms, frames / 2, abort);
+    if (o_.camera_stall_every <= 0 || n % o_.camera_stall_every != 0) return;
+    frame_wait(o_.frame_ms, frames / 2, abort);
     frame_wait(50.0, 1, abort);   // the frame timeout
     throw std::runtime_error("camera stopped delivering frames after " + std::to_string(frames / 2) +
                              " (simulated stall); nothing was kept");
@@ -135,9 +171,9 @@ NuggetScan SimRig::scan_nugget(double speed, const AbortFlag &abort)
         std::lock_guard<std::mutex> lk(mu_);
         id = next_id_++;
     }
-    std::mt19937_64 rng(c_.sim_seed * 31ULL + id);
+    std::mt19937_64 rng(o_.seed * 31ULL + id);
     std::vector<NgaProfile> frames = render_nga(id, speed, rng);
-    frame_wait(c_.sim_frame_ms, int(frames.size()), abort);
+    frame_wait(o_.frame_ms, int(frames.size()), abort);
     NgaAssembleParams p;
     p.speed_mm_s = speed;
     p.y0_mm = -60;
@@ -159,10 +195,10 @@ NuggetScan SimRig::scan_nugget(double speed, const AbortFlag &abort)
 CrucibleScan SimRig::scan_crucible(bool global, double x0, double x1, const AbortFlag &abort)
 {
     maybe_stall(global ? 30 : 150, abort);
-    frame_wait(c_.sim_frame_ms, global ? 30 : 150, abort);
+    frame_wait(o_.frame_ms, global ? 30 : 150, abort);
     std::lock_guard<std::mutex> lk(mu_);
-    std::mt19937_64 rng(c_.sim_seed * 131ULL + next_id_ * 7 + (global ? 1 : 0));
-    std::normal_distribution<double> noise(0, c_.sim_noise_mm);
+    std::mt19937_64 rng(o_.seed * 131ULL + next_id_ * 7 + (global ? 1 : 0));
+    std::normal_distribution<double> noise(0, o_.noise_mm);
     CrucibleScan s;
     s.global = global;
     if (global) {
@@ -199,7 +235,7 @@ CrucibleScan SimRig::scan_crucible(bool global, double x0, double x1, const Abor
 
 void SimRig::drop(uint64_t id, double x, double y, double z)
 {
-    const SimNugget n = make_nugget(c_.sim_seed, id, world_.cell_mm);
+    const SimNugget n = make_nugget(o_.seed, id, world_.cell_mm);
     const int dc = int(std::lround((x - world_.x0_mm) / world_.cell_mm));
     const int dr = int(std::lround((y - world_.y0_mm) / world_.cell_mm));
     const int oc = int(std::lround(n.bottom.x0_mm / world_.cell_mm)), orr = int(std::lround(n.bottom.y0_mm / world_.cell_mm));

@@ -1,5 +1,6 @@
-// simrig.h - the built-in simulated rig, racsd's default when no hardware is
-// configured. It keeps a "true" crucible height field, draws nuggets (random
+// simrig.h - racsd's `rig: sim`, the built-in simulated rig for tests and
+// benchmarks (the racsd protocol, fault and kill -9 tests, bench-racsd): no
+// camera, no controller, no vision stage. It keeps a "true" crucible height field, draws nuggets (random
 // non-convex lumps, 19-76 mm, deterministic per nugget id), produces NGA frames
 // with jittered controller timestamps (the manipulator's flange visible at z'),
 // answers SGA scans from the true field plus range noise, and, as the virtual
@@ -7,8 +8,10 @@
 // restart by replaying the placements recorded in the run directory, so the
 // simulation survives kill -9 exactly as racsd's own state does.
 //
-// It produces heights, not images: the frame renderer of issue 9 replaces
-// the profile generator once peaks and triangulation exist.
+// It produces heights, not images; the rendered rig where racsd's vision
+// stages run on frames is racs-simcell's (rig.h). Its settings are its own,
+// the `sim:` section of racsd's configuration (SimRigOptions), never the
+// product's Config.
 #pragma once
 #include "cell/config.h"
 #include "vision/nga.h"
@@ -24,9 +27,25 @@ struct SimNugget {
     Grid top;           // TCP-relative upper surface (z <= 0), NaN outside
 };
 
+// The `sim:` section:
+//   sim:
+//     seed: 1                 nugget supply, crucible floor and noise
+//     noise_mm: 0.3           range noise (1 sigma)
+//     frame_ms: 0             simulated camera time per frame (0: as fast as possible)
+//     camera_stall_every: 0   fault injection: every Nth scan the camera stops delivering frames (0: never)
+struct SimRigOptions {
+    unsigned seed = 1;
+    double noise_mm = 0.3;
+    double frame_ms = 0;
+    int camera_stall_every = 0;
+};
+// Reads the section's keys over the defaults; throws std::runtime_error naming
+// the key and where it was set (unknown key, not a number, out of range).
+SimRigOptions sim_rig_options(const ConfigSection &section, const SimRigOptions &defaults = SimRigOptions());
+
 class SimRig : public NuggetScanner, public CrucibleScanner, public PlacementSink {
 public:
-    explicit SimRig(const Config &c);
+    SimRig(const Config &c, const SimRigOptions &o);
     NuggetScan scan_nugget(double speed_mm_s, const AbortFlag &abort) override;
     CrucibleScan scan_crucible(bool global, double x0, double x1, const AbortFlag &abort) override;
     void placed(int cycle, const NuggetScan &nugget, const Placement &p) override;
@@ -43,9 +62,10 @@ public:
 
 private:
     Config c_;
+    SimRigOptions o_;
     Grid world_;        // true surface, SGA frame, cell sga_cell_mm, walls at the rim height
     uint64_t next_id_ = 1;
-    int scans_started_ = 0;                         // for sim_camera_stall_every
+    int scans_started_ = 0;                         // for camera_stall_every
     void maybe_stall(int frames, const AbortFlag &abort);
     int last_cycle_applied_ = 0;
     std::mutex mu_;

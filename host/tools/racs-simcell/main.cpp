@@ -345,7 +345,6 @@ int main(int argc, char **argv)
     cfg.port = port;
     cfg.run_dir = run_dir;
     cfg.log_level = level;
-    cfg.sim_seed = unsigned(seed);
     FwPty fw;
     try {
         for (const std::string &f : configs) cfg = load_config(f, cfg);

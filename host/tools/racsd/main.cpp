@@ -71,13 +71,22 @@ int main(int argc, char **argv)
     const int rc = racs::parse_command_line(app, argc, argv);
     if (rc >= 0) return rc;
     racs::Config cfg;
+    racs::ConfigSections sections;   // `sim:`, the simulated rig's own settings
+    racs::SimRigOptions sim_options;
     try {
-        for (const std::string &f : configs) cfg = racs::load_config(f, cfg);   // later files override earlier ones
+        for (const std::string &f : configs) cfg = racs::load_config(f, cfg, {"sim"}, &sections);   // later files win
         if (port >= 0) cfg.port = port;
         if (!bind.empty()) cfg.bind = bind;
         if (!run_dir.empty()) cfg.run_dir = run_dir;
         if (!level.empty()) cfg.log_level = level;
         racs::validate_config(cfg);
+        if (sections.count("sim")) {
+            if (cfg.rig != "sim")
+                throw std::runtime_error(sections["sim"].keys.begin()->second.where + ": the 'sim:' section configures the "
+                                         "simulated rig, and this configuration has " +
+                                         (cfg.rig.empty() ? std::string("no rig") : "rig: " + cfg.rig));
+            sim_options = racs::sim_rig_options(sections["sim"]);
+        }
     } catch (const std::exception &e) {
         fprintf(stderr, "racsd: %s\n", e.what());
         return 2;
@@ -130,7 +139,7 @@ int main(int argc, char **argv)
             nga = hw.get();
             sga = hw.get();
         } else {
-            sim = std::make_unique<racs::SimRig>(cfg);
+            sim = std::make_unique<racs::SimRig>(cfg, sim_options);
             nga = sim.get();
             sga = sim.get();
             sink = sim.get();
