@@ -280,7 +280,7 @@ def pct(xs, f):
     return {"median": round(statistics.median(v), 2), "p10": q(0.1), "p90": q(0.9)}
 
 
-def report(a, out, st, cycles, placements, puts, status_line, world_dir, run_dir, wall_s, error=None):
+def report(a, out, st, cycles, placements, puts, status_line, world_dir, run_dir, wall_s, error=None, pairing=None):
     import numpy as np
     W = json.load(open(os.path.join(world_dir, "world.json")))
     n = W["n"]
@@ -338,6 +338,8 @@ def report(a, out, st, cycles, placements, puts, status_line, world_dir, run_dir
         "settle_shift_mm": pct(placed, lambda c: c["slide_mm"]),
         "wall_s": round(wall_s, 1),
         "seed": a.seed,
+        # racsd's frame pairing (the production pairer, hw_rig.h PairingStats) and serial link
+        "pairing": pairing or {},
     }
     json.dump(summary, open(os.path.join(out, "summary.json"), "w"), indent=1)
     json.dump(cycles, open(os.path.join(out, "cycles.json"), "w"), indent=0)
@@ -484,8 +486,14 @@ def main():
             status = "unavailable: %s" % e
         world_dir = os.path.join(a.out, "world")
         cell.arm("DUMP dir=%s" % os.path.abspath(world_dir))
+        pairing = {k: int(v) for k, v in cell.arm("LINK").items()}
+        print("pairing: %(frames)d camera frames paired with their FRAME record over %(scans)d scans, "
+              "%(lost)d without one (lost on the link), %(before_scan)d before their scan's index frame, "
+              "%(held)d at a held position, %(pairing_errors)d scans refused for a mismatch, "
+              "%(unpaired_refusals)d for too many lost records; link: %(retries)d retries, "
+              "%(corrupt)d corrupt frames, %(resets)d controller resets" % pairing, file=sys.stderr)
         summary = report(a, a.out, acc["st"], acc["cycles"], acc["placements"], acc["puts"], status, world_dir,
-                         run_dir, time.time() - t0, error)
+                         run_dir, time.time() - t0, error, pairing)
         json.dump(log, open(os.path.join(a.out, "events.json"), "w"), indent=0)
         if error is None:
             cell.r.cmd("QUIT")

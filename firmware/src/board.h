@@ -32,6 +32,9 @@
 #define BOARD_UART_TXD_PIN     D, 1
 /* Interlock loop: closed pulls low; open (or cut) reads high via the pull-up. INT0. */
 #define BOARD_INTERLOCK_PIN    D, 2
+/* Camera gate, to the cameras' trigger-gate (or line-status) input: high from
+ * the scan program's first VSYNC (its index frame) to its last, low otherwise. */
+#define BOARD_CAMERA_GATE_PIN  D, 3
 #define BOARD_XY2_EN_PIN       D, 4   /* 26LS31 enable (G), high = drivers on */
 #define BOARD_GALVO_OE_N_PIN   D, 5   /* 595 /OE, pulled up on the board: outputs off until the firmware runs */
 #define BOARD_LED_STATUS_PIN   D, 6

@@ -90,7 +90,7 @@ static void scan_stop(ctl *c)
 {
     c->scanning = 0;
     c->next_pending = 0;
-    hal_galvo_disarm();
+    hal_scan_end();
 }
 
 static void apply_limits(ctl *c, uint16_t lo, uint16_t hi)
@@ -205,7 +205,10 @@ void ctl_handle_frame(ctl *c, int type, int seq, const uint8_t *p, int len)
         c->scan_frames = 0;
         c->scan_started = 0;
         c->scanning = 1;
-        output_next(c, ctl_clamp(c, c->scan_start)); /* latched by the next VSYNC */
+        /* latched by the next VSYNC, the first the cameras see gated */
+        c->next_word = ctl_clamp(c, c->scan_start);
+        c->next_pending = 1;
+        hal_scan_begin(c->next_word, !c->set.output_xy2);
         break;
     }
     case RACS_LINK_STOP:
@@ -275,7 +278,9 @@ void ctl_handle_capture(ctl *c, const hal_capture *cap)
     if (c->set.output_xy2) {
         word = c->galvo;
         strobed = 0;
-        if (c->next_pending) {            /* XY2: the step goes out now, right after the edge */
+        /* XY2: the step goes out now, right after the edge; a scan's first
+         * word waits for the first gated edge (one queued from before SCAN is not its) */
+        if (c->next_pending && (!c->scanning || c->scan_started || cap->gate)) {
             hal_xy2_send(xy2_frame(c->next_word));
             c->xy2_last = hal_now();
             word = c->next_word;
@@ -289,16 +294,17 @@ void ctl_handle_capture(ctl *c, const hal_capture *cap)
     }
     uint16_t lost = hal_vsync_dropped();
     c->frames++;
-    uint8_t r[12];
+    uint8_t r[13];
     racs_link_put32(r, cap->index);
     racs_link_put32(r + 4, cap->ticks);
     racs_link_put16(r + 8, word);
     racs_link_put16(r + 10, (uint16_t)(c->drops + lost));
-    if (!send(c, RACS_LINK_FRAME, r, 12, 0))
+    r[12] = cap->gate ? RACS_LINK_FRAME_GATE : 0;
+    if (!send(c, RACS_LINK_FRAME, r, 13, 0))
         c->drops++;
     if (!c->scanning)
         return;
-    if (strobed)
+    if (strobed && cap->gate)
         c->scan_started = 1, c->scan_f = 0;
     if (!c->scan_started)
         return;

@@ -28,6 +28,7 @@ static volatile uint16_t t1_high;
 static volatile uint8_t armed;
 static volatile uint16_t armed_word, out_word;
 static volatile uint8_t interlock_trip;
+static volatile uint8_t gate;          /* the camera gate pin's level */
 static uint8_t spi_xy2;
 
 /* MCUSR must be read and the watchdog stopped before anything else, or a
@@ -70,6 +71,7 @@ ISR(TIMER1_CAPT_vect)
         c->ticks = ((uint32_t)hi << 16) | lo;
         c->word = out_word;
         c->strobed = strobed;
+        c->gate = gate;
         cap_head = next;
     }
     vsync_index++;
@@ -136,6 +138,8 @@ void hal_init(uint32_t baud, uint8_t vsync_rising)
     BOARD_OUTPUT(BOARD_GALVO_OE_N_PIN);
     BOARD_OUTPUT(BOARD_LED_STATUS_PIN);
     BOARD_OUTPUT(BOARD_LED_FAULT_PIN);
+    BOARD_CLR(BOARD_CAMERA_GATE_PIN);
+    BOARD_OUTPUT(BOARD_CAMERA_GATE_PIN);
     BOARD_OUTPUT(BOARD_LINE_SI_PIN);
     BOARD_OUTPUT(BOARD_LINE_CLK_PIN);
     /* The interlock input has a 4.7 k pull-up on the board (R3): stronger than
@@ -236,6 +240,7 @@ uint8_t hal_vsync_pop(hal_capture *c)
     c->ticks = s->ticks;
     c->word = s->word;
     c->strobed = s->strobed;
+    c->gate = s->gate;
     cap_tail = (uint8_t)((cap_tail + 1u) & (CAP_SIZE - 1u));
     return 1;
 }
@@ -274,6 +279,30 @@ void hal_galvo_arm(uint16_t w)
 }
 
 void hal_galvo_disarm(void) { armed = 0; }
+
+void hal_scan_begin(uint16_t w, uint8_t arm)
+{
+    armed = 0;
+    if (arm)
+        shift16(w);
+    cli();                         /* the capture ISR sees both or neither */
+    if (arm) {
+        armed_word = w;
+        armed = 1;
+    }
+    BOARD_SET(BOARD_CAMERA_GATE_PIN);
+    gate = 1;
+    sei();
+}
+
+void hal_scan_end(void)
+{
+    cli();
+    armed = 0;
+    BOARD_CLR(BOARD_CAMERA_GATE_PIN);
+    gate = 0;
+    sei();
+}
 
 void hal_galvo_set_now(uint16_t w)
 {

@@ -72,12 +72,13 @@ bool ControllerLink::read_frame(int timeout_ms, int *type, int *seq, std::vector
 
 void ControllerLink::on_event(int type, const std::vector<uint8_t> &p, std::vector<ControllerFrame> *frames)
 {
-    if (type == RACS_LINK_FRAME && p.size() >= 12) {
+    if (type == RACS_LINK_FRAME && p.size() >= 13) {
         ControllerFrame f;
         f.index = racs_link_get32(&p[0]);
         const uint32_t ticks = racs_link_get32(&p[4]);
         f.galvo = racs_link_get16(&p[8]);
         f.drops = racs_link_get16(&p[10]);
+        f.gate = (p[12] & RACS_LINK_FRAME_GATE) != 0;
         if (reopened_) {
             reopened_ = false;
             if (f.index < last_index_ || ticks < last_ticks_) tick_base_ += uint64_t(last_ticks_) + 1;

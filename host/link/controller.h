@@ -25,6 +25,7 @@ struct ControllerFrame {
     double t_s;          // controller clock, extended over 32-bit wraps
     uint16_t galvo;
     uint16_t drops;
+    bool gate;           // the camera gate was high at this VSYNC: a frame of the scan program
 };
 
 class ControllerLink {

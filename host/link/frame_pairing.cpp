@@ -14,6 +14,7 @@ void FramePairer::add(const ControllerFrame &r)
 {
     drops_ = r.drops;
     if (!have_first_) {
+        if (!r.gate) return;                                      // a VSYNC before the scan program (camera gate low)
         if (start_word_ >= 0 && r.galvo != start_word_) return;   // a VSYNC before the program's first latch
         have_first_ = true;
         first_ = r;
@@ -26,8 +27,13 @@ void FramePairer::add(const ControllerFrame &r)
     q_.push_back(r);
 }
 
-FramePairer::Result FramePairer::pair(double t_cam, PairedFrame *out)
+FramePairer::Result FramePairer::pair(double t_cam, PairedFrame *out, int gate)
 {
+    if (gate == 0) {
+        if (have_cam0_) return after_scan;
+        before_++;
+        return before_scan;
+    }
     if (!have_first_) return need_more;
     if (!have_cam0_) have_cam0_ = true, cam_t0_ = t_cam;
     const double k_real = (t_cam - cam_t0_) * rate_;

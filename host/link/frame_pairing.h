@@ -4,11 +4,18 @@
 // Both cameras run on the scanner controller's VSYNC: the controller numbers
 // every VSYNC edge (FRAME.index), timestamps it (0.5 us ticks) and reports
 // the galvo word it latched for the exposure. The rule:
-//   - the scan's first FRAME record is its index frame: for the SGA the first
-//     record carrying the scan program's start word (the firmware latches it
-//     at the first VSYNC after SCAN), for the NGA the first record after the
-//     SCAN was acknowledged;
-//   - the scan's first camera frame is paired with it; every later camera
+//   - the scan's first FRAME record is its index frame: the first with the
+//     camera gate flag (the firmware raises the gate with SCAN, atomically with
+//     arming the program's first word, so the gated edges are exactly the
+//     program's frames); for the SGA it must carry the program's start word;
+//   - the scan's first camera frame is paired with it. A camera that reports
+//     the controller's camera gate (Frame.gate, a line-status input wired to
+//     the board's CAMERA_GATE, high from the index frame to the scan's last)
+//     may run free before the scan: its frames with the gate low are not the
+//     scan's (before_scan), its first frame with the gate high is the index
+//     frame's, and a low gate after it ends the scan (after_scan). A camera
+//     without the gate (-1: files, folders, cameras started by the scan)
+//     must deliver the index frame first; every later camera
 //     frame gets the sequence number k = round((t_cam - t_cam0) x rate) from
 //     its own clock (device timestamp, video position, image-file number) and
 //     is paired with the record of index first + k;
@@ -45,12 +52,13 @@ public:
     // start_word >= 0: the index frame is the first record with that galvo word.
     FramePairer(double frame_rate, int start_word = -1);
     void add(const ControllerFrame &r);                 // records in arrival order
-    enum Result { paired, missing, need_more };
-    // Throws PairingError on a mismatch.
-    Result pair(double t_cam, PairedFrame *out);
+    enum Result { paired, missing, need_more, before_scan, after_scan };
+    // gate: the camera gate at the frame (Frame.gate). Throws PairingError on a mismatch.
+    Result pair(double t_cam, PairedFrame *out, int gate = -1);
     bool started() const { return have_first_; }
     long missing_count() const { return missing_; }
     long paired_count() const { return paired_; }
+    long before_scan_count() const { return before_; }   // camera frames with the gate low before the scan
     uint16_t last_drops() const { return drops_; }   // the controller's count of records it could not send
 
 private:
@@ -61,7 +69,7 @@ private:
     double cam_t0_ = 0;
     uint32_t max_index_ = 0;
     std::deque<ControllerFrame> q_;   // records from the index frame on, not yet passed
-    long missing_ = 0, paired_ = 0;
+    long missing_ = 0, paired_ = 0, before_ = 0;
     uint16_t drops_ = 0;
 };
 

@@ -20,6 +20,7 @@ struct Frame {
     double t_s = 0;         // timestamp: the source's own (video position, device) or index / fps
     long index = 0;
     CameraTag tag = CameraTag::nga;
+    int gate = -1;          // the controller's camera gate at this frame's start: 1 high, 0 low, -1 not known
 };
 
 class FrameSource {

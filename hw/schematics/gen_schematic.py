@@ -139,7 +139,7 @@ def part(ref, sym, xy, nets, value=None):
 
 # MCU: the signal names are board.h's (BOARD_<NAME>_PIN) so the test can compare
 part("U1", "ATmega328P-P", (100, 100), {
-    "1": "RESET", "2": "UART_RXD", "3": "UART_TXD", "4": "INTERLOCK", "6": "XY2_EN",
+    "1": "RESET", "2": "UART_RXD", "3": "UART_TXD", "4": "INTERLOCK", "5": "CAMERA_GATE", "6": "XY2_EN",
     "7": "+5V", "8": "GND", "9": "XTAL1", "10": "XTAL2", "11": "GALVO_OE_N", "12": "LED_STATUS",
     "13": "LED_FAULT", "14": "VSYNC", "15": "LASER_EN", "16": "GALVO_LATCH", "17": "SPI_MOSI",
     "18": "XY2_SYNC", "19": "SPI_SCK", "20": "+5V", "21": "AREF", "22": "GND", "23": "LINE_AO",
@@ -213,6 +213,8 @@ part("R8", "R", (120, 140), {"1": "LED_STATUS", "2": "LED_STATUS_A"}, "1k")
 part("J10", "Conn_01x03", (130, 140), {"1": "LED_STATUS_A", "2": "LED_FAULT_A", "3": "GND"}, "Status LEDs")
 part("R9", "R", (120, 150), {"1": "LED_FAULT", "2": "LED_FAULT_A"}, "1k")
 part("J11", "Barrel_Jack", (280, 30), {"1": "VIN", "2": "GND"}, "7-12 V in")
+# camera gate: to the cameras' trigger-gate / line-status inputs (high while a scan program runs)
+part("J12", "Conn_01x02", (20, 300), {"1": "CAMERA_GATE", "2": "GND"}, "Camera gate out")
 part("U7", "LM7805", (250, 30), {"1": "VIN", "2": "GND", "3": "+5V"})
 part("C12", "C", (230, 45), {"1": "VIN", "2": "GND"}, "10uF")
 part("C13", "C", (270, 45), {"1": "+5V", "2": "GND"}, "10uF")

@@ -202,6 +202,9 @@ static void adc_trigger_hook(struct avr_irq_t *irq, uint32_t v, void *param)
 /* ---------------- VSYNC edges ---------------- */
 #define MAXEDGE 4096
 static uint64_t edge_at[MAXEDGE], edge_real[MAXEDGE];
+static uint8_t edge_gate[MAXEDGE];      /* the camera gate (PD3) at each VSYNC falling edge */
+static uint32_t gate_level;
+static void gate_hook(struct avr_irq_t *irq, uint32_t v, void *param) { (void)irq; (void)param; gate_level = v; }
 static int n_edge, next_edge;
 static uint64_t rise_at;
 
@@ -233,7 +236,7 @@ static void reset_state(void)
     sr = 0;
     storage = 0;
     bytes_since_latch = latch_short = 0;
-    latch_level = laser_level = 0;
+    latch_level = laser_level = gate_level = 0;
     line_pixel = -1;
     line_clocks = line_readouts = line_bad_readouts = clocks_this = 0;
     si_level = clk_level = 0;
@@ -275,6 +278,7 @@ static void boot(const char *elf, uint32_t baud)
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), 2), latch_hook, NULL);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), 1), laser_hook, NULL);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), 4), sync_hook, NULL);
+    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('D'), 3), gate_hook, NULL);
     for (int l = 0; l < 3; l++)
         avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), 3 + l), xy_hook, (void *)(intptr_t)l);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('C'), 1), si_hook, NULL);
@@ -318,6 +322,7 @@ static void step(void)
     if (next_edge < n_edge && c >= edge_at[next_edge]) {
         avr_raise_irq(pin_vsync, 0);             /* the falling edge is the capture edge */
         edge_real[next_edge] = c;
+        edge_gate[next_edge] = (uint8_t)gate_level;
         if (n_vs < MAXLOG)
             vs_log[n_vs++] = (ev){c, storage};
         next_edge++;
@@ -537,9 +542,17 @@ static int scenario_latch(const char *elf)
         if (msgs[i].type == RACS_LINK_FRAME) {
             uint16_t w = racs_link_get16(msgs[i].p + 8), want = expected_scan_word(k / fps, start, stepw, count);
             CHECK(w == want, "frame %d reports word %u, outputs held %u", k, w, want);
+            CHECK(((msgs[i].p[12] & RACS_LINK_FRAME_GATE) != 0) == (k < count * fps),
+                  "frame %d reports the camera gate %s", k, (msgs[i].p[12] & RACS_LINK_FRAME_GATE) ? "high" : "low");
             k++;
         }
     CHECK(count_type(RACS_LINK_SCAN_DONE, first) == 1, "no SCAN_DONE");
+    /* the camera gate: high at exactly the program's count x fps edges, from the
+     * one that latched the start word (a camera's first gated frame is the index frame) */
+    for (int e = 0; e < frames; e++)
+        CHECK(edge_gate[e] == (e < count * fps), "camera gate %u at VSYNC %d (the scan has %d frames)",
+              edge_gate[e], e, count * fps);
+    CHECK(gate_level == 0, "camera gate still high after the scan");
     latch_latency_us = (double)worst / 16.0;
     printf("latch: VSYNC edge -> latch strobe worst %llu cycles = %.2f us (limit 20 us)\n",
            (unsigned long long)worst, latch_latency_us);

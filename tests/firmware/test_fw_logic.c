@@ -270,12 +270,15 @@ START_TEST(test_scan_program_steps_on_vsync)
     racs_link_put16(p + 2, (uint16_t)(int16_t)-100);
     racs_link_put16(p + 4, 4);
     racs_link_put16(p + 6, 2);
+    ck_assert_uint_eq(fh.gate, 0);
     host(RACS_LINK_SCAN, p, 8);
     run();
     ck_assert_uint_eq(fh.out_word, 32768);   /* nothing moves before the first VSYNC */
+    ck_assert_uint_eq(fh.gate, 1);           /* the cameras' gate is up for the scan's first VSYNC */
     uint16_t want[] = {1000, 1000, 900, 900, 800, 800, 700, 700, 700, 700};
     for (int k = 0; k < 10; k++) {
         fh.now = 1000u + (uint32_t)k * 66667u;
+        ck_assert_uint_eq(fh.gate, k < 8);   /* gated: exactly the program's 4 x 2 frames */
         fake_vsync(fh.now);
         run();
         const msg *f = find(RACS_LINK_FRAME);
@@ -307,8 +310,12 @@ START_TEST(test_scan_program_xy2)
     racs_link_put16(p + 2, 10);
     racs_link_put16(p + 4, 3);
     racs_link_put16(p + 6, 1);
-    host(RACS_LINK_SCAN, p, 8);
+    /* an edge just before SCAN whose capture the main loop handles after it: not the scan's first */
+    fake_vsync(100);
+    ctl_handle_frame(&C, RACS_LINK_SCAN, 99, p, 8);
     run();
+    ck_assert_uint_eq(racs_link_get16(find(RACS_LINK_FRAME)->p + 8), 32768);
+    ck_assert_int_eq(fh.n_xy2, 0);
     for (int k = 0; k < 3; k++) {
         fake_vsync((uint32_t)k * 2000u);
         run();

@@ -109,13 +109,14 @@ struct Fake {
                         continue;
                     }
                 }
-                uint8_t f[12];
+                uint8_t f[13];
                 racs_link_put32(f, index++);
                 racs_link_put32(f + 4, ticks);
                 ticks += 8000;
                 racs_link_put16(f + 8, word);
                 racs_link_put16(f + 10, 0);
-                sendf(RACS_LINK_FRAME, 0, f, 12);
+                f[12] = scanning ? RACS_LINK_FRAME_GATE : 0;
+                sendf(RACS_LINK_FRAME, 0, f, 13);
             }
         }
     }

@@ -5,12 +5,13 @@
 #include "host_check.h"
 
 namespace {
-racs::ControllerFrame rec(uint32_t index, double t, uint16_t galvo = 100)
+racs::ControllerFrame rec(uint32_t index, double t, uint16_t galvo = 100, bool gate = true)
 {
     racs::ControllerFrame f{};
     f.index = index;
     f.t_s = t;
     f.galvo = galvo;
+    f.gate = gate;
     return f;
 }
 }  // namespace
@@ -72,6 +73,35 @@ int main()
         bool threw_pairing = false;
         try { p.pair(0.045, &f); } catch (const racs::PairingError &e) { threw_pairing = e.reason == "pairing"; }
         CHECK(threw_pairing);
+    }
+    {
+        // A free-running camera opened before the scan, on the controller's camera
+        // gate: its frames with the gate low are not the scan's, the first with it
+        // high is the index frame, a low gate after that ends the scan. The
+        // controller's records before the index frame (gate low) are not used,
+        // even those that arrive after SCAN was acknowledged.
+        racs::FramePairer p(100);
+        for (uint32_t i = 20; i < 25; i++) p.add(rec(i, 2.0 + (i - 20) * P, 100, false));
+        racs::PairedFrame f;
+        for (int k = 0; k < 5; k++) CHECK(p.pair(5.0 + k * P, &f, 0) == racs::FramePairer::before_scan);
+        CHECK(p.before_scan_count() == 5 && !p.started());
+        CHECK(p.pair(5.05, &f, 1) == racs::FramePairer::need_more);   // the index record has not come yet
+        for (uint32_t i = 25; i < 29; i++) p.add(rec(i, 2.0 + (i - 20) * P, 100, true));
+        p.add(rec(29, 2.09, 100, false));
+        CHECK(p.pair(5.05, &f, 1) == racs::FramePairer::paired && f.seq == 0 && f.rec.index == 25);
+        CHECK(p.pair(5.06, &f, 1) == racs::FramePairer::paired && f.seq == 1 && f.rec.index == 26);
+        CHECK(p.pair(5.08, &f, 1) == racs::FramePairer::paired && f.seq == 3 && f.rec.index == 28);   // frame 2 dropped by the camera
+        CHECK(p.pair(5.09, &f, 0) == racs::FramePairer::after_scan);
+        CHECK(p.paired_count() == 3 && p.missing_count() == 0);
+    }
+    {
+        // Without the gate the first camera frame is the index frame: a camera
+        // opened early would be paired off by the frames it delivered before it.
+        racs::FramePairer p(100);
+        p.add(rec(7, 0.07, 100, false));   // before the scan: not its index frame
+        p.add(rec(8, 0.08));
+        racs::PairedFrame f;
+        CHECK(p.pair(1.0, &f) == racs::FramePairer::paired && f.rec.index == 8);
     }
     CHECK_THROWS(racs::FramePairer(0));
     return check_exit("host.frame_pairing");

@@ -237,15 +237,18 @@ def test_serial_faults_never_a_wrong_placement(tmp_path, cells):
     cell.arm.ask("STOP")
     cell.proc.wait(20)
     fw = cell.fw_stats()
-    # the faults were real: bits flipped and frames lost on the wire, seen by the rig and the link
+    # the faults were real: bits flipped and frames lost on the wire, seen by racsd's pairer and link
     assert fw["flipped"] > 0 and fw["dropped"] > 0, fw
-    assert link["lost"] + link["tail_lost"] + link["corrupt"] > 0, link
-    # never a wrong placement: every frame racsd planned from carried the firmware's
-    # true galvo word and VSYNC timestamp (the rig renders from the truth and checks)
-    assert link["misread_words"] == 0 and link["misread_times"] == 0, link
-    # (the fault-free run loses no FRAME event; on a loaded machine it may retry a command
-    # whose reply came after 300 ms, or end a scan whose last frame came very late)
-    assert ref_link["misread_words"] == 0 and ref_link["misread_times"] == 0 and ref_link["lost"] == 0, ref_link
+    assert link["lost"] + link["corrupt"] > 0, link
+    # never a wrong placement: every camera frame racsd planned from was paired with
+    # the FRAME record of its own VSYNC (the pairer refuses a frame whose word or
+    # timestamp does not fit: a pairing error), and none was refused (a scan with
+    # more than hw_max_unpaired_pct of its frames lost is refused and repeated:
+    # unpaired_refusals, scans_repeated)
+    assert link["pairing_errors"] == 0, link
+    # (the fault-free run loses no FRAME record; on a loaded machine it may retry a command
+    # whose reply came after 300 ms)
+    assert ref_link["pairing_errors"] == 0 and ref_link["lost"] == 0, ref_link
     # every PLACEMENT the robot executed is the one racsd committed, and racsd counts them all
     files = committed(cell.run)
     assert len(got) == int(st["placed"]) == len(files) >= min(FAULT_CYCLES - 1, 20)   # a small crucible fills up
@@ -275,10 +278,9 @@ def test_serial_faults_never_a_wrong_placement(tmp_path, cells):
            median_drop_mm=[med(got, "drop_mm"), med(want, "drop_mm")],
            drop_mm=drops,
            wrong=0, bytes=fw["bytes"], flipped=fw["flipped"], frames_dropped=fw["dropped"],
-           frames_used=link["frames"], frames_lost=link["lost"] + link["tail_lost"], tail_ends=link["tail_ends"],
-           tail_ends_fault_free=ref_link["tail_ends"],
+           frames_used=link["frames"], frames_lost=link["lost"], before_scan=link["before_scan"],
            corrupt_frames=link["corrupt"], retries=link["retries"], retries_fault_free=ref_link["retries"], retries_per_cycle=round(link["retries"] / FAULT_CYCLES, 2),
-           scans_repeated=repeated, misread=link["misread_words"] + link["misread_times"],
+           scans_repeated=repeated, pairing_errors=link["pairing_errors"], unpaired_refusals=link["unpaired_refusals"],
            max_dev_vs_fault_free_mm=round(max(dev), 1) if dev else None, wall_s=round(wall, 1))
 
 
@@ -297,9 +299,9 @@ def test_controller_reset_mid_scan(tmp_path, cells):
         os.kill(cell.fw_pid, signal.SIGUSR1)    # fw_pty: avr_reset(), a controller reset
         r = c.line()
         if r.startswith("FAIL"):
-            # a reset in the last steps can leave nothing for the link to resume; the
-            # scan then says so (no FRAME of the scan for 3 s) and the robot repeats it
-            assert "no FRAME of the scan" in r, r
+            # a reset during the scan voids it (the controller forgot it; racsd never
+            # plans from half a scan) and the robot repeats it
+            assert "reason=controller_reset" in r, r
             repeats.append(req)
             r = c.job(req)
         recovered.append(time.monotonic() - t)
@@ -311,7 +313,7 @@ def test_controller_reset_mid_scan(tmp_path, cells):
         assert committed(cell.run)[int(pl["cycle"])] == pose(pl)
     link = cell.link()
     assert link["resets"] >= 2 and link["restores"] >= 2, link
-    assert link["misread_words"] == 0 and link["misread_times"] == 0, link
+    assert link["pairing_errors"] == 0, link
     figure("controller_reset", resets=link["resets"], restores=link["restores"],
            scan_done_after_reset_s=[round(x, 2) for x in recovered], scans_repeated=len(repeats))
 

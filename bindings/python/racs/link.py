@@ -52,6 +52,7 @@ HELLO, SET_POSITION, SCAN, STOP, LASER, LIMITS = 0x01, 0x02, 0x03, 0x04, 0x05, 0
 GET_SETTING, SET_SETTING, STATUS, LINE_MODE, PING = 0x07, 0x08, 0x09, 0x0A, 0x0B
 ACK, NAK, HELLO_REPLY, STATUS_REPLY, SETTING_REPLY = 0x80, 0x81, 0x82, 0x83, 0x84
 FRAME, FAULT, LINE, SCAN_DONE = 0x90, 0x91, 0x92, 0x93
+FRAME_GATE = 0x01   # FRAME flags: the camera gate was high at this edge
 # setting ids
 SET_BAUD, SET_OUTPUT, SET_LIMIT_LO, SET_LIMIT_HI, SET_HOST_TIMEOUT_MS = 1, 2, 3, 4, 5
 SET_VSYNC_RISING, SET_LINE_THRESHOLD, SET_LINE_PERIOD_US = 6, 7, 8
@@ -184,11 +185,13 @@ def pack_set_setting(setting_id: int, value: int) -> bytes:
 
 @dataclass(frozen=True)
 class FrameRecord:
-    """A FRAME record: frame index, VSYNC timestamp, the galvo word of that exposure, drops so far."""
+    """A FRAME record: frame index, VSYNC timestamp, the galvo word of that exposure, drops so far,
+    flags (FRAME_GATE: the camera gate was high, a frame of the scan program)."""
     index: int
     ticks: int      # 32-bit, 0.5 us
     galvo: int      # word on the outputs during this exposure
     drops: int
+    flags: int = 0
 
     @property
     def time_s(self) -> float:
@@ -200,7 +203,7 @@ def unpack_frame_record(p: bytes) -> FrameRecord:
     """Decode a FRAME payload."""
     if len(p) != payload_len(FRAME):
         raise ValueError(f"a FRAME payload is {payload_len(FRAME)} bytes, not {len(p)}")
-    return FrameRecord(*struct.unpack("<IIHH", p))
+    return FrameRecord(*struct.unpack("<IIHHB", p))
 
 
 def unpack_ack(p: bytes) -> Tuple[int, int]:

@@ -28,6 +28,8 @@ Eigen::Isometry3d robot_to_sga_axes(const Config &c)
 
 Eigen::Vector3d vec(const Vec3d &v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
 
+}  // namespace
+
 // Waits for controller records until the pairer can answer for this camera
 // frame; a reset or a reopened port during the scan voids it.
 struct ScanLink {
@@ -46,12 +48,19 @@ struct ScanLink {
             throw StageError("controller_reset", m);
         }
     }
-    FramePairer::Result pair(FramePairer &p, double t_cam, PairedFrame *out, const AbortFlag &abort)
+    void ping()
+    {
+        if (now_s() - last_ping > 0.3) {   // the laser is on: feed the controller's host-silence timer
+            link.command(RACS_LINK_PING, nullptr, 0);
+            last_ping = now_s();
+        }
+    }
+    FramePairer::Result pair(FramePairer &p, const Frame &cf, PairedFrame *out, const AbortFlag &abort)
     {
         const double t0 = now_s();
         for (;;) {
             check();
-            FramePairer::Result r = p.pair(t_cam, out);
+            FramePairer::Result r = p.pair(cf.t_s, out, cf.gate);
             if (r != FramePairer::need_more) return r;
             if (abort) throw std::runtime_error("aborted");
             if (now_s() - t0 > 3) throw std::runtime_error(std::string("the scanner controller sent no FRAME for 3 s during the ") + what + " scan");
@@ -59,22 +68,23 @@ struct ScanLink {
             link.poll(20, got);
             check();
             for (const ControllerFrame &f : got) p.add(f);
-            if (now_s() - last_ping > 0.3) {   // the laser is on: feed the controller's host-silence timer
-                link.command(RACS_LINK_PING, nullptr, 0);
-                last_ping = now_s();
-            }
+            ping();
         }
     }
     // The next camera frame with its FRAME record, inside the program's count
-    // frames; false when the camera or the program has ended. A camera frame
-    // whose FRAME record was lost cannot be placed: it is skipped.
+    // frames; false when the camera or the program has ended. Frames before
+    // the scan's index frame (the camera gate low) are not the scan's; a
+    // camera frame whose FRAME record was lost cannot be placed: both are skipped.
     bool next_paired(FrameSource &cam, FramePairer &p, long count, const AbortFlag &abort, Frame *cf, PairedFrame *pf)
     {
-        while (cam.grab(*cf)) {
-            if (pair(p, cf->t_s, pf, abort) == FramePairer::missing) continue;
+        for (;;) {
+            ping();
+            if (!cam.grab(*cf)) return false;
+            const FramePairer::Result r = pair(p, *cf, pf, abort);
+            if (r == FramePairer::missing || r == FramePairer::before_scan) continue;
+            if (r == FramePairer::after_scan) return false;
             return pf->seq < count;
         }
-        return false;
     }
     // At the end of the scan: more than max_pct of the camera frames without a record void it.
     void check_unpaired(const FramePairer &p, double max_pct) const
@@ -86,6 +96,7 @@ struct ScanLink {
     }
 };
 
+namespace {
 void start_program(ControllerLink &link, uint16_t pre, uint16_t start, int16_t step, uint16_t count)
 {
     std::vector<ControllerFrame> stale;
@@ -169,15 +180,30 @@ int nga_frame_count(const Config &c, double speed)
     return int(n);
 }
 
-// The sheet of word w meets the height z at this SGA-frame x (on y = 0).
-static bool sheet_x(const Config &c, const GalvoModel &g, int w, double z, double *x)
+RigSetup rig_setup_from_config(const Config &c)
 {
+    RigSetup s;
+    s.nga_camera = c.nga_camera;
+    s.nga_stripe = nga_stripe_from_config(c);
+    s.nga = nga_geometry_from_config(c);
+    SgaScannerSetup one;
+    one.camera = c.sga_camera;
+    one.stripe = sga_stripe_from_config(c);
+    one.galvo = galvo_from_config(c);
+    s.sga.push_back(one);
+    return s;
+}
+
+// The sheet of word w meets the height z at this SGA-frame x (on y = 0).
+static bool sheet_x(const SgaScannerSetup &s, int w, double z, double *x)
+{
+    const GalvoModel &g = s.galvo;
     double pl[4];
     if (racs_triangulate_galvo_plane(g.axis_point, g.axis_dir, g.n_ref, g.scale, g.cmd_zero, g.offset, g.max_mech,
                                      double(w), pl) < 0)
         return false;
     // camera-frame plane n.X = d -> SGA frame: n' = R n, d' = d + n'.t
-    const Eigen::Isometry3d &T = c.sga_cam_to_sga;
+    const Eigen::Isometry3d &T = s.stripe.cam_to_rig;
     const Eigen::Vector3d n = T.linear() * Eigen::Vector3d(pl[0], pl[1], pl[2]);
     const double d = pl[3] + n.dot(T.translation());
     if (std::fabs(n[0]) < 1e-12) return false;
@@ -185,27 +211,46 @@ static bool sheet_x(const Config &c, const GalvoModel &g, int w, double z, doubl
     return true;
 }
 
-SgaProgram sga_program(const Config &c, bool global, double x0, double x1, double level)
+SgaProgram sga_program(const Config &c, const SgaScannerSetup &s, bool global, double x0, double x1, double level)
 {
-    const GalvoModel g = galvo_from_config(c);
     const double R = c.crucible_in * 25.4 / 2;
     const double cell = global ? c.sga_global_cell_mm : c.sga_cell_mm;
-    if (global) x0 = -R - cell, x1 = R + cell;
+    // a global scan covers the scanner's part of the crucible and a cell beyond
+    // (the neighbour's overlap, or past the wall); a band is cut by the caller
+    if (global) x0 = std::max(-R - cell, s.x_min - cell), x1 = std::min(R + cell, s.x_max + cell);
     else x0 -= 2, x1 += 2;
     double xa, xb;
-    if (!sheet_x(c, g, 0, level, &xa) || !sheet_x(c, g, 65535, level, &xb))
+    if (x1 <= x0 || !sheet_x(s, 0, level, &xa) || !sheet_x(s, 65535, level, &xb))
         throw std::runtime_error("the galvo model cannot reach the crucible (check sga_galvo_* and sga_cam_to_sga)");
     const bool up = xb > xa;
+    // What the mirror reaches at this level: a band beyond it (by a wall, high
+    // up) is cut to the reachable part; the rest stays unseen.
+    const double lo = std::min(xa, xb), hi = std::max(xa, xb);
+    double cx0 = std::max(x0, lo), cx1 = std::min(x1, hi);
+    if (hi - lo < cell || (global && cx1 - cx0 < cell)) {
+        char m[200];
+        snprintf(m, sizeof m, "the galvo cannot sweep the sheet over %.1f .. %.1f mm at %.1f mm (it reaches %.1f .. %.1f)", x0,
+                 x1, level, lo, hi);
+        throw std::runtime_error(m);
+    }
+    if (cx1 - cx0 < cell) {   // a band wholly beyond reach: the reachable cell nearest it (nothing of the band is seen)
+        if (cx0 >= hi - cell) cx0 = hi - cell, cx1 = hi;
+        else cx0 = lo, cx1 = lo + cell;
+    }
+    if (cx0 > x0 + cell || cx1 < x1 - cell)
+        RLOG_INFO("SGA program: %.1f .. %.1f mm at %.1f mm is beyond the mirror's reach; scanning %.1f .. %.1f", x0, x1,
+                  level, cx0, cx1);
+    x0 = cx0, x1 = cx1;
     auto word_for = [&](double x) {   // the word -> x map is monotonic: bisect it
-        int lo = 0, hi = 65535;
-        while (hi - lo > 1) {
-            const int m = (lo + hi) / 2;
+        int a = 0, b = 65535;
+        while (b - a > 1) {
+            const int m = (a + b) / 2;
             double xm;
-            if (!sheet_x(c, g, m, level, &xm)) throw std::runtime_error("galvo word outside the mechanical range");
-            if ((xm < x) == up) lo = m;
-            else hi = m;
+            if (!sheet_x(s, m, level, &xm)) throw std::runtime_error("galvo word outside the mechanical range");
+            if ((xm < x) == up) a = m;
+            else b = m;
         }
-        return lo;
+        return a;
     };
     const int w0 = word_for(x0), w1 = word_for(x1);
     SgaProgram p;
@@ -215,17 +260,37 @@ SgaProgram sga_program(const Config &c, bool global, double x0, double x1, doubl
     p.start = uint16_t(w0);
     p.step = int16_t(step);
     p.count = uint16_t(count);
-    // The word range must reach the ends: a bisection that ran into a range
-    // limit gives a program that stops short of the crucible or the band.
-    double xs, xe;
-    if (!sheet_x(c, g, p.word(0), level, &xs) || !sheet_x(c, g, p.word(count - 1), level, &xe) ||
-        std::fabs(xs - x0) > cell || std::fabs(xe - x1) > cell) {
-        char m[200];
-        snprintf(m, sizeof m, "the galvo cannot sweep the sheet over %.1f .. %.1f mm at %.1f mm (it reaches %.1f .. %.1f)", x0,
-                 x1, level, xs, xe);
-        throw std::runtime_error(m);
-    }
     return p;
+}
+
+SgaProgram sga_program(const Config &c, bool global, double x0, double x1, double level)
+{
+    SgaScannerSetup s;
+    s.stripe.cam_to_rig = c.sga_cam_to_sga;
+    s.galvo = galvo_from_config(c);
+    return sga_program(c, s, global, x0, x1, level);
+}
+
+template <class F> bool HardwareRig::guard(F f)
+{
+    try {
+        return f();
+    } catch (const PairingError &) {
+        std::lock_guard<std::mutex> lk(stats_mu_);
+        st_.pairing_errors++;
+        throw;
+    }
+}
+
+void HardwareRig::check_unpaired(const ScanLink &sl, const FramePairer &p)
+{
+    try {
+        sl.check_unpaired(p, c_.hw_max_unpaired_pct);
+    } catch (const PairingError &) {
+        std::lock_guard<std::mutex> lk(stats_mu_);
+        st_.unpaired_refusals++;
+        throw;
+    }
 }
 
 struct HardwareRig::NgaSource : FrameSource {
@@ -241,17 +306,26 @@ struct HardwareRig::NgaSource : FrameSource {
           count(nga_frame_count(rig.c_, rig.speed_))
     {
         sl.total = count;
-        cam = open_camera(r.c_.nga_camera, CameraTag::nga, -1, r.c_.nga_frame_rate);
+        cam = r.open_(r.s_.nga_camera, CameraTag::nga, r.c_.nga_frame_rate);
         // The NGA sheet is fixed: the galvo holds one word (step 0); only the timestamps matter.
         const uint16_t w = uint16_t(std::lround(r.c_.sga_galvo_cmd_zero));
         start_program(r.link_, w, w, 0, uint16_t(count));
+        std::lock_guard<std::mutex> lk(r.stats_mu_);
+        r.st_.scans++;
     }
-    ~NgaSource() override { end_program(r.link_); }
+    ~NgaSource() override
+    {
+        end_program(r.link_);
+        std::lock_guard<std::mutex> lk(r.stats_mu_);
+        r.st_.paired += pairer.paired_count();
+        r.st_.missing += pairer.missing_count();
+        r.st_.before_scan += pairer.before_scan_count();
+    }
     bool grab(Frame &f) override
     {
         Frame cf;
         PairedFrame pf;
-        if (!done && sl.next_paired(*cam, pairer, count, abort, &cf, &pf)) {
+        if (!done && r.guard([&] { return sl.next_paired(*cam, pairer, count, abort, &cf, &pf); })) {
             f = cf;
             f.t_s = pf.rec.t_s;   // the controller's VSYNC time: on-line timing (§3.3.3)
             f.index = pf.seq;
@@ -259,9 +333,10 @@ struct HardwareRig::NgaSource : FrameSource {
             return true;
         }
         done = true;
-        RLOG_INFO("NGA scan: %ld camera frames paired, %ld without a FRAME record (controller drops so far: %u)",
-                  pairer.paired_count(), pairer.missing_count(), unsigned(pairer.last_drops()));
-        sl.check_unpaired(pairer, r.c_.hw_max_unpaired_pct);
+        RLOG_INFO("NGA scan: %ld camera frames paired, %ld without a FRAME record, %ld before the index frame "
+                  "(controller drops so far: %u)", pairer.paired_count(), pairer.missing_count(),
+                  pairer.before_scan_count(), unsigned(pairer.last_drops()));
+        r.check_unpaired(sl, pairer);
         return false;
     }
     std::string describe() const override { return "hardware NGA " + cam->describe(); }
@@ -276,22 +351,32 @@ struct HardwareRig::SgaSource : SgaFrameSource {
     ScanLink sl;
     bool done = false;
     long last_step = -1, held = 0;   // program step of the last frame; frames whose position was held longer
-    SgaSource(HardwareRig &rig, const AbortFlag &ab, const SgaProgram &p)
+    SgaSource(HardwareRig &rig, const AbortFlag &ab, const SgaScannerSetup &s, const SgaProgram &p)
         : r(rig), abort(ab), prog(p), pairer(rig.c_.sga_frame_rate, p.start), sl(rig.link_, "SGA")
     {
         sl.total = p.count;
-        cam = open_camera(r.c_.sga_camera, CameraTag::sga, -1, r.c_.sga_frame_rate);
+        cam = r.open_(s.camera, CameraTag::sga, r.c_.sga_frame_rate);
         // Park the galvo off the start word first, so the first record carrying
         // the start word is the program's first frame and nothing older.
         const uint16_t pre = prog.word(-1) != prog.start ? prog.word(-1) : prog.word(1);
         start_program(r.link_, pre, prog.start, prog.step, prog.count);
+        std::lock_guard<std::mutex> lk(r.stats_mu_);
+        r.st_.scans++;
     }
-    ~SgaSource() override { end_program(r.link_); }
+    ~SgaSource() override
+    {
+        end_program(r.link_);
+        std::lock_guard<std::mutex> lk(r.stats_mu_);
+        r.st_.paired += pairer.paired_count();
+        r.st_.missing += pairer.missing_count();
+        r.st_.before_scan += pairer.before_scan_count();
+        r.st_.held += held;
+    }
     bool next(SgaFrame &f) override
     {
         Frame cf;
         PairedFrame pf;
-        if (!done && sl.next_paired(*cam, pairer, prog.count, abort, &cf, &pf)) {
+        if (!done && r.guard([&] { return sl.next_paired(*cam, pairer, prog.count, abort, &cf, &pf); })) {
             // The latched word is the truth about this exposure: a controller whose
             // main loop runs late holds a position a frame longer (and every later
             // one with it), and says so. The word must be a program step between
@@ -305,7 +390,7 @@ struct HardwareRig::SgaSource : SgaFrameSource {
                 snprintf(m, sizeof m, "SGA camera frame %ld is paired with FRAME %u whose latched galvo word %u is no program step "
                          "from %ld to %ld: camera and controller are out of step", pf.seq, pf.rec.index, pf.rec.galvo,
                          std::max(0L, last_step), pf.seq);
-                throw PairingError(m);
+                r.guard([&]() -> bool { throw PairingError(m); });
             }
             if (j < pf.seq) held++;
             last_step = j;
@@ -316,23 +401,36 @@ struct HardwareRig::SgaSource : SgaFrameSource {
             return true;
         }
         done = true;
-        RLOG_INFO("SGA scan: %ld camera frames paired, %ld without a FRAME record (controller drops so far: %u), "
-                  "%ld at a position held longer (reached step %ld of %u)", pairer.paired_count(), pairer.missing_count(),
+        RLOG_INFO("SGA scan: %ld camera frames paired, %ld without a FRAME record, %ld before the index frame "
+                  "(controller drops so far: %u), %ld at a position held longer (reached step %ld of %u)",
+                  pairer.paired_count(), pairer.missing_count(), pairer.before_scan_count(),
                   unsigned(pairer.last_drops()), held, last_step, unsigned(prog.count));
-        sl.check_unpaired(pairer, r.c_.hw_max_unpaired_pct);
+        r.check_unpaired(sl, pairer);
         return false;
     }
 };
 
-HardwareRig::HardwareRig(const Config &c, ControllerLink &link)
-    : c_(c), link_(link),
-      nga_(nga_stripe_from_config(c), nga_geometry_from_config(c),
-           [this]() -> std::unique_ptr<FrameSource> { return std::make_unique<NgaSource>(*this, *nga_abort_); }),
-      sga_(sga_stripe_from_config(c), galvo_from_config(c), c,
-           [this](bool global, double x0, double x1) -> std::unique_ptr<SgaFrameSource> {
-               return std::make_unique<SgaSource>(*this, *sga_abort_, sga_program(c_, global, x0, x1, level_));
-           })
+static CameraOpener default_opener()
 {
+    return [](const std::string &spec, CameraTag tag, double fps) { return open_camera(spec, tag, -1, fps); };
+}
+
+HardwareRig::HardwareRig(const Config &c, ControllerLink &link) : HardwareRig(c, rig_setup_from_config(c), link, default_opener())
+{
+}
+
+HardwareRig::HardwareRig(const Config &c, const RigSetup &s, ControllerLink &link, CameraOpener open)
+    : c_(c), s_(s), link_(link), open_(open ? std::move(open) : default_opener()),
+      nga_(s.nga_stripe, s.nga,
+           [this]() -> std::unique_ptr<FrameSource> { return std::make_unique<NgaSource>(*this, *nga_abort_); })
+{
+    if (s_.sga.empty()) throw std::runtime_error("the hardware rig needs at least one SGA scanner");
+    for (size_t i = 0; i < s_.sga.size(); i++)
+        sga_.push_back(std::make_unique<VisionSgaScanner>(
+            s_.sga[i].stripe, s_.sga[i].galvo, c_, [this, i](bool global, double x0, double x1) -> std::unique_ptr<SgaFrameSource> {
+                const SgaScannerSetup &sc = s_.sga[i];
+                return std::make_unique<SgaSource>(*this, *sga_abort_, sc, sga_program(c_, sc, global, x0, x1, level_));
+            }));
 }
 
 NuggetScan HardwareRig::scan_nugget(double speed, const AbortFlag &abort)
@@ -345,11 +443,53 @@ NuggetScan HardwareRig::scan_nugget(double speed, const AbortFlag &abort)
     return s;
 }
 
+// The scanners' grids on the union of their extents (they share the cell
+// centres: each is the map's own grid or a band of it); the highest point wins.
+static Grid merge_max(const std::vector<CrucibleScan> &parts)
+{
+    const Grid &a = parts[0].band;
+    double gx0 = a.x0_mm, gx1 = a.x_of(a.cols - 1);
+    for (const CrucibleScan &p : parts) gx0 = std::min(gx0, p.band.x0_mm), gx1 = std::max(gx1, p.band.x_of(p.band.cols - 1));
+    Grid m(int(std::lround((gx1 - gx0) / a.cell_mm)) + 1, a.rows, a.cell_mm);
+    m.x0_mm = gx0;
+    m.y0_mm = a.y0_mm;
+    for (const CrucibleScan &part : parts) {
+        const Grid &p = part.band;
+        const int off = int(std::lround((p.x0_mm - gx0) / a.cell_mm));
+        for (int rr = 0; rr < p.rows && rr < m.rows; rr++)
+            for (int cc = 0; cc < p.cols; cc++) {
+                const float v = p.at(cc, rr);
+                float &o = m.at(cc + off, rr);
+                if (!std::isnan(v) && (std::isnan(o) || v > o)) o = v;
+            }
+    }
+    return m;
+}
+
 CrucibleScan HardwareRig::scan_crucible(bool global, double x0, double x1, const AbortFlag &abort)
 {
     std::lock_guard<std::mutex> lk(mu_);
     sga_abort_ = &abort;
-    CrucibleScan s = sga_.scan_crucible(global, x0, x1, abort);
+    // Each scanner scans its part of the request, one after the other.
+    const double ov = 2 * c_.sga_cell_mm;
+    std::vector<CrucibleScan> parts;
+    for (size_t i = 0; i < sga_.size(); i++) {
+        const SgaScannerSetup &sc = s_.sga[i];
+        if (global) {
+            parts.push_back(sga_[i]->scan_crucible(true, x0, x1, abort));
+            continue;
+        }
+        const double a = std::max(x0, sc.x_min - ov), b = std::min(x1, sc.x_max + ov);
+        if (a < b) parts.push_back(sga_[i]->scan_crucible(false, a, b, abort));
+    }
+    if (parts.empty()) throw std::runtime_error("no SGA scanner covers the band " + std::to_string(x0) + " .. " + std::to_string(x1));
+    CrucibleScan s = parts[0];
+    if (parts.size() > 1) {
+        s.band = merge_max(parts);
+        s.frames = 0;
+        for (const CrucibleScan &p : parts) s.frames += p.frames, s.last_frame_s = std::max(s.last_frame_s, p.last_frame_s);
+        if (!global) s.band_x0 = s.band.x0_mm, s.band_x1 = s.band.x_of(s.band.cols - 1);
+    }
     fill_single_holes(s.band);
     // The next program aims at the surface this scan saw.
     double sum = 0;
@@ -357,6 +497,17 @@ CrucibleScan HardwareRig::scan_crucible(bool global, double x0, double x1, const
     for (float z : s.band.z)
         if (!std::isnan(z)) sum += z, n++;
     if (n > 0) level_ = sum / double(n);
+    return s;
+}
+
+PairingStats HardwareRig::pairing_stats()
+{
+    std::lock_guard<std::mutex> lk(stats_mu_);
+    PairingStats s = st_;
+    s.retries = link_.retries();
+    s.corrupt = link_.corrupt_frames();
+    s.resets = link_.resets();
+    s.restores = link_.restores();
     return s;
 }
 

@@ -4,10 +4,21 @@
  * board on /dev/ttyUSB0. The simulation is throttled to wall-clock time, the
  * camera's VSYNC pulses at --fps, the interlock loop is closed.
  *
- *   usage: fw_pty racs-fw.elf [fps]
+ *   usage: fw_pty racs-fw.elf [fps [camera-fd]]
  *   prints "PTY /dev/pts/N" once the UART is connected; SIGUSR1 resets the
  *   AVR (a controller reset), SIGTERM stops. It also stops when the process
  *   that started it dies (even by SIGKILL): no orphaned simulator.
+ *
+ * The board around the AVR: the two cascaded 74HC595 of the galvo latch
+ * (SPI bytes into a shift register, copied to the outputs on the RCLK rising
+ * edge) and the camera gate pin. With camera-fd, every VSYNC is a camera
+ * frame: 100 us after the falling edge (the exposure, after the latch strobe)
+ * one line
+ *     V <edge> <t_s> <word> <gate>
+ * goes to that fd: the edge's number since start, its simulated time (s),
+ * the word on the 595 outputs (where the mirror is) and the camera gate's
+ * level at the edge. The fd is non-blocking: a reader that falls behind loses
+ * frames (a camera dropping them), never the simulation's pace.
  *
  * Serial faults (docs/reliability.md), from the environment so
  * they pass through racs-simcell unchanged:
@@ -39,12 +50,33 @@
 #include <unistd.h>
 
 #include "avr_ioport.h"
+#include "avr_spi.h"
 #include "avr_uart.h"
 #include "parts/uart_pty.h"
 #include "sim_avr.h"
 #include "sim_elf.h"
 
 static volatile sig_atomic_t g_reset, g_stop;
+
+/* the galvo latch and the camera gate as the board wires them */
+static uint32_t g_shift, g_latch_level, g_gate;
+static uint16_t g_outputs = 32768;
+static void spi_hook(struct avr_irq_t *irq, uint32_t v, void *param)
+{
+    (void)irq, (void)param;
+    g_shift = (g_shift << 8) | (v & 0xFF);
+}
+static void latch_hook(struct avr_irq_t *irq, uint32_t v, void *param)
+{
+    (void)irq, (void)param;
+    if (v && !g_latch_level) g_outputs = (uint16_t)g_shift;
+    g_latch_level = v;
+}
+static void gate_hook(struct avr_irq_t *irq, uint32_t v, void *param)
+{
+    (void)irq, (void)param;
+    g_gate = v;
+}
 static void on_usr1(int s) { (void)s; g_reset = 1; }
 static void on_term(int s) { (void)s; g_stop = 1; }
 
@@ -187,10 +219,12 @@ static const char *relay_start(const char *inner_name, pthread_t *th)
 int main(int argc, char **argv)
 {
     if (argc < 2) {
-        fprintf(stderr, "usage: fw_pty racs-fw.elf [fps]\n");
+        fprintf(stderr, "usage: fw_pty racs-fw.elf [fps [camera-fd]]\n");
         return 2;
     }
     const double fps = argc > 2 ? atof(argv[2]) : 100.0;
+    const int camera_fd = argc > 3 ? atoi(argv[3]) : -1;
+    if (camera_fd >= 0) fcntl(camera_fd, F_SETFL, fcntl(camera_fd, F_GETFL) | O_NONBLOCK);
     /* Stop with the process that started us (racs-simcell, a test), however it dies. */
     const pid_t parent = getppid();
     prctl(PR_SET_PDEATHSIG, SIGTERM);
@@ -215,6 +249,9 @@ int main(int argc, char **argv)
     uart_pty_connect(&pty, '0');
     avr_irq_t *vsync = avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), 0);
     avr_irq_t *ilk = avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('D'), 2);
+    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_SPI_GETIRQ(0), SPI_IRQ_OUTPUT), spi_hook, NULL);
+    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), 2), latch_hook, NULL);
+    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('D'), 3), gate_hook, NULL);
     avr_raise_irq(vsync, 1);
     avr_raise_irq(ilk, 0);
     signal(SIGUSR1, on_usr1);
@@ -229,7 +266,9 @@ int main(int argc, char **argv)
     fflush(stdout);
 
     const uint64_t period = (uint64_t)(16000000.0 / fps);
-    uint64_t next_edge = avr->cycle + period, sim = 0, last = avr->cycle;
+    uint64_t next_edge = avr->cycle + period, sim = 0, last = avr->cycle, edges = 0;
+    uint64_t edge_sim = 0;      /* simulated cycles at the last falling edge */
+    uint32_t edge_gate = 0;
     int low = 0;
     const double t0 = wall();
     while (!g_stop) {
@@ -250,6 +289,16 @@ int main(int argc, char **argv)
         }
         if (avr->cycle >= next_edge) {
             /* VSYNC: a 100 us low pulse; the falling edge is the capture edge */
+            if (!low) {
+                edge_gate = g_gate;   /* the cameras sample the gate at the frame start */
+                edge_sim = sim + (avr->cycle >= last ? avr->cycle - last : 0);
+            } else if (camera_fd >= 0) {
+                char line[96];
+                int n = snprintf(line, sizeof line, "V %llu %.7f %u %u\n", (unsigned long long)edges,
+                                 (double)edge_sim / 16e6, (unsigned)g_outputs, (unsigned)edge_gate);
+                if (write(camera_fd, line, (size_t)n) < 0) { /* full: this frame is lost */ }
+                edges++;
+            }
             avr_raise_irq(vsync, low ? 1 : 0);
             next_edge += low ? period - 1600 : 1600;
             low = !low;

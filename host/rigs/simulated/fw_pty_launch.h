@@ -22,15 +22,18 @@ struct FwPty {
     pid_t pid = -1;     // the runner; SIGUSR1 resets the simulated MCU, SIGTERM stops it
     FILE *out = nullptr; // its stdout (close after waiting for it)
     std::string dev;    // the pty the firmware's UART is on
+    int camera_fd = -1; // with camera_feed: the read end of the runner's per-VSYNC camera lines (fw_pty.c)
 };
 
-// Runs `runner elf fps`. Returns false with a reason in *err (when given) if
-// the runner cannot be started or prints no "PTY " line; the child is then
+// Runs `runner elf fps` (with camera_feed: `runner elf fps FD`, a pipe whose
+// read end is fw.camera_fd). Returns false with a reason in *err (when given)
+// if the runner cannot be started or prints no "PTY " line; the child is then
 // killed and reaped.
-inline bool fw_pty_launch(const char *runner, const char *elf, const char *fps, FwPty &fw, std::string *err = nullptr)
+inline bool fw_pty_launch(const char *runner, const char *elf, const char *fps, FwPty &fw, std::string *err = nullptr,
+                          bool camera_feed = false)
 {
-    int out[2];
-    if (pipe(out) != 0) {
+    int out[2], cam[2] = {-1, -1};
+    if (pipe(out) != 0 || (camera_feed && pipe(cam) != 0)) {
         if (err) *err = std::string("pipe: ") + strerror(errno);
         return false;
     }
@@ -48,10 +51,17 @@ inline bool fw_pty_launch(const char *runner, const char *elf, const char *fps, 
         dup2(out[1], 1);
         close(out[0]);
         close(out[1]);
-        execl(runner, runner, elf, fps, (char *)nullptr);
+        if (camera_feed) {
+            close(cam[0]);
+            const std::string fd = std::to_string(cam[1]);
+            execl(runner, runner, elf, fps, fd.c_str(), (char *)nullptr);
+        } else {
+            execl(runner, runner, elf, fps, (char *)nullptr);
+        }
         _exit(127);
     }
     close(out[1]);
+    if (camera_feed) close(cam[1]);
     FILE *f = fdopen(out[0], "r");
     char line[256] = "";
     bool got = false;   // simavr prints its own lines first
@@ -61,9 +71,11 @@ inline bool fw_pty_launch(const char *runner, const char *elf, const char *fps, 
         kill(pid, SIGKILL);
         waitpid(pid, nullptr, 0);
         fclose(f);
+        if (camera_feed) close(cam[0]);
         return false;
     }
     fw.pid = pid;
+    fw.camera_fd = camera_feed ? cam[0] : -1;
     fw.out = f;
     fw.dev = line + 4;
     while (!fw.dev.empty() && (fw.dev.back() == '\n' || fw.dev.back() == '\r')) fw.dev.pop_back();
@@ -81,6 +93,10 @@ inline void fw_pty_stop(FwPty &fw)
     if (fw.out) {
         fclose(fw.out);
         fw.out = nullptr;
+    }
+    if (fw.camera_fd >= 0) {
+        close(fw.camera_fd);
+        fw.camera_fd = -1;
     }
 }
 

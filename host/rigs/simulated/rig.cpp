@@ -4,12 +4,14 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <algorithm>
 #include <chrono>
-#include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <cmath>
+#include <poll.h>
 #include <stdexcept>
+#include <unistd.h>
 
 namespace racs {
 namespace sim {
@@ -19,356 +21,224 @@ static double now_s()
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-// How long a scan waits for the camera's next frame before it gives up (a
-// real grabber's frame timeout): the job fails with a clear error instead of
+// How long a camera waits for its next frame before it gives up (a real
+// grabber's frame timeout): the job fails with a clear error instead of
 // hanging, and the robot scans again (docs/reliability.md).
 static const double kCameraTimeoutS = 1.5;
+// Lines a camera may fall behind the feed before it drops the oldest (a camera's frame buffers).
+static const size_t kCameraBuffers = 512;
 
-// The frames of one firmware scan as the rig's camera delivers them: one per
-// FRAME event (its VSYNC timestamp and latched galvo word), in index order.
-//  - A lost FRAME event (CRC, a dropped frame: an index gap) is a camera frame
-//    without its timestamp and word: it is dropped, never guessed.
-//  - The mirror is where the scan program put it: the rig renders the SGA
-//    sheet from the program's word for the frame's index and hands racsd the
-//    word the link received; a difference is counted as a misread (wrong data
-//    racsd would plan from; the tests require none). Timestamps are checked
-//    against the VSYNC period the same way.
-//  - A controller reset (the index restarts) re-anchors on the next frame
-//    whose word fits the program (the link restarts the scan where it was).
-//  - The trailing frames of a scan may be lost: after a quiet spell with the
-//    scan (almost) complete it ends; otherwise no frame for 3 s is an error.
-//  - While the camera is stopped (CAMERA state=stop on the sim port) no frame
-//    is delivered; after kCameraTimeoutS the scan fails.
-struct ScanFrames {
-    ControllerLink &link;
-    std::atomic<bool> &camera_on;
-    LinkStats &st;
-    std::mutex &st_mu;
-    int count;
-    uint16_t w0;
-    int16_t step;
-    bool sga;
-    double period_s;
-    std::vector<ControllerFrame> q;
-    size_t i = 0;
-    bool anchored = false, have_prev = false;
-    int64_t i0 = 0;
-    int last_k = -1;
-    bool have_any = false;
-    uint32_t prev_idx = 0, any_idx = 0;
-    double prev_t = 0, last_delivered, last_accept;
+CameraFeed::CameraFeed(int fd) : fd_(fd)
+{
+    if (fd_ >= 0) th_ = std::thread([this] { run(); });
+}
 
-    ScanFrames(ControllerLink &l, std::atomic<bool> &cam, LinkStats &s, std::mutex &m, int n, uint16_t start,
-               int16_t st_, bool is_sga, double fps)
-        : link(l), camera_on(cam), st(s), st_mu(m), count(n), w0(start), step(st_), sga(is_sga),
-          period_s(double(uint64_t(16000000.0 / fps)) / 16e6), last_delivered(now_s()), last_accept(now_s())
-    {
-    }
+CameraFeed::~CameraFeed()
+{
+    stop_ = true;
+    if (th_.joinable()) th_.join();
+    if (fd_ >= 0) close(fd_);
+}
 
-    // The step of the program whose word is w (-1: none). The NGA program holds
-    // one word (step 0): its frames are the ones after the scan started, in turn.
-    int k_of_word(uint16_t w) const
-    {
-        const int d = int(w) - int(w0);
-        if (step == 0) return d == 0 ? last_k + 1 : -1;
-        if (d % step != 0) return -1;
-        const int k = d / step;
-        return k >= 0 && k < count ? k : -1;
-    }
+std::shared_ptr<CameraFeed::Queue> CameraFeed::subscribe()
+{
+    auto q = std::make_shared<Queue>();
+    std::lock_guard<std::mutex> lk(mu_);
+    subs_.push_back(q);
+    return q;
+}
 
-    // The next frame (true) or the end of the scan (false); *truth: the program's word.
-    bool next(ControllerFrame &cf, uint16_t *truth)
-    {
-        for (;;) {
-            if (last_k >= count - 1) return false;
-            while (i >= q.size()) {
-                // timed from the last frame of this scan: frames that are not the
-                // scan's (a controller that forgot it) must not keep it waiting
-                const double t0 = last_accept;
-                const double t = now_s();
-                if (!camera_on) {
-                    q.clear(), i = 0;   // VSYNCs go on, but no image comes with them
-                    if (t - last_delivered > kCameraTimeoutS) {
-                        std::lock_guard<std::mutex> lk(st_mu);
-                        st.camera_timeouts++;
-                        throw std::runtime_error("camera stopped delivering frames: no frame for " +
-                                                 std::to_string(int(kCameraTimeoutS * 1000)) + " ms (" +
-                                                 (sga ? "SGA" : "NGA") + " scan, frame " + std::to_string(last_k + 1) +
-                                                 " of " + std::to_string(count) + "); nothing was kept");
-                    }
-                } else if (last_k >= count - 4 && last_k >= 0 && t - t0 > 10 * period_s + 0.4) {
-                    // (0.4 s: a simulator descheduled on a loaded machine is late, not lost)
-                    std::lock_guard<std::mutex> lk(st_mu);
-                    st.tail_lost += count - 1 - last_k;   // the scan's last FRAME events were lost
-                    st.tail_ends++;
-                    return false;
-                } else if (t - t0 > 3) {
-                    throw std::runtime_error("the scanner controller sent no FRAME of the scan for 3 s (frame " +
-                                             std::to_string(last_k + 1) + " of " + std::to_string(count) + ")");
-                }
-                link.poll(20, q);
-                if (!camera_on) q.clear(), i = 0;
-            }
-            cf = q[i++];
-            last_delivered = now_s();
-            // The frame index going back is a controller reset (as the link sees it,
-            // frame by frame: one poll may hold frames from before and after it).
-            const bool reset = have_any && cf.index < any_idx;
-            have_any = true;
-            any_idx = cf.index;
-            if (reset) anchored = false, have_prev = false;
-            if (!anchored) {
-                // Before the first latch (or after a reset, before the restore) the FRAME
-                // events carry a word outside this program: not this scan's frames.
-                const int kw = k_of_word(cf.galvo);
-                if (kw < 0 || kw <= last_k) continue;
-                i0 = int64_t(cf.index) - kw;
-                anchored = true;
-            }
-            const int64_t kk = int64_t(cf.index) - i0;
-            if (kk <= last_k) continue;          // a step repeated by the restore
-            if (kk >= count) return false;
-            const int k = int(kk);
-            *truth = uint16_t(int(w0) + k * step);
-            std::lock_guard<std::mutex> lk(st_mu);
-            st.frames++;
-            if (k > last_k + 1) st.lost += k - last_k - 1;
-            if (cf.galvo != *truth) {
-                st.misread_words++;
-                RLOG_WARN("rig: FRAME %u carries galvo word %u, the program's is %u (step %d of %d)", cf.index, cf.galvo,
-                          *truth, k, count);
-            }
-            if (have_prev && !reset) {
-                const double want = double(cf.index - prev_idx) * period_s;
-                if (std::fabs((cf.t_s - prev_t) - want) > 1.5e-6) {
-                    st.misread_times++;
-                    RLOG_WARN("rig: FRAME %u at %.6f s, %.6f s after FRAME %u (want %.6f)", cf.index, cf.t_s,
-                              cf.t_s - prev_t, prev_idx, want);
+void CameraFeed::unsubscribe(const std::shared_ptr<Queue> &q)
+{
+    std::lock_guard<std::mutex> lk(mu_);
+    subs_.erase(std::remove(subs_.begin(), subs_.end(), q), subs_.end());
+}
+
+void CameraFeed::run()
+{
+    std::string buf;
+    char b[4096];
+    while (!stop_) {
+        pollfd p{fd_, POLLIN, 0};
+        if (poll(&p, 1, 50) <= 0) continue;
+        const ssize_t n = read(fd_, b, sizeof b);
+        if (n <= 0) break;   // fw_pty ended
+        buf.append(b, size_t(n));
+        size_t at;
+        while ((at = buf.find('\n')) != std::string::npos) {
+            VsyncLine v;
+            unsigned long long edge = 0;
+            unsigned word = 0;
+            if (sscanf(buf.c_str(), "V %llu %lf %u %d", &edge, &v.t_s, &word, &v.gate) == 4) {
+                v.edge = edge;
+                v.word = uint16_t(word);
+                std::lock_guard<std::mutex> lk(mu_);
+                for (const auto &q : subs_) {
+                    std::lock_guard<std::mutex> ql(q->mu);
+                    if (q->q.size() >= kCameraBuffers) q->q.pop_front(), q->overruns++;
+                    q->q.push_back(v);
+                    q->cv.notify_one();
                 }
             }
-            have_prev = true;
-            prev_idx = cf.index;
-            prev_t = cf.t_s;
-            last_k = k;
-            last_accept = now_s();
-            return true;
+            buf.erase(0, at + 1);
         }
     }
-};
-
-// Starts a firmware scan and returns once it is acknowledged; stale frames are dropped.
-// The laser stays under the interlock alone: the firmware's LASER command would
-// need a PING every second (HOST_TIMEOUT) and the rendered stripe does not depend on it.
-static void start_scan(ControllerLink &link, uint16_t start, int16_t step, uint16_t count)
-{
-    std::vector<ControllerFrame> stale;
-    link.poll(0, stale);
-    if (link.scan(start, step, count, 1) != RACS_OK) throw std::runtime_error("the scanner controller refused SCAN: " + link.last_error());
 }
 
-static void end_scan(ControllerLink &link)
-{
-    link.stop();
-}
-
-struct RenderRig::Source : FrameSource {
-    RenderRig &r;
+// A rendered camera: every VSYNC of the feed from its opening on.
+struct Devices::Camera : FrameSource {
+    Devices &d;
+    CameraTag tag;
+    int side;                        // SGA scanner (0, 1); -1: the NGA camera
+    std::shared_ptr<CameraFeed::Queue> q;
     Raster nug;
-    std::unique_ptr<ScanFrames> sf;
-    int count = 0, got = 0;
-    double t0 = 0;
-    explicit Source(RenderRig &rig) : r(rig)
+    long n = 0;
+    bool moving = false;
+    double t_pass0 = 0, speed = 30;
+    Camera(Devices &dev, CameraTag t, int s) : d(dev), tag(t), side(s)
     {
-        if (!r.hand_) throw std::runtime_error("the robot holds no nugget (GRASP on the sim port first)");
-        nug = rasterize(*r.hand_, 0, 0.5);
-        // One frame per VSYNC while the TCP crosses the sheet from -half to +half.
-        count = int(std::ceil(2 * r.half_len_ * r.c_.nga_frame_rate / r.speed_)) + 1;
-        if (count > 60000) throw std::runtime_error("NGA scan too slow for the frame rate");
-        // The NGA sheet is fixed: the galvo word stays put (step 0); only the timestamps matter.
-        start_scan(r.link_, 32768, 0, uint16_t(count));
-        sf = std::make_unique<ScanFrames>(r.link_, r.camera_on_, r.stats_, r.mu_stats_, count, 32768, 0, false,
-                                          r.c_.nga_frame_rate);
+        if (side < 0) {
+            std::lock_guard<std::mutex> lk(d.hand_mu_);
+            if (!d.hand_) throw std::runtime_error("the robot holds no nugget (GRASP on the sim port first)");
+            nug = rasterize(*d.hand_, 0, 0.5);
+            speed = d.speed_mm_s;
+        }
+        q = d.feed_.subscribe();
     }
-    ~Source() override { end_scan(r.link_); }
+    ~Camera() override { d.feed_.unsubscribe(q); }
+
     bool grab(Frame &f) override
     {
-        const double a = now_s();
-        ControllerFrame cf;
-        uint16_t truth;
-        if (!sf->next(cf, &truth)) return false;
-        if (got == 0) t0 = cf.t_s;
-        const double tcp_x = -r.half_len_ + r.speed_ * (cf.t_s - t0);   // where the robot is at this VSYNC
-        f.gray = r.ren_.nga_frame(nug, tcp_x);
-        if (const char *d = getenv("RACS_SIM_FRAMES"))
-            cv::imwrite(std::string(d) + "/nga_" + std::to_string(r.frames_) + ".png", f.gray);
-        f.t_s = cf.t_s;
-        f.index = got++;
-        r.grab_s_ += now_s() - a;
-        r.frames_++;
-        return true;
-    }
-    std::string describe() const override { return "rendered NGA camera"; }
-};
-
-struct RenderRig::SgaSource : SgaFrameSource {
-    RenderRig &r;
-    std::unique_ptr<ScanFrames> sf;
-    int count = 0, got = 0;
-    uint16_t first_word = 0;
-    int side;
-    SgaSource(RenderRig &rig, int side_, bool global, double x0, double x1) : r(rig), side(side_)
-    {
-        const double R = r.c_.crucible_in * 25.4 / 2;
-        const double cell = global ? r.c_.sga_global_cell_mm : r.c_.sga_cell_mm;
-        if (global) x0 = side == 0 ? -R - cell : -cell, x1 = side == 0 ? cell : R + cell;
-        else x0 -= 2, x1 += 2;
-        double level;
+        VsyncLine v;
         {
-            std::lock_guard<std::mutex> lk(r.world_mu_);
-            level = r.w_.mean_level(0, R);   // the scan program aims at the current fill level
-        }
-        // Word for a sheet position: the word -> x map is monotonic, bisect it.
-        auto word_for = [&](double x) {
-            int lo = 0, hi = 65535;
-            const bool up = r.ren_.sga_sheet_x(side, 65535, level) > r.ren_.sga_sheet_x(side, 0, level);
-            while (hi - lo > 1) {
-                const int m = (lo + hi) / 2;
-                const double xm = r.ren_.sga_sheet_x(side, uint16_t(m), level);
-                if ((xm < x) == up) lo = m; else hi = m;
-            }
-            return lo;
-        };
-        const int w0 = word_for(x0), w1 = word_for(x1);
-        // Local bands at half the cell (the sheet's x on the surface wanders with the height).
-        count = int(std::ceil(std::fabs(x1 - x0) / (global ? cell : cell / 2))) + 1;
-        int step = int(std::lround(double(w1 - w0) / (count - 1)));
-        // Near the rim a band by the wall can lie beyond the mirror's reach at
-        // this level: both ends clamp to the same word. Scan what it reaches
-        // (one word per frame) rather than fail the cycle; the rest stays unseen.
-        if (step == 0) step = w0 > 32767 ? -1 : 1;   // away from the end of the word range
-        if (std::abs(step) > 32767) throw std::runtime_error("SGA scan program out of the galvo range");
-        first_word = uint16_t(w0);
-        start_scan(r.link_, uint16_t(w0), int16_t(step), uint16_t(count));
-        sf = std::make_unique<ScanFrames>(r.link_, r.camera_on_, r.stats_, r.mu_stats_, count, uint16_t(w0),
-                                          int16_t(step), true, r.c_.nga_frame_rate);
-    }
-    ~SgaSource() override { end_scan(r.link_); }
-    bool next(SgaFrame &f) override
-    {
-        const double a = now_s();
-        ControllerFrame cf;
-        uint16_t truth;
-        if (!sf->next(cf, &truth)) return false;
-        {
-            std::lock_guard<std::mutex> lk(r.world_mu_);
-            f.gray = r.ren_.sga_frame(r.w_, side, truth);   // the sheet where the mirror really is
-        }
-        if (const char *d = getenv("RACS_SIM_FRAMES"))   // debugging aid: keep the rendered frames
-            cv::imwrite(std::string(d) + "/sga" + std::to_string(side) + "_" + std::to_string(r.frames_) + ".png", f.gray);
-        f.galvo = cf.galvo;
-        f.t_s = cf.t_s;
-        got++;
-        r.grab_s_ += now_s() - a;
-        r.frames_++;
-        return true;
-    }
-};
-
-RenderRig::RenderRig(const Config &c, const RigGeometry &g, World &world, ControllerLink &link, uint64_t seed)
-    : c_(c), g_(g), w_(world), link_(link), ren_(g, seed),
-      nga_(nga_setup(g), [&] { NgaGeometry n = nga_geometry(g, 55); n.cell_mm = c.nga_cell_mm; return n; }(),
-           [this]() -> std::unique_ptr<FrameSource> { return std::make_unique<Source>(*this); }),
-      sga_{VisionSgaScanner(sga_setup(g), sga_galvo(g, 0), c,
-                            [this](bool global, double x0, double x1) -> std::unique_ptr<SgaFrameSource> {
-                                return std::make_unique<SgaSource>(*this, 0, global, x0, x1);
-                            }),
-           VisionSgaScanner(sga_setup(g), sga_galvo(g, 1), c,
-                            [this](bool global, double x0, double x1) -> std::unique_ptr<SgaFrameSource> {
-                                return std::make_unique<SgaSource>(*this, 1, global, x0, x1);
-                            })}
-{
-}
-
-NuggetScan RenderRig::scan_nugget(double speed, const AbortFlag &abort)
-{
-    std::lock_guard<std::mutex> lk(mu_);
-    speed_ = speed;
-    grab_s_ = 0;
-    frames_ = 0;
-    const double a = now_s();
-    NuggetScan s = nga_.scan_nugget(speed, abort);
-    const double total = now_s() - a;
-    t_.nga_scan = grab_s_;
-    t_.nga_extract = total - grab_s_;
-    t_.nga_frames = frames_;
-    if (hand_) s.nugget_id = hand_->id;
-    return s;
-}
-
-CrucibleScan RenderRig::scan_crucible(bool global, double x0, double x1, const AbortFlag &abort)
-{
-    std::lock_guard<std::mutex> lk(mu_);
-    grab_s_ = 0;
-    frames_ = 0;
-    const double a = now_s();
-    // Each half of the crucible by its own scanner; the two grids share the map's cell centres.
-    std::vector<CrucibleScan> parts;
-    const double ov = 2 * c_.sga_cell_mm;
-    if (global || x0 < ov) parts.push_back(sga_[0].scan_crucible(global, x0, global ? x1 : std::min(x1, ov), abort));
-    if (global || x1 > -ov) parts.push_back(sga_[1].scan_crucible(global, global ? x0 : std::max(x0, -ov), x1, abort));
-    CrucibleScan s = parts[0];
-    if (parts.size() == 2) {
-        const Grid &a = parts[0].band, &b = parts[1].band;
-        const double gx0 = std::min(a.x0_mm, b.x0_mm), gx1 = std::max(a.x_of(a.cols - 1), b.x_of(b.cols - 1));
-        Grid m(int(std::lround((gx1 - gx0) / a.cell_mm)) + 1, a.rows, a.cell_mm);
-        m.x0_mm = gx0;
-        m.y0_mm = a.y0_mm;
-        for (const Grid *p : {&a, &b}) {
-            const int off = int(std::lround((p->x0_mm - gx0) / a.cell_mm));
-            for (int rr = 0; rr < p->rows; rr++)
-                for (int cc = 0; cc < p->cols; cc++) {
-                    const float v = p->at(cc, rr);
-                    float &o = m.at(cc + off, rr);
-                    if (!std::isnan(v) && (std::isnan(o) || v > o)) o = v;
+            std::unique_lock<std::mutex> lk(q->mu);
+            const double t0 = now_s();
+            for (;;) {
+                if (!d.camera_on_) q->q.clear();   // VSYNCs go on, but no image comes with them
+                if (!q->q.empty()) break;
+                if (now_s() - t0 > kCameraTimeoutS) {
+                    d.camera_timeouts_++;
+                    throw std::runtime_error("camera stopped delivering frames: no frame for " +
+                                             std::to_string(int(kCameraTimeoutS * 1000)) + " ms (" +
+                                             (side < 0 ? "NGA" : "SGA") + " camera, after " + std::to_string(n) +
+                                             " frames); nothing was kept");
                 }
+                q->cv.wait_for(lk, std::chrono::milliseconds(20));
+            }
+            v = q->q.front();
+            q->q.pop_front();
         }
-        s.band = m;
-        s.frames = parts[0].frames + parts[1].frames;
-        s.band_x0 = m.x0_mm;
-        s.band_x1 = m.x_of(m.cols - 1);
+        const double a = now_s();
+        if (side < 0) {
+            // The robot waits at the start of the pass and moves from the scan's first frame on.
+            if (v.gate && !moving) moving = true, t_pass0 = v.t_s;
+            const double half = d.c_.nga_scan_length_mm / 2;
+            const double tcp_x = -half + (moving ? speed * (v.t_s - t_pass0) : 0);
+            std::lock_guard<std::mutex> lk(d.ren_mu_);
+            f.gray = d.ren_.nga_frame(nug, tcp_x);
+        } else {
+            std::lock_guard<std::mutex> wl(d.world_mu_);
+            std::lock_guard<std::mutex> rl(d.ren_mu_);
+            f.gray = d.ren_.sga_frame(d.w_, side, v.word);   // the sheet where the mirror really is
+        }
+        if (const char *dir = getenv("RACS_SIM_FRAMES"))   // debugging aid: keep the rendered frames
+            cv::imwrite(std::string(dir) + "/" + (side < 0 ? std::string("nga") : "sga" + std::to_string(side)) + "_" +
+                            std::to_string(d.frames) + ".png",
+                        f.gray);
+        f.t_s = v.t_s;   // the camera's clock: the simulation's
+        f.index = n++;
+        f.tag = tag;
+        f.gate = v.gate;
+        d.render_s = d.render_s + (now_s() - a);
+        d.frames++;
+        return true;
     }
-    fill_single_holes(s.band);   // the hardware rig's rule (vision.h)
-    const double total = now_s() - a;
-    t_.sga_scan = grab_s_;
-    t_.sga_extract = total - grab_s_;
-    t_.sga_frames = frames_;
+    std::string describe() const override { return side < 0 ? "rendered NGA camera" : "rendered SGA camera " + std::to_string(side); }
+};
+
+Devices::Devices(const Config &c, const RigGeometry &g, World &world, int camera_fd, uint64_t seed)
+    : c_(c), g_(g), w_(world), ren_(g, seed), feed_(camera_fd)
+{
+}
+
+RigSetup Devices::rig_setup() const
+{
+    RigSetup s;
+    s.nga_camera = "render:nga";
+    s.nga_stripe = nga_setup(g_);
+    s.nga = nga_geometry(g_, c_.nga_scan_length_mm / 2);
+    s.nga.cell_mm = c_.nga_cell_mm;
+    for (int side = 0; side < 2; side++) {
+        SgaScannerSetup sc;
+        sc.camera = "render:sga" + std::to_string(side);
+        sc.stripe = sga_setup(g_);
+        sc.galvo = sga_galvo(g_, side);
+        if (side == 0) sc.x_max = 0;
+        else sc.x_min = 0;
+        s.sga.push_back(sc);
+    }
     return s;
 }
 
-void RenderRig::grasp(std::unique_ptr<Nugget> n)
+CameraOpener Devices::opener()
 {
-    std::lock_guard<std::mutex> lk(mu_);
+    return [this](const std::string &spec, CameraTag tag, double) -> std::unique_ptr<FrameSource> {
+        if (spec == "render:nga") return std::make_unique<Camera>(*this, tag, -1);
+        if (spec == "render:sga0") return std::make_unique<Camera>(*this, tag, 0);
+        if (spec == "render:sga1") return std::make_unique<Camera>(*this, tag, 1);
+        throw std::runtime_error("the simulated cell has no camera '" + spec + "'");
+    };
+}
+
+void Devices::grasp(std::unique_ptr<Nugget> n)
+{
+    std::lock_guard<std::mutex> lk(hand_mu_);
     hand_ = std::move(n);
 }
 
-std::unique_ptr<Nugget> RenderRig::release()
+std::unique_ptr<Nugget> Devices::release()
 {
-    std::lock_guard<std::mutex> lk(mu_);
+    std::lock_guard<std::mutex> lk(hand_mu_);
     return std::move(hand_);
 }
 
-LinkStats RenderRig::link_stats()
+SimulatedRig::SimulatedRig(const Config &c, Devices &d, ControllerLink &link)
+    : d_(d), hw_(c, d.rig_setup(), link, d.opener())
 {
-    std::lock_guard<std::mutex> lk(mu_stats_);
-    LinkStats s = stats_;
-    s.retries = link_.retries();
-    s.corrupt = link_.corrupt_frames();
-    s.resets = link_.resets();
-    s.restores = link_.restores();
+}
+
+NuggetScan SimulatedRig::scan_nugget(double speed, const AbortFlag &abort)
+{
+    std::lock_guard<std::mutex> lk(mu_);
+    d_.speed_mm_s = speed;
+    d_.render_s = 0;
+    d_.frames = 0;
+    const double a = now_s();
+    NuggetScan s = hw_.scan_nugget(speed, abort);
+    const double total = now_s() - a;
+    t_.nga_scan = d_.render_s;
+    t_.nga_extract = total - d_.render_s;
+    t_.nga_frames = d_.frames;
+    std::lock_guard<std::mutex> hl(d_.hand_mutex());
+    if (d_.hand()) s.nugget_id = d_.hand()->id;
     return s;
 }
 
-StageTimes RenderRig::times()
+CrucibleScan SimulatedRig::scan_crucible(bool global, double x0, double x1, const AbortFlag &abort)
+{
+    std::lock_guard<std::mutex> lk(mu_);
+    d_.render_s = 0;
+    d_.frames = 0;
+    const double a = now_s();
+    CrucibleScan s = hw_.scan_crucible(global, x0, x1, abort);
+    const double total = now_s() - a;
+    t_.sga_scan = d_.render_s;
+    t_.sga_extract = total - d_.render_s;
+    t_.sga_frames = d_.frames;
+    return s;
+}
+
+StageTimes SimulatedRig::times()
 {
     std::lock_guard<std::mutex> lk(mu_);
     return t_;

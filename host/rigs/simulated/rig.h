@@ -1,19 +1,30 @@
-// rig.h - the rendered virtual rig: the NGA and SGA stages of racsd fed with
-// frames from render.h, their timestamps and galvo words from the real
-// scanner-controller firmware (racs-fw.elf under simavr, fw_pty.c,
-// reached over a pty through racsd's ControllerLink), processed by racsd's
-// own vision stages (VisionNgaScanner, VisionSgaScanner: peaks ->
-// triangulation -> grids). The world and the grasped nugget live here too,
-// because the virtual robot (sim port, simport.h) moves them.
+// rig.h - the simulated cell's devices around racsd's hardware rig
+// (rigs/hardware/hw_rig.h): the rendered cameras and the virtual robot's
+// hand. Everything between them and the firmware is the production path
+// once: the firmware image under simavr (fw_pty.c) is the controller on a
+// pty, ControllerLink talks to it, HardwareRig pairs camera frames with its
+// FRAME records (frame_pairing.h) and runs the vision stages.
+//
+// The rendered cameras are FrameSources on fw_pty's camera feed: one line per
+// VSYNC (its simulated time, the word on the galvo latch's outputs, the
+// camera gate). A camera delivers every VSYNC from its opening on, like a
+// free-running camera on the board's VSYNC: an SGA frame is rendered with the
+// sheet where the latch put the mirror for that exposure, an NGA frame with
+// the nugget where the robot is at the frame's time along the pass (it starts
+// moving at the scan's first gated frame). The world and the grasped nugget
+// live here, because the virtual robot (sim port) moves them.
 #pragma once
-#include "link/controller.h"
+#include "rigs/hardware/hw_rig.h"
 #include "rigs/simulated/render.h"
-#include "vision/vision.h"
 #include "rigs/simulated/world.h"
 
 #include <atomic>
+#include <condition_variable>
+#include <deque>
 #include <memory>
 #include <mutex>
+#include <thread>
+#include <vector>
 
 namespace racs {
 namespace sim {
@@ -23,56 +34,91 @@ struct StageTimes {                  // seconds, last scan of each kind
     int nga_frames = 0, sga_frames = 0;
 };
 
-// What the rig saw of the serial link and the camera (fault tests, LINK on the sim port).
-struct LinkStats {
-    long frames = 0;          // FRAME events used as camera frames
-    long lost = 0;            // scan frames whose FRAME event never arrived (index gaps)
-    long tail_lost = 0;       // frames missing at the end of scans ended by a quiet spell
-    long tail_ends = 0;       // scans ended by a quiet spell after their last frames were lost
-    long misread_words = 0;   // a received galvo word that is not the program's for its index
-    long misread_times = 0;   // a timestamp off the VSYNC period
-    long camera_timeouts = 0; // scans given up because the camera delivered nothing
-    int retries = 0, corrupt = 0, resets = 0, restores = 0;   // from ControllerLink
+// One camera frame's worth of the board at a VSYNC (fw_pty.c).
+struct VsyncLine {
+    uint64_t edge = 0;
+    double t_s = 0;
+    uint16_t word = 0;
+    int gate = 0;
 };
 
-class RenderRig : public NuggetScanner, public CrucibleScanner {
+// Reads fw_pty's camera feed in a thread and hands every line to the cameras open at the time.
+class CameraFeed {
 public:
-    RenderRig(const Config &c, const RigGeometry &g, World &world, ControllerLink &link, uint64_t seed);
-    NuggetScan scan_nugget(double speed_mm_s, const AbortFlag &abort) override;
-    CrucibleScan scan_crucible(bool global, double x0, double x1, const AbortFlag &abort) override;
+    explicit CameraFeed(int fd);   // takes the fd (fw_pty_launch's camera_fd); -1: no feed
+    ~CameraFeed();
+    struct Queue {
+        std::mutex mu;
+        std::condition_variable cv;
+        std::deque<VsyncLine> q;
+        size_t overruns = 0;
+    };
+    std::shared_ptr<Queue> subscribe();
+    void unsubscribe(const std::shared_ptr<Queue> &q);
+
+private:
+    void run();
+    int fd_;
+    std::atomic<bool> stop_{false};
+    std::mutex mu_;
+    std::vector<std::shared_ptr<Queue>> subs_;
+    std::thread th_;
+};
+
+class Devices {
+public:
+    Devices(const Config &c, const RigGeometry &g, World &world, int camera_fd, uint64_t seed);
+    // The rig racsd's hardware rig drives: the NGA camera "render:nga" and the
+    // two half-crucible SGA scanners "render:sga0" (mirror at +b, x <= 0) and
+    // "render:sga1" (mirror at -b, x >= 0), calibrated exactly.
+    RigSetup rig_setup() const;
+    CameraOpener opener();
 
     // The virtual robot's hand: the nugget it holds (nullptr: empty).
     void grasp(std::unique_ptr<Nugget> n);
     std::unique_ptr<Nugget> release();
-    StageTimes times();
-    LinkStats link_stats();
-    // The camera knob (fault injection): stopped, it delivers no frame; scans time out.
+    const Nugget *hand() const { return hand_.get(); }
+    // The camera knob (fault injection): stopped, the cameras deliver no frame; scans time out.
     void set_camera(bool on) { camera_on_ = on; }
+    long camera_timeouts() const { return camera_timeouts_; }
     std::mutex &world_mutex() { return world_mu_; }
-    double nga_half_len() const { return half_len_; }
+    std::mutex &hand_mutex() { return hand_mu_; }
 
-    // Used by the frame sources.
-    struct Source;
-    struct SgaSource;
+    // Set by the scanners before each scan (the robot's pass speed), read by the cameras.
+    std::atomic<double> speed_mm_s{30};
+    std::atomic<double> render_s{0};   // time spent rendering since reset_times
+    std::atomic<int> frames{0};
+
+    struct Camera;
 
 private:
-    friend struct Source;
-    friend struct SgaSource;
+    friend struct Camera;
     Config c_;
     RigGeometry g_;
     World &w_;
-    ControllerLink &link_;
     Renderer ren_;
-    VisionNgaScanner nga_;
-    VisionSgaScanner sga_[2];        // the two half-crucible scanners (render.h)
-    std::mutex mu_, world_mu_;       // mu_: hand, times, link; world_mu_: the world
+    std::mutex ren_mu_, world_mu_, hand_mu_;
     std::unique_ptr<Nugget> hand_;
-    StageTimes t_;
-    double speed_ = 30, grab_s_ = 0, half_len_ = 55;
-    int frames_ = 0;
     std::atomic<bool> camera_on_{true};
-    std::mutex mu_stats_;
-    LinkStats stats_;
+    std::atomic<long> camera_timeouts_{0};
+    CameraFeed feed_;
+};
+
+// racsd's hardware rig on the simulated devices, with the stage times the sim port reports.
+class SimulatedRig : public NuggetScanner, public CrucibleScanner {
+public:
+    SimulatedRig(const Config &c, Devices &d, ControllerLink &link);
+    NuggetScan scan_nugget(double speed_mm_s, const AbortFlag &abort) override;
+    CrucibleScan scan_crucible(bool global, double x0, double x1, const AbortFlag &abort) override;
+    StageTimes times();
+    PairingStats pairing_stats() { return hw_.pairing_stats(); }
+    Devices &devices() { return d_; }
+
+private:
+    Devices &d_;
+    HardwareRig hw_;
+    std::mutex mu_;
+    StageTimes t_;
 };
 
 }  // namespace sim

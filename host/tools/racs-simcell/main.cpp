@@ -13,7 +13,10 @@
 //   SECTOR                     where the packer's lowest sector lay in the last plan's map
 //   TIMES                      the last NGA and SGA scan split into capture and extraction
 //   CAMERA state=stop|run      fault injection: the camera stops (scans time out) / delivers again
-//   LINK                       what the rig saw of the serial link (frames, lost, misread, retries, resets)
+//   LINK                       racsd's frame pairing and serial link (hw_rig.h PairingStats): frames paired,
+//                              lost (no FRAME record), before_scan, held, pairing_errors (mismatches),
+//                              unpaired_refusals (too many lost records), camera_timeouts,
+//                              retries, corrupt, resets, restores
 //   DUMP dir=PATH              the world for the report (height field, section, slabs)
 //   STOP                       shut the cell down
 #include "cell/cell.h"
@@ -94,7 +97,8 @@ double first_contact(const std::vector<double> &lx, const std::vector<double> &l
 
 struct SimPort {
     sim::World &world;
-    sim::RenderRig &rig;
+    sim::Devices &dev;
+    sim::SimulatedRig &rig;
     const Config &cfg;
     sim::DiagPlanner &diag;
     uint64_t seed;
@@ -120,7 +124,7 @@ struct SimPort {
             auto n = std::make_unique<sim::Nugget>(sim::make_nugget(seed, next_id++, kind));
             std::string r = "OK GRASP id=" + std::to_string(n->id) + " mass_g=" + num(n->mass_g, 1) +
                             " size_mm=" + num(n->size_mm, 1) + " volume_mm3=" + num(n->volume_mm3, 0);
-            rig.grasp(std::move(n));
+            dev.grasp(std::move(n));
             return r;
         }
         if (verb == "PUT") {
@@ -129,7 +133,7 @@ struct SimPort {
             const double x = q.x(), y = q.y(), z = q.z();
             // rz is the tool's turn about the vertical (the frames share it), not an absolute yaw
             const double yaw = d("rz") * M_PI / 180;
-            std::unique_ptr<sim::Nugget> n = rig.release();
+            std::unique_ptr<sim::Nugget> n = dev.release();
             if (!n) return "ERR PUT text=\"the gripper is empty\"";
             // Why plan and rest differ: the true nugget on racsd's map (the NGA's
             // share) and the scanned bottom on the true surface (the map's share).
@@ -149,7 +153,7 @@ struct SimPort {
                 const int c = int(std::lround((px - C.x0_mm) / C.cell_mm)), r = int(std::lround((py - C.y0_mm) / C.cell_mm));
                 return c < 0 || r < 0 || c >= C.cols || r >= C.rows ? NAN : double(C.at(c, r));
             };
-            std::lock_guard<std::mutex> lk(rig.world_mutex());
+            std::lock_guard<std::mutex> lk(dev.world_mutex());
             auto on_true = [&](double px, double py) -> double {   // the highest point of the 2 mm cell
                 const double h = 0.5 * (L.cell_mm > 0 ? L.cell_mm : 2);
                 double m = -1e18;
@@ -171,9 +175,9 @@ struct SimPort {
                    " volume_mm3=" + num(n->volume_mm3, 0);
         }
         if (verb == "DISCARD") {
-            std::unique_ptr<sim::Nugget> n = rig.release();
+            std::unique_ptr<sim::Nugget> n = dev.release();
             if (!n) return "ERR DISCARD text=\"the gripper is empty\"";
-            std::lock_guard<std::mutex> lk(rig.world_mutex());
+            std::lock_guard<std::mutex> lk(dev.world_mutex());
             const double ang = double(n->id % 360) * M_PI / 180, rr = (R - cfg.pack_annulus_mm) * 0.5;
             world.pour(*n, 0, rr * std::cos(ang), rr * std::sin(ang), R - cfg.pack_annulus_mm);
             return "OK DISCARD id=" + std::to_string(n->id);
@@ -184,7 +188,7 @@ struct SimPort {
             const double mx_d = a.count("max") ? d("max") : 20000;
             if (mx_d < 0 || mx_d > 1e6 || mx_d != std::floor(mx_d)) return "ERR BULK text=\"max must be a whole number in [0, 1000000]\"";
             const int mx = int(mx_d);
-            std::lock_guard<std::mutex> lk(rig.world_mutex());
+            std::lock_guard<std::mutex> lk(dev.world_mutex());
             int n;
             if (region == "bed") n = world.bulk_fill(sim::Supply::bulk_small, 0, R, level, mx, seed, &next_bulk);
             else if (region == "center")
@@ -195,7 +199,7 @@ struct SimPort {
             return "OK BULK dropped=" + std::to_string(n) + " level=" + num(world.mean_level(0, R), 1);
         }
         if (verb == "LEVEL") {
-            std::lock_guard<std::mutex> lk(rig.world_mutex());
+            std::lock_guard<std::mutex> lk(dev.world_mutex());
             return "OK LEVEL ring=" + num(world.mean_level(R - cfg.pack_annulus_mm, R), 1) +
                    " center=" + num(world.mean_level(0, R - cfg.pack_annulus_mm), 1) +
                    " all=" + num(world.mean_level(0, R), 1) + " rim=" + num(world.depth(), 1) +
@@ -206,7 +210,7 @@ struct SimPort {
             // The same 19 mm window on the true surface: is the map's hole still there?
             double tz = -1e18;
             {
-                std::lock_guard<std::mutex> lk(rig.world_mutex());
+                std::lock_guard<std::mutex> lk(dev.world_mutex());
                 for (double dy = -9; dy <= 9; dy += 1)
                     for (double dx = -9; dx <= 9; dx += 1) tz = std::max(tz, world.height(sl.x + dx, sl.y + dy));
             }
@@ -221,15 +225,16 @@ struct SimPort {
         }
         if (verb == "CAMERA") {
             if (a["state"] != "stop" && a["state"] != "run") return "ERR CAMERA text=\"state must be stop or run\"";
-            rig.set_camera(a["state"] == "run");
+            dev.set_camera(a["state"] == "run");
             return "OK CAMERA state=" + a["state"];
         }
         if (verb == "LINK") {
-            const sim::LinkStats l = rig.link_stats();
-            return "OK LINK frames=" + std::to_string(l.frames) + " lost=" + std::to_string(l.lost) +
-                   " tail_lost=" + std::to_string(l.tail_lost) + " tail_ends=" + std::to_string(l.tail_ends) + " misread_words=" + std::to_string(l.misread_words) +
-                   " misread_times=" + std::to_string(l.misread_times) +
-                   " camera_timeouts=" + std::to_string(l.camera_timeouts) + " retries=" + std::to_string(l.retries) +
+            const PairingStats l = rig.pairing_stats();
+            return "OK LINK scans=" + std::to_string(l.scans) + " frames=" + std::to_string(l.paired) +
+                   " lost=" + std::to_string(l.missing) + " before_scan=" + std::to_string(l.before_scan) +
+                   " held=" + std::to_string(l.held) + " pairing_errors=" + std::to_string(l.pairing_errors) +
+                   " unpaired_refusals=" + std::to_string(l.unpaired_refusals) +
+                   " camera_timeouts=" + std::to_string(dev.camera_timeouts()) + " retries=" + std::to_string(l.retries) +
                    " corrupt=" + std::to_string(l.corrupt) + " resets=" + std::to_string(l.resets) +
                    " restores=" + std::to_string(l.restores);
         }
@@ -245,7 +250,7 @@ struct SimPort {
     {
         if (dir.empty()) return "ERR DUMP text=\"dir= is required\"";
         mkdir(dir.c_str(), 0755);
-        std::lock_guard<std::mutex> lk(rig.world_mutex());
+        std::lock_guard<std::mutex> lk(dev.world_mutex());
         std::ofstream(dir + "/top.f32", std::ios::binary)
             .write(reinterpret_cast<const char *>(world.field().data()), std::streamsize(world.field().size() * 4));
         std::ofstream(dir + "/section.u8", std::ios::binary)
@@ -341,7 +346,7 @@ int main(int argc, char **argv)
     // The packer compares the nugget and crucible grids cell for cell: both at 2 mm
     // (the thesis' "future tests may reduce this resolution to 2 mm", §4.4).
     cfg.sga_cell_mm = cfg.nga_cell_mm = 2;
-    cfg.nga_frame_rate = fps;
+    cfg.nga_frame_rate = cfg.sga_frame_rate = fps;   // both cameras on the one VSYNC
     cfg.port = port;
     cfg.run_dir = run_dir;
     cfg.log_level = level;
@@ -355,7 +360,7 @@ int main(int argc, char **argv)
         log_set_level(lv);
         signal(SIGPIPE, SIG_IGN);
         std::string err;
-        if (!fw_pty_launch(runner.c_str(), elf.c_str(), num(fps, 1).c_str(), fw, &err)) throw std::runtime_error(err);
+        if (!fw_pty_launch(runner.c_str(), elf.c_str(), num(fps, 1).c_str(), fw, &err, true)) throw std::runtime_error(err);
         const std::string pty = fw.dev;
         ControllerLink::Options o;
         o.serial.device = pty;
@@ -368,7 +373,9 @@ int main(int argc, char **argv)
 
         const sim::RigGeometry g = sim::rig_geometry(geometry, sga_scale > 0 ? sga_scale : geometry == "factory" ? 0.75 : 1.0, nga_scale);
         sim::World world(cfg.crucible_in, cfg.crucible_depth_mm, 1.0, 200);
-        sim::RenderRig rig(cfg, g, world, link, seed);
+        sim::Devices dev(cfg, g, world, fw.camera_fd, seed);
+        fw.camera_fd = -1;   // the feed owns it now
+        sim::SimulatedRig rig(cfg, dev, link);
         RunDir run(cfg.run_dir);
         VtePlanner vte(cfg);
         sim::DiagPlanner planner(vte, cfg.crucible_in * 25.4 / 2);
@@ -377,7 +384,7 @@ int main(int argc, char **argv)
         if (cell.resume()) throw std::runtime_error("run directory " + run_dir + " exists: the simulated world cannot be resumed; use a new one");
         server.set_cell(&cell);
         g_wake = server.wake_fd();
-        SimPort sp{world, rig, cfg, planner, seed};
+        SimPort sp{world, dev, rig, cfg, planner, seed};
         sp.listen_on(sim_port);
         struct sigaction sa {};
         sa.sa_handler = on_signal;

@@ -20,7 +20,7 @@ int racs_link_payload_len(int type)
     case RACS_LINK_ACK: case RACS_LINK_NAK: return 2;
     case RACS_LINK_HELLO_REPLY: return 6;
     case RACS_LINK_STATUS_REPLY: return 17;
-    case RACS_LINK_FRAME: return 12;
+    case RACS_LINK_FRAME: return 13;
     case RACS_LINK_FAULT: return 3;
     case RACS_LINK_LINE: return 15;
     case RACS_LINK_SCAN_DONE: return 4;
