@@ -120,6 +120,26 @@ START_TEST(test_gradient_needs_the_fit)
 }
 END_TEST
 
+START_TEST(test_weak_narrow_beam_on_a_slope_is_not_silently_off)
+{
+    /* sigma 0.7, A = 0.45 F at peak/noise 10 on a 1 DN/px slope: the far end
+     * of the slope rises to the threshold, and in a few profiles a noise
+     * spike there beats the weak beam (40-50 px away). FIR alone takes it
+     * unflagged; the default checks such a weak peak among others with the
+     * fit, whose height says noise (SUSPECT) */
+    const double F = 255.0, sn = 0.45 * F / 10.0;
+    racs_peak_synth_config s = beam(8, 0.7, 0.45, sn / F, (0.04 * F + 4.0 * sn + 1.02 * L / 2.0) / F);
+    racs_peak_config c = racs_peak_config_default();
+    c.detector = RACS_PEAK_FIR;
+    sweep fir = run(c, s, 24, 1.02);
+    c = racs_peak_config_default();
+    sweep dflt = run(c, s, 24, 1.02);
+    ck_assert_msg(fir.worst > 10.0, "fir worst %.2f px: the noise spikes should win somewhere", fir.worst);
+    ck_assert_msg(dflt.worst < 1.0, "default worst unflagged error %.2f px", dflt.worst);
+    ck_assert_msg(dflt.flagged < 0.05, "default flagged %.3f: the beam itself must stay unflagged", dflt.flagged);
+}
+END_TEST
+
 START_TEST(test_clipped_wide_beam_is_not_silently_off)
 {
     /* A = 3x full scale, sigma 6: the plateau (18 px) and its flanks exceed
@@ -242,6 +262,7 @@ int main(void)
     tcase_set_timeout(tc, 60);
     tcase_add_test(tc, test_default_on_12_bit_with_pedestal);
     tcase_add_test(tc, test_gradient_needs_the_fit);
+    tcase_add_test(tc, test_weak_narrow_beam_on_a_slope_is_not_silently_off);
     tcase_add_test(tc, test_clipped_wide_beam_is_not_silently_off);
     tcase_add_test(tc, test_camera_clipping_below_full_scale_is_seen);
     tcase_add_test(tc, test_rgb_and_bgr_frames_in_place);

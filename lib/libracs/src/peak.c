@@ -38,6 +38,12 @@
 #include <emmintrin.h>
 #define RACS_PEAK_SSE2 1
 #endif
+/* GCC and Clang compile AVX2 functions into an SSE2 build and say at run
+ * time whether the CPU has it */
+#if defined(RACS_PEAK_SSE2) && defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+#include <immintrin.h>
+#define RACS_PEAK_AVX2 1
+#endif
 
 struct racs_peak {
     racs_peak_config cfg;
@@ -55,6 +61,7 @@ struct racs_peak {
     float *samp;      /* level estimate: sampled values and neighbour differences */
     float noise;      /* the last frame's robust noise sigma */
     int have_level;   /* a frame has been processed */
+    int avx2;         /* the CPU runs AVX2: the column sweep takes 32 columns at once */
 };
 
 /* Runs counted per profile saturate here (the SIMD sweep counts in bytes). */
@@ -146,6 +153,10 @@ int racs_peak_create(const racs_peak_config *cfg, racs_peak **out)
         return RACS_ENOMEM;
     }
     pk->cfg = *cfg;
+#ifdef RACS_PEAK_AVX2
+    __builtin_cpu_init();
+    pk->avx2 = __builtin_cpu_supports("avx2") != 0;
+#endif
     racs_peak_fir_init_(&pk->fir);
     pk->par.detector = cfg->detector;
     pk->par.threshold = cfg->threshold;
@@ -403,6 +414,35 @@ static void local_span(const racs_peak *pk, const uint8_t *base, size_t step, in
     *e = e1 > b ? b : e1;
 }
 
+/* line[0..n) = the 8-bit samples src[i * step] as floats, and (sat not
+ * NULL) sat[i] their clipped marks. */
+static void copy_u8(float *restrict line, uint8_t *restrict sat, const uint8_t *restrict src, size_t step,
+                    int n, float satlevel)
+{
+    int i = 0;
+#ifdef RACS_PEAK_SSE2
+    if (step == 1 && !sat) {
+        const __m128i z = _mm_setzero_si128();
+        for (; i + 16 <= n; i += 16) {
+            __m128i x = _mm_loadu_si128((const __m128i *)(const void *)(src + i));
+            __m128i lo = _mm_unpacklo_epi8(x, z), hi = _mm_unpackhi_epi8(x, z);
+            _mm_storeu_ps(line + i, _mm_cvtepi32_ps(_mm_unpacklo_epi16(lo, z)));
+            _mm_storeu_ps(line + i + 4, _mm_cvtepi32_ps(_mm_unpackhi_epi16(lo, z)));
+            _mm_storeu_ps(line + i + 8, _mm_cvtepi32_ps(_mm_unpacklo_epi16(hi, z)));
+            _mm_storeu_ps(line + i + 12, _mm_cvtepi32_ps(_mm_unpackhi_epi16(hi, z)));
+        }
+    }
+#endif
+    if (sat)
+        for (; i < n; i++) {
+            float x = (float)src[(size_t)i * step];
+            line[i] = x;
+            sat[i] = x >= satlevel;
+        }
+    else
+        for (; i < n; i++) line[i] = (float)src[(size_t)i * step];
+}
+
 /* Refines the 8-bit peak at m (ROI coordinate along p) copying only its
  * span: from the image when there is no background, else the signed
  * difference over the detector's whole radius. */
@@ -410,6 +450,7 @@ static void refine_local(racs_peak *pk, const view *v, int p, int a, int b, int 
 {
     const racs_peak_frame *f = v->f;
     int s, e;
+    uint8_t *clipped = pk->sat;
     if (f->background) {
         const int rad = racs_peak_radius_(&pk->par);
         s = m - rad < a ? a : m - rad;
@@ -419,15 +460,18 @@ static void refine_local(racs_peak *pk, const view *v, int p, int a, int b, int 
         const uint8_t *base = (const uint8_t *)f->data + (size_t)(v->y0 + (v->cols ? 0 : p)) * f->stride
                             + (size_t)(v->x0 + (v->cols ? p : 0));
         const size_t step = v->cols ? f->stride : 1;
-        local_span(pk, base, step, a, b, m, &s, &e);
-        const float sl = v->satlevel;
-        for (int i = 0; i <= e - s; i++) {
-            float x = (float)base[(size_t)(s + i) * step];
-            pk->line[i] = x;
-            pk->sat[i] = x >= sl;
+        if (v->cols) {
+            local_span(pk, base, step, a, b, m, &s, &e);
+        } else { /* a row is contiguous: copying the whole radius is cheaper than the walks */
+            const int rad = racs_peak_radius_(&pk->par);
+            s = m - rad < a ? a : m - rad;
+            e = m + rad > b ? b : m + rad;
         }
+        /* the maximum is below the clip level: no sample of the span is clipped */
+        if ((float)base[(size_t)m * step] < v->satlevel) clipped = NULL;
+        copy_u8(pk->line, clipped, base + (size_t)s * step, step, e - s + 1, v->satlevel);
     }
-    racs_peak_refine_(&pk->par, pk->line, pk->sat, e - s + 1, m - s, r);
+    racs_peak_refine_(&pk->par, pk->line, clipped, e - s + 1, m - s, r);
     r->pos += (float)((v->cols ? v->y0 : v->x0) + s);
 }
 
@@ -694,6 +738,77 @@ static inline void strip16_sse2(const uint8_t *src, size_t stride, const uint8_t
 #define RACS_PEAK_SWEEP_ROWS 16
 #endif
 
+#ifdef RACS_PEAK_AVX2
+/* strip16_sse2 over 32 columns, for CPUs with AVX2 (chosen at run time:
+ * the library's baseline stays SSE2): the same state, the same updates,
+ * twice the lanes and no register copies (three-operand instructions). */
+__attribute__((target("avx2"), always_inline)) static inline void
+strip32_avx2(const uint8_t *src, size_t stride, const uint8_t *bg, size_t bstride, int y0, int n, int counting,
+             int t8, int g, uint8_t *cm, uint16_t *ca, uint8_t *cs, uint8_t *cc)
+{
+    const __m256i zero = _mm256_setzero_si256(), one = _mm256_set1_epi8(1);
+    const __m256i tv = _mm256_set1_epi8((char)t8), gv = _mm256_set1_epi8((char)g);
+    __m256i mx = zero, a8 = zero, yv = zero;
+    if (counting) {
+        __m256i sp = _mm256_loadu_si256((const __m256i *)(const void *)cs);
+        __m256i cn = _mm256_loadu_si256((const __m256i *)(const void *)cc);
+        for (int i = 0; i < n; i++, src += stride) {
+            __m256i px = _mm256_loadu_si256((const __m256i *)(const void *)src);
+            if (bg) px = _mm256_subs_epu8(px, _mm256_loadu_si256((const __m256i *)(const void *)(bg + (size_t)i * bstride)));
+            __m256i mn = _mm256_max_epu8(px, mx);
+            a8 = _mm256_max_epu8(a8, _mm256_andnot_si256(_mm256_cmpeq_epi8(mn, mx), yv));
+            mx = mn;
+            __m256i ab = _mm256_cmpeq_epi8(_mm256_max_epu8(px, tv), px);
+            __m256i nr = _mm256_and_si256(ab, _mm256_cmpeq_epi8(_mm256_subs_epu8(gv, sp), zero));
+            cn = _mm256_adds_epu8(cn, _mm256_and_si256(nr, one));
+            sp = _mm256_andnot_si256(ab, _mm256_adds_epu8(sp, one));
+            yv = _mm256_add_epi8(yv, one);
+        }
+        _mm256_storeu_si256((__m256i *)(void *)cs, sp);
+        _mm256_storeu_si256((__m256i *)(void *)cc, cn);
+    } else {
+        for (int i = 0; i < n; i++, src += stride) {
+            __m256i px = _mm256_loadu_si256((const __m256i *)(const void *)src);
+            if (bg) px = _mm256_subs_epu8(px, _mm256_loadu_si256((const __m256i *)(const void *)(bg + (size_t)i * bstride)));
+            __m256i mn = _mm256_max_epu8(px, mx);
+            a8 = _mm256_max_epu8(a8, _mm256_andnot_si256(_mm256_cmpeq_epi8(mn, mx), yv));
+            mx = mn;
+            yv = _mm256_add_epi8(yv, one);
+        }
+    }
+    __m256i gmx = _mm256_loadu_si256((const __m256i *)(const void *)cm);
+    __m256i keep = _mm256_cmpeq_epi8(_mm256_max_epu8(mx, gmx), gmx); /* not strictly greater */
+    _mm256_storeu_si256((__m256i *)(void *)cm, _mm256_max_epu8(mx, gmx));
+    const __m256i base = _mm256_set1_epi16((short)y0);
+    __m256i w0 = _mm256_add_epi16(_mm256_cvtepu8_epi16(_mm256_castsi256_si128(a8)), base);
+    __m256i w1 = _mm256_add_epi16(_mm256_cvtepu8_epi16(_mm256_extracti128_si256(a8, 1)), base);
+    __m256i k0 = _mm256_cvtepi8_epi16(_mm256_castsi256_si128(keep));
+    __m256i k1 = _mm256_cvtepi8_epi16(_mm256_extracti128_si256(keep, 1));
+    __m256i g0 = _mm256_loadu_si256((const __m256i *)(const void *)ca);
+    __m256i g1 = _mm256_loadu_si256((const __m256i *)(const void *)(ca + 16));
+    _mm256_storeu_si256((__m256i *)(void *)ca, _mm256_blendv_epi8(w0, g0, k0));
+    _mm256_storeu_si256((__m256i *)(void *)(ca + 16), _mm256_blendv_epi8(w1, g1, k1));
+}
+
+/* The column sweep of cols_fast over columns [0, xs) (xs a multiple of 32). */
+__attribute__((target("avx2"))) static void sweep_avx2(const uint8_t *roi, size_t stride, const uint8_t *broi,
+                                                      size_t bs, int h, int xs, int counting, int t8, int g,
+                                                      uint8_t *cm, uint16_t *ca, uint8_t *cs, uint8_t *cc)
+{
+    for (int y0 = 0; y0 < h; y0 += RACS_PEAK_SWEEP_ROWS) {
+        const int n = h - y0 < RACS_PEAK_SWEEP_ROWS ? h - y0 : RACS_PEAK_SWEEP_ROWS;
+        const uint8_t *rb = roi + (size_t)y0 * stride;
+        const uint8_t *bb = broi ? broi + (size_t)y0 * bs : NULL;
+        for (int x = 0; x < xs; x += 32) {
+            if (counting && bb) strip32_avx2(rb + x, stride, bb + x, bs, y0, n, 1, t8, g, cm + x, ca + x, cs + x, cc + x);
+            else if (counting) strip32_avx2(rb + x, stride, NULL, 0, y0, n, 1, t8, g, cm + x, ca + x, cs + x, cc + x);
+            else if (bb) strip32_avx2(rb + x, stride, bb + x, bs, y0, n, 0, t8, g, cm + x, ca + x, cs + x, cc + x);
+            else strip32_avx2(rb + x, stride, NULL, 0, y0, n, 0, t8, g, cm + x, ca + x, cs + x, cc + x);
+        }
+    }
+}
+#endif
+
 static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
 {
     const racs_peak_frame *f = v->f;
@@ -718,13 +833,19 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
         ? (const uint8_t *)f->background + (size_t)v->y0 * f->bg_stride + v->x0 : NULL;
     const size_t bs = f->bg_stride;
     int x0 = 0;
+#ifdef RACS_PEAK_AVX2
+    if (pk->avx2 && w >= 32) {
+        x0 = w & ~31;
+        sweep_avx2(roi, f->stride, broi, bs, v->h, x0, counting, t8, g, cm, ca, cs, cc);
+    }
+#endif
 #ifdef RACS_PEAK_SSE2
     const int xs = w & ~15;
-    for (int y0 = 0; y0 < v->h && xs > 0; y0 += RACS_PEAK_SWEEP_ROWS) {
+    for (int y0 = 0; y0 < v->h && xs > x0; y0 += RACS_PEAK_SWEEP_ROWS) {
         const int n = v->h - y0 < RACS_PEAK_SWEEP_ROWS ? v->h - y0 : RACS_PEAK_SWEEP_ROWS;
         const uint8_t *rb = roi + (size_t)y0 * f->stride;
         const uint8_t *bb = broi ? broi + (size_t)y0 * bs : NULL;
-        for (int x = 0; x < xs; x += 16) {
+        for (int x = x0; x < xs; x += 16) {
             /* four specialised copies of the sweep (counting x background) */
             if (counting && bb) strip16_sse2(rb + x, f->stride, bb + x, bs, y0, n, 1, t8, g, cm + x, ca + x, cs + x, cc + x);
             else if (counting) strip16_sse2(rb + x, f->stride, NULL, 0, y0, n, 1, t8, g, cm + x, ca + x, cs + x, cc + x);

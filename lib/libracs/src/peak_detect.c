@@ -25,17 +25,19 @@ void racs_peak_fir_init_(racs_peak_fir_table *t)
 
 static int fir_index(const racs_peak_fir_table *t, float sigma)
 {
-    int k = (int)floor((sigma - 0.5f) / 0.25f + 0.5f);
-    if (k < 0) k = 0;
-    if (k >= RACS_PEAK_FIR_COUNT) k = RACS_PEAK_FIR_COUNT - 1;
+    /* the nearest tabulated sigma; truncation is floor here (x >= 0), and
+     * cheaper than floor() on targets without a rounding instruction */
+    float x = (sigma - 0.5f) * 4.0f + 0.5f;
     (void)t;
-    return k;
+    if (!(x >= 1.0f)) return 0;
+    if (x >= (float)RACS_PEAK_FIR_COUNT) return RACS_PEAK_FIR_COUNT - 1;
+    return (int)x;
 }
 
 int racs_peak_radius_(const racs_peak_params *p)
 {
     int r = p->half_window;
-    if (p->detector == RACS_PEAK_FIR) r += RACS_PEAK_FIR_MAXHALF + 4;
+    if (p->detector == RACS_PEAK_FIR || p->detector == RACS_PEAK_AUTO) r += RACS_PEAK_FIR_MAXHALF + 4;
     else r += 6; /* BR8 reads i +- 4 around m +- 1 */
     return r;
 }
@@ -62,7 +64,13 @@ static float fir_g(const racs_peak_fir_table *t, int k, const float *v, int n, i
 {
     float s = 0.0f;
     const float *w = t->taps[k];
-    for (int j = 1; j <= t->half[k]; j++) s += w[j - 1] * (v[clampi(i - j, n)] - v[clampi(i + j, n)]);
+    const int h = t->half[k];
+    if (i - h >= 0 && i + h < n) { /* inside the line: no clamping (the usual case) */
+        const float *c = v + i;
+        for (int j = 1; j <= h; j++) s += w[j - 1] * (c[-j] - c[j]);
+        return s;
+    }
+    for (int j = 1; j <= h; j++) s += w[j - 1] * (v[clampi(i - j, n)] - v[clampi(i + j, n)]);
     return s;
 }
 
@@ -105,18 +113,19 @@ static float cubic_cross(const float *v, int n, int a, float ga, float gb,
 {
     float gm = fir_g(t, k, v, n, a - 1), g2 = fir_g(t, k, v, n, a + 2);
     float x = gb != ga ? -ga / (gb - ga) : 0.5f;
+    /* p(x) and p'(x) of the cubic through (-1,gm), (0,ga), (1,gb), (2,g2) */
+    const float c0 = ga;
+    const float c1 = -gm * (1.0f / 3.0f) - ga * 0.5f + gb - g2 * (1.0f / 6.0f);
+    const float c2 = gm * 0.5f - ga + gb * 0.5f;
+    const float c3 = (g2 - gm) * (1.0f / 6.0f) + (ga - gb) * 0.5f;
     for (int it = 0; it < 3; it++) {
-        /* p(x) and p'(x) of the cubic through (-1,gm), (0,ga), (1,gb), (2,g2) */
-        float c0 = ga;
-        float c1 = -gm / 3.0f - ga / 2.0f + gb - g2 / 6.0f;
-        float c2 = gm / 2.0f - ga + gb / 2.0f;
-        float c3 = -gm / 6.0f + ga / 2.0f - gb / 2.0f + g2 / 6.0f;
         float p = ((c3 * x + c2) * x + c1) * x + c0;
         float dp = (3.0f * c3 * x + 2.0f * c2) * x + c1;
         if (dp == 0.0f) break;
-        float nx = x - p / dp;
+        float d = p / dp, nx = x - d;
         if (!(nx >= 0.0f && nx <= 1.0f)) break; /* keep the linear estimate's bracket */
         x = nx;
+        if (fabsf(d) < 1e-4f) break; /* converged: far below any estimate's noise */
     }
     return (float)a + x;
 }
@@ -130,6 +139,24 @@ void racs_peak_base_region_(const float *v, int lo, int hi, int m, float baselin
     int e = r - l + 3;
     *bl = l - e < lo ? lo : l - e;
     *bh = r + e > hi ? hi : r + e;
+}
+
+/* The least of v[a..b] (a <= b); four running minima break the chain of
+ * dependent compares (the same value: min is exact). */
+static float min_of(const float *v, int a, int b)
+{
+    float m0 = v[a], m1 = m0, m2 = m0, m3 = m0;
+    int i = a + 1;
+    for (; i + 3 <= b; i += 4) {
+        m0 = v[i] < m0 ? v[i] : m0;
+        m1 = v[i + 1] < m1 ? v[i + 1] : m1;
+        m2 = v[i + 2] < m2 ? v[i + 2] : m2;
+        m3 = v[i + 3] < m3 ? v[i + 3] : m3;
+    }
+    for (; i <= b; i++) m0 = v[i] < m0 ? v[i] : m0;
+    m0 = m1 < m0 ? m1 : m0;
+    m2 = m3 < m2 ? m3 : m2;
+    return m2 < m0 ? m2 : m0;
 }
 
 /* The background slope across [a, b] from 3-sample means at its ends. */
@@ -165,8 +192,7 @@ void racs_peak_refine_(const racs_peak_params *p, const float *v, const uint8_t 
      * on the stripe itself, not over a lit scene that sits under it. */
     int bl, bh;
     racs_peak_base_region_(v, lo, hi, m, p->baseline, &bl, &bh);
-    float base = v[bl];
-    for (int i = bl + 1; i <= bh; i++) base = v[i] < base ? v[i] : base;
+    const float base = min_of(v, bl, bh);
     const float half = base + 0.5f * (pk - base);
     int l = m, rr = m;
     while (l > lo && v[l - 1] > half) l--;
@@ -255,6 +281,10 @@ void racs_peak_refine_(const racs_peak_params *p, const float *v, const uint8_t 
             float sk = p->fir->sigma[k], amp = pk - base;
             float g = end_slope(v, n, m - h - 2, m + h + 2);
             if (amp > 0.0f && fabsf(g) * sk * sk * 2.83f > 0.02f * amp) det = RACS_PEAK_GAUSSFIT;
+            /* a weak peak among others may be noise on a slope too shallow to
+             * measure over the kernel: the fit's height tells (SUSPECT below) */
+            const uint16_t weak = RACS_PEAK_FLAG_LOW_CONTRAST | RACS_PEAK_FLAG_MULTI;
+            if ((r->flags & weak) == weak) det = RACS_PEAK_GAUSSFIT;
         }
         break;
     }
