@@ -147,19 +147,26 @@ START_TEST(test_chessboard_colour_frame_in_place)
         line_fit ft = line_fit_robust(t, x, n, 2, rr);
         /* The noise-relative threshold (0.6 DN of noise here) also finds the
          * stripe on black paper, and the colour fringes of the squares' edges
-         * (this camera's chroma blocks): most of those come with MULTI; of
-         * the rest, up to a tenth are fringes stronger than the dim stripe. */
-        int single = 0, stray = 0;
+         * (this camera's chroma blocks). A fringe found instead of the
+         * stripe comes with MULTI (the stripe is there too), LOW_CONTRAST
+         * (less than twice the margin above the baseline: the fringes reach
+         * 5-10 DN over a threshold of 5) or SUSPECT; unflagged and more than
+         * 3 px off the line: 4 rows (default: one fringe 9 px off and three
+         * rows 3.1-3.3 px off at the bottom, where the quadratic leaves the
+         * lens distortion), 2 (cog) of 1047 found. */
+        const uint16_t doubt = RACS_PEAK_FLAG_MULTI | RACS_PEAK_FLAG_LOW_CONTRAST | RACS_PEAK_FLAG_SUSPECT;
+        int clean = 0, stray = 0;
         for (int i = 0, k = 0; i < H; i++) {
             if (a[i].flags & RACS_PEAK_FLAG_NONE) continue;
-            if (!(a[i].flags & RACS_PEAK_FLAG_MULTI)) { single++; stray += fabs(rr[k]) > 3.0; }
+            if (!(a[i].flags & doubt)) { clean++; stray += fabs(rr[k]) > 3.0; }
             k++;
         }
         printf("chessboard as RGB with weights G-R, %s: found %d, inliers %d, q_rms %.3f px, "
-               "off the line without MULTI %d of %d\n", dflt ? "default config" : "cog", n, ft.inliers, ft.rms,
-               stray, single);
+               "off the line unflagged %d of %d unflagged\n", dflt ? "default config" : "cog", n, ft.inliers,
+               ft.rms, stray, clean);
         ck_assert_int_gt(n, H * 6 / 10);
-        ck_assert_int_le(stray, single / 10); /* 25 (cog), 29 (default) of 320: docs/peak.md */
+        ck_assert_int_le(stray, 5); /* 4 (default), 2 (cog): docs/peak.md */
+        ck_assert_int_gt(clean, 250); /* the flags leave the stripe's rows usable */
         ck_assert_msg(ft.rms < 0.85, "residual %.3f px", ft.rms);
         if (!dflt) {
             racs_peak_frame fp = racs_peak_frame_make(g, W, H, (size_t)W, 8);
