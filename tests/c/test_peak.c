@@ -226,6 +226,75 @@ START_TEST(test_fast_path_equals_generic_path)
 }
 END_TEST
 
+START_TEST(test_fast_paths_equal_the_generic_path)
+{
+    /* The 8-bit grey paths (rows: SIMD copies of the radius; columns: the
+     * AVX2, SSE2 and plain-C strips of the sweep, then tiles of copied rows)
+     * against the generic path on the same values: the frame as RGB with
+     * weights {1, 0, 0}. W = 370: 352 columns in 32-lane strips, 16 in a
+     * 16-lane one, 2 plain. With and without a laser-off frame (its values
+     * above the frame's in places: negative differences), a clipped stripe
+     * in a band of profiles, a second weaker stripe, speckles. */
+    enum { W = 370, H = 90 };
+    static uint8_t img[W * H], two[W * H], bg[W * H], rgb[W * H * 3], bgrgb[W * H * 3];
+    long compared = 0, clipped = 0;
+    for (int axis = 0; axis < 2; axis++) {
+        racs_peak_synth_config s = racs_peak_synth_config_default();
+        s.width = W; s.height = H; s.axis = axis; s.centre = axis ? 40.3 : 160.2; s.slope = 0.03;
+        s.sigma = 2.2; s.noise = 1.5; s.seed = 41; s.amplitude = 180;
+        ck_assert_int_eq(racs_peak_synth_frame(&s, img, W, NULL, 0), RACS_OK);
+        s.centre = axis ? 70.0 : 300.0; s.amplitude = 80; s.slope = 0; s.seed = 42;
+        ck_assert_int_eq(racs_peak_synth_frame(&s, two, W, NULL, 0), RACS_OK);
+        for (int y = 0; y < H; y++)
+            for (int x = 0; x < W; x++) {
+                int i = y * W + x, p = axis ? x : y;
+                if (p % 4 == 1 && two[i] > img[i]) img[i] = two[i];
+                if (p > 20 && p < 40 && img[i] > 120) img[i] = 255; /* clipped band */
+                if ((i * 7919) % 97 == 0) img[i] = (uint8_t)(img[i] + 40 < 255 ? img[i] + 40 : 255);
+                bg[i] = (uint8_t)(8 + (i * 31) % 9);
+                for (int k = 0; k < 3; k++) {
+                    rgb[3 * i + k] = k ? (uint8_t)(i % 251) : img[i];
+                    bgrgb[3 * i + k] = k ? 0 : bg[i];
+                }
+            }
+        for (int d = 0; d < RACS_PEAK_DETECTOR_COUNT; d++)
+            for (int cp = 0; cp <= 1; cp++)
+                for (int withbg = 0; withbg <= 1; withbg++) {
+                    racs_peak_config c = racs_peak_config_default();
+                    c.detector = d; c.axis = axis; c.count_peaks = cp;
+                    c.weights[0] = 1.0f;
+                    racs_peak *pk = make_cfg(c);
+                    racs_peak_result rf[W], rg[W];
+                    racs_peak_frame f = racs_peak_frame_make(img, W, H, W, 8);
+                    racs_peak_frame g = racs_peak_frame_make(rgb, W, H, W * 3, 8);
+                    g.channels = 3;
+                    if (withbg) {
+                        f.background = bg; f.bg_width = W; f.bg_height = H; f.bg_stride = W;
+                        g.background = bgrgb; g.bg_width = W; g.bg_height = H; g.bg_stride = W * 3;
+                    }
+                    int n = racs_peak_find(pk, &f, rf, W);
+                    ck_assert_int_eq(n, axis ? W : H);
+                    ck_assert_int_eq(racs_peak_find(pk, &g, rg, W), n);
+                    for (int p = 0; p < n; p++) {
+                        ck_assert_msg(rf[p].flags == rg[p].flags && rf[p].count == rg[p].count,
+                                      "%s axis %d cp %d bg %d p %d: flags %x/%x count %u/%u",
+                                      racs_peak_detector_name(d), axis, cp, withbg, p, rf[p].flags, rg[p].flags,
+                                      rf[p].count, rg[p].count);
+                        if (rf[p].flags & RACS_PEAK_FLAG_NONE) continue;
+                        ck_assert_msg(fabsf(rf[p].pos - rg[p].pos) < 1e-4f && fabsf(rf[p].width - rg[p].width) < 1e-4f,
+                                      "%s axis %d cp %d bg %d p %d: %.5f/%.5f", racs_peak_detector_name(d), axis,
+                                      cp, withbg, p, rf[p].pos, rg[p].pos);
+                        compared++;
+                        clipped += (rf[p].flags & RACS_PEAK_FLAG_SATURATED) != 0;
+                    }
+                    racs_peak_destroy(pk);
+                }
+    }
+    ck_assert_int_gt(compared, 9 * 2 * 2 * (370 + 90) * 9 / 10);
+    ck_assert_int_gt(clipped, 500);
+}
+END_TEST
+
 START_TEST(test_column_sweep_tall_frame_ties)
 {
     /* the SIMD column sweep keeps the row of the maximum in bytes per block
@@ -562,6 +631,7 @@ int main(void)
     tcase_add_test(tc, test_fixed_point_agrees_with_float);
     tcase_add_test(tc, test_rows_cols_8_16_bit_and_stride_agree);
     tcase_add_test(tc, test_fast_path_equals_generic_path);
+    tcase_add_test(tc, test_fast_paths_equal_the_generic_path);
     tcase_add_test(tc, test_column_sweep_tall_frame_ties);
     tcase_add_test(tc, test_background_roi_and_window);
     tcase_add_test(tc, test_multi_peak_policy_and_flags);

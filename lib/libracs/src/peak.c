@@ -61,6 +61,8 @@ struct racs_peak {
     float *samp;      /* level estimate: sampled values and neighbour differences */
     float noise;      /* the last frame's robust noise sigma */
     int have_level;   /* a frame has been processed */
+    uint8_t *tile;    /* column refinement: RACS_PEAK_TILE columns of the rows their spans reach */
+    uint8_t *tile_bg; /* and of the background frame */
     int avx2;         /* the CPU runs AVX2: the column sweep takes 32 columns at once */
 };
 
@@ -71,6 +73,9 @@ struct racs_peak {
  * column by column touches one cache line per pixel; copying 16 columns at
  * once reads each row's 16 bytes in one go. */
 #define RACS_PEAK_BLOCK 16
+
+/* Columns refined from one tile of copied rows (cols_fast). */
+#define RACS_PEAK_TILE 16
 
 racs_peak_config racs_peak_config_default(void)
 {
@@ -147,8 +152,10 @@ int racs_peak_create(const racs_peak_config *cfg, racs_peak **out)
     pk->blksat = (uint8_t *)malloc(n * RACS_PEAK_BLOCK);
     pk->diff = (uint8_t *)malloc(n);
     pk->samp = (float *)malloc(2 * RACS_PEAK_LEVEL_SAMPLES * sizeof *pk->samp);
+    pk->tile = (uint8_t *)malloc(n * RACS_PEAK_TILE);
+    pk->tile_bg = (uint8_t *)malloc(n * RACS_PEAK_TILE);
     if (!pk->line || !pk->sat || !pk->colmax || !pk->colarg || !pk->colsince || !pk->colcnt ||
-        !pk->blk || !pk->blksat || !pk->diff || !pk->samp) {
+        !pk->blk || !pk->blksat || !pk->diff || !pk->samp || !pk->tile || !pk->tile_bg) {
         racs_peak_destroy(pk);
         return RACS_ENOMEM;
     }
@@ -181,6 +188,8 @@ void racs_peak_destroy(racs_peak *pk)
     free(pk->blksat);
     free(pk->diff);
     free(pk->samp);
+    free(pk->tile);
+    free(pk->tile_bg);
     free(pk);
 }
 
@@ -371,10 +380,10 @@ static int profile_range(const view *v, int p, int *a, int *b)
  * read around m, found with its own walks (same float arithmetic on the
  * same integer values) on the image, so that only those are copied: a few
  * dozen per profile instead of the whole search radius. */
-static void local_span(const racs_peak *pk, const uint8_t *base, size_t step, int a, int b,
-                       int m, int *s, int *e)
+static void local_span(const racs_peak *pk, const uint8_t *base, size_t step, const uint8_t *bg, size_t bstep,
+                       int a, int b, int m, int *s, int *e)
 {
-#define PX(i) ((float)base[(size_t)(i) * step])
+#define PX(i) (bg ? (float)base[(size_t)(i) * step] - (float)bg[(size_t)(i) * bstep] : (float)base[(size_t)(i) * step])
     const int hw = pk->cfg.half_window;
     const float top = PX(m), B = pk->par.baseline;
     const int lo = m - hw < a ? a : m - hw, hi = m + hw > b ? b : m + hw;
@@ -414,18 +423,29 @@ static void local_span(const racs_peak *pk, const uint8_t *base, size_t step, in
     *e = e1 > b ? b : e1;
 }
 
-/* line[0..n) = the 8-bit samples src[i * step] as floats, and (sat not
- * NULL) sat[i] their clipped marks. */
+/* line[0..n) = the 8-bit samples src[i * step] as floats, less bg[i * bstep]
+ * when bg is not NULL, and (sat not NULL) sat[i] the raw samples' clipped
+ * marks. */
 static void copy_u8(float *restrict line, uint8_t *restrict sat, const uint8_t *restrict src, size_t step,
-                    int n, float satlevel)
+                    const uint8_t *restrict bg, size_t bstep, int n, float satlevel)
 {
     int i = 0;
 #ifdef RACS_PEAK_SSE2
-    if (step == 1 && !sat) {
+    if (step == 1 && (!bg || bstep == 1) && !sat) {
         const __m128i z = _mm_setzero_si128();
         for (; i + 16 <= n; i += 16) {
             __m128i x = _mm_loadu_si128((const __m128i *)(const void *)(src + i));
             __m128i lo = _mm_unpacklo_epi8(x, z), hi = _mm_unpackhi_epi8(x, z);
+            if (bg) { /* signed 16-bit differences, then sign-extended to 32 bits */
+                __m128i y = _mm_loadu_si128((const __m128i *)(const void *)(bg + i));
+                lo = _mm_sub_epi16(lo, _mm_unpacklo_epi8(y, z));
+                hi = _mm_sub_epi16(hi, _mm_unpackhi_epi8(y, z));
+                _mm_storeu_ps(line + i, _mm_cvtepi32_ps(_mm_srai_epi32(_mm_unpacklo_epi16(lo, lo), 16)));
+                _mm_storeu_ps(line + i + 4, _mm_cvtepi32_ps(_mm_srai_epi32(_mm_unpackhi_epi16(lo, lo), 16)));
+                _mm_storeu_ps(line + i + 8, _mm_cvtepi32_ps(_mm_srai_epi32(_mm_unpacklo_epi16(hi, hi), 16)));
+                _mm_storeu_ps(line + i + 12, _mm_cvtepi32_ps(_mm_srai_epi32(_mm_unpackhi_epi16(hi, hi), 16)));
+                continue;
+            }
             _mm_storeu_ps(line + i, _mm_cvtepi32_ps(_mm_unpacklo_epi16(lo, z)));
             _mm_storeu_ps(line + i + 4, _mm_cvtepi32_ps(_mm_unpackhi_epi16(lo, z)));
             _mm_storeu_ps(line + i + 8, _mm_cvtepi32_ps(_mm_unpacklo_epi16(hi, z)));
@@ -433,46 +453,69 @@ static void copy_u8(float *restrict line, uint8_t *restrict sat, const uint8_t *
         }
     }
 #endif
-    if (sat)
+    /* one loop per case: -O2 does not unswitch loops */
+    if (sat) {
         for (; i < n; i++) {
             float x = (float)src[(size_t)i * step];
-            line[i] = x;
             sat[i] = x >= satlevel;
+            line[i] = bg ? x - (float)bg[(size_t)i * bstep] : x;
         }
-    else
+    } else if (bg) {
+        for (; i < n; i++) line[i] = (float)((int)src[(size_t)i * step] - (int)bg[(size_t)i * bstep]);
+    } else {
         for (; i < n; i++) line[i] = (float)src[(size_t)i * step];
+    }
+}
+
+static uint8_t max_u8(const uint8_t *p, int n);
+
+/* Whether any of the n samples src[i * step] reaches level. */
+static int any_reaching(const uint8_t *src, size_t step, int n, float level)
+{
+    if (level > 255.0f) return 0;
+    uint8_t mx = 0;
+    if (step == 1) mx = max_u8(src, n);
+    else for (int i = 0; i < n; i++) mx = src[(size_t)i * step] > mx ? src[(size_t)i * step] : mx;
+    return (float)mx >= level;
 }
 
 /* Refines the 8-bit peak at m (ROI coordinate along p) copying only its
  * span: from the image when there is no background, else the signed
  * difference over the detector's whole radius. */
-static void refine_local(racs_peak *pk, const view *v, int p, int a, int b, int m, racs_peak_result *r)
+/* Refines the 8-bit peak at m of the profile base[i * step] (less
+ * bg[i * bstep] when bg is not NULL), i in a..b, copying only what the
+ * refinement reads; `origin` is the image coordinate of i = 0. */
+static void refine_span(racs_peak *pk, const view *v, const uint8_t *base, size_t step, const uint8_t *bg,
+                        size_t bstep, int a, int b, int m, int origin, racs_peak_result *r)
 {
-    const racs_peak_frame *f = v->f;
     int s, e;
-    uint8_t *clipped = pk->sat;
-    if (f->background) {
+    if (step != 1) {
+        local_span(pk, base, step, bg, bstep, a, b, m, &s, &e);
+    } else { /* contiguous: copying the whole radius is cheaper than the walks */
         const int rad = racs_peak_radius_(&pk->par);
         s = m - rad < a ? a : m - rad;
         e = m + rad > b ? b : m + rad;
-        gather(pk, v, p, s, e);
-    } else {
-        const uint8_t *base = (const uint8_t *)f->data + (size_t)(v->y0 + (v->cols ? 0 : p)) * f->stride
-                            + (size_t)(v->x0 + (v->cols ? p : 0));
-        const size_t step = v->cols ? f->stride : 1;
-        if (v->cols) {
-            local_span(pk, base, step, a, b, m, &s, &e);
-        } else { /* a row is contiguous: copying the whole radius is cheaper than the walks */
-            const int rad = racs_peak_radius_(&pk->par);
-            s = m - rad < a ? a : m - rad;
-            e = m + rad > b ? b : m + rad;
-        }
-        /* the maximum is below the clip level: no sample of the span is clipped */
-        if ((float)base[(size_t)m * step] < v->satlevel) clipped = NULL;
-        copy_u8(pk->line, clipped, base + (size_t)s * step, step, e - s + 1, v->satlevel);
     }
-    racs_peak_refine_(&pk->par, pk->line, clipped, e - s + 1, m - s, r);
-    r->pos += (float)((v->cols ? v->y0 : v->x0) + s);
+    const int n = e - s + 1;
+    const uint8_t *src = base + (size_t)s * step;
+    /* clipped marks only where a raw sample of the span reaches the clip
+     * level (without background the profile's maximum says it) */
+    uint8_t *clipped = pk->sat;
+    if (bg ? !any_reaching(src, step, n, v->satlevel) : (float)base[(size_t)m * step] < v->satlevel) clipped = NULL;
+    copy_u8(pk->line, clipped, src, step, bg ? bg + (size_t)s * bstep : NULL, bstep, n, v->satlevel);
+    racs_peak_refine_(&pk->par, pk->line, clipped, n, m - s, r);
+    r->pos += (float)(origin + s);
+}
+
+/* refine_span on profile p of the frame itself (ROI coordinates a..b, m). */
+static void refine_local(racs_peak *pk, const view *v, int p, int a, int b, int m, racs_peak_result *r)
+{
+    const racs_peak_frame *f = v->f;
+    const size_t ox = (size_t)(v->x0 + (v->cols ? p : 0)), oy = (size_t)(v->y0 + (v->cols ? 0 : p));
+    const uint8_t *base = (const uint8_t *)f->data + oy * f->stride + ox;
+    const uint8_t *bg = f->background ? (const uint8_t *)f->background + oy * f->bg_stride + ox : NULL;
+    refine_span(pk, v, base, v->cols ? f->stride : 1, bg, v->cols ? f->bg_stride : 1, a, b, m,
+                v->cols ? v->y0 : v->x0, r);
 }
 
 /* Picks and refines the peak of one whole profile held in line/sat[0..len). */
@@ -873,13 +916,38 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
             }
         }
     }
-    for (int p = 0; p < w; p++) {
-        racs_peak_result r;
-        if ((float)cm[p] < pk->par.threshold) { none_result(&r, cm[p]); put(o, p, &r); continue; }
-        r.count = counting ? cc[p] : 1;
-        r.flags = r.count > 1 ? RACS_PEAK_FLAG_MULTI : 0;
-        refine_local(pk, v, p, 0, v->len - 1, ca[p], &r);
-        put(o, p, &r);
+    /* Refinement, RACS_PEAK_TILE columns at a time: the rows their spans
+     * can reach are copied into a tile first (16 bytes a row). Walking a
+     * column of the frame itself steps by the stride, often a power of two,
+     * whose addresses share a few L1 sets: every sample a conflict miss. */
+    const int rad = racs_peak_radius_(&pk->par), len = v->len;
+    for (int p0 = 0; p0 < w; p0 += RACS_PEAK_TILE) {
+        const int nb = w - p0 < RACS_PEAK_TILE ? w - p0 : RACS_PEAK_TILE;
+        int lo = len, hi = -1;
+        for (int j = 0; j < nb; j++) {
+            if ((float)cm[p0 + j] < pk->par.threshold) continue;
+            const int m = (int)ca[p0 + j];
+            lo = m < lo ? m : lo;
+            hi = m > hi ? m : hi;
+        }
+        const int r0 = lo - rad < 0 ? 0 : lo - rad, r1 = hi + rad > len - 1 ? len - 1 : hi + rad;
+        for (int y = r0; y <= r1; y++) {
+            memcpy(pk->tile + (size_t)(y - r0) * RACS_PEAK_TILE, roi + (size_t)y * f->stride + p0, (size_t)nb);
+            if (broi)
+                memcpy(pk->tile_bg + (size_t)(y - r0) * RACS_PEAK_TILE, broi + (size_t)y * bs + p0, (size_t)nb);
+        }
+        for (int j = 0; j < nb; j++) {
+            const int p = p0 + j;
+            racs_peak_result r;
+            if ((float)cm[p] < pk->par.threshold) { none_result(&r, cm[p]); put(o, p, &r); continue; }
+            r.count = counting ? cc[p] : 1;
+            r.flags = r.count > 1 ? RACS_PEAK_FLAG_MULTI : 0;
+            /* the tile's rows r0..r1: the windows reach beyond them only
+             * where they end at the profile's own ends */
+            refine_span(pk, v, pk->tile + j, RACS_PEAK_TILE, broi ? pk->tile_bg + j : NULL, RACS_PEAK_TILE, 0,
+                        r1 - r0, ca[p] - r0, v->y0 + r0, &r);
+            put(o, p, &r);
+        }
     }
 }
 
