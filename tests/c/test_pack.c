@@ -488,6 +488,8 @@ START_TEST(test_3d_rotation_keeps_volume)
         for (int oi = 0; oi < pk->n_orient; oi++) {
             const pk_orient *o = &pk->orient[oi];
             const pk_cell *cl = pk->cells + o->cells;
+            ck_assert_int_eq(pk_orient_top(pk, oi), RACS_OK); /* the search renders the tops on demand */
+            ck_assert(o->top_ready);
             double v = 0;
             for (int i = 0; i < o->n; i++) v += (double)cl[i].t - cl[i].b;
             const double dev = v / vol - 1.0;
@@ -502,6 +504,76 @@ START_TEST(test_3d_rotation_keeps_volume)
     ck_assert_msg(over1 * 100 <= count, "%d of %d orientations off by more than 1 %%", over1, count);
     ck_assert_msg(fabs(sum / count) < 0.003, "mean rendered volume off by %.3f %%", 100 * sum / count);
     racs_pack_destroy(pk);
+}
+END_TEST
+
+/* The renders' two shortcuts give what rasterising everything gives: a
+ * half-turn partner's render is its partner's turned (no rasterising), and
+ * the bottoms alone (the triangles facing down), with the tops rendered on
+ * demand, are the full render's. Compared cell by cell against the full
+ * render of every orientation (wall_contact_max >= 0 renders the tops with
+ * the bottoms; mirror -1 rasterises). */
+START_TEST(test_3d_render_shortcuts)
+{
+    racs_pack_config c = racs_pack_config_default();
+    c.width = c.height = 200; c.cell_mm = 1.0; c.item_max = 80; c.dh_mm = 0;
+    c.yaw_steps = 4; c.tilt_max_deg = 30; c.tilt_step_deg = 15; c.tilt_azimuths = 6;
+    racs_pack *fast, *full;
+    ck_assert_int_eq(racs_pack_create(&c, &fast), RACS_OK);
+    c.wall_contact_max = 1e9; /* needs the tops: rendered with the bottoms */
+    ck_assert_int_eq(racs_pack_create(&c, &full), RACS_OK);
+    int mirrored = 0;
+    for (int oi = 0; oi < full->n_orient; oi++) {
+        mirrored += full->orient[oi].mirror >= 0;
+        full->orient[oi].mirror = -1;
+    }
+    ck_assert_int_eq(mirrored, 26); /* every orientation but yaw 0 and 90 has an earlier partner */
+    static float g[200 * 200], b[80 * 80], t[80 * 80], tb[400 * 400], tt[400 * 400];
+    static uint8_t m[80 * 80];
+    ck_assert_int_eq(racs_pack_set_container(fast, g, 200, NULL, 0), RACS_OK);
+    ck_assert_int_eq(racs_pack_set_container(full, g, 200, NULL, 0), RACS_OK);
+    uint64_t s = 123;
+    long compared = 0;
+    for (int k = 0; k < 6; k++) {
+        int w, h;
+        double vol;
+        ck_assert_int_eq(racs_pack_sim_nugget(&s, 76.0, 1.0, 80, b, t, m, &w, &h, &vol, NULL), RACS_OK);
+        racs_pack_result r1, r2;
+        ck_assert_int_eq(racs_pack_place(fast, w, h, b, t, (size_t)w, m, (size_t)w, &r1), RACS_OK);
+        ck_assert_int_eq(racs_pack_place(full, w, h, b, t, (size_t)w, m, (size_t)w, &r2), RACS_OK);
+        ck_assert_int_eq(r1.orientation, r2.orientation); /* the same search on the same renders */
+        ck_assert_int_eq(r1.cell_x, r2.cell_x);
+        ck_assert_int_eq(r1.cell_y, r2.cell_y);
+        for (int oi = 0; oi < fast->n_orient; oi++) {
+            const pk_orient *a = &fast->orient[oi], *e = &full->orient[oi];
+            ck_assert(e->top_ready);
+            ck_assert_int_eq(pk_orient_top(fast, oi), RACS_OK);
+            ck_assert_int_eq(a->n, e->n);
+            ck_assert_int_eq(a->gx, e->gx); ck_assert_int_eq(a->gy, e->gy);
+            ck_assert_int_eq(a->w, e->w); ck_assert_int_eq(a->h, e->h);
+            ck_assert(fabs(a->ox - e->ox) < 1e-9 && fabs(a->oy - e->oy) < 1e-9);
+            ck_assert(fabs(a->com_z - e->com_z) < 1e-9);
+            ck_assert(a->tmax == e->tmax);
+            for (int i = 0; i < 400 * 400; i++) tb[i] = tt[i] = NAN;
+            const pk_cell *ca = fast->cells + a->cells, *ce = full->cells + e->cells;
+            for (int i = 0; i < e->n; i++) {
+                tb[ce[i].dy * 400 + ce[i].dx] = ce[i].b;
+                tt[ce[i].dy * 400 + ce[i].dx] = ce[i].t;
+            }
+            for (int i = 0; i < a->n; i++) {
+                const int q = ca[i].dy * 400 + ca[i].dx;
+                ck_assert_msg(fabsf(ca[i].b - tb[q]) < 1e-3f && fabsf(ca[i].t - tt[q]) < 1e-3f,
+                              "orientation %d cell (%d, %d): %g..%g, full render %g..%g", oi, ca[i].dx, ca[i].dy,
+                              ca[i].b, ca[i].t, tb[q], tt[q]);
+                compared++;
+            }
+        }
+        ck_assert_int_eq(racs_pack_commit(fast), RACS_OK);
+        ck_assert_int_eq(racs_pack_commit(full), RACS_OK);
+    }
+    ck_assert_int_gt(compared, 100000);
+    racs_pack_destroy(fast);
+    racs_pack_destroy(full);
 }
 END_TEST
 
@@ -596,6 +668,7 @@ int main(void)
     tcase_add_test(tc, test_rotation_sets);
     tcase_add_test(tc, test_2d_rotation_samples_column_centres);
     tcase_add_loop_test(tc, test_3d_rotation_keeps_volume, 0, 2);
+    tcase_add_test(tc, test_3d_render_shortcuts);
     tcase_add_test(tc, test_exact_first_contact_and_commit);
     tcase_add_test(tc, test_first_contact_is_max_over_footprint);
     tcase_add_test(tc, test_bad_input_leaves_container);

@@ -140,6 +140,7 @@ void racs_pack_destroy(racs_pack *pk)
     for (int k = 0; k <= PK_LEVELS; k++) free(pk->maxs[k]);
     free(pk->smax); free(pk->tmp); free(pk->wline); free(pk->orient); free(pk->order); free(pk->okey); free(pk->ib); free(pk->it); free(pk->im);
     free(pk->rpt);
+    free(pk->rpi);
     free(pk->rb); free(pk->rt); free(pk->rm); free(pk->cells); free(pk->samples); free(pk->sort_tmp);
     free(pk->heap); free(pk->phase); free(pk->lbrow);
     free(pk);
@@ -191,6 +192,7 @@ int racs_pack_create(const racs_pack_config *cfg, racs_pack **out)
     pk->im = (uint8_t *)malloc(im);
     size_t ic = (size_t)(cfg->item_max + 1) * (size_t)(cfg->item_max + 1);
     pk->rpt = (double *)malloc(6 * (ic + im) * sizeof(double));
+    pk->rpi = (int32_t *)malloc(8 * (ic + im) * sizeof(int32_t));
     pk->R = 2 * cfg->item_max + 8;
     size_t rr = (size_t)pk->R * (size_t)(pk->is2d ? 1 : pk->R);
     pk->rb = (float *)malloc(rr * sizeof(float));
@@ -207,12 +209,13 @@ int racs_pack_create(const racs_pack_config *cfg, racs_pack **out)
         pk->phase_len = ((pk->W / (1 << PK_TOP) + 2 + 3) & ~3) + 4; /* a row of top blocks in fours, and a margin */
         size_t np = (size_t)pk->H * (1u << PK_TOP) * (size_t)pk->phase_len;
         pk->phase = (float *)malloc(np * sizeof(float));
-        pk->lbrow = (float *)malloc((size_t)pk->phase_len * sizeof(float));
+        pk->lb_rows = (pk->H + (1 << PK_TOP) - 1) >> PK_TOP;
+        pk->lbrow = (float *)malloc((size_t)pk->n_orient * (size_t)pk->lb_rows * (size_t)pk->phase_len * sizeof(float));
         ok = ok && pk->phase && pk->lbrow;
         if (pk->phase)
             for (size_t i = 0; i < np; i++) pk->phase[i] = PK_BIG; /* padding past the last column */
     }
-    ok = ok && pk->smax && pk->tmp && pk->wline && pk->ib && pk->it && pk->im && pk->rpt && pk->rb && pk->rt && pk->rm && pk->cells &&
+    ok = ok && pk->smax && pk->tmp && pk->wline && pk->ib && pk->it && pk->im && pk->rpt && pk->rpi && pk->rb && pk->rt && pk->rm && pk->cells &&
          pk->samples && pk->sort_tmp && pk->heap;
     if (!ok) { racs_pack_destroy(pk); return RACS_ENOMEM; }
     pk_orient_build_set(pk);
@@ -387,6 +390,8 @@ int racs_pack_commit(racs_pack *pk)
     if (!pk->can_commit) return RACS_ESTATE;
     const racs_pack_result *r = &pk->last;
     const pk_orient *o = &pk->orient[r->orientation];
+    int rc = pk_orient_top(pk, r->orientation);
+    if (rc < 0) return rc;
     const pk_cell *cl = pk->cells + o->cells;
     const long base = (long)r->cell_y * pk->W + r->cell_x;
     const float z = (float)(r->z_mm - pk->zc);

@@ -10,6 +10,7 @@
  * does the same). tests/abi checks libracs.a. */
 #define pk_orient_build_set racs__pk_orient_build_set
 #define pk_orient_render racs__pk_orient_render
+#define pk_orient_top racs__pk_orient_top
 #define pk_orient_clear racs__pk_orient_clear
 #define pk_ground_update racs__pk_ground_update
 #define pk_search racs__pk_search
@@ -30,7 +31,10 @@ typedef struct pk_orient {
     int n;                    /* footprint cells */
     long cells;               /* offset of this orientation's cell lists in the pools */
     float bmin;               /* lowest bottom */
-    float tmax;               /* highest top */
+    float tmax;               /* highest top (top_ready 0: an upper bound of it) */
+    int top_ready;            /* the cells' tops are rendered (0: each t holds b; pk_orient_top) */
+    int gx, gy;               /* the trimmed grid's corner in the render grid */
+    int mirror;               /* earlier orientation whose render turned half a turn is this one's (-1: none) */
     double com_x, com_y, com_z; /* approximate centre of mass (cells, cells, mm) */
     int ns_coarse, ns_fine;   /* bound samples (prefixes of the sample pool) */
     int flat_stable;          /* stable standing on flat ground (set by the search) */
@@ -70,7 +74,9 @@ struct racs_pack {
      * so the top blocks' bounds (every 16th x) read contiguous rows */
     float *phase;
     int phase_len;
-    float *lbrow;     /* one row of top-block bounds */
+    float *lbrow;     /* the top-block bounds of every orientation: [orientation][row][block], rows of
+                       * phase_len, lb_rows rows each (pack_search.c top_bounds) */
+    int lb_rows;
     float *tmp;       /* W*H scratch for separable filters */
     float *wline;     /* 3 x max(W, H) x PK_WLANES: lines and their block prefix/suffix maxima */
     int sector;       /* sector size in cells */
@@ -88,6 +94,7 @@ struct racs_pack {
     uint8_t *im;
     double *rpt;        /* 3-D rotations: the rotated corners ((iw+1)(ih+1)) and centres (iw ih) of the
                          * item's bottom and top surfaces, 3 coordinates each */
+    int32_t *rpi;       /* per rotated point: the target centres it bounds (4 each, pack_orient.c) */
     double settle_tan;  /* tan(settle_deg) */
     double zc;          /* rotation centre height (centre of the item's z range) */
     /* per-orientation rendering scratch (R x R) and cell pools */
@@ -109,6 +116,7 @@ struct racs_pack {
 /* pack_orient.c */
 int pk_orient_build_set(racs_pack *pk);               /* fills angles; returns count */
 int pk_orient_render(racs_pack *pk, int o, long pool_at); /* renders orientation o, returns cells */
+int pk_orient_top(racs_pack *pk, int o);              /* renders o's tops when they were left for later */
 void pk_orient_clear(racs_pack *pk);                  /* clears the render grid (once, at create) */
 
 /* pack_ground.c */

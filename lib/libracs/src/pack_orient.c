@@ -12,6 +12,34 @@
 #include <math.h>
 
 #define PK_PI 3.14159265358979323846
+/* which triangles of the closed surface a render rasterises: on a vertical
+ * line the lowest crossing enters the solid (a triangle facing down) and
+ * the highest leaves it (facing up), so the bottoms need only the one and
+ * the tops only the other */
+#define PK_FACES_DOWN 1
+#define PK_FACES_UP 2
+#define PK_FACES_ALL 3
+enum { PK_SURF_TOP, PK_SURF_BOTTOM, PK_SURF_WALL };
+
+static int same_angle(double a, double b)
+{
+    double d = fmod(a - b, 360.0);
+    if (d < 0) d += 360.0;
+    return d < 1e-9 || d > 360.0 - 1e-9;
+}
+
+/* The earlier orientation whose render, turned half a turn about the
+ * vertical, is orientation i's (-1: none): yaw + 180 with the tilt's
+ * azimuth + 180 is Rz(180) R, since turning the tilt's axis by 180 deg
+ * turns the tilt with it. */
+static int half_turn_of(const pk_orient *set, int i)
+{
+    for (int j = 0; j < i; j++)
+        if (set[j].tilt == set[i].tilt && same_angle(set[i].yaw, set[j].yaw + 180.0) &&
+            (set[i].tilt == 0.0 || same_angle(set[i].az, set[j].az + 180.0)))
+            return j;
+    return -1;
+}
 
 int pk_orient_build_set(racs_pack *pk)
 {
@@ -36,6 +64,7 @@ int pk_orient_build_set(racs_pack *pk)
                 n++;
             }
         }
+        for (int i = 0; i < n && pk->orient; i++) pk->orient[i].mirror = -1;
         return n;
     }
     int yaws = c->yaw_steps < 1 ? 1 : c->yaw_steps;
@@ -56,6 +85,7 @@ int pk_orient_build_set(racs_pack *pk)
             }
         }
     }
+    for (int i = 0; i < n && pk->orient; i++) pk->orient[i].mirror = half_turn_of(pk->orient, i);
     return n;
 }
 
@@ -201,32 +231,53 @@ static int render_2d_rotated(racs_pack *pk, const double m[9], double zc, int Px
  * on both sides. */
 typedef struct pk_raster {
     racs_pack *pk;
-    double zc, x0, y0, inv;   /* target centre ix at x0 + ix cell; 1 / cell */
-    double ox, oy;            /* x0 / cell and y0 / cell */
+    int faces;                /* PK_FACES_*: which facing triangles are rasterised */
+    const double *pt;         /* rotated points, 3 coordinates each */
+    const int32_t *span;      /* per point: the target columns and rows it bounds (see bound_point) */
+    double zc, x0, y0;        /* target centre ix at x0 + ix cell */
     int box[4], overflow;
 } pk_raster;
 
-static void raster_tri(pk_raster *rs, const double *P0, const double *P1, const double *P2, int outer)
+/* The first target centre at or right of (above) the point and the last at
+ * or left of (below) it, per axis: a triangle's centres lie in the min of
+ * its corners' first and the max of their last, so each point is bounded
+ * once instead of once per triangle it belongs to. */
+static void bound_point(const pk_raster *rs, double inv, long p)
 {
+    const double *P = rs->pt + 3 * p;
+    int32_t *q = (int32_t *)rs->span + 4 * p;
+    const double ox = rs->x0 * inv, oy = rs->y0 * inv;
+    q[0] = -floor_int(ox - P[0] * inv);
+    q[1] = floor_int(P[0] * inv - ox);
+    q[2] = -floor_int(oy - P[1] * inv);
+    q[3] = floor_int(P[1] * inv - oy);
+}
+
+static inline int min3(int a, int b, int c) { int m = a < b ? a : b; return m < c ? m : c; }
+static inline int max3(int a, int b, int c) { int m = a > b ? a : b; return m > c ? m : c; }
+
+static void raster_tri(pk_raster *rs, long i0, long i1, long i2, int outer, int kind)
+{
+    const int32_t *q0 = rs->span + 4 * i0, *q1 = rs->span + 4 * i1, *q2 = rs->span + 4 * i2;
+    const int ia = min3(q0[0], q1[0], q2[0]), ib = max3(q0[1], q1[1], q2[1]);
+    if (ia > ib) return; /* most triangles of a fan cover no centre */
+    const int ja = min3(q0[2], q1[2], q2[2]), jb = max3(q0[3], q1[3], q2[3]);
+    if (ja > jb) return;
     racs_pack *pk = rs->pk;
     const double cell = pk->cfg.cell_mm;
+    const double *P0 = rs->pt + 3 * i0, *P1 = rs->pt + 3 * i1, *P2 = rs->pt + 3 * i2;
     const double e1x = P1[0] - P0[0], e1y = P1[1] - P0[1], e2x = P2[0] - P0[0], e2y = P2[1] - P0[1];
     const double det = e1x * e2y - e1y * e2x;
     if (fabs(det) < 1e-9 * cell * cell) return;
     const int R = pk->R;
-    double xmin = P0[0], xmax = P0[0], ymin = P0[1], ymax = P0[1];
-    if (P1[0] < xmin) xmin = P1[0];
-    if (P1[0] > xmax) xmax = P1[0];
-    if (P2[0] < xmin) xmin = P2[0];
-    if (P2[0] > xmax) xmax = P2[0];
-    if (P1[1] < ymin) ymin = P1[1];
-    if (P1[1] > ymax) ymax = P1[1];
-    if (P2[1] < ymin) ymin = P2[1];
-    if (P2[1] > ymax) ymax = P2[1];
-    const int ia = -floor_int(rs->ox - xmin * rs->inv), ib = floor_int(xmax * rs->inv - rs->ox);
-    const int ja = -floor_int(rs->oy - ymin * rs->inv), jb = floor_int(ymax * rs->inv - rs->oy);
-    if (ia > ib || ja > jb) return;
     if (ia < 0 || ja < 0 || ib >= R || jb >= R) { rs->overflow = 1; return; }
+    /* facing down (its outward normal points down): the item's bottom fans
+     * are listed in the same corner order as its top fans, the walls
+     * outward */
+    const int down = kind == PK_SURF_BOTTOM ? det > 0 : det < 0;
+    const int set_b = (rs->faces & PK_FACES_DOWN) && (down || rs->faces == PK_FACES_ALL);
+    const int set_t = (rs->faces & PK_FACES_UP) && (!down || rs->faces == PK_FACES_ALL);
+    if (!set_b && !set_t) return;
     const double id = 1.0 / det, tol = -1e-9;
     const double dz1 = P1[2] - P0[2], dz2 = P2[2] - P0[2];
     /* P1 -> P2 in the counter-clockwise order: top (horizontal, leftwards) or left (downwards) */
@@ -242,8 +293,8 @@ static void raster_tri(pk_raster *rs, const double *P0, const double *P1, const 
             const float z = (float)(P0[2] + s * dz1 + r * dz2 + rs->zc);
             const long k = (long)iy * R + ix;
             pk->rm[k] = 1;
-            if (z < pk->rb[k]) pk->rb[k] = z;
-            if (z > pk->rt[k]) pk->rt[k] = z;
+            if (set_b && z < pk->rb[k]) pk->rb[k] = z;
+            if (set_t && z > pk->rt[k]) pk->rt[k] = z;
             if (ix < rs->box[0]) rs->box[0] = ix;
             if (ix > rs->box[2]) rs->box[2] = ix;
             if (iy < rs->box[1]) rs->box[1] = iy;
@@ -283,13 +334,25 @@ static void rotate_point(const double m[9], const double sh[2], double u, double
  * corner and centre is rotated once (pk->rpt), each triangle then only
  * rasterised. Returns 1 on overflow of the grid. */
 static int render_3d_rotated(racs_pack *pk, const double m[9], const double sh[2], double zc, int Px, int Py,
-                             int *box)
+                             int *box, int faces, double *zmax)
 {
     const int w = pk->iw, h = pk->ih, cw = w + 1;
     const double cell = pk->cfg.cell_mm;
     const long nc = (long)cw * (h + 1), ncell = (long)w * h;
     /* rotated points: bottom corners, top corners, bottom centres, top centres */
     double *cbot = pk->rpt, *ctop = cbot + 3 * nc, *mbot = ctop + 3 * nc, *mtop = mbot + 3 * ncell;
+    /* the same points by index: corners of the bottom, of the top, centres of the bottom, of the top */
+    const long kbot = 0, ktop = nc, mb = 2 * nc, mt = 2 * nc + ncell;
+    pk_raster rs;
+    rs.pk = pk;
+    rs.faces = faces;
+    rs.pt = pk->rpt;
+    rs.span = pk->rpi;
+    rs.zc = zc;
+    rs.x0 = (-Px - 0.5 * w + 0.5) * cell;
+    rs.y0 = (-Py - 0.5 * h + 0.5) * cell;
+    const double inv = 1.0 / cell;
+    double zhi = -1e30; /* every rendered height is a mix of these points' */
     for (int cj = 0; cj <= h; cj++)
         for (int ci = 0; ci <= w; ci++) {
             double sb = 0, st = 0;
@@ -307,6 +370,10 @@ static int render_3d_rotated(racs_pack *pk, const double m[9], const double sh[2
             const double u = (ci - 0.5 * w) * cell, v = (cj - 0.5 * h) * cell;
             rotate_point(m, sh, u, v, sb / n - zc, cbot + 3 * q);
             rotate_point(m, sh, u, v, st / n - zc, ctop + 3 * q);
+            if (cbot[3 * q + 2] > zhi) zhi = cbot[3 * q + 2];
+            if (ctop[3 * q + 2] > zhi) zhi = ctop[3 * q + 2];
+            bound_point(&rs, inv, kbot + q);
+            bound_point(&rs, inv, ktop + q);
         }
     for (int j = 0; j < h; j++)
         for (int i = 0; i < w; i++) {
@@ -315,15 +382,11 @@ static int render_3d_rotated(racs_pack *pk, const double m[9], const double sh[2
             const double u = (i + 0.5 - 0.5 * w) * cell, v = (j + 0.5 - 0.5 * h) * cell;
             rotate_point(m, sh, u, v, pk->ib[q] - zc, mbot + 3 * q);
             rotate_point(m, sh, u, v, pk->it[q] - zc, mtop + 3 * q);
+            if (mbot[3 * q + 2] > zhi) zhi = mbot[3 * q + 2];
+            if (mtop[3 * q + 2] > zhi) zhi = mtop[3 * q + 2];
+            bound_point(&rs, inv, mb + q);
+            bound_point(&rs, inv, mt + q);
         }
-    pk_raster rs;
-    rs.pk = pk;
-    rs.zc = zc;
-    rs.x0 = (-Px - 0.5 * w + 0.5) * cell;
-    rs.y0 = (-Py - 0.5 * h + 0.5) * cell;
-    rs.inv = 1.0 / cell;
-    rs.ox = rs.x0 * rs.inv;
-    rs.oy = rs.y0 * rs.inv;
     for (int k = 0; k < 4; k++) rs.box[k] = box[k];
     rs.overflow = 0;
     /* corners of a cell in fan order, and the neighbour across each fan side (-y, +x, +y, -x) */
@@ -337,16 +400,123 @@ static int render_3d_rotated(racs_pack *pk, const double m[9], const double sh[2
                 const long ca = (long)(j + kj[e]) * cw + i + ki[e], cb = (long)(j + kj[e + 1]) * cw + i + ki[e + 1];
                 const int xi = i + ni[e], yj = j + nj[e];
                 const int outer = !(xi >= 0 && yj >= 0 && xi < w && yj < h && pk->im[(long)yj * w + xi]);
-                raster_tri(&rs, mtop + 3 * q, ctop + 3 * ca, ctop + 3 * cb, outer);
-                raster_tri(&rs, mbot + 3 * q, cbot + 3 * ca, cbot + 3 * cb, outer);
+                raster_tri(&rs, mt + q, ktop + ca, ktop + cb, outer, PK_SURF_TOP);
+                raster_tri(&rs, mb + q, kbot + ca, kbot + cb, outer, PK_SURF_BOTTOM);
                 if (!outer) continue;
                 /* the mask's edge: a wall from the bottom's corners to the top's */
-                raster_tri(&rs, cbot + 3 * ca, cbot + 3 * cb, ctop + 3 * cb, 0);
-                raster_tri(&rs, cbot + 3 * ca, ctop + 3 * cb, ctop + 3 * ca, 0);
+                raster_tri(&rs, kbot + ca, kbot + cb, ktop + cb, 0, PK_SURF_WALL);
+                raster_tri(&rs, kbot + ca, ktop + cb, ktop + ca, 0, PK_SURF_WALL);
             }
         }
     for (int k = 0; k < 4; k++) box[k] = rs.box[k];
+    *zmax = zhi;
     return rs.overflow;
+}
+
+/* Writes orientation src's cells into the render grid turned half a turn
+ * about the vertical: the render of its half-turn partner (see
+ * half_turn_of). Turned about the cell corner (or centre) the renders turn
+ * about, target centres land on target centres: column ix goes to cx - ix
+ * (cx = w mod 2 + 2 Px + w - 1) and the heights stay. tops: the cells'
+ * tops, else their bottoms. Returns the written box in box. */
+static void write_half_turn(racs_pack *pk, const pk_orient *src, int tops, int *box)
+{
+    const int R = pk->R, w = pk->iw, h = pk->ih;
+    const int Px = (R - w) / 2, Py = (R - h) / 2;
+    const int cx = w % 2 + 2 * Px + w - 1, cy = h % 2 + 2 * Py + h - 1;
+    const pk_cell *cl = pk->cells + src->cells;
+    for (int i = 0; i < src->n; i++) {
+        const int ix = cx - (src->gx + cl[i].dx), iy = cy - (src->gy + cl[i].dy);
+        const long k = (long)iy * R + ix;
+        pk->rm[k] = 1;
+        pk->rb[k] = cl[i].b;
+        pk->rt[k] = tops ? cl[i].t : cl[i].b;
+    }
+    box[0] = cx - (src->gx + src->w - 1);
+    box[1] = cy - (src->gy + src->h - 1);
+    box[2] = cx - src->gx;
+    box[3] = cy - src->gy;
+}
+
+/* The item's rotation centre height (the centre of its z range) and its
+ * columns' centre of mass (item frame about the grid centre, mm). */
+static double item_frame(const racs_pack *pk, double com[3])
+{
+    const int w = pk->iw, h = pk->ih;
+    const double cell = pk->cfg.cell_mm;
+    float zlo = PK_BIG, zhi = -PK_BIG;
+    double sw = 0, su = 0, sv = 0, sz = 0;
+    for (int j = 0; j < h; j++)
+        for (int i = 0; i < w; i++) {
+            const long q = (long)j * w + i;
+            if (!pk->im[q]) continue;
+            if (pk->ib[q] < zlo) zlo = pk->ib[q];
+            if (pk->it[q] > zhi) zhi = pk->it[q];
+            double wt = (double)pk->it[q] - (double)pk->ib[q];
+            if (wt < 1e-6) wt = 1e-6;
+            sw += wt;
+            su += wt * (i + 0.5 - 0.5 * w) * cell;
+            sv += wt * (j + 0.5 - 0.5 * h) * cell;
+            sz += wt * 0.5 * ((double)pk->ib[q] + (double)pk->it[q]);
+        }
+    com[0] = su / sw; com[1] = sv / sw; com[2] = sz / sw;
+    return 0.5 * ((double)zlo + (double)zhi);
+}
+
+/* 3-D: the horizontal shift (mm) that turns the item about the cell corner
+ * nearest its centre (see render_3d_rotated). */
+static void corner_shift(const racs_pack *pk, const double m[9], double sh[2])
+{
+    const double cell = pk->cfg.cell_mm;
+    /* d: the centre's offset from its nearest corner (0 or half a cell); sh = d - R d */
+    const double dx = (0.5 * pk->iw - pk->iw / 2) * cell, dy = (0.5 * pk->ih - pk->ih / 2) * cell;
+    sh[0] = dx - (m[0] * dx + m[1] * dy);
+    sh[1] = dy - (m[3] * dx + m[4] * dy);
+}
+
+/* Is orientation o's top rendered only on demand (pk_orient_top)? Rotated
+ * 3-D orientations whose search needs only the bottoms: the tops are read
+ * by the crown test (near the lid), the wall-contact limit, lowest-top's
+ * cost and the commit. */
+static int top_on_demand(const racs_pack *pk, const pk_orient *o)
+{
+    return !pk->is2d && !(o->tilt == 0.0 && o->yaw == 0.0) && pk->cfg.wall_contact_max < 0 &&
+           pk->cfg.cost != RACS_PACK_LOWEST_TOP;
+}
+
+int pk_orient_top(racs_pack *pk, int oi)
+{
+    pk_orient *o = &pk->orient[oi];
+    if (o->top_ready) return RACS_OK;
+    const int R = pk->R;
+    int box[4] = { R, R, -1, -1 };
+    int overflow = 0;
+    if (o->mirror >= 0 && pk->orient[o->mirror].n > 0) {
+        /* the partner's tops turned, as its bottoms were */
+        const int rc = pk_orient_top(pk, o->mirror);
+        if (rc < 0) return rc;
+        write_half_turn(pk, &pk->orient[o->mirror], 1, box);
+    } else {
+        double m[9], sh[2], zmax;
+        rotation(o, m);
+        corner_shift(pk, m, sh);
+        const int Px = (R - pk->iw) / 2, Py = (R - pk->ih) / 2;
+        overflow = render_3d_rotated(pk, m, sh, pk->zc, Px, Py, box, PK_FACES_UP, &zmax);
+    }
+    pk_cell *cl = pk->cells + o->cells;
+    float tmax = -PK_BIG;
+    for (int i = 0; i < o->n && !overflow; i++) {
+        const long k = (long)(o->gy + cl[i].dy) * R + o->gx + cl[i].dx;
+        /* a cell the bottoms reached is reached by the tops (the same closed surface) */
+        const float t = pk->rt[k] > cl[i].b ? pk->rt[k] : cl[i].b;
+        cl[i].t = t;
+        if (t > tmax) tmax = t;
+    }
+    if (box[2] >= 0) clear_box(pk, box[0], box[1], box[2], box[3]);
+    if (overflow) return RACS_ESIZE; /* cannot happen: the bottoms' render fitted the same triangles */
+    o->tmax = tmax;
+    o->top_ready = 1;
+    return RACS_OK;
 }
 
 /* Renders orientation o into the cell pool at pool_at; returns the cell
@@ -359,17 +529,11 @@ int pk_orient_render(racs_pack *pk, int oi, long pool_at)
     const int Ry = pk->is2d ? 1 : R;
     const double cell = pk->cfg.cell_mm;
     const int ident = (o->tilt == 0.0 && o->yaw == 0.0);
-    double m[9];
+    const int lazy = top_on_demand(pk, o);
+    double m[9], com[3];
     rotation(o, m);
     /* rotate about the centre of the item's z range */
-    float zlo = PK_BIG, zhi = -PK_BIG;
-    for (int j = 0; j < h; j++)
-        for (int i = 0; i < w; i++)
-            if (pk->im[j * w + i]) {
-                if (pk->ib[j * w + i] < zlo) zlo = pk->ib[j * w + i];
-                if (pk->it[j * w + i] > zhi) zhi = pk->it[j * w + i];
-            }
-    const double zc = 0.5 * ((double)zlo + (double)zhi);
+    const double zc = item_frame(pk, com);
     pk->zc = zc;
     const int Px = (R - w) / 2, Py = pk->is2d ? 0 : (R - h) / 2;
     /* the render grid is clear on entry (create clears it, every render
@@ -377,17 +541,28 @@ int pk_orient_render(racs_pack *pk, int oi, long pool_at)
     int x0 = R, y0 = Ry, x1 = -1, y1 = -1; /* box of the cells written */
     int overflow = 0;
     double sh[2] = { 0.0, 0.0 }; /* horizontal shift of the rendered item (mm) */
+    int have_top = 1;            /* the render has the tops (else pk_orient_top, on demand) */
+    float tbound = 0.0f;         /* without them: an upper bound of the highest top */
     if (pk->is2d && !ident) {
         overflow = render_2d_rotated(pk, m, zc, Px, &x0, &x1);
         if (x1 >= 0) y0 = y1 = 0;
-    } else if (!ident) {
-        /* d: the centre's offset from its nearest corner (0 or half a cell); sh = d - R d */
-        const double dx = (0.5 * w - w / 2) * cell, dy = (0.5 * h - h / 2) * cell;
-        sh[0] = dx - (m[0] * dx + m[1] * dy);
-        sh[1] = dy - (m[3] * dx + m[4] * dy);
-        int box[4] = { R, Ry, -1, -1 };
-        overflow = render_3d_rotated(pk, m, sh, zc, Px, Py, box);
+    } else if (!ident && o->mirror >= 0 && pk->orient[o->mirror].n > 0) {
+        /* the partner's render turned: no rasterising */
+        const pk_orient *p = &pk->orient[o->mirror];
+        corner_shift(pk, m, sh);
+        int box[4];
+        write_half_turn(pk, p, p->top_ready, box);
         x0 = box[0]; y0 = box[1]; x1 = box[2]; y1 = box[3];
+        have_top = p->top_ready;
+        tbound = p->tmax; /* the same heights: the partner's bound (or its exact top) */
+    } else if (!ident) {
+        corner_shift(pk, m, sh);
+        int box[4] = { R, Ry, -1, -1 };
+        double zmax;
+        overflow = render_3d_rotated(pk, m, sh, zc, Px, Py, box, lazy ? PK_FACES_DOWN : PK_FACES_ALL, &zmax);
+        x0 = box[0]; y0 = box[1]; x1 = box[2]; y1 = box[3];
+        have_top = !lazy;
+        tbound = (float)(zmax + zc) + 1e-3f; /* above every rendered height (each mixes these points') */
     }
     /* the identity is the input, cell for cell */
     for (int j = 0; j < h && ident; j++)
@@ -424,7 +599,7 @@ int pk_orient_render(racs_pack *pk, int oi, long pool_at)
             c->dy = (int16_t)(iy - y0);
             c->off = (int32_t)((long)c->dy * pk->W + c->dx);
             c->b = pk->rb[k];
-            c->t = pk->rt[k];
+            c->t = have_top ? pk->rt[k] : c->b; /* else on demand: pk_orient_top */
             if (c->b < bmin) bmin = c->b;
             if (c->t > tmax) tmax = c->t;
             double wt = (double)c->t - (double)c->b;
@@ -440,24 +615,34 @@ int pk_orient_render(racs_pack *pk, int oi, long pool_at)
     o->n = n;
     o->cells = pool_at;
     o->bmin = bmin;
-    o->tmax = tmax;
+    o->tmax = have_top ? tmax : tbound;
+    o->top_ready = have_top;
+    o->gx = x0;
+    o->gy = y0;
     o->com_x = sx / sw;
     o->com_y = pk->is2d ? 0.5 : sy / sw;
     o->com_z = sz / sw;
+    if (!pk->is2d && !ident) {
+        /* the item's own centre of mass turned with it (the renders' tops
+         * are not all there to weigh; the rotation keeps the centre) */
+        double c[3];
+        rotate_point(m, sh, com[0], com[1], com[2] - zc, c);
+        o->com_x = c[0] / cell + Px + 0.5 * w - x0;
+        o->com_y = c[1] / cell + Py + 0.5 * h - y0;
+        o->com_z = c[2] + zc;
+    }
     /* bound samples, spread over the bottom-sorted list (index 0 = lowest) */
     int32_t *smp = pk->samples + (long)oi * (PK_SAMPLE_COARSE + PK_SAMPLE_FINE);
     o->ns_coarse = n < PK_SAMPLE_COARSE ? n : PK_SAMPLE_COARSE;
     o->ns_fine = n < PK_SAMPLE_FINE ? n : PK_SAMPLE_FINE;
     /* the footprint's extreme cells first: they meet the wall first */
     int ext[8] = { 0, 0, 0, 0, 0, 0, 0, 0 };
-    for (int i = 1; i < n; i++) {
+    int best[8];
+    for (int i = 0; i < n; i++) {
         const pk_cell *c = &cl[i];
         const int key[8] = { -c->dx, c->dx, -c->dy, c->dy, -c->dx - c->dy, c->dx + c->dy, c->dx - c->dy, c->dy - c->dx };
-        for (int k = 0; k < 8; k++) {
-            const pk_cell *e = &cl[ext[k]];
-            const int ek[8] = { -e->dx, e->dx, -e->dy, e->dy, -e->dx - e->dy, e->dx + e->dy, e->dx - e->dy, e->dy - e->dx };
-            if (key[k] > ek[k]) ext[k] = i;
-        }
+        for (int k = 0; k < 8; k++)
+            if (i == 0 || key[k] > best[k]) { best[k] = key[k]; ext[k] = i; }
     }
     for (int pass = 0; pass < 2; pass++) {
         int32_t *dst = smp + (pass ? PK_SAMPLE_COARSE : 0);

@@ -159,6 +159,8 @@ static pk_eval eval(racs_pack *pk, const pk_orient *o, int x, int y, int use_bou
     e.bottom = (double)z + o->bmin;
     const racs_pack_config *c = &pk->cfg;
     if (c->dh_mm > 0 && e.bottom - pk->sector_low > c->dh_mm) { e.fail = RACS_PACK_REJECT_DH; return e; }
+    if (pk->crown && (double)z + o->tmax > pk->crown_min && !o->top_ready)
+        pk_orient_top(pk, (int)(o - pk->orient)); /* tmax was an upper bound: the tops decide */
     if (pk->crown && (double)z + o->tmax > pk->crown_min) {
         const float *cr = pk->crown + base;
         for (int i = 0; i < n; i++)
@@ -428,10 +430,13 @@ static pk_block heap_pop(racs_pack *pk, long *n)
  * and the blocks popped after it, whose lb is larger, cross it too). The
  * near-lid placements that evaluated millions of positions too tall to fit
  * under the lid lacked this. */
-static int block_over_crown(const racs_pack *pk, const pk_orient *o, double lb)
+static int block_over_crown(racs_pack *pk, const pk_orient *o, double lb)
 {
     if (!pk->crown) return 0;
     const float z = (float)lb;
+    if (!((double)z + o->tmax > pk->crown_min && z + o->tmax > pk->crown_max)) return 0;
+    if (o->top_ready) return 1;
+    pk_orient_top(pk, (int)(o - pk->orient)); /* tmax was an upper bound: the tops decide */
     return (double)z + o->tmax > pk->crown_min && z + o->tmax > pk->crown_max;
 }
 
@@ -544,32 +549,13 @@ static void search_orientation(racs_pack *pk, const pk_cost_def *def, int oi, pk
             heap_push(pk, &hn, b);
         }
     } else {
-        /* 3-D: top blocks one level down (on rough ground the coarsest
-         * level's bound rarely prunes): a row of them at a time, each
-         * sample's reads contiguous in the phase copy of the pyramid level
-         * (block_lb's value, without the cut: every sample is read, but
-         * one cache line serves 16 blocks instead of one) */
-        const int T = PK_TOP, S = 1 << T, L = pk->phase_len;
-        const int nbx = (nx + S - 1) / S, nb4 = (nbx + 3) & ~3; /* in fours (the rows are padded) */
-        const pk_cell *cl = pk->cells + o->cells;
-        const int32_t *smp = pk->samples + (long)oi * (PK_SAMPLE_COARSE + PK_SAMPLE_FINE);
-        float *restrict lb = pk->lbrow;
+        /* 3-D: the top blocks' bounds from top_bounds */
+        const int S = 1 << PK_TOP, L = pk->phase_len;
+        const int nbx = (nx + S - 1) / S;
         for (int by = 0; by < ny; by += S) {
-            for (int i = 0; i < nb4; i++) lb[i] = -PK_BIG;
-            for (int s = 0; s < o->ns_coarse; s++) {
-                const pk_cell *c = &cl[smp[s]];
-                const float *restrict row = pk->phase + ((long)(by + c->dy) * S + (c->dx & (S - 1))) * L + (c->dx >> T);
-                const float bc = c->b;
-                for (int i = 0; i < nb4; i += 4) {
-                    const float v0 = row[i] - bc, v1 = row[i + 1] - bc, v2 = row[i + 2] - bc, v3 = row[i + 3] - bc;
-                    lb[i] = v0 > lb[i] ? v0 : lb[i];
-                    lb[i + 1] = v1 > lb[i + 1] ? v1 : lb[i + 1];
-                    lb[i + 2] = v2 > lb[i + 2] ? v2 : lb[i + 2];
-                    lb[i + 3] = v3 > lb[i + 3] ? v3 : lb[i + 3];
-                }
-            }
+            const float *lb = pk->lbrow + ((long)oi * pk->lb_rows + (by >> PK_TOP)) * L;
             for (int i = 0; i < nbx; i++) {
-                pk_block b = { lb[i], i * S, by, T };
+                pk_block b = { lb[i], i * S, by, PK_TOP };
                 /* a dominated block would only end the loop below */
                 if (w.by_cost && dominated(b.lb + w.off, oi, b.y, b.x, best)) continue;
                 heap_push(pk, &hn, b);
@@ -593,6 +579,42 @@ static void search_orientation(racs_pack *pk, const pk_cost_def *def, int oi, pk
             continue;
         }
         expand(&w, b);
+    }
+}
+
+/* 3-D: every orientation's top-block bounds (block_lb at level PK_TOP,
+ * without the cut: every coarse sample is read), a row of blocks at a time,
+ * each sample's reads contiguous in the phase copy of the pyramid level.
+ * Row by row across the orientations, so the phase rows one band of blocks
+ * reads (the band and the item's height below it, a few hundred kB) serve
+ * every orientation and the next band from the cache; orientation by
+ * orientation, each swept the whole 3.4 MB copy (36", 1 mm) again. */
+static void top_bounds(racs_pack *pk)
+{
+    const int T = PK_TOP, S = 1 << T, L = pk->phase_len;
+    for (int by = 0; by < pk->H; by += S) {
+        for (int oi = 0; oi < pk->n_orient; oi++) {
+            const pk_orient *o = &pk->orient[oi];
+            if (o->w > pk->W || o->h > pk->H || o->n == 0 || by > pk->H - o->h) continue;
+            const int nx = pk->W - o->w + 1;
+            const int nbx = (nx + S - 1) / S, nb4 = (nbx + 3) & ~3; /* in fours (the rows are padded) */
+            const pk_cell *cl = pk->cells + o->cells;
+            const int32_t *smp = pk->samples + (long)oi * (PK_SAMPLE_COARSE + PK_SAMPLE_FINE);
+            float *restrict lb = pk->lbrow + ((long)oi * pk->lb_rows + (by >> T)) * L;
+            for (int i = 0; i < nb4; i++) lb[i] = -PK_BIG;
+            for (int s = 0; s < o->ns_coarse; s++) {
+                const pk_cell *c = &cl[smp[s]];
+                const float *restrict row = pk->phase + ((long)(by + c->dy) * S + (c->dx & (S - 1))) * L + (c->dx >> T);
+                const float bc = c->b;
+                for (int i = 0; i < nb4; i += 4) {
+                    const float v0 = row[i] - bc, v1 = row[i + 1] - bc, v2 = row[i + 2] - bc, v3 = row[i + 3] - bc;
+                    lb[i] = v0 > lb[i] ? v0 : lb[i];
+                    lb[i + 1] = v1 > lb[i + 1] ? v1 : lb[i + 1];
+                    lb[i + 2] = v2 > lb[i + 2] ? v2 : lb[i + 2];
+                    lb[i + 3] = v3 > lb[i + 3] ? v3 : lb[i + 3];
+                }
+            }
+        }
     }
 }
 
@@ -665,6 +687,7 @@ int pk_search(racs_pack *pk, racs_pack_result *res)
     pk_tally t = { 0, { 0 }, 0 };
     int any_orient = 0;
     order_orientations(pk);
+    if (!pk->is2d && !pk->cfg.exhaustive) top_bounds(pk);
     /* the stability pre-check and the crown drop remove blocks without
      * saying which rule their positions would have failed first (crown,
      * or an earlier one): when nothing is found, search again without them,
