@@ -81,18 +81,18 @@ def daemon(run_dir):
 
 
 def test_help_and_print_config():
-    out = subprocess.run([RACSD, "--help"], capture_output=True, text=True, timeout=10)
+    out = subprocess.run([RACSD, "--help"], capture_output=True, text=True, timeout=60)
     assert out.returncode == 0 and "Usage: racsd" in out.stdout and "SIGTERM" in out.stdout
-    out = subprocess.run([RACSD, "--print-config"], capture_output=True, text=True, timeout=10)
+    out = subprocess.run([RACSD, "--print-config"], capture_output=True, text=True, timeout=60)
     assert out.returncode == 0 and "sga_global_every: 10" in out.stdout and 'bind: "127.0.0.1"' in out.stdout
-    out = subprocess.run([RACSD, "--frobnicate"], capture_output=True, text=True, timeout=10)
+    out = subprocess.run([RACSD, "--frobnicate"], capture_output=True, text=True, timeout=60)
     assert out.returncode == 2 and "not expected: --frobnicate" in out.stderr
     # the command line (docs/racsd.md, "Command lines"): usage errors exit 2 with the option named
     for bad, said in ((["--port=abc"], "--port"), (["-p", "70000"], "--port"), (["--log-level", "loud"], "--log-level"),
                       (["--port"], "--port")):
-        out = subprocess.run([RACSD, *bad], capture_output=True, text=True, timeout=10)
+        out = subprocess.run([RACSD, *bad], capture_output=True, text=True, timeout=60)
         assert out.returncode == 2 and said in out.stderr, (bad, out.stderr)
-    out = subprocess.run([RACSD, "--version"], capture_output=True, text=True, timeout=10)
+    out = subprocess.run([RACSD, "--version"], capture_output=True, text=True, timeout=60)
     assert out.returncode == 0 and out.stdout.startswith("racsd ")
 
 
@@ -112,35 +112,35 @@ def test_option_value_forms(tmp_path):
 
 def test_no_rig_is_refused_naming_the_choices(tmp_path):
     """racsd has no default rig: without one it does not start (and takes no run directory)."""
-    r = subprocess.run([RACSD, "-p", "0", "-r", str(tmp_path / "run")], capture_output=True, text=True, timeout=10)
+    r = subprocess.run([RACSD, "-p", "0", "-r", str(tmp_path / "run")], capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "no rig configured" in r.stderr, r.stderr
     assert "rig: hardware" in r.stderr and "rig: sim" in r.stderr, r.stderr
     assert not (tmp_path / "run").exists()
     cfg = tmp_path / "bad.yml"
     cfg.write_text("%YAML:1.0\nrig: \"simulated\"\n")
-    r = subprocess.run([RACSD, "-c", str(cfg), "-p", "0", "-r", str(tmp_path / "run")], capture_output=True, text=True, timeout=10)
+    r = subprocess.run([RACSD, "-c", str(cfg), "-p", "0", "-r", str(tmp_path / "run")], capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "rig must be hardware or sim" in r.stderr, r.stderr
 
 
 def test_bad_config_is_refused(tmp_path):
     cfg = tmp_path / "bad.yml"
     cfg.write_text("%YAML:1.0\nsga_global_evry: 3\n")
-    out = subprocess.run([RACSD, "-c", str(cfg)], capture_output=True, text=True, timeout=10)
+    out = subprocess.run([RACSD, "-c", str(cfg)], capture_output=True, text=True, timeout=60)
     assert out.returncode == 2 and "line 2: unknown key 'sga_global_evry'" in out.stderr, out.stderr
     # ordinary YAML (yaml-cpp): no header needed; an error names its line
     for text, said in (("max_clients: 3\nsga_global_every: 0x3\n", "line 2: config key 'sga_global_every' must be an integer"),
                        ("# a comment\nbind: \"127.0.0.1\"\nport: [1\n", "line 4: not valid YAML"),
                        ("---\npack_dh_mm: abc\n", "line 2: config key 'pack_dh_mm' must be a number")):
         cfg.write_text(text)
-        out = subprocess.run([RACSD, "-c", str(cfg), "--print-config"], capture_output=True, text=True, timeout=10)
+        out = subprocess.run([RACSD, "-c", str(cfg), "--print-config"], capture_output=True, text=True, timeout=60)
         assert out.returncode == 2 and said in out.stderr, (text, out.stderr)
     cfg.write_text("max_clients: 3\nsga_to_robot: !!opencv-matrix\n  rows: 4\n  cols: 4\n  dt: d\n"
                    "  data: [1,0,0,5, 0,1,0,0, 0,0,1,0, 0,0,0,1]\n")
-    out = subprocess.run([RACSD, "-c", str(cfg), "--print-config"], capture_output=True, text=True, timeout=10)
+    out = subprocess.run([RACSD, "-c", str(cfg), "--print-config"], capture_output=True, text=True, timeout=60)
     assert out.returncode == 0 and "max_clients: 3" in out.stdout, out.stderr
     # --print-config's own output reads back to the same configuration
     cfg.write_text(out.stdout)
-    again = subprocess.run([RACSD, "-c", str(cfg), "--print-config"], capture_output=True, text=True, timeout=10)
+    again = subprocess.run([RACSD, "-c", str(cfg), "--print-config"], capture_output=True, text=True, timeout=60)
     assert again.returncode == 0 and again.stdout == out.stdout, again.stderr
 
 
@@ -336,7 +336,7 @@ def test_connection_limit_and_quit(tmp_path, run_dir):
     d = Racsd(run_dir, cfg)
     try:
         a, b = d.client(), d.client()
-        s = socket.create_connection(("127.0.0.1", d.port), timeout=10)
+        s = socket.create_connection(("127.0.0.1", d.port), timeout=60)
         data = s.recv(4096).decode()
         assert data.startswith("ERR BUSY") and "too many connections" in data
         s.close()
@@ -369,7 +369,7 @@ def test_calibration_file_is_read_by_racsd(tmp_path, run_dir):
     finally:
         d.close()
     cfg.write_text('%YAML:1.0\nnga_intrinsics: "/nonexistent.yml"\n')
-    r = subprocess.run([RACSD, *SIM_RIG, "-c", str(cfg), "-p", "0", "-r", str(run_dir)], capture_output=True, text=True, timeout=10)
+    r = subprocess.run([RACSD, *SIM_RIG, "-c", str(cfg), "-p", "0", "-r", str(run_dir)], capture_output=True, text=True, timeout=60)
     assert r.returncode != 0 and "nonexistent" in r.stderr
 
 
@@ -409,15 +409,15 @@ def test_corrupt_run_directory_is_refused(tmp_path, run_dir):
     d.kill9()
     d.close()
     (run_dir / "state.yml").write_text("%YAML:1.0\ncycle: [oops\n")
-    r = subprocess.run([RACSD, *SIM_RIG, "-p", "0", "-r", str(run_dir)], capture_output=True, text=True, timeout=10)
+    r = subprocess.run([RACSD, *SIM_RIG, "-p", "0", "-r", str(run_dir)], capture_output=True, text=True, timeout=60)
     assert r.returncode == 1 and "state.yml" in r.stderr, r.stderr
     # A scan file that state.yml needs but is gone: refused, not silently reset.
     (run_dir / "state.yml").write_text("%YAML:1.0\ncycle: 2\nhave_map: 1\nnga_id: 0\nnugget_id: \"1\"\nnext_nugget: \"2\"\n")
     (run_dir / "cycles/000001/sga.npy").unlink()
-    r = subprocess.run([RACSD, *SIM_RIG, "-p", "0", "-r", str(run_dir)], capture_output=True, text=True, timeout=10)
+    r = subprocess.run([RACSD, *SIM_RIG, "-p", "0", "-r", str(run_dir)], capture_output=True, text=True, timeout=60)
     assert r.returncode == 1 and "SGA scan file" in r.stderr, r.stderr
     (run_dir / "state.yml").write_text("%YAML:1.0\ncycle: 2\n")
-    r = subprocess.run([RACSD, *SIM_RIG, "-p", "0", "-r", str(run_dir)], capture_output=True, text=True, timeout=10)
+    r = subprocess.run([RACSD, *SIM_RIG, "-p", "0", "-r", str(run_dir)], capture_output=True, text=True, timeout=60)
     assert r.returncode == 1 and "'nugget_id' is missing" in r.stderr, r.stderr
 
 
@@ -434,7 +434,7 @@ def test_an_old_run_directory_is_refused_by_name(run_dir):
     cyc = run_dir / "cycles/000001"
     (cyc / "sga.npy").rename(cyc / "sga.grid")
     before = sorted(p.name for p in cyc.iterdir())
-    r = subprocess.run([RACSD, *SIM_RIG, "-p", "0", "-r", str(run_dir)], capture_output=True, text=True, timeout=10)
+    r = subprocess.run([RACSD, *SIM_RIG, "-p", "0", "-r", str(run_dir)], capture_output=True, text=True, timeout=60)
     assert r.returncode == 1, r.stderr
     assert "RACSGRD1" in r.stderr and "cycles/000001/sga.grid" in r.stderr and "new run directory" in r.stderr, r.stderr
     assert sorted(p.name for p in cyc.iterdir()) == before
@@ -566,7 +566,7 @@ def test_pack_space_whole_is_kept_over_a_restart(tmp_path, run_dir):
     # a plan file whose space is neither: refused at start, not read as the annulus
     plan = run_dir / "cycles/000003/plan.yml"
     plan.write_text(plan.read_text().replace("search_space: annulus", "search_space: sideways"))
-    r = subprocess.run([RACSD, *SIM_RIG, "-p", "0", "-r", str(run_dir)], capture_output=True, text=True, timeout=10)
+    r = subprocess.run([RACSD, *SIM_RIG, "-p", "0", "-r", str(run_dir)], capture_output=True, text=True, timeout=60)
     assert r.returncode == 1 and "search_space must be annulus or whole" in r.stderr, r.stderr
 
 

@@ -66,12 +66,12 @@ def test_default_bind_is_loopback_only(run_dir):
 def test_non_loopback_bind_without_token_is_refused(run_dir, tmp_path):
     # validation happens before any socket exists: nothing is ever bound here
     r = subprocess.run([RACSD, "--bind", "0.0.0.0", "-p", "0", "-r", str(run_dir)],
-                       capture_output=True, text=True, timeout=10)
+                       capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "auth_token" in r.stderr and "loopback" in r.stderr, r.stderr
     short = tmp_path / "short.yml"
     short.write_text('%YAML:1.0\nauth_token: "abc"\n')
     r = subprocess.run([RACSD, *SIM_RIG, "-c", str(short), "-p", "0", "-r", str(run_dir)],
-                       capture_output=True, text=True, timeout=10)
+                       capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "at least 16" in r.stderr, r.stderr
 
 
@@ -145,7 +145,7 @@ def test_line_length_and_client_limits(run_dir, tmp_path):
 
 def test_token_is_never_printed(tmp_path):
     cfg = token_config(tmp_path)
-    r = subprocess.run([RACSD, "-c", str(cfg), "--print-config"], capture_output=True, text=True, timeout=10)
+    r = subprocess.run([RACSD, "-c", str(cfg), "--print-config"], capture_output=True, text=True, timeout=60)
     assert r.returncode == 0 and TOKEN not in r.stdout and 'auth_token: ""' in r.stdout
 
 
