@@ -9,7 +9,7 @@
  *   cache cold: a ring of frames larger than the L3 (64 MB) is cycled, so
  *               every frame comes from DRAM, as from a camera's DMA buffer;
  *   cache hot:  the same frame again and again.
- * Each figure is the fastest pass (the machine is shared). Metrics:
+ * Each figure is the 10 % quantile of frames timed one by one (time_op). Metrics:
  * frames_per_s, profiles_per_s (frames/s x profiles per frame: rows or
  * columns of the ROI), ratio_to_simd_read (read time / detector time);
  * for the default also count_peaks_cost (time with run counting / without)
@@ -107,20 +107,34 @@ static void run(const op *o, const ring *r, int i, racs_peak_result *res, float 
     }
 }
 
-/* Seconds per frame: the fastest pass over the ring (cold) or over one
- * frame repeated as often (hot), passes for at least `budget` s. */
+/* Seconds per frame: the 10 % quantile of frames timed one by one, over
+ * passes through the ring (cold) or one frame repeated as often (hot) for at
+ * least `budget` s. One by one because the machine is shared: at load 10 on
+ * 2 cores a pass of 30 frames is nearly always interrupted by another
+ * process (and the caches it left refilled), a single frame (0.03-2 ms)
+ * less often; the low quantile keeps the undisturbed frames without taking
+ * the one luckiest. */
+#define MAX_SAMPLES 8192
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
 static double time_op(const op *o, const ring *r, int cold, double budget, racs_peak_result *res, float *rpos)
 {
-    double best = 1e30, t0 = racs_bench_now();
-    int passes = 0;
+    static double t[MAX_SAMPLES];
+    int n = 0;
+    const double t0 = racs_bench_now();
     do {
-        double t1 = racs_bench_now();
-        for (int i = 0; i < r->n; i++) run(o, r, cold ? i : 0, res, rpos);
-        double dt = (racs_bench_now() - t1) / r->n;
-        if (dt < best) best = dt;
-        passes++;
-    } while (racs_bench_now() - t0 < budget || passes < 3);
-    return best;
+        for (int i = 0; i < r->n && n < MAX_SAMPLES; i++) {
+            double t1 = racs_bench_now();
+            run(o, r, cold ? i : 0, res, rpos);
+            t[n++] = racs_bench_now() - t1;
+        }
+    } while ((racs_bench_now() - t0 < budget || n < 3 * r->n) && n < MAX_SAMPLES);
+    qsort(t, (size_t)n, sizeof t[0], cmp_double);
+    return t[n / 10];
 }
 
 static void record(racs_bench *b, const char *det, const char *axis, const char *frame, int cold,

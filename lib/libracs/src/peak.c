@@ -676,6 +676,47 @@ static uint8_t max_runs_u8(const uint8_t *p, int n, int t8, int gap, int *count)
     return m;
 }
 
+#ifdef RACS_PEAK_AVX2
+/* max_runs_u8 with AVX2, 128 samples a step; the same count and maximum. */
+__attribute__((target("avx2"))) static uint8_t max_runs_u8_avx2(const uint8_t *p, int n, int t8, int gap,
+                                                                int *count)
+{
+    int c = 0, last = 0, i = 0;
+    if (gap < 1) gap = 1;
+    const __m256i tv = _mm256_set1_epi8((char)t8);
+    __m256i mx = _mm256_setzero_si256();
+    for (; i + 128 <= n; i += 128) {
+        __m256i x0 = _mm256_loadu_si256((const __m256i *)(const void *)(p + i));
+        __m256i x1 = _mm256_loadu_si256((const __m256i *)(const void *)(p + i + 32));
+        __m256i x2 = _mm256_loadu_si256((const __m256i *)(const void *)(p + i + 64));
+        __m256i x3 = _mm256_loadu_si256((const __m256i *)(const void *)(p + i + 96));
+        __m256i bm = _mm256_max_epu8(_mm256_max_epu8(x0, x1), _mm256_max_epu8(x2, x3));
+        mx = _mm256_max_epu8(mx, bm);
+        if (!_mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_max_epu8(bm, tv), bm))) continue;
+        for (int k = 0; k < 128; k += 32) {
+            __m256i x = _mm256_loadu_si256((const __m256i *)(const void *)(p + i + k));
+            unsigned mask = (unsigned)_mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_max_epu8(x, tv), x));
+            while (mask) {
+                int j = i + k + __builtin_ctz(mask);
+                mask &= mask - 1u;
+                if (c == 0 || j - last - 1 >= gap) c++;
+                last = j;
+            }
+        }
+    }
+    __m128i m16 = _mm_max_epu8(_mm256_castsi256_si128(mx), _mm256_extracti128_si256(mx, 1));
+    uint8_t m = lanes_max_u8(m16);
+    for (; i < n; i++) {
+        if (p[i] > m) m = p[i];
+        if (p[i] < t8) continue;
+        if (c == 0 || i - last - 1 >= gap) c++;
+        last = i;
+    }
+    *count = c > RACS_PEAK_MAX_COUNT ? RACS_PEAK_MAX_COUNT : c;
+    return m;
+}
+#endif
+
 /* dst[0..n) = (a - b)+, byte by byte. */
 static void sub_sat_u8(uint8_t *dst, const uint8_t *a, const uint8_t *b, int n)
 {
@@ -704,8 +745,12 @@ static void rows_fast(racs_peak *pk, const view *v, const out_desc *o)
             row = pk->diff;
         }
         int count = 1;
-        uint8_t mx = pk->cfg.count_peaks ? max_runs_u8(row + a, b - a + 1, t8, pk->cfg.min_gap, &count)
-                                         : max_u8(row + a, b - a + 1);
+        uint8_t mx;
+        if (!pk->cfg.count_peaks) mx = max_u8(row + a, b - a + 1);
+#ifdef RACS_PEAK_AVX2
+        else if (pk->avx2 && t8 <= 255) mx = max_runs_u8_avx2(row + a, b - a + 1, t8, pk->cfg.min_gap, &count);
+#endif
+        else mx = max_runs_u8(row + a, b - a + 1, t8, pk->cfg.min_gap, &count);
         if ((float)mx < pk->par.threshold) { none_result(&r, mx); put(o, p, &r); continue; }
         const uint8_t *hit = (const uint8_t *)memchr(row + a, mx, (size_t)(b - a + 1));
         r.flags = count > 1 ? RACS_PEAK_FLAG_MULTI : 0;
