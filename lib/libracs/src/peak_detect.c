@@ -7,6 +7,9 @@
 #include "peak_detect.h"
 
 #include <math.h>
+#if defined(__SSE2__) && !defined(RACS_PEAK_NO_SIMD)
+#include <emmintrin.h>
+#endif
 
 void racs_peak_fir_init_(racs_peak_fir_table *t)
 {
@@ -74,27 +77,65 @@ static float fir_g(const racs_peak_fir_table *t, int k, const float *v, int n, i
     return s;
 }
 
-static float deriv_at(const float *v, int n, int i, int order, const racs_peak_fir_table *t, int k)
+/* The FIR kernel k and its response at c0 .. c0 + cn - 1, computed together
+ * (fir_near) where the stripe's zero crossing is looked for. */
+typedef struct fir_ctx {
+    const racs_peak_fir_table *t;
+    int k, c0, cn;
+    float g[8];
+} fir_ctx;
+
+/* Fills fc with the responses at m - 3 .. m + 4 when the kernel stays inside
+ * the line there: with SSE2 four positions per instruction, each lane the
+ * same sum in the same order as fir_g (the same float). */
+static void fir_near(fir_ctx *fc, const racs_peak_fir_table *t, int k, const float *v, int n, int m)
 {
-    return order ? br_g(v, n, i, order) : fir_g(t, k, v, n, i);
+    fc->t = t;
+    fc->k = k;
+    fc->c0 = m - 3;
+    fc->cn = 0;
+#if defined(__SSE2__) && !defined(RACS_PEAK_NO_SIMD)
+    const int h = t->half[k];
+    if (fc->c0 - h < 0 || fc->c0 + 7 + h >= n) return;
+    const float *c = v + fc->c0;
+    __m128 s0 = _mm_setzero_ps(), s1 = _mm_setzero_ps();
+    for (int j = 1; j <= h; j++) {
+        const __m128 w = _mm_set1_ps(t->taps[k][j - 1]);
+        s0 = _mm_add_ps(s0, _mm_mul_ps(w, _mm_sub_ps(_mm_loadu_ps(c - j), _mm_loadu_ps(c + j))));
+        s1 = _mm_add_ps(s1, _mm_mul_ps(w, _mm_sub_ps(_mm_loadu_ps(c + 4 - j), _mm_loadu_ps(c + 4 + j))));
+    }
+    _mm_storeu_ps(fc->g, s0);
+    _mm_storeu_ps(fc->g + 4, s1);
+    fc->cn = 8;
+#else
+    (void)v;
+    (void)n;
+#endif
+}
+
+static float deriv_at(const float *v, int n, int i, int order, const fir_ctx *fc)
+{
+    if (order) return br_g(v, n, i, order);
+    if ((unsigned)(i - fc->c0) < (unsigned)fc->cn) return fc->g[i - fc->c0];
+    return fir_g(fc->t, fc->k, v, n, i);
 }
 
 /* The sample i with g(i) < 0 <= g(i+1) nearest to m, walking from m in the
  * direction g points (at most `steps` samples), as in peak_fixed.c; -1 when
  * there is none (a flat or noisy top): the caller keeps m. */
-static int deriv_bracket(const float *v, int n, int m, int steps, int order,
-                         const racs_peak_fir_table *t, int k, float *ga, float *gb)
+static int deriv_bracket(const float *v, int n, int m, int steps, int order, const fir_ctx *fc, float *ga,
+                         float *gb)
 {
-    float g0 = deriv_at(v, n, m, order, t, k);
+    float g0 = deriv_at(v, n, m, order, fc);
     if (g0 < 0.0f) {
         for (int i = m; i < n - 1 && i < m + steps; i++) {
-            float g1 = deriv_at(v, n, i + 1, order, t, k);
+            float g1 = deriv_at(v, n, i + 1, order, fc);
             if (g1 >= 0.0f) { *ga = g0; *gb = g1; return i; }
             g0 = g1;
         }
     } else if (g0 > 0.0f) {
         for (int i = m - 1; i >= 0 && i > m - 1 - steps; i--) {
-            float g1 = deriv_at(v, n, i, order, t, k);
+            float g1 = deriv_at(v, n, i, order, fc);
             if (g1 < 0.0f) { *ga = g1; *gb = g0; return i; }
             g0 = g1;
         }
@@ -108,10 +149,9 @@ static int deriv_bracket(const float *v, int n, int m, int steps, int order,
 /* Zero crossing of g between a and a+1, from the cubic through g(a-1..a+2)
  * (Lagrange, Newton from the linear estimate): removes most of the linear
  * interpolation's bias on narrow stripes. */
-static float cubic_cross(const float *v, int n, int a, float ga, float gb,
-                         const racs_peak_fir_table *t, int k)
+static float cubic_cross(const float *v, int n, int a, float ga, float gb, const fir_ctx *fc)
 {
-    float gm = fir_g(t, k, v, n, a - 1), g2 = fir_g(t, k, v, n, a + 2);
+    float gm = deriv_at(v, n, a - 1, 0, fc), g2 = deriv_at(v, n, a + 2, 0, fc);
     float x = gb != ga ? -ga / (gb - ga) : 0.5f;
     /* p(x) and p'(x) of the cubic through (-1,gm), (0,ga), (1,gb), (2,g2) */
     const float c0 = ga;
@@ -125,7 +165,10 @@ static float cubic_cross(const float *v, int n, int a, float ga, float gb,
         float d = p / dp, nx = x - d;
         if (!(nx >= 0.0f && nx <= 1.0f)) break; /* keep the linear estimate's bracket */
         x = nx;
-        if (fabsf(d) < 1e-4f) break; /* converged: far below any estimate's noise */
+        /* Newton converges quadratically: after a step of d the error is
+         * about d^2 (the cubic's curvature is of order 1 over [0, 1]), so a
+         * step below 0.01 px leaves ~1e-4 px, 200x below the best rms */
+        if (fabsf(d) < 1e-2f) break;
     }
     return (float)a + x;
 }
@@ -263,7 +306,7 @@ void racs_peak_refine_(const racs_peak_params *p, const float *v, const uint8_t 
         int h = det == RACS_PEAK_BR4 ? 2 : 4;
         if (m < h || m > n - 1 - h) r->flags |= RACS_PEAK_FLAG_EDGE;
         float ga, gb;
-        int a = deriv_bracket(v, n, m, hw, 2 * h, NULL, 0, &ga, &gb);
+        int a = deriv_bracket(v, n, m, hw, 2 * h, NULL, &ga, &gb);
         if (a >= 0) pos = ga == gb ? (float)a : zero_cross(a, ga, gb);
         break;
     }
@@ -273,8 +316,10 @@ void racs_peak_refine_(const racs_peak_params *p, const float *v, const uint8_t 
         int h = p->fir->half[k];
         if (m < h + 1 || m > n - 2 - h) r->flags |= RACS_PEAK_FLAG_EDGE;
         float ga, gb;
-        int a = deriv_bracket(v, n, m, hw, 0, p->fir, k, &ga, &gb);
-        if (a >= 0) pos = ga == gb ? (float)a : cubic_cross(v, n, a, ga, gb, p->fir, k);
+        fir_ctx fc;
+        fir_near(&fc, p->fir, k, v, n, m);
+        int a = deriv_bracket(v, n, m, hw, 0, &fc, &ga, &gb);
+        if (a >= 0) pos = ga == gb ? (float)a : cubic_cross(v, n, a, ga, gb, &fc);
         if (p->detector == RACS_PEAK_AUTO) {
             /* A background slope g shifts the derivative's zero crossing by
              * about 2 sqrt2 g s^2 / A px; past 0.02 px the fit takes over. */
