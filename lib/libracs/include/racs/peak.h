@@ -17,7 +17,8 @@
  *
  * Detectors (docs/peak.md says which to choose when):
  *   AUTO       (the default) FIR on a clean beam; GAUSSFIT where the beam is
- *              clipped or sits on a background slope that would shift FIR;
+ *              clipped, sits on a background slope that would shift FIR, or
+ *              is a weak peak (LOW_CONTRAST) among others (MULTI);
  *   GAUSSFIT   least-squares fit of a pixel-integrated Gaussian on a linear
  *              background (A, centre, sigma, b0, b1), a few Gauss-Newton steps
  *              from the CoG start; clipped samples are left out of the fit;
