@@ -63,7 +63,7 @@ struct racs_peak {
     float *samp;      /* level estimate: sampled values and neighbour differences */
     float noise;      /* the last frame's robust noise sigma */
     int have_level;   /* a frame has been processed */
-    uint8_t *tile;    /* column refinement: RACS_PEAK_TILE columns of the rows their spans reach */
+    uint8_t *tile;    /* column refinement: RACS_PEAK_TILE columns of the rows their spans reach, column-major */
     uint8_t *tile_bg; /* and of the background frame */
     int avx2;         /* the CPU runs AVX2: the column sweep takes 32 columns at once */
 };
@@ -828,6 +828,44 @@ static inline void strip16_sse2(const uint8_t *src, size_t stride, const uint8_t
 #define RACS_PEAK_SWEEP_ROWS 16
 #endif
 
+/* dst[j * dlen + i] = src[i * stride + j] for rows i < n and columns
+ * j < nb (nb <= 16): 16 rows at a time by an SSE2 byte transpose when all
+ * 16 columns are there, else byte by byte. */
+static void transpose_tile(uint8_t *dst, size_t dlen, const uint8_t *src, size_t stride, int n, int nb)
+{
+    int i = 0;
+#ifdef RACS_PEAK_SSE2
+    if (nb == 16) {
+        for (; i + 16 <= n; i += 16) {
+            __m128i a[16], b[16], c[16];
+            for (int k = 0; k < 16; k++)
+                a[k] = _mm_loadu_si128((const __m128i *)(const void *)(src + (size_t)(i + k) * stride));
+            for (int k = 0; k < 8; k++) { /* rows 2k, 2k+1: 16-bit lanes = columns */
+                b[2 * k] = _mm_unpacklo_epi8(a[2 * k], a[2 * k + 1]);
+                b[2 * k + 1] = _mm_unpackhi_epi8(a[2 * k], a[2 * k + 1]);
+            }
+            for (int k = 0; k < 4; k++) { /* rows 4k..4k+3: 32-bit lanes = columns */
+                c[4 * k] = _mm_unpacklo_epi16(b[4 * k], b[4 * k + 2]);
+                c[4 * k + 1] = _mm_unpackhi_epi16(b[4 * k], b[4 * k + 2]);
+                c[4 * k + 2] = _mm_unpacklo_epi16(b[4 * k + 1], b[4 * k + 3]);
+                c[4 * k + 3] = _mm_unpackhi_epi16(b[4 * k + 1], b[4 * k + 3]);
+            }
+            for (int g = 0; g < 4; g++) { /* columns 4g..4g+3, rows 0-7 and 8-15, then whole */
+                __m128i lo0 = _mm_unpacklo_epi32(c[g], c[4 + g]), hi0 = _mm_unpackhi_epi32(c[g], c[4 + g]);
+                __m128i lo1 = _mm_unpacklo_epi32(c[8 + g], c[12 + g]), hi1 = _mm_unpackhi_epi32(c[8 + g], c[12 + g]);
+                uint8_t *d = dst + (size_t)(4 * g) * dlen + (size_t)i;
+                _mm_storeu_si128((__m128i *)(void *)d, _mm_unpacklo_epi64(lo0, lo1));
+                _mm_storeu_si128((__m128i *)(void *)(d + dlen), _mm_unpackhi_epi64(lo0, lo1));
+                _mm_storeu_si128((__m128i *)(void *)(d + 2 * dlen), _mm_unpacklo_epi64(hi0, hi1));
+                _mm_storeu_si128((__m128i *)(void *)(d + 3 * dlen), _mm_unpackhi_epi64(hi0, hi1));
+            }
+        }
+    }
+#endif
+    for (; i < n; i++)
+        for (int j = 0; j < nb; j++) dst[(size_t)j * dlen + (size_t)i] = src[(size_t)i * stride + (size_t)j];
+}
+
 #ifdef RACS_PEAK_AVX2
 /* strip16_sse2 over 32 columns, for CPUs with AVX2 (chosen at run time:
  * the library's baseline stays SSE2): the same state, the same updates,
@@ -964,9 +1002,10 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
         }
     }
     /* Refinement, RACS_PEAK_TILE columns at a time: the rows their spans
-     * can reach are copied into a tile first (16 bytes a row). Walking a
-     * column of the frame itself steps by the stride, often a power of two,
-     * whose addresses share a few L1 sets: every sample a conflict miss. */
+     * can reach are copied into a tile first, transposed (each column
+     * contiguous, refined as a row is). Walking a column of the frame
+     * itself steps by the stride, often a power of two, whose addresses
+     * share a few L1 sets: every sample a conflict miss. */
     const int rad = racs_peak_radius_(&pk->par), len = v->len;
     for (int p0 = 0; p0 < w; p0 += RACS_PEAK_TILE) {
         const int nb = w - p0 < RACS_PEAK_TILE ? w - p0 : RACS_PEAK_TILE;
@@ -978,10 +1017,10 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
             hi = m > hi ? m : hi;
         }
         const int r0 = lo - rad < 0 ? 0 : lo - rad, r1 = hi + rad > len - 1 ? len - 1 : hi + rad;
-        for (int y = r0; y <= r1; y++) {
-            memcpy(pk->tile + (size_t)(y - r0) * RACS_PEAK_TILE, roi + (size_t)y * f->stride + p0, (size_t)nb);
-            if (broi)
-                memcpy(pk->tile_bg + (size_t)(y - r0) * RACS_PEAK_TILE, broi + (size_t)y * bs + p0, (size_t)nb);
+        const size_t tl = (size_t)(r1 - r0 + 1); /* the tile's column length */
+        if (r1 >= r0) {
+            transpose_tile(pk->tile, tl, roi + (size_t)r0 * f->stride + p0, f->stride, (int)tl, nb);
+            if (broi) transpose_tile(pk->tile_bg, tl, broi + (size_t)r0 * bs + p0, bs, (int)tl, nb);
         }
         for (int j = 0; j < nb; j++) {
             const int p = p0 + j;
@@ -991,7 +1030,7 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
             r.flags = r.count > 1 ? RACS_PEAK_FLAG_MULTI : 0;
             /* the tile's rows r0..r1: the windows reach beyond them only
              * where they end at the profile's own ends */
-            refine_span(pk, v, pk->tile + j, RACS_PEAK_TILE, broi ? pk->tile_bg + j : NULL, RACS_PEAK_TILE, 0,
+            refine_span(pk, v, pk->tile + (size_t)j * tl, 1, broi ? pk->tile_bg + (size_t)j * tl : NULL, 1, 0,
                         r1 - r0, ca[p] - r0, v->y0 + r0, &r);
             put(o, p, &r);
         }
