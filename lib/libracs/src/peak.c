@@ -631,6 +631,34 @@ static int lowest_bit(unsigned m)
 }
 #endif
 
+#ifdef RACS_PEAK_SSE2
+/* Counts into *c the runs started by the samples base + (set bits of mask),
+ * samples >= the threshold in increasing order (the rule of choose_peak). */
+static inline void runs_of_mask(unsigned mask, int base, int gap, int *c, int *last)
+{
+    while (mask) {
+        int j = base + lowest_bit(mask);
+        mask &= mask - 1u;
+        if (*c == 0 || j - *last - 1 >= gap) (*c)++;
+        *last = j;
+    }
+}
+#endif
+
+/* The plain-C rest of max_runs_u8 from sample i on, with the runs c (last
+ * sample above at `last`) and maximum m so far. */
+static uint8_t runs_tail(const uint8_t *p, int i, int n, int t8, int gap, int c, int last, uint8_t m, int *count)
+{
+    for (; i < n; i++) {
+        if (p[i] > m) m = p[i];
+        if (p[i] < t8) continue;
+        if (c == 0 || i - last - 1 >= gap) c++;
+        last = i;
+    }
+    *count = c > RACS_PEAK_MAX_COUNT ? RACS_PEAK_MAX_COUNT : c;
+    return m;
+}
+
 /* The maximum of p[0..n) and the runs of samples >= t8, merged when fewer
  * than gap samples apart (the count choose_peak() gives), in one pass: with
  * SSE2 16 samples are compared at once and only those above the threshold
@@ -656,26 +684,14 @@ static uint8_t max_runs_u8(const uint8_t *p, int n, int t8, int gap, int *count)
             if (!_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(bm, tv), bm))) continue;
             for (int k = 0; k < 64; k += 16) {
                 __m128i x = _mm_loadu_si128((const __m128i *)(const void *)(p + i + k));
-                unsigned mask = (unsigned)_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(x, tv), x));
-                while (mask) {
-                    int j = i + k + lowest_bit(mask);
-                    mask &= mask - 1u;
-                    if (c == 0 || j - last - 1 >= gap) c++;
-                    last = j;
-                }
+                runs_of_mask((unsigned)_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(x, tv), x)), i + k, gap, &c,
+                             &last);
             }
         }
         m = lanes_max_u8(mx);
     }
 #endif
-    for (; i < n; i++) {
-        if (p[i] > m) m = p[i];
-        if (p[i] < t8) continue;
-        if (c == 0 || i - last - 1 >= gap) c++;
-        last = i;
-    }
-    *count = c > RACS_PEAK_MAX_COUNT ? RACS_PEAK_MAX_COUNT : c;
-    return m;
+    return runs_tail(p, i, n, t8, gap, c, last, m, count);
 }
 
 #ifdef RACS_PEAK_AVX2
@@ -697,25 +713,12 @@ __attribute__((target("avx2"))) static uint8_t max_runs_u8_avx2(const uint8_t *p
         if (!_mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_max_epu8(bm, tv), bm))) continue;
         for (int k = 0; k < 128; k += 32) {
             __m256i x = _mm256_loadu_si256((const __m256i *)(const void *)(p + i + k));
-            unsigned mask = (unsigned)_mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_max_epu8(x, tv), x));
-            while (mask) {
-                int j = i + k + __builtin_ctz(mask);
-                mask &= mask - 1u;
-                if (c == 0 || j - last - 1 >= gap) c++;
-                last = j;
-            }
+            runs_of_mask((unsigned)_mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_max_epu8(x, tv), x)), i + k, gap,
+                         &c, &last);
         }
     }
     __m128i m16 = _mm_max_epu8(_mm256_castsi256_si128(mx), _mm256_extracti128_si256(mx, 1));
-    uint8_t m = lanes_max_u8(m16);
-    for (; i < n; i++) {
-        if (p[i] > m) m = p[i];
-        if (p[i] < t8) continue;
-        if (c == 0 || i - last - 1 >= gap) c++;
-        last = i;
-    }
-    *count = c > RACS_PEAK_MAX_COUNT ? RACS_PEAK_MAX_COUNT : c;
-    return m;
+    return runs_tail(p, i, n, t8, gap, c, last, lanes_max_u8(m16), count);
 }
 #endif
 
