@@ -14,14 +14,16 @@
  *    (frame - background)+, which has the same maximum and runs as the
  *    signed one while the threshold is >= 1, and the refinement reads the
  *    signed difference.
- *    Rows: a vector max and memchr per row. Columns: one sweep over the frame
+ *    Rows: a vector max and run count, memchr, then the detector's radius
+ *    around the maximum copied with SIMD. Columns: one sweep over the frame
  *    keeps, per column, the running maximum, its first row and the run count
- *    (byte lanes; 16-column strips over L1-sized blocks of rows, the state in
- *    registers); then only the few samples each detector needs around the
- *    maximum are read (COG straight from the image, integer sums when the
- *    threshold is an integer). SSE2 where the compiler targets it
- *    (every x86-64), plain C otherwise (AVR, Cortex-M; RACS_PEAK_NO_SIMD
- *    forces it, see tests/c/test_peak_scalar.c).
+ *    (byte lanes; 32- or 16-column strips over L1-sized blocks of rows, the
+ *    state in registers); then 16 columns at a time the rows their spans
+ *    reach are copied into a tile, and of each column only the span the
+ *    detector reads (found with its own walks) is converted. SSE2 where the
+ *    compiler targets it (every x86-64), AVX2 for the sweeps where the CPU
+ *    has it (chosen at create), plain C otherwise (AVR, Cortex-M;
+ *    RACS_PEAK_NO_SIMD forces it, see tests/c/test_peak_scalar.c).
  *  - generic: everything else (colour, 16-bit, windows on columns,
  *    FIRST/LAST). Each whole profile is copied (columns 16 at a time) and
  *    every run's maximum is examined.
@@ -61,7 +63,7 @@ struct racs_peak {
     float *samp;      /* level estimate: sampled values and neighbour differences */
     float noise;      /* the last frame's robust noise sigma */
     int have_level;   /* a frame has been processed */
-    uint8_t *tile;    /* column refinement: RACS_PEAK_TILE columns of the rows their spans reach */
+    uint8_t *tile;    /* column refinement: RACS_PEAK_TILE columns of the rows their spans reach, column-major */
     uint8_t *tile_bg; /* and of the background frame */
     int avx2;         /* the CPU runs AVX2: the column sweep takes 32 columns at once */
 };
@@ -629,6 +631,34 @@ static int lowest_bit(unsigned m)
 }
 #endif
 
+#ifdef RACS_PEAK_SSE2
+/* Counts into *c the runs started by the samples base + (set bits of mask),
+ * samples >= the threshold in increasing order (the rule of choose_peak). */
+static inline void runs_of_mask(unsigned mask, int base, int gap, int *c, int *last)
+{
+    while (mask) {
+        int j = base + lowest_bit(mask);
+        mask &= mask - 1u;
+        if (*c == 0 || j - *last - 1 >= gap) (*c)++;
+        *last = j;
+    }
+}
+#endif
+
+/* The plain-C rest of max_runs_u8 from sample i on, with the runs c (last
+ * sample above at `last`) and maximum m so far. */
+static uint8_t runs_tail(const uint8_t *p, int i, int n, int t8, int gap, int c, int last, uint8_t m, int *count)
+{
+    for (; i < n; i++) {
+        if (p[i] > m) m = p[i];
+        if (p[i] < t8) continue;
+        if (c == 0 || i - last - 1 >= gap) c++;
+        last = i;
+    }
+    *count = c > RACS_PEAK_MAX_COUNT ? RACS_PEAK_MAX_COUNT : c;
+    return m;
+}
+
 /* The maximum of p[0..n) and the runs of samples >= t8, merged when fewer
  * than gap samples apart (the count choose_peak() gives), in one pass: with
  * SSE2 16 samples are compared at once and only those above the threshold
@@ -654,27 +684,43 @@ static uint8_t max_runs_u8(const uint8_t *p, int n, int t8, int gap, int *count)
             if (!_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(bm, tv), bm))) continue;
             for (int k = 0; k < 64; k += 16) {
                 __m128i x = _mm_loadu_si128((const __m128i *)(const void *)(p + i + k));
-                unsigned mask = (unsigned)_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(x, tv), x));
-                while (mask) {
-                    int j = i + k + lowest_bit(mask);
-                    mask &= mask - 1u;
-                    if (c == 0 || j - last - 1 >= gap) c++;
-                    last = j;
-                }
+                runs_of_mask((unsigned)_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(x, tv), x)), i + k, gap, &c,
+                             &last);
             }
         }
         m = lanes_max_u8(mx);
     }
 #endif
-    for (; i < n; i++) {
-        if (p[i] > m) m = p[i];
-        if (p[i] < t8) continue;
-        if (c == 0 || i - last - 1 >= gap) c++;
-        last = i;
-    }
-    *count = c > RACS_PEAK_MAX_COUNT ? RACS_PEAK_MAX_COUNT : c;
-    return m;
+    return runs_tail(p, i, n, t8, gap, c, last, m, count);
 }
+
+#ifdef RACS_PEAK_AVX2
+/* max_runs_u8 with AVX2, 128 samples a step; the same count and maximum. */
+__attribute__((target("avx2"))) static uint8_t max_runs_u8_avx2(const uint8_t *p, int n, int t8, int gap,
+                                                                int *count)
+{
+    int c = 0, last = 0, i = 0;
+    if (gap < 1) gap = 1;
+    const __m256i tv = _mm256_set1_epi8((char)t8);
+    __m256i mx = _mm256_setzero_si256();
+    for (; i + 128 <= n; i += 128) {
+        __m256i x0 = _mm256_loadu_si256((const __m256i *)(const void *)(p + i));
+        __m256i x1 = _mm256_loadu_si256((const __m256i *)(const void *)(p + i + 32));
+        __m256i x2 = _mm256_loadu_si256((const __m256i *)(const void *)(p + i + 64));
+        __m256i x3 = _mm256_loadu_si256((const __m256i *)(const void *)(p + i + 96));
+        __m256i bm = _mm256_max_epu8(_mm256_max_epu8(x0, x1), _mm256_max_epu8(x2, x3));
+        mx = _mm256_max_epu8(mx, bm);
+        if (!_mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_max_epu8(bm, tv), bm))) continue;
+        for (int k = 0; k < 128; k += 32) {
+            __m256i x = _mm256_loadu_si256((const __m256i *)(const void *)(p + i + k));
+            runs_of_mask((unsigned)_mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_max_epu8(x, tv), x)), i + k, gap,
+                         &c, &last);
+        }
+    }
+    __m128i m16 = _mm_max_epu8(_mm256_castsi256_si128(mx), _mm256_extracti128_si256(mx, 1));
+    return runs_tail(p, i, n, t8, gap, c, last, lanes_max_u8(m16), count);
+}
+#endif
 
 /* dst[0..n) = (a - b)+, byte by byte. */
 static void sub_sat_u8(uint8_t *dst, const uint8_t *a, const uint8_t *b, int n)
@@ -704,8 +750,12 @@ static void rows_fast(racs_peak *pk, const view *v, const out_desc *o)
             row = pk->diff;
         }
         int count = 1;
-        uint8_t mx = pk->cfg.count_peaks ? max_runs_u8(row + a, b - a + 1, t8, pk->cfg.min_gap, &count)
-                                         : max_u8(row + a, b - a + 1);
+        uint8_t mx;
+        if (!pk->cfg.count_peaks) mx = max_u8(row + a, b - a + 1);
+#ifdef RACS_PEAK_AVX2
+        else if (pk->avx2 && t8 <= 255) mx = max_runs_u8_avx2(row + a, b - a + 1, t8, pk->cfg.min_gap, &count);
+#endif
+        else mx = max_runs_u8(row + a, b - a + 1, t8, pk->cfg.min_gap, &count);
         if ((float)mx < pk->par.threshold) { none_result(&r, mx); put(o, p, &r); continue; }
         const uint8_t *hit = (const uint8_t *)memchr(row + a, mx, (size_t)(b - a + 1));
         r.flags = count > 1 ? RACS_PEAK_FLAG_MULTI : 0;
@@ -780,6 +830,44 @@ static inline void strip16_sse2(const uint8_t *src, size_t stride, const uint8_t
  * 32 KB), so each cache line is fetched once as in a plain row-order sweep. */
 #define RACS_PEAK_SWEEP_ROWS 16
 #endif
+
+/* dst[j * dlen + i] = src[i * stride + j] for rows i < n and columns
+ * j < nb (nb <= 16): 16 rows at a time by an SSE2 byte transpose when all
+ * 16 columns are there, else byte by byte. */
+static void transpose_tile(uint8_t *dst, size_t dlen, const uint8_t *src, size_t stride, int n, int nb)
+{
+    int i = 0;
+#ifdef RACS_PEAK_SSE2
+    if (nb == 16) {
+        for (; i + 16 <= n; i += 16) {
+            __m128i a[16], b[16], c[16];
+            for (int k = 0; k < 16; k++)
+                a[k] = _mm_loadu_si128((const __m128i *)(const void *)(src + (size_t)(i + k) * stride));
+            for (int k = 0; k < 8; k++) { /* rows 2k, 2k+1: 16-bit lanes = columns */
+                b[2 * k] = _mm_unpacklo_epi8(a[2 * k], a[2 * k + 1]);
+                b[2 * k + 1] = _mm_unpackhi_epi8(a[2 * k], a[2 * k + 1]);
+            }
+            for (int k = 0; k < 4; k++) { /* rows 4k..4k+3: 32-bit lanes = columns */
+                c[4 * k] = _mm_unpacklo_epi16(b[4 * k], b[4 * k + 2]);
+                c[4 * k + 1] = _mm_unpackhi_epi16(b[4 * k], b[4 * k + 2]);
+                c[4 * k + 2] = _mm_unpacklo_epi16(b[4 * k + 1], b[4 * k + 3]);
+                c[4 * k + 3] = _mm_unpackhi_epi16(b[4 * k + 1], b[4 * k + 3]);
+            }
+            for (int g = 0; g < 4; g++) { /* columns 4g..4g+3, rows 0-7 and 8-15, then whole */
+                __m128i lo0 = _mm_unpacklo_epi32(c[g], c[4 + g]), hi0 = _mm_unpackhi_epi32(c[g], c[4 + g]);
+                __m128i lo1 = _mm_unpacklo_epi32(c[8 + g], c[12 + g]), hi1 = _mm_unpackhi_epi32(c[8 + g], c[12 + g]);
+                uint8_t *d = dst + (size_t)(4 * g) * dlen + (size_t)i;
+                _mm_storeu_si128((__m128i *)(void *)d, _mm_unpacklo_epi64(lo0, lo1));
+                _mm_storeu_si128((__m128i *)(void *)(d + dlen), _mm_unpackhi_epi64(lo0, lo1));
+                _mm_storeu_si128((__m128i *)(void *)(d + 2 * dlen), _mm_unpacklo_epi64(hi0, hi1));
+                _mm_storeu_si128((__m128i *)(void *)(d + 3 * dlen), _mm_unpackhi_epi64(hi0, hi1));
+            }
+        }
+    }
+#endif
+    for (; i < n; i++)
+        for (int j = 0; j < nb; j++) dst[(size_t)j * dlen + (size_t)i] = src[(size_t)i * stride + (size_t)j];
+}
 
 #ifdef RACS_PEAK_AVX2
 /* strip16_sse2 over 32 columns, for CPUs with AVX2 (chosen at run time:
@@ -917,9 +1005,10 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
         }
     }
     /* Refinement, RACS_PEAK_TILE columns at a time: the rows their spans
-     * can reach are copied into a tile first (16 bytes a row). Walking a
-     * column of the frame itself steps by the stride, often a power of two,
-     * whose addresses share a few L1 sets: every sample a conflict miss. */
+     * can reach are copied into a tile first, transposed (each column
+     * contiguous, refined as a row is). Walking a column of the frame
+     * itself steps by the stride, often a power of two, whose addresses
+     * share a few L1 sets: every sample a conflict miss. */
     const int rad = racs_peak_radius_(&pk->par), len = v->len;
     for (int p0 = 0; p0 < w; p0 += RACS_PEAK_TILE) {
         const int nb = w - p0 < RACS_PEAK_TILE ? w - p0 : RACS_PEAK_TILE;
@@ -931,10 +1020,10 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
             hi = m > hi ? m : hi;
         }
         const int r0 = lo - rad < 0 ? 0 : lo - rad, r1 = hi + rad > len - 1 ? len - 1 : hi + rad;
-        for (int y = r0; y <= r1; y++) {
-            memcpy(pk->tile + (size_t)(y - r0) * RACS_PEAK_TILE, roi + (size_t)y * f->stride + p0, (size_t)nb);
-            if (broi)
-                memcpy(pk->tile_bg + (size_t)(y - r0) * RACS_PEAK_TILE, broi + (size_t)y * bs + p0, (size_t)nb);
+        const size_t tl = (size_t)(r1 - r0 + 1); /* the tile's column length */
+        if (r1 >= r0) {
+            transpose_tile(pk->tile, tl, roi + (size_t)r0 * f->stride + p0, f->stride, (int)tl, nb);
+            if (broi) transpose_tile(pk->tile_bg, tl, broi + (size_t)r0 * bs + p0, bs, (int)tl, nb);
         }
         for (int j = 0; j < nb; j++) {
             const int p = p0 + j;
@@ -944,7 +1033,7 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
             r.flags = r.count > 1 ? RACS_PEAK_FLAG_MULTI : 0;
             /* the tile's rows r0..r1: the windows reach beyond them only
              * where they end at the profile's own ends */
-            refine_span(pk, v, pk->tile + j, RACS_PEAK_TILE, broi ? pk->tile_bg + j : NULL, RACS_PEAK_TILE, 0,
+            refine_span(pk, v, pk->tile + (size_t)j * tl, 1, broi ? pk->tile_bg + (size_t)j * tl : NULL, 1, 0,
                         r1 - r0, ca[p] - r0, v->y0 + r0, &r);
             put(o, p, &r);
         }
