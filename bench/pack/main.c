@@ -43,8 +43,9 @@ static double median(double *v, int n)
 }
 
 /* gap_mm: first fit's limit on the mean gap (0: the default, 1 dh = 2 mm);
- * weight: lowest + area's area_weight (0: the default, 1) */
-typedef struct row { const char *label; int cost; double dh; double gap_mm; double weight; } row;
+ * weight: lowest + area's area_weight (0: the default, 1); rejects_out: the
+ * rejected items are left out of the container instead of bulk-filled */
+typedef struct row { const char *label; int cost; double dh; double gap_mm; double weight; int rejects_out; } row;
 
 static FILE *hist_out;
 
@@ -68,6 +69,7 @@ static void run_2d(racs_bench *b, const char *shape_name, int shape, const row *
             fprintf(stderr, "sim create failed\n");
             exit(1);
         }
+        if (r->rejects_out) racs_pack_sim_set_bulk_fill(sim, 0);
         while (racs_pack_sim_next(sim) == RACS_OK) {
             double t0 = racs_bench_now();
             racs_pack_sim_place(sim);
@@ -227,24 +229,33 @@ int main(int argc, char **argv)
     const char *only = getenv("PACK_ONLY"); /* "2d", "3d" or "speed" for one part */
     const int seeds = b.quick ? 1 : 5;
     const row poly[] = {
-        { "lowest", RACS_PACK_LOWEST, 0, 0, 0 }, { "lowest_area", RACS_PACK_LOWEST_AREA, 0, 0, 0 },
-        { "first", RACS_PACK_FIRST, 20, 0, 0 }, { "first_descent", RACS_PACK_FIRST_DESCENT, 20, 0, 0 },
-        { "area_dh20", RACS_PACK_AREA_DH, 20, 0, 0 }, { "area_dh50", RACS_PACK_AREA_DH, 50, 0, 0 },
-        { "area_dh200", RACS_PACK_AREA_DH, 200, 0, 0 }, { "area_scaled", RACS_PACK_AREA_SCALED, 20, 0, 0 },
+        { "lowest", RACS_PACK_LOWEST, 0, 0, 0, 0 }, { "lowest_area", RACS_PACK_LOWEST_AREA, 0, 0, 0, 0 },
+        { "first", RACS_PACK_FIRST, 20, 0, 0, 0 }, { "first_descent", RACS_PACK_FIRST_DESCENT, 20, 0, 0, 0 },
+        { "area_dh20", RACS_PACK_AREA_DH, 20, 0, 0, 0 }, { "area_dh50", RACS_PACK_AREA_DH, 50, 0, 0, 0 },
+        { "area_dh200", RACS_PACK_AREA_DH, 200, 0, 0, 0 }, { "area_scaled", RACS_PACK_AREA_SCALED, 20, 0, 0, 0 },
         /* the other readings (docs/pack.md): first fit with the limit that rejects
          * about what the thesis' rejected (22 / 28 %), lowest + area weight 0.1 */
-        { "first_gap20mm", RACS_PACK_FIRST, 20, 20.0, 0 }, { "first_descent_gap20mm", RACS_PACK_FIRST_DESCENT, 20, 20.0, 0 },
-        { "lowest_area_w0.1", RACS_PACK_LOWEST_AREA, 0, 0, 0.1 },
+        { "first_gap20mm", RACS_PACK_FIRST, 20, 20.0, 0, 0 }, { "first_descent_gap20mm", RACS_PACK_FIRST_DESCENT, 20, 20.0, 0, 0 },
+        { "lowest_area_w0.1", RACS_PACK_LOWEST_AREA, 0, 0, 0.1, 0 },
+        /* the other reading of the bulk fill: rejects left out (docs/pack.md) */
+        { "first_gap40mm_rejects_out", RACS_PACK_FIRST, 20, 40.0, 0, 1 },
+        { "first_descent_gap40mm_rejects_out", RACS_PACK_FIRST_DESCENT, 20, 40.0, 0, 1 },
+        { "area_dh20_rejects_out", RACS_PACK_AREA_DH, 20, 0, 0, 1 }, { "area_dh50_rejects_out", RACS_PACK_AREA_DH, 50, 0, 0, 1 },
+        { "area_dh200_rejects_out", RACS_PACK_AREA_DH, 200, 0, 0, 1 },
     };
     const row rect[] = {
-        { "lowest", RACS_PACK_LOWEST, 0, 0, 0 }, { "lowest_area", RACS_PACK_LOWEST_AREA, 0, 0, 0 },
-        { "first", RACS_PACK_FIRST, 20, 0, 0 }, { "first_descent", RACS_PACK_FIRST_DESCENT, 20, 0, 0 },
-        { "area_dh50", RACS_PACK_AREA_DH, 50, 0, 0 }, { "area_scaled", RACS_PACK_AREA_SCALED, 20, 0, 0 },
-        { "first_gap20mm", RACS_PACK_FIRST, 20, 20.0, 0 }, { "first_descent_gap20mm", RACS_PACK_FIRST_DESCENT, 20, 20.0, 0 },
-        { "lowest_area_w0.1", RACS_PACK_LOWEST_AREA, 0, 0, 0.1 },
+        { "lowest", RACS_PACK_LOWEST, 0, 0, 0, 0 }, { "lowest_area", RACS_PACK_LOWEST_AREA, 0, 0, 0, 0 },
+        { "first", RACS_PACK_FIRST, 20, 0, 0, 0 }, { "first_descent", RACS_PACK_FIRST_DESCENT, 20, 0, 0, 0 },
+        { "area_dh50", RACS_PACK_AREA_DH, 50, 0, 0, 0 }, { "area_scaled", RACS_PACK_AREA_SCALED, 20, 0, 0, 0 },
+        { "first_gap20mm", RACS_PACK_FIRST, 20, 20.0, 0, 0 }, { "first_descent_gap20mm", RACS_PACK_FIRST_DESCENT, 20, 20.0, 0, 0 },
+        { "lowest_area_w0.1", RACS_PACK_LOWEST_AREA, 0, 0, 0.1, 0 },
+        { "first_gap40mm_rejects_out", RACS_PACK_FIRST, 20, 40.0, 0, 1 },
+        { "first_descent_gap40mm_rejects_out", RACS_PACK_FIRST_DESCENT, 20, 40.0, 0, 1 },
+        { "area_dh50_rejects_out", RACS_PACK_AREA_DH, 50, 0, 0, 1 },
     };
     if (!only || strcmp(only, "2d") == 0) {
-        int np = b.quick ? 2 : 11, nr = b.quick ? 1 : 9;
+        const int np = b.quick ? 2 : (int)(sizeof poly / sizeof poly[0]);
+        const int nr = b.quick ? 1 : (int)(sizeof rect / sizeof rect[0]);
         for (int i = 0; i < np; i++) run_2d(&b, "polygons", RACS_PACK_SHAPE_POLYGON, &poly[i], 0, seeds);
         for (int i = 0; i < np; i++) run_2d(&b, "polygons", RACS_PACK_SHAPE_POLYGON, &poly[i], 1, seeds);
         for (int i = 0; i < nr; i++) run_2d(&b, "rectangles", RACS_PACK_SHAPE_RECTANGLE, &rect[i], 0, seeds);
