@@ -101,6 +101,7 @@ void ControllerLink::on_event(int type, const std::vector<uint8_t> &p, std::vect
     } else if (type == RACS_LINK_FAULT && !p.empty()) {
         RLOG_WARN("controller fault %d (detail %u)", p[0], p.size() >= 3 ? racs_link_get16(&p[1]) : 0);
         if (p[0] == RACS_LINK_FAULT_WATCHDOG) { resets_++; need_restore_ = true; }
+        if (p[0] == RACS_LINK_FAULT_INTERLOCK || p[0] == RACS_LINK_FAULT_HOST_TIMEOUT) laser_faults_++;
     } else if (type == RACS_LINK_SCAN_DONE) {
         scanning_ = false;
     }

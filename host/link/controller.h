@@ -57,6 +57,7 @@ public:
     int restores() const { return restores_; }
     int retries() const { return retries_; }          // commands sent again (NAK or no reply in time)
     int corrupt_frames() const { return corrupt_; }   // frames the decoder refused (CRC, format)
+    int laser_faults() const { return laser_faults_; }   // faults that cut the laser and stopped a scan (interlock, host silence)
     const std::string &last_error() const { return err_; }
     SerialPort &port() { return port_; }
 
@@ -71,7 +72,7 @@ private:
     racs_link_decoder dec_;
     uint8_t seq_ = 0;
     std::string err_;
-    int resets_ = 0, restores_ = 0, retries_ = 0, corrupt_ = 0;
+    int resets_ = 0, restores_ = 0, retries_ = 0, corrupt_ = 0, laser_faults_ = 0;
     bool restoring_ = false, need_restore_ = false;
     // what the controller must be told again after a reset
     bool laser_on_ = false, scanning_ = false;

@@ -14,8 +14,13 @@ void FramePairer::add(const ControllerFrame &r)
 {
     drops_ = r.drops;
     if (!have_first_) {
-        if (!r.gate) return;                                      // a VSYNC before the scan program (camera gate low)
-        if (start_word_ >= 0 && r.galvo != start_word_) return;   // a VSYNC before the program's first latch
+        if (!r.gate) {   // a VSYNC before the scan program (camera gate low)
+            have_ungated_ = true;
+            last_ungated_ = r.index;
+            return;
+        }
+        if (have_ungated_ && r.index != last_ungated_ + 1) index_lost_ = true;
+        if (start_word_ >= 0 && r.galvo != start_word_) bad_start_ = true;
         have_first_ = true;
         first_ = r;
         max_index_ = r.index;
@@ -35,10 +40,20 @@ FramePairer::Result FramePairer::pair(double t_cam, PairedFrame *out, int gate)
         return before_scan;
     }
     if (!have_first_) return need_more;
+    char msg[256];
+    if (index_lost_) {
+        snprintf(msg, sizeof msg, "the scan's index frame was lost on the link (the first gated FRAME is %u, the last before "
+                 "the scan %u): no frame can be placed", first_.index, last_ungated_);
+        throw IndexLostError(msg);
+    }
+    if (bad_start_) {
+        snprintf(msg, sizeof msg, "the scan's index frame (FRAME %u) carries galvo word %u, not the program's start word %d",
+                 first_.index, first_.galvo, start_word_);
+        throw PairingError(msg);
+    }
     if (!have_cam0_) have_cam0_ = true, cam_t0_ = t_cam;
     const double k_real = (t_cam - cam_t0_) * rate_;
     const long k = std::lround(k_real);
-    char msg[256];
     if (k < 0 || std::fabs(k_real - double(k)) > 0.35) {
         snprintf(msg, sizeof msg, "camera frame at %.4f s is off the %.2f Hz frame grid of the scan (%.2f frames after its first)",
                  t_cam, rate_, k_real);

@@ -7,7 +7,10 @@
 //   - the scan's first FRAME record is its index frame: the first with the
 //     camera gate flag (the firmware raises the gate with SCAN, atomically with
 //     arming the program's first word, so the gated edges are exactly the
-//     program's frames); for the SGA it must carry the program's start word;
+//     program's frames); for the SGA it must carry the program's start word.
+//     When the record before it (gate low) was seen and is not its predecessor,
+//     the index frame was lost on the link and the scan is refused
+//     (IndexLostError): anchoring on a later record would shift every frame;
 //   - the scan's first camera frame is paired with it. A camera that reports
 //     the controller's camera gate (Frame.gate, a line-status input wired to
 //     the board's CAMERA_GATE, high from the index frame to the scan's last)
@@ -41,6 +44,10 @@ namespace racs {
 struct PairingError : StageError {
     explicit PairingError(const std::string &text) : StageError("pairing", text) {}
 };
+// The scan's index frame was lost on the link: no frame can be placed (a loss, not a mismatch).
+struct IndexLostError : PairingError {
+    explicit IndexLostError(const std::string &text) : PairingError(text) {}
+};
 
 struct PairedFrame {
     long seq = 0;           // camera frame number since the scan's first (= records since the index frame)
@@ -65,6 +72,8 @@ private:
     double rate_;
     int start_word_;
     bool have_first_ = false, have_cam0_ = false;
+    bool have_ungated_ = false, index_lost_ = false, bad_start_ = false;
+    uint32_t last_ungated_ = 0;
     ControllerFrame first_{};
     double cam_t0_ = 0;
     uint32_t max_index_ = 0;

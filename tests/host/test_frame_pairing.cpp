@@ -47,7 +47,7 @@ int main()
     {
         // The SGA's index frame is the first record with the program's start word.
         racs::FramePairer p(100, 500);
-        p.add(rec(10, 1.00, 499));   // parked off the start word before the scan
+        p.add(rec(10, 1.00, 499, false));   // parked off the start word before the scan
         p.add(rec(11, 1.01, 500));
         p.add(rec(12, 1.02, 510));
         racs::PairedFrame f;
@@ -102,6 +102,22 @@ int main()
         p.add(rec(8, 0.08));
         racs::PairedFrame f;
         CHECK(p.pair(1.0, &f) == racs::FramePairer::paired && f.rec.index == 8);
+    }
+    {
+        // The index frame's record lost on the link: anchoring on the next one would
+        // shift every frame, so the scan is refused, as a loss.
+        racs::FramePairer p(100);
+        p.add(rec(40, 0.40, 100, false));
+        p.add(rec(42, 0.42));   // 41, the index frame, never came
+        racs::PairedFrame f;
+        bool lost = false;
+        try { p.pair(3.0, &f, 1); } catch (const racs::IndexLostError &) { lost = true; }
+        CHECK(lost);
+        // an SGA whose first gated record has another word than the program's start is refused
+        racs::FramePairer q(100, 500);
+        q.add(rec(7, 0.07, 499, false));
+        q.add(rec(8, 0.08, 480));
+        CHECK_THROWS(q.pair(3.0, &f, 1));
     }
     CHECK_THROWS(racs::FramePairer(0));
     return check_exit("host.frame_pairing");

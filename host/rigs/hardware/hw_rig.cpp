@@ -35,12 +35,19 @@ Eigen::Vector3d vec(const Vec3d &v) { return Eigen::Vector3d(v[0], v[1], v[2]); 
 struct ScanLink {
     ControllerLink &link;
     const char *what;
-    int resets0, opens0;
+    int resets0, opens0, faults0;
     double last_ping = 0;
     long frames = 0, total = 0;
-    ScanLink(ControllerLink &l, const char *w) : link(l), what(w), resets0(l.resets()), opens0(l.port().opens()) {}
+    ScanLink(ControllerLink &l, const char *w)
+        : link(l), what(w), resets0(l.resets()), opens0(l.port().opens()), faults0(l.laser_faults()) {}
     void check()
     {
+        if (link.laser_faults() != faults0) {
+            char m[200];
+            snprintf(m, sizeof m, "the scanner controller cut the laser and stopped the %s scan after %ld of %ld frames "
+                     "(interlock opened or host silence): the scan is void, send %s again", what, frames, total, what);
+            throw StageError("controller_fault", m);
+        }
         if (link.resets() != resets0 || link.port().opens() != opens0) {
             char m[200];
             snprintf(m, sizeof m, "the scanner controller was reset (or its port reopened) during the %s scan, after %ld of %ld frames: "
@@ -77,8 +84,16 @@ struct ScanLink {
     // camera frame whose FRAME record was lost cannot be placed: both are skipped.
     bool next_paired(FrameSource &cam, FramePairer &p, long count, const AbortFlag &abort, Frame *cf, PairedFrame *pf)
     {
+        const double t0 = now_s();
         for (;;) {
             ping();
+            if (abort) throw std::runtime_error("aborted");
+            if (now_s() - t0 > 3) {
+                char m[200];
+                snprintf(m, sizeof m, "no camera frame of the %s scan for 3 s (%ld paired, %ld before the index frame, %ld without a record)",
+                         what, p.paired_count(), p.before_scan_count(), p.missing_count());
+                throw std::runtime_error(m);
+            }
             if (!cam.grab(*cf)) return false;
             const FramePairer::Result r = pair(p, *cf, pf, abort);
             if (r == FramePairer::missing || r == FramePairer::before_scan) continue;
@@ -275,6 +290,10 @@ template <class F> bool HardwareRig::guard(F f)
 {
     try {
         return f();
+    } catch (const IndexLostError &) {
+        std::lock_guard<std::mutex> lk(stats_mu_);
+        st_.unpaired_refusals++;
+        throw;
     } catch (const PairingError &) {
         std::lock_guard<std::mutex> lk(stats_mu_);
         st_.pairing_errors++;

@@ -87,7 +87,7 @@ struct PairingStats {
     long before_scan = 0;       // camera frames with the gate low before their scan's index frame
     long held = 0;              // SGA frames at a position the controller held a frame longer
     long pairing_errors = 0;    // scans refused: camera and controller out of step
-    long unpaired_refusals = 0; // scans refused: too many camera frames without a record (hw_max_unpaired_pct)
+    long unpaired_refusals = 0; // scans refused for lost records: too many (hw_max_unpaired_pct), or the index frame's
     int retries = 0, corrupt = 0, resets = 0, restores = 0;   // from ControllerLink
 };
 

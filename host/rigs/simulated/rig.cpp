@@ -26,7 +26,9 @@ static double now_s()
 // hanging, and the robot scans again (docs/reliability.md).
 static const double kCameraTimeoutS = 1.5;
 // Lines a camera may fall behind the feed before it drops the oldest (a camera's frame buffers).
-static const size_t kCameraBuffers = 512;
+// (simavr catches up in bursts after the machine starved it: a burst of
+// frames must not push the scan's out of the buffers.)
+static const size_t kCameraBuffers = 100000;
 
 CameraFeed::CameraFeed(int fd) : fd_(fd)
 {

@@ -370,6 +370,15 @@ int main(int argc, char **argv)
         bool up = false;
         for (int i = 0; i < 20 && !up; i++) up = link.connect();   // the AVR boots in simulated time
         if (!up) throw std::runtime_error("the simulated scanner controller does not answer: " + link.last_error());
+        // The controller cuts the laser after host_timeout_ms of host silence, in
+        // simulated time; simavr runs behind a starved machine and catches up in
+        // bursts, where 1 s of simulated time can pass between two host PINGs.
+        {
+            uint8_t p[5] = {RACS_LINK_SET_HOST_TIMEOUT_MS, 0, 0, 0, 0};
+            racs_link_put32(p + 1, 10000);
+            if (link.command(RACS_LINK_SET_SETTING, p, 5) != RACS_OK)
+                throw std::runtime_error("the simulated scanner controller refused its host timeout: " + link.last_error());
+        }
 
         const sim::RigGeometry g = sim::rig_geometry(geometry, sga_scale > 0 ? sga_scale : geometry == "factory" ? 0.75 : 1.0, nga_scale);
         sim::World world(cfg.crucible_in, cfg.crucible_depth_mm, 1.0, 200);
