@@ -65,25 +65,28 @@ uint16_t ctl_clamp(const ctl *c, int32_t w)
     return (uint16_t)w;
 }
 
-/* Put a (clamped) word on the outputs at once. */
-static void output_now(ctl *c, uint16_t w)
+/* Put a (clamped) word on channel ch's outputs at once; the other holds. */
+static void output_now(ctl *c, uint8_t ch, uint16_t w)
 {
+    c->galvo[ch] = w;
     if (c->set.output_xy2) {
-        hal_xy2_send(xy2_frame(w));
-        c->xy2_last = hal_now();
+        if (ch == 0) {
+            hal_xy2_send(xy2_frame(w));
+            c->xy2_last = hal_now();
+        }
     } else {
-        hal_galvo_set_now(w);
+        hal_galvo_set_now(c->galvo[0], c->galvo[1]);
     }
-    c->galvo = w;
 }
 
-/* Make `w` the word for the next VSYNC. */
-static void output_next(ctl *c, uint16_t w)
+/* Make `w` channel ch's word for the next VSYNC; the other holds. */
+static void output_next(ctl *c, uint8_t ch, uint16_t w)
 {
-    c->next_word = w;
+    c->next_word[ch] = w;
+    c->next_word[1 - ch] = c->galvo[1 - ch];
     c->next_pending = 1;
     if (!c->set.output_xy2)
-        hal_galvo_arm(w);
+        hal_galvo_arm(c->next_word[0], c->next_word[1]);
 }
 
 static void scan_stop(ctl *c)
@@ -97,10 +100,14 @@ static void apply_limits(ctl *c, uint16_t lo, uint16_t hi)
 {
     c->lo = lo;
     c->hi = hi;
-    if (c->galvo < lo || c->galvo > hi)   /* the mirror must never rest outside them */
-        output_now(c, ctl_clamp(c, c->galvo));
+    uint8_t moved = 0;
+    for (uint8_t ch = 0; ch < 2; ch++)      /* no mirror may ever rest outside them */
+        if (c->galvo[ch] < lo || c->galvo[ch] > hi)
+            c->galvo[ch] = ctl_clamp(c, c->galvo[ch]), moved = 1;
+    if (moved)                              /* both clamped words in one strobe */
+        output_now(c, 0, c->galvo[0]);
     if (c->next_pending)                  /* nor step outside them at the next VSYNC */
-        output_next(c, ctl_clamp(c, c->next_word));
+        output_next(c, c->scan_ch, ctl_clamp(c, c->next_word[c->scan_ch]));
 }
 
 void ctl_init(ctl *c, uint8_t settings_ok, uint8_t watchdog_reset)
@@ -113,7 +120,8 @@ void ctl_init(ctl *c, uint8_t settings_ok, uint8_t watchdog_reset)
     c->lo = s.limit_lo;
     c->hi = s.limit_hi;
     hal_output_select(s.output_xy2);
-    output_now(c, ctl_clamp(c, 32768));  /* mid-scale = 0 degrees */
+    c->galvo[1] = ctl_clamp(c, 32768);    /* mid-scale = 0 degrees, both mirrors */
+    output_now(c, 0, ctl_clamp(c, 32768));
     c->last_rx_ticks = hal_now();
     if (watchdog_reset)
         fault(c, RACS_LINK_FAULT_WATCHDOG, 0);
@@ -129,7 +137,7 @@ static void status_reply(ctl *c, uint8_t seq)
                      (c->scanning ? RACS_LINK_ST_SCANNING : 0) |
                      (c->set.output_xy2 ? RACS_LINK_ST_XY2 : 0) |
                      (c->line_mode ? RACS_LINK_ST_LINE_MODE : 0));
-    racs_link_put16(p + 1, c->galvo);
+    racs_link_put16(p + 1, c->galvo[0]);
     racs_link_put32(p + 3, c->frames);
     racs_link_put16(p + 7, (uint16_t)(c->drops + hal_vsync_dropped())); /* records not sent + edges not captured */
     racs_link_put16(p + 9, c->faults);
@@ -183,7 +191,17 @@ void ctl_handle_frame(ctl *c, int type, int seq, const uint8_t *p, int len)
         if (c->scanning || c->line_mode)
             st = RACS_ESTATE;
         else
-            output_now(c, ctl_clamp(c, racs_link_get16(p)));
+            output_now(c, c->channel, ctl_clamp(c, racs_link_get16(p)));
+        break;
+    case RACS_LINK_SELECT:
+        if (p[0] > 1)
+            st = RACS_EINVAL;
+        else if (c->scanning || c->line_mode)
+            st = RACS_ESTATE;
+        else if (p[0] == 1 && c->set.output_xy2)
+            st = RACS_ENOTSUP;             /* XY2-100 drives channel A only */
+        else
+            c->channel = p[0];
         break;
     case RACS_LINK_SCAN: {
         uint16_t count = racs_link_get16(p + 4), fps = racs_link_get16(p + 6);
@@ -205,10 +223,12 @@ void ctl_handle_frame(ctl *c, int type, int seq, const uint8_t *p, int len)
         c->scan_frames = 0;
         c->scan_started = 0;
         c->scanning = 1;
+        c->scan_ch = c->channel;
         /* latched by the next VSYNC, the first the cameras see gated */
-        c->next_word = ctl_clamp(c, c->scan_start);
+        c->next_word[c->scan_ch] = ctl_clamp(c, c->scan_start);
+        c->next_word[1 - c->scan_ch] = c->galvo[1 - c->scan_ch];
         c->next_pending = 1;
-        hal_scan_begin(c->next_word, !c->set.output_xy2);
+        hal_scan_begin(c->next_word[0], c->next_word[1], !c->set.output_xy2);
         break;
     }
     case RACS_LINK_STOP:
@@ -248,7 +268,9 @@ void ctl_handle_frame(ctl *c, int type, int seq, const uint8_t *p, int len)
             apply_limits(c, s.limit_lo, s.limit_hi);
         if (p[0] == RACS_LINK_SET_OUTPUT) {
             hal_output_select(s.output_xy2);
-            output_now(c, c->galvo);
+            if (s.output_xy2)
+                c->channel = 0;
+            output_now(c, 0, c->galvo[0]);
         }
         break;
     }
@@ -273,34 +295,37 @@ void ctl_handle_frame(ctl *c, int type, int seq, const uint8_t *p, int len)
 
 void ctl_handle_capture(ctl *c, const hal_capture *cap)
 {
-    uint16_t word = cap->word;
+    uint16_t word = cap->word, word_b = cap->word_b;
     uint8_t strobed = cap->strobed;
     if (c->set.output_xy2) {
-        word = c->galvo;
+        word = c->galvo[0];
+        word_b = c->galvo[1];
         strobed = 0;
         /* XY2: the step goes out now, right after the edge; a scan's first
          * word waits for the first gated edge (one queued from before SCAN is not its) */
         if (c->next_pending && (!c->scanning || c->scan_started || cap->gate)) {
-            hal_xy2_send(xy2_frame(c->next_word));
+            hal_xy2_send(xy2_frame(c->next_word[0]));
             c->xy2_last = hal_now();
-            word = c->next_word;
+            word = c->next_word[0];
             c->next_pending = 0;
             strobed = 1;
         }
     }
     if (strobed) {
-        c->galvo = word;
+        c->galvo[0] = word;
+        c->galvo[1] = word_b;
         c->next_pending = 0;
     }
     uint16_t lost = hal_vsync_dropped();
     c->frames++;
-    uint8_t r[13];
+    uint8_t r[15];
     racs_link_put32(r, cap->index);
     racs_link_put32(r + 4, cap->ticks);
     racs_link_put16(r + 8, word);
     racs_link_put16(r + 10, (uint16_t)(c->drops + lost));
     r[12] = cap->gate ? RACS_LINK_FRAME_GATE : 0;
-    if (!send(c, RACS_LINK_FRAME, r, 13, 0))
+    racs_link_put16(r + 13, word_b);
+    if (!send(c, RACS_LINK_FRAME, r, 15, 0))
         c->drops++;
     if (!c->scanning)
         return;
@@ -313,7 +338,7 @@ void ctl_handle_capture(ctl *c, const hal_capture *cap)
         return;
     /* The last frame at this position has begun: the next edge moves the mirror. */
     if (++c->scan_i < c->scan_count) {
-        output_next(c, ctl_clamp(c, (int32_t)c->scan_start + (int32_t)c->scan_i * c->scan_step));
+        output_next(c, c->scan_ch, ctl_clamp(c, (int32_t)c->scan_start + (int32_t)c->scan_i * c->scan_step));
     } else {
         uint8_t d[4];
         racs_link_put32(d, c->scan_frames);
@@ -388,7 +413,7 @@ void ctl_poll(ctl *c)
     if (c->line_mode)
         line_step(c);
     if (c->set.output_xy2 && (uint32_t)(hal_now() - c->xy2_last) >= CTL_XY2_REFRESH_TICKS) {
-        hal_xy2_send(xy2_frame(c->galvo));
+        hal_xy2_send(xy2_frame(c->galvo[0]));
         c->xy2_last = hal_now();
     }
 }

@@ -18,7 +18,8 @@
 typedef struct ctl {
     settings set;
     racs_link_decoder dec;
-    uint16_t galvo;            /* the word on the outputs now */
+    uint16_t galvo[2];         /* the words on the outputs now: channel A, channel B */
+    uint8_t channel;           /* the channel SET_POSITION and SCAN drive (SELECT) */
     uint16_t lo, hi;           /* soft limits in force */
     uint8_t tx_seq;
     uint8_t last_rx_seq, last_rx_type, have_last;
@@ -30,13 +31,13 @@ typedef struct ctl {
     uint32_t last_rx_ticks;    /* time of the last valid host frame */
     uint32_t last_line_ticks, lines;
     /* scan program */
-    uint8_t scanning, scan_started;
+    uint8_t scanning, scan_started, scan_ch;
     uint16_t scan_start, scan_count, scan_fps, scan_i, scan_f;
     int16_t scan_step;
     uint32_t scan_frames;
-    /* the word for the next VSYNC (armed in the 595s, or sent by XY2-100 when it is handled) */
+    /* the words for the next VSYNC (armed in the 595s, or channel A sent by XY2-100 when it is handled) */
     uint8_t next_pending;
-    uint16_t next_word;
+    uint16_t next_word[2];
     uint32_t xy2_last;         /* when the last XY2-100 frame went out */
 } ctl;
 

@@ -25,26 +25,29 @@ void hal_uart_write(const uint8_t *p, uint8_t n); /* caller checked tx_free >= n
 uint8_t hal_uart_rx_overflowed(void);       /* 1 once after bytes were lost; clears */
 
 /* VSYNC captures: index (counts every edge, dropped ones too), 32-bit time,
- * the 595 word on the outputs after this edge, whether the edge strobed, and
- * the camera gate's level at the edge (what the cameras saw). */
+ * the words on the 595 outputs after this edge (channel A, channel B),
+ * whether the edge strobed, and the camera gate's level at the edge (what the
+ * cameras saw). */
 typedef struct hal_capture {
     uint32_t index, ticks;
-    uint16_t word;
+    uint16_t word, word_b;
     uint8_t strobed, gate;
 } hal_capture;
 uint8_t hal_vsync_pop(hal_capture *c);      /* 1 when one was popped */
 uint16_t hal_vsync_dropped(void);           /* edges lost because the ring was full */
 
-/* Galvo, 74HC595 path: shift a word into the shift registers (outputs keep
- * the old word) and arm the strobe for the next VSYNC; or shift and strobe now. */
-void hal_galvo_arm(uint16_t word);
+/* Galvo, 74HC595 path: four cascaded 595s, two 16-bit channels (A nearest the
+ * MCU, B after it) behind one latch strobe. Shift both channels' words into
+ * the shift registers (outputs keep the old words) and arm the strobe for the
+ * next VSYNC; or shift and strobe now. */
+void hal_galvo_arm(uint16_t word_a, uint16_t word_b);
 void hal_galvo_disarm(void);
-void hal_galvo_set_now(uint16_t word);
+void hal_galvo_set_now(uint16_t word_a, uint16_t word_b);
 /* A scan program begins: in one step (no VSYNC between them) arm the strobe
- * of `word` (595 path, when arm) and raise the camera gate, so that the next
- * VSYNC both latches the program's first word and is the cameras' first
+ * of the words (595 path, when arm) and raise the camera gate, so that the next
+ * VSYNC both latches the program's first words and is the cameras' first
  * gated frame. hal_scan_end lowers the gate and disarms. */
-void hal_scan_begin(uint16_t word, uint8_t arm);
+void hal_scan_begin(uint16_t word_a, uint16_t word_b, uint8_t arm);
 void hal_scan_end(void);
 /* Galvo, XY2-100 path: send one 20-bit frame (bits 19..0). */
 void hal_xy2_send(uint32_t frame20);

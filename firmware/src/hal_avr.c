@@ -26,7 +26,7 @@ static volatile uint16_t cap_dropped;
 static volatile uint32_t vsync_index;
 static volatile uint16_t t1_high;
 static volatile uint8_t armed;
-static volatile uint16_t armed_word, out_word;
+static volatile uint16_t armed_word, out_word, armed_word_b, out_word_b;
 static volatile uint8_t interlock_trip;
 static volatile uint8_t gate;          /* the camera gate pin's level */
 static uint8_t spi_xy2;
@@ -54,6 +54,7 @@ ISR(TIMER1_CAPT_vect)
         BOARD_SET(BOARD_GALVO_LATCH_PIN);
         BOARD_CLR(BOARD_GALVO_LATCH_PIN);
         out_word = armed_word;
+        out_word_b = armed_word_b;
         armed = 0;
         strobed = 1;
     }
@@ -70,6 +71,7 @@ ISR(TIMER1_CAPT_vect)
         c->index = vsync_index;
         c->ticks = ((uint32_t)hi << 16) | lo;
         c->word = out_word;
+        c->word_b = out_word_b;
         c->strobed = strobed;
         c->gate = gate;
         cap_head = next;
@@ -239,6 +241,7 @@ uint8_t hal_vsync_pop(hal_capture *c)
     c->index = s->index;
     c->ticks = s->ticks;
     c->word = s->word;
+    c->word_b = s->word_b;
     c->strobed = s->strobed;
     c->gate = s->gate;
     cap_tail = (uint8_t)((cap_tail + 1u) & (CAP_SIZE - 1u));
@@ -260,34 +263,38 @@ static void spi_byte(uint8_t b)
         ;
 }
 
-static void shift16(uint16_t w)
+static void shift32(uint16_t a, uint16_t b)
 {
     if (spi_xy2)       /* only the 595 path shifts; ctl never calls it in XY2 mode */
         return;
-    spi_byte((uint8_t)(w >> 8));   /* ends up in the far 595 (bits 15..8) */
-    spi_byte((uint8_t)w);
+    spi_byte((uint8_t)(b >> 8));   /* the first byte ends up in the farthest 595 (channel B bits 15..8) */
+    spi_byte((uint8_t)b);
+    spi_byte((uint8_t)(a >> 8));
+    spi_byte((uint8_t)a);          /* the nearest: channel A bits 7..0 */
 }
 
-void hal_galvo_arm(uint16_t w)
+void hal_galvo_arm(uint16_t a, uint16_t b)
 {
     armed = 0;                     /* no strobe while the shift registers are half new */
-    shift16(w);
+    shift32(a, b);
     cli();
-    armed_word = w;
+    armed_word = a;
+    armed_word_b = b;
     armed = 1;
     sei();
 }
 
 void hal_galvo_disarm(void) { armed = 0; }
 
-void hal_scan_begin(uint16_t w, uint8_t arm)
+void hal_scan_begin(uint16_t a, uint16_t b, uint8_t arm)
 {
     armed = 0;
     if (arm)
-        shift16(w);
+        shift32(a, b);
     cli();                         /* the capture ISR sees both or neither */
     if (arm) {
-        armed_word = w;
+        armed_word = a;
+        armed_word_b = b;
         armed = 1;
     }
     BOARD_SET(BOARD_CAMERA_GATE_PIN);
@@ -304,14 +311,15 @@ void hal_scan_end(void)
     sei();
 }
 
-void hal_galvo_set_now(uint16_t w)
+void hal_galvo_set_now(uint16_t a, uint16_t b)
 {
     armed = 0;
-    shift16(w);
+    shift32(a, b);
     cli();
     BOARD_SET(BOARD_GALVO_LATCH_PIN);
     BOARD_CLR(BOARD_GALVO_LATCH_PIN);
-    out_word = w;
+    out_word = a;
+    out_word_b = b;
     sei();
 }
 

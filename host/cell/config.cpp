@@ -182,6 +182,19 @@ const std::vector<Field> &fields()
         f("sga_galvo_offset", &Config::sga_galvo_offset, "hardware: galvo angle offset (rad)"),
         f("sga_galvo_max_mech", &Config::sga_galvo_max_mech, "hardware: galvo mechanical limit (rad)"),
         f("sga_peak_threshold", &Config::sga_peak_threshold, "hardware: SGA stripe detector threshold"),
+        f("sga_scanners", &Config::sga_scanners, "hardware: SGA galvo scanners, 1 or 2 (2: sga_* on channel A for x <= sga_split_x_mm, sga2_* on channel B for x >= it)"),
+        f("sga_split_x_mm", &Config::sga_split_x_mm, "hardware: SGA-frame x where the two scanners' halves meet"),
+        f("sga2_camera", &Config::sga2_camera, "hardware: second SGA scanner's camera"),
+        f("sga2_intrinsics", &Config::sga2_intrinsics, "hardware: racs-calib intrinsics YAML of the second SGA camera"),
+        fmat("sga2_cam_to_sga", &Config::sga2_cam_to_sga, "hardware: second SGA camera frame -> SGA frame"),
+        fvec("sga2_galvo_axis_point", &Config::sga2_galvo_axis_point, "hardware: second galvo's mirror axis point (its camera frame)"),
+        fvec("sga2_galvo_axis_dir", &Config::sga2_galvo_axis_dir, "hardware: second galvo's mirror axis direction"),
+        fvec("sga2_galvo_n_ref", &Config::sga2_galvo_n_ref, "hardware: second laser sheet's normal at cmd_zero"),
+        f("sga2_galvo_scale", &Config::sga2_galvo_scale, "hardware: second galvo's radians per command count"),
+        f("sga2_galvo_cmd_zero", &Config::sga2_galvo_cmd_zero, "hardware: second galvo's command at n_ref"),
+        f("sga2_galvo_offset", &Config::sga2_galvo_offset, "hardware: second galvo's angle offset (rad)"),
+        f("sga2_galvo_max_mech", &Config::sga2_galvo_max_mech, "hardware: second galvo's mechanical limit (rad)"),
+        f("sga2_peak_threshold", &Config::sga2_peak_threshold, "hardware: second SGA stripe detector threshold"),
         f("crucible_in", &Config::crucible_in, "crucible diameter in inches (18 or 36)"),
         f("crucible_depth_mm", &Config::crucible_depth_mm, "crucible depth"),
         f("rim_margin_mm", &Config::rim_margin_mm, "packing stops this far below the rim"),
@@ -356,6 +369,11 @@ void validate_config(const Config &c)
     if (c.rig == "hardware" && (c.serial_device.empty() || c.nga_camera.empty() || c.sga_camera.empty() ||
                                 c.nga_intrinsics.empty() || c.sga_intrinsics.empty()))
         bad("rig", "hardware needs serial_device, nga_camera, sga_camera, nga_intrinsics and sga_intrinsics");
+    if (c.sga_scanners != 1 && c.sga_scanners != 2) bad("sga_scanners", "must be 1 or 2");
+    if (c.sga_scanners == 1 && (!c.sga2_camera.empty() || !c.sga2_intrinsics.empty()))
+        bad("sga2_camera", "names a second SGA scanner but sga_scanners is 1 (set sga_scanners: 2)");
+    if (c.sga_scanners == 2 && c.rig == "hardware" && (c.sga2_camera.empty() || c.sga2_intrinsics.empty()))
+        bad("sga_scanners", "2 needs sga2_camera and sga2_intrinsics (the second scanner's camera and calibration)");
     if (c.sim_camera_stall_every < 0) bad("sim_camera_stall_every", "must be 0 (never) or positive");
 }
 

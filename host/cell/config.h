@@ -67,6 +67,16 @@ struct Config {
     double sga_galvo_scale = 1e-5;           // rad per command count
     double sga_galvo_cmd_zero = 32768, sga_galvo_offset = 0, sga_galvo_max_mech = 0.35;
     double sga_peak_threshold = 25;
+    // rig: hardware - the second SGA scanner (appendix E: two galvo scanners, one per
+    // half of the crucible). With sga_scanners 2, the sga_* scanner above (galvo
+    // channel A) covers x <= sga_split_x_mm and this one (channel B) x >= it.
+    int sga_scanners = 1;                    // 1 or 2
+    double sga_split_x_mm = 0;               // SGA frame
+    std::string sga2_camera, sga2_intrinsics;
+    Eigen::Isometry3d sga2_cam_to_sga = Eigen::Isometry3d::Identity();
+    Vec3d sga2_galvo_axis_point = {0, 0, 0}, sga2_galvo_axis_dir = {0, 1, 0}, sga2_galvo_n_ref = {1, 0, 0};
+    double sga2_galvo_scale = 1e-5, sga2_galvo_cmd_zero = 32768, sga2_galvo_offset = 0, sga2_galvo_max_mech = 0.35;
+    double sga2_peak_threshold = 25;
 
     // crucible and packer (§4.3.3)
     double crucible_in = 18.0;

@@ -72,13 +72,14 @@ bool ControllerLink::read_frame(int timeout_ms, int *type, int *seq, std::vector
 
 void ControllerLink::on_event(int type, const std::vector<uint8_t> &p, std::vector<ControllerFrame> *frames)
 {
-    if (type == RACS_LINK_FRAME && p.size() >= 13) {
+    if (type == RACS_LINK_FRAME && p.size() >= 15) {
         ControllerFrame f;
         f.index = racs_link_get32(&p[0]);
         const uint32_t ticks = racs_link_get32(&p[4]);
         f.galvo = racs_link_get16(&p[8]);
         f.drops = racs_link_get16(&p[10]);
         f.gate = (p[12] & RACS_LINK_FRAME_GATE) != 0;
+        f.galvo_b = racs_link_get16(&p[13]);
         if (reopened_) {
             reopened_ = false;
             if (f.index < last_index_ || ticks < last_ticks_) tick_base_ += uint64_t(last_ticks_) + 1;
@@ -172,9 +173,10 @@ void ControllerLink::restore()
         ok = command(RACS_LINK_LASER, &on, 1) == RACS_OK;
     }
     if (ok && scanning_) {
-        // Resume the scan program where the lost controller left it.
+        // Resume the scan program where the lost controller left it, on its channel.
         const uint32_t done_steps = scan_frames_seen_ / scan_fps_;
-        if (done_steps < scan_count_) {
+        const uint8_t ch = uint8_t(scan_channel_);
+        if (done_steps < scan_count_ && (ok = command(RACS_LINK_SELECT, &ch, 1) == RACS_OK)) {
             uint8_t p[8];
             racs_link_put16(p, uint16_t(scan_start_ + int32_t(scan_step_) * int32_t(done_steps)));
             racs_link_put16(p + 2, uint16_t(scan_step_));
@@ -193,6 +195,14 @@ void ControllerLink::restore()
     restoring_ = false;
 }
 
+int ControllerLink::select(int channel)
+{
+    const uint8_t ch = uint8_t(channel);
+    const int rc = command(RACS_LINK_SELECT, &ch, 1);
+    if (rc == RACS_OK) channel_ = channel;
+    return rc;
+}
+
 int ControllerLink::scan(uint16_t start, int16_t step, uint16_t count, uint16_t fps)
 {
     uint8_t p[8];
@@ -204,6 +214,7 @@ int ControllerLink::scan(uint16_t start, int16_t step, uint16_t count, uint16_t 
     if (rc == RACS_OK) {
         scanning_ = true;
         scan_start_ = start, scan_step_ = step, scan_count_ = count, scan_fps_ = fps ? fps : 1;
+        scan_channel_ = channel_;
         scan_frames_seen_ = 0;
     }
     return rc;

@@ -23,9 +23,11 @@ namespace racs {
 struct ControllerFrame {
     uint32_t index;
     double t_s;          // controller clock, extended over 32-bit wraps
-    uint16_t galvo;
+    uint16_t galvo;      // the word latched on galvo channel A for this exposure
     uint16_t drops;
     bool gate;           // the camera gate was high at this VSYNC: a frame of the scan program
+    uint16_t galvo_b;    // the word latched on galvo channel B
+    uint16_t word(int channel) const { return channel ? galvo_b : galvo; }
 };
 
 class ControllerLink {
@@ -46,6 +48,8 @@ public:
     // ACK status (RACS_OK or a negative code from the controller), or RACS_EIO when
     // no reply came after the retries. reply receives the reply payload.
     int command(int type, const uint8_t *payload, size_t len, std::vector<uint8_t> *reply = nullptr);
+    // The galvo channel (0 A, 1 B) SET_POSITION and SCAN drive from now on.
+    int select(int channel);
     int scan(uint16_t start, int16_t step, uint16_t count, uint16_t frames_per_step);
     int stop();
     int laser(bool on);
@@ -77,6 +81,7 @@ private:
     // what the controller must be told again after a reset
     bool laser_on_ = false, scanning_ = false;
     uint16_t scan_start_ = 0, scan_count_ = 0, scan_fps_ = 1;
+    int channel_ = 0, scan_channel_ = 0;
     int16_t scan_step_ = 0;
     uint32_t scan_frames_seen_ = 0;
     // timestamp extension

@@ -5,7 +5,7 @@
 
 namespace racs {
 
-FramePairer::FramePairer(double rate, int start_word) : rate_(rate), start_word_(start_word)
+FramePairer::FramePairer(double rate, int start_word, int channel) : rate_(rate), start_word_(start_word), channel_(channel)
 {
     if (!(rate > 0)) throw std::invalid_argument("frame rate must be positive");
 }
@@ -20,7 +20,7 @@ void FramePairer::add(const ControllerFrame &r)
             return;
         }
         if (have_ungated_ && r.index != last_ungated_ + 1) index_lost_ = true;
-        if (start_word_ >= 0 && r.galvo != start_word_) bad_start_ = true;
+        if (start_word_ >= 0 && r.word(channel_) != start_word_) bad_start_ = true;
         have_first_ = true;
         first_ = r;
         max_index_ = r.index;
@@ -48,7 +48,7 @@ FramePairer::Result FramePairer::pair(double t_cam, PairedFrame *out, int gate)
     }
     if (bad_start_) {
         snprintf(msg, sizeof msg, "the scan's index frame (FRAME %u) carries galvo word %u, not the program's start word %d",
-                 first_.index, first_.galvo, start_word_);
+                 first_.index, first_.word(channel_), start_word_);
         throw PairingError(msg);
     }
     if (!have_cam0_) have_cam0_ = true, cam_t0_ = t_cam;

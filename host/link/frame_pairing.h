@@ -56,8 +56,8 @@ struct PairedFrame {
 
 class FramePairer {
 public:
-    // start_word >= 0: the index frame is the first record with that galvo word.
-    FramePairer(double frame_rate, int start_word = -1);
+    // start_word >= 0: the index frame must carry that galvo word on `channel`.
+    FramePairer(double frame_rate, int start_word = -1, int channel = 0);
     void add(const ControllerFrame &r);                 // records in arrival order
     enum Result { paired, missing, need_more, before_scan, after_scan };
     // gate: the camera gate at the frame (Frame.gate). Throws PairingError on a mismatch.
@@ -70,7 +70,7 @@ public:
 
 private:
     double rate_;
-    int start_word_;
+    int start_word_, channel_;
     bool have_first_ = false, have_cam0_ = false;
     bool have_ungated_ = false, index_lost_ = false, bad_start_ = false;
     uint32_t last_ungated_ = 0;

@@ -141,7 +141,7 @@ START_TEST(test_bad_arguments)
     ck_assert_int_eq(racs_link_decoder_count(h, 3), RACS_EINVAL);
     racs_link_decoder_destroy(h);
     racs_link_decoder_destroy(NULL);
-    ck_assert_int_eq(racs_link_payload_len(RACS_LINK_FRAME), 13);
+    ck_assert_int_eq(racs_link_payload_len(RACS_LINK_FRAME), 15);
     ck_assert_int_eq(racs_link_payload_len(0x55), -1);
 }
 END_TEST

@@ -19,6 +19,7 @@ void fake_vsync(uint32_t ticks)
     uint8_t strobed = 0;
     if (fh.armed) {
         fh.out_word = fh.armed_word;
+        fh.out_word_b = fh.armed_word_b;
         fh.armed = 0;
         fh.strobes++;
         strobed = 1;
@@ -27,7 +28,7 @@ void fake_vsync(uint32_t ticks)
     if (next == fh.cap_tail) {
         fh.cap_dropped++;
     } else {
-        fh.caps[fh.cap_head] = (hal_capture){fh.vsync_index, ticks, fh.out_word, strobed, fh.gate};
+        fh.caps[fh.cap_head] = (hal_capture){fh.vsync_index, ticks, fh.out_word, fh.out_word_b, strobed, fh.gate};
         fh.cap_head = next;
     }
     fh.vsync_index++;
@@ -64,15 +65,15 @@ uint8_t hal_vsync_pop(hal_capture *c)
 
 uint16_t hal_vsync_dropped(void) { return fh.cap_dropped; }
 
-void hal_galvo_arm(uint16_t w) { fh.shift_word = w; fh.armed_word = w; fh.armed = 1; }
+void hal_galvo_arm(uint16_t w, uint16_t b) { fh.shift_word = w; fh.armed_word = w; fh.armed_word_b = b; fh.armed = 1; }
 void hal_galvo_disarm(void) { fh.armed = 0; }
-void hal_scan_begin(uint16_t w, uint8_t arm)
+void hal_scan_begin(uint16_t w, uint16_t b, uint8_t arm)
 {
-    if (arm) fh.shift_word = w, fh.armed_word = w, fh.armed = 1;
+    if (arm) fh.shift_word = w, fh.armed_word = w, fh.armed_word_b = b, fh.armed = 1;
     fh.gate = 1;
 }
 void hal_scan_end(void) { fh.armed = 0; fh.gate = 0; }
-void hal_galvo_set_now(uint16_t w) { fh.armed = 0; fh.shift_word = w; fh.out_word = w; fh.strobes++; }
+void hal_galvo_set_now(uint16_t w, uint16_t b) { fh.armed = 0; fh.shift_word = w; fh.out_word = w; fh.out_word_b = b; fh.strobes++; }
 void hal_xy2_send(uint32_t f) { if (fh.n_xy2 < 256) fh.xy2[fh.n_xy2++] = f; }
 void hal_output_select(uint8_t xy2) { fh.xy2_mode = xy2; }
 

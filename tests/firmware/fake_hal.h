@@ -9,7 +9,7 @@ typedef struct fake_hal {
     uint8_t rx[4096]; int rx_head, rx_tail;
     uint8_t tx[65536]; int tx_len; int tx_cap; /* tx_cap: free space reported (default 127) */
     hal_capture caps[64]; int cap_head, cap_tail; uint16_t cap_dropped; uint32_t vsync_index;
-    uint8_t armed, gate; uint16_t armed_word, out_word, shift_word;
+    uint8_t armed, gate; uint16_t armed_word, out_word, shift_word, armed_word_b, out_word_b;
     int strobes;
     uint32_t xy2[256]; int n_xy2; uint8_t xy2_mode;
     uint8_t laser, interlock_closed, tripped, watchdog_reset, fault_led;

@@ -103,9 +103,10 @@ static avr_irq_t *pin_vsync, *pin_ilk;
 typedef struct ev { uint64_t cycle; uint32_t v; } ev;
 static ev latch_log[MAXLOG], laser_log[MAXLOG], sync_log[MAXLOG], spi_log[MAXLOG], vs_log[MAXLOG];
 static int n_latch, n_laser, n_sync, n_spi, n_vs;
-static uint32_t sr;
-static uint16_t storage;
-static int bytes_since_latch, latch_short;   /* strobes with fewer than 2 fresh bytes shifted */
+static uint32_t sr;                          /* the four cascaded 595s' shift registers */
+static uint16_t storage, storage_b;          /* their outputs: channel A (nearest the MCU), channel B */
+static uint16_t latch_b[MAXLOG];             /* channel B at each strobe of latch_log */
+static int bytes_since_latch, latch_short;   /* strobes with fewer than 4 fresh bytes shifted */
 static uint32_t latch_level, laser_level;
 /* safety watcher state (drive_interlock, step) */
 static int watch_on, ilk_open, laser_open_violations;
@@ -125,11 +126,12 @@ static void latch_hook(struct avr_irq_t *irq, uint32_t v, void *param)
     (void)irq; (void)param;
     if (v && !latch_level) {
         storage = (uint16_t)sr;            /* 74HC595 storage registers take the shift registers */
-        if (bytes_since_latch < 2)
-            latch_short++;                 /* half of the word would be stale */
+        storage_b = (uint16_t)(sr >> 16);
+        if (bytes_since_latch < 4)
+            latch_short++;                 /* part of the words would be stale */
         bytes_since_latch = 0;
         if (n_latch < MAXLOG)
-            latch_log[n_latch++] = (ev){avr->cycle, storage};
+            latch_b[n_latch] = storage_b, latch_log[n_latch++] = (ev){avr->cycle, storage};
     }
     latch_level = v;
 }
@@ -234,7 +236,7 @@ static void reset_state(void)
     host_seq = 1;
     n_latch = n_laser = n_sync = n_spi = n_vs = n_xy = 0;
     sr = 0;
-    storage = 0;
+    storage = storage_b = 0;
     bytes_since_latch = latch_short = 0;
     latch_level = laser_level = gate_level = 0;
     line_pixel = -1;
@@ -560,6 +562,84 @@ static int scenario_latch(const char *elf)
     return fails;
 }
 
+/* Channel B (the second galvo, SELECT 1): the same program guarantees as
+ * channel A's (scenario latch) while A holds its word, and the laser
+ * interlock cutting the laser in the middle of a channel-B scan. */
+static int scenario_latch2(const char *elf)
+{
+    boot_and_wait(elf, 1000000);
+    uint8_t ch = 1;
+    CHECK(ack_of(host(RACS_LINK_SELECT, &ch, 1), 5) == RACS_OK, "SELECT 1 refused");
+    uint8_t p[8];
+    racs_link_put16(p, 7000);
+    CHECK(ack_of(host(RACS_LINK_SET_POSITION, p, 2), 5) == RACS_OK, "SET_POSITION on B refused");
+    CHECK(storage == 32768 && storage_b == 7000, "SET_POSITION on B: outputs A %u B %u (want 32768, 7000)", storage, storage_b);
+    uint16_t start = 60000;
+    int16_t stepw = -1500;
+    int count = 16, fps = 1, frames = count * fps + 3;
+    racs_link_put16(p, start); racs_link_put16(p + 2, (uint16_t)stepw);
+    racs_link_put16(p + 4, (uint16_t)count); racs_link_put16(p + 6, (uint16_t)fps);
+    CHECK(ack_of(host(RACS_LINK_SCAN, p, 8), 5) == RACS_OK, "SCAN on B not acknowledged");
+    ch = 0;
+    CHECK(ack_of(host(RACS_LINK_SELECT, &ch, 1), 5) == RACS_ESTATE, "SELECT during a scan not refused");
+    int first = nmsg, first_latch = n_latch;
+    uint64_t t = avr->cycle + 2000;
+    for (int k = 0; k < frames; k++)
+        edge_at[k] = t + (uint64_t)k * 16000u + (uint64_t)(k * 53 % 97);
+    n_edge = frames;
+    next_edge = 0;
+    run_until(edge_at[frames - 1] + 32000);
+    check_frames(first, frames, "latch2");
+    int nl = n_latch - first_latch;
+    CHECK(nl == count, "%d strobes for %d scan positions", nl, count);
+    CHECK(latch_short == 0, "%d strobes with less than both words shifted in", latch_short);
+    uint64_t worst = 0;
+    for (int i = 0; i < nl && i < count; i++) {
+        CHECK(latch_b[first_latch + i] == expected_scan_word(i, start, stepw, count) && latch_log[first_latch + i].v == 32768,
+              "strobe %d put A %u B %u on the outputs, want A 32768 B %u", i, latch_log[first_latch + i].v,
+              latch_b[first_latch + i], expected_scan_word(i, start, stepw, count));
+        uint64_t e = edge_real[i * fps], l = latch_log[first_latch + i].cycle;
+        CHECK(l > e, "strobe %d before its VSYNC", i);
+        if (l - e > worst)
+            worst = l - e;
+    }
+    int k = 0;
+    for (int i = first; i < nmsg; i++)
+        if (msgs[i].type == RACS_LINK_FRAME) {
+            uint16_t a = racs_link_get16(msgs[i].p + 8), b = racs_link_get16(msgs[i].p + 13);
+            CHECK(a == 32768 && b == expected_scan_word(k / fps, start, stepw, count),
+                  "frame %d reports A %u B %u, outputs held A 32768 B %u", k, a, b, expected_scan_word(k / fps, start, stepw, count));
+            CHECK(((msgs[i].p[12] & RACS_LINK_FRAME_GATE) != 0) == (k < count * fps), "frame %d: camera gate", k);
+            k++;
+        }
+    CHECK(count_type(RACS_LINK_SCAN_DONE, first) == 1, "no SCAN_DONE");
+    printf("latch2: channel B, VSYNC edge -> latch strobe worst %llu cycles = %.2f us (limit 20 us), channel A held\n",
+           (unsigned long long)worst, (double)worst / 16.0);
+    CHECK(worst <= 320, "latency %llu cycles > 20 us", (unsigned long long)worst);
+
+    /* the interlock opened in the middle of a channel-B scan with the laser on */
+    CHECK(ack_of(host(RACS_LINK_SCAN, p, 8), 5) == RACS_OK, "second SCAN on B refused");
+    uint8_t on = 1;
+    CHECK(ack_of(host(RACS_LINK_LASER, &on, 1), 5) == RACS_OK && laser_level, "LASER on refused");
+    first = nmsg;
+    t = avr->cycle + 2000;
+    for (int e = 0; e < 8; e++)
+        edge_at[e] = t + (uint64_t)e * 16000u;
+    n_edge = 8;
+    next_edge = 0;
+    watch_on = 1;
+    run_until(edge_at[3] + 5000);
+    drive_interlock(1);
+    run_until(edge_at[7] + 16000);
+    CHECK(laser_open_violations == 0, "laser high with the interlock open in %d simulation steps", laser_open_violations);
+    CHECK(!laser_level, "laser still on with the interlock open");
+    CHECK(count_type(RACS_LINK_FAULT, first) >= 1, "no FAULT for the opened interlock");
+    CHECK(ack_of(host(RACS_LINK_LASER, &on, 1), 5) == RACS_ESTATE && !laser_level, "LASER on with the loop open not refused");
+    drive_interlock(0);
+    watch_on = 0;
+    return fails;
+}
+
 static int scenario_uart(const char *elf)
 {
     boot_and_wait(elf, 0);                        /* blank EEPROM: defaults, 115200 baud */
@@ -746,7 +826,7 @@ static int scenario_limits(const char *elf)
     int checked = 0;
     for (int k = 0; k < 250; k++) {
         x = x * 1664525u + 1013904223u;
-        int what = (int)((x >> 27) % 4);
+        int what = (int)((x >> 27) % 5);
         uint16_t a = (uint16_t)(x >> 5), b = (uint16_t)(x * 2654435761u >> 16);
         uint8_t p[8];
         int latch_from = n_latch;
@@ -765,20 +845,24 @@ static int scenario_limits(const char *elf)
             CHECK(st == (l <= h ? RACS_OK : RACS_ERANGE), "LIMITS %u..%u answered %d", l, h, st);
             if (st == RACS_OK)
                 lo = l, hi = h;
+        } else if (what == 4) {
+            uint8_t ch = (uint8_t)(b & 1);  /* refused (ESTATE) while a scan runs */
+            ack_of(host(RACS_LINK_SELECT, &ch, 1), 5);
         } else {
             edge_at[n_edge] = avr->cycle + 100;
             n_edge++;
             run_ms(0.6);
         }
         for (int i = latch_from; i < n_latch; i++, checked++)
-            CHECK(latch_log[i].v >= lo && latch_log[i].v <= hi, "command %d: outputs %u outside %u..%u",
-                  k, latch_log[i].v, lo, hi);
-        CHECK(storage >= lo && storage <= hi, "outputs rest at %u outside %u..%u", storage, lo, hi);
+            CHECK(latch_log[i].v >= lo && latch_log[i].v <= hi && latch_b[i] >= lo && latch_b[i] <= hi,
+                  "command %d: outputs A %u B %u outside %u..%u", k, latch_log[i].v, latch_b[i], lo, hi);
+        CHECK(storage >= lo && storage <= hi && storage_b >= lo && storage_b <= hi,
+              "outputs rest at A %u B %u outside %u..%u", storage, storage_b, lo, hi);
         if (fails > 5)
             break;
     }
     CHECK(latch_short == 0, "%d strobes with less than a whole new word shifted in", latch_short);
-    printf("limits: 250 random commands, %d strobes, every output word inside the soft limits in force\n", checked);
+    printf("limits: 250 random commands on both channels, %d strobes, every output word of both inside the soft limits in force\n", checked);
     return fails;
 }
 
@@ -1156,6 +1240,7 @@ int main(int argc, char **argv)
     else if (!strcmp(s, "vsync30")) rc = scenario_vsync(elf, 0, 30.0, 12, 0, "vsync30");
     else if (!strcmp(s, "vsync1k")) rc = scenario_vsync(elf, 1000000, 1000.0, 800, 1, "vsync1k");
     else if (!strcmp(s, "latch")) rc = scenario_latch(elf);
+    else if (!strcmp(s, "latch2")) rc = scenario_latch2(elf);
     else if (!strcmp(s, "uart")) rc = scenario_uart(elf);
     else if (!strcmp(s, "timeout")) rc = scenario_timeout(elf);
     else if (!strcmp(s, "limits")) rc = scenario_limits(elf);

@@ -298,6 +298,52 @@ START_TEST(test_scan_program_steps_on_vsync)
 }
 END_TEST
 
+START_TEST(test_scan_program_channel_b)
+{
+    boot();
+    uint8_t ch = 2;
+    uint8_t s = host(RACS_LINK_SELECT, &ch, 1);
+    run();
+    ck_assert_int_eq(ack_status(s), RACS_EINVAL);
+    ch = 1;
+    s = host(RACS_LINK_SELECT, &ch, 1);
+    run();
+    ck_assert_int_eq(ack_status(s), RACS_OK);
+    uint8_t p[8];
+    racs_link_put16(p, 2000);
+    racs_link_put16(p + 2, 500);
+    racs_link_put16(p + 4, 3);
+    racs_link_put16(p + 6, 1);
+    host(RACS_LINK_SCAN, p, 8);
+    run();
+    for (int k = 0; k < 4; k++) {
+        fake_vsync(1000u + (uint32_t)k * 2000u);
+        run();
+        const msg *f = find(RACS_LINK_FRAME);
+        ck_assert_uint_eq(racs_link_get16(f->p + 8), 32768);              /* channel A holds */
+        ck_assert_uint_eq(racs_link_get16(f->p + 13), 2000 + 500 * (k < 3 ? k : 2));
+        ck_assert_uint_eq((f->p[12] & RACS_LINK_FRAME_GATE) != 0, k < 3);
+    }
+    ck_assert_uint_eq(fh.out_word, 32768);
+    ck_assert_uint_eq(fh.out_word_b, 3000);
+    /* soft limits clamp both channels in one strobe */
+    uint8_t l[4];
+    racs_link_put16(l, 10000);
+    racs_link_put16(l + 2, 20000);
+    host(RACS_LINK_LIMITS, l, 4);
+    run();
+    ck_assert_uint_eq(fh.out_word, 20000);
+    ck_assert_uint_eq(fh.out_word_b, 10000);
+    /* XY2-100 drives channel A only */
+    uint8_t o[5] = {RACS_LINK_SET_OUTPUT, 1, 0, 0, 0};
+    host(RACS_LINK_SET_SETTING, o, 5);
+    run();
+    s = host(RACS_LINK_SELECT, &ch, 1);
+    run();
+    ck_assert_int_eq(ack_status(s), RACS_ENOTSUP);
+}
+END_TEST
+
 START_TEST(test_scan_program_xy2)
 {
     boot();
@@ -421,6 +467,7 @@ int main(void)
     tcase_add_test(tc, test_soft_limits_random_commands);
     tcase_add_test(tc, test_scan_program_steps_on_vsync);
     tcase_add_test(tc, test_scan_program_xy2);
+    tcase_add_test(tc, test_scan_program_channel_b);
     tcase_add_test(tc, test_laser_interlock_and_host_timeout);
     tcase_add_test(tc, test_frame_drops_counted_when_tx_full);
     tcase_add_test(tc, test_line_mode_matches_library);

@@ -109,14 +109,15 @@ struct Fake {
                         continue;
                     }
                 }
-                uint8_t f[13];
+                uint8_t f[15];
                 racs_link_put32(f, index++);
                 racs_link_put32(f + 4, ticks);
                 ticks += 8000;
                 racs_link_put16(f + 8, word);
                 racs_link_put16(f + 10, 0);
                 f[12] = scanning ? RACS_LINK_FRAME_GATE : 0;
-                sendf(RACS_LINK_FRAME, 0, f, 13);
+                racs_link_put16(f + 13, 32768);
+                sendf(RACS_LINK_FRAME, 0, f, 15);
             }
         }
     }

@@ -119,6 +119,24 @@ int main()
         q.add(rec(8, 0.08, 480));
         CHECK_THROWS(q.pair(3.0, &f, 1));
     }
+    {
+        // A scanner on galvo channel B: its start word is checked on channel B's latch.
+        racs::FramePairer p(100, 500, 1);
+        racs::ControllerFrame before = rec(3, 0.03, 500, false), first = rec(4, 0.04, 500);
+        before.galvo_b = 499;
+        first.galvo_b = 500;
+        first.galvo = 32768;   // channel A holds its word
+        p.add(before);
+        p.add(first);
+        racs::PairedFrame f;
+        CHECK(p.pair(1.0, &f, 1) == racs::FramePairer::paired && f.rec.index == 4 && f.rec.word(1) == 500);
+        racs::FramePairer q(100, 500, 1);
+        racs::ControllerFrame wrong = rec(4, 0.04, 500);   // the start word on channel A only
+        wrong.galvo_b = 32768;
+        q.add(before);
+        q.add(wrong);
+        CHECK_THROWS(q.pair(1.0, &f, 1));
+    }
     CHECK_THROWS(racs::FramePairer(0));
     return check_exit("host.frame_pairing");
 }

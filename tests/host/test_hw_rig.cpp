@@ -4,7 +4,11 @@
 // robot (nga_to_robot) -> SGA axes, TCP-relative.
 #include "cell/config.h"
 #include "rigs/hardware/hw_rig.h"
+#include "vision/intrinsics.h"
 #include "host_check.h"
+
+#include <opencv2/core.hpp>
+#include <stdexcept>
 
 #include <racs/triangulate.h>
 
@@ -43,6 +47,25 @@ double sheet_x(const racs::Config &c, int w, double z)
     const Eigen::Vector3d n = T.linear() * Eigen::Vector3d(pl[0], pl[1], pl[2]);
     const double d = pl[3] + n.dot(T.translation());
     return (d - n[2] * z) / n[0];
+}
+racs::Config lab_with(const std::string &dir)
+{
+    racs::Config c = lab();
+    c.nga_intrinsics = c.sga_intrinsics = dir + "/cam.yml";
+    return c;
+}
+
+size_t single_scanner_count(const racs::RigSetup &s) { return s.sga.size(); }
+
+// validate_config refuses c with a message naming `what`.
+bool refused(const racs::Config &c, const char *what)
+{
+    try {
+        racs::validate_config(c);
+    } catch (const std::exception &e) {
+        return std::string(e.what()).find(what) != std::string::npos;
+    }
+    return false;
 }
 }  // namespace
 
@@ -86,5 +109,56 @@ int main()
               "tcp %g %g %g", ng.tcp_index[0], ng.tcp_index[1], ng.tcp_index[2]);
     CHECK(std::fabs(ng.z_ref_mm - 360) < 1e-9);
     CHECK(racs::nga_frame_count(n, 30) == int(std::ceil(110 / 30.0 * 30)) + 1);
+
+    // Two SGA scanners (appendix E): sga_* on galvo channel A for x <= sga_split_x_mm,
+    // sga2_* (the mirror on the other side) on channel B for x >= it.
+    {
+        const std::string dir = temp_dir("hw_rig");
+        racs::Intrinsics in;
+        in.image_size = cv::Size(500, 500);
+        in.camera_matrix = (cv::Mat_<double>(3, 3) << 800, 0, 250, 0, 800, 250, 0, 0, 1);
+        in.dist_coeffs = cv::Mat::zeros(1, 5, CV_64F);
+        racs::IntrinsicsOptions io;
+        racs::write_intrinsics(dir + "/cam.yml", in, io);
+        racs::Config two = lab();
+        two.nga_intrinsics = two.sga_intrinsics = two.sga2_intrinsics = dir + "/cam.yml";
+        two.sga_camera = "folder:a";
+        two.sga2_camera = "folder:b";
+        two.sga_scanners = 2;
+        two.sga_split_x_mm = 5;
+        two.sga2_cam_to_sga = two.sga_cam_to_sga;
+        const double H = 1371.6, b = 914.4;
+        two.sga2_galvo_axis_point = {-b, 0, 0};
+        two.sga2_galvo_n_ref = {H, 0, -b};
+        two.sga2_galvo_scale = two.sga_galvo_scale;
+        two.sga2_galvo_max_mech = two.sga_galvo_max_mech;
+        const racs::RigSetup rs = racs::rig_setup_from_config(two);
+        CHECK(rs.sga.size() == 2 && rs.sga[0].channel == 0 && rs.sga[1].channel == 1);
+        CHECK(rs.sga[0].camera == "folder:a" && rs.sga[1].camera == "folder:b");
+        CHECK(rs.sga[0].x_max == 5 && rs.sga[1].x_min == 5 && rs.sga[0].x_min < -1e8 && rs.sga[1].x_max > 1e8);
+        CHECK(rs.sga[1].galvo.axis_point[0] == -b);
+        // each global program covers its half and one global cell beyond the split
+        const racs::SgaProgram p0 = racs::sga_program(two, rs.sga[0], true, 0, 0, 0);
+        double a0 = 0, b0 = 0;
+        {
+            racs::Config one = two;   // the channel-A scanner is the config's first
+            a0 = sheet_x(one, p0.word(0), 0), b0 = sheet_x(one, p0.word(p0.count - 1), 0);
+        }
+        CHECK_MSG(std::min(a0, b0) <= -R - 5 && std::fabs(std::max(a0, b0) - (5 + 6)) < 6, "scanner A sweep %.1f .. %.1f", a0, b0);
+        CHECK(single_scanner_count(racs::rig_setup_from_config(lab_with(dir))) == 1);
+        // the second scanner's fields with one scanner, or three scanners, are refused by name
+        racs::Config bad = lab_with(dir);
+        bad.sga2_camera = "folder:b";
+        CHECK_MSG(refused(bad, "sga2_camera"), "sga2_camera with sga_scanners 1");
+        bad = two;
+        bad.sga_scanners = 3;
+        CHECK_MSG(refused(bad, "sga_scanners"), "sga_scanners 3");
+        bad = two;
+        bad.rig = "hardware";
+        bad.serial_device = "/dev/null";
+        bad.nga_camera = "folder:n";
+        bad.sga2_intrinsics.clear();
+        CHECK_MSG(refused(bad, "sga2_intrinsics"), "sga_scanners 2 without sga2_intrinsics");
+    }
     return check_exit("host.hw_rig");
 }

@@ -33,6 +33,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from test_racsd import Racsd, fields  # noqa: E402  (the shared robot-client helpers)
+from racs import link  # noqa: E402  (test_racsd put bindings/python on the path)
 
 HW_SCENE = os.environ.get("HW_SCENE", "build/tests/host/hw_scene")
 FW_ELF = os.environ.get("RACS_FW_ELF")
@@ -85,6 +86,32 @@ class Firmware:
                 self.dev = line[4:].strip()
                 break
         assert self.dev, "fw_pty did not print its pty"
+        self.set_host_timeout(10000)
+
+    def set_host_timeout(self, ms):
+        """The controller cuts the laser (and voids racsd's scan) after host_timeout_ms
+        of host silence in simulated time. On a loaded machine simavr and racsd are
+        starved in turns, and 1 s of simulated time can pass between two of racsd's
+        PINGs (a real controller's clock does not stop): give the test's controller
+        10 s. SET_SETTING is sent until acknowledged (the same sequence number: the
+        firmware runs a repeat once)."""
+        import select
+        import tty
+        fd = os.open(self.dev, os.O_RDWR | os.O_NOCTTY)
+        try:
+            tty.setraw(fd)
+            d, msg, nxt = link.Decoder(), link.encode(link.SET_SETTING, 77, link.pack_set_setting(link.SET_HOST_TIMEOUT_MS, ms)), 0.0
+            end = time.monotonic() + 20
+            while time.monotonic() < end:
+                if time.monotonic() >= nxt:
+                    os.write(fd, msg)
+                    nxt = time.monotonic() + 0.5
+                if select.select([fd], [], [], 0.1)[0]:
+                    if any(f.type == link.ACK and f.seq == 77 for f in d.feed(os.read(fd, 4096))):
+                        return
+            raise AssertionError("the simulated controller did not acknowledge its host timeout")
+        finally:
+            os.close(fd)
 
     def reset(self):
         self.proc.send_signal(signal.SIGUSR1)

@@ -144,6 +144,17 @@ def test_signals_reach_their_parts(sheet):
         assert net_of(sheet, "U4", pin_name=f"Q{q}") == f"D{i + 8}"
     for i in range(16):
         assert net_of(sheet, "J2", number=str(i + 1)) == f"D{i}"
+    # galvo channel B: U9, U10 after U4 in the same chain, behind the same strobe, on J13
+    assert net_of(sheet, "U4", pin_name="QH'") == "SR_CASCADE2" == net_of(sheet, "U9", pin_name="SER")
+    assert net_of(sheet, "U9", pin_name="QH'") == "SR_CASCADE3" == net_of(sheet, "U10", pin_name="SER")
+    for u in ("U9", "U10"):
+        assert net_of(sheet, u, pin_name="RCLK") == "GALVO_LATCH" and net_of(sheet, u, pin_name="SRCLK") == "SPI_SCK"
+    for i, q in enumerate("ABCDEFGH"):
+        assert net_of(sheet, "U9", pin_name=f"Q{q}") == f"E{i}"
+        assert net_of(sheet, "U10", pin_name=f"Q{q}") == f"E{i + 8}"
+    for i in range(16):
+        assert net_of(sheet, "J13", number=str(i + 1)) == f"E{i}"
+    assert net_of(sheet, "J12", number="1") == "CAMERA_GATE"
     # interlock pull-up and laser pull-down exist (the firmware relies on both)
     assert {net_of(sheet, "R3", number="1"), net_of(sheet, "R3", number="2")} == {"+5V", "INTERLOCK"}
     assert {net_of(sheet, "R4", number="1"), net_of(sheet, "R4", number="2")} == {"LASER_EN", "GND"}

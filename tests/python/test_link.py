@@ -21,7 +21,7 @@ def test_crc_check_value():
 
 
 def test_corruption_and_resync_split_anywhere():
-    good = [link.encode(link.FRAME, i, struct.pack("<IIHHB", i, 1000 * i, 0x8000 + i, 0, 0)) for i in range(4)]
+    good = [link.encode(link.FRAME, i, struct.pack("<IIHHBH", i, 1000 * i, 0x8000 + i, 0, 0, 0x4000 + i)) for i in range(4)]
     bad = bytearray(good[1])
     bad[4] ^= 0x01
     stream = b"\x11\x22\x00" + good[0] + bytes(bad) + b"garbage\x00" + good[2] + good[3]
@@ -30,7 +30,7 @@ def test_corruption_and_resync_split_anywhere():
         frames = d.feed(stream[:cut]) + d.feed(stream[cut:])
         recs = [link.unpack_frame_record(f.payload) for f in frames]
         assert [r.index for r in recs] == [0, 2, 3]
-        assert recs[2].galvo == 0x8003
+        assert recs[2].galvo == 0x8003 and recs[2].galvo_b == 0x4003
         assert d.crc_errors == 1
         assert d.format_errors >= 1
 
@@ -49,7 +49,7 @@ def test_errors():
         link.encode(300, 0)
     with pytest.raises(ValueError):
         link.unpack_frame_record(b"\x00" * 11)
-    assert link.payload_len(link.FRAME) == 13 and link.payload_len(0x55) == -1
+    assert link.payload_len(link.FRAME) == 15 and link.payload_len(0x55) == -1
     d = link.Decoder()
     d.close()
     d.close()

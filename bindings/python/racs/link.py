@@ -49,7 +49,7 @@ MAX_FRAME = MAX_PAYLOAD + 6
 
 # message types (racs/link.h)
 HELLO, SET_POSITION, SCAN, STOP, LASER, LIMITS = 0x01, 0x02, 0x03, 0x04, 0x05, 0x06
-GET_SETTING, SET_SETTING, STATUS, LINE_MODE, PING = 0x07, 0x08, 0x09, 0x0A, 0x0B
+GET_SETTING, SET_SETTING, STATUS, LINE_MODE, PING, SELECT = 0x07, 0x08, 0x09, 0x0A, 0x0B, 0x0C
 ACK, NAK, HELLO_REPLY, STATUS_REPLY, SETTING_REPLY = 0x80, 0x81, 0x82, 0x83, 0x84
 FRAME, FAULT, LINE, SCAN_DONE = 0x90, 0x91, 0x92, 0x93
 FRAME_GATE = 0x01   # FRAME flags: the camera gate was high at this edge
@@ -185,13 +185,15 @@ def pack_set_setting(setting_id: int, value: int) -> bytes:
 
 @dataclass(frozen=True)
 class FrameRecord:
-    """A FRAME record: frame index, VSYNC timestamp, the galvo word of that exposure, drops so far,
-    flags (FRAME_GATE: the camera gate was high, a frame of the scan program)."""
+    """A FRAME record: frame index, VSYNC timestamp, the galvo word of that exposure (channel A),
+    drops so far, flags (FRAME_GATE: the camera gate was high, a frame of the scan program),
+    the channel-B galvo word."""
     index: int
     ticks: int      # 32-bit, 0.5 us
-    galvo: int      # word on the outputs during this exposure
+    galvo: int      # word on channel A's outputs during this exposure
     drops: int
     flags: int = 0
+    galvo_b: int = 32768
 
     @property
     def time_s(self) -> float:
@@ -203,7 +205,7 @@ def unpack_frame_record(p: bytes) -> FrameRecord:
     """Decode a FRAME payload."""
     if len(p) != payload_len(FRAME):
         raise ValueError(f"a FRAME payload is {payload_len(FRAME)} bytes, not {len(p)}")
-    return FrameRecord(*struct.unpack("<IIHHB", p))
+    return FrameRecord(*struct.unpack("<IIHHBH", p))
 
 
 def unpack_ack(p: bytes) -> Tuple[int, int]:

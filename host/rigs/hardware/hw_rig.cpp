@@ -112,10 +112,13 @@ struct ScanLink {
 };
 
 namespace {
-void start_program(ControllerLink &link, uint16_t pre, uint16_t start, int16_t step, uint16_t count)
+void start_program(ControllerLink &link, int channel, uint16_t pre, uint16_t start, int16_t step, uint16_t count)
 {
     std::vector<ControllerFrame> stale;
     link.poll(0, stale);
+    if (link.select(channel) != RACS_OK)
+        throw std::runtime_error("the scanner controller refused galvo channel " + std::string(channel ? "B" : "A") + ": " +
+                                 link.last_error());
     uint8_t p[2];
     racs_link_put16(p, pre);
     if (link.command(RACS_LINK_SET_POSITION, p, 2) != RACS_OK)
@@ -205,6 +208,25 @@ RigSetup rig_setup_from_config(const Config &c)
     one.camera = c.sga_camera;
     one.stripe = sga_stripe_from_config(c);
     one.galvo = galvo_from_config(c);
+    if (c.sga_scanners == 2) {
+        one.x_max = c.sga_split_x_mm;
+        SgaScannerSetup two;
+        two.camera = c.sga2_camera;
+        two.stripe = stripe_setup(c.sga2_intrinsics, c.sga2_peak_threshold, c.sga2_cam_to_sga);
+        GalvoModel &g = two.galvo;
+        for (int i = 0; i < 3; i++)
+            g.axis_point[i] = c.sga2_galvo_axis_point[size_t(i)], g.axis_dir[i] = c.sga2_galvo_axis_dir[size_t(i)],
+            g.n_ref[i] = c.sga2_galvo_n_ref[size_t(i)];
+        g.scale = c.sga2_galvo_scale;
+        g.cmd_zero = c.sga2_galvo_cmd_zero;
+        g.offset = c.sga2_galvo_offset;
+        g.max_mech = c.sga2_galvo_max_mech;
+        two.x_min = c.sga_split_x_mm;
+        two.channel = 1;
+        s.sga.push_back(one);
+        s.sga.push_back(two);
+        return s;
+    }
     s.sga.push_back(one);
     return s;
 }
@@ -328,7 +350,7 @@ struct HardwareRig::NgaSource : FrameSource {
         cam = r.open_(r.s_.nga_camera, CameraTag::nga, r.c_.nga_frame_rate);
         // The NGA sheet is fixed: the galvo holds one word (step 0); only the timestamps matter.
         const uint16_t w = uint16_t(std::lround(r.c_.sga_galvo_cmd_zero));
-        start_program(r.link_, w, w, 0, uint16_t(count));
+        start_program(r.link_, 0, w, w, 0, uint16_t(count));
         std::lock_guard<std::mutex> lk(r.stats_mu_);
         r.st_.scans++;
     }
@@ -365,20 +387,21 @@ struct HardwareRig::SgaSource : SgaFrameSource {
     HardwareRig &r;
     const AbortFlag &abort;
     SgaProgram prog;
+    int ch;
     std::unique_ptr<FrameSource> cam;
     FramePairer pairer;
     ScanLink sl;
     bool done = false;
     long last_step = -1, held = 0;   // program step of the last frame; frames whose position was held longer
     SgaSource(HardwareRig &rig, const AbortFlag &ab, const SgaScannerSetup &s, const SgaProgram &p)
-        : r(rig), abort(ab), prog(p), pairer(rig.c_.sga_frame_rate, p.start), sl(rig.link_, "SGA")
+        : r(rig), abort(ab), prog(p), ch(s.channel), pairer(rig.c_.sga_frame_rate, p.start, s.channel), sl(rig.link_, "SGA")
     {
         sl.total = p.count;
         cam = r.open_(s.camera, CameraTag::sga, r.c_.sga_frame_rate);
         // Park the galvo off the start word first, so the first record carrying
         // the start word is the program's first frame and nothing older.
         const uint16_t pre = prog.word(-1) != prog.start ? prog.word(-1) : prog.word(1);
-        start_program(r.link_, pre, prog.start, prog.step, prog.count);
+        start_program(r.link_, ch, pre, prog.start, prog.step, prog.count);
         std::lock_guard<std::mutex> lk(r.stats_mu_);
         r.st_.scans++;
     }
@@ -401,20 +424,21 @@ struct HardwareRig::SgaSource : SgaFrameSource {
             // one with it), and says so. The word must be a program step between
             // the last frame's and this frame's: anything else (a word the program
             // never had, a step back, a step ahead of the frames) is refused.
+            const uint16_t latched = pf.rec.word(ch);
             long j = -1;
             for (long d = pf.seq; d >= std::max(0L, last_step) && j < 0; d--)
-                if (prog.word(d) == pf.rec.galvo) j = d;
+                if (prog.word(d) == latched) j = d;
             if (j < 0) {
                 char m[240];
                 snprintf(m, sizeof m, "SGA camera frame %ld is paired with FRAME %u whose latched galvo word %u is no program step "
-                         "from %ld to %ld: camera and controller are out of step", pf.seq, pf.rec.index, pf.rec.galvo,
+                         "from %ld to %ld: camera and controller are out of step", pf.seq, pf.rec.index, latched,
                          std::max(0L, last_step), pf.seq);
                 r.guard([&]() -> bool { throw PairingError(m); });
             }
             if (j < pf.seq) held++;
             last_step = j;
             f.gray = cf.gray;
-            f.galvo = pf.rec.galvo;
+            f.galvo = latched;
             f.t_s = pf.rec.t_s;
             sl.frames = pf.seq + 1;
             return true;

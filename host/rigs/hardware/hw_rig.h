@@ -51,6 +51,7 @@ struct SgaScannerSetup {
     // The part of the crucible it scans (SGA-frame x, mm); neighbours overlap
     // by a cell (global) or two (bands) beyond these bounds.
     double x_min = -1e9, x_max = 1e9;
+    int channel = 0;                // the controller's galvo channel (0 A, 1 B) that steers its mirror
 };
 
 // What the hardware rig drives: the NGA camera and geometry, the SGA scanners.

@@ -9,15 +9,15 @@
  *   AVR (a controller reset), SIGTERM stops. It also stops when the process
  *   that started it dies (even by SIGKILL): no orphaned simulator.
  *
- * The board around the AVR: the two cascaded 74HC595 of the galvo latch
- * (SPI bytes into a shift register, copied to the outputs on the RCLK rising
- * edge) and the camera gate pin. With camera-fd, every VSYNC is a camera
- * frame: 100 us after the falling edge (the exposure, after the latch strobe)
- * one line
- *     V <edge> <t_s> <word> <gate>
+ * The board around the AVR: the four cascaded 74HC595 of the galvo latch
+ * (SPI bytes into a 32-bit shift register, copied to the outputs on the RCLK
+ * rising edge: channel A the near pair, channel B the far one) and the camera
+ * gate pin. With camera-fd, every VSYNC is a camera frame: 100 us after the
+ * falling edge (the exposure, after the latch strobe) one line
+ *     V <edge> <t_s> <word_a> <word_b> <gate>
  * goes to that fd: the edge's number since start, its simulated time (s),
- * the word on the 595 outputs (where the mirror is) and the camera gate's
- * level at the edge. The fd is non-blocking: a reader that falls behind loses
+ * the words on the 595 outputs (where the two mirrors are) and the camera
+ * gate's level at the edge. The fd is non-blocking: a reader that falls behind loses
  * frames (a camera dropping them), never the simulation's pace.
  *
  * Serial faults (docs/reliability.md), from the environment so
@@ -60,7 +60,7 @@ static volatile sig_atomic_t g_reset, g_stop;
 
 /* the galvo latch and the camera gate as the board wires them */
 static uint32_t g_shift, g_latch_level, g_gate;
-static uint16_t g_outputs = 32768;
+static uint16_t g_outputs = 32768, g_outputs_b = 32768;   /* channel A (the near pair), channel B */
 static void spi_hook(struct avr_irq_t *irq, uint32_t v, void *param)
 {
     (void)irq, (void)param;
@@ -69,7 +69,7 @@ static void spi_hook(struct avr_irq_t *irq, uint32_t v, void *param)
 static void latch_hook(struct avr_irq_t *irq, uint32_t v, void *param)
 {
     (void)irq, (void)param;
-    if (v && !g_latch_level) g_outputs = (uint16_t)g_shift;
+    if (v && !g_latch_level) g_outputs = (uint16_t)g_shift, g_outputs_b = (uint16_t)(g_shift >> 16);
     g_latch_level = v;
 }
 static void gate_hook(struct avr_irq_t *irq, uint32_t v, void *param)
@@ -294,8 +294,8 @@ int main(int argc, char **argv)
                 edge_sim = sim + (avr->cycle >= last ? avr->cycle - last : 0);
             } else if (camera_fd >= 0) {
                 char line[96];
-                int n = snprintf(line, sizeof line, "V %llu %.7f %u %u\n", (unsigned long long)edges,
-                                 (double)edge_sim / 16e6, (unsigned)g_outputs, (unsigned)edge_gate);
+                int n = snprintf(line, sizeof line, "V %llu %.7f %u %u %u\n", (unsigned long long)edges,
+                                 (double)edge_sim / 16e6, (unsigned)g_outputs, (unsigned)g_outputs_b, (unsigned)edge_gate);
                 if (write(camera_fd, line, (size_t)n) < 0) { /* full: this frame is lost */ }
                 edges++;
             }

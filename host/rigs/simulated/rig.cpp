@@ -70,10 +70,11 @@ void CameraFeed::run()
         while ((at = buf.find('\n')) != std::string::npos) {
             VsyncLine v;
             unsigned long long edge = 0;
-            unsigned word = 0;
-            if (sscanf(buf.c_str(), "V %llu %lf %u %d", &edge, &v.t_s, &word, &v.gate) == 4) {
+            unsigned word = 0, word_b = 0;
+            if (sscanf(buf.c_str(), "V %llu %lf %u %u %d", &edge, &v.t_s, &word, &word_b, &v.gate) == 5) {
                 v.edge = edge;
-                v.word = uint16_t(word);
+                v.word[0] = uint16_t(word);
+                v.word[1] = uint16_t(word_b);
                 std::lock_guard<std::mutex> lk(mu_);
                 for (const auto &q : subs_) {
                     std::lock_guard<std::mutex> ql(q->mu);
@@ -141,7 +142,7 @@ struct Devices::Camera : FrameSource {
         } else {
             std::lock_guard<std::mutex> wl(d.world_mu_);
             std::lock_guard<std::mutex> rl(d.ren_mu_);
-            f.gray = d.ren_.sga_frame(d.w_, side, v.word);   // the sheet where the mirror really is
+            f.gray = d.ren_.sga_frame(d.w_, side, v.word[side]);   // the sheet where its mirror really is
         }
         if (const char *dir = getenv("RACS_SIM_FRAMES"))   // debugging aid: keep the rendered frames
             cv::imwrite(std::string(dir) + "/" + (side < 0 ? std::string("nga") : "sga" + std::to_string(side)) + "_" +
@@ -177,6 +178,7 @@ RigSetup Devices::rig_setup() const
         sc.galvo = sga_galvo(g_, side);
         if (side == 0) sc.x_max = 0;
         else sc.x_min = 0;
+        sc.channel = side;   // each mirror on its own galvo channel of the controller
         s.sga.push_back(sc);
     }
     return s;

@@ -6,7 +6,7 @@
 // FRAME records (frame_pairing.h) and runs the vision stages.
 //
 // The rendered cameras are FrameSources on fw_pty's camera feed: one line per
-// VSYNC (its simulated time, the word on the galvo latch's outputs, the
+// VSYNC (its simulated time, the words on the galvo latch's two channels, the
 // camera gate). A camera delivers every VSYNC from its opening on, like a
 // free-running camera on the board's VSYNC: an SGA frame is rendered with the
 // sheet where the latch put the mirror for that exposure, an NGA frame with
@@ -38,7 +38,7 @@ struct StageTimes {                  // seconds, last scan of each kind
 struct VsyncLine {
     uint64_t edge = 0;
     double t_s = 0;
-    uint16_t word = 0;
+    uint16_t word[2] = {0, 0};   // the galvo latch's outputs: channel A, channel B
     int gate = 0;
 };
 

@@ -14,13 +14,13 @@ int racs_link_payload_len(int type)
     case RACS_LINK_HELLO: case RACS_LINK_STOP: case RACS_LINK_STATUS: case RACS_LINK_PING: return 0;
     case RACS_LINK_SET_POSITION: return 2;
     case RACS_LINK_SCAN: return 8;
-    case RACS_LINK_LASER: case RACS_LINK_GET_SETTING: case RACS_LINK_LINE_MODE: return 1;
+    case RACS_LINK_LASER: case RACS_LINK_GET_SETTING: case RACS_LINK_LINE_MODE: case RACS_LINK_SELECT: return 1;
     case RACS_LINK_LIMITS: return 4;
     case RACS_LINK_SET_SETTING: case RACS_LINK_SETTING_REPLY: return 5;
     case RACS_LINK_ACK: case RACS_LINK_NAK: return 2;
     case RACS_LINK_HELLO_REPLY: return 6;
     case RACS_LINK_STATUS_REPLY: return 17;
-    case RACS_LINK_FRAME: return 13;
+    case RACS_LINK_FRAME: return 15;
     case RACS_LINK_FAULT: return 3;
     case RACS_LINK_LINE: return 15;
     case RACS_LINK_SCAN_DONE: return 4;

@@ -45,13 +45,15 @@ enum {
     RACS_LINK_STATUS = 0x09,      /* -           -> STATUS_REPLY */
     RACS_LINK_LINE_MODE = 0x0A,   /* u8 on       -> ACK; LINE events follow */
     RACS_LINK_PING = 0x0B,        /* -           -> ACK (keeps the host-silence timer fed) */
+    RACS_LINK_SELECT = 0x0C,      /* u8 channel (0 A, 1 B) -> ACK: the galvo channel SET_POSITION and SCAN drive */
     /* ---- controller -> host ---- */
     RACS_LINK_ACK = 0x80,         /* u8 command type, i8 status (racs_status) */
     RACS_LINK_NAK = 0x81,         /* i8 reason (racs_status), u8 last good seq */
     RACS_LINK_HELLO_REPLY = 0x82, /* u8 protocol, u8 major, u8 minor, u8 patch, u8 settings version, u8 max payload */
     RACS_LINK_STATUS_REPLY = 0x83,/* u8 flags, u16 galvo, u32 frames, u16 drops, u16 faults, u16 rx errors, u16 lo, u16 hi */
     RACS_LINK_SETTING_REPLY = 0x84,/* u8 id, u32 value */
-    RACS_LINK_FRAME = 0x90,       /* u32 index, u32 timestamp (0.5 us ticks), u16 galvo word, u16 drops so far, u8 flags */
+    RACS_LINK_FRAME = 0x90,       /* u32 index, u32 timestamp (0.5 us ticks), u16 galvo word (channel A), u16 drops so far,
+                                     u8 flags, u16 galvo word (channel B) */
     RACS_LINK_FAULT = 0x91,       /* u8 fault code, u16 detail */
     RACS_LINK_LINE = 0x92,        /* u32 index, u32 timestamp, i32 pos_q6 (1/64 px), u16 peak, i8 status */
     RACS_LINK_SCAN_DONE = 0x93    /* u32 frames seen during the scan */
