@@ -503,6 +503,19 @@ static uint16_t expected_scan_word(int j, uint16_t start, int16_t stepw, int cou
     return (uint16_t)(w < 0 ? 0 : w > 65535 ? 65535 : w);
 }
 
+/* The worst VSYNC edge -> latch strobe delay of a scan's n strobes (each after its edge). */
+static uint64_t strobe_latency(int first_latch, int n, int fps)
+{
+    uint64_t worst = 0;
+    for (int i = 0; i < n; i++) {
+        uint64_t e = edge_real[i * fps], l = latch_log[first_latch + i].cycle;
+        CHECK(l > e, "strobe %d before its VSYNC", i);
+        if (l > e && l - e > worst)
+            worst = l - e;
+    }
+    return worst;
+}
+
 static double latch_latency_us;
 static int scenario_latch(const char *elf)
 {
@@ -528,16 +541,11 @@ static int scenario_latch(const char *elf)
     int nl = n_latch - first_latch;
     CHECK(nl == count, "%d strobes for %d scan positions", nl, count);
     CHECK(latch_short == 0, "%d strobes with less than a whole new word shifted in", latch_short);
-    uint64_t worst = 0;
-    for (int i = 0; i < nl && i < count; i++) {
+    for (int i = 0; i < nl && i < count; i++)
         CHECK(latch_log[first_latch + i].v == expected_scan_word(i, start, stepw, count),
               "strobe %d put %u on the outputs, want %u", i, latch_log[first_latch + i].v,
               expected_scan_word(i, start, stepw, count));
-        uint64_t e = edge_real[i * fps], l = latch_log[first_latch + i].cycle;
-        CHECK(l > e, "strobe %d before its VSYNC", i);
-        if (l - e > worst)
-            worst = l - e;
-    }
+    uint64_t worst = strobe_latency(first_latch, nl < count ? nl : count, fps);
     /* every frame record names the word on the outputs during that exposure */
     int k = 0;
     for (int i = first; i < nmsg; i++)
@@ -593,16 +601,11 @@ static int scenario_latch2(const char *elf)
     int nl = n_latch - first_latch;
     CHECK(nl == count, "%d strobes for %d scan positions", nl, count);
     CHECK(latch_short == 0, "%d strobes with less than both words shifted in", latch_short);
-    uint64_t worst = 0;
-    for (int i = 0; i < nl && i < count; i++) {
+    for (int i = 0; i < nl && i < count; i++)
         CHECK(latch_b[first_latch + i] == expected_scan_word(i, start, stepw, count) && latch_log[first_latch + i].v == 32768,
               "strobe %d put A %u B %u on the outputs, want A 32768 B %u", i, latch_log[first_latch + i].v,
               latch_b[first_latch + i], expected_scan_word(i, start, stepw, count));
-        uint64_t e = edge_real[i * fps], l = latch_log[first_latch + i].cycle;
-        CHECK(l > e, "strobe %d before its VSYNC", i);
-        if (l - e > worst)
-            worst = l - e;
-    }
+    uint64_t worst = strobe_latency(first_latch, nl < count ? nl : count, fps);
     int k = 0;
     for (int i = first; i < nmsg; i++)
         if (msgs[i].type == RACS_LINK_FRAME) {

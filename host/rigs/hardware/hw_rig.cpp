@@ -140,17 +140,22 @@ uint16_t SgaProgram::word(long k) const
     return uint16_t(w < 0 ? 0 : w > 65535 ? 65535 : w);
 }
 
-GalvoModel galvo_from_config(const Config &c)
+static GalvoModel galvo_model(const Vec3d &point, const Vec3d &dir, const Vec3d &n_ref, double scale, double cmd_zero,
+                              double offset, double max_mech)
 {
     GalvoModel g;
-    for (int i = 0; i < 3; i++)
-        g.axis_point[i] = c.sga_galvo_axis_point[size_t(i)], g.axis_dir[i] = c.sga_galvo_axis_dir[size_t(i)],
-        g.n_ref[i] = c.sga_galvo_n_ref[size_t(i)];
-    g.scale = c.sga_galvo_scale;
-    g.cmd_zero = c.sga_galvo_cmd_zero;
-    g.offset = c.sga_galvo_offset;
-    g.max_mech = c.sga_galvo_max_mech;
+    for (int i = 0; i < 3; i++) g.axis_point[i] = point[size_t(i)], g.axis_dir[i] = dir[size_t(i)], g.n_ref[i] = n_ref[size_t(i)];
+    g.scale = scale;
+    g.cmd_zero = cmd_zero;
+    g.offset = offset;
+    g.max_mech = max_mech;
     return g;
+}
+
+GalvoModel galvo_from_config(const Config &c)
+{
+    return galvo_model(c.sga_galvo_axis_point, c.sga_galvo_axis_dir, c.sga_galvo_n_ref, c.sga_galvo_scale,
+                       c.sga_galvo_cmd_zero, c.sga_galvo_offset, c.sga_galvo_max_mech);
 }
 
 // Both scanners: a stripe across the rows, found by the 3-point Gaussian fit.
@@ -213,14 +218,8 @@ RigSetup rig_setup_from_config(const Config &c)
         SgaScannerSetup two;
         two.camera = c.sga2_camera;
         two.stripe = stripe_setup(c.sga2_intrinsics, c.sga2_peak_threshold, c.sga2_cam_to_sga);
-        GalvoModel &g = two.galvo;
-        for (int i = 0; i < 3; i++)
-            g.axis_point[i] = c.sga2_galvo_axis_point[size_t(i)], g.axis_dir[i] = c.sga2_galvo_axis_dir[size_t(i)],
-            g.n_ref[i] = c.sga2_galvo_n_ref[size_t(i)];
-        g.scale = c.sga2_galvo_scale;
-        g.cmd_zero = c.sga2_galvo_cmd_zero;
-        g.offset = c.sga2_galvo_offset;
-        g.max_mech = c.sga2_galvo_max_mech;
+        two.galvo = galvo_model(c.sga2_galvo_axis_point, c.sga2_galvo_axis_dir, c.sga2_galvo_n_ref, c.sga2_galvo_scale,
+                                c.sga2_galvo_cmd_zero, c.sga2_galvo_offset, c.sga2_galvo_max_mech);
         two.x_min = c.sga_split_x_mm;
         two.channel = 1;
         s.sga.push_back(one);
