@@ -35,12 +35,19 @@ Eigen::Vector3d vec(const Vec3d &v) { return Eigen::Vector3d(v[0], v[1], v[2]); 
 struct ScanLink {
     ControllerLink &link;
     const char *what;
-    int resets0, opens0;
+    int resets0, opens0, faults0;
     double last_ping = 0;
     long frames = 0, total = 0;
-    ScanLink(ControllerLink &l, const char *w) : link(l), what(w), resets0(l.resets()), opens0(l.port().opens()) {}
+    ScanLink(ControllerLink &l, const char *w)
+        : link(l), what(w), resets0(l.resets()), opens0(l.port().opens()), faults0(l.laser_faults()) {}
     void check()
     {
+        if (link.laser_faults() != faults0) {
+            char m[200];
+            snprintf(m, sizeof m, "the scanner controller cut the laser and stopped the %s scan after %ld of %ld frames "
+                     "(interlock opened or host silence): the scan is void, send %s again", what, frames, total, what);
+            throw StageError("controller_fault", m);
+        }
         if (link.resets() != resets0 || link.port().opens() != opens0) {
             char m[200];
             snprintf(m, sizeof m, "the scanner controller was reset (or its port reopened) during the %s scan, after %ld of %ld frames: "
@@ -77,8 +84,16 @@ struct ScanLink {
     // camera frame whose FRAME record was lost cannot be placed: both are skipped.
     bool next_paired(FrameSource &cam, FramePairer &p, long count, const AbortFlag &abort, Frame *cf, PairedFrame *pf)
     {
+        const double t0 = now_s();
         for (;;) {
             ping();
+            if (abort) throw std::runtime_error("aborted");
+            if (now_s() - t0 > 3) {
+                char m[200];
+                snprintf(m, sizeof m, "no camera frame of the %s scan for 3 s (%ld paired, %ld before the index frame, %ld without a record)",
+                         what, p.paired_count(), p.before_scan_count(), p.missing_count());
+                throw std::runtime_error(m);
+            }
             if (!cam.grab(*cf)) return false;
             const FramePairer::Result r = pair(p, *cf, pf, abort);
             if (r == FramePairer::missing || r == FramePairer::before_scan) continue;
@@ -97,10 +112,13 @@ struct ScanLink {
 };
 
 namespace {
-void start_program(ControllerLink &link, uint16_t pre, uint16_t start, int16_t step, uint16_t count)
+void start_program(ControllerLink &link, int channel, uint16_t pre, uint16_t start, int16_t step, uint16_t count)
 {
     std::vector<ControllerFrame> stale;
     link.poll(0, stale);
+    if (link.select(channel) != RACS_OK)
+        throw std::runtime_error("the scanner controller refused galvo channel " + std::string(channel ? "B" : "A") + ": " +
+                                 link.last_error());
     uint8_t p[2];
     racs_link_put16(p, pre);
     if (link.command(RACS_LINK_SET_POSITION, p, 2) != RACS_OK)
@@ -122,17 +140,22 @@ uint16_t SgaProgram::word(long k) const
     return uint16_t(w < 0 ? 0 : w > 65535 ? 65535 : w);
 }
 
-GalvoModel galvo_from_config(const Config &c)
+static GalvoModel galvo_model(const Vec3d &point, const Vec3d &dir, const Vec3d &n_ref, double scale, double cmd_zero,
+                              double offset, double max_mech)
 {
     GalvoModel g;
-    for (int i = 0; i < 3; i++)
-        g.axis_point[i] = c.sga_galvo_axis_point[size_t(i)], g.axis_dir[i] = c.sga_galvo_axis_dir[size_t(i)],
-        g.n_ref[i] = c.sga_galvo_n_ref[size_t(i)];
-    g.scale = c.sga_galvo_scale;
-    g.cmd_zero = c.sga_galvo_cmd_zero;
-    g.offset = c.sga_galvo_offset;
-    g.max_mech = c.sga_galvo_max_mech;
+    for (int i = 0; i < 3; i++) g.axis_point[i] = point[size_t(i)], g.axis_dir[i] = dir[size_t(i)], g.n_ref[i] = n_ref[size_t(i)];
+    g.scale = scale;
+    g.cmd_zero = cmd_zero;
+    g.offset = offset;
+    g.max_mech = max_mech;
     return g;
+}
+
+GalvoModel galvo_from_config(const Config &c)
+{
+    return galvo_model(c.sga_galvo_axis_point, c.sga_galvo_axis_dir, c.sga_galvo_n_ref, c.sga_galvo_scale,
+                       c.sga_galvo_cmd_zero, c.sga_galvo_offset, c.sga_galvo_max_mech);
 }
 
 // Both scanners: a stripe across the rows, found by the 3-point Gaussian fit.
@@ -190,6 +213,19 @@ RigSetup rig_setup_from_config(const Config &c)
     one.camera = c.sga_camera;
     one.stripe = sga_stripe_from_config(c);
     one.galvo = galvo_from_config(c);
+    if (c.sga_scanners == 2) {
+        one.x_max = c.sga_split_x_mm;
+        SgaScannerSetup two;
+        two.camera = c.sga2_camera;
+        two.stripe = stripe_setup(c.sga2_intrinsics, c.sga2_peak_threshold, c.sga2_cam_to_sga);
+        two.galvo = galvo_model(c.sga2_galvo_axis_point, c.sga2_galvo_axis_dir, c.sga2_galvo_n_ref, c.sga2_galvo_scale,
+                                c.sga2_galvo_cmd_zero, c.sga2_galvo_offset, c.sga2_galvo_max_mech);
+        two.x_min = c.sga_split_x_mm;
+        two.channel = 1;
+        s.sga.push_back(one);
+        s.sga.push_back(two);
+        return s;
+    }
     s.sga.push_back(one);
     return s;
 }
@@ -275,6 +311,10 @@ template <class F> bool HardwareRig::guard(F f)
 {
     try {
         return f();
+    } catch (const IndexLostError &) {
+        std::lock_guard<std::mutex> lk(stats_mu_);
+        st_.unpaired_refusals++;
+        throw;
     } catch (const PairingError &) {
         std::lock_guard<std::mutex> lk(stats_mu_);
         st_.pairing_errors++;
@@ -309,7 +349,7 @@ struct HardwareRig::NgaSource : FrameSource {
         cam = r.open_(r.s_.nga_camera, CameraTag::nga, r.c_.nga_frame_rate);
         // The NGA sheet is fixed: the galvo holds one word (step 0); only the timestamps matter.
         const uint16_t w = uint16_t(std::lround(r.c_.sga_galvo_cmd_zero));
-        start_program(r.link_, w, w, 0, uint16_t(count));
+        start_program(r.link_, 0, w, w, 0, uint16_t(count));
         std::lock_guard<std::mutex> lk(r.stats_mu_);
         r.st_.scans++;
     }
@@ -346,20 +386,21 @@ struct HardwareRig::SgaSource : SgaFrameSource {
     HardwareRig &r;
     const AbortFlag &abort;
     SgaProgram prog;
+    int ch;
     std::unique_ptr<FrameSource> cam;
     FramePairer pairer;
     ScanLink sl;
     bool done = false;
     long last_step = -1, held = 0;   // program step of the last frame; frames whose position was held longer
     SgaSource(HardwareRig &rig, const AbortFlag &ab, const SgaScannerSetup &s, const SgaProgram &p)
-        : r(rig), abort(ab), prog(p), pairer(rig.c_.sga_frame_rate, p.start), sl(rig.link_, "SGA")
+        : r(rig), abort(ab), prog(p), ch(s.channel), pairer(rig.c_.sga_frame_rate, p.start, s.channel), sl(rig.link_, "SGA")
     {
         sl.total = p.count;
         cam = r.open_(s.camera, CameraTag::sga, r.c_.sga_frame_rate);
         // Park the galvo off the start word first, so the first record carrying
         // the start word is the program's first frame and nothing older.
         const uint16_t pre = prog.word(-1) != prog.start ? prog.word(-1) : prog.word(1);
-        start_program(r.link_, pre, prog.start, prog.step, prog.count);
+        start_program(r.link_, ch, pre, prog.start, prog.step, prog.count);
         std::lock_guard<std::mutex> lk(r.stats_mu_);
         r.st_.scans++;
     }
@@ -382,20 +423,21 @@ struct HardwareRig::SgaSource : SgaFrameSource {
             // one with it), and says so. The word must be a program step between
             // the last frame's and this frame's: anything else (a word the program
             // never had, a step back, a step ahead of the frames) is refused.
+            const uint16_t latched = pf.rec.word(ch);
             long j = -1;
             for (long d = pf.seq; d >= std::max(0L, last_step) && j < 0; d--)
-                if (prog.word(d) == pf.rec.galvo) j = d;
+                if (prog.word(d) == latched) j = d;
             if (j < 0) {
                 char m[240];
                 snprintf(m, sizeof m, "SGA camera frame %ld is paired with FRAME %u whose latched galvo word %u is no program step "
-                         "from %ld to %ld: camera and controller are out of step", pf.seq, pf.rec.index, pf.rec.galvo,
+                         "from %ld to %ld: camera and controller are out of step", pf.seq, pf.rec.index, latched,
                          std::max(0L, last_step), pf.seq);
                 r.guard([&]() -> bool { throw PairingError(m); });
             }
             if (j < pf.seq) held++;
             last_step = j;
             f.gray = cf.gray;
-            f.galvo = pf.rec.galvo;
+            f.galvo = latched;
             f.t_s = pf.rec.t_s;
             sl.frames = pf.seq + 1;
             return true;

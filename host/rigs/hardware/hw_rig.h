@@ -51,6 +51,7 @@ struct SgaScannerSetup {
     // The part of the crucible it scans (SGA-frame x, mm); neighbours overlap
     // by a cell (global) or two (bands) beyond these bounds.
     double x_min = -1e9, x_max = 1e9;
+    int channel = 0;                // the controller's galvo channel (0 A, 1 B) that steers its mirror
 };
 
 // What the hardware rig drives: the NGA camera and geometry, the SGA scanners.
@@ -87,7 +88,7 @@ struct PairingStats {
     long before_scan = 0;       // camera frames with the gate low before their scan's index frame
     long held = 0;              // SGA frames at a position the controller held a frame longer
     long pairing_errors = 0;    // scans refused: camera and controller out of step
-    long unpaired_refusals = 0; // scans refused: too many camera frames without a record (hw_max_unpaired_pct)
+    long unpaired_refusals = 0; // scans refused for lost records: too many (hw_max_unpaired_pct), or the index frame's
     int retries = 0, corrupt = 0, resets = 0, restores = 0;   // from ControllerLink
 };
 
