@@ -140,7 +140,7 @@ int main(int argc, char **argv)
             racs::NuggetScan n = rig.scan_nugget(30, ab);
             // A new map everywhere, as after a global SGA: the container set whole
             // (what session 1 did after every scan) ...
-            for (float &z : map.z) z += 1e-3f;
+            for (double &z : map.z) z += 1e-3;
             double t0 = racs_bench_now(), c0 = cpu_s();
             baseline.prepare(map);
             prep_ms.push_back((racs_bench_now() - t0) * 1000.0);

@@ -21,8 +21,8 @@ Placement LowestFitPlanner::plan(const Grid &C, const Grid &L)
     for (int r = 0; r < L.rows; r++)
         for (int c = 0; c < L.cols; c++)
             if (!std::isnan(L.at(c, r))) {
-                cells.push_back({oc + c, orr + r, L.at(c, r)});
-                lmin = std::min(lmin, L.at(c, r));
+                cells.push_back({oc + c, orr + r, float(L.at(c, r))});
+                lmin = std::min(lmin, float(L.at(c, r)));
             }
     if (cells.empty()) throw std::runtime_error("the nugget scan holds no nugget");
     // Deepest cells first: they decide the TCP height most often, so the

@@ -62,8 +62,6 @@ struct Scratch {
     }
 };
 
-std::vector<double> widen(const std::vector<float> &a) { return std::vector<double>(a.begin(), a.end()); }
-
 }  // namespace
 
 GridFiles grid_to_npy(const Grid &g)
@@ -71,9 +69,8 @@ GridFiles grid_to_npy(const Grid &g)
     if (g.empty()) throw std::runtime_error("an empty grid has no .npy form");
     Scratch s;
     const std::string p = s.dir + "/g.npy";
-    const std::vector<double> z = widen(g.z);
     errno = 0;
-    const int rc = racs_gridio_write_npy_grid(p.c_str(), z.data(), g.cols, g.rows, g.x0_mm, g.y0_mm, g.cell_mm);
+    const int rc = racs_gridio_write_npy_grid(p.c_str(), g.z.data(), g.cols, g.rows, g.x0_mm, g.y0_mm, g.cell_mm);
     if (rc < 0) throw std::runtime_error("writing a grid as .npy: " + write_failure(rc, errno));
     return {slurp(p), slurp(p + ".json")};
 }
@@ -83,7 +80,7 @@ std::string array_to_npy(const std::vector<float> &a, int rows, int cols)
     if (rows < 0 || cols < 0 || a.size() != size_t(rows) * size_t(cols)) throw std::runtime_error("array_to_npy: shape does not match");
     Scratch s;
     const std::string p = s.dir + "/g.npy";
-    const std::vector<double> v = widen(a);
+    const std::vector<double> v(a.begin(), a.end());   // raw peaks are float; libracs' .npy is float64
     errno = 0;
     const int rc = racs_gridio_write_npy(p.c_str(), v.data(), rows, cols);
     if (rc < 0) throw std::runtime_error("writing an array as .npy: " + write_failure(rc, errno));
@@ -100,13 +97,11 @@ Grid grid_read_npy(const std::string &path)
     if (rc < 0) throw std::runtime_error(path + ": " + status(rc));
     if (rows != ny || cols != nx || nx <= 0 || ny <= 0 || nx > 100000 || ny > 100000 || !(meta[2] > 0))
         throw std::runtime_error(path + ": its shape does not match its sidecar");
-    std::vector<double> z(size_t(nx) * size_t(ny));
-    rc = racs_gridio_read_npy(path.c_str(), z.data(), rows, cols);
-    if (rc < 0) throw std::runtime_error(path + ": " + status(rc));
     Grid g(nx, ny, meta[2]);
+    rc = racs_gridio_read_npy(path.c_str(), g.z.data(), rows, cols);
+    if (rc < 0) throw std::runtime_error(path + ": " + status(rc));
     g.x0_mm = meta[0];
     g.y0_mm = meta[1];
-    for (size_t i = 0; i < z.size(); i++) g.z[i] = float(z[i]);
     return g;
 }
 

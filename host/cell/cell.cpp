@@ -539,9 +539,9 @@ std::string Cell::job_nga(double speed, const std::string &tag)
         run_.discard(moves);
         throw;
     }
-    float zmin = 0;
+    double zmin = 0;
     int known = 0;
-    for (float z : s.lower.z)
+    for (double z : s.lower.z)
         if (!std::isnan(z)) zmin = std::min(zmin, z), known++;
     std::lock_guard<std::mutex> lk(mu_);
     CellState st = st_;

@@ -59,7 +59,7 @@ void VtePlanner::set_container(const Grid &C)
                 const double x = C.x_of(col), y = C.y_of(r);
                 const bool in = x * x + y * y <= R * R && !std::isnan(C.z[i]);
                 mask_[i] = in;
-                heights_[i] = in ? C.z[i] : float(c_.crucible_depth_mm);
+                heights_[i] = float(in ? C.z[i] : c_.crucible_depth_mm);   // the packer's float heights
             }
     };
     // Only the cells that changed since the container was last set (a local
@@ -71,11 +71,11 @@ void VtePlanner::set_container(const Grid &C)
     const bool have = incremental_ && prepared_.size() == C.z.size();
     if (have) {
         for (int r = 0; r < h_; r++) {
-            const float *a = &prepared_[size_t(r) * w_], *b = &C.z[size_t(r) * w_];
-            if (std::memcmp(a, b, size_t(w_) * sizeof(float)) == 0) continue;
+            const double *a = &prepared_[size_t(r) * w_], *b = &C.z[size_t(r) * w_];
+            if (std::memcmp(a, b, size_t(w_) * sizeof(double)) == 0) continue;
             int lo = 0, hi = w_ - 1;
-            while (std::memcmp(&a[lo], &b[lo], sizeof(float)) == 0) lo++;
-            while (std::memcmp(&a[hi], &b[hi], sizeof(float)) == 0) hi--;
+            while (std::memcmp(&a[lo], &b[lo], sizeof(double)) == 0) lo++;
+            while (std::memcmp(&a[hi], &b[hi], sizeof(double)) == 0) hi--;
             c0 = std::min(c0, lo), c1 = std::max(c1, hi), r0 = std::min(r0, r), r1 = std::max(r1, r);
         }
         if (c1 < 0) return;   // the same map
@@ -119,17 +119,15 @@ Placement VtePlanner::plan(const Grid &C, const Grid &L)
     const double t0 = now();
     // The container is already this map when prepare() saw it (bitwise, NaN included).
     const bool same = prepared_.size() == C.z.size() &&
-                      std::memcmp(prepared_.data(), C.z.data(), C.z.size() * sizeof(float)) == 0;
+                      std::memcmp(prepared_.data(), C.z.data(), C.z.size() * sizeof(double)) == 0;
     if (!same) set_container(C);
     const double t1 = now();
-    // Item: the seen lower half; the top assumed at the TCP (z = 0).
+    // Item, in the packer's float form: the seen lower half; the top assumed at the TCP (z = 0).
     std::vector<float> bottom(L.z.size()), top(L.z.size(), 0.f);
     std::vector<uint8_t> im(L.z.size());
-    float bmin = 0;
     for (size_t i = 0; i < L.z.size(); i++) {
         im[i] = !std::isnan(L.z[i]);
-        bottom[i] = im[i] ? std::min(L.z[i], 0.f) : 0.f;
-        if (im[i]) bmin = std::min(bmin, bottom[i]);
+        bottom[i] = im[i] ? float(std::min(L.z[i], 0.0)) : 0.f;
     }
     racs_pack_result res;
     int rc = racs_pack_place(pk_, L.cols, L.rows, bottom.data(), top.data(), size_t(L.cols), im.data(), size_t(L.cols), &res);

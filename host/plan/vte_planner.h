@@ -38,7 +38,7 @@ private:
     void set_container(const Grid &crucible);
     racs_pack *pk_ = nullptr;
     int w_ = 0, h_ = 0;
-    std::vector<float> prepared_;   // the map the container was last set from (empty: unknown)
+    std::vector<double> prepared_;  // the map the container was last set from (empty: unknown)
     std::vector<float> heights_;    // the container given to the packer (walls at the rim height)
     std::vector<uint8_t> mask_;
     bool incremental_ = true;

@@ -26,35 +26,29 @@ bool crucible_scan_is_global(const Config &c, const Grid &s)
            s.y_of(s.rows - 1) >= R - s.cell_mm;
 }
 
-static std::vector<double> to_double(const Grid &g) { return std::vector<double>(g.z.begin(), g.z.end()); }
-
 void crucible_map_apply(const Config &c, Grid &map, const Grid &s, bool global)
 {
     if (map.empty()) map = crucible_map_empty(c);
     long rc;
     if (global) {
-        std::vector<double> m(map.z.size()), b = to_double(s);
-        rc = racs_grid_resample(b.data(), s.cols, s.rows, s.x0_mm, s.y0_mm, s.cell_mm, m.data(), map.cols, map.rows,
+        rc = racs_grid_resample(s.z.data(), s.cols, s.rows, s.x0_mm, s.y0_mm, s.cell_mm, map.z.data(), map.cols, map.rows,
                                 map.x0_mm, map.y0_mm, map.cell_mm);
-        if (rc >= 0)
-            for (size_t i = 0; i < m.size(); i++) map.z[i] = std::isnan(m[i]) ? NAN : float(m[i]);
     } else {
         // Only the map columns under the band take part: a local scan costs its band, not the crucible.
         const int c0 = std::max(0, int(std::floor((s.x0_mm - map.x0_mm) / map.cell_mm)) - 1);
         const int c1 = std::min(map.cols - 1, int(std::ceil((s.x_of(s.cols - 1) - map.x0_mm) / map.cell_mm)) + 1);
         if (c1 < c0) return;
-        const int w = c1 - c0 + 1;
-        std::vector<double> m(size_t(w) * map.rows), b = to_double(s);
+        // libracs patches a whole grid: the columns c0..c1 as a grid of their own, then back.
+        Grid part(c1 - c0 + 1, map.rows, map.cell_mm);
+        part.x0_mm = map.x_of(c0);
+        part.y0_mm = map.y0_mm;
         for (int r = 0; r < map.rows; r++)
-            for (int col = 0; col < w; col++) m[size_t(r) * w + col] = map.at(c0 + col, r);
-        rc = racs_grid_patch(m.data(), w, map.rows, map.x_of(c0), map.y0_mm, map.cell_mm, b.data(), s.cols, s.rows,
-                             s.x0_mm, s.y0_mm, s.cell_mm);
+            std::copy_n(&map.z[size_t(r) * map.cols + c0], part.cols, &part.z[size_t(r) * part.cols]);
+        rc = racs_grid_patch(part.z.data(), part.cols, part.rows, part.x0_mm, part.y0_mm, part.cell_mm, s.z.data(), s.cols,
+                             s.rows, s.x0_mm, s.y0_mm, s.cell_mm);
         if (rc >= 0)
             for (int r = 0; r < map.rows; r++)
-                for (int col = 0; col < w; col++) {
-                    const double v = m[size_t(r) * w + col];
-                    map.at(c0 + col, r) = std::isnan(v) ? NAN : float(v);
-                }
+                std::copy_n(&part.z[size_t(r) * part.cols], part.cols, &map.z[size_t(r) * map.cols + c0]);
     }
     if (rc < 0) throw std::runtime_error(std::string("crucible map update: ") + racs_strerror(int(rc)));
 }

@@ -50,7 +50,7 @@ Grid nga_assemble(const std::vector<NgaProfile> &frames, const NgaAssembleParams
             auto bil = [&](const std::vector<float> &zz) { return lerp(sel(zz, k), sel(zz, k1), u); };
             const double za = bil(frames[seg].z), zb = bil(frames[seg - 1].z);
             const double z = lerp(za, zb, w);
-            g.at(c, r) = std::isnan(z) ? NAN : float(z - p.tcp_z_mm);
+            g.at(c, r) = std::isnan(z) ? NAN : z - p.tcp_z_mm;
         }
     }
     // Crop to the finite cells.

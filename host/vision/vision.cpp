@@ -86,14 +86,7 @@ Grid points_to_grid(const std::vector<double> &xyz, double cell, int mode)
     const double x0 = std::floor(lo[0] / cell) * cell, y0 = std::floor(lo[1] / cell) * cell;
     const int nx = int(std::floor((hi[0] - x0) / cell + 0.5)) + 1, ny = int(std::floor((hi[1] - y0) / cell + 0.5)) + 1;
     if (nx > 20000 || ny > 20000) throw std::runtime_error("points spread over an implausibly large area");
-    std::vector<double> z(size_t(nx) * size_t(ny));
-    long used = racs_grid_from_points(xyz.data(), 3, n, nx, ny, x0, y0, cell, mode, z.data(), nullptr);
-    if (used < 0) throw std::runtime_error("gridding: " + status_text(int(used)));
-    Grid g(nx, ny, cell);
-    g.x0_mm = x0;
-    g.y0_mm = y0;
-    for (size_t i = 0; i < z.size(); i++) g.z[i] = std::isnan(z[i]) ? NAN : float(z[i]);
-    return g;
+    return points_to_grid_at(xyz, nx, ny, x0, y0, cell, mode);
 }
 
 VisionNgaScanner::VisionNgaScanner(const StripeSetup &s, const NgaGeometry &g, SourceFactory open)
@@ -126,37 +119,30 @@ NuggetScan VisionNgaScanner::scan_nugget(double speed, const AbortFlag &abort)
     s.last_frame_s = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
     Grid g = points_to_grid(xyz, g_.cell_mm, RACS_GRID_MIN);
     // Nugget selection (§3.4.1): keep what lies below z' (TCP-relative).
-    std::vector<double> z(g.z.begin(), g.z.end());
-    for (double &v : z) v = std::isnan(v) ? NAN : v;
     const double plane[4] = {0, 0, 1, g_.z_ref_mm - g_.tcp_index[2]};
-    long kept = racs_grid_select_plane(z.data(), g.cols, g.rows, g.x0_mm, g.y0_mm, g.cell_mm, plane, -1);
+    long kept = racs_grid_select_plane(g.z.data(), g.cols, g.rows, g.x0_mm, g.y0_mm, g.cell_mm, plane, -1);
     if (kept < 0) throw std::runtime_error("nugget selection: " + status_text(int(kept)));
     if (kept == 0) throw std::runtime_error("no nugget below the reference plane z' in the NGA scan");
     int c0 = g.cols, c1 = -1, r0 = g.rows, r1 = -1;
     for (int r = 0; r < g.rows; r++)
         for (int c = 0; c < g.cols; c++)
-            if (!std::isnan(z[size_t(r) * g.cols + c])) c0 = std::min(c0, c), c1 = std::max(c1, c), r0 = std::min(r0, r), r1 = std::max(r1, r);
+            if (!std::isnan(g.at(c, r))) c0 = std::min(c0, c), c1 = std::max(c1, c), r0 = std::min(r0, r), r1 = std::max(r1, r);
     s.lower = Grid(c1 - c0 + 1, r1 - r0 + 1, g.cell_mm);
     s.lower.x0_mm = g.x_of(c0);
     s.lower.y0_mm = g.y_of(r0);
     for (int r = r0; r <= r1; r++)
-        for (int c = c0; c <= c1; c++) {
-            const double v = z[size_t(r) * g.cols + c];
-            s.lower.at(c - c0, r - r0) = std::isnan(v) ? NAN : float(v);
-        }
+        for (int c = c0; c <= c1; c++) s.lower.at(c - c0, r - r0) = g.at(c, r);
     s.nugget_id = ++scans_;
     return s;
 }
 
 Grid points_to_grid_at(const std::vector<double> &xyz, int nx, int ny, double x0, double y0, double cell, int mode)
 {
-    std::vector<double> z(size_t(nx) * size_t(ny));
-    long used = racs_grid_from_points(xyz.data(), 3, xyz.size() / 3, nx, ny, x0, y0, cell, mode, z.data(), nullptr);
-    if (used < 0) throw std::runtime_error("gridding: " + status_text(int(used)));
     Grid g(nx, ny, cell);
     g.x0_mm = x0;
     g.y0_mm = y0;
-    for (size_t i = 0; i < z.size(); i++) g.z[i] = std::isnan(z[i]) ? NAN : float(z[i]);
+    long used = racs_grid_from_points(xyz.data(), 3, xyz.size() / 3, nx, ny, x0, y0, cell, mode, g.z.data(), nullptr);
+    if (used < 0) throw std::runtime_error("gridding: " + status_text(int(used)));
     return g;
 }
 
@@ -216,7 +202,7 @@ void fill_single_holes(Grid &g)
                     if (cc < 0 || rr < 0 || cc >= g.cols || rr >= g.rows || std::isnan(o.at(cc, rr))) continue;
                     s += o.at(cc, rr), k++;
                 }
-            if (k >= 4) g.at(c, r) = float(s / k);
+            if (k >= 4) g.at(c, r) = s / k;
         }
 }
 

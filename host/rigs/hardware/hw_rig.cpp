@@ -354,7 +354,7 @@ CrucibleScan HardwareRig::scan_crucible(bool global, double x0, double x1, const
     // The next program aims at the surface this scan saw.
     double sum = 0;
     long n = 0;
-    for (float z : s.band.z)
+    for (double z : s.band.z)
         if (!std::isnan(z)) sum += z, n++;
     if (n > 0) level_ = sum / double(n);
     return s;

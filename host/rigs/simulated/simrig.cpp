@@ -253,11 +253,11 @@ void SimRig::drop(uint64_t id, double x, double y, double z)
     (void)z;
     for (int r = 0; r < n.top.rows; r++)
         for (int col = 0; col < n.top.cols; col++) {
-            const float t = n.top.at(col, r);
+            const double t = n.top.at(col, r);
             if (std::isnan(t)) continue;
             const int wc = dc + oc + col, wr = dr + orr + r;
             if (wc < 0 || wr < 0 || wc >= world_.cols || wr >= world_.rows) continue;
-            world_.at(wc, wr) = std::max(world_.at(wc, wr), float(rest + t));
+            world_.at(wc, wr) = std::max(world_.at(wc, wr), rest + t);
         }
 }
 

@@ -143,7 +143,7 @@ struct SimPort {
                         tx.push_back(tr.x0 + i), ty.push_back(tr.y0 + j), tz.push_back(tr.lo[size_t(j) * tr.cols + i]);
             for (int j = 0; j < L.rows; j++)
                 for (int i = 0; i < L.cols; i++)
-                    if (!std::isnan(L.at(i, j))) sx.push_back(L.x_of(i)), sy.push_back(L.y_of(j)), sz.push_back(std::min(0.f, L.at(i, j)));
+                    if (!std::isnan(L.at(i, j))) sx.push_back(L.x_of(i)), sy.push_back(L.y_of(j)), sz.push_back(std::min(0.0, L.at(i, j)));
             auto on_map = [&](double px, double py) -> double {
                 if (C.empty()) return NAN;
                 const int c = int(std::lround((px - C.x0_mm) / C.cell_mm)), r = int(std::lround((py - C.y0_mm) / C.cell_mm));
