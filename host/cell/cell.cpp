@@ -150,7 +150,7 @@ void Cell::shutdown()
 void Cell::commit(const CellState &s, const std::vector<RunDir::Move> &moves)
 {
     try {
-        run_.write_atomic("state.yml", state_yaml(s, moves));
+        run_.commit("state.yml", state_yaml(s, moves));   // the staged files become durable with it
     } catch (...) {
         run_.discard(moves);   // not committed: the staged files go, the committed ones never changed
         throw;
@@ -579,7 +579,7 @@ std::string Cell::job_sga(const std::string &mode, const std::string &tag)
     const double t_a = now_s();
     crucible_map_apply(c_, map, s.band, global);
     const double t_b = now_s();
-    // The planner prepares its container while the scan file is fsynced.
+    // The planner prepares its container while the scan files are written and committed.
     std::exception_ptr prep_err;
     std::thread prep([&]() {
         try { planner_.prepare(map); } catch (...) { prep_err = std::current_exception(); }
@@ -600,19 +600,32 @@ std::string Cell::job_sga(const std::string &mode, const std::string &tag)
         prep.join();
         throw;
     }
-    prep.join();
-    if (prep_err) {
-        run_.discard(moves);
-        std::rethrow_exception(prep_err);
-    }
-    RLOG_DEBUG("SGA %s: map update %.2f ms, scan files staged %.2f ms", global ? "global" : "local", (t_b - t_a) * 1e3,
-               (now_s() - t_b) * 1e3);
+    const double t_c = now_s();
+    // The commit's fsyncs overlap the container preparation too. A planner
+    // that could not prepare does not void the scan: PACK sets the container
+    // itself (VtePlanner::plan) and reports the failure there.
     std::lock_guard<std::mutex> lk(mu_);
     CellState next = st_;
     next.sga = true;
     next.have_map = true;
     if (global) next.cycles_since_global = 0, next.force_global = false;
-    commit(next, moves);
+    try {
+        commit(next, moves);
+    } catch (...) {
+        prep.join();
+        throw;
+    }
+    const double t_d = now_s();
+    prep.join();
+    if (prep_err) {
+        try {
+            std::rethrow_exception(prep_err);
+        } catch (const std::exception &e) {
+            RLOG_WARN("SGA: the planner could not prepare its container (%s); PACK sets it", e.what());
+        }
+    }
+    RLOG_DEBUG("SGA %s: map update %.2f ms, scan files staged %.2f ms, committed %.2f ms, planner ready %.2f ms later",
+               global ? "global" : "local", (t_b - t_a) * 1e3, (t_c - t_b) * 1e3, (t_d - t_c) * 1e3, (now_s() - t_d) * 1e3);
     map_ = std::move(map);
     last_frame_s_ = std::max(last_frame_s_, t_last);
     return format_reply("DONE", "SGA", tag,

@@ -11,13 +11,24 @@
 //   RUN/cycles/000007/plan.yml, placement.yml
 //
 // A job of several files commits in one step: each file is first staged beside
-// its committed name (NAME.staged, written atomically), then state.yml is
-// written with the list of moves (staged -> committed name) as its journal:
-// that rename of state.yml is the commit. The moves are applied right after,
-// and again by a resume (a move whose source is gone was applied). A job that
-// fails before its commit discards what it staged: every committed file is
-// byte-identical to before.
+// its committed name (NAME.TOKEN.staged, a name no earlier journal holds), then
+// state.yml is written with the list of moves (staged -> committed name) as
+// its journal: that rename of state.yml is the commit. The moves are applied
+// right after, and again by a resume (a move whose source is gone was
+// applied). A job that fails before its commit discards what it staged: every
+// committed file is byte-identical to before.
+//
+// Durability is grouped per commit: staging writes without waiting for the
+// disk; commit() then makes every staged file, its folder, the folders the
+// last apply() renamed in and the new state.yml durable together (their
+// fsyncs fall into one journal commit of the file system), renames state.yml
+// and fsyncs RUN: two journal commits per job instead of two per file. An
+// apply's renames need no fsync of their own before the reply: until the next
+// commit replaces state.yml, a resume replays them from its journal, and the
+// next commit makes them durable before it does.
 #pragma once
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -43,9 +54,15 @@ public:
 
     struct Move { std::string from, to; };                // run-directory relative paths
     static constexpr const char *kStagedSuffix = ".staged";
-    // Writes rel's new content as rel + ".staged" and returns that name.
+    // Writes rel's new content beside it (rel.TOKEN.staged, not yet durable)
+    // and returns that name. Throws std::runtime_error (the file is removed).
     std::string stage(const std::string &rel, const std::string &bytes) const;
-    // Renames each from onto to (sources already gone are skipped), then fsyncs the folders.
+    // The commit point: makes everything staged since the last commit durable,
+    // then writes rel (state.yml) atomically. Throws std::runtime_error before
+    // the rename (nothing committed) or, rarely, after it (see write_atomic).
+    void commit(const std::string &rel, const std::string &bytes) const;
+    // Renames each from onto to (sources already gone are skipped); the next
+    // commit() makes the renames durable.
     void apply(const std::vector<Move> &moves) const;
     // Best effort: unlinks the staged sources of moves that were never committed.
     void discard(const std::vector<Move> &moves) const;
@@ -56,6 +73,14 @@ private:
     void remove_stale_temporaries();
     std::string path_;
     int stale_ = 0;
+    // What the next commit must make durable, shared by the copies of this RunDir.
+    struct Pending {
+        std::mutex mu;
+        std::vector<std::string> files;   // staged files written since the last commit
+        std::vector<std::string> dirs;    // folders with entries not yet fsynced
+        unsigned long staged = 0;         // for unique staged names
+    };
+    std::shared_ptr<Pending> pending_ = std::make_shared<Pending>();
 };
 
 // Writes bytes to path atomically (see above). Throws std::runtime_error.
