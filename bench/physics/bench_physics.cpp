@@ -12,13 +12,94 @@ extern "C" {
 }
 
 #include <cstdio>
+#include <cstdlib>
+#include <ctime>
 #include <string>
 #include <vector>
 
 using namespace racs;
 
+namespace {
+
+double cpu_s() { return double(std::clock()) / CLOCKS_PER_SEC; }
+
+// --sphere [key=value ...]: one validation pour with the pour's own keys
+// (spheres, radius_mm, diameter_mm, friction, drop_mm, seed, settle_s) and any engine
+// field (engine_params.h), printed as one line: the study behind the
+// settings' table in docs/demo.md. No JSON row (a study, not the benchmark).
+int sphere_study(int argc, char **argv)
+{
+    sim::SpherePourConfig c;
+    c.spheres = 400;
+    c.cylinder_radius_mm = 40;
+    for (int i = 2; i < argc; i++) {
+        const std::string kv = argv[i];
+        const size_t eq = kv.find('=');
+        const std::string key = kv.substr(0, eq == std::string::npos ? 0 : eq);
+        const double v = eq == std::string::npos ? 0 : std::atof(kv.c_str() + eq + 1);
+        if (key == "spheres") c.spheres = int(v);
+        else if (key == "radius_mm") c.cylinder_radius_mm = v;
+        else if (key == "diameter_mm") c.diameter_mm = v;
+        else if (key == "friction") c.friction = v;
+        else if (key == "drop_mm") c.drop_height_mm = v;
+        else if (key == "seed") c.seed = uint64_t(v);
+        else if (key == "settle_s") c.settle_s = v;
+        else if (!sim::set_param(&c.engine, kv)) {
+            fprintf(stderr, "bench-physics --sphere: not a key=value of the pour or the engine: %s\n", kv.c_str());
+            return 2;
+        }
+    }
+    const double t0 = racs_bench_now(), c0 = cpu_s();
+    const sim::SpherePourResult r = sim::pour_spheres(c);
+    printf("spheres=%d radius_mm=%g friction=%g drop_mm=%g seed=%llu %s\n", c.spheres, c.cylinder_radius_mm, c.friction,
+           c.drop_height_mm, (unsigned long long)c.seed, sim::describe(c.engine).c_str());
+    printf("  packing %.4f overlap %.3f %% of d  top %.1f mm  asleep %d  speed max %.1f median %.2f mm/s  sim %.2f s  wall %.1f s  cpu %.1f s\n",
+           r.packing_fraction, r.overlap_pct, r.top_mm, r.asleep, r.speed_max_mm_s, r.speed_median_mm_s, r.sim_s, racs_bench_now() - t0, cpu_s() - c0);
+    return 0;
+}
+
+// --pour [key=value ...]: one bulk pour of the charge's population into a CZ
+// crucible (crucible_in, level_mm, max, seed and any engine field), printed
+// as one line with its cost: the study behind the cost table in docs/demo.md.
+int pour_study(int argc, char **argv)
+{
+    double in = 12, level = 60, depth = 0;
+    int max = 150;
+    uint64_t seed = 1;
+    sim::EngineParams ep;
+    for (int i = 2; i < argc; i++) {
+        const std::string kv = argv[i];
+        const size_t eq = kv.find('=');
+        const std::string key = kv.substr(0, eq == std::string::npos ? 0 : eq);
+        const double v = eq == std::string::npos ? 0 : std::atof(kv.c_str() + eq + 1);
+        if (key == "crucible_in") in = v;
+        else if (key == "level_mm") level = v;
+        else if (key == "depth_mm") depth = v;
+        else if (key == "max") max = int(v);
+        else if (key == "seed") seed = uint64_t(v);
+        else if (!sim::set_param(&ep, kv)) {
+            fprintf(stderr, "bench-physics --pour: not a key=value of the pour or the engine: %s\n", kv.c_str());
+            return 2;
+        }
+    }
+    if (depth <= 0) depth = in <= 12 ? 200 : in <= 18 ? 356 : 600;
+    sim::RigidWorld w(in, depth, 1.0, 100, sim::Bottom::cz_rounded, ep);
+    uint64_t id = 1;
+    const double t0 = racs_bench_now(), c0 = cpu_s();
+    const int n = w.bulk_fill(sim::Supply::bulk_all, 0, w.radius(), level, max, seed, &id);
+    const double wall = racs_bench_now() - t0, cpu = cpu_s() - c0;
+    printf("crucible_in=%g level_mm=%g max=%d seed=%llu %s\n", in, level, max, (unsigned long long)seed, sim::describe(ep).c_str());
+    printf("  nuggets %d  level %.1f mm  density %.2f %%  stickers %d  wall %.1f s  cpu %.1f s  %.2f bodies/s cpu  %.0f ms cpu per body\n", n,
+           w.mean_level(0, w.radius()), w.density_pct(), w.stickers(), wall, cpu, n / cpu, 1000 * cpu / n);
+    return 0;
+}
+
+}  // namespace
+
 int main(int argc, char **argv)
 {
+    if (argc > 1 && std::string(argv[1]) == "--sphere") return sphere_study(argc, argv);
+    if (argc > 1 && std::string(argv[1]) == "--pour") return pour_study(argc, argv);
     racs_bench b;
     if (racs_bench_open(&b, "physics", argc, argv) != 0) return 1;
     printf("engine: %s\n", sim::RigidWorld::engine().c_str());

@@ -31,6 +31,15 @@ add_test(NAME system.rigid_world COMMAND system_test_rigid_world)
 set_tests_properties(system.rigid_world PROPERTIES TIMEOUT 900
   ENVIRONMENT "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/host/lsan.supp:print_suppressions=0")
 
+# system.sphere_pour: the engine's validation pour (docs/demo.md, "Validation");
+# normal build only, like system.rigid_world.
+add_executable(system_test_sphere_pour ${CMAKE_CURRENT_SOURCE_DIR}/test_sphere_pour.cpp)
+target_include_directories(system_test_sphere_pour PRIVATE ${PROJECT_SOURCE_DIR}/tests/host)
+target_link_libraries(system_test_sphere_pour PRIVATE racs_sim)
+target_compile_options(system_test_sphere_pour PRIVATE -Wall -Wextra -Wpedantic -Werror)
+add_test(NAME system.sphere_pour COMMAND system_test_sphere_pour)
+set_tests_properties(system.sphere_pour PROPERTIES TIMEOUT 900)
+
 get_property(_fw_elf GLOBAL PROPERTY RACS_FW_ELF)
 if(NOT _fw_elf OR NOT TARGET fw_pty)
   return()

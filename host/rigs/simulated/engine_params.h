@@ -4,7 +4,10 @@
 // Units inside the engine: centimetres, kilograms, seconds (gravity 981
 // cm/s^2): nuggets are 1-8 units across, where Bullet's fixed tolerances
 // (contact breaking 0.02, the shapes' margins) are small against the bodies.
+// The defaults are the measured choice (docs/demo.md, "Validation"); the
+// fields exist so that bench-physics can measure the alternatives.
 #pragma once
+#include <string>
 
 class btDiscreteDynamicsWorld;
 class btRigidBody;
@@ -13,26 +16,58 @@ namespace racs {
 namespace sim {
 
 constexpr double kEngineUnitsPerMm = 0.1;
-constexpr double kEngineStep = 1.0 / 240;    // s, fixed
-constexpr int kSolverIterations = 20;
-// Sleep: below 30 mm/s and 1 rad/s for 0.3 s. A resting body jitters at a
-// fraction of gravity's velocity in one step (41 mm/s) in Bullet's contact
-// solver, so the threshold sits just below it (Bullet's own default, 0.8 m/s
-// at 60 Hz, is 5 such steps).
-constexpr double kSleepLin = 3.0, kSleepAng = 1.0, kSleepTime = 0.3;
-constexpr double kCollisionMargin = 0.01;   // 0.1 mm
-// Rolling resistance: Bullet's bodies roll without loss on a point contact,
-// so a rounded hull in the crucible's bowl (or a sphere on a floor) would
-// rock for ever and never sleep. Rolling and spinning friction 0.05 (torque
-// per normal force, in units of the contact's lever) and light damping stand
-// for the losses of angular chunks that real nuggets have (an assumption,
-// docs/demo.md).
-constexpr double kRollingFriction = 0.05, kSpinningFriction = 0.05, kLinearDamping = 0.05, kAngularDamping = 0.3;
 
-// Gravity, solver iterations and the deactivation time of a new world.
-void configure_engine(btDiscreteDynamicsWorld &w);
+struct EngineParams {
+    // Fixed step 1/480 s: the solver's residual (gravity's velocity in one
+    // step, g dt = 20 mm/s) and the penetration it leaves scale with dt; at
+    // 1/240 s a frictional sphere pile kept creeping denser (docs/demo.md).
+    double step_s = 1.0 / 480;
+    int iterations = 20;                  // sequential-impulse sweeps per step
+    // Penetration recovery: Bullet pushes shallow penetrations apart through
+    // the velocity (Baumgarte, erp), which feeds energy into resting
+    // contacts; split impulse corrects them in a separate pseudo-velocity
+    // (erp2) that leaves no momentum behind. Bullet uses the split only for
+    // penetrations deeper than its threshold (0.04 engine units by default).
+    bool split_impulse = true;
+    double split_threshold_mm = -0.4;     // split below this signed distance (negative: penetration)
+    double erp = 0.2, erp2 = 0.8, cfm = 0;
+    // Bullet's default friction is one direction per contact (along the
+    // sliding velocity, or an arbitrary one at rest): a resting contact is
+    // frictionless across it. Two directions give the full friction cone
+    // (its square approximation).
+    bool two_friction_dirs = true;
+    // By default the first direction follows the sliding velocity, which
+    // turns from step to step, while the warm start reapplies last step's
+    // friction impulse along the new direction: energy into every resting
+    // contact (a pile that boils). Fixed, cached directions keep the warm
+    // start consistent.
+    bool fixed_friction_dirs = true;
+    bool warmstart = true;
+    double margin_mm = 0.1;               // convex hulls' and the crucible's collision margin
+    // Rolling resistance: Bullet's bodies roll without loss on a point
+    // contact, so a rounded hull in the crucible's bowl (or a sphere on a
+    // floor) would rock for ever and never sleep. Rolling and spinning
+    // friction (torque per normal force, in units of the contact's lever) and
+    // light damping stand for the losses of angular chunks (an assumption,
+    // docs/demo.md).
+    double rolling_friction = 0.05, spinning_friction = 0.05;
+    double linear_damping = 0.05, angular_damping = 0.3;
+    // Sleep: below sleep_lin_mm_s and sleep_ang for sleep_time_s. A resting
+    // body's velocity after a step is the solver's residual, up to g dt (20
+    // mm/s) and a few rad/s for a 10 mm body; the thresholds sit above it, so
+    // that a pile at rest sleeps instead of creeping.
+    double sleep_lin_mm_s = 40, sleep_ang = 5.0, sleep_time_s = 0.3;
+};
+
+// The fields as "key=value ..." (bench output, docs).
+std::string describe(const EngineParams &p);
+// Sets one field from "key=value"; false when the key or value is not one.
+bool set_param(EngineParams *p, const std::string &key_value);
+
+// Gravity, solver settings and the deactivation time of a new world.
+void configure_engine(btDiscreteDynamicsWorld &w, const EngineParams &p);
 // Sleep thresholds, rolling resistance and damping of a new dynamic body.
-void configure_body(btRigidBody &b);
+void configure_body(btRigidBody &b, const EngineParams &p);
 
 }  // namespace sim
 }  // namespace racs

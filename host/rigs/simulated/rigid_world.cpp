@@ -3,6 +3,7 @@
 // The engine runs in centimetres (engine_params.h); everything outside this
 // file is in millimetres.
 #include "rigs/simulated/rigid_world.h"
+#include "rigs/simulated/crucible_body.h"
 #include "rigs/simulated/engine_params.h"
 #include "rigs/simulated/mesh.h"
 
@@ -18,7 +19,6 @@ namespace {
 
 const double kPi = 3.14159265358979323846;
 const double kU = kEngineUnitsPerMm;
-const double kStep = kEngineStep;
 const double kMaxSettle = 4.0;            // s of simulated time per settle at most
 const double kFreezeDepthMm = 100;        // asleep this far below the mean level: a static body
 // Materials (docs/demo.md, "Physics"). Bullet combines two bodies' friction
@@ -28,7 +28,6 @@ const double kFreezeDepthMm = 100;        // asleep this far below the mean leve
 // (1992) 14: static friction of silicon and its oxide 0.2-0.7), restitution
 // 0.3 for both (fracture-faceted chunks; an assumption, see docs/demo.md).
 const double kMuSiSi = 0.5, kMuSiGlass = 0.4, kRestSi = 0.3, kRestGlass = 0.3;
-const double kMargin = kCollisionMargin;
 const double kStickerAreaMm2 = 50;        // a face this large on the wall is a planar contact
 
 btVector3 to_bt(const Vec3 &p) { return btVector3(btScalar(p.x * kU), btScalar(p.y * kU), btScalar(p.z * kU)); }
@@ -46,13 +45,14 @@ struct Body {
 }  // namespace
 
 struct RigidWorld::Engine {
+    explicit Engine(const EngineParams &params) : p(params) {}
+    EngineParams p;
     btDefaultCollisionConfiguration config;
     btCollisionDispatcher dispatcher{&config};
     btDbvtBroadphase broadphase;
     btSequentialImpulseConstraintSolver solver;
     btDiscreteDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
-    btTriangleMesh crucible_mesh;
-    std::unique_ptr<btBvhTriangleMeshShape> crucible_shape;
+    CrucibleBody crucible_body;
     std::unique_ptr<btRigidBody> crucible;
     std::vector<Body> bodies;
     ~Engine()
@@ -90,8 +90,8 @@ double RigidWorld::floor_z(double r) const
     return zc - std::sqrt(std::max(0.0, rc * rc - d * d));
 }
 
-RigidWorld::RigidWorld(double diameter_in, double depth_mm, double cell_mm, double crown_mm, Bottom bottom)
-    : R_(diameter_in * 25.4 / 2), depth_(depth_mm), cell_(cell_mm), slab_(10), bottom_(bottom), e_(new Engine)
+RigidWorld::RigidWorld(double diameter_in, double depth_mm, double cell_mm, double crown_mm, Bottom bottom, const EngineParams &params)
+    : R_(diameter_in * 25.4 / 2), depth_(depth_mm), cell_(cell_mm), slab_(10), bottom_(bottom), e_(new Engine(params))
 {
     n_ = int(std::ceil(2 * (R_ + 16) / cell_)) + 1;
     half_ = (n_ - 1) * cell_ / 2;
@@ -108,33 +108,11 @@ RigidWorld::RigidWorld(double diameter_in, double depth_mm, double cell_mm, doub
     if (floor_z(R_) >= depth_) throw std::invalid_argument("crucible: the rounded bottom reaches the rim (too shallow)");
 
     btDiscreteDynamicsWorld &w = e_->world;
-    configure_engine(w);
-    // The crucible: the inside surface of revolution (bottom profile, wall),
-    // the lip and the outside wall, as one static triangle mesh.
-    std::vector<std::pair<double, double>> prof;   // (r, z) from the axis up the inside, over the lip, down the outside
-    const int nr = 32;
-    for (int i = 0; i <= nr; i++) {
-        const double r = R_ * (1 - std::pow(1 - double(i) / nr, 2));   // finer towards the corner
-        prof.push_back({r, floor_z(r)});
-    }
-    for (int i = 1; i <= 8; i++) prof.push_back({R_, floor_z(R_) + (depth_ - floor_z(R_)) * i / 8});
-    prof.push_back({R_ + 10, depth_});
-    prof.push_back({R_ + 10, -100});
-    const int nth = 128;
-    for (int k = 0; k < nth; k++) {
-        const double a0 = 2 * kPi * k / nth, a1 = 2 * kPi * (k + 1) / nth;
-        for (size_t i = 0; i + 1 < prof.size(); i++) {
-            auto P = [&](size_t j, double a) {
-                return to_bt({prof[j].first * std::cos(a), prof[j].first * std::sin(a), prof[j].second});
-            };
-            const btVector3 p00 = P(i, a0), p01 = P(i, a1), p10 = P(i + 1, a0), p11 = P(i + 1, a1);
-            if (prof[i].first > 1e-9) e_->crucible_mesh.addTriangle(p00, p01, p11);
-            e_->crucible_mesh.addTriangle(p00, p11, p10);
-        }
-    }
-    e_->crucible_shape.reset(new btBvhTriangleMeshShape(&e_->crucible_mesh, true));
-    e_->crucible_shape->setMargin(btScalar(kMargin));
-    btRigidBody::btRigidBodyConstructionInfo ci(0, nullptr, e_->crucible_shape.get());
+    configure_engine(w, e_->p);
+    // The crucible: convex pieces of the inside (crucible_body.h), 0.25 mm
+    // from the true surface at most, 10 mm thick.
+    build_crucible([this](double r) { return floor_z(r); }, R_, depth_, 10, 0.25, e_->p.margin_mm, &e_->crucible_body);
+    btRigidBody::btRigidBodyConstructionInfo ci(0, nullptr, e_->crucible_body.shape.get());
     ci.m_friction = btScalar(kMuSiGlass / std::sqrt(kMuSiSi));
     ci.m_restitution = btScalar(kRestGlass / std::sqrt(kRestSi));
     e_->crucible.reset(new btRigidBody(ci));
@@ -199,8 +177,11 @@ double RigidWorld::settle(Protection *p, int *steps)
     double t = 0, quiet = 0;
     bool asleep = false;
     int k = 0;
-    for (; t < kMaxSettle; t += kStep, k++) {
-        w.stepSimulation(btScalar(kStep), 0, btScalar(kStep));
+    const EngineParams &ep = e_->p;
+    const double dt = ep.step_s;
+    const int every = std::max(1, int(0.05 / dt));
+    for (; t < kMaxSettle; t += dt, k++) {
+        w.stepSimulation(btScalar(dt), 0, btScalar(dt));
         for (int m = 0; m < e_->dispatcher.getNumManifolds(); m++) {
             const btPersistentManifold *mf = e_->dispatcher.getManifoldByIndexInternal(m);
             const bool a_is = mf->getBody0() == e_->crucible.get(), b_is = mf->getBody1() == e_->crucible.get();
@@ -214,18 +195,18 @@ double RigidWorld::settle(Protection *p, int *steps)
                 slot = std::max(slot, imp);
             }
         }
-        // At rest: every live body below the sleep thresholds for kSleepTime
-        // (checked every 12 steps); then they are put to sleep together.
-        if (k % 12 == 11) {
+        // At rest: every live body below the sleep thresholds for their time
+        // (checked every 50 ms); then they are put to sleep together.
+        if (k % every == every - 1) {
             bool slow = true;
             for (const Body &b : e_->bodies)
                 if (!b.frozen && b.rb->getActivationState() != ISLAND_SLEEPING &&
-                    (b.rb->getLinearVelocity().length() > btScalar(kSleepLin) || b.rb->getAngularVelocity().length() > btScalar(kSleepAng))) {
+                    (b.rb->getLinearVelocity().length() > btScalar(ep.sleep_lin_mm_s * kU) || b.rb->getAngularVelocity().length() > btScalar(ep.sleep_ang))) {
                     slow = false;
                     break;
                 }
-            quiet = slow ? quiet + 12 * kStep : 0;
-            if (quiet >= kSleepTime) {
+            quiet = slow ? quiet + every * dt : 0;
+            if (quiet >= ep.sleep_time_s) {
                 for (Body &b : e_->bodies)
                     if (!b.frozen) {
                         b.rb->setActivationState(ISLAND_SLEEPING);
@@ -269,11 +250,12 @@ namespace {
 // A nugget as the engine's body: hull vertices about the centre of mass, the
 // mass of its silicon, Si friction / restitution, continuous collision for
 // the small ones.
-std::unique_ptr<btRigidBody> make_body(const std::vector<Vec3> &v, double mass_g, double size_mm, btConvexHullShape *shape)
+std::unique_ptr<btRigidBody> make_body(const std::vector<Vec3> &v, double mass_g, double size_mm, btConvexHullShape *shape,
+                                       const EngineParams &ep)
 {
     for (const Vec3 &q : v) shape->addPoint(to_bt(q), false);
     shape->recalcLocalAabb();
-    shape->setMargin(btScalar(kMargin));
+    shape->setMargin(btScalar(ep.margin_mm * kU));
     // (GJK contacts with the persistent manifold: polyhedral clipping made resting hulls rock)
     const btScalar m = btScalar(mass_g * 1e-3);
     btVector3 inertia;
@@ -282,7 +264,7 @@ std::unique_ptr<btRigidBody> make_body(const std::vector<Vec3> &v, double mass_g
     ci.m_friction = btScalar(std::sqrt(kMuSiSi));
     ci.m_restitution = btScalar(std::sqrt(kRestSi));
     std::unique_ptr<btRigidBody> rb(new btRigidBody(ci));
-    configure_body(*rb);
+    configure_body(*rb, ep);
     rb->setCcdMotionThreshold(btScalar(0.25 * size_mm * kU));
     rb->setCcdSweptSphereRadius(btScalar(0.2 * size_mm * kU));
     return rb;
@@ -311,7 +293,7 @@ double wall_face_area(const std::vector<Vec3> &wv, const std::vector<int> &tri, 
 // its mesh (the shape Bullet collides without a decomposition; volume and mass
 // are the hull's), its vertices about the centre of mass. tv gets the hull in
 // the turned TCP frame, com its centre of mass there.
-Body hull_body(const Nugget &n, double yaw, std::vector<Vec3> *tv, Vec3 *com)
+Body hull_body(const Nugget &n, double yaw, const EngineParams &ep, std::vector<Vec3> *tv, Vec3 *com)
 {
     const double cs = std::cos(yaw), sn = std::sin(yaw);
     std::vector<Vec3> turned(n.v.size());
@@ -322,7 +304,7 @@ Body hull_body(const Nugget &n, double yaw, std::vector<Vec3> *tv, Vec3 *com)
     for (const Vec3 &q : *tv) b.v.push_back({q.x - com->x, q.y - com->y, q.z - com->z});
     b.volume = mesh_volume(*tv, b.tri);
     b.shape.reset(new btConvexHullShape());
-    b.rb = make_body(b.v, b.volume * 2.33e-3, n.size_mm > 0 ? n.size_mm : std::cbrt(b.volume), b.shape.get());
+    b.rb = make_body(b.v, b.volume * 2.33e-3, n.size_mm > 0 ? n.size_mm : std::cbrt(b.volume), b.shape.get(), ep);
     return b;
 }
 
@@ -333,7 +315,7 @@ PlaceResult RigidWorld::place(const Nugget &n, double yaw, double x, double y, d
     PlaceResult res;
     std::vector<Vec3> tv;
     Vec3 com;
-    Body b = hull_body(n, yaw, &tv, &com);
+    Body b = hull_body(n, yaw, e_->p, &tv, &com);
     double zmin = 1e18;
     for (const Vec3 &q : tv) zmin = std::min(zmin, q.z);
     // The gripper cannot push a nugget into the wall: inward until the outline clears it (below the rim).
@@ -485,7 +467,7 @@ int RigidWorld::bulk_fill(Supply kind, double r_min, double r_max, double level,
                     z += drop_height_mm();
                     std::vector<Vec3> tv;
                     Vec3 com;
-                    Body b = hull_body(n, yaw, &tv, &com);
+                    Body b = hull_body(n, yaw, e_->p, &tv, &com);
                     btTransform T;
                     T.setIdentity();
                     T.setOrigin(to_bt({s.first + com.x, s.second + com.y, z + com.z}));
@@ -515,14 +497,15 @@ void RigidWorld::shake(double accel_g, double seconds)
     // (the frame of a crucible shaken at 10 Hz), then the charge settles.
     btDiscreteDynamicsWorld &w = e_->world;
     const double f = 10, a = accel_g * 9810 * kU;
-    for (double t = 0; t < seconds; t += kStep) {
+    const double dt = e_->p.step_s;
+    for (double t = 0; t < seconds; t += dt) {
         const double ax = a * std::sin(2 * kPi * f * t), ay = a * std::cos(2 * kPi * f * t * 0.7);
         for (Body &b : e_->bodies)
             if (!b.frozen) {
                 b.rb->activate(true);
                 b.rb->applyCentralForce(btVector3(btScalar(ax), btScalar(ay), 0) / b.rb->getInvMass());
             }
-        w.stepSimulation(btScalar(kStep), 0, btScalar(kStep));
+        w.stepSimulation(btScalar(dt), 0, btScalar(dt));
     }
     Protection p;
     int steps;

@@ -8,6 +8,7 @@
 // Fixed time step, fixed insertion order, one thread: the same seed gives
 // the same charge. It has World's interface so that the cell can move onto it.
 #pragma once
+#include "rigs/simulated/engine_params.h"
 #include "rigs/simulated/world.h"
 
 #include <memory>
@@ -24,7 +25,8 @@ enum class Bottom { cz_rounded, flat };
 
 class RigidWorld {
 public:
-    RigidWorld(double diameter_in, double depth_mm, double cell_mm, double crown_mm, Bottom bottom = Bottom::cz_rounded);
+    RigidWorld(double diameter_in, double depth_mm, double cell_mm, double crown_mm, Bottom bottom = Bottom::cz_rounded,
+               const EngineParams &params = EngineParams());
     ~RigidWorld();
     RigidWorld(const RigidWorld &) = delete;
     RigidWorld &operator=(const RigidWorld &) = delete;

@@ -4,6 +4,7 @@
 #include <btBulletDynamicsCommon.h>
 
 #include <algorithm>
+#include <cstring>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -22,27 +23,33 @@ SpherePourResult pour_spheres(const SpherePourConfig &c)
     btDbvtBroadphase broadphase;
     btSequentialImpulseConstraintSolver solver;
     btDiscreteDynamicsWorld world(&dispatcher, &broadphase, &solver, &config);
-    configure_engine(world);
-    // The cylinder: a floor plane and a 96-sided wall (chord error < 0.05 % of R).
+    configure_engine(world, c.engine);
+    const double dt = c.engine.step_s;
+    // The cylinder: a floor plane and a wall of 96 static boxes whose inner
+    // faces are tangent to the circle (flat faces: no triangle edges inside
+    // the wall for a sphere to catch on; chord error < 0.06 % of R).
     btStaticPlaneShape floor_shape(btVector3(0, 0, 1), 0);
-    btTriangleMesh wall_mesh;
-    const double H = 4 * c.spheres * d * d * d / (R * R) + 100;
-    for (int i = 0; i < 96; i++) {
-        const double a0 = 2 * kPi * i / 96, a1 = 2 * kPi * (i + 1) / 96;
-        const btVector3 p0(btScalar(R * k * std::cos(a0)), btScalar(R * k * std::sin(a0)), 0),
-            p1(btScalar(R * k * std::cos(a1)), btScalar(R * k * std::sin(a1)), 0), up(0, 0, btScalar(H * k));
-        wall_mesh.addTriangle(p0, p1, p1 + up);
-        wall_mesh.addTriangle(p0, p1 + up, p0 + up);
-    }
-    btBvhTriangleMeshShape wall_shape(&wall_mesh, true);
-    wall_shape.setMargin(btScalar(kCollisionMargin));
-    btRigidBody::btRigidBodyConstructionInfo fci(0, nullptr, &floor_shape), wci(0, nullptr, &wall_shape);
+    const int sides = 96;
+    const double H = 4 * c.spheres * d * d * d / (R * R) + 100, half_chord = R * std::tan(kPi / sides) * 1.02;
+    btBoxShape wall_shape(btVector3(btScalar(5 * k), btScalar(half_chord * k), btScalar(H / 2 * k)));
+    wall_shape.setMargin(btScalar(c.engine.margin_mm * k));
     const btScalar mu = btScalar(std::sqrt(c.friction)), e = btScalar(std::sqrt(c.restitution));
-    fci.m_friction = wci.m_friction = mu;
-    fci.m_restitution = wci.m_restitution = e;
-    btRigidBody floor_body(fci), wall_body(wci);
+    btRigidBody::btRigidBodyConstructionInfo fci(0, nullptr, &floor_shape);
+    fci.m_friction = mu;
+    fci.m_restitution = e;
+    btRigidBody floor_body(fci);
     world.addRigidBody(&floor_body);
-    world.addRigidBody(&wall_body);
+    std::vector<std::unique_ptr<btRigidBody>> wall;
+    for (int i = 0; i < sides; i++) {
+        const double a = 2 * kPi * (i + 0.5) / sides;
+        btRigidBody::btRigidBodyConstructionInfo wci(0, nullptr, &wall_shape);
+        wci.m_friction = mu;
+        wci.m_restitution = e;
+        wci.m_startWorldTransform.setRotation(btQuaternion(btVector3(0, 0, 1), btScalar(a)));
+        wci.m_startWorldTransform.setOrigin(btVector3(btScalar((R + 5) * k * std::cos(a)), btScalar((R + 5) * k * std::sin(a)), btScalar(H / 2 * k)));
+        wall.emplace_back(new btRigidBody(wci));
+        world.addRigidBody(wall.back().get());
+    }
 
     btSphereShape sphere(btScalar(d / 2 * k));
     const btScalar m = btScalar(2.33e-6 * kPi / 6 * d * d * d);   // silicon, kg
@@ -58,6 +65,29 @@ SpherePourResult pour_spheres(const SpherePourConfig &c)
         return t;
     };
     SpherePourResult res;
+    // A rough floor: one layer of fixed spheres at random non-overlapping
+    // points (random sequential adsorption), so that the pile does not
+    // start as a crystal on a flat plane (DEM practice); the packing is
+    // measured from 2 d above it.
+    std::vector<std::unique_ptr<btRigidBody>> fixed;
+    {
+        std::uniform_real_distribution<double> Uf(0, 1);
+        std::vector<std::pair<double, double>> xy;
+        for (int tries = 0; tries < 4000; tries++) {
+            const double rr = (R - d / 2) * std::sqrt(Uf(g)), a = 2 * kPi * Uf(g), x = rr * std::cos(a), y = rr * std::sin(a);
+            bool clear = true;
+            for (auto &q : xy) clear = clear && std::hypot(q.first - x, q.second - y) >= d;
+            if (!clear) continue;
+            xy.push_back({x, y});
+            btRigidBody::btRigidBodyConstructionInfo ci(0, nullptr, &sphere);
+            ci.m_friction = mu;
+            ci.m_restitution = e;
+            ci.m_startWorldTransform.setOrigin(btVector3(btScalar(x * k), btScalar(y * k), btScalar(d / 2 * k)));
+            fixed.emplace_back(new btRigidBody(ci));
+            world.addRigidBody(fixed.back().get());
+        }
+    }
+    const double z_floor = d;
     // Rain: a batch at random, non-overlapping points of a slab 2 d thick at the
     // drop height above the pile every 0.2 s (random, so that no lattice seeds
     // a crystal), until all are in; then the settle: until every sphere sleeps
@@ -81,14 +111,14 @@ SpherePourResult pour_spheres(const SpherePourConfig &c)
             ci.m_restitution = e;
             ci.m_startWorldTransform.setOrigin(p * btScalar(k));
             balls.emplace_back(new btRigidBody(ci));
-            configure_body(*balls.back());
+            configure_body(*balls.back(), c.engine);
             world.addRigidBody(balls.back().get());
         }
-        for (int s = 0; s < int(0.2 / kEngineStep); s++, t += kEngineStep) world.stepSimulation(btScalar(kEngineStep), 0, btScalar(kEngineStep));
+        for (int s = 0; s < int(0.2 / dt); s++, t += dt) world.stepSimulation(btScalar(dt), 0, btScalar(dt));
     }
-    for (double ts = 0; ts < 5; ts += kEngineStep, t += kEngineStep) {
-        world.stepSimulation(btScalar(kEngineStep), 0, btScalar(kEngineStep));
-        if (int(ts / kEngineStep) % 24) continue;
+    for (double ts = 0; ts < c.settle_s; ts += dt, t += dt) {
+        world.stepSimulation(btScalar(dt), 0, btScalar(dt));
+        if (int(ts / dt) % int(0.1 / dt)) continue;
         double vmax = 0;
         for (auto &b : balls)
             if (b->isActive()) vmax = std::max(vmax, double(b->getLinearVelocity().length()) / k);
@@ -96,6 +126,18 @@ SpherePourResult pour_spheres(const SpherePourConfig &c)
     }
     res.sim_s = t;
     for (auto &b : balls) res.asleep += !b->isActive();
+    std::vector<double> speeds;
+    for (auto &b : balls) speeds.push_back(double(b->getLinearVelocity().length()) / k);
+    std::sort(speeds.begin(), speeds.end());
+    res.digest = 1469598103934665603ULL;   // FNV-1a over the positions' bytes
+    for (auto &b : balls) {
+        const btVector3 &p = b->getWorldTransform().getOrigin();
+        unsigned char bytes[3 * sizeof(btScalar)];
+        for (int q = 0; q < 3; q++) std::memcpy(bytes + q * sizeof(btScalar), &p[q], sizeof(btScalar));
+        for (unsigned char ch : bytes) res.digest = (res.digest ^ ch) * 1099511628211ULL;
+    }
+    res.speed_max_mm_s = speeds.empty() ? 0 : speeds.back();
+    res.speed_median_mm_s = speeds.empty() ? 0 : speeds[speeds.size() / 2];
     // The top: the mean of the highest sphere tops over a 2d grid of the inner disc.
     std::map<std::pair<int, int>, double> tops;
     for (auto &b : balls) {
@@ -107,7 +149,7 @@ SpherePourResult pour_spheres(const SpherePourConfig &c)
     double top = 0;
     for (auto &kv : tops) top += kv.second;
     res.top_mm = tops.empty() ? 0 : top / double(tops.size());
-    // Packing fraction on a d/8 point lattice in r < R - 2d, 2d <= z <= top - 2d.
+    // Packing fraction on a d/8 point lattice in r < R - 2d, 2d above the rough floor to 2d below the top.
     std::map<std::tuple<int, int, int>, std::vector<btVector3>> bins;
     for (auto &b : balls) {
         const btVector3 p = b->getWorldTransform().getOrigin() / btScalar(k);
@@ -115,7 +157,7 @@ SpherePourResult pour_spheres(const SpherePourConfig &c)
     }
     long in = 0, all = 0;
     const double h = d / 8, ri = R - 2 * d, r2 = d * d / 4;
-    for (double z = 2 * d; z <= res.top_mm - 2 * d; z += h)
+    for (double z = z_floor + 2 * d; z <= res.top_mm - 2 * d; z += h)
         for (double y = -ri; y <= ri; y += h)
             for (double x = -ri; x <= ri; x += h) {
                 if (x * x + y * y > ri * ri) continue;
@@ -149,8 +191,9 @@ SpherePourResult pour_spheres(const SpherePourConfig &c)
                 }
     res.overlap_pct = pairs ? 100 * ov / double(pairs) / d : 0;
     for (auto &b : balls) world.removeRigidBody(b.get());
+    for (auto &b : fixed) world.removeRigidBody(b.get());
     world.removeRigidBody(&floor_body);
-    world.removeRigidBody(&wall_body);
+    for (auto &b : wall) world.removeRigidBody(b.get());
     return res;
 }
 
