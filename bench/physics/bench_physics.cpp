@@ -89,8 +89,8 @@ int pour_study(int argc, char **argv)
     const int n = w.bulk_fill(sim::Supply::bulk_all, 0, w.radius(), level, max, seed, &id);
     const double wall = racs_bench_now() - t0, cpu = cpu_s() - c0;
     printf("crucible_in=%g level_mm=%g max=%d seed=%llu %s\n", in, level, max, (unsigned long long)seed, sim::describe(ep).c_str());
-    printf("  nuggets %d  level %.1f mm  density %.2f %%  stickers %d  wall %.1f s  cpu %.1f s  %.2f bodies/s cpu  %.0f ms cpu per body\n", n,
-           w.mean_level(0, w.radius()), w.density_pct(), w.stickers(), wall, cpu, n / cpu, 1000 * cpu / n);
+    printf("  nuggets %d  level %.1f mm  density %.2f %%  stickers %d  wall %.1f s  cpu %.1f s  %.2f bodies/s cpu  %.0f ms cpu per body  sim %.1f s in %d settles (%d timed out)\n", n,
+           w.mean_level(0, w.radius()), w.density_pct(), w.stickers(), wall, cpu, n / cpu, 1000 * cpu / n, w.simulated_s(), w.settles(), w.settle_timeouts());
     return 0;
 }
 

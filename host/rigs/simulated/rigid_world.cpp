@@ -21,6 +21,8 @@ const double kPi = 3.14159265358979323846;
 const double kU = kEngineUnitsPerMm;
 const double kMaxSettle = 4.0;            // s of simulated time per settle at most
 const double kFreezeDepthMm = 100;        // asleep this far below the mean level: a static body
+const int kBatchMax = 40;                 // nuggets of a pour dropped together per region
+const double kWindowMarginMm = 60;        // the live window reaches this far beyond where nuggets land
 // Materials (docs/demo.md, "Physics"). Bullet combines two bodies' friction
 // and restitution by their product, so each material carries the square root
 // of its own pair value and the Si - fused silica pair comes out exact:
@@ -40,6 +42,8 @@ struct Body {
     std::vector<int> tri;
     double volume = 0;
     bool frozen = false;
+    double mass_kg = 0;       // while frozen (a static body has none)
+    btVector3 inertia{0, 0, 0};
 };
 
 }  // namespace
@@ -103,7 +107,7 @@ RigidWorld::RigidWorld(double diameter_in, double depth_mm, double cell_mm, doub
             // The crucible wall (10 mm thick) up to the rim; outside it the cell floor far below.
             base_[size_t(r) * n_ + c] = float(rr <= R_ ? floor_z(rr) : rr <= R_ + 10 ? depth_ : -100.0);
         }
-    h_ = base_;
+    ground_ = h_ = base_;
     zrows_ = int((depth_ + crown_mm + 50) / 2) + 1;
     if (floor_z(R_) >= depth_) throw std::invalid_argument("crucible: the rounded bottom reaches the rim (too shallow)");
 
@@ -168,6 +172,69 @@ void RigidWorld::refresh_field()
         }
 }
 
+// A body at rest becomes static (its mass kept for a thaw) and is baked into
+// the surface under the charge; a thawed one is dynamic again, asleep until
+// something touches it.
+void RigidWorld::freeze(size_t i)
+{
+    Body &b = e_->bodies[i];
+    btDiscreteDynamicsWorld &w = e_->world;
+    b.mass_kg = 1 / double(b.rb->getInvMass());
+    b.inertia = b.rb->getLocalInertia();
+    w.removeRigidBody(b.rb.get());
+    b.rb->setMassProps(0, btVector3(0, 0, 0));
+    b.rb->setLinearVelocity(btVector3(0, 0, 0));
+    b.rb->setAngularVelocity(btVector3(0, 0, 0));
+    w.addRigidBody(b.rb.get());
+    b.rb->setActivationState(ISLAND_SLEEPING);
+    b.frozen = true;
+    std::vector<Vec3> wv;
+    e_->posed(b, &wv);
+    raise_to_top(wv, b.tri, &base_);
+}
+
+void RigidWorld::thaw(size_t i)
+{
+    Body &b = e_->bodies[i];
+    btDiscreteDynamicsWorld &w = e_->world;
+    w.removeRigidBody(b.rb.get());
+    b.rb->setMassProps(btScalar(b.mass_kg), b.inertia);
+    b.rb->updateInertiaTensor();
+    w.addRigidBody(b.rb.get());
+    b.rb->setActivationState(ISLAND_SLEEPING);
+    b.frozen = false;
+}
+
+// Only the bodies near where the next nuggets land take part in the
+// engine: the live window is the rectangle (x0, y0)-(x1, y1) widened by
+// kWindowMarginMm, down to kFreezeDepthMm below the mean level. Asleep bodies
+// outside it freeze; frozen ones inside it thaw (and the surface under the
+// charge is rebuilt from the frozen ones left). A pile then wakes as one
+// island only as far as the window reaches.
+void RigidWorld::set_live_window(double x0, double y0, double x1, double y1)
+{
+    const double m = kWindowMarginMm, below = mean_level(0, R_) - kFreezeDepthMm;
+    bool thawed = false;
+    for (size_t i = 0; i < e_->bodies.size(); i++) {
+        const Body &b = e_->bodies[i];
+        btVector3 lo, hi;
+        b.rb->getAabb(lo, hi);
+        const double cx = (lo.x() + hi.x()) / 2 / kU, cy = (lo.y() + hi.y()) / 2 / kU;
+        const bool inside = cx >= x0 - m && cx <= x1 + m && cy >= y0 - m && cy <= y1 + m && hi.z() / kU > below;
+        if (b.frozen && inside) thaw(i), thawed = true;
+        else if (!b.frozen && !inside && !b.rb->isActive()) freeze(i);
+    }
+    if (!thawed) return;
+    base_ = ground_;
+    std::vector<Vec3> wv;
+    for (const Body &b : e_->bodies)
+        if (b.frozen) {
+            e_->posed(b, &wv);
+            raise_to_top(wv, b.tri, &base_);
+        }
+    refresh_field();
+}
+
 // Steps the engine until every live body sleeps (or kMaxSettle), keeping the
 // largest contact impulse on the wall and on the bottom. Returns the time.
 double RigidWorld::settle(Protection *p, int *steps)
@@ -219,24 +286,19 @@ double RigidWorld::settle(Protection *p, int *steps)
         }
     }
     last_asleep_ = asleep;
+    sim_s_ += t;
+    settles_++;
+    timeouts_ += !asleep;
     // Bodies lost over the lip and down the outside leave the world's books alone; 
     // bodies deep below the surface and asleep become static so that an island
     // woken by the next nugget stays near the surface.
     const double freeze_below = mean_level(0, R_) - kFreezeDepthMm;
-    std::vector<Vec3> wv;
-    for (Body &b : e_->bodies) {
+    for (size_t i = 0; i < e_->bodies.size(); i++) {
+        const Body &b = e_->bodies[i];
         if (b.frozen || b.rb->isActive()) continue;
         btVector3 lo, hi;
         b.rb->getAabb(lo, hi);
-        if (hi.z() / kU > freeze_below) continue;
-        w.removeRigidBody(b.rb.get());
-        b.rb->setMassProps(0, btVector3(0, 0, 0));
-        b.rb->setCollisionFlags(b.rb->getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
-        w.addRigidBody(b.rb.get());
-        b.rb->setActivationState(ISLAND_SLEEPING);
-        b.frozen = true;
-        e_->posed(b, &wv);
-        raise_to_top(wv, b.tri, &base_);   // baked into the crucible's surface
+        if (hi.z() / kU <= freeze_below) freeze(i);
     }
     prot_max_.wall_impulse_ns = std::max(prot_max_.wall_impulse_ns, p->wall_impulse_ns);
     prot_max_.bottom_impulse_ns = std::max(prot_max_.bottom_impulse_ns, p->bottom_impulse_ns);
@@ -313,6 +375,7 @@ Body hull_body(const Nugget &n, double yaw, const EngineParams &ep, std::vector<
 PlaceResult RigidWorld::place(const Nugget &n, double yaw, double x, double y, double z)
 {
     PlaceResult res;
+    set_live_window(x - 40, y - 40, x + 40, y + 40);
     std::vector<Vec3> tv;
     Vec3 com;
     Body b = hull_body(n, yaw, e_->p, &tv, &com);
@@ -435,34 +498,41 @@ int RigidWorld::bulk_fill(Supply kind, double r_min, double r_max, double level,
     const double pitch = 2 * r_max / nreg, side = 1.5 * pitch;
     prot_fill_ = Protection{};
     int dropped = 0;
-    std::vector<Vec3> spawned;
+    Nugget pending;                // drawn from the supply, not yet given a spot
+    bool has_pending = false;
     while (dropped < max && mean_level(r_min, r_max) < level) {
         const int before = dropped;
         for (int ry = 0; ry < nreg && dropped < max; ry++)
             for (int rx = 0; rx < nreg && dropped < max; rx++) {
                 const double cx = -r_max + (rx + 0.5) * pitch, cy = -r_max + (ry + 0.5) * pitch;
-                // One batch per region: nuggets side by side from the drop height, spaced
-                // so that none starts inside another, then the engine settles them together.
-                std::vector<std::pair<double, double>> spots;
-                for (int tries = 0; tries < 60 && int(spots.size()) < 12 && dropped + int(spots.size()) < max; tries++) {
+                set_live_window(cx - side / 2, cy - side / 2, cx + side / 2, cy + side / 2);
+                // One batch per region: nuggets side by side from the drop height (a
+                // rain from the bin), each outline clear of the others and of the
+                // wall, then the engine settles them together.
+                std::vector<std::pair<Nugget, Vec3>> batch;   // nugget, (x, y, outline radius)
+                for (int tries = 0; tries < 200 && int(batch.size()) < kBatchMax && dropped + int(batch.size()) < max; tries++) {
+                    if (!has_pending) pending = make_nugget(seed, (*next_id)++, kind), has_pending = true;
+                    double rad = 0;
+                    for (const Vec3 &q : pending.v) rad = std::max(rad, std::hypot(q.x, q.y));
                     const double px = cx + U(-side / 2, side / 2), py = cy + U(-side / 2, side / 2), rr = std::hypot(px, py);
-                    if (rr < r_min || rr > r_max) continue;
+                    if (rr < r_min || rr > r_max || rr + rad > R_ - 2) continue;
                     bool clear = true;
-                    for (auto &s : spots) clear = clear && std::hypot(s.first - px, s.second - py) > 80;
-                    if (clear) spots.push_back({px, py});
+                    for (auto &s : batch) clear = clear && std::hypot(s.second.x - px, s.second.y - py) > s.second.z + rad + 3;
+                    if (!clear) continue;
+                    batch.push_back({pending, {px, py, rad}});
+                    has_pending = false;
                 }
-                if (spots.empty()) continue;
-                const size_t first = e_->bodies.size();
-                for (auto &s : spots) {
-                    const Nugget n = make_nugget(seed, (*next_id)++, kind);
-                    const double yaw = U(0, 2 * kPi);
+                if (batch.empty()) continue;
+                for (auto &s : batch) {
+                    const Nugget &n = s.first;
+                    const double yaw = U(0, 2 * kPi), sx = s.second.x, sy = s.second.y;
                     // Posed at the drop height over its own outline, added without a settle.
                     const Raster ra = rasterize(n, yaw, 2 * cell_);
                     double z = -1e18;
                     for (int j = 0; j < ra.rows; j++)
                         for (int i = 0; i < ra.cols; i++) {
                             const float lo = ra.lo[size_t(j) * ra.cols + i];
-                            if (!std::isnan(lo)) z = std::max(z, height(s.first + ra.x0 + i * ra.cell, s.second + ra.y0 + j * ra.cell) - lo);
+                            if (!std::isnan(lo)) z = std::max(z, height(sx + ra.x0 + i * ra.cell, sy + ra.y0 + j * ra.cell) - lo);
                         }
                     z += drop_height_mm();
                     std::vector<Vec3> tv;
@@ -470,7 +540,7 @@ int RigidWorld::bulk_fill(Supply kind, double r_min, double r_max, double level,
                     Body b = hull_body(n, yaw, e_->p, &tv, &com);
                     btTransform T;
                     T.setIdentity();
-                    T.setOrigin(to_bt({s.first + com.x, s.second + com.y, z + com.z}));
+                    T.setOrigin(to_bt({sx + com.x, sy + com.y, z + com.z}));
                     b.rb->setWorldTransform(T);
                     e_->world.addRigidBody(b.rb.get());
                     e_->bodies.push_back(std::move(b));
@@ -479,7 +549,6 @@ int RigidWorld::bulk_fill(Supply kind, double r_min, double r_max, double level,
                     count_++;
                     dropped++;
                 }
-                (void)first;
                 Protection p;
                 int steps;
                 settle(&p, &steps);
@@ -488,6 +557,7 @@ int RigidWorld::bulk_fill(Supply kind, double r_min, double r_max, double level,
             }
         if (dropped == before) break;
     }
+    if (has_pending) (*next_id)--;   // drawn last and not poured: the next caller gets it
     return dropped;
 }
 
@@ -495,6 +565,7 @@ void RigidWorld::shake(double accel_g, double seconds)
 {
     // Every live body gets the crucible's horizontal acceleration a sin(w t)
     // (the frame of a crucible shaken at 10 Hz), then the charge settles.
+    set_live_window(-R_, -R_, R_, R_);
     btDiscreteDynamicsWorld &w = e_->world;
     const double f = 10, a = accel_g * 9810 * kU;
     const double dt = e_->p.step_s;

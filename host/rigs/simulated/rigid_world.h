@@ -54,8 +54,9 @@ public:
             for (int c = 0; c < n_; c++) {
                 const double x = -half_ + c * cell_, y = -half_ + r * cell_;
                 if (x * x + y * y > R_ * R_) continue;
-                float &b = base_[size_t(r) * n_ + c];
+                float &b = base_[size_t(r) * n_ + c], &g = ground_[size_t(r) * n_ + c];
                 b = std::max(b, float(z(x, y)));
+                g = std::max(g, float(z(x, y)));
             }
         refresh_field();
     }
@@ -85,11 +86,19 @@ public:
     Protection protection_max() const { return prot_max_; }
     Protection last_fill_protection() const { return prot_fill_; }
     int stickers() const;
+    // The engine's work so far: simulated seconds, settles, and settles that
+    // reached their time limit with something still moving.
+    double simulated_s() const { return sim_s_; }
+    int settles() const { return settles_; }
+    int settle_timeouts() const { return timeouts_; }
     static double drop_height_mm() { return 30; }
     static std::string engine();                      // "Bullet 3.24"
 
 private:
     struct Engine;
+    void freeze(size_t body);
+    void thaw(size_t body);
+    void set_live_window(double x0, double y0, double x1, double y1);
     void refresh_field();
     // Raises a field (the top surface, or the crucible's) to a posed body's top inside the wall.
     void raise_to_top(const std::vector<Vec3> &wv, const std::vector<int> &tri, std::vector<float> *field) const;
@@ -97,11 +106,13 @@ private:
     double R_, depth_, cell_, half_, slab_;
     Bottom bottom_;
     int n_, zrows_;
-    std::vector<float> base_, h_;                     // crucible (+ raised solids); top of everything
+    std::vector<float> ground_, base_, h_;            // crucible (+ raised solids); + frozen bodies; top of everything
     mutable std::vector<uint8_t> section_;
     double vol_ = 0, mass_ = 0;
     int count_ = 0;
     float top_ = 0;
+    double sim_s_ = 0;
+    int settles_ = 0, timeouts_ = 0;
     bool last_asleep_ = false;                        // the last settle ended with everything at rest
     Protection prot_max_, prot_fill_;
     std::unique_ptr<Engine> e_;
