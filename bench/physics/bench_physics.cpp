@@ -53,6 +53,7 @@ int sphere_study(int argc, char **argv)
     const sim::SpherePourResult r = sim::pour_spheres(c);
     printf("spheres=%d radius_mm=%g friction=%g drop_mm=%g seed=%llu %s\n", c.spheres, c.cylinder_radius_mm, c.friction,
            c.drop_height_mm, (unsigned long long)c.seed, sim::describe(c.engine).c_str());
+    printf("  digest %016llx\n", (unsigned long long)r.digest);
     printf("  packing %.4f overlap %.3f %% of d  top %.1f mm  asleep %d  speed max %.1f median %.2f mm/s  sim %.2f s  wall %.1f s  cpu %.1f s\n",
            r.packing_fraction, r.overlap_pct, r.top_mm, r.asleep, r.speed_max_mm_s, r.speed_median_mm_s, r.sim_s, racs_bench_now() - t0, cpu_s() - c0);
     return 0;
@@ -100,41 +101,58 @@ int main(int argc, char **argv)
 {
     if (argc > 1 && std::string(argv[1]) == "--sphere") return sphere_study(argc, argv);
     if (argc > 1 && std::string(argv[1]) == "--pour") return pour_study(argc, argv);
+    bool with36 = false;
+    for (int i = 1; i < argc; i++) with36 = with36 || std::string(argv[i]) == "--36";
     racs_bench b;
     if (racs_bench_open(&b, "physics", argc, argv) != 0) return 1;
-    printf("engine: %s\n", sim::RigidWorld::engine().c_str());
+    printf("engine: %s; %s\n", sim::RigidWorld::engine().c_str(), sim::describe(sim::EngineParams()).c_str());
     for (double mu : {0.5, 0.0}) {
         sim::SpherePourConfig c;
         c.friction = mu;
-        c.spheres = b.quick ? 400 : 2500;
-        c.cylinder_radius_mm = b.quick ? 40 : 75;
-        const double t0 = racs_bench_now();
+        c.spheres = b.quick ? 400 : 1000;
+        c.cylinder_radius_mm = b.quick ? 40 : 60;
+        const double t0 = racs_bench_now(), c0 = cpu_s();
         const sim::SpherePourResult r = sim::pour_spheres(c);
         char p[96];
         snprintf(p, sizeof p, "{\"friction\":%.2f,\"spheres\":%d}", mu, c.spheres);
         racs_bench_record(&b, p, "sphere_pour_density", r.packing_fraction, "1");
-        snprintf(p, sizeof p, "{\"friction\":%.2f,\"spheres\":%d}", mu, c.spheres);
+        racs_bench_record(&b, p, "sphere_pour_overlap_pct", r.overlap_pct, "% of d");
         racs_bench_record(&b, p, "sphere_pour_wall_s", racs_bench_now() - t0, "s");
+        racs_bench_record(&b, p, "sphere_pour_cpu_s", cpu_s() - c0, "s");
     }
-    const std::vector<double> sizes = b.quick ? std::vector<double>{12} : std::vector<double>{12, 18};
-    for (double in : sizes) {
-        const double depth = in <= 12 ? 200 : 260;
+    // Crucibles (diameter, depth): the charge's population (appendix H, all
+    // classes) poured in n x n regions up to 60 mm below the rim (quick: a
+    // 60 mm bed of at most 150 nuggets in the 12"), then shaken.
+    std::vector<std::pair<double, double>> sizes{{12, 200}};
+    if (!b.quick) sizes.push_back({18, 356});
+    if (with36) sizes.push_back({36, 600});
+    for (auto &sz : sizes) {
+        const double in = sz.first, depth = sz.second;
         sim::RigidWorld w(in, depth, 1.0, 100);
         uint64_t id = 1;
-        const double t0 = racs_bench_now();
-        // quick: a 60 mm bed of at most 150 nuggets; full: up to 60 mm below the rim
-        w.bulk_fill(sim::Supply::bulk_all, 0, w.radius(), b.quick ? 60 : depth - 60, b.quick ? 150 : 100000, 1, &id);
+        const double t0 = racs_bench_now(), c0 = cpu_s();
+        const int n = w.bulk_fill(sim::Supply::bulk_all, 0, w.radius(), b.quick ? 60 : depth - 60, b.quick ? 150 : 100000, 1, &id);
+        const double wall = racs_bench_now() - t0, cpu = cpu_s() - c0;
         char p[64];
         snprintf(p, sizeof p, "{\"crucible_in\":%g}", in);
         racs_bench_record(&b, p, "nugget_pour_density", w.density_pct(), "%");
-        racs_bench_record(&b, p, "nugget_pour_wall_s", racs_bench_now() - t0, "s");
-        const double t1 = racs_bench_now();
-        w.shake(0.5, 3.0);
-        racs_bench_record(&b, p, "nugget_shaken_density", w.density_pct(), "%");
-        racs_bench_record(&b, p, "nugget_shake_wall_s", racs_bench_now() - t1, "s");
-        racs_bench_record(&b, p, "nuggets", w.nuggets(), "1");
+        racs_bench_record(&b, p, "nuggets", n, "1");
+        racs_bench_record(&b, p, "pour_level_mm", w.mean_level(0, w.radius()), "mm");
+        racs_bench_record(&b, p, "nugget_pour_wall_s", wall, "s");
+        racs_bench_record(&b, p, "nugget_pour_cpu_s", cpu, "s");
+        racs_bench_record(&b, p, "pour_bodies_per_cpu_s", n / cpu, "1/s");
+        racs_bench_record(&b, p, "pour_cpu_ms_per_body", 1000 * cpu / n, "ms");
+        racs_bench_record(&b, p, "pour_settle_timeouts", w.settle_timeouts(), "1");
         racs_bench_record(&b, p, "stickers", w.stickers(), "1");
         racs_bench_record(&b, p, "wall_impulse_max_ns", w.protection_max().wall_impulse_ns, "N s");
+        fflush(nullptr);
+        const double t1 = racs_bench_now(), c1 = cpu_s();
+        w.shake(0.5, 3.0);
+        racs_bench_record(&b, p, "nugget_shaken_density", w.density_pct(), "%");
+        racs_bench_record(&b, p, "shaken_level_mm", w.mean_level(0, w.radius()), "mm");
+        racs_bench_record(&b, p, "nugget_shake_wall_s", racs_bench_now() - t1, "s");
+        racs_bench_record(&b, p, "nugget_shake_cpu_s", cpu_s() - c1, "s");
+        fflush(nullptr);
     }
     racs_bench_close(&b);
     return 0;

@@ -17,12 +17,22 @@ add_test(NAME system.render COMMAND system_test_render)
 set_tests_properties(system.render PROPERTIES TIMEOUT 120
   ENVIRONMENT "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/host/lsan.supp:print_suppressions=0")
 
+# system.sphere_pour: the engine's validation pour (docs/demo.md, "Validation");
+# in both builds (Debian's libbullet is not instrumented; the checks of our
+# side of it are).
+add_executable(system_test_sphere_pour ${CMAKE_CURRENT_SOURCE_DIR}/test_sphere_pour.cpp)
+target_include_directories(system_test_sphere_pour PRIVATE ${PROJECT_SOURCE_DIR}/tests/host)
+target_link_libraries(system_test_sphere_pour PRIVATE racs_sim)
+target_compile_options(system_test_sphere_pour PRIVATE -Wall -Wextra -Wpedantic -Werror)
+add_test(NAME system.sphere_pour COMMAND system_test_sphere_pour)
+set_tests_properties(system.sphere_pour PROPERTIES TIMEOUT 900
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/host/lsan.supp:print_suppressions=0")
+
 if(RACS_SANITIZE)
   return()
 endif()
 # system.rigid_world: the Bullet charge on a few bodies (docs/demo.md); normal
-# build only (Debian's libbullet is not instrumented, not yet tried under ASan). 15 s
-# of CPU; 168 s of wall time at load 22 on the 2 shared cores, hence the timeout.
+# build only. 0.4 s of CPU; the timeout leaves room for a loaded machine.
 add_executable(system_test_rigid_world ${CMAKE_CURRENT_SOURCE_DIR}/test_rigid_world.cpp)
 target_include_directories(system_test_rigid_world PRIVATE ${PROJECT_SOURCE_DIR}/tests/host)
 target_link_libraries(system_test_rigid_world PRIVATE racs_sim)
@@ -30,15 +40,6 @@ target_compile_options(system_test_rigid_world PRIVATE -Wall -Wextra -Wpedantic 
 add_test(NAME system.rigid_world COMMAND system_test_rigid_world)
 set_tests_properties(system.rigid_world PROPERTIES TIMEOUT 900
   ENVIRONMENT "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/host/lsan.supp:print_suppressions=0")
-
-# system.sphere_pour: the engine's validation pour (docs/demo.md, "Validation");
-# normal build only, like system.rigid_world.
-add_executable(system_test_sphere_pour ${CMAKE_CURRENT_SOURCE_DIR}/test_sphere_pour.cpp)
-target_include_directories(system_test_sphere_pour PRIVATE ${PROJECT_SOURCE_DIR}/tests/host)
-target_link_libraries(system_test_sphere_pour PRIVATE racs_sim)
-target_compile_options(system_test_sphere_pour PRIVATE -Wall -Wextra -Wpedantic -Werror)
-add_test(NAME system.sphere_pour COMMAND system_test_sphere_pour)
-set_tests_properties(system.sphere_pour PROPERTIES TIMEOUT 900)
 
 get_property(_fw_elf GLOBAL PROPERTY RACS_FW_ELF)
 if(NOT _fw_elf OR NOT TARGET fw_pty)

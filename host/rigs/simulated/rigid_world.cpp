@@ -207,13 +207,13 @@ void RigidWorld::thaw(size_t i)
 
 // Only the bodies near where the next nuggets land take part in the
 // engine: the live window is the rectangle (x0, y0)-(x1, y1) widened by
-// kWindowMarginMm, down to kFreezeDepthMm below the mean level. Asleep bodies
+// kWindowMarginMm, down to depth_mm below the mean level. Asleep bodies
 // outside it freeze; frozen ones inside it thaw (and the surface under the
 // charge is rebuilt from the frozen ones left). A pile then wakes as one
 // island only as far as the window reaches.
-void RigidWorld::set_live_window(double x0, double y0, double x1, double y1)
+void RigidWorld::set_live_window(double x0, double y0, double x1, double y1, double depth_mm)
 {
-    const double m = kWindowMarginMm, below = mean_level(0, R_) - kFreezeDepthMm;
+    const double m = kWindowMarginMm, below = mean_level(0, R_) - depth_mm;
     bool thawed = false;
     for (size_t i = 0; i < e_->bodies.size(); i++) {
         const Body &b = e_->bodies[i];
@@ -375,7 +375,7 @@ Body hull_body(const Nugget &n, double yaw, const EngineParams &ep, std::vector<
 PlaceResult RigidWorld::place(const Nugget &n, double yaw, double x, double y, double z)
 {
     PlaceResult res;
-    set_live_window(x - 40, y - 40, x + 40, y + 40);
+    set_live_window(x - 40, y - 40, x + 40, y + 40, kFreezeDepthMm);
     std::vector<Vec3> tv;
     Vec3 com;
     Body b = hull_body(n, yaw, e_->p, &tv, &com);
@@ -505,7 +505,7 @@ int RigidWorld::bulk_fill(Supply kind, double r_min, double r_max, double level,
         for (int ry = 0; ry < nreg && dropped < max; ry++)
             for (int rx = 0; rx < nreg && dropped < max; rx++) {
                 const double cx = -r_max + (rx + 0.5) * pitch, cy = -r_max + (ry + 0.5) * pitch;
-                set_live_window(cx - side / 2, cy - side / 2, cx + side / 2, cy + side / 2);
+                set_live_window(cx - side / 2, cy - side / 2, cx + side / 2, cy + side / 2, kFreezeDepthMm);
                 // One batch per region: nuggets side by side from the drop height (a
                 // rain from the bin), each outline clear of the others and of the
                 // wall, then the engine settles them together.
@@ -565,7 +565,7 @@ void RigidWorld::shake(double accel_g, double seconds)
 {
     // Every live body gets the crucible's horizontal acceleration a sin(w t)
     // (the frame of a crucible shaken at 10 Hz), then the charge settles.
-    set_live_window(-R_, -R_, R_, R_);
+    set_live_window(-R_, -R_, R_, R_, 1e9);   // the whole charge, down to the bottom
     btDiscreteDynamicsWorld &w = e_->world;
     const double f = 10, a = accel_g * 9810 * kU;
     const double dt = e_->p.step_s;

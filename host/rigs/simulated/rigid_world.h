@@ -98,7 +98,7 @@ private:
     struct Engine;
     void freeze(size_t body);
     void thaw(size_t body);
-    void set_live_window(double x0, double y0, double x1, double y1);
+    void set_live_window(double x0, double y0, double x1, double y1, double depth_mm);
     void refresh_field();
     // Raises a field (the top surface, or the crucible's) to a posed body's top inside the wall.
     void raise_to_top(const std::vector<Vec3> &wv, const std::vector<int> &tri, std::vector<float> *field) const;
