@@ -102,22 +102,24 @@ int main()
         return EXIT_FAILURE;
     }
 
-    // Mono8 at 20 Hz: the camera's own clock. The fake camera sleeps to the
-    // next multiple of its frame period and stamps the frame when it wakes,
-    // so two frames never share a period: over n frame numbers the camera's
-    // clock advances by at least n - 1 periods (less the first frame's wake-up
-    // delay), whatever the load. A starved fake-camera thread (a loaded
-    // machine) makes the frames later, never earlier, so the upper bound is
-    // loose (3 periods a frame: it catches a rate that was not set), and UDP on
-    // the loopback loses a frame now and then (a skipped frame number).
+    // Mono8 at 8 Hz, below the fake camera's default rate: the camera's own
+    // clock. The fake camera sleeps to the next multiple of its frame period
+    // and stamps the frame when it wakes, so two frames never share a period:
+    // over n frame numbers its clock advances by at least n - 1 periods less
+    // the first frame's wake-up delay (bounded here at a quarter of the span,
+    // 0.47 s), whatever the load, and a rate racs did not set (the fake
+    // camera's default is 25 Hz) shows as frames too close. A starved fake-camera thread makes
+    // frames later, never earlier, so there is no upper bound (on a loaded
+    // machine 3 periods a frame were seen); UDP on the loopback loses a frame
+    // now and then (a skipped frame number, counted in).
     // (a long grab timeout: a starved fake camera is late, which is not what this checks)
     const std::string spec = "aravis:" + kDevice + "?strobe=none&timeout_ms=10000";
     std::vector<long> idx;
-    std::vector<double> ts = grab_frames(spec, -1, 20, 30, &idx);
-    if (ts.size() == 30) {
+    std::vector<double> ts = grab_frames(spec, -1, 8, 16, &idx);
+    if (ts.size() == 16) {
         const double per_frame = (ts.back() - ts.front()) / double(idx.back() - idx.front());
-        printf("Mono8 at 20 Hz: %.4f s per frame over frame numbers %ld..%ld\n", per_frame, idx.front(), idx.back());
-        CHECK_MSG(per_frame > 0.9 * 0.05 && per_frame < 3 * 0.05, "%.4f s per frame at 20 Hz", per_frame);
+        printf("Mono8 at 8 Hz: %.4f s per frame over frame numbers %ld..%ld\n", per_frame, idx.front(), idx.back());
+        CHECK_MSG(per_frame > 0.75 * 0.125, "%.4f s per frame at 8 Hz", per_frame);
     }
     // Mono16 and RGB8 come out 8-bit grey as well (RGB8: the red channel).
     grab_frames(spec + "&pixel=Mono16", -1, 20, 3);
