@@ -23,6 +23,10 @@ namespace {
 
 double cpu_s() { return double(std::clock()) / CLOCKS_PER_SEC; }
 
+// "key=value": the key ("" without '=') and the value as a number.
+std::string key_of(const std::string &kv) { return kv.substr(0, kv.find('=') == std::string::npos ? 0 : kv.find('=')); }
+double value_of(const std::string &kv) { return kv.find('=') == std::string::npos ? 0 : std::atof(kv.c_str() + kv.find('=') + 1); }
+
 // --sphere [key=value ...]: one validation pour with the pour's own keys
 // (spheres, radius_mm, diameter_mm, friction, drop_mm, seed, settle_s) and any engine
 // field (engine_params.h), printed as one line: the study behind the
@@ -33,10 +37,8 @@ int sphere_study(int argc, char **argv)
     c.spheres = 400;
     c.cylinder_radius_mm = 40;
     for (int i = 2; i < argc; i++) {
-        const std::string kv = argv[i];
-        const size_t eq = kv.find('=');
-        const std::string key = kv.substr(0, eq == std::string::npos ? 0 : eq);
-        const double v = eq == std::string::npos ? 0 : std::atof(kv.c_str() + eq + 1);
+        const std::string kv = argv[i], key = key_of(kv);
+        const double v = value_of(kv);
         if (key == "spheres") c.spheres = int(v);
         else if (key == "radius_mm") c.cylinder_radius_mm = v;
         else if (key == "diameter_mm") c.diameter_mm = v;
@@ -69,10 +71,8 @@ int pour_study(int argc, char **argv)
     uint64_t seed = 1;
     sim::EngineParams ep;
     for (int i = 2; i < argc; i++) {
-        const std::string kv = argv[i];
-        const size_t eq = kv.find('=');
-        const std::string key = kv.substr(0, eq == std::string::npos ? 0 : eq);
-        const double v = eq == std::string::npos ? 0 : std::atof(kv.c_str() + eq + 1);
+        const std::string kv = argv[i], key = key_of(kv);
+        const double v = value_of(kv);
         if (key == "crucible_in") in = v;
         else if (key == "level_mm") level = v;
         else if (key == "depth_mm") depth = v;

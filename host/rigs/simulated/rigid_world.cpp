@@ -473,10 +473,10 @@ double RigidWorld::mean_level(double r_min, double r_max) const
     return k ? s / double(k) : 0;
 }
 
-PlaceResult RigidWorld::pour(const Nugget &n, double yaw, double x, double y, double r_max)
+// The TCP height that holds nugget n (turned by yaw, TCP over (x, y)) the
+// drop height above the highest point of the surface under its outline.
+double RigidWorld::drop_z(const Nugget &n, double yaw, double x, double y) const
 {
-    (void)r_max;
-    // From the drop height above the highest point under the nugget's outline.
     const Raster ra = rasterize(n, yaw, 2 * cell_);
     double z = -1e18;
     for (int j = 0; j < ra.rows; j++)
@@ -484,7 +484,13 @@ PlaceResult RigidWorld::pour(const Nugget &n, double yaw, double x, double y, do
             const float lo = ra.lo[size_t(j) * ra.cols + i];
             if (!std::isnan(lo)) z = std::max(z, height(x + ra.x0 + i * ra.cell, y + ra.y0 + j * ra.cell) - lo);
         }
-    return place(n, yaw, x, y, z + drop_height_mm());
+    return z + drop_height_mm();
+}
+
+PlaceResult RigidWorld::pour(const Nugget &n, double yaw, double x, double y, double r_max)
+{
+    (void)r_max;
+    return place(n, yaw, x, y, drop_z(n, yaw, x, y));
 }
 
 int RigidWorld::bulk_fill(Supply kind, double r_min, double r_max, double level, int max, uint64_t seed, uint64_t *next_id)
@@ -527,14 +533,7 @@ int RigidWorld::bulk_fill(Supply kind, double r_min, double r_max, double level,
                     const Nugget &n = s.first;
                     const double yaw = U(0, 2 * kPi), sx = s.second.x, sy = s.second.y;
                     // Posed at the drop height over its own outline, added without a settle.
-                    const Raster ra = rasterize(n, yaw, 2 * cell_);
-                    double z = -1e18;
-                    for (int j = 0; j < ra.rows; j++)
-                        for (int i = 0; i < ra.cols; i++) {
-                            const float lo = ra.lo[size_t(j) * ra.cols + i];
-                            if (!std::isnan(lo)) z = std::max(z, height(sx + ra.x0 + i * ra.cell, sy + ra.y0 + j * ra.cell) - lo);
-                        }
-                    z += drop_height_mm();
+                    const double z = drop_z(n, yaw, sx, sy);
                     std::vector<Vec3> tv;
                     Vec3 com;
                     Body b = hull_body(n, yaw, e_->p, &tv, &com);

@@ -96,6 +96,7 @@ public:
 
 private:
     struct Engine;
+    double drop_z(const Nugget &n, double yaw, double x, double y) const;
     void freeze(size_t body);
     void thaw(size_t body);
     void set_live_window(double x0, double y0, double x1, double y1, double depth_mm);
