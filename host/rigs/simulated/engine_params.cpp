@@ -33,6 +33,7 @@ const Field kFields[] = {
     {"spinning_friction", &EngineParams::spinning_friction, nullptr, nullptr},
     {"linear_damping", &EngineParams::linear_damping, nullptr, nullptr},
     {"angular_damping", &EngineParams::angular_damping, nullptr, nullptr},
+    {"live_depth_mm", &EngineParams::live_depth_mm, nullptr, nullptr},
     {"sleep_lin_mm_s", &EngineParams::sleep_lin_mm_s, nullptr, nullptr},
     {"sleep_ang", &EngineParams::sleep_ang, nullptr, nullptr},
     {"sleep_time_s", &EngineParams::sleep_time_s, nullptr, nullptr},

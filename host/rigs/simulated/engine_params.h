@@ -52,6 +52,9 @@ struct EngineParams {
     // docs/demo.md).
     double rolling_friction = 0.05, spinning_friction = 0.05;
     double linear_damping = 0.05, angular_damping = 0.3;
+    // The live window's depth: asleep bodies this far below the mean level
+    // (or outside the pour region) become static until a pour reaches them.
+    double live_depth_mm = 100;
     // Sleep: below sleep_lin_mm_s and sleep_ang for sleep_time_s. A resting
     // body's velocity after a step is the solver's residual, up to g dt (20
     // mm/s) and a few rad/s for a 10 mm body; the thresholds sit above it, so

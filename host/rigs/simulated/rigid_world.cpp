@@ -20,7 +20,6 @@ namespace {
 const double kPi = 3.14159265358979323846;
 const double kU = kEngineUnitsPerMm;
 const double kMaxSettle = 4.0;            // s of simulated time per settle at most
-const double kFreezeDepthMm = 100;        // asleep this far below the mean level: a static body
 const int kBatchMax = 40;                 // nuggets of a pour dropped together per region
 const double kWindowMarginMm = 60;        // the live window reaches this far beyond where nuggets land
 // Materials (docs/demo.md, "Physics"). Bullet combines two bodies' friction
@@ -292,7 +291,7 @@ double RigidWorld::settle(Protection *p, int *steps)
     // Bodies lost over the lip and down the outside leave the world's books alone; 
     // bodies deep below the surface and asleep become static so that an island
     // woken by the next nugget stays near the surface.
-    const double freeze_below = mean_level(0, R_) - kFreezeDepthMm;
+    const double freeze_below = mean_level(0, R_) - e_->p.live_depth_mm;
     for (size_t i = 0; i < e_->bodies.size(); i++) {
         const Body &b = e_->bodies[i];
         if (b.frozen || b.rb->isActive()) continue;
@@ -375,7 +374,7 @@ Body hull_body(const Nugget &n, double yaw, const EngineParams &ep, std::vector<
 PlaceResult RigidWorld::place(const Nugget &n, double yaw, double x, double y, double z)
 {
     PlaceResult res;
-    set_live_window(x - 40, y - 40, x + 40, y + 40, kFreezeDepthMm);
+    set_live_window(x - 40, y - 40, x + 40, y + 40, e_->p.live_depth_mm);
     std::vector<Vec3> tv;
     Vec3 com;
     Body b = hull_body(n, yaw, e_->p, &tv, &com);
@@ -511,7 +510,7 @@ int RigidWorld::bulk_fill(Supply kind, double r_min, double r_max, double level,
         for (int ry = 0; ry < nreg && dropped < max; ry++)
             for (int rx = 0; rx < nreg && dropped < max; rx++) {
                 const double cx = -r_max + (rx + 0.5) * pitch, cy = -r_max + (ry + 0.5) * pitch;
-                set_live_window(cx - side / 2, cy - side / 2, cx + side / 2, cy + side / 2, kFreezeDepthMm);
+                set_live_window(cx - side / 2, cy - side / 2, cx + side / 2, cy + side / 2, e_->p.live_depth_mm);
                 // One batch per region: nuggets side by side from the drop height (a
                 // rain from the bin), each outline clear of the others and of the
                 // wall, then the engine settles them together.
