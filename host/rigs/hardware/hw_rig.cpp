@@ -500,8 +500,8 @@ static Grid merge_max(const std::vector<CrucibleScan> &parts)
         const int off = int(std::lround((p.x0_mm - gx0) / a.cell_mm));
         for (int rr = 0; rr < p.rows && rr < m.rows; rr++)
             for (int cc = 0; cc < p.cols; cc++) {
-                const float v = p.at(cc, rr);
-                float &o = m.at(cc + off, rr);
+                const double v = p.at(cc, rr);
+                double &o = m.at(cc + off, rr);
                 if (!std::isnan(v) && (std::isnan(o) || v > o)) o = v;
             }
     }
