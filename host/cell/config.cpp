@@ -156,6 +156,7 @@ const std::vector<Field> &fields()
         f("sga_camera", &Config::sga_camera, "SGA camera: v4l2:/dev/videoN | file:PATH | folder:DIR | aravis:DEVICE"),
         f("sga_frame_rate", &Config::sga_frame_rate, "SGA camera frames per second"),
         f("hw_max_unpaired_pct", &Config::hw_max_unpaired_pct, "hardware: refuse a scan when more camera frames (%) lack a FRAME record"),
+        f("hw_frame_timeout_ms", &Config::hw_frame_timeout_ms, "hardware: fail a scan when no FRAME record or camera frame comes for this long"),
         f("nga_intrinsics", &Config::nga_intrinsics, "racs-calib intrinsics YAML of the NGA camera"),
         f("sga_intrinsics", &Config::sga_intrinsics, "racs-calib intrinsics YAML of the SGA camera"),
         fmat("nga_to_robot", &Config::nga_to_robot, "NGA frame -> robot frame (eq. 3-17)"),
@@ -376,6 +377,7 @@ void validate_config(const Config &c)
     if (!(c.pack_tilt_max_deg >= 0 && c.pack_tilt_max_deg <= 30)) bad("pack_tilt_max_deg", "must lie in [0, 30] (the 3-dof wrist's cone)");
     if (!(c.sga_frame_rate > 0)) bad("sga_frame_rate", "must be positive");
     if (c.hw_max_unpaired_pct < 0 || c.hw_max_unpaired_pct > 100) bad("hw_max_unpaired_pct", "must lie in [0, 100]");
+    if (c.hw_frame_timeout_ms < 100 || c.hw_frame_timeout_ms > 600000) bad("hw_frame_timeout_ms", "must lie in [100, 600000]");
     if (!(c.nga_scan_length_mm > 0)) bad("nga_scan_length_mm", "must be positive");
     if (std::sqrt(c.nga_motion_dir[0] * c.nga_motion_dir[0] + c.nga_motion_dir[1] * c.nga_motion_dir[1] +
                   c.nga_motion_dir[2] * c.nga_motion_dir[2]) < 1e-9)

@@ -40,6 +40,7 @@ struct Config {
     std::string sga_camera;
     double sga_frame_rate = 30.0;   // SGA camera frames per second (both cameras on the controller's VSYNC)
     int hw_max_unpaired_pct = 10;   // a scan with more camera frames lacking a FRAME record is refused
+    int hw_frame_timeout_ms = 3000; // a scan fails when no FRAME record (or no camera frame) comes for this long
 
     // calibration (racs-calib output files; empty = not calibrated)
     std::string nga_intrinsics, sga_intrinsics;

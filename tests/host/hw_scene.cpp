@@ -163,6 +163,9 @@ int render(const std::string &out, double fps, double speed)
     c.sga_galvo_max_mech = gm.max_mech;
     c.nga_peak_threshold = ns.threshold;
     c.sga_peak_threshold = ss.threshold;
+    // The controller is the firmware under simavr, which falls behind on a
+    // starved machine and catches up in bursts: seconds can pass without a FRAME.
+    c.hw_frame_timeout_ms = 20000;
     std::ofstream(out + "/racsd.yml") << config_to_yaml(c);
 
     // NGA: frame k at the controller's k-th VSYNC of the pass, the TCP speed x k / fps along it.

@@ -36,10 +36,12 @@ struct ScanLink {
     ControllerLink &link;
     const char *what;
     int resets0, opens0, faults0;
+    double timeout_s;   // hw_frame_timeout_ms
     double last_ping = 0;
     long frames = 0, total = 0;
-    ScanLink(ControllerLink &l, const char *w)
-        : link(l), what(w), resets0(l.resets()), opens0(l.port().opens()), faults0(l.laser_faults()) {}
+    ScanLink(ControllerLink &l, const char *w, int timeout_ms)
+        : link(l), what(w), resets0(l.resets()), opens0(l.port().opens()), faults0(l.laser_faults()),
+          timeout_s(timeout_ms / 1000.0) {}
     void check()
     {
         if (link.laser_faults() != faults0) {
@@ -70,7 +72,9 @@ struct ScanLink {
             FramePairer::Result r = p.pair(cf.t_s, out, cf.gate);
             if (r != FramePairer::need_more) return r;
             if (abort) throw std::runtime_error("aborted");
-            if (now_s() - t0 > 3) throw std::runtime_error(std::string("the scanner controller sent no FRAME for 3 s during the ") + what + " scan");
+            if (now_s() - t0 > timeout_s)
+                throw std::runtime_error("the scanner controller sent no FRAME for " + std::to_string(int(timeout_s * 1000)) +
+                                         " ms during the " + what + " scan (hw_frame_timeout_ms)");
             std::vector<ControllerFrame> got;
             link.poll(20, got);
             check();
@@ -88,10 +92,10 @@ struct ScanLink {
         for (;;) {
             ping();
             if (abort) throw std::runtime_error("aborted");
-            if (now_s() - t0 > 3) {
-                char m[200];
-                snprintf(m, sizeof m, "no camera frame of the %s scan for 3 s (%ld paired, %ld before the index frame, %ld without a record)",
-                         what, p.paired_count(), p.before_scan_count(), p.missing_count());
+            if (now_s() - t0 > timeout_s) {
+                char m[240];
+                snprintf(m, sizeof m, "no camera frame of the %s scan for %d ms (%ld paired, %ld before the index frame, %ld without a record; hw_frame_timeout_ms)",
+                         what, int(timeout_s * 1000), p.paired_count(), p.before_scan_count(), p.missing_count());
                 throw std::runtime_error(m);
             }
             if (!cam.grab(*cf)) return false;
@@ -342,7 +346,7 @@ struct HardwareRig::NgaSource : FrameSource {
     int count;
     bool done = false;
     NgaSource(HardwareRig &rig, const AbortFlag &ab)
-        : r(rig), abort(ab), pairer(rig.c_.nga_frame_rate), sl(rig.link_, "NGA"),
+        : r(rig), abort(ab), pairer(rig.c_.nga_frame_rate), sl(rig.link_, "NGA", rig.c_.hw_frame_timeout_ms),
           count(nga_frame_count(rig.c_, rig.speed_))
     {
         sl.total = count;
@@ -393,7 +397,7 @@ struct HardwareRig::SgaSource : SgaFrameSource {
     bool done = false;
     long last_step = -1, held = 0;   // program step of the last frame; frames whose position was held longer
     SgaSource(HardwareRig &rig, const AbortFlag &ab, const SgaScannerSetup &s, const SgaProgram &p)
-        : r(rig), abort(ab), prog(p), ch(s.channel), pairer(rig.c_.sga_frame_rate, p.start, s.channel), sl(rig.link_, "SGA")
+        : r(rig), abort(ab), prog(p), ch(s.channel), pairer(rig.c_.sga_frame_rate, p.start, s.channel), sl(rig.link_, "SGA", rig.c_.hw_frame_timeout_ms)
     {
         sl.total = p.count;
         cam = r.open_(s.camera, CameraTag::sga, r.c_.sga_frame_rate);

@@ -24,7 +24,7 @@ static double now_s()
 // How long a camera waits for its next frame before it gives up (a real
 // grabber's frame timeout): the job fails with a clear error instead of
 // hanging, and the robot scans again (docs/reliability.md).
-static const double kCameraTimeoutS = 1.5;
+static const double kCameraTimeoutS = 4;   // fw_pty's VSYNC feed can stall for a second or two on a starved machine
 // Lines a camera may fall behind the feed before it drops the oldest (a camera's frame buffers).
 // (simavr catches up in bursts after the machine starved it: a burst of
 // frames must not push the scan's out of the buffers.)

@@ -347,6 +347,9 @@ int main(int argc, char **argv)
     // (the thesis' "future tests may reduce this resolution to 2 mm", §4.4).
     cfg.sga_cell_mm = cfg.nga_cell_mm = 2;
     cfg.nga_frame_rate = cfg.sga_frame_rate = fps;   // both cameras on the one VSYNC
+    // simavr runs behind a starved machine and catches up in bursts: seconds
+    // of wall time can pass without a FRAME record of the simulated controller.
+    cfg.hw_frame_timeout_ms = 20000;
     cfg.port = port;
     cfg.run_dir = run_dir;
     cfg.log_level = level;
