@@ -59,7 +59,7 @@ if [ ${#missing[@]} -gt 0 ]; then
   rm -f "$log"
 fi
 
-# A comma-decimal locale for tests/c/test_locale.c (text files must not
+# A comma-decimal locale for the c.locale test (text files must not
 # depend on the process locale). localedef writes /usr/lib/locale.
 TEST_LOCALE=de_DE.UTF-8
 if ! locale -a 2>/dev/null | grep -qix 'de_DE.utf8'; then

@@ -131,7 +131,6 @@ struct Devices::Camera : FrameSource {
             v = q->q.front();
             q->q.pop_front();
         }
-        const double a = now_s();
         if (side < 0) {
             // The robot waits at the start of the pass and moves from the scan's first frame on.
             if (v.gate && !moving) moving = true, t_pass0 = v.t_s;
@@ -152,7 +151,7 @@ struct Devices::Camera : FrameSource {
         f.index = n++;
         f.tag = tag;
         f.gate = v.gate;
-        d.render_s = d.render_s + (now_s() - a);
+        d.last_frame_s = now_s();
         d.frames++;
         return true;
     }
@@ -215,13 +214,14 @@ NuggetScan SimulatedRig::scan_nugget(double speed, const AbortFlag &abort)
 {
     std::lock_guard<std::mutex> lk(mu_);
     d_.speed_mm_s = speed;
-    d_.render_s = 0;
     d_.frames = 0;
     const double a = now_s();
+    d_.last_frame_s = a;
     NuggetScan s = hw_.scan_nugget(speed, abort);
-    const double total = now_s() - a;
-    t_.nga_scan = d_.render_s;
-    t_.nga_extract = total - d_.render_s;
+    // The vision stages run while frames arrive: the scan lasts until the last
+    // frame; extraction is what racsd still takes after it (not hidden by the scan).
+    t_.nga_scan = d_.last_frame_s - a;
+    t_.nga_extract = now_s() - d_.last_frame_s;
     t_.nga_frames = d_.frames;
     std::lock_guard<std::mutex> hl(d_.hand_mutex());
     if (d_.hand()) s.nugget_id = d_.hand()->id;
@@ -231,13 +231,12 @@ NuggetScan SimulatedRig::scan_nugget(double speed, const AbortFlag &abort)
 CrucibleScan SimulatedRig::scan_crucible(bool global, double x0, double x1, const AbortFlag &abort)
 {
     std::lock_guard<std::mutex> lk(mu_);
-    d_.render_s = 0;
     d_.frames = 0;
     const double a = now_s();
+    d_.last_frame_s = a;
     CrucibleScan s = hw_.scan_crucible(global, x0, x1, abort);
-    const double total = now_s() - a;
-    t_.sga_scan = d_.render_s;
-    t_.sga_extract = total - d_.render_s;
+    t_.sga_scan = d_.last_frame_s - a;
+    t_.sga_extract = now_s() - d_.last_frame_s;
     t_.sga_frames = d_.frames;
     return s;
 }

@@ -86,7 +86,7 @@ public:
 
     // Set by the scanners before each scan (the robot's pass speed), read by the cameras.
     std::atomic<double> speed_mm_s{30};
-    std::atomic<double> render_s{0};   // time spent rendering since reset_times
+    std::atomic<double> last_frame_s{0};   // when a camera last delivered a frame (steady clock, s)
     std::atomic<int> frames{0};
 
     struct Camera;
