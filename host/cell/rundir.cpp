@@ -103,29 +103,13 @@ static std::string dir_of(const std::string &path)
 void write_file_atomic(const std::string &path, const std::string &bytes)
 {
     const std::string tmp = path + ".tmp";
-    int fd = open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd < 0) throw sys_error("cannot create", tmp);
-    size_t done = 0;
-    while (done < bytes.size()) {
-        ssize_t n = write(fd, bytes.data() + done, bytes.size() - done);
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) {
-            int e = errno;
-            close(fd);
-            unlink(tmp.c_str());
-            errno = e ? e : EIO;
-            throw sys_error("cannot write", tmp);
-        }
-        done += size_t(n);
-    }
-    if (fsync(fd) != 0) {
-        int e = errno;
-        close(fd);
+    write_file(tmp, bytes, false);   // removes tmp when it fails
+    try {
+        fsync_file(tmp);
+    } catch (...) {
         unlink(tmp.c_str());
-        errno = e;
-        throw sys_error("cannot fsync", tmp);
+        throw;
     }
-    close(fd);
     if (rename(tmp.c_str(), path.c_str()) != 0) {
         int e = errno;
         unlink(tmp.c_str());
@@ -135,9 +119,8 @@ void write_file_atomic(const std::string &path, const std::string &bytes)
     // The rename is the commit: from here the new file is the file. A failed
     // fsync of the folder leaves it committed but maybe not yet durable, which
     // a later fsync of the same folder (the next write) settles.
-    size_t slash = path.rfind('/');
     try {
-        fsync_dir(slash == std::string::npos ? "." : path.substr(0, slash == 0 ? 1 : slash));
+        fsync_dir(dir_of(path));
     } catch (const std::exception &e) {
         fprintf(stderr, "racs: %s (the file is written)\n", e.what());
     }
