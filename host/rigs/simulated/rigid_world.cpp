@@ -63,6 +63,24 @@ struct RigidWorld::Engine {
         for (Body &b : bodies) world.removeRigidBody(b.rb.get());
         if (crucible) world.removeRigidBody(crucible.get());
     }
+    // Calls fn(lo, hi) for each column (cell x cell, grid origin -half) of the
+    // posed body whose centre lies inside radius R: the body's extent in it (mm).
+    template <class Fn>
+    void columns_inside(const Body &b, double half, double cell, double R, Fn fn) const
+    {
+        std::vector<Vec3> wv;
+        Footprint f;
+        posed(b, &wv);
+        raster_on_grid(wv, b.tri, -half, cell, &f);
+        for (int j = 0; j < f.rows; j++)
+            for (int i = 0; i < f.cols; i++) {
+                const size_t k = size_t(j) * f.cols + i;
+                if (std::isnan(f.lo[k])) continue;
+                const double px = -half + (f.c0 + i) * cell, py = -half + (f.r0 + j) * cell;
+                if (px * px + py * py > R * R) continue;
+                fn(double(f.lo[k]), double(f.hi[k]));
+            }
+    }
     // The body's vertices in the world (mm).
     void posed(const Body &b, std::vector<Vec3> *out) const
     {
@@ -622,24 +640,13 @@ double RigidWorld::crucible_volume_to(double level) const
 std::vector<double> RigidWorld::slab_density() const
 {
     std::vector<double> s(size_t(zrows_ / 5) + 1, 0.0);
-    std::vector<Vec3> wv;
-    Footprint f;
-    for (const Body &b : e_->bodies) {
-        e_->posed(b, &wv);
-        raster_on_grid(wv, b.tri, -half_, cell_, &f);
-        for (int j = 0; j < f.rows; j++)
-            for (int i = 0; i < f.cols; i++) {
-                const size_t k = size_t(j) * f.cols + i;
-                if (std::isnan(f.lo[k])) continue;
-                const double px = -half_ + (f.c0 + i) * cell_, py = -half_ + (f.r0 + j) * cell_;
-                if (px * px + py * py > R_ * R_) continue;
-                const double lo = f.lo[k], hi = f.hi[k];
-                for (int q = std::max(0, int(lo / slab_)); q <= int(hi / slab_) && q < int(s.size()); q++) {
-                    const double a = std::max(lo, q * slab_), c = std::min(hi, (q + 1) * slab_);
-                    if (c > a) s[size_t(q)] += (c - a) * cell_ * cell_;
-                }
+    for (const Body &b : e_->bodies)
+        e_->columns_inside(b, half_, cell_, R_, [&](double lo, double hi) {
+            for (int q = std::max(0, int(lo / slab_)); q <= int(hi / slab_) && q < int(s.size()); q++) {
+                const double a = std::max(lo, q * slab_), c = std::min(hi, (q + 1) * slab_);
+                if (c > a) s[size_t(q)] += (c - a) * cell_ * cell_;
             }
-    }
+        });
     for (size_t q = 0; q < s.size(); q++) {
         const double cv = crucible_volume_to((q + 1) * slab_) - crucible_volume_to(q * slab_);
         s[q] = cv > 0 ? s[q] / cv : 0;
@@ -653,8 +660,6 @@ double RigidWorld::density_pct() const
     const double cv = crucible_volume_to(L);
     if (cv <= 0) return 0;
     double si = 0;
-    std::vector<Vec3> wv;
-    Footprint f;
     for (const Body &b : e_->bodies) {
         btVector3 lo, hi;
         b.rb->getAabb(lo, hi);
@@ -662,16 +667,9 @@ double RigidWorld::density_pct() const
                                        std::hypot(hi.x(), lo.y())}) / kU;
         if (hi.z() / kU <= L && r_out <= R_ - 1) { si += b.volume; continue; }
         if (lo.z() / kU >= L) continue;
-        e_->posed(b, &wv);
-        raster_on_grid(wv, b.tri, -half_, cell_, &f);
-        for (int j = 0; j < f.rows; j++)
-            for (int i = 0; i < f.cols; i++) {
-                const size_t k = size_t(j) * f.cols + i;
-                if (std::isnan(f.lo[k])) continue;
-                const double px = -half_ + (f.c0 + i) * cell_, py = -half_ + (f.r0 + j) * cell_;
-                if (px * px + py * py > R_ * R_) continue;
-                si += std::max(0.0, std::min<double>(f.hi[k], L) - f.lo[k]) * cell_ * cell_;
-            }
+        e_->columns_inside(b, half_, cell_, R_, [&](double zlo, double zhi) {
+            si += std::max(0.0, std::min(zhi, L) - zlo) * cell_ * cell_;
+        });
     }
     return 100 * si / cv;
 }
