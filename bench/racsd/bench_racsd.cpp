@@ -139,7 +139,7 @@ int main(int argc, char **argv)
         for (int i = 0; i < cycles; i++) {
             racs::NuggetScan n = rig.scan_nugget(30, ab);
             // A new map everywhere, as after a global SGA: the container set whole
-            // (what session 1 did after every scan) ...
+            // (the worst case: every column changed) ...
             for (double &z : map.z) z += 1e-3;
             double t0 = racs_bench_now(), c0 = cpu_s();
             baseline.prepare(map);

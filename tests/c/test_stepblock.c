@@ -1,4 +1,4 @@
-/* The step-block check of issue 4: a simulated lab-NGA scan of the seven
+/* The step-block check: a simulated lab-NGA scan of the seven
  * 1 mm steps, rendered with noise and run through racs/peak and the ray-plane
  * triangulation, recovers the steps within 0.1 mm rms (three times better
  * than the thesis' 0.34 mm on the real block), and the NGA calibration

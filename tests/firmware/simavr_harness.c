@@ -870,7 +870,7 @@ static int scenario_limits(const char *elf)
 }
 
 
-/* A random command stream (issue 10): every command of the protocol with
+/* A random command stream: every command of the protocol with
  * random arguments, corrupted frames, garbage bytes, interlock openings and
  * VSYNC edges, interleaved. Checked throughout: every galvo word strobed out
  * lies inside the soft limits in force (LIMITS take effect at their ACK; the

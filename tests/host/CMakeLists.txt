@@ -55,7 +55,7 @@ if(NOT RACS_SANITIZE AND _fw_elf)
   add_test(NAME host.fw_pty COMMAND host_test_fw_pty)
   set_tests_properties(host.fw_pty PROPERTIES
     ENVIRONMENT "RACS_FW_ELF=${_fw_elf};RACS_FW_PTY=$<TARGET_FILE:fw_pty>" TIMEOUT 120)
-  # serial bit errors and lost frames between the link and the firmware (issue 10)
+  # serial bit errors and lost frames between the link and the firmware
   add_executable(host_test_link_faults ${CMAKE_CURRENT_SOURCE_DIR}/test_link_faults.cpp)
   target_link_libraries(host_test_link_faults PRIVATE racs_host util)
   target_include_directories(host_test_link_faults PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -90,7 +90,7 @@ if(NOT RACS_SANITIZE)
     ENVIRONMENT "RACSD=$<TARGET_FILE:racsd>;RACS_ENOSPC_SHIM=$<TARGET_FILE:enospc_shim>;RACS_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 300)
 endif()
-# fault injection through racsd: random SIGKILL, client disconnects, camera stalls, disk full (issue 10)
+# fault injection through racsd: random SIGKILL, client disconnects, camera stalls, disk full (docs/reliability.md)
 add_test(NAME host.racsd_faults
   COMMAND ${_py} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_racsd_faults.py)
 set_tests_properties(host.racsd_faults PROPERTIES
@@ -99,7 +99,7 @@ set_tests_properties(host.racsd_faults PROPERTIES
 if(RACS_SANITIZE)   # the planner is ~10x slower instrumented: fewer cycles, the same checks
   set_property(TEST host.racsd_faults APPEND PROPERTY ENVIRONMENT "RACS_FAULT_CYCLES=3;RACS_FAULT_KILLS=3")
 endif()
-# the robot port's guard (issue 10, docs/security.md)
+# the robot port's guard (docs/security.md)
 add_test(NAME host.racsd_security
   COMMAND ${_py} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_racsd_security.py)
 set_tests_properties(host.racsd_security PROPERTIES
@@ -116,7 +116,7 @@ set_tests_properties(host.racsd_tcp PROPERTIES
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 300)
 
 # rig: hardware through the real racsd: the firmware under simavr on a pty as the
-# scanner controller, image folders rendered by hw_scene as the cameras (issue 7).
+# scanner controller, image folders rendered by hw_scene as the cameras.
 if(NOT RACS_SANITIZE AND _fw_elf)
   add_executable(hw_scene ${CMAKE_CURRENT_SOURCE_DIR}/hw_scene.cpp)
   target_link_libraries(hw_scene PRIVATE racs_sim)

@@ -1,6 +1,6 @@
 // The placement sent to the robot (§3.4.2): the VTE planner's TCP height (a
 // box lowered onto a flat floor rests with its TCP one box height above it;
-// session 1 sent the packer's rotation centre, half a nugget too low), and
+// not the packer's rotation centre, which is half a nugget lower), and
 // to_robot through a rotated, shifted sga_to_robot with a wrist tilt.
 #include "cell/cell.h"
 #include "cell/config.h"

@@ -52,7 +52,7 @@ set_tests_properties(system.charge PROPERTIES
   ENVIRONMENT "RACS_SIMCELL=$<TARGET_FILE:racs-simcell>;RACS_FW_PTY=$<TARGET_FILE:fw_pty>;RACS_FW_ELF=${_fw_elf};RACS_SOURCE_DIR=${PROJECT_SOURCE_DIR};RACS_LIBRARY=$<TARGET_FILE:racs>"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 240 RUN_SERIAL TRUE)
 
-# fault injection end to end on the simulated cell (issue 10, docs/reliability.md):
+# fault injection end to end on the simulated cell (docs/reliability.md):
 # serial corruption and lost frames (fw_pty's relay), controller resets, camera
 # stalls, client disconnects, SIGKILL of racs-simcell, a full disk
 add_test(NAME system.simcell_faults
