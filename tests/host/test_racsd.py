@@ -342,7 +342,8 @@ def test_connection_limit_and_quit(tmp_path, run_dir):
         s.close()
         assert a.cmd("QUIT") == "OK QUIT"
         assert a.sock.recv(10) == b""                  # closed by racsd
-        time.sleep(0.1)
+        # No wait needed: the server stops counting a connection once it is
+        # closing (server.cpp), which is before the close we just saw.
         c = d.client()                                 # a slot is free again
         assert c.cmd("PING") == "OK PING"
         b.close()

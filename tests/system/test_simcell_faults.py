@@ -342,18 +342,33 @@ def test_camera_stops_and_recovers(tmp_path, cells):
     assert c.job("NGA speed=200").startswith("DONE NGA")   # frames are back: the scan works
     t_recover = time.monotonic() - t
     assert c.cmd("SGA mode=global").startswith("ACK")
+    # Whether the stop lands before the scan's first frame or in its middle, the
+    # scan fails the same way; a global scan lasts >= 1 s even at idle, so the
+    # stop cannot come after its end.
     time.sleep(0.1)
     cell.arm.ask("CAMERA state=stop")
     r = c.line()
     assert r.startswith("FAIL SGA reason=error") and "camera stopped" in r, r
     assert c.status()["sga"] == "0"
-    # a short stall (below the frame timeout) is ridden through
+    # A short stall in the middle of a scan is ridden through: its frames are
+    # lost, the scan goes on. A slow NGA pass (~4 s at 30 mm/s) and a wait on
+    # the camera's own count of in-scan frames put the 0.5 s stall inside the
+    # scan whatever the load; 0.5 s is 8x below the rendered camera's 4 s
+    # stall timeout. (A stall longer than the whole scan cannot be ridden
+    # through: no frame of it reaches racsd.)
     cell.arm.ask("CAMERA state=run")
-    assert c.cmd("SGA mode=global").startswith("ACK")
-    time.sleep(0.1)
+    assert c.cmd("NGA speed=30").startswith("ACK")
+    g0 = int(cell.arm.ask("CAMERA")["gated_frames"])
+    t = time.monotonic()
+    while int(cell.arm.ask("CAMERA")["gated_frames"]) < g0 + 5:
+        assert time.monotonic() - t < 60, "the NGA scan delivered no frames"
+        time.sleep(0.01)
     cell.arm.ask("CAMERA state=stop")
     time.sleep(0.5)
     cell.arm.ask("CAMERA state=run")
+    r = c.line()
+    assert r.startswith("DONE NGA"), r
+    assert c.cmd("SGA mode=global").startswith("ACK")
     assert c.line().startswith("DONE SGA")
     r = c.job("PACK")
     assert r.startswith("DONE PACK"), r

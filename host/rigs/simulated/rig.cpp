@@ -153,6 +153,7 @@ struct Devices::Camera : FrameSource {
         f.gate = v.gate;
         d.last_frame_s = now_s();
         d.frames++;
+        if (v.gate) d.gated_frames_++;
         return true;
     }
     std::string describe() const override { return side < 0 ? "rendered NGA camera" : "rendered SGA camera " + std::to_string(side); }

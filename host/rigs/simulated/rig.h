@@ -80,7 +80,11 @@ public:
     const Nugget *hand() const { return hand_.get(); }
     // The camera knob (fault injection): stopped, the cameras deliver no frame; scans time out.
     void set_camera(bool on) { camera_on_ = on; }
+    bool camera_on() const { return camera_on_; }
     long camera_timeouts() const { return camera_timeouts_; }
+    // Frames delivered with the camera gate high (inside a scan), counted over the run: a test
+    // waits on it to act in the middle of a scan instead of sleeping.
+    long gated_frames() const { return gated_frames_; }
     std::mutex &world_mutex() { return world_mu_; }
     std::mutex &hand_mutex() { return hand_mu_; }
 
@@ -101,6 +105,7 @@ private:
     std::unique_ptr<Nugget> hand_;
     std::atomic<bool> camera_on_{true};
     std::atomic<long> camera_timeouts_{0};
+    std::atomic<long> gated_frames_{0};
     CameraFeed feed_;
 };
 

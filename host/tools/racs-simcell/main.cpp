@@ -13,6 +13,7 @@
 //   SECTOR                     where the packer's lowest sector lay in the last plan's map
 //   TIMES                      the last NGA and SGA scan split into capture and extraction
 //   CAMERA state=stop|run      fault injection: the camera stops (scans time out) / delivers again
+//   CAMERA                     state=stop|run gated_frames=N (frames delivered inside scans, over the run)
 //   LINK                       racsd's frame pairing and serial link (hw_rig.h PairingStats): frames paired,
 //                              lost (no FRAME record), before_scan, held, pairing_errors (mismatches),
 //                              unpaired_refusals (too many lost records), camera_timeouts,
@@ -224,6 +225,9 @@ struct SimPort {
                    " nga_frames=" + std::to_string(t.nga_frames) + " sga_frames=" + std::to_string(t.sga_frames);
         }
         if (verb == "CAMERA") {
+            if (a.empty())
+                return std::string("OK CAMERA state=") + (dev.camera_on() ? "run" : "stop") +
+                       " gated_frames=" + std::to_string(dev.gated_frames());
             if (a["state"] != "stop" && a["state"] != "run") return "ERR CAMERA text=\"state must be stop or run\"";
             dev.set_camera(a["state"] == "run");
             return "OK CAMERA state=" + a["state"];
