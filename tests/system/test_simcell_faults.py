@@ -351,11 +351,12 @@ def test_camera_stops_and_recovers(tmp_path, cells):
     assert r.startswith("FAIL SGA reason=error") and "camera stopped" in r, r
     assert c.status()["sga"] == "0"
     # A short stall in the middle of a scan is ridden through: its frames are
-    # lost, the scan goes on. A slow NGA pass (~4 s at 30 mm/s) and a wait on
-    # the camera's own count of in-scan frames put the 0.5 s stall inside the
-    # scan whatever the load; 0.5 s is 8x below the rendered camera's 4 s
-    # stall timeout. (A stall longer than the whole scan cannot be ridden
-    # through: no frame of it reaches racsd.)
+    # lost, the scan goes on. The stall is counted in frames (the camera skips
+    # exactly 30 VSYNCs, 0.15 s at 200 frames/s, 4.5 mm of the pass: the nugget
+    # spans far more), and it starts after the scan's 5th frame, found by
+    # waiting on the camera's own count of in-scan frames, so it lands inside
+    # the scan whatever the load. (A stall longer than the whole scan cannot be
+    # ridden through: no frame of it reaches racsd.)
     cell.arm.ask("CAMERA state=run")
     assert c.cmd("NGA speed=30").startswith("ACK")
     g0 = int(cell.arm.ask("CAMERA")["gated_frames"])
@@ -363,11 +364,11 @@ def test_camera_stops_and_recovers(tmp_path, cells):
     while int(cell.arm.ask("CAMERA")["gated_frames"]) < g0 + 5:
         assert time.monotonic() - t < 60, "the NGA scan delivered no frames"
         time.sleep(0.01)
-    cell.arm.ask("CAMERA state=stop")
-    time.sleep(0.5)
-    cell.arm.ask("CAMERA state=run")
+    cell.arm.ask("CAMERA frames=30")
     r = c.line()
     assert r.startswith("DONE NGA"), r
+    # every frame of the program but the 30 reached racsd: ceil(110 mm / 30 mm/s x 200/s) + 1 = 735
+    assert int(cell.arm.ask("CAMERA")["gated_frames"]) - g0 == 735 - 30
     assert c.cmd("SGA mode=global").startswith("ACK")
     assert c.line().startswith("DONE SGA")
     r = c.job("PACK")

@@ -118,6 +118,7 @@ struct Devices::Camera : FrameSource {
             const double t0 = now_s();
             for (;;) {
                 if (!d.camera_on_) q->q.clear();   // VSYNCs go on, but no image comes with them
+                while (!q->q.empty() && d.drop_frames_ > 0) q->q.pop_front(), d.drop_frames_--;   // a counted stall
                 if (!q->q.empty()) break;
                 if (now_s() - t0 > kCameraTimeoutS) {
                     d.camera_timeouts_++;
@@ -131,6 +132,7 @@ struct Devices::Camera : FrameSource {
             v = q->q.front();
             q->q.pop_front();
         }
+
         if (side < 0) {
             // The robot waits at the start of the pass and moves from the scan's first frame on.
             if (v.gate && !moving) moving = true, t_pass0 = v.t_s;

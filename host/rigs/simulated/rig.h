@@ -80,6 +80,8 @@ public:
     const Nugget *hand() const { return hand_.get(); }
     // The camera knob (fault injection): stopped, the cameras deliver no frame; scans time out.
     void set_camera(bool on) { camera_on_ = on; }
+    // A stall of exactly n frames: the next n VSYNCs bring no image (then frames come again).
+    void drop_frames(long n) { drop_frames_ = n; }
     bool camera_on() const { return camera_on_; }
     long camera_timeouts() const { return camera_timeouts_; }
     // Frames delivered with the camera gate high (inside a scan), counted over the run: a test
@@ -105,7 +107,7 @@ private:
     std::unique_ptr<Nugget> hand_;
     std::atomic<bool> camera_on_{true};
     std::atomic<long> camera_timeouts_{0};
-    std::atomic<long> gated_frames_{0};
+    std::atomic<long> gated_frames_{0}, drop_frames_{0};
     CameraFeed feed_;
 };
 

@@ -13,6 +13,7 @@
 //   SECTOR                     where the packer's lowest sector lay in the last plan's map
 //   TIMES                      the last NGA and SGA scan split into capture and extraction
 //   CAMERA state=stop|run      fault injection: the camera stops (scans time out) / delivers again
+//   CAMERA frames=N            a stall of exactly N frames (the next N VSYNCs bring no image)
 //   CAMERA                     state=stop|run gated_frames=N (frames delivered inside scans, over the run)
 //   LINK                       racsd's frame pairing and serial link (hw_rig.h PairingStats): frames paired,
 //                              lost (no FRAME record), before_scan, held, pairing_errors (mismatches),
@@ -228,6 +229,13 @@ struct SimPort {
             if (a.empty())
                 return std::string("OK CAMERA state=") + (dev.camera_on() ? "run" : "stop") +
                        " gated_frames=" + std::to_string(dev.gated_frames());
+            if (a.count("frames")) {   // CAMERA frames=N: a stall of exactly N frames
+                const double n = d("frames");
+                if (a.size() != 1 || n < 0 || n > 100000 || n != std::floor(n))
+                    return "ERR CAMERA text=\"frames must be a whole number in [0, 100000], alone\"";
+                dev.drop_frames(long(n));
+                return "OK CAMERA frames=" + std::to_string(long(n));
+            }
             if (a["state"] != "stop" && a["state"] != "run") return "ERR CAMERA text=\"state must be stop or run\"";
             dev.set_camera(a["state"] == "run");
             return "OK CAMERA state=" + a["state"];
