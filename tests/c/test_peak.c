@@ -234,7 +234,7 @@ START_TEST(test_fast_paths_equal_the_generic_path)
      * weights {1, 0, 0}. W = 370: 352 columns in 32-lane strips, 16 in a
      * 16-lane one, 2 plain. With and without a laser-off frame (its values
      * above the frame's in places: negative differences), a clipped stripe
-     * in a band of profiles, a second weaker stripe, speckles. */
+     * in a band of profiles, a second weaker stripe, speckles; min_gap 1-4. */
     enum { W = 370, H = 90 };
     static uint8_t img[W * H], two[W * H], bg[W * H], rgb[W * H * 3], bgrgb[W * H * 3];
     long compared = 0, clipped = 0;
@@ -262,6 +262,8 @@ START_TEST(test_fast_paths_equal_the_generic_path)
                 for (int withbg = 0; withbg <= 1; withbg++) {
                     racs_peak_config c = racs_peak_config_default();
                     c.detector = d; c.axis = axis; c.count_peaks = cp;
+                    /* gaps 1-3 take the column sweep's mask path, 4 its counter path */
+                    c.min_gap = d == RACS_PEAK_AUTO ? 3 : d % 4 + 1;
                     c.weights[0] = 1.0f;
                     racs_peak *pk = make_cfg(c);
                     racs_peak_result rf[W], rg[W];

@@ -57,6 +57,7 @@ struct racs_peak {
     uint16_t *colarg; /* column sweep: row of that maximum (max_length) */
     uint8_t *colsince; /* column sweep, counting: samples below threshold since the last one above (sat. 255) */
     uint8_t *colcnt;   /* column sweep, counting: runs above threshold so far (saturating at 255) */
+    uint8_t *colrec;   /* AVX2 column sweep, counting: the last three rows' above-threshold masks (3 x max_length) */
     float *blk;       /* generic column path: RACS_PEAK_BLOCK whole columns, column-major */
     uint8_t *blksat;  /* and their clipped-sample marks */
     uint8_t *diff;    /* 8-bit background path: one row of (frame - background)+ */
@@ -150,13 +151,14 @@ int racs_peak_create(const racs_peak_config *cfg, racs_peak **out)
     pk->colarg = (uint16_t *)malloc(n * sizeof *pk->colarg);
     pk->colsince = (uint8_t *)malloc(n);
     pk->colcnt = (uint8_t *)malloc(n);
+    pk->colrec = (uint8_t *)malloc(3 * n);
     pk->blk = (float *)malloc(n * RACS_PEAK_BLOCK * sizeof *pk->blk);
     pk->blksat = (uint8_t *)malloc(n * RACS_PEAK_BLOCK);
     pk->diff = (uint8_t *)malloc(n);
     pk->samp = (float *)malloc(2 * RACS_PEAK_LEVEL_SAMPLES * sizeof *pk->samp);
     pk->tile = (uint8_t *)malloc(n * RACS_PEAK_TILE);
     pk->tile_bg = (uint8_t *)malloc(n * RACS_PEAK_TILE);
-    if (!pk->line || !pk->sat || !pk->colmax || !pk->colarg || !pk->colsince || !pk->colcnt ||
+    if (!pk->line || !pk->sat || !pk->colmax || !pk->colarg || !pk->colsince || !pk->colcnt || !pk->colrec ||
         !pk->blk || !pk->blksat || !pk->diff || !pk->samp || !pk->tile || !pk->tile_bg) {
         racs_peak_destroy(pk);
         return RACS_ENOMEM;
@@ -186,6 +188,7 @@ void racs_peak_destroy(racs_peak *pk)
     free(pk->colarg);
     free(pk->colsince);
     free(pk->colcnt);
+    free(pk->colrec);
     free(pk->blk);
     free(pk->blksat);
     free(pk->diff);
@@ -921,15 +924,98 @@ strip32_avx2(const uint8_t *src, size_t stride, const uint8_t *bg, size_t bstrid
     _mm256_storeu_si256((__m256i *)(void *)(ca + 16), _mm256_blendv_epi8(w1, g1, k1));
 }
 
-/* The column sweep of cols_fast over columns [0, xs) (xs a multiple of 32). */
+/* strip32_avx2 for a gap g of 1..3 (min_gap 3 is the default) in half the
+ * instructions per row:
+ *  - a run starts at a sample >= t8 none of the g samples before which is:
+ *    the masks of the last three rows (rec[0..2], row -1, -2, -3) say it
+ *    without a counter, and the block's starts are counted by subtracting
+ *    the mask (at most 16, then added to cc saturating, as one by one);
+ *  - the maximum's row is kept per block only: ca gets the first row of the
+ *    first block whose maximum exceeds the earlier ones' (resolve_rows()
+ *    finds the row in it). */
+__attribute__((target("avx2"), always_inline)) static inline void
+strip32_gap_avx2(const uint8_t *src, size_t stride, const uint8_t *bg, size_t bstride, int y0, int n, int counting,
+                 int t8, int g, uint8_t *cm, uint16_t *ca, uint8_t *rec, size_t rstep, uint8_t *cc)
+{
+    const __m256i tv = _mm256_set1_epi8((char)t8);
+    __m256i mx = _mm256_setzero_si256();
+    if (counting) {
+        __m256i a1 = _mm256_loadu_si256((const __m256i *)(const void *)rec);
+        __m256i a2 = _mm256_loadu_si256((const __m256i *)(const void *)(rec + rstep));
+        __m256i a3 = _mm256_loadu_si256((const __m256i *)(const void *)(rec + 2 * rstep));
+        __m256i cn = _mm256_setzero_si256();
+#pragma GCC unroll 16
+        for (int i = 0; i < n; i++, src += stride) {
+            __m256i px = _mm256_loadu_si256((const __m256i *)(const void *)src);
+            if (bg) px = _mm256_subs_epu8(px, _mm256_loadu_si256((const __m256i *)(const void *)(bg + (size_t)i * bstride)));
+            mx = _mm256_max_epu8(mx, px);
+            __m256i ab = _mm256_cmpeq_epi8(_mm256_max_epu8(px, tv), px); /* px >= t8 */
+            __m256i before = g == 1 ? a1 : g == 2 ? _mm256_or_si256(a1, a2) : _mm256_or_si256(_mm256_or_si256(a1, a2), a3);
+            cn = _mm256_sub_epi8(cn, _mm256_andnot_si256(before, ab));
+            a3 = a2;
+            a2 = a1;
+            a1 = ab;
+        }
+        _mm256_storeu_si256((__m256i *)(void *)rec, a1);
+        _mm256_storeu_si256((__m256i *)(void *)(rec + rstep), a2);
+        _mm256_storeu_si256((__m256i *)(void *)(rec + 2 * rstep), a3);
+        __m256i c0 = _mm256_loadu_si256((const __m256i *)(const void *)cc);
+        _mm256_storeu_si256((__m256i *)(void *)cc, _mm256_adds_epu8(c0, cn));
+    } else {
+#pragma GCC unroll 16
+        for (int i = 0; i < n; i++, src += stride) {
+            __m256i px = _mm256_loadu_si256((const __m256i *)(const void *)src);
+            if (bg) px = _mm256_subs_epu8(px, _mm256_loadu_si256((const __m256i *)(const void *)(bg + (size_t)i * bstride)));
+            mx = _mm256_max_epu8(mx, px);
+        }
+    }
+    __m256i gmx = _mm256_loadu_si256((const __m256i *)(const void *)cm);
+    __m256i keep = _mm256_cmpeq_epi8(_mm256_max_epu8(mx, gmx), gmx); /* not strictly greater */
+    _mm256_storeu_si256((__m256i *)(void *)cm, _mm256_max_epu8(mx, gmx));
+    const __m256i row = _mm256_set1_epi16((short)y0);
+    __m256i k0 = _mm256_cvtepi8_epi16(_mm256_castsi256_si128(keep));
+    __m256i k1 = _mm256_cvtepi8_epi16(_mm256_extracti128_si256(keep, 1));
+    __m256i g0 = _mm256_loadu_si256((const __m256i *)(const void *)ca);
+    __m256i g1 = _mm256_loadu_si256((const __m256i *)(const void *)(ca + 16));
+    _mm256_storeu_si256((__m256i *)(void *)ca, _mm256_blendv_epi8(row, g0, k0));
+    _mm256_storeu_si256((__m256i *)(void *)(ca + 16), _mm256_blendv_epi8(row, g1, k1));
+}
+
+/* The column sweep of cols_fast over columns [0, xs) (xs a multiple of 32);
+ * rec: 3 x rstep bytes of row masks for strip32_gap_avx2 (all 0: none above
+ * before the first row). */
 __attribute__((target("avx2"))) static void sweep_avx2(const uint8_t *roi, size_t stride, const uint8_t *broi,
                                                       size_t bs, int h, int xs, int counting, int t8, int g,
-                                                      uint8_t *cm, uint16_t *ca, uint8_t *cs, uint8_t *cc)
+                                                      uint8_t *cm, uint16_t *ca, uint8_t *cs, uint8_t *cc,
+                                                      uint8_t *rec, size_t rstep)
 {
     for (int y0 = 0; y0 < h; y0 += RACS_PEAK_SWEEP_ROWS) {
         const int n = h - y0 < RACS_PEAK_SWEEP_ROWS ? h - y0 : RACS_PEAK_SWEEP_ROWS;
         const uint8_t *rb = roi + (size_t)y0 * stride;
         const uint8_t *bb = broi ? broi + (size_t)y0 * bs : NULL;
+        if (!counting || g <= 3) {
+            for (int x = 0; x < xs; x += 32) {
+/* a whole block in a loop of constant length, unrolled: each row's load
+ * is its own instruction, whose address advances by 32 bytes strip after
+ * strip, a stride the CPU's prefetcher follows (one instruction reading
+ * 16 rows a stride apart it does not), which took the sweep from DRAM
+ * from ~2.2x the read's time to ~1.3x */
+#define RACS_GAP_STRIP(B, C, G)                                                                                  \
+    do {                                                                                                         \
+        if (n == RACS_PEAK_SWEEP_ROWS)                                                                           \
+            strip32_gap_avx2(rb + x, stride, B, bs, y0, RACS_PEAK_SWEEP_ROWS, C, t8, G, cm + x, ca + x, rec + x, \
+                             rstep, cc + x);                                                                     \
+        else                                                                                                     \
+            strip32_gap_avx2(rb + x, stride, B, bs, y0, n, C, t8, G, cm + x, ca + x, rec + x, rstep, cc + x);    \
+    } while (0)
+                if (!counting) { if (bb) RACS_GAP_STRIP(bb + x, 0, 1); else RACS_GAP_STRIP(NULL, 0, 1); }
+                else if (g == 1) { if (bb) RACS_GAP_STRIP(bb + x, 1, 1); else RACS_GAP_STRIP(NULL, 1, 1); }
+                else if (g == 2) { if (bb) RACS_GAP_STRIP(bb + x, 1, 2); else RACS_GAP_STRIP(NULL, 1, 2); }
+                else { if (bb) RACS_GAP_STRIP(bb + x, 1, 3); else RACS_GAP_STRIP(NULL, 1, 3); }
+#undef RACS_GAP_STRIP
+            }
+            continue;
+        }
         for (int x = 0; x < xs; x += 32) {
             if (counting && bb) strip32_avx2(rb + x, stride, bb + x, bs, y0, n, 1, t8, g, cm + x, ca + x, cs + x, cc + x);
             else if (counting) strip32_avx2(rb + x, stride, NULL, 0, y0, n, 1, t8, g, cm + x, ca + x, cs + x, cc + x);
@@ -939,6 +1025,51 @@ __attribute__((target("avx2"))) static void sweep_avx2(const uint8_t *roi, size_
     }
 }
 #endif
+
+/* The sweep may leave in ca[p] a row up to 15 rows before the first row of
+ * column p's maximum cm[p] (strip32_gap_avx2 keeps blocks), with none of
+ * the maximum in between: this moves ca[p] of the columns p0 .. p0+nb-1
+ * whose maximum reaches t onto that row, one row of 16 columns at a time
+ * with SSE2 (rows are what the tiles read next). */
+static void resolve_rows(const uint8_t *roi, size_t stride, const uint8_t *broi, size_t bs, int len, int p0, int nb,
+                         const uint8_t *cm, uint16_t *ca, float t)
+{
+#ifdef RACS_PEAK_SSE2
+    if (nb == 16) {
+        unsigned pending = 0;
+        int r = len;
+        for (int j = 0; j < 16; j++)
+            if ((float)cm[p0 + j] >= t) {
+                pending |= 1u << j;
+                r = ca[p0 + j] < r ? ca[p0 + j] : r;
+            }
+        const __m128i cmv = _mm_loadu_si128((const __m128i *)(const void *)(cm + p0));
+        const __m128i c0 = _mm_loadu_si128((const __m128i *)(const void *)(ca + p0));
+        const __m128i c1 = _mm_loadu_si128((const __m128i *)(const void *)(ca + p0 + 8));
+        for (; pending && r < len; r++) {
+            __m128i px = _mm_loadu_si128((const __m128i *)(const void *)(roi + (size_t)r * stride + p0));
+            if (broi) px = _mm_subs_epu8(px, _mm_loadu_si128((const __m128i *)(const void *)(broi + (size_t)r * bs + p0)));
+            const __m128i rv = _mm_set1_epi16((short)r);
+            unsigned later = (unsigned)_mm_movemask_epi8(_mm_packs_epi16(_mm_cmpgt_epi16(c0, rv), _mm_cmpgt_epi16(c1, rv)));
+            unsigned hit = (unsigned)_mm_movemask_epi8(_mm_cmpeq_epi8(px, cmv)) & ~later & pending;
+            pending &= ~hit;
+            while (hit) {
+                ca[p0 + lowest_bit(hit)] = (uint16_t)r;
+                hit &= hit - 1u;
+            }
+        }
+        return;
+    }
+#endif
+    for (int j = 0; j < nb; j++) {
+        const int p = p0 + j;
+        if ((float)cm[p] < t) continue;
+        for (int r = ca[p]; r < len; r++) {
+            const uint8_t a = roi[(size_t)r * stride + p], b = broi ? broi[(size_t)r * bs + p] : 0;
+            if ((a > b ? a - b : 0) == cm[p]) { ca[p] = (uint16_t)r; break; }
+        }
+    }
+}
 
 static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
 {
@@ -967,7 +1098,8 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
 #ifdef RACS_PEAK_AVX2
     if (pk->avx2 && w >= 32) {
         x0 = w & ~31;
-        sweep_avx2(roi, f->stride, broi, bs, v->h, x0, counting, t8, g, cm, ca, cs, cc);
+        memset(pk->colrec, 0, 3 * (size_t)w);
+        sweep_avx2(roi, f->stride, broi, bs, v->h, x0, counting, t8, g, cm, ca, cs, cc, pk->colrec, (size_t)w);
     }
 #endif
 #ifdef RACS_PEAK_SSE2
@@ -1012,6 +1144,7 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
     const int rad = racs_peak_radius_(&pk->par), len = v->len;
     for (int p0 = 0; p0 < w; p0 += RACS_PEAK_TILE) {
         const int nb = w - p0 < RACS_PEAK_TILE ? w - p0 : RACS_PEAK_TILE;
+        resolve_rows(roi, f->stride, broi, bs, len, p0, nb, cm, ca, pk->par.threshold);
         int lo = len, hi = -1;
         for (int j = 0; j < nb; j++) {
             if ((float)cm[p0 + j] < pk->par.threshold) continue;
