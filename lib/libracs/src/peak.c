@@ -944,7 +944,6 @@ strip32_gap_avx2(const uint8_t *src, size_t stride, const uint8_t *bg, size_t bs
         __m256i a2 = _mm256_loadu_si256((const __m256i *)(const void *)(rec + rstep));
         __m256i a3 = _mm256_loadu_si256((const __m256i *)(const void *)(rec + 2 * rstep));
         __m256i cn = _mm256_setzero_si256();
-#pragma GCC unroll 16
         for (int i = 0; i < n; i++, src += stride) {
             __m256i px = _mm256_loadu_si256((const __m256i *)(const void *)src);
             if (bg) px = _mm256_subs_epu8(px, _mm256_loadu_si256((const __m256i *)(const void *)(bg + (size_t)i * bstride)));
@@ -962,7 +961,6 @@ strip32_gap_avx2(const uint8_t *src, size_t stride, const uint8_t *bg, size_t bs
         __m256i c0 = _mm256_loadu_si256((const __m256i *)(const void *)cc);
         _mm256_storeu_si256((__m256i *)(void *)cc, _mm256_adds_epu8(c0, cn));
     } else {
-#pragma GCC unroll 16
         for (int i = 0; i < n; i++, src += stride) {
             __m256i px = _mm256_loadu_si256((const __m256i *)(const void *)src);
             if (bg) px = _mm256_subs_epu8(px, _mm256_loadu_si256((const __m256i *)(const void *)(bg + (size_t)i * bstride)));
@@ -995,19 +993,7 @@ __attribute__((target("avx2"))) static void sweep_avx2(const uint8_t *roi, size_
         const uint8_t *bb = broi ? broi + (size_t)y0 * bs : NULL;
         if (!counting || g <= 3) {
             for (int x = 0; x < xs; x += 32) {
-/* a whole block in a loop of constant length, unrolled: each row's load
- * is its own instruction, whose address advances by 32 bytes strip after
- * strip, a stride the CPU's prefetcher follows (one instruction reading
- * 16 rows a stride apart it does not), which took the sweep from DRAM
- * from ~2.2x the read's time to ~1.3x */
-#define RACS_GAP_STRIP(B, C, G)                                                                                  \
-    do {                                                                                                         \
-        if (n == RACS_PEAK_SWEEP_ROWS)                                                                           \
-            strip32_gap_avx2(rb + x, stride, B, bs, y0, RACS_PEAK_SWEEP_ROWS, C, t8, G, cm + x, ca + x, rec + x, \
-                             rstep, cc + x);                                                                     \
-        else                                                                                                     \
-            strip32_gap_avx2(rb + x, stride, B, bs, y0, n, C, t8, G, cm + x, ca + x, rec + x, rstep, cc + x);    \
-    } while (0)
+#define RACS_GAP_STRIP(B, C, G) strip32_gap_avx2(rb + x, stride, B, bs, y0, n, C, t8, G, cm + x, ca + x, rec + x, rstep, cc + x)
                 if (!counting) { if (bb) RACS_GAP_STRIP(bb + x, 0, 1); else RACS_GAP_STRIP(NULL, 0, 1); }
                 else if (g == 1) { if (bb) RACS_GAP_STRIP(bb + x, 1, 1); else RACS_GAP_STRIP(NULL, 1, 1); }
                 else if (g == 2) { if (bb) RACS_GAP_STRIP(bb + x, 1, 2); else RACS_GAP_STRIP(NULL, 1, 2); }
