@@ -235,15 +235,15 @@ START_TEST(test_fast_paths_equal_the_generic_path)
      * 16-lane one, 2 plain. With and without a laser-off frame (its values
      * above the frame's in places: negative differences), a clipped stripe
      * in a band of profiles, a second weaker stripe, speckles; min_gap 1-4. */
-    enum { W = 370, H = 90 };
+    enum { W = 370, H = 150 };
     static uint8_t img[W * H], two[W * H], bg[W * H], rgb[W * H * 3], bgrgb[W * H * 3];
     long compared = 0, clipped = 0;
     for (int axis = 0; axis < 2; axis++) {
         racs_peak_synth_config s = racs_peak_synth_config_default();
-        s.width = W; s.height = H; s.axis = axis; s.centre = axis ? 40.3 : 160.2; s.slope = 0.03;
+        s.width = W; s.height = H; s.axis = axis; s.centre = axis ? 75.3 : 160.2; s.slope = 0.03;
         s.sigma = 2.2; s.noise = 1.5; s.seed = 41; s.amplitude = 180;
         ck_assert_int_eq(racs_peak_synth_frame(&s, img, W, NULL, 0), RACS_OK);
-        s.centre = axis ? 70.0 : 300.0; s.amplitude = 80; s.slope = 0; s.seed = 42;
+        s.centre = axis ? 110.0 : 300.0; s.amplitude = 80; s.slope = 0; s.seed = 42;
         ck_assert_int_eq(racs_peak_synth_frame(&s, two, W, NULL, 0), RACS_OK);
         for (int y = 0; y < H; y++)
             for (int x = 0; x < W; x++) {
@@ -292,7 +292,7 @@ START_TEST(test_fast_paths_equal_the_generic_path)
                     racs_peak_destroy(pk);
                 }
     }
-    ck_assert_int_gt(compared, 9 * 2 * 2 * (370 + 90) * 9 / 10);
+    ck_assert_int_gt(compared, 9 * 2 * 2 * (W + H) * 9 / 10);
     ck_assert_int_gt(clipped, 500);
 }
 END_TEST

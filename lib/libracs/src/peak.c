@@ -738,15 +738,64 @@ static void sub_sat_u8(uint8_t *dst, const uint8_t *a, const uint8_t *b, int n)
     for (; i < n; i++) dst[i] = a[i] > b[i] ? (uint8_t)(a[i] - b[i]) : 0;
 }
 
+#ifdef RACS_PEAK_HAVE_LANES
+/* Rows waiting for the lane refinement: up to 16 maxima. */
+typedef struct row_batch {
+    int n, p[16], m[16], count[16];
+    const uint8_t *src[16], *bg[16];
+    uint16_t flags[16];
+} row_batch;
+
+/* Refines the batched rows in lanes, the lanes handed back one by one. */
+static void flush_rows(racs_peak *pk, const view *v, const out_desc *o, row_batch *bt)
+{
+    racs_peak_result lr[16];
+    const int rad = racs_peak_radius_(&pk->par);
+    unsigned done = racs_peak_refine_lanes_(&pk->par, bt->src, v->f->background ? bt->bg : NULL, bt->n, bt->flags, lr);
+    for (int i = 0; i < bt->n; i++) {
+        racs_peak_result r;
+        if (done >> i & 1u) {
+            r = lr[i];
+            r.pos += (float)(v->x0 + bt->m[i] - rad);
+        } else {
+            int a, b;
+            profile_range(v, bt->p[i], &a, &b);
+            r.flags = bt->flags[i];
+            refine_local(pk, v, bt->p[i], a, b, bt->m[i], &r);
+        }
+        r.count = clamp_u16(bt->count[i]);
+        put(o, bt->p[i], &r);
+    }
+    bt->n = 0;
+}
+#endif
+
 static void rows_fast(racs_peak *pk, const view *v, const out_desc *o)
 {
     const racs_peak_frame *f = v->f;
     const int t8 = threshold_u8(pk);
+#ifdef RACS_PEAK_HAVE_LANES
+    row_batch bt;
+    bt.n = 0;
+    const int rad = racs_peak_radius_(&pk->par);
+#endif
     for (int p = 0; p < v->nprof; p++) {
         racs_peak_result r;
         int a, b;
         if (!profile_range(v, p, &a, &b)) { none_result(&r, 0.0f); put(o, p, &r); continue; }
         const uint8_t *row = (const uint8_t *)f->data + (size_t)(v->y0 + p) * f->stride + v->x0;
+#ifdef RACS_PEAK_SSE2
+        /* the row 4 rows on: the lanes refine 16 rows at a time without
+         * reading the frame, and the hardware prefetcher stops meanwhile */
+        if (p + 4 < v->nprof) {
+            const uint8_t *nx = row + 4 * f->stride;
+            for (int i = a; i <= b; i += 64) _mm_prefetch((const char *)(nx + i), _MM_HINT_T0);
+            if (f->background) {
+                const uint8_t *nb = (const uint8_t *)f->background + (size_t)(v->y0 + p + 4) * f->bg_stride + v->x0;
+                for (int i = a; i <= b; i += 64) _mm_prefetch((const char *)(nb + i), _MM_HINT_T0);
+            }
+        }
+#endif
         if (f->background) {
             const uint8_t *brow = (const uint8_t *)f->background + (size_t)(v->y0 + p) * f->bg_stride + v->x0;
             sub_sat_u8(pk->diff + a, row + a, brow + a, b - a + 1);
@@ -761,11 +810,28 @@ static void rows_fast(racs_peak *pk, const view *v, const out_desc *o)
         else mx = max_runs_u8(row + a, b - a + 1, t8, pk->cfg.min_gap, &count);
         if ((float)mx < pk->par.threshold) { none_result(&r, mx); put(o, p, &r); continue; }
         const uint8_t *hit = (const uint8_t *)memchr(row + a, mx, (size_t)(b - a + 1));
+        const int m = (int)(hit - row);
         r.flags = count > 1 ? RACS_PEAK_FLAG_MULTI : 0;
+#ifdef RACS_PEAK_HAVE_LANES
+        const uint8_t *raw = (const uint8_t *)f->data + (size_t)(v->y0 + p) * f->stride + v->x0;
+        if (pk->avx2 && m - rad >= a && m + rad <= b && (float)raw[m] < v->satlevel) {
+            bt.p[bt.n] = p;
+            bt.m[bt.n] = m;
+            bt.count[bt.n] = count;
+            bt.flags[bt.n] = r.flags;
+            bt.src[bt.n] = raw + m;
+            bt.bg[bt.n] = f->background ? (const uint8_t *)f->background + (size_t)(v->y0 + p) * f->bg_stride + v->x0 + m : NULL;
+            if (++bt.n == 16) flush_rows(pk, v, o, &bt);
+            continue;
+        }
+#endif
         r.count = clamp_u16(count);
-        refine_local(pk, v, p, a, b, (int)(hit - row), &r);
+        refine_local(pk, v, p, a, b, m, &r);
         put(o, p, &r);
     }
+#ifdef RACS_PEAK_HAVE_LANES
+    if (bt.n) flush_rows(pk, v, o, &bt);
+#endif
 }
 
 #ifdef RACS_PEAK_SSE2
@@ -842,29 +908,10 @@ static void transpose_tile(uint8_t *dst, size_t dlen, const uint8_t *src, size_t
     int i = 0;
 #ifdef RACS_PEAK_SSE2
     if (nb == 16) {
+        const uint8_t *rows[16];
         for (; i + 16 <= n; i += 16) {
-            __m128i a[16], b[16], c[16];
-            for (int k = 0; k < 16; k++)
-                a[k] = _mm_loadu_si128((const __m128i *)(const void *)(src + (size_t)(i + k) * stride));
-            for (int k = 0; k < 8; k++) { /* rows 2k, 2k+1: 16-bit lanes = columns */
-                b[2 * k] = _mm_unpacklo_epi8(a[2 * k], a[2 * k + 1]);
-                b[2 * k + 1] = _mm_unpackhi_epi8(a[2 * k], a[2 * k + 1]);
-            }
-            for (int k = 0; k < 4; k++) { /* rows 4k..4k+3: 32-bit lanes = columns */
-                c[4 * k] = _mm_unpacklo_epi16(b[4 * k], b[4 * k + 2]);
-                c[4 * k + 1] = _mm_unpackhi_epi16(b[4 * k], b[4 * k + 2]);
-                c[4 * k + 2] = _mm_unpacklo_epi16(b[4 * k + 1], b[4 * k + 3]);
-                c[4 * k + 3] = _mm_unpackhi_epi16(b[4 * k + 1], b[4 * k + 3]);
-            }
-            for (int g = 0; g < 4; g++) { /* columns 4g..4g+3, rows 0-7 and 8-15, then whole */
-                __m128i lo0 = _mm_unpacklo_epi32(c[g], c[4 + g]), hi0 = _mm_unpackhi_epi32(c[g], c[4 + g]);
-                __m128i lo1 = _mm_unpacklo_epi32(c[8 + g], c[12 + g]), hi1 = _mm_unpackhi_epi32(c[8 + g], c[12 + g]);
-                uint8_t *d = dst + (size_t)(4 * g) * dlen + (size_t)i;
-                _mm_storeu_si128((__m128i *)(void *)d, _mm_unpacklo_epi64(lo0, lo1));
-                _mm_storeu_si128((__m128i *)(void *)(d + dlen), _mm_unpackhi_epi64(lo0, lo1));
-                _mm_storeu_si128((__m128i *)(void *)(d + 2 * dlen), _mm_unpacklo_epi64(hi0, hi1));
-                _mm_storeu_si128((__m128i *)(void *)(d + 3 * dlen), _mm_unpackhi_epi64(hi0, hi1));
-            }
+            for (int k = 0; k < 16; k++) rows[k] = src + (size_t)(i + k) * stride;
+            racs_peak_transpose16_(rows, dst + i, dlen);
         }
     }
 #endif
@@ -924,6 +971,23 @@ strip32_avx2(const uint8_t *src, size_t stride, const uint8_t *bg, size_t bstrid
     _mm256_storeu_si256((__m256i *)(void *)(ca + 16), _mm256_blendv_epi8(w1, g1, k1));
 }
 
+/* A strip reads 16 rows a stride apart at once, more streams than the
+ * hardware prefetchers follow: from DRAM the sweep ran at half the read's
+ * speed. At the strips of columns x of the block at row y0 (of h rows, xs
+ * columns swept) this asks for the next block's lines 256 columns further
+ * on (~1.5 us ahead, and in other L1 sets than the strip being read: the
+ * rows of a strip, a power-of-two stride apart, fill their sets' ways). */
+static inline void prefetch_next_block(const uint8_t *roi, size_t stride, const uint8_t *broi, size_t bs, int h,
+                                       int xs, int y0, int x)
+{
+    int tx = x + 256, ty = y0 + RACS_PEAK_SWEEP_ROWS;
+    while (tx >= xs) { tx -= xs; ty += RACS_PEAK_SWEEP_ROWS; }
+    for (int i = 0; i < RACS_PEAK_SWEEP_ROWS && ty + i < h; i++) {
+        _mm_prefetch((const char *)(roi + (size_t)(ty + i) * stride + tx), _MM_HINT_T0);
+        if (broi) _mm_prefetch((const char *)(broi + (size_t)(ty + i) * bs + tx), _MM_HINT_T0);
+    }
+}
+
 /* strip32_avx2 for a gap g of 1..3 (min_gap 3 is the default) in half the
  * instructions per row:
  *  - a run starts at a sample >= t8 none of the g samples before which is:
@@ -939,7 +1003,21 @@ strip32_gap_avx2(const uint8_t *src, size_t stride, const uint8_t *bg, size_t bs
 {
     const __m256i tv = _mm256_set1_epi8((char)t8);
     __m256i mx = _mm256_setzero_si256();
-    if (counting) {
+    const uint8_t *s0 = src;
+    for (int i = 0; i < n; i++, src += stride) {
+        __m256i px = _mm256_loadu_si256((const __m256i *)(const void *)src);
+        if (bg) px = _mm256_subs_epu8(px, _mm256_loadu_si256((const __m256i *)(const void *)(bg + (size_t)i * bstride)));
+        mx = _mm256_max_epu8(mx, px);
+    }
+    src = s0;
+    /* no sample of the block reaches t8: no run starts and the last three
+     * rows are below (the stripe crosses a few blocks of a column) */
+    if (counting && n >= 3 && !_mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_max_epu8(mx, tv), mx))) {
+        const __m256i z = _mm256_setzero_si256();
+        _mm256_storeu_si256((__m256i *)(void *)rec, z);
+        _mm256_storeu_si256((__m256i *)(void *)(rec + rstep), z);
+        _mm256_storeu_si256((__m256i *)(void *)(rec + 2 * rstep), z);
+    } else if (counting) {
         __m256i a1 = _mm256_loadu_si256((const __m256i *)(const void *)rec);
         __m256i a2 = _mm256_loadu_si256((const __m256i *)(const void *)(rec + rstep));
         __m256i a3 = _mm256_loadu_si256((const __m256i *)(const void *)(rec + 2 * rstep));
@@ -947,7 +1025,6 @@ strip32_gap_avx2(const uint8_t *src, size_t stride, const uint8_t *bg, size_t bs
         for (int i = 0; i < n; i++, src += stride) {
             __m256i px = _mm256_loadu_si256((const __m256i *)(const void *)src);
             if (bg) px = _mm256_subs_epu8(px, _mm256_loadu_si256((const __m256i *)(const void *)(bg + (size_t)i * bstride)));
-            mx = _mm256_max_epu8(mx, px);
             __m256i ab = _mm256_cmpeq_epi8(_mm256_max_epu8(px, tv), px); /* px >= t8 */
             __m256i before = g == 1 ? a1 : g == 2 ? _mm256_or_si256(a1, a2) : _mm256_or_si256(_mm256_or_si256(a1, a2), a3);
             cn = _mm256_sub_epi8(cn, _mm256_andnot_si256(before, ab));
@@ -960,12 +1037,6 @@ strip32_gap_avx2(const uint8_t *src, size_t stride, const uint8_t *bg, size_t bs
         _mm256_storeu_si256((__m256i *)(void *)(rec + 2 * rstep), a3);
         __m256i c0 = _mm256_loadu_si256((const __m256i *)(const void *)cc);
         _mm256_storeu_si256((__m256i *)(void *)cc, _mm256_adds_epu8(c0, cn));
-    } else {
-        for (int i = 0; i < n; i++, src += stride) {
-            __m256i px = _mm256_loadu_si256((const __m256i *)(const void *)src);
-            if (bg) px = _mm256_subs_epu8(px, _mm256_loadu_si256((const __m256i *)(const void *)(bg + (size_t)i * bstride)));
-            mx = _mm256_max_epu8(mx, px);
-        }
     }
     __m256i gmx = _mm256_loadu_si256((const __m256i *)(const void *)cm);
     __m256i keep = _mm256_cmpeq_epi8(_mm256_max_epu8(mx, gmx), gmx); /* not strictly greater */
@@ -993,6 +1064,7 @@ __attribute__((target("avx2"))) static void sweep_avx2(const uint8_t *roi, size_
         const uint8_t *bb = broi ? broi + (size_t)y0 * bs : NULL;
         if (!counting || g <= 3) {
             for (int x = 0; x < xs; x += 32) {
+                if (!(x & 63)) prefetch_next_block(roi, stride, broi, bs, h, xs, y0, x);
 #define RACS_GAP_STRIP(B, C, G) strip32_gap_avx2(rb + x, stride, B, bs, y0, n, C, t8, G, cm + x, ca + x, rec + x, rstep, cc + x)
                 if (!counting) { if (bb) RACS_GAP_STRIP(bb + x, 0, 1); else RACS_GAP_STRIP(NULL, 0, 1); }
                 else if (g == 1) { if (bb) RACS_GAP_STRIP(bb + x, 1, 1); else RACS_GAP_STRIP(NULL, 1, 1); }
@@ -1144,9 +1216,40 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
             transpose_tile(pk->tile, tl, roi + (size_t)r0 * f->stride + p0, f->stride, (int)tl, nb);
             if (broi) transpose_tile(pk->tile_bg, tl, broi + (size_t)r0 * bs + p0, bs, (int)tl, nb);
         }
+        unsigned in_lanes = 0;
+#ifdef RACS_PEAK_HAVE_LANES
+        racs_peak_result lr[16];
+        if (pk->avx2 && r1 >= r0) {
+            const uint8_t *src[16], *bgs[16];
+            uint16_t fl[16];
+            int nl = 0, lane_of[16];
+            for (int j = 0; j < nb; j++) {
+                const int m = (int)ca[p0 + j];
+                lane_of[j] = -1;
+                if ((float)cm[p0 + j] < pk->par.threshold || m < rad || m + rad > len - 1) continue;
+                const uint8_t *c = pk->tile + (size_t)j * tl + (size_t)(m - r0);
+                if ((float)*c >= v->satlevel) continue;
+                src[nl] = c;
+                bgs[nl] = broi ? pk->tile_bg + (size_t)j * tl + (size_t)(m - r0) : NULL;
+                fl[nl] = counting && cc[p0 + j] > 1 ? RACS_PEAK_FLAG_MULTI : 0;
+                lane_of[j] = nl++;
+            }
+            unsigned done = nl ? racs_peak_refine_lanes_(&pk->par, src, broi ? bgs : NULL, nl, fl, lr) : 0;
+            for (int j = 0; j < nb; j++) {
+                if (lane_of[j] < 0 || !(done >> lane_of[j] & 1u)) continue;
+                const int p = p0 + j;
+                racs_peak_result r = lr[lane_of[j]];
+                r.count = counting ? cc[p] : 1;
+                r.pos += (float)(v->y0 + (int)ca[p] - rad);
+                put(o, p, &r);
+                in_lanes |= 1u << j;
+            }
+        }
+#endif
         for (int j = 0; j < nb; j++) {
             const int p = p0 + j;
             racs_peak_result r;
+            if (in_lanes >> j & 1u) continue;
             if ((float)cm[p] < pk->par.threshold) { none_result(&r, cm[p]); put(o, p, &r); continue; }
             r.count = counting ? cc[p] : 1;
             r.flags = r.count > 1 ? RACS_PEAK_FLAG_MULTI : 0;

@@ -7,6 +7,7 @@
 
 #include "racs/peak.h"
 
+#include <stddef.h>
 #include <stdint.h>
 
 /* FIR derivative-of-Gaussian kernels for sigma = 0.5, 0.75, ..., 6.0 px. */
@@ -54,5 +55,27 @@ void racs_peak_refine_(const racs_peak_params *p, const float *v, const uint8_t 
  * samples, no convergence, a centre outside [a, b]). peak_fit.c. */
 float racs_peak_gauss_fit_(const float *v, const uint8_t *sat, float clip, int a, int b, int m,
                            float c0, float s0, float base, float *height);
+
+/* The FIR refinement on 16 profiles at once (peak_lanes.c: x86 with GCC or
+ * Clang, AVX2 at run time; the caller checks the CPU). src[i] points at
+ * profile i's maximum, bg[i] (bg NULL: none) at its background sample, both
+ * readable and inside the profile from RACS_PEAK_LANES_BEFORE samples before
+ * to RACS_PEAK_LANES_AFTER - 1 after, and the maximum a whole
+ * racs_peak_radius_() from either end of the profile and not clipped. Writes
+ * out[i] as racs_peak_refine_ would on the copied radius (pos in its
+ * coordinates: the maximum at index racs_peak_radius_; count untouched)
+ * for the lanes of the returned mask; the others are the caller's. */
+#if defined(__SSE2__) && !defined(RACS_PEAK_NO_SIMD)
+/* dst[j * dlen + i] = rows[i][j], i, j < 16 (SSE2; peak_lanes.c). */
+void racs_peak_transpose16_(const uint8_t *const rows[16], uint8_t *dst, size_t dlen);
+#endif
+#if defined(__SSE2__) && !defined(RACS_PEAK_NO_SIMD) && defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+#define RACS_PEAK_HAVE_LANES 1
+#define RACS_PEAK_LANES_BEFORE 40
+#define RACS_PEAK_LANES_AFTER 40
+unsigned racs_peak_refine_lanes_(const racs_peak_params *p, const uint8_t *const src[16],
+                                 const uint8_t *const bg[16], int n, const uint16_t flags_in[16],
+                                 racs_peak_result out[16]);
+#endif
 
 #endif
