@@ -1200,6 +1200,12 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
      * itself steps by the stride, often a power of two, whose addresses
      * share a few L1 sets: every sample a conflict miss. */
     const int rad = racs_peak_radius_(&pk->par), len = v->len;
+#ifdef RACS_PEAK_HAVE_LANES
+    const int lanes = pk->avx2 && (pk->cfg.detector == RACS_PEAK_FIR || pk->cfg.detector == RACS_PEAK_AUTO) &&
+                      rad >= RACS_PEAK_LANES_BEFORE && rad >= RACS_PEAK_LANES_AFTER && pk->cfg.half_window >= 4;
+#else
+    const int lanes = 0;
+#endif
     for (int p0 = 0; p0 < w; p0 += RACS_PEAK_TILE) {
         const int nb = w - p0 < RACS_PEAK_TILE ? w - p0 : RACS_PEAK_TILE;
         resolve_rows(roi, f->stride, broi, bs, len, p0, nb, cm, ca, pk->par.threshold);
@@ -1210,7 +1216,13 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
             lo = m < lo ? m : lo;
             hi = m > hi ? m : hi;
         }
-        const int r0 = lo - rad < 0 ? 0 : lo - rad, r1 = hi + rad > len - 1 ? len - 1 : hi + rad;
+        /* with the lanes the tile holds only their windows (the columns
+         * they hand back read the frame itself) */
+        int before = rad, after = rad;
+#ifdef RACS_PEAK_HAVE_LANES
+        if (lanes) { before = RACS_PEAK_LANES_BEFORE; after = RACS_PEAK_LANES_AFTER - 1; }
+#endif
+        const int r0 = lo - before < 0 ? 0 : lo - before, r1 = hi + after > len - 1 ? len - 1 : hi + after;
         const size_t tl = (size_t)(r1 - r0 + 1); /* the tile's column length */
         if (r1 >= r0) {
             transpose_tile(pk->tile, tl, roi + (size_t)r0 * f->stride + p0, f->stride, (int)tl, nb);
@@ -1219,7 +1231,7 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
         unsigned in_lanes = 0;
 #ifdef RACS_PEAK_HAVE_LANES
         racs_peak_result lr[16];
-        if (pk->avx2 && r1 >= r0) {
+        if (lanes && r1 >= r0) {
             const uint8_t *src[16], *bgs[16];
             uint16_t fl[16];
             int nl = 0, lane_of[16];
@@ -1255,8 +1267,9 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
             r.flags = r.count > 1 ? RACS_PEAK_FLAG_MULTI : 0;
             /* the tile's rows r0..r1: the windows reach beyond them only
              * where they end at the profile's own ends */
-            refine_span(pk, v, pk->tile + (size_t)j * tl, 1, broi ? pk->tile_bg + (size_t)j * tl : NULL, 1, 0,
-                        r1 - r0, ca[p] - r0, v->y0 + r0, &r);
+            if (lanes) refine_local(pk, v, p, 0, len - 1, ca[p], &r);
+            else refine_span(pk, v, pk->tile + (size_t)j * tl, 1, broi ? pk->tile_bg + (size_t)j * tl : NULL, 1, 0,
+                             r1 - r0, ca[p] - r0, v->y0 + r0, &r);
             put(o, p, &r);
         }
     }

@@ -71,8 +71,8 @@ void racs_peak_transpose16_(const uint8_t *const rows[16], uint8_t *dst, size_t 
 #endif
 #if defined(__SSE2__) && !defined(RACS_PEAK_NO_SIMD) && defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
 #define RACS_PEAK_HAVE_LANES 1
-#define RACS_PEAK_LANES_BEFORE 40
-#define RACS_PEAK_LANES_AFTER 40
+#define RACS_PEAK_LANES_BEFORE 24
+#define RACS_PEAK_LANES_AFTER 24
 unsigned racs_peak_refine_lanes_(const racs_peak_params *p, const uint8_t *const src[16],
                                  const uint8_t *const bg[16], int n, const uint16_t flags_in[16],
                                  racs_peak_result out[16]);

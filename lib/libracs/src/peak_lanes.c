@@ -80,12 +80,14 @@ TGT static inline vi asi(vf x) { return _mm256_castps_si256(x); }
 /* The walk of racs_peak_refine_ from the maximum towards dir (-1, +1) while
  * the next sample is > level, at most hw steps: the offset where it stops,
  * and (vin, vout) the samples at the stop and one beyond it. */
-TGT static vi walk(const float *wf, int dir, int hw, vf level, vf *vin, vf *vout)
+TGT static vi walk(const float *wf, int dir, int hw, vf level, vf *vin, vf *vout, unsigned *ok)
 {
     vf alive = asf(_mm256_set1_epi32(-1));
     vi pos = _mm256_setzero_si256();
     vf prev = at(wf, 0), vo = prev, vn = prev;
-    for (int s = 1; s <= hw; s++) {
+    /* the window holds hw + 1 samples on each side only up to W0 - 1 */
+    const int cap = hw < W0 - 1 ? hw : W0 - 2;
+    for (int s = 1; s <= cap; s++) {
         vf x = at(wf, dir * s);
         vf go = _mm256_and_ps(alive, CMP(x, level, _CMP_GT_OQ));
         vf stop = _mm256_andnot_ps(go, alive);
@@ -96,9 +98,13 @@ TGT static vi walk(const float *wf, int dir, int hw, vf level, vf *vin, vf *vout
         prev = x;
         if (!_mm256_movemask_ps(alive)) break;
     }
+    if (cap < hw) { /* longer walks leave the window: the scalar code's */
+        *ok &= ~(unsigned)_mm256_movemask_ps(alive);
+        alive = _mm256_setzero_ps();
+    }
     /* lanes that walked all hw steps stop at the radius */
-    vn = sel(vn, at(wf, dir * hw), alive);
-    vo = sel(vo, at(wf, dir * (hw + 1)), alive);
+    vn = sel(vn, at(wf, dir * cap), alive);
+    vo = sel(vo, at(wf, dir * (cap + 1)), alive);
     *vin = vn;
     *vout = vo;
     return pos;
@@ -132,10 +138,16 @@ TGT static unsigned refine8(const racs_peak_params *p, const float *wf, int n, i
      * frame's baseline) widened by its length + 3, within +-hw */
     vf d0, d1;
     vf half0 = _mm256_add_ps(B, _mm256_mul_ps(half_c, _mm256_sub_ps(pk, B)));
-    vi l0 = walk(wf, -1, hw, half0, &d0, &d1), r0 = walk(wf, 1, hw, half0, &d0, &d1);
+    vi l0 = walk(wf, -1, hw, half0, &d0, &d1, &ok), r0 = walk(wf, 1, hw, half0, &d0, &d1, &ok);
     vi e = _mm256_add_epi32(_mm256_sub_epi32(r0, l0), _mm256_set1_epi32(3));
     vi bl = _mm256_max_epi32(_mm256_sub_epi32(l0, e), _mm256_set1_epi32(-hw));
     vi bh = _mm256_min_epi32(_mm256_add_epi32(r0, e), _mm256_set1_epi32(hw));
+    /* the baseline's region inside the window, or the scalar code's */
+    ok &= ~(unsigned)_mm256_movemask_ps(asf(_mm256_or_si256(_mm256_cmpgt_epi32(_mm256_set1_epi32(-W0), bl),
+                                                            _mm256_cmpgt_epi32(bh, _mm256_set1_epi32(WN - W0 - 1)))));
+    bl = _mm256_max_epi32(bl, _mm256_set1_epi32(-W0));
+    bh = _mm256_min_epi32(bh, _mm256_set1_epi32(WN - W0 - 1));
+    if (!ok) return 0;
     int blo = hw, bhi = -hw;
     {
         int t[8];
@@ -153,7 +165,7 @@ TGT static unsigned refine8(const racs_peak_params *p, const float *wf, int n, i
     }
     const vf half = _mm256_add_ps(base, _mm256_mul_ps(half_c, _mm256_sub_ps(pk, base)));
     vf vl0, vl1, vr0, vr1;
-    const vi l = walk(wf, -1, hw, half, &vl0, &vl1), rr = walk(wf, 1, hw, half, &vr0, &vr1);
+    const vi l = walk(wf, -1, hw, half, &vl0, &vl1, &ok), rr = walk(wf, 1, hw, half, &vr0, &vr1, &ok);
     const vi radv = _mm256_set1_epi32(rad);
     /* the half-level crossings (line coordinates: the maximum at rad) */
     vf xl_in = _mm256_add_ps(_mm256_cvtepi32_ps(_mm256_add_epi32(radv, _mm256_sub_epi32(l, _mm256_set1_epi32(1)))),
@@ -284,9 +296,8 @@ TGT unsigned racs_peak_refine_lanes_(const racs_peak_params *p, const uint8_t *c
 {
     if (p->detector != RACS_PEAK_FIR && p->detector != RACS_PEAK_AUTO) return 0;
     const int rad = racs_peak_radius_(p);
-    /* the window must lie inside the radius the caller has (and the walks,
-     * hw + 1 long, inside the window) */
-    if (rad < W0 || p->half_window > W0 - 2 || n <= 0) return 0;
+    /* the window inside the radius the caller has; 4 steps of the bracket */
+    if (rad < W0 || rad < WN - W0 || p->half_window < 4 || n <= 0) return 0;
     uint8_t win[WN][16], bwin[WN][16];
     const uint8_t *rows[16];
     for (int c = 0; c < WN; c += 16) {
