@@ -297,6 +297,52 @@ START_TEST(test_fast_paths_equal_the_generic_path)
 }
 END_TEST
 
+START_TEST(test_lanes_on_exact_half_level_samples)
+{
+    /* Flank samples exactly at the half level (integer data: half of an
+     * even peak-to-baseline step) end the width walks (v > half goes on);
+     * the AVX2 lanes' width, kernel and crossing must agree with the scalar
+     * code there. 32 profiles of 200 samples, both axes, FIR and AUTO,
+     * against the generic path (the same values as RGB, weights {1, 0, 0}). */
+    enum { N = 32, L = 200 };
+    static uint8_t g[N * L], rgb[N * L * 3];
+    for (int axis = 0; axis < 2; axis++) {
+        for (int p = 0; p < N; p++)
+            for (int i = 0; i < L; i++) {
+                int c = 90 + p % 7, d = i - c, v = 10;
+                if (d == 0) v = 110 + 2 * (p % 3);
+                else if (d == -1 || d == 1 + p % 2) v = 60 + p % 3; /* the half level */
+                else if (d == -2 || d == 2 + p % 2) v = 30 + p % 5;
+                else if (d == 1) v = 90;
+                int k = axis ? i * N + p : p * L + i;
+                g[k] = (uint8_t)v;
+                for (int ch = 0; ch < 3; ch++) rgb[3 * k + ch] = ch ? (uint8_t)(k % 200) : (uint8_t)v;
+            }
+        for (int det = RACS_PEAK_FIR; det <= RACS_PEAK_AUTO; det += RACS_PEAK_AUTO - RACS_PEAK_FIR) {
+            racs_peak_config c = racs_peak_config_default();
+            c.axis = axis;
+            c.detector = det;
+            c.weights[0] = 1.0f;
+            racs_peak *pk = make_cfg(c);
+            const int w = axis ? N : L, h = axis ? L : N;
+            racs_peak_frame f = racs_peak_frame_make(g, w, h, (size_t)w, 8);
+            racs_peak_frame f3 = racs_peak_frame_make(rgb, w, h, (size_t)w * 3, 8);
+            f3.channels = 3;
+            racs_peak_result a[N], b[N];
+            ck_assert_int_eq(racs_peak_find(pk, &f, a, N), N);
+            ck_assert_int_eq(racs_peak_find(pk, &f3, b, N), N);
+            for (int p = 0; p < N; p++) {
+                ck_assert_msg(a[p].flags == b[p].flags, "axis %d p %d: flags %x/%x", axis, p, a[p].flags, b[p].flags);
+                ck_assert_msg(fabsf(a[p].pos - b[p].pos) < 1e-4f && fabsf(a[p].width - b[p].width) < 1e-4f,
+                              "axis %d det %d p %d: pos %.5f/%.5f width %.5f/%.5f", axis, det, p, a[p].pos,
+                              b[p].pos, a[p].width, b[p].width);
+            }
+            racs_peak_destroy(pk);
+        }
+    }
+}
+END_TEST
+
 START_TEST(test_column_sweep_tall_frame_ties)
 {
     /* the SIMD column sweep keeps the row of the maximum in bytes per block
@@ -634,6 +680,7 @@ int main(void)
     tcase_add_test(tc, test_rows_cols_8_16_bit_and_stride_agree);
     tcase_add_test(tc, test_fast_path_equals_generic_path);
     tcase_add_test(tc, test_fast_paths_equal_the_generic_path);
+    tcase_add_test(tc, test_lanes_on_exact_half_level_samples);
     tcase_add_test(tc, test_column_sweep_tall_frame_ties);
     tcase_add_test(tc, test_background_roi_and_window);
     tcase_add_test(tc, test_multi_peak_policy_and_flags);
