@@ -25,12 +25,12 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     cfg.fir_sigma = (float)fuzz_range(&in, 0, 14) * 0.5f;
     cfg.min_gap = fuzz_range(&in, 0, 8);
     cfg.count_peaks = fuzz_range(&in, 0, 1);
-    cfg.max_length = fuzz_range(&in, 1, 80);
+    cfg.max_length = fuzz_range(&in, 1, 140);
     cfg.noise_k = (float)fuzz_range(&in, 0, 12) * 0.5f;
     for (int k = 0; k < RACS_PEAK_MAX_CHANNELS; k++) cfg.weights[k] = (float)fuzz_range(&in, -2, 2) * 0.5f;
     int bits = fuzz_range(&in, 7, 17);                 /* 7 and 17 are invalid */
     int channels = fuzz_range(&in, 0, 5);              /* 5 is invalid; 0 means 1 */
-    int w = fuzz_range(&in, 0, 70), h = fuzz_range(&in, 0, 70);
+    int w = fuzz_range(&in, 0, 130), h = fuzz_range(&in, 0, 130); /* >= 2 x 26 + 1: the AVX2 lanes */
     size_t bpp = (size_t)(bits > 8 ? 2 : 1) * (size_t)(channels > 1 && channels <= 4 ? channels : 1);
     size_t stride = (size_t)w * bpp + (size_t)fuzz_range(&in, 0, 5) - 1; /* may be one short */
     int use_bg = fuzz_range(&in, 0, 3) == 0;
