@@ -210,17 +210,12 @@ TGT static unsigned refine8(const racs_peak_params *p, const float *wf, int n, i
     vi a = _mm256_setzero_si256();
     vf ga = zero, gb = zero, gm = zero, g2 = zero;
     const vf neg = CMP(g0, zero, _CMP_LT_OQ), posi = CMP(g0, zero, _CMP_GT_OQ);
-    for (int i = 0; i <= 3; i++) { /* falling side: the first i with g(i+1) >= 0 */
-        vf hit = _mm256_andnot_ps(found, _mm256_and_ps(neg, CMP(G(i + 1), zero, _CMP_GE_OQ)));
-        a = seli(a, _mm256_set1_epi32(i), hit);
-        ga = sel(ga, G(i), hit);
-        gb = sel(gb, G(i + 1), hit);
-        gm = sel(gm, G(i - 1), hit);
-        g2 = sel(g2, G(i + 2), hit);
-        found = _mm256_or_ps(found, hit);
-    }
-    for (int i = -1; i >= -3; i--) { /* rising side: the first i with g(i) < 0 */
-        vf hit = _mm256_andnot_ps(found, _mm256_and_ps(posi, CMP(G(i), zero, _CMP_LT_OQ)));
+    /* falling side: the first i = 0..3 with g(i+1) >= 0; rising side:
+     * the first i = -1..-3 with g(i) < 0; the bracket is [i, i+1] */
+    for (int c = 0; c < 7; c++) {
+        const int i = c < 4 ? c : 3 - c;
+        vf hit = c < 4 ? _mm256_and_ps(neg, CMP(G(i + 1), zero, _CMP_GE_OQ)) : _mm256_and_ps(posi, CMP(G(i), zero, _CMP_LT_OQ));
+        hit = _mm256_andnot_ps(found, hit);
         a = seli(a, _mm256_set1_epi32(i), hit);
         ga = sel(ga, G(i), hit);
         gb = sel(gb, G(i + 1), hit);
