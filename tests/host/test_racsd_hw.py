@@ -267,12 +267,12 @@ def test_an_unplugged_controller_is_reconnected_and_restored(scene, tmp_path):
     try:
         c = r.client()
         assert c.job(f"NGA speed={SPEED}").startswith("DONE NGA")
+        fw2 = Firmware()                    # the fresh controller, ready before the unplug
         assert c.cmd("SGA").startswith("ACK SGA")
         time.sleep(0.5)
         fw.proc.kill()                      # unplugged
         fw.close()
-        fw2 = Firmware()                    # plugged in again, a fresh controller
-        tmp = tmp_path / "ttyRACS.new"
+        tmp = tmp_path / "ttyRACS.new"      # and plugged in again
         tmp.symlink_to(fw2.dev)
         os.replace(tmp, link)
         done = c.line()

@@ -8,6 +8,7 @@
 #include <racs/triangulate.h>
 
 #include <algorithm>
+#include <functional>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -53,6 +54,21 @@ struct ScanLink {
             snprintf(m, sizeof m, "the scanner controller was reset (or its port reopened) during the %s scan, after %ld of %ld frames: "
                      "the scan is void, send %s again", what, frames, total, what);
             throw StageError("controller_reset", m);
+        }
+    }
+    // A program that could not be started because the controller went away
+    // (port hung up, reset) is a lost controller, not a refusal.
+    void start(const std::function<void()> &f)
+    {
+        try {
+            f();
+        } catch (const StageError &) {
+            throw;
+        } catch (const std::runtime_error &e) {
+            if (!link.port().is_open() || link.resets() != resets0 || link.port().opens() != opens0)
+                throw StageError("controller_reset", std::string("the scanner controller was lost while the ") + what +
+                                                         " scan started (" + e.what() + "): send " + what + " again");
+            throw;
         }
     }
     void ping()
@@ -349,7 +365,7 @@ struct HardwareRig::NgaSource : FrameSource {
         cam = r.open_(r.s_.nga_camera, CameraTag::nga, r.c_.nga_frame_rate);
         // The NGA sheet is fixed: the galvo holds one word (step 0); only the timestamps matter.
         const uint16_t w = uint16_t(std::lround(r.c_.sga_galvo_cmd_zero));
-        start_program(r.link_, 0, w, w, 0, uint16_t(count));
+        sl.start([&] { start_program(r.link_, 0, w, w, 0, uint16_t(count)); });
         std::lock_guard<std::mutex> lk(r.stats_mu_);
         r.st_.scans++;
     }
@@ -400,7 +416,7 @@ struct HardwareRig::SgaSource : SgaFrameSource {
         // Park the galvo off the start word first, so the first record carrying
         // the start word is the program's first frame and nothing older.
         const uint16_t pre = prog.word(-1) != prog.start ? prog.word(-1) : prog.word(1);
-        start_program(r.link_, ch, pre, prog.start, prog.step, prog.count);
+        sl.start([&] { start_program(r.link_, ch, pre, prog.start, prog.step, prog.count); });
         std::lock_guard<std::mutex> lk(r.stats_mu_);
         r.st_.scans++;
     }
