@@ -349,6 +349,15 @@ void HardwareRig::check_unpaired(const ScanLink &sl, const FramePairer &p)
     }
 }
 
+void HardwareRig::count_scan(const FramePairer &p, long held)
+{
+    std::lock_guard<std::mutex> lk(stats_mu_);
+    st_.paired += p.paired_count();
+    st_.missing += p.missing_count();
+    st_.before_scan += p.before_scan_count();
+    st_.held += held;
+}
+
 struct HardwareRig::NgaSource : FrameSource {
     HardwareRig &r;
     const AbortFlag &abort;
@@ -372,10 +381,7 @@ struct HardwareRig::NgaSource : FrameSource {
     ~NgaSource() override
     {
         end_program(r.link_);
-        std::lock_guard<std::mutex> lk(r.stats_mu_);
-        r.st_.paired += pairer.paired_count();
-        r.st_.missing += pairer.missing_count();
-        r.st_.before_scan += pairer.before_scan_count();
+        r.count_scan(pairer, 0);
     }
     bool grab(Frame &f) override
     {
@@ -423,11 +429,7 @@ struct HardwareRig::SgaSource : SgaFrameSource {
     ~SgaSource() override
     {
         end_program(r.link_);
-        std::lock_guard<std::mutex> lk(r.stats_mu_);
-        r.st_.paired += pairer.paired_count();
-        r.st_.missing += pairer.missing_count();
-        r.st_.before_scan += pairer.before_scan_count();
-        r.st_.held += held;
+        r.count_scan(pairer, held);
     }
     bool next(SgaFrame &f) override
     {

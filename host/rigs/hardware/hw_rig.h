@@ -108,6 +108,7 @@ private:
     friend struct SgaSource;
     template <class F> bool guard(F f);   // runs f; a PairingError is counted and passed on
     void check_unpaired(const ScanLink &sl, const FramePairer &p);
+    void count_scan(const FramePairer &p, long held);   // a finished scan's pairing into st_
     Config c_;
     RigSetup s_;
     ControllerLink &link_;
