@@ -24,6 +24,7 @@ APT_PACKAGES=(
   iproute2 util-linux
   locales
   libcli11-dev libyaml-cpp-dev
+  libaravis-dev aravis-tools libusb-1.0-0-dev   # GenICam cameras (vision/camera_aravis); aravis-0.8.pc needs libusb-1.0.pc
 )
 # PyPI packages for the project-local virtualenv.
 PIP_PACKAGES=(numpy pytest matplotlib build auditwheel patchelf mypy)
@@ -58,7 +59,7 @@ if [ ${#missing[@]} -gt 0 ]; then
   rm -f "$log"
 fi
 
-# A comma-decimal locale for tests/c/test_locale.c (text files must not
+# A comma-decimal locale for the c.locale test (text files must not
 # depend on the process locale). localedef writes /usr/lib/locale.
 TEST_LOCALE=de_DE.UTF-8
 if ! locale -a 2>/dev/null | grep -qix 'de_DE.utf8'; then

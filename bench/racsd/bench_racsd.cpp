@@ -99,7 +99,7 @@ int main(int argc, char **argv)
         c.log_level = "warn";
         if (getenv("RACS_BENCH_DEBUG")) racs::log_set_level(racs::LogLevel::debug);
         racs::RunDir run(std::string(dir) + "/run");
-        racs::SimRig rig(c);
+        racs::SimRig rig(c, racs::SimRigOptions());
         c.planner = which;
         std::unique_ptr<racs::Planner> planner_own, baseline_own;
         if (c.planner == "vte") {
@@ -140,7 +140,7 @@ int main(int argc, char **argv)
             racs::NuggetScan n = rig.scan_nugget(30, ab);
             // A new map everywhere, as after a global SGA: the container set whole
             // (what session 1 did after every scan) ...
-            for (float &z : map.z) z += 1e-3f;
+            for (double &z : map.z) z += 1e-3;
             double t0 = racs_bench_now(), c0 = cpu_s();
             baseline.prepare(map);
             prep_ms.push_back((racs_bench_now() - t0) * 1000.0);

@@ -3,6 +3,7 @@
 // The engine runs in centimetres (engine_params.h); everything outside this
 // file is in millimetres.
 #include "rigs/simulated/rigid_world.h"
+#include "rigs/simulated/crucible_body.h"
 #include "rigs/simulated/engine_params.h"
 #include "rigs/simulated/mesh.h"
 
@@ -18,9 +19,9 @@ namespace {
 
 const double kPi = 3.14159265358979323846;
 const double kU = kEngineUnitsPerMm;
-const double kStep = kEngineStep;
 const double kMaxSettle = 4.0;            // s of simulated time per settle at most
-const double kFreezeDepthMm = 100;        // asleep this far below the mean level: a static body
+const int kBatchMax = 40;                 // nuggets of a pour dropped together per region
+const double kWindowMarginMm = 60;        // the live window reaches this far beyond where nuggets land
 // Materials (docs/demo.md, "Physics"). Bullet combines two bodies' friction
 // and restitution by their product, so each material carries the square root
 // of its own pair value and the Si - fused silica pair comes out exact:
@@ -28,7 +29,6 @@ const double kFreezeDepthMm = 100;        // asleep this far below the mean leve
 // (1992) 14: static friction of silicon and its oxide 0.2-0.7), restitution
 // 0.3 for both (fracture-faceted chunks; an assumption, see docs/demo.md).
 const double kMuSiSi = 0.5, kMuSiGlass = 0.4, kRestSi = 0.3, kRestGlass = 0.3;
-const double kMargin = kCollisionMargin;
 const double kStickerAreaMm2 = 50;        // a face this large on the wall is a planar contact
 
 btVector3 to_bt(const Vec3 &p) { return btVector3(btScalar(p.x * kU), btScalar(p.y * kU), btScalar(p.z * kU)); }
@@ -41,24 +41,45 @@ struct Body {
     std::vector<int> tri;
     double volume = 0;
     bool frozen = false;
+    double mass_kg = 0;       // while frozen (a static body has none)
+    btVector3 inertia{0, 0, 0};
 };
 
 }  // namespace
 
 struct RigidWorld::Engine {
+    explicit Engine(const EngineParams &params) : p(params) {}
+    EngineParams p;
     btDefaultCollisionConfiguration config;
     btCollisionDispatcher dispatcher{&config};
     btDbvtBroadphase broadphase;
     btSequentialImpulseConstraintSolver solver;
     btDiscreteDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
-    btTriangleMesh crucible_mesh;
-    std::unique_ptr<btBvhTriangleMeshShape> crucible_shape;
+    CrucibleBody crucible_body;
     std::unique_ptr<btRigidBody> crucible;
     std::vector<Body> bodies;
     ~Engine()
     {
         for (Body &b : bodies) world.removeRigidBody(b.rb.get());
         if (crucible) world.removeRigidBody(crucible.get());
+    }
+    // Calls fn(lo, hi) for each column (cell x cell, grid origin -half) of the
+    // posed body whose centre lies inside radius R: the body's extent in it (mm).
+    template <class Fn>
+    void columns_inside(const Body &b, double half, double cell, double R, Fn fn) const
+    {
+        std::vector<Vec3> wv;
+        Footprint f;
+        posed(b, &wv);
+        raster_on_grid(wv, b.tri, -half, cell, &f);
+        for (int j = 0; j < f.rows; j++)
+            for (int i = 0; i < f.cols; i++) {
+                const size_t k = size_t(j) * f.cols + i;
+                if (std::isnan(f.lo[k])) continue;
+                const double px = -half + (f.c0 + i) * cell, py = -half + (f.r0 + j) * cell;
+                if (px * px + py * py > R * R) continue;
+                fn(double(f.lo[k]), double(f.hi[k]));
+            }
     }
     // The body's vertices in the world (mm).
     void posed(const Body &b, std::vector<Vec3> *out) const
@@ -90,8 +111,8 @@ double RigidWorld::floor_z(double r) const
     return zc - std::sqrt(std::max(0.0, rc * rc - d * d));
 }
 
-RigidWorld::RigidWorld(double diameter_in, double depth_mm, double cell_mm, double crown_mm, Bottom bottom)
-    : R_(diameter_in * 25.4 / 2), depth_(depth_mm), cell_(cell_mm), slab_(10), bottom_(bottom), e_(new Engine)
+RigidWorld::RigidWorld(double diameter_in, double depth_mm, double cell_mm, double crown_mm, Bottom bottom, const EngineParams &params)
+    : R_(diameter_in * 25.4 / 2), depth_(depth_mm), cell_(cell_mm), slab_(10), bottom_(bottom), e_(new Engine(params))
 {
     n_ = int(std::ceil(2 * (R_ + 16) / cell_)) + 1;
     half_ = (n_ - 1) * cell_ / 2;
@@ -103,38 +124,16 @@ RigidWorld::RigidWorld(double diameter_in, double depth_mm, double cell_mm, doub
             // The crucible wall (10 mm thick) up to the rim; outside it the cell floor far below.
             base_[size_t(r) * n_ + c] = float(rr <= R_ ? floor_z(rr) : rr <= R_ + 10 ? depth_ : -100.0);
         }
-    h_ = base_;
+    ground_ = h_ = base_;
     zrows_ = int((depth_ + crown_mm + 50) / 2) + 1;
     if (floor_z(R_) >= depth_) throw std::invalid_argument("crucible: the rounded bottom reaches the rim (too shallow)");
 
     btDiscreteDynamicsWorld &w = e_->world;
-    configure_engine(w);
-    // The crucible: the inside surface of revolution (bottom profile, wall),
-    // the lip and the outside wall, as one static triangle mesh.
-    std::vector<std::pair<double, double>> prof;   // (r, z) from the axis up the inside, over the lip, down the outside
-    const int nr = 32;
-    for (int i = 0; i <= nr; i++) {
-        const double r = R_ * (1 - std::pow(1 - double(i) / nr, 2));   // finer towards the corner
-        prof.push_back({r, floor_z(r)});
-    }
-    for (int i = 1; i <= 8; i++) prof.push_back({R_, floor_z(R_) + (depth_ - floor_z(R_)) * i / 8});
-    prof.push_back({R_ + 10, depth_});
-    prof.push_back({R_ + 10, -100});
-    const int nth = 128;
-    for (int k = 0; k < nth; k++) {
-        const double a0 = 2 * kPi * k / nth, a1 = 2 * kPi * (k + 1) / nth;
-        for (size_t i = 0; i + 1 < prof.size(); i++) {
-            auto P = [&](size_t j, double a) {
-                return to_bt({prof[j].first * std::cos(a), prof[j].first * std::sin(a), prof[j].second});
-            };
-            const btVector3 p00 = P(i, a0), p01 = P(i, a1), p10 = P(i + 1, a0), p11 = P(i + 1, a1);
-            if (prof[i].first > 1e-9) e_->crucible_mesh.addTriangle(p00, p01, p11);
-            e_->crucible_mesh.addTriangle(p00, p11, p10);
-        }
-    }
-    e_->crucible_shape.reset(new btBvhTriangleMeshShape(&e_->crucible_mesh, true));
-    e_->crucible_shape->setMargin(btScalar(kMargin));
-    btRigidBody::btRigidBodyConstructionInfo ci(0, nullptr, e_->crucible_shape.get());
+    configure_engine(w, e_->p);
+    // The crucible: convex pieces of the inside (crucible_body.h), 0.25 mm
+    // from the true surface at most, 10 mm thick.
+    build_crucible([this](double r) { return floor_z(r); }, R_, depth_, 10, 0.25, e_->p.margin_mm, &e_->crucible_body);
+    btRigidBody::btRigidBodyConstructionInfo ci(0, nullptr, e_->crucible_body.shape.get());
     ci.m_friction = btScalar(kMuSiGlass / std::sqrt(kMuSiSi));
     ci.m_restitution = btScalar(kRestGlass / std::sqrt(kRestSi));
     e_->crucible.reset(new btRigidBody(ci));
@@ -190,6 +189,69 @@ void RigidWorld::refresh_field()
         }
 }
 
+// A body at rest becomes static (its mass kept for a thaw) and is baked into
+// the surface under the charge; a thawed one is dynamic again, asleep until
+// something touches it.
+void RigidWorld::freeze(size_t i)
+{
+    Body &b = e_->bodies[i];
+    btDiscreteDynamicsWorld &w = e_->world;
+    b.mass_kg = 1 / double(b.rb->getInvMass());
+    b.inertia = b.rb->getLocalInertia();
+    w.removeRigidBody(b.rb.get());
+    b.rb->setMassProps(0, btVector3(0, 0, 0));
+    b.rb->setLinearVelocity(btVector3(0, 0, 0));
+    b.rb->setAngularVelocity(btVector3(0, 0, 0));
+    w.addRigidBody(b.rb.get());
+    b.rb->setActivationState(ISLAND_SLEEPING);
+    b.frozen = true;
+    std::vector<Vec3> wv;
+    e_->posed(b, &wv);
+    raise_to_top(wv, b.tri, &base_);
+}
+
+void RigidWorld::thaw(size_t i)
+{
+    Body &b = e_->bodies[i];
+    btDiscreteDynamicsWorld &w = e_->world;
+    w.removeRigidBody(b.rb.get());
+    b.rb->setMassProps(btScalar(b.mass_kg), b.inertia);
+    b.rb->updateInertiaTensor();
+    w.addRigidBody(b.rb.get());
+    b.rb->setActivationState(ISLAND_SLEEPING);
+    b.frozen = false;
+}
+
+// Only the bodies near where the next nuggets land take part in the
+// engine: the live window is the rectangle (x0, y0)-(x1, y1) widened by
+// kWindowMarginMm, down to depth_mm below the mean level. Asleep bodies
+// outside it freeze; frozen ones inside it thaw (and the surface under the
+// charge is rebuilt from the frozen ones left). A pile then wakes as one
+// island only as far as the window reaches.
+void RigidWorld::set_live_window(double x0, double y0, double x1, double y1, double depth_mm)
+{
+    const double m = kWindowMarginMm, below = mean_level(0, R_) - depth_mm;
+    bool thawed = false;
+    for (size_t i = 0; i < e_->bodies.size(); i++) {
+        const Body &b = e_->bodies[i];
+        btVector3 lo, hi;
+        b.rb->getAabb(lo, hi);
+        const double cx = (lo.x() + hi.x()) / 2 / kU, cy = (lo.y() + hi.y()) / 2 / kU;
+        const bool inside = cx >= x0 - m && cx <= x1 + m && cy >= y0 - m && cy <= y1 + m && hi.z() / kU > below;
+        if (b.frozen && inside) thaw(i), thawed = true;
+        else if (!b.frozen && !inside && !b.rb->isActive()) freeze(i);
+    }
+    if (!thawed) return;
+    base_ = ground_;
+    std::vector<Vec3> wv;
+    for (const Body &b : e_->bodies)
+        if (b.frozen) {
+            e_->posed(b, &wv);
+            raise_to_top(wv, b.tri, &base_);
+        }
+    refresh_field();
+}
+
 // Steps the engine until every live body sleeps (or kMaxSettle), keeping the
 // largest contact impulse on the wall and on the bottom. Returns the time.
 double RigidWorld::settle(Protection *p, int *steps)
@@ -199,8 +261,11 @@ double RigidWorld::settle(Protection *p, int *steps)
     double t = 0, quiet = 0;
     bool asleep = false;
     int k = 0;
-    for (; t < kMaxSettle; t += kStep, k++) {
-        w.stepSimulation(btScalar(kStep), 0, btScalar(kStep));
+    const EngineParams &ep = e_->p;
+    const double dt = ep.step_s;
+    const int every = std::max(1, int(0.05 / dt));
+    for (; t < kMaxSettle; t += dt, k++) {
+        w.stepSimulation(btScalar(dt), 0, btScalar(dt));
         for (int m = 0; m < e_->dispatcher.getNumManifolds(); m++) {
             const btPersistentManifold *mf = e_->dispatcher.getManifoldByIndexInternal(m);
             const bool a_is = mf->getBody0() == e_->crucible.get(), b_is = mf->getBody1() == e_->crucible.get();
@@ -214,18 +279,18 @@ double RigidWorld::settle(Protection *p, int *steps)
                 slot = std::max(slot, imp);
             }
         }
-        // At rest: every live body below the sleep thresholds for kSleepTime
-        // (checked every 12 steps); then they are put to sleep together.
-        if (k % 12 == 11) {
+        // At rest: every live body below the sleep thresholds for their time
+        // (checked every 50 ms); then they are put to sleep together.
+        if (k % every == every - 1) {
             bool slow = true;
             for (const Body &b : e_->bodies)
                 if (!b.frozen && b.rb->getActivationState() != ISLAND_SLEEPING &&
-                    (b.rb->getLinearVelocity().length() > btScalar(kSleepLin) || b.rb->getAngularVelocity().length() > btScalar(kSleepAng))) {
+                    (b.rb->getLinearVelocity().length() > btScalar(ep.sleep_lin_mm_s * kU) || b.rb->getAngularVelocity().length() > btScalar(ep.sleep_ang))) {
                     slow = false;
                     break;
                 }
-            quiet = slow ? quiet + 12 * kStep : 0;
-            if (quiet >= kSleepTime) {
+            quiet = slow ? quiet + every * dt : 0;
+            if (quiet >= ep.sleep_time_s) {
                 for (Body &b : e_->bodies)
                     if (!b.frozen) {
                         b.rb->setActivationState(ISLAND_SLEEPING);
@@ -238,24 +303,19 @@ double RigidWorld::settle(Protection *p, int *steps)
         }
     }
     last_asleep_ = asleep;
+    sim_s_ += t;
+    settles_++;
+    timeouts_ += !asleep;
     // Bodies lost over the lip and down the outside leave the world's books alone; 
     // bodies deep below the surface and asleep become static so that an island
     // woken by the next nugget stays near the surface.
-    const double freeze_below = mean_level(0, R_) - kFreezeDepthMm;
-    std::vector<Vec3> wv;
-    for (Body &b : e_->bodies) {
+    const double freeze_below = mean_level(0, R_) - e_->p.live_depth_mm;
+    for (size_t i = 0; i < e_->bodies.size(); i++) {
+        const Body &b = e_->bodies[i];
         if (b.frozen || b.rb->isActive()) continue;
         btVector3 lo, hi;
         b.rb->getAabb(lo, hi);
-        if (hi.z() / kU > freeze_below) continue;
-        w.removeRigidBody(b.rb.get());
-        b.rb->setMassProps(0, btVector3(0, 0, 0));
-        b.rb->setCollisionFlags(b.rb->getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
-        w.addRigidBody(b.rb.get());
-        b.rb->setActivationState(ISLAND_SLEEPING);
-        b.frozen = true;
-        e_->posed(b, &wv);
-        raise_to_top(wv, b.tri, &base_);   // baked into the crucible's surface
+        if (hi.z() / kU <= freeze_below) freeze(i);
     }
     prot_max_.wall_impulse_ns = std::max(prot_max_.wall_impulse_ns, p->wall_impulse_ns);
     prot_max_.bottom_impulse_ns = std::max(prot_max_.bottom_impulse_ns, p->bottom_impulse_ns);
@@ -269,11 +329,12 @@ namespace {
 // A nugget as the engine's body: hull vertices about the centre of mass, the
 // mass of its silicon, Si friction / restitution, continuous collision for
 // the small ones.
-std::unique_ptr<btRigidBody> make_body(const std::vector<Vec3> &v, double mass_g, double size_mm, btConvexHullShape *shape)
+std::unique_ptr<btRigidBody> make_body(const std::vector<Vec3> &v, double mass_g, double size_mm, btConvexHullShape *shape,
+                                       const EngineParams &ep)
 {
     for (const Vec3 &q : v) shape->addPoint(to_bt(q), false);
     shape->recalcLocalAabb();
-    shape->setMargin(btScalar(kMargin));
+    shape->setMargin(btScalar(ep.margin_mm * kU));
     // (GJK contacts with the persistent manifold: polyhedral clipping made resting hulls rock)
     const btScalar m = btScalar(mass_g * 1e-3);
     btVector3 inertia;
@@ -282,7 +343,7 @@ std::unique_ptr<btRigidBody> make_body(const std::vector<Vec3> &v, double mass_g
     ci.m_friction = btScalar(std::sqrt(kMuSiSi));
     ci.m_restitution = btScalar(std::sqrt(kRestSi));
     std::unique_ptr<btRigidBody> rb(new btRigidBody(ci));
-    configure_body(*rb);
+    configure_body(*rb, ep);
     rb->setCcdMotionThreshold(btScalar(0.25 * size_mm * kU));
     rb->setCcdSweptSphereRadius(btScalar(0.2 * size_mm * kU));
     return rb;
@@ -311,7 +372,7 @@ double wall_face_area(const std::vector<Vec3> &wv, const std::vector<int> &tri, 
 // its mesh (the shape Bullet collides without a decomposition; volume and mass
 // are the hull's), its vertices about the centre of mass. tv gets the hull in
 // the turned TCP frame, com its centre of mass there.
-Body hull_body(const Nugget &n, double yaw, std::vector<Vec3> *tv, Vec3 *com)
+Body hull_body(const Nugget &n, double yaw, const EngineParams &ep, std::vector<Vec3> *tv, Vec3 *com)
 {
     const double cs = std::cos(yaw), sn = std::sin(yaw);
     std::vector<Vec3> turned(n.v.size());
@@ -322,7 +383,7 @@ Body hull_body(const Nugget &n, double yaw, std::vector<Vec3> *tv, Vec3 *com)
     for (const Vec3 &q : *tv) b.v.push_back({q.x - com->x, q.y - com->y, q.z - com->z});
     b.volume = mesh_volume(*tv, b.tri);
     b.shape.reset(new btConvexHullShape());
-    b.rb = make_body(b.v, b.volume * 2.33e-3, n.size_mm > 0 ? n.size_mm : std::cbrt(b.volume), b.shape.get());
+    b.rb = make_body(b.v, b.volume * 2.33e-3, n.size_mm > 0 ? n.size_mm : std::cbrt(b.volume), b.shape.get(), ep);
     return b;
 }
 
@@ -331,9 +392,10 @@ Body hull_body(const Nugget &n, double yaw, std::vector<Vec3> *tv, Vec3 *com)
 PlaceResult RigidWorld::place(const Nugget &n, double yaw, double x, double y, double z)
 {
     PlaceResult res;
+    set_live_window(x - 40, y - 40, x + 40, y + 40, e_->p.live_depth_mm);
     std::vector<Vec3> tv;
     Vec3 com;
-    Body b = hull_body(n, yaw, &tv, &com);
+    Body b = hull_body(n, yaw, e_->p, &tv, &com);
     double zmin = 1e18;
     for (const Vec3 &q : tv) zmin = std::min(zmin, q.z);
     // The gripper cannot push a nugget into the wall: inward until the outline clears it (below the rim).
@@ -428,10 +490,10 @@ double RigidWorld::mean_level(double r_min, double r_max) const
     return k ? s / double(k) : 0;
 }
 
-PlaceResult RigidWorld::pour(const Nugget &n, double yaw, double x, double y, double r_max)
+// The TCP height that holds nugget n (turned by yaw, TCP over (x, y)) the
+// drop height above the highest point of the surface under its outline.
+double RigidWorld::drop_z(const Nugget &n, double yaw, double x, double y) const
 {
-    (void)r_max;
-    // From the drop height above the highest point under the nugget's outline.
     const Raster ra = rasterize(n, yaw, 2 * cell_);
     double z = -1e18;
     for (int j = 0; j < ra.rows; j++)
@@ -439,7 +501,13 @@ PlaceResult RigidWorld::pour(const Nugget &n, double yaw, double x, double y, do
             const float lo = ra.lo[size_t(j) * ra.cols + i];
             if (!std::isnan(lo)) z = std::max(z, height(x + ra.x0 + i * ra.cell, y + ra.y0 + j * ra.cell) - lo);
         }
-    return place(n, yaw, x, y, z + drop_height_mm());
+    return z + drop_height_mm();
+}
+
+PlaceResult RigidWorld::pour(const Nugget &n, double yaw, double x, double y, double r_max)
+{
+    (void)r_max;
+    return place(n, yaw, x, y, drop_z(n, yaw, x, y));
 }
 
 int RigidWorld::bulk_fill(Supply kind, double r_min, double r_max, double level, int max, uint64_t seed, uint64_t *next_id)
@@ -453,42 +521,42 @@ int RigidWorld::bulk_fill(Supply kind, double r_min, double r_max, double level,
     const double pitch = 2 * r_max / nreg, side = 1.5 * pitch;
     prot_fill_ = Protection{};
     int dropped = 0;
-    std::vector<Vec3> spawned;
+    Nugget pending;                // drawn from the supply, not yet given a spot
+    bool has_pending = false;
     while (dropped < max && mean_level(r_min, r_max) < level) {
         const int before = dropped;
         for (int ry = 0; ry < nreg && dropped < max; ry++)
             for (int rx = 0; rx < nreg && dropped < max; rx++) {
                 const double cx = -r_max + (rx + 0.5) * pitch, cy = -r_max + (ry + 0.5) * pitch;
-                // One batch per region: nuggets side by side from the drop height, spaced
-                // so that none starts inside another, then the engine settles them together.
-                std::vector<std::pair<double, double>> spots;
-                for (int tries = 0; tries < 60 && int(spots.size()) < 12 && dropped + int(spots.size()) < max; tries++) {
+                set_live_window(cx - side / 2, cy - side / 2, cx + side / 2, cy + side / 2, e_->p.live_depth_mm);
+                // One batch per region: nuggets side by side from the drop height (a
+                // rain from the bin), each outline clear of the others and of the
+                // wall, then the engine settles them together.
+                std::vector<std::pair<Nugget, Vec3>> batch;   // nugget, (x, y, outline radius)
+                for (int tries = 0; tries < 200 && int(batch.size()) < kBatchMax && dropped + int(batch.size()) < max; tries++) {
+                    if (!has_pending) pending = make_nugget(seed, (*next_id)++, kind), has_pending = true;
+                    double rad = 0;
+                    for (const Vec3 &q : pending.v) rad = std::max(rad, std::hypot(q.x, q.y));
                     const double px = cx + U(-side / 2, side / 2), py = cy + U(-side / 2, side / 2), rr = std::hypot(px, py);
-                    if (rr < r_min || rr > r_max) continue;
+                    if (rr < r_min || rr > r_max || rr + rad > R_ - 2) continue;
                     bool clear = true;
-                    for (auto &s : spots) clear = clear && std::hypot(s.first - px, s.second - py) > 80;
-                    if (clear) spots.push_back({px, py});
+                    for (auto &s : batch) clear = clear && std::hypot(s.second.x - px, s.second.y - py) > s.second.z + rad + 3;
+                    if (!clear) continue;
+                    batch.push_back({pending, {px, py, rad}});
+                    has_pending = false;
                 }
-                if (spots.empty()) continue;
-                const size_t first = e_->bodies.size();
-                for (auto &s : spots) {
-                    const Nugget n = make_nugget(seed, (*next_id)++, kind);
-                    const double yaw = U(0, 2 * kPi);
+                if (batch.empty()) continue;
+                for (auto &s : batch) {
+                    const Nugget &n = s.first;
+                    const double yaw = U(0, 2 * kPi), sx = s.second.x, sy = s.second.y;
                     // Posed at the drop height over its own outline, added without a settle.
-                    const Raster ra = rasterize(n, yaw, 2 * cell_);
-                    double z = -1e18;
-                    for (int j = 0; j < ra.rows; j++)
-                        for (int i = 0; i < ra.cols; i++) {
-                            const float lo = ra.lo[size_t(j) * ra.cols + i];
-                            if (!std::isnan(lo)) z = std::max(z, height(s.first + ra.x0 + i * ra.cell, s.second + ra.y0 + j * ra.cell) - lo);
-                        }
-                    z += drop_height_mm();
+                    const double z = drop_z(n, yaw, sx, sy);
                     std::vector<Vec3> tv;
                     Vec3 com;
-                    Body b = hull_body(n, yaw, &tv, &com);
+                    Body b = hull_body(n, yaw, e_->p, &tv, &com);
                     btTransform T;
                     T.setIdentity();
-                    T.setOrigin(to_bt({s.first + com.x, s.second + com.y, z + com.z}));
+                    T.setOrigin(to_bt({sx + com.x, sy + com.y, z + com.z}));
                     b.rb->setWorldTransform(T);
                     e_->world.addRigidBody(b.rb.get());
                     e_->bodies.push_back(std::move(b));
@@ -497,7 +565,6 @@ int RigidWorld::bulk_fill(Supply kind, double r_min, double r_max, double level,
                     count_++;
                     dropped++;
                 }
-                (void)first;
                 Protection p;
                 int steps;
                 settle(&p, &steps);
@@ -506,6 +573,7 @@ int RigidWorld::bulk_fill(Supply kind, double r_min, double r_max, double level,
             }
         if (dropped == before) break;
     }
+    if (has_pending) (*next_id)--;   // drawn last and not poured: the next caller gets it
     return dropped;
 }
 
@@ -513,16 +581,18 @@ void RigidWorld::shake(double accel_g, double seconds)
 {
     // Every live body gets the crucible's horizontal acceleration a sin(w t)
     // (the frame of a crucible shaken at 10 Hz), then the charge settles.
+    set_live_window(-R_, -R_, R_, R_, 1e9);   // the whole charge, down to the bottom
     btDiscreteDynamicsWorld &w = e_->world;
     const double f = 10, a = accel_g * 9810 * kU;
-    for (double t = 0; t < seconds; t += kStep) {
+    const double dt = e_->p.step_s;
+    for (double t = 0; t < seconds; t += dt) {
         const double ax = a * std::sin(2 * kPi * f * t), ay = a * std::cos(2 * kPi * f * t * 0.7);
         for (Body &b : e_->bodies)
             if (!b.frozen) {
                 b.rb->activate(true);
                 b.rb->applyCentralForce(btVector3(btScalar(ax), btScalar(ay), 0) / b.rb->getInvMass());
             }
-        w.stepSimulation(btScalar(kStep), 0, btScalar(kStep));
+        w.stepSimulation(btScalar(dt), 0, btScalar(dt));
     }
     Protection p;
     int steps;
@@ -570,24 +640,13 @@ double RigidWorld::crucible_volume_to(double level) const
 std::vector<double> RigidWorld::slab_density() const
 {
     std::vector<double> s(size_t(zrows_ / 5) + 1, 0.0);
-    std::vector<Vec3> wv;
-    Footprint f;
-    for (const Body &b : e_->bodies) {
-        e_->posed(b, &wv);
-        raster_on_grid(wv, b.tri, -half_, cell_, &f);
-        for (int j = 0; j < f.rows; j++)
-            for (int i = 0; i < f.cols; i++) {
-                const size_t k = size_t(j) * f.cols + i;
-                if (std::isnan(f.lo[k])) continue;
-                const double px = -half_ + (f.c0 + i) * cell_, py = -half_ + (f.r0 + j) * cell_;
-                if (px * px + py * py > R_ * R_) continue;
-                const double lo = f.lo[k], hi = f.hi[k];
-                for (int q = std::max(0, int(lo / slab_)); q <= int(hi / slab_) && q < int(s.size()); q++) {
-                    const double a = std::max(lo, q * slab_), c = std::min(hi, (q + 1) * slab_);
-                    if (c > a) s[size_t(q)] += (c - a) * cell_ * cell_;
-                }
+    for (const Body &b : e_->bodies)
+        e_->columns_inside(b, half_, cell_, R_, [&](double lo, double hi) {
+            for (int q = std::max(0, int(lo / slab_)); q <= int(hi / slab_) && q < int(s.size()); q++) {
+                const double a = std::max(lo, q * slab_), c = std::min(hi, (q + 1) * slab_);
+                if (c > a) s[size_t(q)] += (c - a) * cell_ * cell_;
             }
-    }
+        });
     for (size_t q = 0; q < s.size(); q++) {
         const double cv = crucible_volume_to((q + 1) * slab_) - crucible_volume_to(q * slab_);
         s[q] = cv > 0 ? s[q] / cv : 0;
@@ -601,8 +660,6 @@ double RigidWorld::density_pct() const
     const double cv = crucible_volume_to(L);
     if (cv <= 0) return 0;
     double si = 0;
-    std::vector<Vec3> wv;
-    Footprint f;
     for (const Body &b : e_->bodies) {
         btVector3 lo, hi;
         b.rb->getAabb(lo, hi);
@@ -610,16 +667,9 @@ double RigidWorld::density_pct() const
                                        std::hypot(hi.x(), lo.y())}) / kU;
         if (hi.z() / kU <= L && r_out <= R_ - 1) { si += b.volume; continue; }
         if (lo.z() / kU >= L) continue;
-        e_->posed(b, &wv);
-        raster_on_grid(wv, b.tri, -half_, cell_, &f);
-        for (int j = 0; j < f.rows; j++)
-            for (int i = 0; i < f.cols; i++) {
-                const size_t k = size_t(j) * f.cols + i;
-                if (std::isnan(f.lo[k])) continue;
-                const double px = -half_ + (f.c0 + i) * cell_, py = -half_ + (f.r0 + j) * cell_;
-                if (px * px + py * py > R_ * R_) continue;
-                si += std::max(0.0, std::min<double>(f.hi[k], L) - f.lo[k]) * cell_ * cell_;
-            }
+        e_->columns_inside(b, half_, cell_, R_, [&](double zlo, double zhi) {
+            si += std::max(0.0, std::min(zhi, L) - zlo) * cell_ * cell_;
+        });
     }
     return 100 * si / cv;
 }

@@ -147,7 +147,7 @@ struct SimPort {
                         tx.push_back(tr.x0 + i), ty.push_back(tr.y0 + j), tz.push_back(tr.lo[size_t(j) * tr.cols + i]);
             for (int j = 0; j < L.rows; j++)
                 for (int i = 0; i < L.cols; i++)
-                    if (!std::isnan(L.at(i, j))) sx.push_back(L.x_of(i)), sy.push_back(L.y_of(j)), sz.push_back(std::min(0.f, L.at(i, j)));
+                    if (!std::isnan(L.at(i, j))) sx.push_back(L.x_of(i)), sy.push_back(L.y_of(j)), sz.push_back(std::min(0.0, L.at(i, j)));
             auto on_map = [&](double px, double py) -> double {
                 if (C.empty()) return NAN;
                 const int c = int(std::lround((px - C.x0_mm) / C.cell_mm)), r = int(std::lround((py - C.y0_mm) / C.cell_mm));
@@ -347,10 +347,12 @@ int main(int argc, char **argv)
     // (the thesis' "future tests may reduce this resolution to 2 mm", §4.4).
     cfg.sga_cell_mm = cfg.nga_cell_mm = 2;
     cfg.nga_frame_rate = cfg.sga_frame_rate = fps;   // both cameras on the one VSYNC
+    // simavr runs behind a starved machine and catches up in bursts: seconds
+    // of wall time can pass without a FRAME record of the simulated controller.
+    cfg.hw_frame_timeout_ms = 20000;
     cfg.port = port;
     cfg.run_dir = run_dir;
     cfg.log_level = level;
-    cfg.sim_seed = unsigned(seed);
     FwPty fw;
     try {
         for (const std::string &f : configs) cfg = load_config(f, cfg);

@@ -14,14 +14,16 @@
  *    (frame - background)+, which has the same maximum and runs as the
  *    signed one while the threshold is >= 1, and the refinement reads the
  *    signed difference.
- *    Rows: a vector max and memchr per row. Columns: one sweep over the frame
+ *    Rows: a vector max and run count, memchr, then the detector's radius
+ *    around the maximum copied with SIMD. Columns: one sweep over the frame
  *    keeps, per column, the running maximum, its first row and the run count
- *    (byte lanes; 16-column strips over L1-sized blocks of rows, the state in
- *    registers); then only the few samples each detector needs around the
- *    maximum are read (COG straight from the image, integer sums when the
- *    threshold is an integer). SSE2 where the compiler targets it
- *    (every x86-64), plain C otherwise (AVR, Cortex-M; RACS_PEAK_NO_SIMD
- *    forces it, see tests/c/test_peak_scalar.c).
+ *    (byte lanes; 32- or 16-column strips over L1-sized blocks of rows, the
+ *    state in registers); then 16 columns at a time the rows their spans
+ *    reach are copied into a tile, and of each column only the span the
+ *    detector reads (found with its own walks) is converted. SSE2 where the
+ *    compiler targets it (every x86-64), AVX2 for the sweeps where the CPU
+ *    has it (chosen at create), plain C otherwise (AVR, Cortex-M;
+ *    RACS_PEAK_NO_SIMD forces it, see tests/c/test_peak_scalar.c).
  *  - generic: everything else (colour, 16-bit, windows on columns,
  *    FIRST/LAST). Each whole profile is copied (columns 16 at a time) and
  *    every run's maximum is examined.
@@ -37,6 +39,12 @@
 #if defined(__SSE2__) && !defined(RACS_PEAK_NO_SIMD)
 #include <emmintrin.h>
 #define RACS_PEAK_SSE2 1
+#endif
+/* GCC and Clang compile AVX2 functions into an SSE2 build and say at run
+ * time whether the CPU has it */
+#if defined(RACS_PEAK_SSE2) && defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+#include <immintrin.h>
+#define RACS_PEAK_AVX2 1
 #endif
 
 struct racs_peak {
@@ -55,6 +63,9 @@ struct racs_peak {
     float *samp;      /* level estimate: sampled values and neighbour differences */
     float noise;      /* the last frame's robust noise sigma */
     int have_level;   /* a frame has been processed */
+    uint8_t *tile;    /* column refinement: RACS_PEAK_TILE columns of the rows their spans reach, column-major */
+    uint8_t *tile_bg; /* and of the background frame */
+    int avx2;         /* the CPU runs AVX2: the column sweep takes 32 columns at once */
 };
 
 /* Runs counted per profile saturate here (the SIMD sweep counts in bytes). */
@@ -64,6 +75,9 @@ struct racs_peak {
  * column by column touches one cache line per pixel; copying 16 columns at
  * once reads each row's 16 bytes in one go. */
 #define RACS_PEAK_BLOCK 16
+
+/* Columns refined from one tile of copied rows (cols_fast). */
+#define RACS_PEAK_TILE 16
 
 racs_peak_config racs_peak_config_default(void)
 {
@@ -140,12 +154,18 @@ int racs_peak_create(const racs_peak_config *cfg, racs_peak **out)
     pk->blksat = (uint8_t *)malloc(n * RACS_PEAK_BLOCK);
     pk->diff = (uint8_t *)malloc(n);
     pk->samp = (float *)malloc(2 * RACS_PEAK_LEVEL_SAMPLES * sizeof *pk->samp);
+    pk->tile = (uint8_t *)malloc(n * RACS_PEAK_TILE);
+    pk->tile_bg = (uint8_t *)malloc(n * RACS_PEAK_TILE);
     if (!pk->line || !pk->sat || !pk->colmax || !pk->colarg || !pk->colsince || !pk->colcnt ||
-        !pk->blk || !pk->blksat || !pk->diff || !pk->samp) {
+        !pk->blk || !pk->blksat || !pk->diff || !pk->samp || !pk->tile || !pk->tile_bg) {
         racs_peak_destroy(pk);
         return RACS_ENOMEM;
     }
     pk->cfg = *cfg;
+#ifdef RACS_PEAK_AVX2
+    __builtin_cpu_init();
+    pk->avx2 = __builtin_cpu_supports("avx2") != 0;
+#endif
     racs_peak_fir_init_(&pk->fir);
     pk->par.detector = cfg->detector;
     pk->par.threshold = cfg->threshold;
@@ -170,6 +190,8 @@ void racs_peak_destroy(racs_peak *pk)
     free(pk->blksat);
     free(pk->diff);
     free(pk->samp);
+    free(pk->tile);
+    free(pk->tile_bg);
     free(pk);
 }
 
@@ -360,10 +382,10 @@ static int profile_range(const view *v, int p, int *a, int *b)
  * read around m, found with its own walks (same float arithmetic on the
  * same integer values) on the image, so that only those are copied: a few
  * dozen per profile instead of the whole search radius. */
-static void local_span(const racs_peak *pk, const uint8_t *base, size_t step, int a, int b,
-                       int m, int *s, int *e)
+static void local_span(const racs_peak *pk, const uint8_t *base, size_t step, const uint8_t *bg, size_t bstep,
+                       int a, int b, int m, int *s, int *e)
 {
-#define PX(i) ((float)base[(size_t)(i) * step])
+#define PX(i) (bg ? (float)base[(size_t)(i) * step] - (float)bg[(size_t)(i) * bstep] : (float)base[(size_t)(i) * step])
     const int hw = pk->cfg.half_window;
     const float top = PX(m), B = pk->par.baseline;
     const int lo = m - hw < a ? a : m - hw, hi = m + hw > b ? b : m + hw;
@@ -403,32 +425,99 @@ static void local_span(const racs_peak *pk, const uint8_t *base, size_t step, in
     *e = e1 > b ? b : e1;
 }
 
+/* line[0..n) = the 8-bit samples src[i * step] as floats, less bg[i * bstep]
+ * when bg is not NULL, and (sat not NULL) sat[i] the raw samples' clipped
+ * marks. */
+static void copy_u8(float *restrict line, uint8_t *restrict sat, const uint8_t *restrict src, size_t step,
+                    const uint8_t *restrict bg, size_t bstep, int n, float satlevel)
+{
+    int i = 0;
+#ifdef RACS_PEAK_SSE2
+    if (step == 1 && (!bg || bstep == 1) && !sat) {
+        const __m128i z = _mm_setzero_si128();
+        for (; i + 16 <= n; i += 16) {
+            __m128i x = _mm_loadu_si128((const __m128i *)(const void *)(src + i));
+            __m128i lo = _mm_unpacklo_epi8(x, z), hi = _mm_unpackhi_epi8(x, z);
+            if (bg) { /* signed 16-bit differences, then sign-extended to 32 bits */
+                __m128i y = _mm_loadu_si128((const __m128i *)(const void *)(bg + i));
+                lo = _mm_sub_epi16(lo, _mm_unpacklo_epi8(y, z));
+                hi = _mm_sub_epi16(hi, _mm_unpackhi_epi8(y, z));
+                _mm_storeu_ps(line + i, _mm_cvtepi32_ps(_mm_srai_epi32(_mm_unpacklo_epi16(lo, lo), 16)));
+                _mm_storeu_ps(line + i + 4, _mm_cvtepi32_ps(_mm_srai_epi32(_mm_unpackhi_epi16(lo, lo), 16)));
+                _mm_storeu_ps(line + i + 8, _mm_cvtepi32_ps(_mm_srai_epi32(_mm_unpacklo_epi16(hi, hi), 16)));
+                _mm_storeu_ps(line + i + 12, _mm_cvtepi32_ps(_mm_srai_epi32(_mm_unpackhi_epi16(hi, hi), 16)));
+                continue;
+            }
+            _mm_storeu_ps(line + i, _mm_cvtepi32_ps(_mm_unpacklo_epi16(lo, z)));
+            _mm_storeu_ps(line + i + 4, _mm_cvtepi32_ps(_mm_unpackhi_epi16(lo, z)));
+            _mm_storeu_ps(line + i + 8, _mm_cvtepi32_ps(_mm_unpacklo_epi16(hi, z)));
+            _mm_storeu_ps(line + i + 12, _mm_cvtepi32_ps(_mm_unpackhi_epi16(hi, z)));
+        }
+    }
+#endif
+    /* one loop per case: -O2 does not unswitch loops */
+    if (sat) {
+        for (; i < n; i++) {
+            float x = (float)src[(size_t)i * step];
+            sat[i] = x >= satlevel;
+            line[i] = bg ? x - (float)bg[(size_t)i * bstep] : x;
+        }
+    } else if (bg) {
+        for (; i < n; i++) line[i] = (float)((int)src[(size_t)i * step] - (int)bg[(size_t)i * bstep]);
+    } else {
+        for (; i < n; i++) line[i] = (float)src[(size_t)i * step];
+    }
+}
+
+static uint8_t max_u8(const uint8_t *p, int n);
+
+/* Whether any of the n samples src[i * step] reaches level. */
+static int any_reaching(const uint8_t *src, size_t step, int n, float level)
+{
+    if (level > 255.0f) return 0;
+    uint8_t mx = 0;
+    if (step == 1) mx = max_u8(src, n);
+    else for (int i = 0; i < n; i++) mx = src[(size_t)i * step] > mx ? src[(size_t)i * step] : mx;
+    return (float)mx >= level;
+}
+
 /* Refines the 8-bit peak at m (ROI coordinate along p) copying only its
  * span: from the image when there is no background, else the signed
  * difference over the detector's whole radius. */
-static void refine_local(racs_peak *pk, const view *v, int p, int a, int b, int m, racs_peak_result *r)
+/* Refines the 8-bit peak at m of the profile base[i * step] (less
+ * bg[i * bstep] when bg is not NULL), i in a..b, copying only what the
+ * refinement reads; `origin` is the image coordinate of i = 0. */
+static void refine_span(racs_peak *pk, const view *v, const uint8_t *base, size_t step, const uint8_t *bg,
+                        size_t bstep, int a, int b, int m, int origin, racs_peak_result *r)
 {
-    const racs_peak_frame *f = v->f;
     int s, e;
-    if (f->background) {
+    if (step != 1) {
+        local_span(pk, base, step, bg, bstep, a, b, m, &s, &e);
+    } else { /* contiguous: copying the whole radius is cheaper than the walks */
         const int rad = racs_peak_radius_(&pk->par);
         s = m - rad < a ? a : m - rad;
         e = m + rad > b ? b : m + rad;
-        gather(pk, v, p, s, e);
-    } else {
-        const uint8_t *base = (const uint8_t *)f->data + (size_t)(v->y0 + (v->cols ? 0 : p)) * f->stride
-                            + (size_t)(v->x0 + (v->cols ? p : 0));
-        const size_t step = v->cols ? f->stride : 1;
-        local_span(pk, base, step, a, b, m, &s, &e);
-        const float sl = v->satlevel;
-        for (int i = 0; i <= e - s; i++) {
-            float x = (float)base[(size_t)(s + i) * step];
-            pk->line[i] = x;
-            pk->sat[i] = x >= sl;
-        }
     }
-    racs_peak_refine_(&pk->par, pk->line, pk->sat, e - s + 1, m - s, r);
-    r->pos += (float)((v->cols ? v->y0 : v->x0) + s);
+    const int n = e - s + 1;
+    const uint8_t *src = base + (size_t)s * step;
+    /* clipped marks only where a raw sample of the span reaches the clip
+     * level (without background the profile's maximum says it) */
+    uint8_t *clipped = pk->sat;
+    if (bg ? !any_reaching(src, step, n, v->satlevel) : (float)base[(size_t)m * step] < v->satlevel) clipped = NULL;
+    copy_u8(pk->line, clipped, src, step, bg ? bg + (size_t)s * bstep : NULL, bstep, n, v->satlevel);
+    racs_peak_refine_(&pk->par, pk->line, clipped, n, m - s, r);
+    r->pos += (float)(origin + s);
+}
+
+/* refine_span on profile p of the frame itself (ROI coordinates a..b, m). */
+static void refine_local(racs_peak *pk, const view *v, int p, int a, int b, int m, racs_peak_result *r)
+{
+    const racs_peak_frame *f = v->f;
+    const size_t ox = (size_t)(v->x0 + (v->cols ? p : 0)), oy = (size_t)(v->y0 + (v->cols ? 0 : p));
+    const uint8_t *base = (const uint8_t *)f->data + oy * f->stride + ox;
+    const uint8_t *bg = f->background ? (const uint8_t *)f->background + oy * f->bg_stride + ox : NULL;
+    refine_span(pk, v, base, v->cols ? f->stride : 1, bg, v->cols ? f->bg_stride : 1, a, b, m,
+                v->cols ? v->y0 : v->x0, r);
 }
 
 /* Picks and refines the peak of one whole profile held in line/sat[0..len). */
@@ -542,6 +631,34 @@ static int lowest_bit(unsigned m)
 }
 #endif
 
+#ifdef RACS_PEAK_SSE2
+/* Counts into *c the runs started by the samples base + (set bits of mask),
+ * samples >= the threshold in increasing order (the rule of choose_peak). */
+static inline void runs_of_mask(unsigned mask, int base, int gap, int *c, int *last)
+{
+    while (mask) {
+        int j = base + lowest_bit(mask);
+        mask &= mask - 1u;
+        if (*c == 0 || j - *last - 1 >= gap) (*c)++;
+        *last = j;
+    }
+}
+#endif
+
+/* The plain-C rest of max_runs_u8 from sample i on, with the runs c (last
+ * sample above at `last`) and maximum m so far. */
+static uint8_t runs_tail(const uint8_t *p, int i, int n, int t8, int gap, int c, int last, uint8_t m, int *count)
+{
+    for (; i < n; i++) {
+        if (p[i] > m) m = p[i];
+        if (p[i] < t8) continue;
+        if (c == 0 || i - last - 1 >= gap) c++;
+        last = i;
+    }
+    *count = c > RACS_PEAK_MAX_COUNT ? RACS_PEAK_MAX_COUNT : c;
+    return m;
+}
+
 /* The maximum of p[0..n) and the runs of samples >= t8, merged when fewer
  * than gap samples apart (the count choose_peak() gives), in one pass: with
  * SSE2 16 samples are compared at once and only those above the threshold
@@ -567,27 +684,43 @@ static uint8_t max_runs_u8(const uint8_t *p, int n, int t8, int gap, int *count)
             if (!_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(bm, tv), bm))) continue;
             for (int k = 0; k < 64; k += 16) {
                 __m128i x = _mm_loadu_si128((const __m128i *)(const void *)(p + i + k));
-                unsigned mask = (unsigned)_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(x, tv), x));
-                while (mask) {
-                    int j = i + k + lowest_bit(mask);
-                    mask &= mask - 1u;
-                    if (c == 0 || j - last - 1 >= gap) c++;
-                    last = j;
-                }
+                runs_of_mask((unsigned)_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(x, tv), x)), i + k, gap, &c,
+                             &last);
             }
         }
         m = lanes_max_u8(mx);
     }
 #endif
-    for (; i < n; i++) {
-        if (p[i] > m) m = p[i];
-        if (p[i] < t8) continue;
-        if (c == 0 || i - last - 1 >= gap) c++;
-        last = i;
-    }
-    *count = c > RACS_PEAK_MAX_COUNT ? RACS_PEAK_MAX_COUNT : c;
-    return m;
+    return runs_tail(p, i, n, t8, gap, c, last, m, count);
 }
+
+#ifdef RACS_PEAK_AVX2
+/* max_runs_u8 with AVX2, 128 samples a step; the same count and maximum. */
+__attribute__((target("avx2"))) static uint8_t max_runs_u8_avx2(const uint8_t *p, int n, int t8, int gap,
+                                                                int *count)
+{
+    int c = 0, last = 0, i = 0;
+    if (gap < 1) gap = 1;
+    const __m256i tv = _mm256_set1_epi8((char)t8);
+    __m256i mx = _mm256_setzero_si256();
+    for (; i + 128 <= n; i += 128) {
+        __m256i x0 = _mm256_loadu_si256((const __m256i *)(const void *)(p + i));
+        __m256i x1 = _mm256_loadu_si256((const __m256i *)(const void *)(p + i + 32));
+        __m256i x2 = _mm256_loadu_si256((const __m256i *)(const void *)(p + i + 64));
+        __m256i x3 = _mm256_loadu_si256((const __m256i *)(const void *)(p + i + 96));
+        __m256i bm = _mm256_max_epu8(_mm256_max_epu8(x0, x1), _mm256_max_epu8(x2, x3));
+        mx = _mm256_max_epu8(mx, bm);
+        if (!_mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_max_epu8(bm, tv), bm))) continue;
+        for (int k = 0; k < 128; k += 32) {
+            __m256i x = _mm256_loadu_si256((const __m256i *)(const void *)(p + i + k));
+            runs_of_mask((unsigned)_mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_max_epu8(x, tv), x)), i + k, gap,
+                         &c, &last);
+        }
+    }
+    __m128i m16 = _mm_max_epu8(_mm256_castsi256_si128(mx), _mm256_extracti128_si256(mx, 1));
+    return runs_tail(p, i, n, t8, gap, c, last, lanes_max_u8(m16), count);
+}
+#endif
 
 /* dst[0..n) = (a - b)+, byte by byte. */
 static void sub_sat_u8(uint8_t *dst, const uint8_t *a, const uint8_t *b, int n)
@@ -617,8 +750,12 @@ static void rows_fast(racs_peak *pk, const view *v, const out_desc *o)
             row = pk->diff;
         }
         int count = 1;
-        uint8_t mx = pk->cfg.count_peaks ? max_runs_u8(row + a, b - a + 1, t8, pk->cfg.min_gap, &count)
-                                         : max_u8(row + a, b - a + 1);
+        uint8_t mx;
+        if (!pk->cfg.count_peaks) mx = max_u8(row + a, b - a + 1);
+#ifdef RACS_PEAK_AVX2
+        else if (pk->avx2 && t8 <= 255) mx = max_runs_u8_avx2(row + a, b - a + 1, t8, pk->cfg.min_gap, &count);
+#endif
+        else mx = max_runs_u8(row + a, b - a + 1, t8, pk->cfg.min_gap, &count);
         if ((float)mx < pk->par.threshold) { none_result(&r, mx); put(o, p, &r); continue; }
         const uint8_t *hit = (const uint8_t *)memchr(row + a, mx, (size_t)(b - a + 1));
         r.flags = count > 1 ? RACS_PEAK_FLAG_MULTI : 0;
@@ -694,6 +831,115 @@ static inline void strip16_sse2(const uint8_t *src, size_t stride, const uint8_t
 #define RACS_PEAK_SWEEP_ROWS 16
 #endif
 
+/* dst[j * dlen + i] = src[i * stride + j] for rows i < n and columns
+ * j < nb (nb <= 16): 16 rows at a time by an SSE2 byte transpose when all
+ * 16 columns are there, else byte by byte. */
+static void transpose_tile(uint8_t *dst, size_t dlen, const uint8_t *src, size_t stride, int n, int nb)
+{
+    int i = 0;
+#ifdef RACS_PEAK_SSE2
+    if (nb == 16) {
+        for (; i + 16 <= n; i += 16) {
+            __m128i a[16], b[16], c[16];
+            for (int k = 0; k < 16; k++)
+                a[k] = _mm_loadu_si128((const __m128i *)(const void *)(src + (size_t)(i + k) * stride));
+            for (int k = 0; k < 8; k++) { /* rows 2k, 2k+1: 16-bit lanes = columns */
+                b[2 * k] = _mm_unpacklo_epi8(a[2 * k], a[2 * k + 1]);
+                b[2 * k + 1] = _mm_unpackhi_epi8(a[2 * k], a[2 * k + 1]);
+            }
+            for (int k = 0; k < 4; k++) { /* rows 4k..4k+3: 32-bit lanes = columns */
+                c[4 * k] = _mm_unpacklo_epi16(b[4 * k], b[4 * k + 2]);
+                c[4 * k + 1] = _mm_unpackhi_epi16(b[4 * k], b[4 * k + 2]);
+                c[4 * k + 2] = _mm_unpacklo_epi16(b[4 * k + 1], b[4 * k + 3]);
+                c[4 * k + 3] = _mm_unpackhi_epi16(b[4 * k + 1], b[4 * k + 3]);
+            }
+            for (int g = 0; g < 4; g++) { /* columns 4g..4g+3, rows 0-7 and 8-15, then whole */
+                __m128i lo0 = _mm_unpacklo_epi32(c[g], c[4 + g]), hi0 = _mm_unpackhi_epi32(c[g], c[4 + g]);
+                __m128i lo1 = _mm_unpacklo_epi32(c[8 + g], c[12 + g]), hi1 = _mm_unpackhi_epi32(c[8 + g], c[12 + g]);
+                uint8_t *d = dst + (size_t)(4 * g) * dlen + (size_t)i;
+                _mm_storeu_si128((__m128i *)(void *)d, _mm_unpacklo_epi64(lo0, lo1));
+                _mm_storeu_si128((__m128i *)(void *)(d + dlen), _mm_unpackhi_epi64(lo0, lo1));
+                _mm_storeu_si128((__m128i *)(void *)(d + 2 * dlen), _mm_unpacklo_epi64(hi0, hi1));
+                _mm_storeu_si128((__m128i *)(void *)(d + 3 * dlen), _mm_unpackhi_epi64(hi0, hi1));
+            }
+        }
+    }
+#endif
+    for (; i < n; i++)
+        for (int j = 0; j < nb; j++) dst[(size_t)j * dlen + (size_t)i] = src[(size_t)i * stride + (size_t)j];
+}
+
+#ifdef RACS_PEAK_AVX2
+/* strip16_sse2 over 32 columns, for CPUs with AVX2 (chosen at run time:
+ * the library's baseline stays SSE2): the same state, the same updates,
+ * twice the lanes and no register copies (three-operand instructions). */
+__attribute__((target("avx2"), always_inline)) static inline void
+strip32_avx2(const uint8_t *src, size_t stride, const uint8_t *bg, size_t bstride, int y0, int n, int counting,
+             int t8, int g, uint8_t *cm, uint16_t *ca, uint8_t *cs, uint8_t *cc)
+{
+    const __m256i zero = _mm256_setzero_si256(), one = _mm256_set1_epi8(1);
+    const __m256i tv = _mm256_set1_epi8((char)t8), gv = _mm256_set1_epi8((char)g);
+    __m256i mx = zero, a8 = zero, yv = zero;
+    if (counting) {
+        __m256i sp = _mm256_loadu_si256((const __m256i *)(const void *)cs);
+        __m256i cn = _mm256_loadu_si256((const __m256i *)(const void *)cc);
+        for (int i = 0; i < n; i++, src += stride) {
+            __m256i px = _mm256_loadu_si256((const __m256i *)(const void *)src);
+            if (bg) px = _mm256_subs_epu8(px, _mm256_loadu_si256((const __m256i *)(const void *)(bg + (size_t)i * bstride)));
+            __m256i mn = _mm256_max_epu8(px, mx);
+            a8 = _mm256_max_epu8(a8, _mm256_andnot_si256(_mm256_cmpeq_epi8(mn, mx), yv));
+            mx = mn;
+            __m256i ab = _mm256_cmpeq_epi8(_mm256_max_epu8(px, tv), px);
+            __m256i nr = _mm256_and_si256(ab, _mm256_cmpeq_epi8(_mm256_subs_epu8(gv, sp), zero));
+            cn = _mm256_adds_epu8(cn, _mm256_and_si256(nr, one));
+            sp = _mm256_andnot_si256(ab, _mm256_adds_epu8(sp, one));
+            yv = _mm256_add_epi8(yv, one);
+        }
+        _mm256_storeu_si256((__m256i *)(void *)cs, sp);
+        _mm256_storeu_si256((__m256i *)(void *)cc, cn);
+    } else {
+        for (int i = 0; i < n; i++, src += stride) {
+            __m256i px = _mm256_loadu_si256((const __m256i *)(const void *)src);
+            if (bg) px = _mm256_subs_epu8(px, _mm256_loadu_si256((const __m256i *)(const void *)(bg + (size_t)i * bstride)));
+            __m256i mn = _mm256_max_epu8(px, mx);
+            a8 = _mm256_max_epu8(a8, _mm256_andnot_si256(_mm256_cmpeq_epi8(mn, mx), yv));
+            mx = mn;
+            yv = _mm256_add_epi8(yv, one);
+        }
+    }
+    __m256i gmx = _mm256_loadu_si256((const __m256i *)(const void *)cm);
+    __m256i keep = _mm256_cmpeq_epi8(_mm256_max_epu8(mx, gmx), gmx); /* not strictly greater */
+    _mm256_storeu_si256((__m256i *)(void *)cm, _mm256_max_epu8(mx, gmx));
+    const __m256i base = _mm256_set1_epi16((short)y0);
+    __m256i w0 = _mm256_add_epi16(_mm256_cvtepu8_epi16(_mm256_castsi256_si128(a8)), base);
+    __m256i w1 = _mm256_add_epi16(_mm256_cvtepu8_epi16(_mm256_extracti128_si256(a8, 1)), base);
+    __m256i k0 = _mm256_cvtepi8_epi16(_mm256_castsi256_si128(keep));
+    __m256i k1 = _mm256_cvtepi8_epi16(_mm256_extracti128_si256(keep, 1));
+    __m256i g0 = _mm256_loadu_si256((const __m256i *)(const void *)ca);
+    __m256i g1 = _mm256_loadu_si256((const __m256i *)(const void *)(ca + 16));
+    _mm256_storeu_si256((__m256i *)(void *)ca, _mm256_blendv_epi8(w0, g0, k0));
+    _mm256_storeu_si256((__m256i *)(void *)(ca + 16), _mm256_blendv_epi8(w1, g1, k1));
+}
+
+/* The column sweep of cols_fast over columns [0, xs) (xs a multiple of 32). */
+__attribute__((target("avx2"))) static void sweep_avx2(const uint8_t *roi, size_t stride, const uint8_t *broi,
+                                                      size_t bs, int h, int xs, int counting, int t8, int g,
+                                                      uint8_t *cm, uint16_t *ca, uint8_t *cs, uint8_t *cc)
+{
+    for (int y0 = 0; y0 < h; y0 += RACS_PEAK_SWEEP_ROWS) {
+        const int n = h - y0 < RACS_PEAK_SWEEP_ROWS ? h - y0 : RACS_PEAK_SWEEP_ROWS;
+        const uint8_t *rb = roi + (size_t)y0 * stride;
+        const uint8_t *bb = broi ? broi + (size_t)y0 * bs : NULL;
+        for (int x = 0; x < xs; x += 32) {
+            if (counting && bb) strip32_avx2(rb + x, stride, bb + x, bs, y0, n, 1, t8, g, cm + x, ca + x, cs + x, cc + x);
+            else if (counting) strip32_avx2(rb + x, stride, NULL, 0, y0, n, 1, t8, g, cm + x, ca + x, cs + x, cc + x);
+            else if (bb) strip32_avx2(rb + x, stride, bb + x, bs, y0, n, 0, t8, g, cm + x, ca + x, cs + x, cc + x);
+            else strip32_avx2(rb + x, stride, NULL, 0, y0, n, 0, t8, g, cm + x, ca + x, cs + x, cc + x);
+        }
+    }
+}
+#endif
+
 static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
 {
     const racs_peak_frame *f = v->f;
@@ -718,13 +964,19 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
         ? (const uint8_t *)f->background + (size_t)v->y0 * f->bg_stride + v->x0 : NULL;
     const size_t bs = f->bg_stride;
     int x0 = 0;
+#ifdef RACS_PEAK_AVX2
+    if (pk->avx2 && w >= 32) {
+        x0 = w & ~31;
+        sweep_avx2(roi, f->stride, broi, bs, v->h, x0, counting, t8, g, cm, ca, cs, cc);
+    }
+#endif
 #ifdef RACS_PEAK_SSE2
     const int xs = w & ~15;
-    for (int y0 = 0; y0 < v->h && xs > 0; y0 += RACS_PEAK_SWEEP_ROWS) {
+    for (int y0 = 0; y0 < v->h && xs > x0; y0 += RACS_PEAK_SWEEP_ROWS) {
         const int n = v->h - y0 < RACS_PEAK_SWEEP_ROWS ? v->h - y0 : RACS_PEAK_SWEEP_ROWS;
         const uint8_t *rb = roi + (size_t)y0 * f->stride;
         const uint8_t *bb = broi ? broi + (size_t)y0 * bs : NULL;
-        for (int x = 0; x < xs; x += 16) {
+        for (int x = x0; x < xs; x += 16) {
             /* four specialised copies of the sweep (counting x background) */
             if (counting && bb) strip16_sse2(rb + x, f->stride, bb + x, bs, y0, n, 1, t8, g, cm + x, ca + x, cs + x, cc + x);
             else if (counting) strip16_sse2(rb + x, f->stride, NULL, 0, y0, n, 1, t8, g, cm + x, ca + x, cs + x, cc + x);
@@ -752,13 +1004,39 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
             }
         }
     }
-    for (int p = 0; p < w; p++) {
-        racs_peak_result r;
-        if ((float)cm[p] < pk->par.threshold) { none_result(&r, cm[p]); put(o, p, &r); continue; }
-        r.count = counting ? cc[p] : 1;
-        r.flags = r.count > 1 ? RACS_PEAK_FLAG_MULTI : 0;
-        refine_local(pk, v, p, 0, v->len - 1, ca[p], &r);
-        put(o, p, &r);
+    /* Refinement, RACS_PEAK_TILE columns at a time: the rows their spans
+     * can reach are copied into a tile first, transposed (each column
+     * contiguous, refined as a row is). Walking a column of the frame
+     * itself steps by the stride, often a power of two, whose addresses
+     * share a few L1 sets: every sample a conflict miss. */
+    const int rad = racs_peak_radius_(&pk->par), len = v->len;
+    for (int p0 = 0; p0 < w; p0 += RACS_PEAK_TILE) {
+        const int nb = w - p0 < RACS_PEAK_TILE ? w - p0 : RACS_PEAK_TILE;
+        int lo = len, hi = -1;
+        for (int j = 0; j < nb; j++) {
+            if ((float)cm[p0 + j] < pk->par.threshold) continue;
+            const int m = (int)ca[p0 + j];
+            lo = m < lo ? m : lo;
+            hi = m > hi ? m : hi;
+        }
+        const int r0 = lo - rad < 0 ? 0 : lo - rad, r1 = hi + rad > len - 1 ? len - 1 : hi + rad;
+        const size_t tl = (size_t)(r1 - r0 + 1); /* the tile's column length */
+        if (r1 >= r0) {
+            transpose_tile(pk->tile, tl, roi + (size_t)r0 * f->stride + p0, f->stride, (int)tl, nb);
+            if (broi) transpose_tile(pk->tile_bg, tl, broi + (size_t)r0 * bs + p0, bs, (int)tl, nb);
+        }
+        for (int j = 0; j < nb; j++) {
+            const int p = p0 + j;
+            racs_peak_result r;
+            if ((float)cm[p] < pk->par.threshold) { none_result(&r, cm[p]); put(o, p, &r); continue; }
+            r.count = counting ? cc[p] : 1;
+            r.flags = r.count > 1 ? RACS_PEAK_FLAG_MULTI : 0;
+            /* the tile's rows r0..r1: the windows reach beyond them only
+             * where they end at the profile's own ends */
+            refine_span(pk, v, pk->tile + (size_t)j * tl, 1, broi ? pk->tile_bg + (size_t)j * tl : NULL, 1, 0,
+                        r1 - r0, ca[p] - r0, v->y0 + r0, &r);
+            put(o, p, &r);
+        }
     }
 }
 
