@@ -121,7 +121,14 @@ int ControllerLink::command(int type, const uint8_t *payload, size_t len, std::v
         }
         nak = false;
         if (!send(type, seq, payload, len)) {
-            if (!port_.ensure_open()) continue;
+            // Unplugged: wait for the port to come back within this attempt's
+            // time (the port rate-limits the reopens), as read_frame does; a
+            // command sent just after a hang-up would otherwise spend all its
+            // attempts before the first reopen is due.
+            const double until = mono_ms() + o_.timeout_ms;
+            while (!port_.is_open() && !port_.ensure_open() && mono_ms() < until)
+                std::this_thread::sleep_for(std::chrono::milliseconds(5));
+            if (!port_.is_open()) continue;
             if (need_restore_ && !restoring_) restore();
             continue;
         }

@@ -235,5 +235,39 @@ int main()
     CHECK(cl.stop() == RACS_OK);
     fake2.stop();
     unlink(link.c_str());
+    for (int i = 0; i < 5 && cl.port().is_open(); i++) cl.poll(10, fr);
+    CHECK(!cl.port().is_open());
+
+    // A command sent at once after a hang-up, while the next reopen is not yet
+    // due (reconnect 500 ms): it waits for the replacement within its attempts'
+    // time (4 x 1 s) instead of spending them all before the first reopen.
+    racs::ControllerLink::Options o2 = o;
+    o2.serial.reconnect_ms = 500;
+    o2.timeout_ms = 1000;
+    int m3;
+    std::string slave3;
+    CHECK(make_pty(&m3, &slave3));
+    CHECK(symlink(slave3.c_str(), link.c_str()) == 0);
+    Fake fake3;
+    fake3.start_on(m3);
+    racs::ControllerLink cl2(o2);
+    CHECK_MSG(cl2.connect(), "connect: %s", cl2.last_error().c_str());
+    fake3.stop();
+    unlink(link.c_str());
+    std::vector<racs::ControllerFrame> fr2;
+    for (int i = 0; i < 50 && cl2.port().is_open(); i++) cl2.poll(10, fr2);
+    CHECK(!cl2.port().is_open());   // closed now: the next reopen is due in 500 ms
+    int m4;
+    std::string slave4;
+    CHECK(make_pty(&m4, &slave4));
+    CHECK(symlink(slave4.c_str(), link.c_str()) == 0);
+    Fake fake4;
+    fake4.start_on(m4);
+    const int rc = cl2.command(RACS_LINK_PING, nullptr, 0);
+    CHECK_MSG(rc == RACS_OK, "ping after the replug: %d (%s)", rc, cl2.last_error().c_str());
+    CHECK_MSG(fake4.hellos == 1 && fake4.limits == 1 && fake4.pings == 1 && cl2.restores() == 2,
+              "hellos %d limits %d pings %d restores %d", fake4.hellos, fake4.limits, fake4.pings, cl2.restores());
+    fake4.stop();
+    unlink(link.c_str());
     return check_exit("host.controller");
 }
