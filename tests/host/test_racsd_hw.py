@@ -26,6 +26,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -73,12 +74,46 @@ def scene(tmp_path_factory):
     return info
 
 
-class Firmware:
-    """racs-fw.elf under simavr, its UART on a pty; SIGUSR1 resets the MCU."""
+class LoggedRacsd(Racsd):
+    """racsd whose log (stderr) goes on into LOG as it runs, so a failed run
+    leaves it in the test's folder (pytest's basetemp) and a long run never
+    fills the pipe."""
 
-    def __init__(self):
+    def __init__(self, log, *args, **kw):
+        super().__init__(*args, **kw)
+        self.log = Path(log)
+        self._drain = threading.Thread(target=self._copy, args=(self.proc.stderr, self.log.open("a")), daemon=True)
+        self._drain.start()
+
+    @staticmethod
+    def _copy(src, dst):
+        with dst:
+            for line in src:
+                dst.write(line)
+                dst.flush()
+
+    def term(self):
+        self.proc.send_signal(signal.SIGTERM)
+        rc = self.proc.wait(10)
+        self._drain.join(10)
+        return rc, self.log.read_text()
+
+    def close(self):
+        if self.proc.poll() is None:
+            self.proc.kill()
+            self.proc.wait(10)
+        self._drain.join(10)   # the log to its end before the pipe is closed
+        super().close()
+
+
+class Firmware:
+    """racs-fw.elf under simavr, its UART on a pty; SIGUSR1 resets the MCU.
+    fw_pty's own messages (resets) go to LOG."""
+
+    def __init__(self, log=os.devnull):
         assert FW_ELF and FW_PTY, "RACS_FW_ELF and RACS_FW_PTY must be set (CTest sets them)"
-        self.proc = subprocess.Popen([FW_PTY, FW_ELF, str(FPS)], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+        with open(log, "a") as err:
+            self.proc = subprocess.Popen([FW_PTY, FW_ELF, str(FPS)], stdout=subprocess.PIPE, stderr=err, text=True)
         self.dev = None
         for _ in range(50):
             line = self.proc.stdout.readline()
@@ -133,13 +168,13 @@ class Firmware:
 @pytest.fixture
 def cell(scene, tmp_path):
     """A fresh firmware and a racsd on it (rig: hardware); extra config lines by cell.start(...)."""
-    fw = Firmware()
+    fw = Firmware(tmp_path / "fw_pty.log")
     started = []
 
     def start(extra=""):
         dev = tmp_path / "hardware.yml"
         dev.write_text(f"%YAML:1.0\n---\nrig: hardware\nserial_device: \"{fw.dev}\"\n{extra}")
-        r = Racsd(tmp_path / "run", scene["dir"] / "racsd.yml", extra=["-c", str(dev)])
+        r = LoggedRacsd(tmp_path / "racsd.log", tmp_path / "run", scene["dir"] / "racsd.yml", extra=["-c", str(dev)])
         started.append(r)
         return r
 
@@ -258,16 +293,16 @@ def test_an_unplugged_controller_is_reconnected_and_restored(scene, tmp_path):
     USB serial adapter): racsd voids the scan, reopens the port, restores the
     new controller (HELLO, soft limits) and the repeated scan places right."""
     link = tmp_path / "ttyRACS"
-    fw = Firmware()
+    fw = Firmware(tmp_path / "fw_pty.log")
     link.symlink_to(fw.dev)
     cfg = tmp_path / "hardware.yml"
     cfg.write_text(f"%YAML:1.0\n---\nrig: hardware\nserial_device: \"{link}\"\nserial_reconnect_ms: 100\n")
-    r = Racsd(tmp_path / "run", scene["dir"] / "racsd.yml", extra=["-c", str(cfg)])
+    r = LoggedRacsd(tmp_path / "racsd.log", tmp_path / "run", scene["dir"] / "racsd.yml", extra=["-c", str(cfg)])
     fw2 = None
     try:
         c = r.client()
         assert c.job(f"NGA speed={SPEED}").startswith("DONE NGA")
-        fw2 = Firmware()                    # the fresh controller, ready before the unplug
+        fw2 = Firmware(tmp_path / "fw_pty2.log")   # the fresh controller, ready before the unplug
         assert c.cmd("SGA").startswith("ACK SGA")
         time.sleep(0.5)
         fw.proc.kill()                      # unplugged
