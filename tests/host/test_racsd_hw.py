@@ -65,13 +65,16 @@ def robot_to_sga(p):
     return [sum(T[r][c] * d[r] for r in range(3)) for c in range(3)]
 
 
-@pytest.fixture(scope="module")
-def scene(tmp_path_factory):
-    out = tmp_path_factory.mktemp("scene")
-    info = json.loads(subprocess.run([HW_SCENE, "render", str(out), "--fps", str(FPS), "--speed", str(SPEED)],
+def render_scene(out, *args):
+    info = json.loads(subprocess.run([HW_SCENE, "render", str(out), "--fps", str(FPS), "--speed", str(SPEED), *args],
                                      check=True, capture_output=True, text=True).stdout)
     info["dir"] = out
     return info
+
+
+@pytest.fixture(scope="module")
+def scene(tmp_path_factory):
+    return render_scene(tmp_path_factory.mktemp("scene"))
 
 
 class LoggedRacsd(Racsd):
@@ -112,8 +115,12 @@ class Firmware:
 
     def __init__(self, log=os.devnull):
         assert FW_ELF and FW_PTY, "RACS_FW_ELF and RACS_FW_PTY must be set (CTest sets them)"
+        ctl_r, self.ctl = os.pipe()   # fw_pty's control lines (at_scan_frame)
+        env = dict(os.environ, RACS_FW_CONTROL_FD=str(ctl_r))
         with open(log, "a") as err:
-            self.proc = subprocess.Popen([FW_PTY, FW_ELF, str(FPS)], stdout=subprocess.PIPE, stderr=err, text=True)
+            self.proc = subprocess.Popen([FW_PTY, FW_ELF, str(FPS)], stdout=subprocess.PIPE, stderr=err, text=True,
+                                         env=env, pass_fds=(ctl_r,))
+        os.close(ctl_r)
         self.dev = None
         for _ in range(50):
             line = self.proc.stdout.readline()
@@ -148,10 +155,18 @@ class Firmware:
         finally:
             os.close(fd)
 
-    def reset(self):
-        self.proc.send_signal(signal.SIGUSR1)
+    def at_scan_frame(self, what, k):
+        """Reset the MCU ("reset") or pull its cable ("unplug": fw_pty exits, the
+        pty hangs up) at the k-th frame of the next scan program: the k-th VSYNC
+        with the camera gate high, counted by the simulator in simulated time,
+        so the event lands at that point of the scan however late this process
+        or racsd runs on a loaded machine."""
+        os.write(self.ctl, f"{what} {k}\n".encode())
 
     def close(self):
+        if self.ctl >= 0:
+            os.close(self.ctl)
+            self.ctl = -1
         if self.proc.poll() is not None:
             if not self.proc.stdout.closed:
                 self.proc.stdout.close()
@@ -224,19 +239,17 @@ def test_a_hardware_cycle_places_the_nugget_where_the_scene_has_room(scene, cell
 def test_a_controller_reset_mid_scan_voids_the_scan_and_the_repeat_places(scene, cell):
     r = cell()
     c = r.client()
-    # NGA: reset the MCU a third of the way through the 0.8 s pass.
+    # NGA: reset the MCU at the pass's 27th of 81 frames.
+    cell.fw.at_scan_frame("reset", scene["nga_frames"] // 3)
     assert c.cmd(f"NGA speed={SPEED}").startswith("ACK NGA")
-    time.sleep(0.3)
-    cell.fw.reset()
     done = c.line()
     assert done.startswith("FAIL NGA reason=controller_reset"), done
     assert "void" in done
     st = fields(c.cmd("STATUS"))
     assert st["nga"] == "0" and st["state"] == "idle", st
-    # SGA: the same half way through the 1.6 s scan.
+    # SGA: the same half way through the scan (frame 78 of 156).
+    cell.fw.at_scan_frame("reset", scene["sga_frames"] // 2)
     assert c.cmd("SGA").startswith("ACK SGA")
-    time.sleep(0.7)
-    cell.fw.reset()
     done = c.line()
     assert done.startswith("FAIL SGA reason=controller_reset"), done
     st = fields(c.cmd("STATUS"))
@@ -288,8 +301,8 @@ def test_dropped_camera_frames_are_tolerated(scene, cell, tmp_path):
 
 
 def test_an_unplugged_controller_is_reconnected_and_restored(scene, tmp_path):
-    """The controller disappears mid-scan (its process killed: the pty hangs up)
-    and another appears on the same device path (a symlink, as udev gives a
+    """The controller disappears mid-scan (the simulator exits at the scan's 50th
+    frame: the pty hangs up, as when the USB cable is pulled) and another appears on the same device path (a symlink, as udev gives a
     USB serial adapter): racsd voids the scan, reopens the port, restores the
     new controller (HELLO, soft limits) and the repeated scan places right."""
     link = tmp_path / "ttyRACS"
@@ -302,10 +315,10 @@ def test_an_unplugged_controller_is_reconnected_and_restored(scene, tmp_path):
     try:
         c = r.client()
         assert c.job(f"NGA speed={SPEED}").startswith("DONE NGA")
-        fw2 = Firmware(tmp_path / "fw_pty2.log")   # the fresh controller, ready before the unplug
+        fw2 = Firmware(tmp_path / "fw_pty2.log")   # the fresh controller
+        fw.at_scan_frame("unplug", 50)      # the cable pulled at the SGA scan's 50th of 156 frames
         assert c.cmd("SGA").startswith("ACK SGA")
-        time.sleep(0.5)
-        fw.proc.kill()                      # unplugged
+        fw.proc.wait(60)
         fw.close()
         tmp = tmp_path / "ttyRACS.new"      # and plugged in again
         tmp.symlink_to(fw2.dev)
@@ -320,3 +333,4 @@ def test_an_unplugged_controller_is_reconnected_and_restored(scene, tmp_path):
         if fw2:
             fw2.close()
         fw.close()
+

@@ -32,6 +32,14 @@
  *                          (also without faults: the pid, for SIGUSR1)
  * With BER or DROP set, "PTY" names a second pty and a relay thread passes
  * the bytes between it and simavr's, injecting the faults on the way.
+ *
+ * Events at a point of a scan, in simulated time (so a test's reset lands
+ * mid-scan however late the test itself runs):
+ *   RACS_FW_CONTROL_FD=N   lines read from fd N (checked at every VSYNC):
+ *     "reset K"    reset the AVR at the K-th camera-gated VSYNC from now
+ *                  (the K-th frame of the next or running scan program)
+ *     "unplug K"   exit at that VSYNC: the pty hangs up, as a pulled cable
+ *   and "fw_pty: reset (unplug) at the gated VSYNC K" goes to stderr when it fires.
  */
 #define _POSIX_C_SOURCE 200809L
 #define _DEFAULT_SOURCE
@@ -57,6 +65,7 @@
 #include "sim_elf.h"
 
 static volatile sig_atomic_t g_reset, g_stop;
+static void on_term(int s) { (void)s; g_stop = 1; }
 
 /* the galvo latch and the camera gate as the board wires them */
 static uint32_t g_shift, g_latch_level, g_gate;
@@ -78,7 +87,58 @@ static void gate_hook(struct avr_irq_t *irq, uint32_t v, void *param)
     g_gate = v;
 }
 static void on_usr1(int s) { (void)s; g_reset = 1; }
-static void on_term(int s) { (void)s; g_stop = 1; }
+
+/* ---- events at a gated VSYNC (RACS_FW_CONTROL_FD) ----------------------- */
+typedef struct {
+    int fd;                  /* -1: none */
+    char buf[128];
+    size_t len;
+    long countdown;          /* gated edges until the action; 0: nothing armed */
+    long k;
+    int unplug;              /* the action: 0 reset, 1 exit */
+} control_t;
+
+static void control_read(control_t *c)
+{
+    if (c->fd < 0) return;
+    ssize_t n = read(c->fd, c->buf + c->len, sizeof c->buf - 1 - c->len);
+    if (n <= 0) return;
+    c->len += (size_t)n;
+    c->buf[c->len] = 0;
+    char *nl;
+    while ((nl = strchr(c->buf, '\n')) != NULL) {
+        *nl = 0;
+        char what[16];
+        long k = 0;
+        if (sscanf(c->buf, "%15s %ld", what, &k) == 2 && k > 0 && (!strcmp(what, "reset") || !strcmp(what, "unplug"))) {
+            c->countdown = c->k = k;
+            c->unplug = !strcmp(what, "unplug");
+        } else {
+            fprintf(stderr, "fw_pty: control line '%s' is not 'reset K' or 'unplug K' (K > 0)\n", c->buf);
+        }
+        const size_t used = (size_t)(nl + 1 - c->buf);
+        memmove(c->buf, nl + 1, c->len - used + 1);
+        c->len -= used;
+    }
+    if (c->len == sizeof c->buf - 1) c->len = 0;   /* an overlong line: dropped */
+}
+
+/* At a VSYNC falling edge with the camera gate at `gate`: fires the armed action. */
+static void control_edge(control_t *c, uint32_t gate)
+{
+    if (!c->countdown || !gate || --c->countdown) return;
+    fprintf(stderr, "fw_pty: %s at the gated VSYNC %ld\n", c->unplug ? "unplug" : "reset", c->k);
+    if (c->unplug) g_stop = 1;
+    else g_reset = 1;
+}
+
+/* Bytes waiting in uart_pty's output FIFO (written by the AVR, read by its thread). */
+enum { UART_OUT_PAUSE = uart_pty_fifo_fifo_size / 2 };
+static unsigned uart_out_fill(const uart_pty_t *p)
+{
+    const unsigned w = p->pty.out.write, r = p->pty.out.read;
+    return (w + uart_pty_fifo_fifo_size - r) & (uart_pty_fifo_fifo_size - 1);
+}
 
 static double wall(void)
 {
@@ -225,6 +285,14 @@ int main(int argc, char **argv)
     const double fps = argc > 2 ? atof(argv[2]) : 100.0;
     const int camera_fd = argc > 3 ? atoi(argv[3]) : -1;
     if (camera_fd >= 0) fcntl(camera_fd, F_SETFL, fcntl(camera_fd, F_GETFL) | O_NONBLOCK);
+    control_t control = {.fd = -1};
+    if (getenv("RACS_FW_CONTROL_FD")) {
+        control.fd = atoi(getenv("RACS_FW_CONTROL_FD"));
+        if (fcntl(control.fd, F_SETFL, fcntl(control.fd, F_GETFL) | O_NONBLOCK) != 0) {
+            fprintf(stderr, "fw_pty: RACS_FW_CONTROL_FD %s is not an open fd\n", getenv("RACS_FW_CONTROL_FD"));
+            return 2;
+        }
+    }
     /* Stop with the process that started us (racs-simcell, a test), however it dies. */
     const pid_t parent = getppid();
     prctl(PR_SET_PDEATHSIG, SIGTERM);
@@ -282,6 +350,16 @@ int main(int argc, char **argv)
             next_edge = avr->cycle + period;
             fprintf(stderr, "fw_pty: AVR reset\n");
         }
+        /* Back-pressure: simavr's uart_pty passes the AVR's output through a
+         * 512-byte FIFO that its own thread empties into the pty, and drops
+         * bytes when it is full. A catch-up burst on a starved machine (the AVR
+         * running flat out while that thread waits for a core) overflowed it:
+         * dozens of FRAME records and ACKs lost at once. Simulated time stops
+         * instead until the thread has caught up. */
+        if (uart_out_fill(&pty) > UART_OUT_PAUSE) {
+            usleep(200);
+            continue;
+        }
         int st = avr_run(avr);
         if (st == cpu_Done || st == cpu_Crashed) {
             fprintf(stderr, "fw_pty: the AVR stopped (state %d)\n", st);
@@ -292,6 +370,8 @@ int main(int argc, char **argv)
             if (!low) {
                 edge_gate = g_gate;   /* the cameras sample the gate at the frame start */
                 edge_sim = sim + (avr->cycle >= last ? avr->cycle - last : 0);
+                control_read(&control);
+                control_edge(&control, edge_gate);
             } else if (camera_fd >= 0) {
                 char line[96];
                 int n = snprintf(line, sizeof line, "V %llu %.7f %u %u %u\n", (unsigned long long)edges,
