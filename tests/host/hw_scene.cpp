@@ -3,7 +3,9 @@
 // image folders, plus the calibration racs-calib would produce and a racsd
 // config, and evaluates a placement against the true scene.
 //
-//   hw_scene render OUT [--fps F] [--speed S]   OUT/{nga,sga}/frame_NNNNNN.png, OUT/racsd.yml, OUT/*_intrinsics.yml
+//   hw_scene render OUT [--fps F] [--speed S] [--sga-scanners 2]
+//                                               OUT/{nga,sga}/frame_NNNNNN.png, OUT/racsd.yml, OUT/*_intrinsics.yml;
+//                                               with two SGA scanners (one per half) also OUT/sga2/
 //   hw_scene check OUT X Y Z YAW_DEG            where a box held as scanned, lowered with its TCP at
 //                                               (X, Y, Z) of the SGA frame and turned by YAW, rests on the true surface
 //
@@ -121,11 +123,12 @@ void build_world(sim::World &w)
     }
 }
 
-int render(const std::string &out, double fps, double speed)
+int render(const std::string &out, double fps, double speed, int scanners)
 {
     mkdir(out.c_str(), 0755);
     mkdir((out + "/nga").c_str(), 0755);
     mkdir((out + "/sga").c_str(), 0755);
+    if (scanners == 2) mkdir((out + "/sga2").c_str(), 0755);
     const sim::RigGeometry g = sim::rig_geometry("lab", 0.6, 0.5);
     Config c = scene_config(fps, speed);
     sim::World w(c.crucible_in, c.crucible_depth_mm, 1.0, 50);
@@ -163,6 +166,25 @@ int render(const std::string &out, double fps, double speed)
     c.sga_galvo_max_mech = gm.max_mech;
     c.nga_peak_threshold = ns.threshold;
     c.sga_peak_threshold = ss.threshold;
+    if (scanners == 2) {
+        // The factory's two half-crucible scanners: the first (mirror at +b,
+        // channel A) for x <= 0, the second (mirror at -b, channel B) for x >= 0;
+        // the same camera model and mounting, each with its own folder.
+        const GalvoModel g2 = sim::sga_galvo(g, 1);
+        c.sga_scanners = 2;
+        c.sga_split_x_mm = 0;
+        c.sga2_camera = "folder:" + out + "/sga2";
+        c.sga2_intrinsics = c.sga_intrinsics;
+        c.sga2_cam_to_sga = ss.cam_to_rig;
+        for (int i = 0; i < 3; i++)
+            c.sga2_galvo_axis_point[size_t(i)] = g2.axis_point[i], c.sga2_galvo_axis_dir[size_t(i)] = g2.axis_dir[i],
+            c.sga2_galvo_n_ref[size_t(i)] = g2.n_ref[i];
+        c.sga2_galvo_scale = g2.scale;
+        c.sga2_galvo_cmd_zero = g2.cmd_zero;
+        c.sga2_galvo_offset = g2.offset;
+        c.sga2_galvo_max_mech = g2.max_mech;
+        c.sga2_peak_threshold = ss.threshold;
+    }
     // The controller is the firmware under simavr, which falls behind on a
     // starved machine and catches up in bursts: seconds can pass without a FRAME.
     c.hw_frame_timeout_ms = 20000;
@@ -176,15 +198,21 @@ int render(const std::string &out, double fps, double speed)
         snprintf(name, sizeof name, "/nga/frame_%06d.png", k);
         cv::imwrite(out + name, ren.nga_frame(nug, -kNgaHalf + speed * k / fps));
     }
-    // SGA: the global program racsd runs for the first scan (no map yet: level 0).
-    const SgaProgram p = sga_program(c, true, 0, 0, 0);
-    for (int k = 0; k < p.count; k++) {
-        snprintf(name, sizeof name, "/sga/frame_%06d.png", k);
-        cv::imwrite(out + name, ren.sga_frame(w, 0, p.word(k)));
+    // SGA: the global program racsd runs for the first scan (no map yet: level 0),
+    // each scanner's own with two.
+    const RigSetup rs = rig_setup_from_config(c);
+    int sga_frames = 0;
+    for (size_t i = 0; i < rs.sga.size(); i++) {
+        const SgaProgram p = sga_program(c, rs.sga[i], true, 0, 0, 0);
+        for (int k = 0; k < p.count; k++) {
+            snprintf(name, sizeof name, "/%s/frame_%06d.png", i ? "sga2" : "sga", k);
+            cv::imwrite(out + name, ren.sga_frame(w, int(i), p.word(k)));
+        }
+        sga_frames += p.count;
     }
     printf("{\"nga_frames\": %d, \"sga_frames\": %d, \"pocket_x1\": %.3f, \"pocket_half_y\": %.3f, \"slab_mm\": %.1f, "
-           "\"box\": [%g, %g, %g], \"radius_mm\": %.3f}\n",
-           nf, int(p.count), -w.radius() + kPocketX, kPocketHalfY, kSlab, kBox[0], kBox[1], kBox[2], w.radius());
+           "\"box\": [%g, %g, %g], \"radius_mm\": %.3f, \"depth_mm\": %.1f}\n",
+           nf, sga_frames, -w.radius() + kPocketX, kPocketHalfY, kSlab, kBox[0], kBox[1], kBox[2], w.radius(), kDepth);
     return 0;
 }
 
@@ -216,19 +244,22 @@ int main(int argc, char **argv)
         const std::string mode = argc > 1 ? argv[1] : "";
         if (mode == "render" && argc >= 3) {
             double fps = 100, speed = 100;
+            int scanners = 1;
             for (int i = 3; i + 1 < argc; i += 2) {
                 const std::string a = argv[i];
                 if (a == "--fps") fps = atof(argv[i + 1]);
                 else if (a == "--speed") speed = atof(argv[i + 1]);
+                else if (a == "--sga-scanners") scanners = atoi(argv[i + 1]);
                 else throw std::runtime_error("unknown option " + a);
             }
-            return render(argv[2], fps, speed);
+            if (scanners != 1 && scanners != 2) throw std::runtime_error("--sga-scanners must be 1 or 2");
+            return render(argv[2], fps, speed, scanners);
         }
         if (mode == "check" && argc == 7) return check(atof(argv[3]), atof(argv[4]), atof(argv[5]), atof(argv[6]));
     } catch (const std::exception &e) {
         fprintf(stderr, "hw_scene: %s\n", e.what());
         return 1;
     }
-    fprintf(stderr, "usage: hw_scene render OUT [--fps F] [--speed S] | hw_scene check OUT X Y Z YAW_DEG\n");
+    fprintf(stderr, "usage: hw_scene render OUT [--fps F] [--speed S] [--sga-scanners 1|2] | hw_scene check OUT X Y Z YAW_DEG\n");
     return 2;
 }

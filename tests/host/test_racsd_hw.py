@@ -48,6 +48,10 @@ def frames_ok(done, want):
     link (simavr's pty on this loaded machine loses some; hw_max_unpaired_pct 10)."""
     got = int(fields(done)["frames"])
     return 0.9 * want <= got <= want
+# Share of the slab top each of two SGA scanners must see in its half: 0.99 and
+# 0.99 measured (medians 30.06 and 30.06 mm); one scanner alone sees 0.46 of the
+# far half, so 0.9 tells the second scanner's half from the first one's reach.
+SEEN_MIN = 0.9
 GRASP_YAW_SGA = -20 - 30   # the box's yaw in the SGA frame as held: nga_to_robot's, then back through sga_to_robot
 
 
@@ -75,6 +79,12 @@ def render_scene(out, *args):
 @pytest.fixture(scope="module")
 def scene(tmp_path_factory):
     return render_scene(tmp_path_factory.mktemp("scene"))
+
+
+@pytest.fixture(scope="module")
+def scene2(tmp_path_factory):
+    """The same scene seen by the factory's two SGA scanners, one per half (folders sga/ and sga2/)."""
+    return render_scene(tmp_path_factory.mktemp("scene2"), "--sga-scanners", "2")
 
 
 class LoggedRacsd(Racsd):
@@ -186,10 +196,10 @@ def cell(scene, tmp_path):
     fw = Firmware(tmp_path / "fw_pty.log")
     started = []
 
-    def start(extra=""):
+    def start(extra="", config=None):
         dev = tmp_path / "hardware.yml"
         dev.write_text(f"%YAML:1.0\n---\nrig: hardware\nserial_device: \"{fw.dev}\"\n{extra}")
-        r = LoggedRacsd(tmp_path / "racsd.log", tmp_path / "run", scene["dir"] / "racsd.yml", extra=["-c", str(dev)])
+        r = LoggedRacsd(tmp_path / "racsd.log", tmp_path / "run", config or scene["dir"] / "racsd.yml", extra=["-c", str(dev)])
         started.append(r)
         return r
 
@@ -333,4 +343,34 @@ def test_an_unplugged_controller_is_reconnected_and_restored(scene, tmp_path):
         if fw2:
             fw2.close()
         fw.close()
+
+
+def test_two_sga_scanners_scan_both_halves_and_merge(scene2, cell):
+    """sga_scanners: 2 through racsd's configuration: the first scanner (channel A,
+    folder sga/) scans x <= 0, the second (channel B, folder sga2/) x >= 0; each
+    scanner's frames are paired with its own channel's latched words (a word of
+    the other channel is refused), and the merged map is what the packer plans on."""
+    import numpy as np
+    from racs.rundir import RunDir
+    r = cell(config=scene2["dir"] / "racsd.yml")
+    c = r.client()
+    assert c.job(f"NGA speed={SPEED}").startswith("DONE NGA")
+    done = c.job("SGA")
+    assert done.startswith("DONE SGA") and fields(done)["mode"] == "global", done
+    assert frames_ok(done, scene2["sga_frames"]), done
+    grid = RunDir(r.run_dir).cycle(1).crucible
+    X, Y = np.meshgrid(grid.x_mm(), grid.y_mm())
+    # The one slab that spans both halves (x > the pocket's end + 10 mm, away
+    # from the wall): its flat top must be seen on both sides of the split, at
+    # one height.
+    top = (X > scene2["pocket_x1"] + 10) & (X ** 2 + Y ** 2 < (scene2["radius_mm"] - 15) ** 2)
+    left, right = top & (X < -4), top & (X > 4)
+    seen_left, seen_right = (~np.isnan(grid.z[left])).mean(), (~np.isnan(grid.z[right])).mean()
+    assert seen_left >= SEEN_MIN and seen_right >= SEEN_MIN, (seen_left, seen_right)
+    z_left, z_right = np.nanmedian(grid.z[left]), np.nanmedian(grid.z[right])
+    assert abs(z_left - z_right) <= 1.0, (z_left, z_right)
+    done = c.job("PACK")
+    assert fields(done).get("result") == "place", done
+    check_placement(scene2, fields(c.cmd("PLACE")))
+    c.close()
 
