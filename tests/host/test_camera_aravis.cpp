@@ -4,7 +4,9 @@
 // The frames' size and pixel format, the camera's timestamps (increasing, on the
 // frame rate's grid) and frame numbers, and the errors an integrator meets: no
 // such camera, a pixel format it does not offer or racs does not read, a
-// camera without a strobe line, a misspelt option.
+// camera without a strobe line, a misspelt option; and the strobe line's
+// setup (LineSelector, LineMode, LineSource) on a fake camera given those
+// features.
 //
 // GigE Vision's control port is fixed (UDP 3956), so two fake cameras on one
 // loopback would collide: ctest runs this in a network namespace of its own
@@ -28,14 +30,16 @@ namespace {
 const char *kSerial = "RACS01";
 const std::string kDevice = std::string("Aravis-Fake-") + kSerial;
 
-pid_t start_fake_camera()
+// The fake camera with serial `serial`; with `genicam`, it describes itself by that XML file.
+pid_t start_fake_camera(const char *serial = kSerial, const std::string &genicam = "")
 {
     const char *bin = getenv("RACS_ARV_FAKE_GV_CAMERA");
     if (!bin) bin = "arv-fake-gv-camera-0.8";
     const pid_t pid = fork();
     if (pid == 0) {
         prctl(PR_SET_PDEATHSIG, SIGKILL);   // never outlives the test
-        execlp(bin, bin, "-i", "127.0.0.1", "-s", kSerial, (char *)nullptr);
+        if (genicam.empty()) execlp(bin, bin, "-i", "127.0.0.1", "-s", serial, (char *)nullptr);
+        else execlp(bin, bin, "-i", "127.0.0.1", "-s", serial, "-g", genicam.c_str(), (char *)nullptr);
         fprintf(stderr, "cannot run %s (aravis-tools, scripts/deps.sh)\n", bin);
         _exit(127);
     }
@@ -43,14 +47,14 @@ pid_t start_fake_camera()
 }
 
 // Waits until the fake camera answers discovery (it binds its port at start).
-bool wait_for_camera(pid_t pid)
+bool wait_for_camera(pid_t pid, const std::string &device = kDevice)
 {
     for (int i = 0; i < 100; i++) {
         int st;
         if (waitpid(pid, &st, WNOHANG) == pid) return false;
         arv_update_device_list();
         for (unsigned d = 0; d < arv_get_n_devices(); d++)
-            if (kDevice == arv_get_device_id(d)) return true;
+            if (device == arv_get_device_id(d)) return true;
         std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
     return false;
@@ -69,6 +73,84 @@ std::string open_error(const std::string &spec)
 }
 
 bool has(const std::string &s, const char *part) { return s.find(part) != std::string::npos; }
+
+// The fake camera has no digital I/O. A camera's strobe output is set through
+// the SFNC features LineSelector, LineMode and LineSource; these declare them
+// on spare registers of the fake camera's memory (which stores whatever is
+// written there), one register per line, so that racs' strobe setup can be
+// read back. They do not make the fake camera strobe anything.
+const char *kLineFeatures = R"(
+	<Enumeration Name="LineSelector" NameSpace="Standard">
+		<EnumEntry Name="Line1" NameSpace="Standard"><Value>0</Value></EnumEntry>
+		<EnumEntry Name="Line2" NameSpace="Standard"><Value>1</Value></EnumEntry>
+		<pValue>LineSelectorInteger</pValue>
+	</Enumeration>
+	<Integer Name="LineSelectorInteger" NameSpace="Custom"><Value>0</Value></Integer>
+	<Enumeration Name="LineMode" NameSpace="Standard">
+		<EnumEntry Name="Input" NameSpace="Standard"><Value>0</Value></EnumEntry>
+		<EnumEntry Name="Output" NameSpace="Standard"><Value>1</Value></EnumEntry>
+		<pValue>LineModeRegister</pValue>
+	</Enumeration>
+	<IntReg Name="LineModeRegister" NameSpace="Custom">
+		<Address>0x8000</Address><pIndex Offset="0x4">LineSelectorInteger</pIndex><Length>4</Length>
+		<AccessMode>RW</AccessMode><pPort>Device</pPort><Sign>Unsigned</Sign><Endianess>BigEndian</Endianess>
+	</IntReg>
+	<Enumeration Name="LineSource" NameSpace="Standard">
+		<EnumEntry Name="Off" NameSpace="Standard"><Value>0</Value></EnumEntry>
+		<EnumEntry Name="ExposureActive" NameSpace="Standard"><Value>1</Value></EnumEntry>
+		<EnumEntry Name="FrameActive" NameSpace="Standard"><Value>2</Value></EnumEntry>
+		<pValue>LineSourceRegister</pValue>
+	</Enumeration>
+	<IntReg Name="LineSourceRegister" NameSpace="Custom">
+		<Address>0x8010</Address><pIndex Offset="0x4">LineSelectorInteger</pIndex><Length>4</Length>
+		<AccessMode>RW</AccessMode><pPort>Device</pPort><Sign>Unsigned</Sign><Endianess>BigEndian</Endianess>
+	</IntReg>
+)";
+
+// The running camera's own GenICam XML with kLineFeatures added, in a file.
+std::string xml_with_lines(const std::string &device)
+{
+    GError *e = nullptr;
+    ArvDevice *d = arv_open_device(device.c_str(), &e);
+    if (!d) {
+        fprintf(stderr, "cannot open %s for its XML: %s\n", device.c_str(), e ? e->message : "?");
+        g_clear_error(&e);
+        return "";
+    }
+    size_t n = 0;
+    const char *x = arv_device_get_genicam_xml(d, &n);
+    std::string xml(x ? x : "", x ? n : 0);
+    g_object_unref(d);
+    const size_t at = xml.find("<Port Name=\"Device\"");
+    if (at == std::string::npos) return "";
+    xml.insert(at, kLineFeatures);
+    const std::string path = temp_dir("arv") + "/fake-camera-lines.xml";
+    FILE *f = fopen(path.c_str(), "w");
+    if (!f) return "";
+    fwrite(xml.data(), 1, xml.size(), f);
+    fclose(f);
+    return path;
+}
+
+// LineMode and LineSource of one line, as the camera holds them ("Mode/Source").
+std::string line_setup(const std::string &device, const char *line)
+{
+    GError *e = nullptr;
+    ArvDevice *d = arv_open_device(device.c_str(), &e);
+    if (!d) {
+        g_clear_error(&e);
+        return "cannot open " + device;
+    }
+    arv_device_set_string_feature_value(d, "LineSelector", line, &e);
+    const char *mode = e ? nullptr : arv_device_get_string_feature_value(d, "LineMode", &e);
+    std::string out = mode ? mode : "?";
+    const char *src = e ? nullptr : arv_device_get_string_feature_value(d, "LineSource", &e);
+    out += std::string("/") + (src ? src : "?");
+    if (e) out += std::string(" (") + e->message + ")";
+    g_clear_error(&e);
+    g_object_unref(d);
+    return out;
+}
 
 // Grabs n frames at `rate` and checks them; returns the frames' timestamps.
 std::vector<double> grab_frames(const std::string &spec, int channel, double rate, int n, std::vector<long> *indices = nullptr)
@@ -159,9 +241,37 @@ int main()
         kill(fake, SIGCONT);
     }
 
+    // The strobe: a camera with the SFNC line features (the fake camera's XML
+    // with kLineFeatures). Opened with the defaults, racs drives Line1 as an
+    // output carrying ExposureActive, the exposure strobe the controller's VSYNC
+    // input takes; strobe= and strobe_source= choose another line and signal;
+    // a line or signal the camera does not have is refused with its list.
+    const std::string xml = xml_with_lines(kDevice);
+    CHECK_MSG(!xml.empty(), "the fake camera's GenICam XML");
     kill(fake, SIGTERM);
     int st = 0;
     waitpid(fake, &st, 0);
+    const char *kLineSerial = "RACS02";
+    const std::string lined = std::string("Aravis-Fake-") + kLineSerial;
+    const pid_t fake2 = xml.empty() ? -1 : start_fake_camera(kLineSerial, xml);
+    if (fake2 > 0 && wait_for_camera(fake2, lined)) {
+        CHECK_MSG(line_setup(lined, "Line1") == "Input/Off", "%s", line_setup(lined, "Line1").c_str());
+        grab_frames("aravis:" + lined + "?timeout_ms=10000", -1, 20, 3);
+        CHECK_MSG(line_setup(lined, "Line1") == "Output/ExposureActive", "%s", line_setup(lined, "Line1").c_str());
+        CHECK_MSG(line_setup(lined, "Line2") == "Input/Off", "%s", line_setup(lined, "Line2").c_str());
+        grab_frames("aravis:" + lined + "?strobe=Line2&strobe_source=FrameActive&timeout_ms=10000", -1, 20, 3);
+        CHECK_MSG(line_setup(lined, "Line2") == "Output/FrameActive", "%s", line_setup(lined, "Line2").c_str());
+        e = open_error("aravis:" + lined + "?strobe_source=Strobe");
+        CHECK_MSG(has(e, "LineSource has no value 'Strobe' (it has: Off, ExposureActive, FrameActive)"), "%s", e.c_str());
+        e = open_error("aravis:" + lined + "?strobe=Line3");
+        CHECK_MSG(has(e, "LineSelector has no value 'Line3' (it has: Line1, Line2)"), "%s", e.c_str());
+    } else {
+        CHECK_MSG(false, "the fake camera with line features (%s) did not come up", xml.c_str());
+    }
+    if (fake2 > 0) {
+        kill(fake2, SIGTERM);
+        waitpid(fake2, &st, 0);
+    }
     arv_shutdown();
     return check_exit("host.camera_aravis");
 }
