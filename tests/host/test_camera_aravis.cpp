@@ -23,6 +23,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <initializer_list>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -79,51 +81,54 @@ bool has(const std::string &s, const char *part) { return s.find(part) != std::s
 // on spare registers of the fake camera's memory (which stores whatever is
 // written there), one register per line, so that racs' strobe setup can be
 // read back. They do not make the fake camera strobe anything.
-const char *kLineFeatures = R"(
-	<Enumeration Name="LineSelector" NameSpace="Standard">
-		<EnumEntry Name="Line1" NameSpace="Standard"><Value>0</Value></EnumEntry>
-		<EnumEntry Name="Line2" NameSpace="Standard"><Value>1</Value></EnumEntry>
-		<pValue>LineSelectorInteger</pValue>
-	</Enumeration>
-	<Integer Name="LineSelectorInteger" NameSpace="Custom"><Value>0</Value></Integer>
-	<Enumeration Name="LineMode" NameSpace="Standard">
-		<EnumEntry Name="Input" NameSpace="Standard"><Value>0</Value></EnumEntry>
-		<EnumEntry Name="Output" NameSpace="Standard"><Value>1</Value></EnumEntry>
-		<pValue>LineModeRegister</pValue>
-	</Enumeration>
-	<IntReg Name="LineModeRegister" NameSpace="Custom">
-		<Address>0x8000</Address><pIndex Offset="0x4">LineSelectorInteger</pIndex><Length>4</Length>
-		<AccessMode>RW</AccessMode><pPort>Device</pPort><Sign>Unsigned</Sign><Endianess>BigEndian</Endianess>
-	</IntReg>
-	<Enumeration Name="LineSource" NameSpace="Standard">
-		<EnumEntry Name="Off" NameSpace="Standard"><Value>0</Value></EnumEntry>
-		<EnumEntry Name="ExposureActive" NameSpace="Standard"><Value>1</Value></EnumEntry>
-		<EnumEntry Name="FrameActive" NameSpace="Standard"><Value>2</Value></EnumEntry>
-		<pValue>LineSourceRegister</pValue>
-	</Enumeration>
-	<IntReg Name="LineSourceRegister" NameSpace="Custom">
-		<Address>0x8010</Address><pIndex Offset="0x4">LineSelectorInteger</pIndex><Length>4</Length>
-		<AccessMode>RW</AccessMode><pPort>Device</pPort><Sign>Unsigned</Sign><Endianess>BigEndian</Endianess>
-	</IntReg>
-)";
+// One per-line feature: an enumeration of `entries` (values 0, 1, ...) on a
+// register at `address` + 4 x the selected line.
+std::string line_feature(const std::string &name, const char *address, std::initializer_list<const char *> entries)
+{
+    std::string x = "<Enumeration Name=\"" + name + "\" NameSpace=\"Standard\">";
+    int v = 0;
+    for (const char *e : entries)
+        x += std::string("<EnumEntry Name=\"") + e + "\" NameSpace=\"Standard\"><Value>" + std::to_string(v++) + "</Value></EnumEntry>";
+    x += "<pValue>" + name + "Register</pValue></Enumeration>\n";
+    x += "<IntReg Name=\"" + name + "Register\" NameSpace=\"Custom\"><Address>" + address +
+         "</Address><pIndex Offset=\"0x4\">LineSelectorInteger</pIndex><Length>4</Length><AccessMode>RW</AccessMode>"
+         "<pPort>Device</pPort><Sign>Unsigned</Sign><Endianess>BigEndian</Endianess></IntReg>\n";
+    return x;
+}
 
-// The running camera's own GenICam XML with kLineFeatures added, in a file.
-std::string xml_with_lines(const std::string &device)
+std::string line_features()
+{
+    return "<Enumeration Name=\"LineSelector\" NameSpace=\"Standard\">"
+           "<EnumEntry Name=\"Line1\" NameSpace=\"Standard\"><Value>0</Value></EnumEntry>"
+           "<EnumEntry Name=\"Line2\" NameSpace=\"Standard\"><Value>1</Value></EnumEntry>"
+           "<pValue>LineSelectorInteger</pValue></Enumeration>\n"
+           "<Integer Name=\"LineSelectorInteger\" NameSpace=\"Custom\"><Value>0</Value></Integer>\n" +
+           line_feature("LineMode", "0x8000", {"Input", "Output"}) +
+           line_feature("LineSource", "0x8010", {"Off", "ExposureActive", "FrameActive"});
+}
+
+// The device, or nullptr with the reason on stderr.
+ArvDevice *open_device(const std::string &device)
 {
     GError *e = nullptr;
     ArvDevice *d = arv_open_device(device.c_str(), &e);
-    if (!d) {
-        fprintf(stderr, "cannot open %s for its XML: %s\n", device.c_str(), e ? e->message : "?");
-        g_clear_error(&e);
-        return "";
-    }
+    if (!d) fprintf(stderr, "cannot open %s: %s\n", device.c_str(), e ? e->message : "?");
+    g_clear_error(&e);
+    return d;
+}
+
+// The running camera's own GenICam XML with line_features() added, in a file.
+std::string xml_with_lines(const std::string &device)
+{
+    ArvDevice *d = open_device(device);
+    if (!d) return "";
     size_t n = 0;
     const char *x = arv_device_get_genicam_xml(d, &n);
     std::string xml(x ? x : "", x ? n : 0);
     g_object_unref(d);
     const size_t at = xml.find("<Port Name=\"Device\"");
     if (at == std::string::npos) return "";
-    xml.insert(at, kLineFeatures);
+    xml.insert(at, line_features());
     const std::string path = temp_dir("arv") + "/fake-camera-lines.xml";
     FILE *f = fopen(path.c_str(), "w");
     if (!f) return "";
@@ -135,12 +140,9 @@ std::string xml_with_lines(const std::string &device)
 // LineMode and LineSource of one line, as the camera holds them ("Mode/Source").
 std::string line_setup(const std::string &device, const char *line)
 {
+    ArvDevice *d = open_device(device);
+    if (!d) return "cannot open " + device;
     GError *e = nullptr;
-    ArvDevice *d = arv_open_device(device.c_str(), &e);
-    if (!d) {
-        g_clear_error(&e);
-        return "cannot open " + device;
-    }
     arv_device_set_string_feature_value(d, "LineSelector", line, &e);
     const char *mode = e ? nullptr : arv_device_get_string_feature_value(d, "LineMode", &e);
     std::string out = mode ? mode : "?";
@@ -242,7 +244,7 @@ int main()
     }
 
     // The strobe: a camera with the SFNC line features (the fake camera's XML
-    // with kLineFeatures). Opened with the defaults, racs drives Line1 as an
+    // with line_features()). Opened with the defaults, racs drives Line1 as an
     // output carrying ExposureActive, the exposure strobe the controller's VSYNC
     // input takes; strobe= and strobe_source= choose another line and signal;
     // a line or signal the camera does not have is refused with its list.

@@ -149,6 +149,16 @@ bool make_pty(int *m, std::string *path)
     return true;
 }
 
+// A fresh fake controller on a new pty, behind the device path `link` (a replug).
+void plug(Fake &f, const std::string &link)
+{
+    int m;
+    std::string slave;
+    CHECK(make_pty(&m, &slave));
+    CHECK(symlink(slave.c_str(), link.c_str()) == 0);
+    f.start_on(m);
+}
+
 // Calls step until done() holds; a test failure after 30 s (a wait by condition,
 // not by a fixed window, so a loaded machine only makes it slower).
 template <class Done, class Step>
@@ -220,12 +230,8 @@ int main()
     unlink(link.c_str());
     for (int i = 0; i < 5; i++) cl.poll(10, fr);
     CHECK(!cl.port().is_open());
-    int m2;
-    std::string slave2;
-    CHECK(make_pty(&m2, &slave2));
-    CHECK(symlink(slave2.c_str(), link.c_str()) == 0);
     Fake fake2;
-    fake2.start_on(m2);
+    plug(fake2, link);
     const size_t n_before = fr.size();
     wait_until([&] { return fr.size() >= n_before + 5 && cl.restores() >= 3; }, [&] { cl.poll(20, fr); });
     CHECK_MSG(cl.restores() == 3 && fake2.hellos == 1 && fake2.limits == 1 && fake2.scans == 1,
@@ -244,12 +250,8 @@ int main()
     racs::ControllerLink::Options o2 = o;
     o2.serial.reconnect_ms = 500;
     o2.timeout_ms = 1000;
-    int m3;
-    std::string slave3;
-    CHECK(make_pty(&m3, &slave3));
-    CHECK(symlink(slave3.c_str(), link.c_str()) == 0);
     Fake fake3;
-    fake3.start_on(m3);
+    plug(fake3, link);
     racs::ControllerLink cl2(o2);
     CHECK_MSG(cl2.connect(), "connect: %s", cl2.last_error().c_str());
     fake3.stop();
@@ -257,12 +259,8 @@ int main()
     std::vector<racs::ControllerFrame> fr2;
     for (int i = 0; i < 50 && cl2.port().is_open(); i++) cl2.poll(10, fr2);
     CHECK(!cl2.port().is_open());   // closed now: the next reopen is due in 500 ms
-    int m4;
-    std::string slave4;
-    CHECK(make_pty(&m4, &slave4));
-    CHECK(symlink(slave4.c_str(), link.c_str()) == 0);
     Fake fake4;
-    fake4.start_on(m4);
+    plug(fake4, link);
     const int rc = cl2.command(RACS_LINK_PING, nullptr, 0);
     CHECK_MSG(rc == RACS_OK, "ping after the replug: %d (%s)", rc, cl2.last_error().c_str());
     CHECK_MSG(fake4.hellos == 1 && fake4.limits == 1 && fake4.pings == 1 && cl2.restores() == 2,
