@@ -152,6 +152,7 @@ const std::vector<Field> &fields()
         f("serial_device", &Config::serial_device, "scanner controller serial port"),
         f("serial_baud", &Config::serial_baud, "serial speed"),
         f("serial_reconnect_ms", &Config::serial_reconnect_ms, "pause between reconnect attempts"),
+        f("serial_timeout_ms", &Config::serial_timeout_ms, "wait for the controller's reply to a command, per attempt (3 retries)"),
         f("nga_camera", &Config::nga_camera, "NGA camera: v4l2:/dev/videoN | file:PATH | folder:DIR | aravis:DEVICE"),
         f("sga_camera", &Config::sga_camera, "SGA camera: v4l2:/dev/videoN | file:PATH | folder:DIR | aravis:DEVICE"),
         f("sga_frame_rate", &Config::sga_frame_rate, "SGA camera frames per second"),
@@ -378,6 +379,7 @@ void validate_config(const Config &c)
     if (!(c.sga_frame_rate > 0)) bad("sga_frame_rate", "must be positive");
     if (c.hw_max_unpaired_pct < 0 || c.hw_max_unpaired_pct > 100) bad("hw_max_unpaired_pct", "must lie in [0, 100]");
     if (c.hw_frame_timeout_ms < 100 || c.hw_frame_timeout_ms > 600000) bad("hw_frame_timeout_ms", "must lie in [100, 600000]");
+    if (c.serial_timeout_ms < 10 || c.serial_timeout_ms > 60000) bad("serial_timeout_ms", "must lie in [10, 60000]");
     if (!(c.nga_scan_length_mm > 0)) bad("nga_scan_length_mm", "must be positive");
     if (std::sqrt(c.nga_motion_dir[0] * c.nga_motion_dir[0] + c.nga_motion_dir[1] * c.nga_motion_dir[1] +
                   c.nga_motion_dir[2] * c.nga_motion_dir[2]) < 1e-9)

@@ -36,6 +36,7 @@ struct Config {
     std::string serial_device;    // scanner controller, e.g. /dev/ttyUSB0
     int serial_baud = 115200;
     int serial_reconnect_ms = 500;
+    int serial_timeout_ms = 300;     // wait for the controller's reply to a command, per attempt (3 retries)
     std::string nga_camera;       // "v4l2:/dev/video0", "file:scan.avi", "folder:DIR", "aravis:DEVICE"
     std::string sga_camera;
     double sga_frame_rate = 30.0;   // SGA camera frames per second (both cameras on the controller's VSYNC)

@@ -26,6 +26,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -123,6 +124,17 @@ void build_world(sim::World &w)
     }
 }
 
+// A galvo model into one scanner's configuration keys (sga_galvo_* or sga2_galvo_*);
+// scalars: scale, cmd_zero, offset, max_mech.
+void put_galvo(const GalvoModel &g, Vec3d &point, Vec3d &dir, Vec3d &n_ref, std::array<double *, 4> scalars)
+{
+    for (size_t i = 0; i < 3; i++) point[i] = g.axis_point[i], dir[i] = g.axis_dir[i], n_ref[i] = g.n_ref[i];
+    *scalars[0] = g.scale;
+    *scalars[1] = g.cmd_zero;
+    *scalars[2] = g.offset;
+    *scalars[3] = g.max_mech;
+}
+
 int render(const std::string &out, double fps, double speed, int scanners)
 {
     mkdir(out.c_str(), 0755);
@@ -157,13 +169,8 @@ int render(const std::string &out, double fps, double speed, int scanners)
     c.nga_z_ref_mm = ng.z_ref_mm + N.translation().z();
     c.nga_scan_length_mm = 2 * kNgaHalf;
     c.sga_cam_to_sga = ss.cam_to_rig;
-    for (int i = 0; i < 3; i++)
-        c.sga_galvo_axis_point[size_t(i)] = gm.axis_point[i], c.sga_galvo_axis_dir[size_t(i)] = gm.axis_dir[i],
-        c.sga_galvo_n_ref[size_t(i)] = gm.n_ref[i];
-    c.sga_galvo_scale = gm.scale;
-    c.sga_galvo_cmd_zero = gm.cmd_zero;
-    c.sga_galvo_offset = gm.offset;
-    c.sga_galvo_max_mech = gm.max_mech;
+    put_galvo(gm, c.sga_galvo_axis_point, c.sga_galvo_axis_dir, c.sga_galvo_n_ref,
+              {&c.sga_galvo_scale, &c.sga_galvo_cmd_zero, &c.sga_galvo_offset, &c.sga_galvo_max_mech});
     c.nga_peak_threshold = ns.threshold;
     c.sga_peak_threshold = ss.threshold;
     if (scanners == 2) {
@@ -176,18 +183,17 @@ int render(const std::string &out, double fps, double speed, int scanners)
         c.sga2_camera = "folder:" + out + "/sga2";
         c.sga2_intrinsics = c.sga_intrinsics;
         c.sga2_cam_to_sga = ss.cam_to_rig;
-        for (int i = 0; i < 3; i++)
-            c.sga2_galvo_axis_point[size_t(i)] = g2.axis_point[i], c.sga2_galvo_axis_dir[size_t(i)] = g2.axis_dir[i],
-            c.sga2_galvo_n_ref[size_t(i)] = g2.n_ref[i];
-        c.sga2_galvo_scale = g2.scale;
-        c.sga2_galvo_cmd_zero = g2.cmd_zero;
-        c.sga2_galvo_offset = g2.offset;
-        c.sga2_galvo_max_mech = g2.max_mech;
+        put_galvo(g2, c.sga2_galvo_axis_point, c.sga2_galvo_axis_dir, c.sga2_galvo_n_ref,
+                  {&c.sga2_galvo_scale, &c.sga2_galvo_cmd_zero, &c.sga2_galvo_offset, &c.sga2_galvo_max_mech});
         c.sga2_peak_threshold = ss.threshold;
     }
     // The controller is the firmware under simavr, which falls behind on a
-    // starved machine and catches up in bursts: seconds can pass without a FRAME.
+    // starved machine and catches up in bursts: seconds can pass without a FRAME,
+    // and a reply within 300 ms of wall time is a reply within 60 ms of simulated
+    // time at the 1/5 of real time measured at load 11 (an NGA pass of 0.81 s
+    // took 5 s; LASER on went unanswered through its four 300 ms attempts).
     c.hw_frame_timeout_ms = 20000;
+    c.serial_timeout_ms = 5000;
     std::ofstream(out + "/racsd.yml") << config_to_yaml(c);
 
     // NGA: frame k at the controller's k-th VSYNC of the pass, the TCP speed x k / fps along it.

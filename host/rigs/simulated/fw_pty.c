@@ -336,6 +336,7 @@ int main(int argc, char **argv)
     const uint64_t period = (uint64_t)(16000000.0 / fps);
     uint64_t next_edge = avr->cycle + period, sim = 0, last = avr->cycle, edges = 0;
     uint64_t edge_sim = 0;      /* simulated cycles at the last falling edge */
+    uint64_t next_clock = 0;    /* simulated cycles at which the throttle next reads the clock */
     uint32_t edge_gate = 0;
     int low = 0;
     const double t0 = wall();
@@ -385,9 +386,15 @@ int main(int argc, char **argv)
         }
         if (avr->cycle >= last) sim += avr->cycle - last;
         last = avr->cycle;
-        /* throttle to wall-clock time (2 ms granularity) */
-        const double ahead = (double)sim / 16e6 - (wall() - t0);
-        if (ahead > 0.002) usleep((useconds_t)(ahead * 1e6));
+        /* throttle to wall-clock time (2 ms granularity), looking at the clock
+         * once per 0.25 ms of simulated time, not after every instruction:
+         * reading it each time cost as much as the simulation itself, and a
+         * starved fw_pty fell further behind real time */
+        if (sim >= next_clock) {
+            next_clock = sim + 4000;
+            const double ahead = (double)sim / 16e6 - (wall() - t0);
+            if (ahead > 0.002) usleep((useconds_t)(ahead * 1e6));
+        }
     }
     /* Exit without joining anything: simavr's uart_pty_stop() interrupts its
      * thread with SIGINT and joins it, which waits forever when SIGINT is

@@ -129,7 +129,7 @@ int main(int argc, char **argv)
             o.serial.device = cfg.serial_device;
             o.serial.baud = cfg.serial_baud;
             o.serial.reconnect_ms = cfg.serial_reconnect_ms;
-            o.timeout_ms = 300;
+            o.timeout_ms = cfg.serial_timeout_ms;
             link = std::make_unique<racs::ControllerLink>(o);
             bool up = false;
             for (int i = 0; i < 20 && !up && !g_stop; i++) up = link->connect();   // a controller may still be booting
