@@ -132,11 +132,12 @@ static void control_edge(control_t *c, uint32_t gate)
     else g_reset = 1;
 }
 
-/* Bytes waiting in uart_pty's output FIFO (written by the AVR, read by its thread). */
+/* Bytes the AVR sent that uart_pty's thread has not yet written to the pty
+ * (uart_pty names FIFOs from the pty's side: the AVR's output goes "in"). */
 enum { UART_OUT_PAUSE = uart_pty_fifo_fifo_size / 2 };
 static unsigned uart_out_fill(const uart_pty_t *p)
 {
-    const unsigned w = p->pty.out.write, r = p->pty.out.read;
+    const unsigned w = p->pty.in.write, r = p->pty.in.read;
     return (w + uart_pty_fifo_fifo_size - r) & (uart_pty_fifo_fifo_size - 1);
 }
 
