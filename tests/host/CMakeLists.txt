@@ -125,5 +125,7 @@ if(NOT RACS_SANITIZE AND _fw_elf)
     COMMAND ${_py} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_racsd_hw.py)
   set_tests_properties(host.racsd_hw PROPERTIES
     ENVIRONMENT "RACSD=$<TARGET_FILE:racsd>;HW_SCENE=$<TARGET_FILE:hw_scene>;RACS_FW_ELF=${_fw_elf};RACS_FW_PTY=$<TARGET_FILE:fw_pty>"
-    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 300)
+    # six cycles on simavr: 52-81 s a run at load 11-17; one run beside two
+    # busy loops, a demo and a build went past 300 s
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 600)
 endif()
