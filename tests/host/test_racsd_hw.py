@@ -19,6 +19,16 @@ onto the true surface. Tolerances:
     tolerance, and the map's cell; the scan noise (SGA ~0.13 mm median,
     NGA ~0.3 mm, docs/demo.md) and the packer's max over ~150 footprint
     cells stay well inside it.
+
+Flakiness (AMD EPYC, 2 cores shared, docs/reliability.md): 20/20 runs at load
+11-17 (52-81 s a run); beside two `yes >/dev/null` loops a run takes 235 s
+or more (1 of 2 within 300 s): see reliability.md.
+What made it deterministic: the resets and the unplug fire in fw_pty at the
+K-th camera-gated VSYNC (Firmware.at_scan_frame), fw_pty pauses simulated
+time instead of overflowing simavr's UART FIFO, the controller's reply wait
+is 5 s (hw_scene's serial_timeout_ms: simavr ran at 1/5 of real time at load
+11) and the FRAME wait 20 s. A failed run keeps racsd.log and fw_pty.log in
+the test's folder.
 """
 import json
 import math
@@ -33,7 +43,7 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from test_racsd import Racsd, fields  # noqa: E402  (the shared robot-client helpers)
+from test_racsd import Client, Racsd, fields  # noqa: E402  (the shared robot-client helpers)
 from racs import link  # noqa: E402  (test_racsd put bindings/python on the path)
 
 HW_SCENE = os.environ.get("HW_SCENE", "build/tests/host/hw_scene")
@@ -97,6 +107,12 @@ class LoggedRacsd(Racsd):
         self.log = Path(log)
         self._drain = threading.Thread(target=self._copy, args=(self.proc.stderr, self.log.open("a")), daemon=True)
         self._drain.start()
+
+    def client(self):
+        """A robot client that waits up to 120 s for a reply: beside two busy
+        loops simavr runs far below real time and a scan's reply took more than
+        the 20 s default (the scans' results are what is asserted)."""
+        return Client(self.port, timeout=120)
 
     @staticmethod
     def _copy(src, dst):
