@@ -8,6 +8,7 @@
 #include <racs/triangulate.h>
 
 #include <algorithm>
+#include <functional>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -55,6 +56,21 @@ struct ScanLink {
             snprintf(m, sizeof m, "the scanner controller was reset (or its port reopened) during the %s scan, after %ld of %ld frames: "
                      "the scan is void, send %s again", what, frames, total, what);
             throw StageError("controller_reset", m);
+        }
+    }
+    // A program that could not be started because the controller went away
+    // (port hung up, reset) is a lost controller, not a refusal.
+    void start(const std::function<void()> &f)
+    {
+        try {
+            f();
+        } catch (const StageError &) {
+            throw;
+        } catch (const std::runtime_error &e) {
+            if (!link.port().is_open() || link.resets() != resets0 || link.port().opens() != opens0)
+                throw StageError("controller_reset", std::string("the scanner controller was lost while the ") + what +
+                                                         " scan started (" + e.what() + "): send " + what + " again");
+            throw;
         }
     }
     void ping()
@@ -337,6 +353,15 @@ void HardwareRig::check_unpaired(const ScanLink &sl, const FramePairer &p)
     }
 }
 
+void HardwareRig::count_scan(const FramePairer &p, long held)
+{
+    std::lock_guard<std::mutex> lk(stats_mu_);
+    st_.paired += p.paired_count();
+    st_.missing += p.missing_count();
+    st_.before_scan += p.before_scan_count();
+    st_.held += held;
+}
+
 struct HardwareRig::NgaSource : FrameSource {
     HardwareRig &r;
     const AbortFlag &abort;
@@ -353,17 +378,14 @@ struct HardwareRig::NgaSource : FrameSource {
         cam = r.open_(r.s_.nga_camera, CameraTag::nga, r.c_.nga_frame_rate);
         // The NGA sheet is fixed: the galvo holds one word (step 0); only the timestamps matter.
         const uint16_t w = uint16_t(std::lround(r.c_.sga_galvo_cmd_zero));
-        start_program(r.link_, 0, w, w, 0, uint16_t(count));
+        sl.start([&] { start_program(r.link_, 0, w, w, 0, uint16_t(count)); });
         std::lock_guard<std::mutex> lk(r.stats_mu_);
         r.st_.scans++;
     }
     ~NgaSource() override
     {
         end_program(r.link_);
-        std::lock_guard<std::mutex> lk(r.stats_mu_);
-        r.st_.paired += pairer.paired_count();
-        r.st_.missing += pairer.missing_count();
-        r.st_.before_scan += pairer.before_scan_count();
+        r.count_scan(pairer, 0);
     }
     bool grab(Frame &f) override
     {
@@ -404,18 +426,14 @@ struct HardwareRig::SgaSource : SgaFrameSource {
         // Park the galvo off the start word first, so the first record carrying
         // the start word is the program's first frame and nothing older.
         const uint16_t pre = prog.word(-1) != prog.start ? prog.word(-1) : prog.word(1);
-        start_program(r.link_, ch, pre, prog.start, prog.step, prog.count);
+        sl.start([&] { start_program(r.link_, ch, pre, prog.start, prog.step, prog.count); });
         std::lock_guard<std::mutex> lk(r.stats_mu_);
         r.st_.scans++;
     }
     ~SgaSource() override
     {
         end_program(r.link_);
-        std::lock_guard<std::mutex> lk(r.stats_mu_);
-        r.st_.paired += pairer.paired_count();
-        r.st_.missing += pairer.missing_count();
-        r.st_.before_scan += pairer.before_scan_count();
-        r.st_.held += held;
+        r.count_scan(pairer, held);
     }
     bool next(SgaFrame &f) override
     {
