@@ -5,6 +5,7 @@
 #include "pack_internal.h" /* the rendered orientations */
 
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 static racs_pack *make2d(int W, double dh, double settle)
@@ -457,14 +458,21 @@ static int compare_fast_brute(int dim, int cost, int wrist, uint64_t seed)
     return placed;
 }
 
-/* 3-D rotations keep the item's volume: appendix-H nuggets at 1 mm, the
- * rendered volume of every orientation (the 3-dof wrist's 52, and a denser
- * set of 147 yaws and tilts up to 30 deg) against the item's column volume.
- * Measured (deterministic seeds): 11 of 2216 orientations beyond 1 %, all
- * of nuggets under 31 cm^3 (20-47 cells across), worst +1.57 %, mean
- * +0.13 %: what is left is which target centres the outline covers.
- * Splatting 2 x 2 points per cell gave +3.7 % with yaw only and -3.3 % at
- * 30 deg tilt. */
+/* 3-D rotations keep the item's volume: appendix-H nuggets at 1 mm, every
+ * orientation of the 3-dof wrist's 52 and of a denser set of 147 yaws and
+ * tilts up to 30 deg, 40 nuggets each, the render's solid lengths (the
+ * length of each centre line inside the rotated item) summed against the
+ * item's column volume; the identity's exactly. Each length lies in the
+ * cell's [bottom, top], and is all of it with yaw only (vertical walls: one
+ * interval per line). Measured (deterministic seeds): the wrist's 2080
+ * within 1 % (worst 0.56 %, mean +0.005 %); the denser set's 5880 all but 4
+ * (worst 1.73 %, mean -0.004 %), the 4 of nuggets of 4.7 and 8.7 cm^3
+ * (17-25 cells across) where the target centres' sampling of the rotated
+ * outline is off by as much (their extents [bottom, top] are off in the
+ * same sense: -1.26 / -1.46 / -0.68 / +2.00 %). The extents alone, which
+ * also hold the notches a tilted line leaves and re-enters between two
+ * steps of the outline, reach +1.6 % (wrist) and +2.1 %. Splatting 2 x 2
+ * points per cell gave +3.7 % with yaw only and -3.3 % at 30 deg tilt. */
 START_TEST(test_3d_rotation_keeps_volume)
 {
     racs_pack_config c = racs_pack_config_default();
@@ -477,9 +485,9 @@ START_TEST(test_3d_rotation_keeps_volume)
     static uint8_t m[80 * 80];
     ck_assert_int_eq(racs_pack_set_container(pk, g, 200, NULL, 0), RACS_OK);
     uint64_t s = 77 + (uint64_t)_i;
-    double worst = 0, sum = 0;
+    double worst = 0, worst_extent = 0, sum = 0;
     int count = 0, over1 = 0;
-    for (int k = 0; k < (_i ? 8 : 20); k++) {
+    for (int k = 0; k < 40; k++) {
         int w, h;
         double vol;
         ck_assert_int_eq(racs_pack_sim_nugget(&s, 76.0, 1.0, 80, b, t, m, &w, &h, &vol, NULL), RACS_OK);
@@ -488,21 +496,37 @@ START_TEST(test_3d_rotation_keeps_volume)
         for (int oi = 0; oi < pk->n_orient; oi++) {
             const pk_orient *o = &pk->orient[oi];
             const pk_cell *cl = pk->cells + o->cells;
+            const float *ln = pk->lens + o->cells;
             ck_assert_int_eq(pk_orient_top(pk, oi), RACS_OK); /* the search renders the tops on demand */
             ck_assert(o->top_ready);
-            double v = 0;
-            for (int i = 0; i < o->n; i++) v += (double)cl[i].t - cl[i].b;
+            double v = 0, ve = 0;
+            for (int i = 0; i < o->n; i++) {
+                const double ext = (double)cl[i].t - cl[i].b;
+                ck_assert_msg(ln[i] >= -1e-3f && ln[i] <= ext + 1e-3,
+                              "orientation %d cell (%d, %d): length %g outside [0, %g]", oi, cl[i].dx, cl[i].dy, ln[i], ext);
+                if (o->tilt == 0) ck_assert_msg(fabs(ln[i] - ext) < 1e-3, "yaw %g: length %g, extent %g", o->yaw, ln[i], ext);
+                v += ln[i];
+                ve += ext;
+            }
             const double dev = v / vol - 1.0;
             if (o->tilt == 0 && o->yaw == 0) ck_assert_msg(fabs(dev) < 1e-6, "identity off by %g", dev); /* the identity is the item */
-            if (fabs(dev) > worst) worst = fabs(dev);
+            /* the wrist's set: every one within 1 %; the denser set: see above */
+            ck_assert_msg(_i || fabs(dev) < 0.01, "nugget %d (%.0f mm^3) orientation %d (yaw %g, tilt %g, az %g): volume off by %.3f %%",
+                          k, vol, oi, o->yaw, o->tilt, o->az, 100 * dev);
             over1 += fabs(dev) > 0.01;
+            if (fabs(dev) > worst) worst = fabs(dev);
+            if (fabs(ve / vol - 1.0) > worst_extent) worst_extent = fabs(ve / vol - 1.0);
             sum += dev;
             count++;
         }
     }
-    ck_assert_msg(worst < 0.02, "worst rendered volume off by %.3f %%", 100 * worst);
-    ck_assert_msg(over1 * 100 <= count, "%d of %d orientations off by more than 1 %%", over1, count);
+    ck_assert_int_eq(count, 40 * (_i ? 147 : 52));
+    ck_assert_msg(over1 <= (_i ? 4 : 0), "%d of %d orientations off by more than 1 %%", over1, count);
+    ck_assert_msg(worst < (_i ? 0.018 : 0.0065), "worst rendered volume off by %.3f %%", 100 * worst);
     ck_assert_msg(fabs(sum / count) < 0.003, "mean rendered volume off by %.3f %%", 100 * sum / count);
+    ck_assert_msg(worst_extent > 0.01, "the extents alone were expected to overshoot (%.3f %%)", 100 * worst_extent);
+    fprintf(stderr, "volume: %d orientations, worst %.3f %%, mean %+.3f %%; extents alone worst %.3f %%\n", count,
+            100 * worst, 100 * sum / count, 100 * worst_extent);
     racs_pack_destroy(pk);
 }
 END_TEST
@@ -528,7 +552,7 @@ START_TEST(test_3d_render_shortcuts)
         full->orient[oi].mirror = -1;
     }
     ck_assert_int_eq(mirrored, 26); /* every orientation but yaw 0 and 90 has an earlier partner */
-    static float g[200 * 200], b[80 * 80], t[80 * 80], tb[400 * 400], tt[400 * 400];
+    static float g[200 * 200], b[80 * 80], t[80 * 80], tb[400 * 400], tt[400 * 400], tl[400 * 400];
     static uint8_t m[80 * 80];
     ck_assert_int_eq(racs_pack_set_container(fast, g, 200, NULL, 0), RACS_OK);
     ck_assert_int_eq(racs_pack_set_container(full, g, 200, NULL, 0), RACS_OK);
@@ -554,17 +578,19 @@ START_TEST(test_3d_render_shortcuts)
             ck_assert(fabs(a->ox - e->ox) < 1e-9 && fabs(a->oy - e->oy) < 1e-9);
             ck_assert(fabs(a->com_z - e->com_z) < 1e-9);
             ck_assert(a->tmax == e->tmax);
-            for (int i = 0; i < 400 * 400; i++) tb[i] = tt[i] = NAN;
+            for (int i = 0; i < 400 * 400; i++) tb[i] = tt[i] = tl[i] = NAN;
             const pk_cell *ca = fast->cells + a->cells, *ce = full->cells + e->cells;
+            const float *la = fast->lens + a->cells, *le = full->lens + e->cells;
             for (int i = 0; i < e->n; i++) {
                 tb[ce[i].dy * 400 + ce[i].dx] = ce[i].b;
                 tt[ce[i].dy * 400 + ce[i].dx] = ce[i].t;
+                tl[ce[i].dy * 400 + ce[i].dx] = le[i];
             }
             for (int i = 0; i < a->n; i++) {
                 const int q = ca[i].dy * 400 + ca[i].dx;
-                ck_assert_msg(fabsf(ca[i].b - tb[q]) < 1e-3f && fabsf(ca[i].t - tt[q]) < 1e-3f,
-                              "orientation %d cell (%d, %d): %g..%g, full render %g..%g", oi, ca[i].dx, ca[i].dy,
-                              ca[i].b, ca[i].t, tb[q], tt[q]);
+                ck_assert_msg(fabsf(ca[i].b - tb[q]) < 1e-3f && fabsf(ca[i].t - tt[q]) < 1e-3f && fabsf(la[i] - tl[q]) < 1e-3f,
+                              "orientation %d cell (%d, %d): %g..%g length %g, full render %g..%g length %g", oi,
+                              ca[i].dx, ca[i].dy, ca[i].b, ca[i].t, la[i], tb[q], tt[q], tl[q]);
                 compared++;
             }
         }

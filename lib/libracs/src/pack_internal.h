@@ -22,6 +22,7 @@
 #define PK_TOP 4             /* 3-D top blocks: 16 x 16 positions (2-D: PK_LEVELS) */
 #define PK_SAMPLE_COARSE 48  /* footprint cells used for bounds at levels >= 3 */
 #define PK_SAMPLE_FINE 192   /* ... at levels 1-2 */
+#define PK_SNAP 65536        /* exact render coordinates per cell (item_max <= 4000: products < 2^62) */
 
 /* One orientation of the current item, rendered into the rotated grid. */
 typedef struct pk_orient {
@@ -95,14 +96,21 @@ struct racs_pack {
     double *rpt;        /* 3-D rotations: the rotated corners ((iw+1)(ih+1)) and centres (iw ih) of the
                          * item's bottom and top surfaces, 3 coordinates each */
     int32_t *rpi;       /* per rotated point: the target centres it bounds (4 each, pack_orient.c) */
+    int64_t *rpq;       /* per rotated point: its x, y on the target grid in 1/PK_SNAP cells, exact
+                         * coordinates for the solid-length coverage (pack_orient.c) */
     double settle_tan;  /* tan(settle_deg) */
     double zc;          /* rotation centre height (centre of the item's z range) */
     /* per-orientation rendering scratch (R x R) and cell pools */
     int R;
     float *rb, *rt;
+    float *rl;          /* the solid's length on each centre line being summed (0 when clear) */
     uint8_t *rm;
     long pool_cap;      /* cells in all orientations together */
     pk_cell *cells;     /* every orientation's footprint cells, sorted by bottom */
+    float *lens;        /* per cell of the pool: the length of its centre line inside the item, at
+                         * most t - b (less where the line leaves the item and re-enters it); with
+                         * the tops left for later (top_ready 0) only the bottoms' part, minus the
+                         * sum of their heights */
     int32_t *samples;   /* per orientation: PK_SAMPLE_COARSE then PK_SAMPLE_FINE cell indices */
     pk_cell *sort_tmp;  /* R x R cells: the radix sort's other buffer */
     /* search */

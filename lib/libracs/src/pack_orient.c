@@ -147,8 +147,19 @@ static void clear_box(racs_pack *pk, int x0, int y0, int x1, int y1)
     for (int iy = y0; iy <= y1; iy++)
         for (int ix = x0; ix <= x1; ix++) {
             long k = (long)iy * pk->R + ix;
-            pk->rm[k] = 0; pk->rb[k] = PK_BIG; pk->rt[k] = -PK_BIG;
+            pk->rm[k] = 0; pk->rb[k] = PK_BIG; pk->rt[k] = -PK_BIG; pk->rl[k] = 0.0f;
         }
+}
+
+/* Widens box a (x0, y0, x1, y1; empty when x1 < 0) to cover box b. */
+static void box_union(int *a, const int *b)
+{
+    if (b[2] < 0) return;
+    if (a[2] < 0) { for (int k = 0; k < 4; k++) a[k] = b[k]; return; }
+    if (b[0] < a[0]) a[0] = b[0];
+    if (b[1] < a[1]) a[1] = b[1];
+    if (b[2] > a[2]) a[2] = b[2];
+    if (b[3] > a[3]) a[3] = b[3];
 }
 
 void pk_orient_clear(racs_pack *pk)
@@ -234,23 +245,65 @@ typedef struct pk_raster {
     int faces;                /* PK_FACES_*: which facing triangles are rasterised */
     const double *pt;         /* rotated points, 3 coordinates each */
     const int32_t *span;      /* per point: the target columns and rows it bounds (see bound_point) */
+    const int64_t *pq;        /* per point: x, y in 1/PK_SNAP cells from target centre (0, 0) */
     double zc, x0, y0;        /* target centre ix at x0 + ix cell */
     int box[4], overflow;
+    int lbox[4];              /* the centres whose solid length (pk->rl) a triangle changed */
 } pk_raster;
 
 /* The first target centre at or right of (above) the point and the last at
  * or left of (below) it, per axis: a triangle's centres lie in the min of
  * its corners' first and the max of their last, so each point is bounded
  * once instead of once per triangle it belongs to. */
+static int64_t snap(double v)
+{
+    const double lim = 4.0e12; /* far off any grid: such triangles overflow it anyway */
+    v = v < -lim ? -lim : v > lim ? lim : v;
+    return (int64_t)floor(v * PK_SNAP + 0.5);
+}
+
+static int64_t floor_div(int64_t a, int64_t d) { return a >= 0 ? a / d : -((-a + d - 1) / d); }
+
 static void bound_point(const pk_raster *rs, double inv, long p)
 {
     const double *P = rs->pt + 3 * p;
     int32_t *q = (int32_t *)rs->span + 4 * p;
+    int64_t *c = (int64_t *)rs->pq + 2 * p;
     const double ox = rs->x0 * inv, oy = rs->y0 * inv;
+    c[0] = snap(P[0] * inv - ox);
+    c[1] = snap(P[1] * inv - oy);
     q[0] = -floor_int(ox - P[0] * inv);
     q[1] = floor_int(P[0] * inv - ox);
     q[2] = -floor_int(oy - P[1] * inv);
     q[3] = floor_int(P[1] * inv - oy);
+    /* the snapped point's centres too, so both coverages find theirs */
+    const int64_t lim = 1 << 20;
+    for (int a = 0; a < 2; a++) {
+        const int64_t f = -floor_div(-c[a], PK_SNAP), l = floor_div(c[a], PK_SNAP);
+        if (f > -lim && f < q[2 * a]) q[2 * a] = (int32_t)f;
+        if (l < lim && l > q[2 * a + 1]) q[2 * a + 1] = (int32_t)l;
+    }
+}
+
+/* Exact coverage for the solid length: is target centre (X, Y) (in
+ * 1/PK_SNAP cells) inside the counter-clockwise snapped triangle a, b, c?
+ * A centre on an edge belongs to the side the point (X + e, Y + e^2)
+ * lies on for an infinitesimal e, so on a closed surface every vertical
+ * line meets each crossing exactly once, on shared edges and corners too. */
+typedef struct pk_edge { int64_t ux, uy, ex, ey; int tie; } pk_edge;
+
+static pk_edge edge_of(const int64_t *u, const int64_t *v)
+{
+    pk_edge e;
+    e.ux = u[0]; e.uy = u[1];
+    e.ex = v[0] - u[0]; e.ey = v[1] - u[1];
+    e.tie = e.ey < 0 || (e.ey == 0 && e.ex > 0);
+    return e;
+}
+
+static inline int edge_in(const pk_edge *e, int64_t X, int64_t Y)
+{
+    return e->ex * (Y - e->uy) - e->ey * (X - e->ux) + e->tie > 0;
 }
 
 static inline int min3(int a, int b, int c) { int m = a < b ? a : b; return m < c ? m : c; }
@@ -268,30 +321,59 @@ static void raster_tri(pk_raster *rs, long i0, long i1, long i2, int outer, int 
     const double *P0 = rs->pt + 3 * i0, *P1 = rs->pt + 3 * i1, *P2 = rs->pt + 3 * i2;
     const double e1x = P1[0] - P0[0], e1y = P1[1] - P0[1], e2x = P2[0] - P0[0], e2y = P2[1] - P0[1];
     const double det = e1x * e2y - e1y * e2x;
-    if (fabs(det) < 1e-9 * cell * cell) return;
+    /* the snapped triangle, for the solid length (its orientation decides its facing there) */
+    const int64_t *c0 = rs->pq + 2 * i0, *c1 = rs->pq + 2 * i1, *c2 = rs->pq + 2 * i2;
+    const int64_t sdet = (c1[0] - c0[0]) * (c2[1] - c0[1]) - (c1[1] - c0[1]) * (c2[0] - c0[0]);
+    const int sdown = kind == PK_SURF_BOTTOM ? sdet > 0 : sdet < 0;
+    const int use_len = sdet != 0 && (rs->faces == PK_FACES_ALL || (rs->faces == PK_FACES_DOWN) == sdown);
+    const int use_bt = fabs(det) >= 1e-9 * cell * cell;
+    if (!use_bt && !use_len) return;
     const int R = pk->R;
     if (ia < 0 || ja < 0 || ib >= R || jb >= R) { rs->overflow = 1; return; }
     /* facing down (its outward normal points down): the item's bottom fans
      * are listed in the same corner order as its top fans, the walls
      * outward */
     const int down = kind == PK_SURF_BOTTOM ? det > 0 : det < 0;
-    const int set_b = (rs->faces & PK_FACES_DOWN) && (down || rs->faces == PK_FACES_ALL);
-    const int set_t = (rs->faces & PK_FACES_UP) && (!down || rs->faces == PK_FACES_ALL);
-    if (!set_b && !set_t) return;
-    const double id = 1.0 / det, tol = -1e-9;
+    const int set_b = use_bt && (rs->faces & PK_FACES_DOWN) && (down || rs->faces == PK_FACES_ALL);
+    const int set_t = use_bt && (rs->faces & PK_FACES_UP) && (!down || rs->faces == PK_FACES_ALL);
+    if (!set_b && !set_t && !use_len) return;
+    const double id = det != 0.0 ? 1.0 / det : 0.0, tol = -1e-9;
     const double dz1 = P1[2] - P0[2], dz2 = P2[2] - P0[2];
     /* P1 -> P2 in the counter-clockwise order: top (horizontal, leftwards) or left (downwards) */
     double ex = P2[0] - P1[0], ey = P2[1] - P1[1];
     if (det < 0) { ex = -ex; ey = -ey; }
     const double tol0 = !outer || ey < -1e-12 * cell || (fabs(ey) <= 1e-12 * cell && ex < 0) ? tol : -tol;
+    /* the solid length: + height where the line leaves the item (facing
+     * up), - where it enters, summed over every crossing */
+    const int64_t *ca = c0, *cb = sdet > 0 ? c1 : c2, *cc = sdet > 0 ? c2 : c1;
+    const pk_edge ea = edge_of(ca, cb), eb = edge_of(cb, cc), ec = edge_of(cc, ca);
+    const float sign = sdown ? -1.0f : 1.0f;
+    double zlo = P0[2], zhi = P0[2];
+    if (P1[2] < zlo) zlo = P1[2];
+    if (P1[2] > zhi) zhi = P1[2];
+    if (P2[2] < zlo) zlo = P2[2];
+    if (P2[2] > zhi) zhi = P2[2];
     for (int iy = ja; iy <= jb; iy++) {
         const double dy = rs->y0 + iy * cell - P0[1];
+        const int64_t Y = (int64_t)iy * PK_SNAP;
         for (int ix = ia; ix <= ib; ix++) {
             const double dx = rs->x0 + ix * cell - P0[0];
             const double s = (dx * e2y - dy * e2x) * id, r = (e1x * dy - e1y * dx) * id;
-            if (s < tol || r < tol || s + r > 1 - tol0) continue;
-            const float z = (float)(P0[2] + s * dz1 + r * dz2 + rs->zc);
             const long k = (long)iy * R + ix;
+            if (use_len) {
+                const int64_t X = (int64_t)ix * PK_SNAP;
+                if (edge_in(&ea, X, Y) && edge_in(&eb, X, Y) && edge_in(&ec, X, Y)) {
+                    double z = P0[2] + s * dz1 + r * dz2;
+                    z = z < zlo ? zlo : z > zhi ? zhi : z; /* a sliver's barycentrics may run off */
+                    pk->rl[k] += sign * (float)z;
+                    if (ix < rs->lbox[0]) rs->lbox[0] = ix;
+                    if (ix > rs->lbox[2]) rs->lbox[2] = ix;
+                    if (iy < rs->lbox[1]) rs->lbox[1] = iy;
+                    if (iy > rs->lbox[3]) rs->lbox[3] = iy;
+                }
+            }
+            if (!(set_b || set_t) || s < tol || r < tol || s + r > 1 - tol0) continue;
+            const float z = (float)(P0[2] + s * dz1 + r * dz2 + rs->zc);
             pk->rm[k] = 1;
             if (set_b && z < pk->rb[k]) pk->rb[k] = z;
             if (set_t && z > pk->rt[k]) pk->rt[k] = z;
@@ -320,9 +402,17 @@ static void rotate_point(const double m[9], const double sh[2], double u, double
  * volume is the columns' exactly. Rasterising that closed surface at the
  * target cell centres gives per centre the lowest and highest point of the
  * rotated solid on the vertical line through it, as the identity samples
- * the item; for nuggets (one interval per vertical line) the rendered volume
- * is the item's to the sampling of the centres
- * (test_3d_rotation_keeps_volume). The columns' own boxes would not do:
+ * the item, and the line's length inside the solid (pk->rl): the heights
+ * where it leaves the solid (triangles facing up) minus those where it
+ * enters (facing down). That length is less than [lowest, highest] where a
+ * tilted line leaves the solid through one step of the mask's outline and
+ * re-enters through the next; summed, it is the item's volume to the
+ * sampling of the centres (test_3d_rotation_keeps_volume). The coverage of
+ * the length is exact: each corner snapped to 1/PK_SNAP cell, integer edge
+ * functions, and a centre on an edge or corner given to one side by a fixed
+ * infinitesimal shift, so every crossing of the closed surface is counted
+ * once (the extremes keep their tolerant test, which may count a centre on
+ * a shared edge twice; harmless for a minimum). The columns' own boxes would not do:
  * tilted, their steps leave notches that a vertical line leaves and
  * re-enters, filled in by [lowest, highest] (+1.5-3.5 % volume); splatting
  * 2 x 2 points per cell kept the extremes of whatever landed in a target
@@ -334,7 +424,7 @@ static void rotate_point(const double m[9], const double sh[2], double u, double
  * corner and centre is rotated once (pk->rpt), each triangle then only
  * rasterised. Returns 1 on overflow of the grid. */
 static int render_3d_rotated(racs_pack *pk, const double m[9], const double sh[2], double zc, int Px, int Py,
-                             int *box, int faces, double *zmax)
+                             int *box, int *lbox, int faces, double *zmax)
 {
     const int w = pk->iw, h = pk->ih, cw = w + 1;
     const double cell = pk->cfg.cell_mm;
@@ -348,6 +438,7 @@ static int render_3d_rotated(racs_pack *pk, const double m[9], const double sh[2
     rs.faces = faces;
     rs.pt = pk->rpt;
     rs.span = pk->rpi;
+    rs.pq = pk->rpq;
     rs.zc = zc;
     rs.x0 = (-Px - 0.5 * w + 0.5) * cell;
     rs.y0 = (-Py - 0.5 * h + 0.5) * cell;
@@ -388,6 +479,7 @@ static int render_3d_rotated(racs_pack *pk, const double m[9], const double sh[2
             bound_point(&rs, inv, mt + q);
         }
     for (int k = 0; k < 4; k++) rs.box[k] = box[k];
+    rs.lbox[0] = rs.lbox[1] = pk->R; rs.lbox[2] = rs.lbox[3] = -1;
     rs.overflow = 0;
     /* corners of a cell in fan order, and the neighbour across each fan side (-y, +x, +y, -x) */
     static const int ki[5] = { 0, 1, 1, 0, 0 }, kj[5] = { 0, 0, 1, 1, 0 };
@@ -409,6 +501,7 @@ static int render_3d_rotated(racs_pack *pk, const double m[9], const double sh[2
             }
         }
     for (int k = 0; k < 4; k++) box[k] = rs.box[k];
+    for (int k = 0; k < 4; k++) lbox[k] = rs.lbox[k];
     *zmax = zhi;
     return rs.overflow;
 }
@@ -417,20 +510,23 @@ static int render_3d_rotated(racs_pack *pk, const double m[9], const double sh[2
  * about the vertical: the render of its half-turn partner (see
  * half_turn_of). Turned about the cell corner (or centre) the renders turn
  * about, target centres land on target centres: column ix goes to cx - ix
- * (cx = w mod 2 + 2 Px + w - 1) and the heights stay. tops: the cells'
- * tops, else their bottoms. Returns the written box in box. */
+ * (cx = w mod 2 + 2 Px + w - 1) and the heights and solid lengths stay.
+ * tops: the cells' tops, else their bottoms. Returns the written box in
+ * box. */
 static void write_half_turn(racs_pack *pk, const pk_orient *src, int tops, int *box)
 {
     const int R = pk->R, w = pk->iw, h = pk->ih;
     const int Px = (R - w) / 2, Py = (R - h) / 2;
     const int cx = w % 2 + 2 * Px + w - 1, cy = h % 2 + 2 * Py + h - 1;
     const pk_cell *cl = pk->cells + src->cells;
+    const float *ln = pk->lens + src->cells;
     for (int i = 0; i < src->n; i++) {
         const int ix = cx - (src->gx + cl[i].dx), iy = cy - (src->gy + cl[i].dy);
         const long k = (long)iy * R + ix;
         pk->rm[k] = 1;
         pk->rb[k] = cl[i].b;
         pk->rt[k] = tops ? cl[i].t : cl[i].b;
+        pk->rl[k] = ln[i];
     }
     box[0] = cx - (src->gx + src->w - 1);
     box[1] = cy - (src->gy + src->h - 1);
@@ -489,10 +585,11 @@ int pk_orient_top(racs_pack *pk, int oi)
     pk_orient *o = &pk->orient[oi];
     if (o->top_ready) return RACS_OK;
     const int R = pk->R;
-    int box[4] = { R, R, -1, -1 };
+    int box[4] = { R, R, -1, -1 }, lbox[4] = { R, R, -1, -1 };
     int overflow = 0;
-    if (o->mirror >= 0 && pk->orient[o->mirror].n > 0) {
-        /* the partner's tops turned, as its bottoms were */
+    const int turned = o->mirror >= 0 && pk->orient[o->mirror].n > 0;
+    if (turned) {
+        /* the partner's tops and solid lengths turned, as its bottoms were */
         const int rc = pk_orient_top(pk, o->mirror);
         if (rc < 0) return rc;
         write_half_turn(pk, &pk->orient[o->mirror], 1, box);
@@ -501,9 +598,10 @@ int pk_orient_top(racs_pack *pk, int oi)
         rotation(o, m);
         corner_shift(pk, m, sh);
         const int Px = (R - pk->iw) / 2, Py = (R - pk->ih) / 2;
-        overflow = render_3d_rotated(pk, m, sh, pk->zc, Px, Py, box, PK_FACES_UP, &zmax);
+        overflow = render_3d_rotated(pk, m, sh, pk->zc, Px, Py, box, lbox, PK_FACES_UP, &zmax);
     }
     pk_cell *cl = pk->cells + o->cells;
+    float *ln = pk->lens + o->cells;
     float tmax = -PK_BIG;
     for (int i = 0; i < o->n && !overflow; i++) {
         const long k = (long)(o->gy + cl[i].dy) * R + o->gx + cl[i].dx;
@@ -511,7 +609,10 @@ int pk_orient_top(racs_pack *pk, int oi)
         const float t = pk->rt[k] > cl[i].b ? pk->rt[k] : cl[i].b;
         cl[i].t = t;
         if (t > tmax) tmax = t;
+        /* the tops' part of the length completes the bottoms' (a turned partner's is whole) */
+        ln[i] = turned ? pk->rl[k] : ln[i] + pk->rl[k];
     }
+    box_union(box, lbox);
     if (box[2] >= 0) clear_box(pk, box[0], box[1], box[2], box[3]);
     if (overflow) return RACS_ESIZE; /* cannot happen: the bottoms' render fitted the same triangles */
     o->tmax = tmax;
@@ -539,6 +640,8 @@ int pk_orient_render(racs_pack *pk, int oi, long pool_at)
     /* the render grid is clear on entry (create clears it, every render
      * clears the box it wrote) */
     int x0 = R, y0 = Ry, x1 = -1, y1 = -1; /* box of the cells written */
+    int lbox[4] = { R, Ry, -1, -1 };       /* ... and of the solid lengths summed (pk->rl) */
+    int summed = 0;                        /* pk->rl holds the solid lengths (else they are t - b) */
     int overflow = 0;
     double sh[2] = { 0.0, 0.0 }; /* horizontal shift of the rendered item (mm) */
     int have_top = 1;            /* the render has the tops (else pk_orient_top, on demand) */
@@ -553,14 +656,16 @@ int pk_orient_render(racs_pack *pk, int oi, long pool_at)
         int box[4];
         write_half_turn(pk, p, p->top_ready, box);
         x0 = box[0]; y0 = box[1]; x1 = box[2]; y1 = box[3];
+        summed = 1;
         have_top = p->top_ready;
         tbound = p->tmax; /* the same heights: the partner's bound (or its exact top) */
     } else if (!ident) {
         corner_shift(pk, m, sh);
         int box[4] = { R, Ry, -1, -1 };
         double zmax;
-        overflow = render_3d_rotated(pk, m, sh, zc, Px, Py, box, lazy ? PK_FACES_DOWN : PK_FACES_ALL, &zmax);
+        overflow = render_3d_rotated(pk, m, sh, zc, Px, Py, box, lbox, lazy ? PK_FACES_DOWN : PK_FACES_ALL, &zmax);
         x0 = box[0]; y0 = box[1]; x1 = box[2]; y1 = box[3];
+        summed = 1;
         have_top = !lazy;
         tbound = (float)(zmax + zc) + 1e-3f; /* above every rendered height (each mixes these points') */
     }
@@ -578,14 +683,20 @@ int pk_orient_render(racs_pack *pk, int oi, long pool_at)
             pk->rb[k] = pk->ib[j * w + i];
             pk->rt[k] = pk->it[j * w + i];
         }
-    if (overflow) { clear_box(pk, x0, y0, x1, y1); return RACS_ESIZE; }
+    /* everything written, to clear on the way out */
+    int dirty[4] = { x0, y0, x1, y1 };
+    box_union(dirty, lbox);
+    if (overflow) { clear_box(pk, dirty[0], dirty[1], dirty[2], dirty[3]); return RACS_ESIZE; }
     /* the written box is the trimmed grid; list its cells */
-    if (x1 < 0) return RACS_EDEGENERATE;
+    if (x1 < 0) {
+        if (dirty[2] >= 0) clear_box(pk, dirty[0], dirty[1], dirty[2], dirty[3]);
+        return RACS_EDEGENERATE;
+    }
     o->w = x1 - x0 + 1;
     o->h = y1 - y0 + 1;
     o->ox = Px + 0.5 * w + sh[0] / cell - x0;
     o->oy = pk->is2d ? 0.0 : Py + 0.5 * h + sh[1] / cell - y0;
-    if (o->w > pk->W || o->h > pk->H) { clear_box(pk, x0, y0, x1, y1); return RACS_ESIZE; }
+    if (o->w > pk->W || o->h > pk->H) { clear_box(pk, dirty[0], dirty[1], dirty[2], dirty[3]); return RACS_ESIZE; }
     pk_cell *cl = pk->cells + pool_at;
     int n = 0;
     double sw = 0, sx = 0, sy = 0, sz = 0;
@@ -610,8 +721,12 @@ int pk_orient_render(racs_pack *pk, int oi, long pool_at)
             sz += wt * 0.5 * ((double)c->b + (double)c->t);
         }
     }
-    clear_box(pk, x0, y0, x1, y1);
     if (n > 0) sort_cells(cl, pk->sort_tmp, n);
+    /* the solid lengths, in the sorted order */
+    float *ln = pk->lens + pool_at;
+    for (int i = 0; i < n; i++)
+        ln[i] = summed ? pk->rl[(long)(y0 + cl[i].dy) * R + x0 + cl[i].dx] : cl[i].t - cl[i].b;
+    clear_box(pk, dirty[0], dirty[1], dirty[2], dirty[3]);
     o->n = n;
     o->cells = pool_at;
     o->bmin = bmin;

@@ -168,10 +168,11 @@ static pk_eval eval(racs_pack *pk, const pk_orient *o, int x, int y, int use_bou
     }
     if (c->wall_contact_max >= 0) {
         const uint8_t *wa = pk->walladj + base;
+        const float *ln = pk->lens + o->cells; /* the item's own length on each centre line */
         double area = 0;
         double f = pk->is2d ? 1.0 : c->cell_mm;
         for (int i = 0; i < n; i++)
-            if (wa[cl[i].off]) area += ((double)cl[i].t - cl[i].b) * f;
+            if (wa[cl[i].off]) area += (double)ln[i] * f;
         if (area > c->wall_contact_max) { e.fail = RACS_PACK_REJECT_WALL; return e; }
     }
     double gaps = 0;
