@@ -108,9 +108,8 @@ struct racs_pack {
     long pool_cap;      /* cells in all orientations together */
     pk_cell *cells;     /* every orientation's footprint cells, sorted by bottom */
     float *lens;        /* per cell of the pool: the length of its centre line inside the item, at
-                         * most t - b (less where the line leaves the item and re-enters it); with
-                         * the tops left for later (top_ready 0) only the bottoms' part, minus the
-                         * sum of their heights */
+                         * most t - b (less where the line leaves the item and re-enters it);
+                         * rendered with the tops (top_ready 0: not yet) */
     int32_t *samples;   /* per orientation: PK_SAMPLE_COARSE then PK_SAMPLE_FINE cell indices */
     pk_cell *sort_tmp;  /* R x R cells: the radix sort's other buffer */
     /* search */

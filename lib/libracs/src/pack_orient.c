@@ -259,29 +259,32 @@ static int64_t snap(double v)
 {
     const double lim = 4.0e12; /* far off any grid: such triangles overflow it anyway */
     v = v < -lim ? -lim : v > lim ? lim : v;
-    return (int64_t)floor(v * PK_SNAP + 0.5);
+    const double t = v * PK_SNAP + 0.5;
+    const int64_t k = (int64_t)t;
+    return k - (k > t);
 }
 
-static int64_t floor_div(int64_t a, int64_t d) { return a >= 0 ? a / d : -((-a + d - 1) / d); }
-
-static void bound_point(const pk_raster *rs, double inv, long p)
+/* exact: also the snapped point (for the solid length, summed with the tops) */
+static void bound_point(const pk_raster *rs, double inv, long p, int exact)
 {
     const double *P = rs->pt + 3 * p;
     int32_t *q = (int32_t *)rs->span + 4 * p;
-    int64_t *c = (int64_t *)rs->pq + 2 * p;
     const double ox = rs->x0 * inv, oy = rs->y0 * inv;
-    c[0] = snap(P[0] * inv - ox);
-    c[1] = snap(P[1] * inv - oy);
     q[0] = -floor_int(ox - P[0] * inv);
     q[1] = floor_int(P[0] * inv - ox);
     q[2] = -floor_int(oy - P[1] * inv);
     q[3] = floor_int(P[1] * inv - oy);
-    /* the snapped point's centres too, so both coverages find theirs */
-    const int64_t lim = 1 << 20;
+    if (!exact) return;
+    int64_t *c = (int64_t *)rs->pq + 2 * p;
+    c[0] = snap(P[0] * inv - ox);
+    c[1] = snap(P[1] * inv - oy);
+    /* the snapped point's centres too, so both coverages find theirs (c / PK_SNAP is exact) */
     for (int a = 0; a < 2; a++) {
-        const int64_t f = -floor_div(-c[a], PK_SNAP), l = floor_div(c[a], PK_SNAP);
-        if (f > -lim && f < q[2 * a]) q[2 * a] = (int32_t)f;
-        if (l < lim && l > q[2 * a + 1]) q[2 * a + 1] = (int32_t)l;
+        const double v = (double)c[a] / PK_SNAP;
+        if (v < -1.0e6 || v > 1.0e6) continue; /* off the grid either way */
+        const int f = -floor_int(-v), l = floor_int(v);
+        if (f < q[2 * a]) q[2 * a] = f;
+        if (l > q[2 * a + 1]) q[2 * a + 1] = l;
     }
 }
 
@@ -321,11 +324,12 @@ static void raster_tri(pk_raster *rs, long i0, long i1, long i2, int outer, int 
     const double *P0 = rs->pt + 3 * i0, *P1 = rs->pt + 3 * i1, *P2 = rs->pt + 3 * i2;
     const double e1x = P1[0] - P0[0], e1y = P1[1] - P0[1], e2x = P2[0] - P0[0], e2y = P2[1] - P0[1];
     const double det = e1x * e2y - e1y * e2x;
-    /* the snapped triangle, for the solid length (its orientation decides its facing there) */
+    /* the snapped triangle, for the solid length, which is summed over every
+     * triangle with the tops (its orientation decides its facing there) */
     const int64_t *c0 = rs->pq + 2 * i0, *c1 = rs->pq + 2 * i1, *c2 = rs->pq + 2 * i2;
-    const int64_t sdet = (c1[0] - c0[0]) * (c2[1] - c0[1]) - (c1[1] - c0[1]) * (c2[0] - c0[0]);
+    const int64_t sdet = (rs->faces & PK_FACES_UP) ? (c1[0] - c0[0]) * (c2[1] - c0[1]) - (c1[1] - c0[1]) * (c2[0] - c0[0]) : 0;
     const int sdown = kind == PK_SURF_BOTTOM ? sdet > 0 : sdet < 0;
-    const int use_len = sdet != 0 && (rs->faces == PK_FACES_ALL || (rs->faces == PK_FACES_DOWN) == sdown);
+    const int use_len = sdet != 0;
     const int use_bt = fabs(det) >= 1e-9 * cell * cell;
     if (!use_bt && !use_len) return;
     const int R = pk->R;
@@ -443,6 +447,7 @@ static int render_3d_rotated(racs_pack *pk, const double m[9], const double sh[2
     rs.x0 = (-Px - 0.5 * w + 0.5) * cell;
     rs.y0 = (-Py - 0.5 * h + 0.5) * cell;
     const double inv = 1.0 / cell;
+    const int exact = (faces & PK_FACES_UP) != 0;
     double zhi = -1e30; /* every rendered height is a mix of these points' */
     for (int cj = 0; cj <= h; cj++)
         for (int ci = 0; ci <= w; ci++) {
@@ -463,8 +468,8 @@ static int render_3d_rotated(racs_pack *pk, const double m[9], const double sh[2
             rotate_point(m, sh, u, v, st / n - zc, ctop + 3 * q);
             if (cbot[3 * q + 2] > zhi) zhi = cbot[3 * q + 2];
             if (ctop[3 * q + 2] > zhi) zhi = ctop[3 * q + 2];
-            bound_point(&rs, inv, kbot + q);
-            bound_point(&rs, inv, ktop + q);
+            bound_point(&rs, inv, kbot + q, exact);
+            bound_point(&rs, inv, ktop + q, exact);
         }
     for (int j = 0; j < h; j++)
         for (int i = 0; i < w; i++) {
@@ -475,8 +480,8 @@ static int render_3d_rotated(racs_pack *pk, const double m[9], const double sh[2
             rotate_point(m, sh, u, v, pk->it[q] - zc, mtop + 3 * q);
             if (mbot[3 * q + 2] > zhi) zhi = mbot[3 * q + 2];
             if (mtop[3 * q + 2] > zhi) zhi = mtop[3 * q + 2];
-            bound_point(&rs, inv, mb + q);
-            bound_point(&rs, inv, mt + q);
+            bound_point(&rs, inv, mb + q, exact);
+            bound_point(&rs, inv, mt + q, exact);
         }
     for (int k = 0; k < 4; k++) rs.box[k] = box[k];
     rs.lbox[0] = rs.lbox[1] = pk->R; rs.lbox[2] = rs.lbox[3] = -1;
@@ -609,8 +614,7 @@ int pk_orient_top(racs_pack *pk, int oi)
         const float t = pk->rt[k] > cl[i].b ? pk->rt[k] : cl[i].b;
         cl[i].t = t;
         if (t > tmax) tmax = t;
-        /* the tops' part of the length completes the bottoms' (a turned partner's is whole) */
-        ln[i] = turned ? pk->rl[k] : ln[i] + pk->rl[k];
+        ln[i] = pk->rl[k]; /* summed with the tops (a turned partner's: its own) */
     }
     box_union(box, lbox);
     if (box[2] >= 0) clear_box(pk, box[0], box[1], box[2], box[3]);
@@ -722,10 +726,10 @@ int pk_orient_render(racs_pack *pk, int oi, long pool_at)
         }
     }
     if (n > 0) sort_cells(cl, pk->sort_tmp, n);
-    /* the solid lengths, in the sorted order */
+    /* the solid lengths, in the sorted order (summed with the tops: without them, pk_orient_top) */
     float *ln = pk->lens + pool_at;
     for (int i = 0; i < n; i++)
-        ln[i] = summed ? pk->rl[(long)(y0 + cl[i].dy) * R + x0 + cl[i].dx] : cl[i].t - cl[i].b;
+        ln[i] = !have_top ? 0.0f : summed ? pk->rl[(long)(y0 + cl[i].dy) * R + x0 + cl[i].dx] : cl[i].t - cl[i].b;
     clear_box(pk, dirty[0], dirty[1], dirty[2], dirty[3]);
     o->n = n;
     o->cells = pool_at;
