@@ -52,6 +52,9 @@ static FILE *hist_out;
 static void run_2d(racs_bench *b, const char *shape_name, int shape, const row *r, int rotation, int seeds)
 {
     double dens = 0, pres = 0, pack = 0, sig = 0, perf = 0, dmax = 0, sig_item = 0, perf_item = 0;
+    /* the surface reading over the bin's centre cell, away from the wall, the last surface */
+    static const char *const region[3] = { "centre", "inner", "final" };
+    double sig_r[3] = { 0, 0, 0 }, perf_r[3] = { 0, 0, 0 };
     double ms[4096];
     int nms = 0;
     int32_t hist[121];
@@ -91,6 +94,13 @@ static void run_2d(racs_bench *b, const char *shape_name, int shape, const row *
         racs_pack_sim_stat(sim, "sigma_item_dh", &si);
         sig_item += si;
         perf_item += d > 0 && pk > 0 ? si / (d * pk / pr) : 0;
+        for (int k = 0; k < 3; k++) {
+            char name[32];
+            snprintf(name, sizeof name, "sigma_%s_dh", region[k]);
+            racs_pack_sim_stat(sim, name, &si);
+            sig_r[k] += si;
+            perf_r[k] += d > 0 && pk > 0 ? si / (d * pk / pr) : 0;
+        }
         racs_pack_sim_histogram(sim, hist, 121);
         for (int i = 0; i < 121; i++) hsum[i] += hist[i];
         racs_pack_sim_destroy(sim);
@@ -106,6 +116,13 @@ static void run_2d(racs_bench *b, const char *shape_name, int shape, const row *
     racs_bench_record(b, p, "perf_index", perf / seeds, "1");
     racs_bench_record(b, p, "sigma_item_dh", sig_item / seeds, "dh");
     racs_bench_record(b, p, "perf_index_item", perf_item / seeds, "1");
+    for (int k = 0; k < 3; k++) {
+        char name[48];
+        snprintf(name, sizeof name, "sigma_%s_dh", region[k]);
+        racs_bench_record(b, p, name, sig_r[k] / seeds, "dh");
+        snprintf(name, sizeof name, "perf_index_%s", region[k]);
+        racs_bench_record(b, p, name, perf_r[k] / seeds, "1");
+    }
     racs_bench_record(b, p, "ms_per_placement_median", median(ms, nms), "ms");
     if (hist_out) {
         fprintf(hist_out, "{\"params\": %s, \"dh_from\": -60, \"counts\": [", p);

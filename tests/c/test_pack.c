@@ -676,6 +676,19 @@ START_TEST(test_sim_harness)
         ck_assert(tot > 0);
         double x;
         ck_assert_int_eq(racs_pack_sim_stat(sim, "nonsense", &x), RACS_ENOTFOUND);
+        /* the last surface alone, recomputed from the packer's surface (200 mm bin: 100 cells) */
+        float surf[100];
+        ck_assert_int_eq(racs_pack_get_container(racs_pack_sim_packer(sim), surf, 100), RACS_OK);
+        double mean = 0, s2 = 0;
+        for (int i = 0; i < 100; i++) mean += surf[i] / 100.0;
+        for (int i = 0; i < 100; i++) s2 += (surf[i] - mean) * (surf[i] - mean) / 100.0;
+        ck_assert_int_eq(racs_pack_sim_stat(sim, "sigma_final_dh", &x), RACS_OK);
+        ck_assert_msg(fabs(x - sqrt(s2) / c.cell_mm) < 1e-4, "final %g, recomputed %g", x, sqrt(s2) / c.cell_mm);
+        /* the centre cell and the middle 48 mm (76 mm off both walls): parts of the pooled sample */
+        double centre, inner;
+        ck_assert_int_eq(racs_pack_sim_stat(sim, "sigma_centre_dh", &centre), RACS_OK);
+        ck_assert_int_eq(racs_pack_sim_stat(sim, "sigma_inner_dh", &inner), RACS_OK);
+        ck_assert(centre > 0 && inner > 0 && x > 0);
         racs_pack_sim_destroy(sim);
     }
     ck_assert(d1 == d2);

@@ -218,18 +218,22 @@ struct racs_pack_sim {
     double vol_packed;
     double hist[SIM_HIST];
     double dev_n, dev_sum2;
+    double centre_n, centre_sum2; /* the bin's centre cell only */
+    double inner_n, inner_sum2;   /* cells at least one largest item from the wall */
+    double last_n, last_sum2;     /* the last surface sampled alone */
     double level;                 /* mean surface level after the last placement (mm) */
     double item_n, item_sum2;     /* placed items' centre of mass about that level (dh units) */
     double bot_sum2;              /* and their lowest point */
     float *surf;
     uint8_t *inside;
+    uint8_t *inner;               /* inside and at least one largest item from the wall */
 };
 
 void racs_pack_sim_destroy(racs_pack_sim *sim)
 {
     if (!sim) return;
     racs_pack_destroy(sim->pk);
-    free(sim->bot); free(sim->top); free(sim->msk); free(sim->surf); free(sim->inside);
+    free(sim->bot); free(sim->top); free(sim->msk); free(sim->surf); free(sim->inside); free(sim->inner);
     free(sim);
 }
 
@@ -270,9 +274,24 @@ int racs_pack_sim_create(const racs_pack_config *pack, int shapes, uint64_t seed
     sim->msk = (uint8_t *)malloc(cc);
     sim->surf = (float *)calloc(wh, sizeof(float));
     sim->inside = (uint8_t *)malloc(wh);
-    if (!sim->bot || !sim->top || !sim->msk || !sim->surf || !sim->inside) { racs_pack_sim_destroy(sim); return RACS_ENOMEM; }
+    sim->inner = (uint8_t *)malloc(wh);
+    if (!sim->bot || !sim->top || !sim->msk || !sim->surf || !sim->inside || !sim->inner) { racs_pack_sim_destroy(sim); return RACS_ENOMEM; }
     if (is3d) racs_pack_mask_cylinder(bin_width_mm, sim->cell, sim->W, sim->H, sim->inside, (size_t)sim->W);
     else memset(sim->inside, 1, wh);
+    /* the cells at least one largest item from the wall (the cylinder's or the bin's two) */
+    const double r_in = 0.5 * bin_width_mm / sim->cell - sim->size_max / sim->cell;
+    for (int y = 0; y < sim->H; y++)
+        for (int x = 0; x < sim->W; x++) {
+            const double fx = x + 0.5, fy = y + 0.5;
+            const long i = (long)y * sim->W + x;
+            if (is3d) {
+                const double dx = fx - 0.5 * sim->W, dy = fy - 0.5 * sim->H;
+                sim->inner[i] = (uint8_t)(sim->inside[i] && r_in > 0 && dx * dx + dy * dy <= r_in * r_in);
+            } else {
+                const double to_wall = (fx < sim->W - fx ? fx : sim->W - fx) * sim->cell;
+                sim->inner[i] = (uint8_t)(to_wall >= sim->size_max);
+            }
+        }
     rc = racs_pack_set_container(sim->pk, sim->surf, (size_t)sim->W, sim->inside, (size_t)sim->W);
     if (rc < 0) { racs_pack_sim_destroy(sim); return rc; }
     *out = sim;
@@ -319,6 +338,7 @@ static void sample_surface(racs_pack_sim *sim)
     if (n == 0) return;
     double mean = sum / n;
     sim->level = mean;
+    sim->last_n = sim->last_sum2 = 0;
     for (int y = 0; y < sim->H; y += st)
         for (int x = 0; x < sim->W; x += st) {
             long i = (long)y * sim->W + x;
@@ -326,11 +346,17 @@ static void sample_surface(racs_pack_sim *sim)
             double d = (surf[i] - mean) / sim->cell;
             sim->dev_sum2 += d * d;
             sim->dev_n += 1;
+            sim->last_sum2 += d * d;
+            sim->last_n += 1;
+            if (sim->inner[i]) { sim->inner_sum2 += d * d; sim->inner_n += 1; }
             long b = (long)floor(d + 0.5) + SIM_HIST / 2;
             if (b < 0) b = 0;
             if (b >= SIM_HIST) b = SIM_HIST - 1;
             sim->hist[b] += 1;
         }
+    const double dc = (surf[(long)(sim->H / 2) * sim->W + sim->W / 2] - mean) / sim->cell;
+    sim->centre_sum2 += dc * dc;
+    sim->centre_n += 1;
 }
 
 int racs_pack_sim_place(racs_pack_sim *sim)
@@ -421,6 +447,9 @@ int racs_pack_sim_stat(const racs_pack_sim *sim, const char *name, double *v)
     else if (strcmp(name, "perf_index") == 0) *v = dens > 0 && ratio > 0 ? sigma / (dens * ratio) : 0;
     else if (strcmp(name, "sigma_item_dh") == 0) *v = sim->item_n > 0 ? sqrt(sim->item_sum2 / sim->item_n) : 0;
     else if (strcmp(name, "sigma_bottom_dh") == 0) *v = sim->item_n > 0 ? sqrt(sim->bot_sum2 / sim->item_n) : 0;
+    else if (strcmp(name, "sigma_centre_dh") == 0) *v = sim->centre_n > 0 ? sqrt(sim->centre_sum2 / sim->centre_n) : 0;
+    else if (strcmp(name, "sigma_inner_dh") == 0) *v = sim->inner_n > 0 ? sqrt(sim->inner_sum2 / sim->inner_n) : 0;
+    else if (strcmp(name, "sigma_final_dh") == 0) *v = sim->last_n > 0 ? sqrt(sim->last_sum2 / sim->last_n) : 0;
     else if (strcmp(name, "item_volume") == 0) *v = sim->vol_packed;
     else if (strcmp(name, "rejected_dh") == 0) *v = (double)sim->rejected_dh;
     else if (strcmp(name, "done") == 0) *v = sim->done;

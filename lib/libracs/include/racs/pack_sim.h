@@ -95,8 +95,11 @@ RACS_API long racs_pack_sim_run(racs_pack_sim *sim);
  * after every placement), perf_index (sigma_dh / (density x packed /
  * presented)), sigma_item_dh and sigma_bottom_dh (each packed item's centre
  * of mass, or lowest point, about the mean level before it: the other
- * readings of the thesis' stability parameter), item_volume, rejected_dh,
- * bulk_filled, done. */
+ * readings of the thesis' stability parameter), sigma_centre_dh,
+ * sigma_inner_dh, sigma_final_dh (the surface reading restricted to the
+ * bin's centre cell, to the cells at least one largest item from the wall,
+ * or to the last surface alone), item_volume, rejected_dh, bulk_filled,
+ * done. */
 RACS_API int racs_pack_sim_stat(const racs_pack_sim *sim, const char *name, double *value);
 /* Height-deviation histogram in dh units: counts[i] for deviation round(d) =
  * i - n/2 (ends hold the tails). */
