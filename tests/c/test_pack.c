@@ -459,14 +459,15 @@ static int compare_fast_brute(int dim, int cost, int wrist, uint64_t seed)
 }
 
 /* 3-D rotations keep the item's volume: appendix-H nuggets at 1 mm, every
- * orientation of the 3-dof wrist's 52 and of a denser set of 147 yaws and
- * tilts up to 30 deg, 40 nuggets each, the render's solid lengths (the
+ * orientation of the 3-dof wrist's 52 (40 nuggets) and of a denser set of
+ * 147 yaws and tilts up to 30 deg (20 nuggets), the render's solid lengths (the
  * length of each centre line inside the rotated item) summed against the
  * item's column volume; the identity's exactly. Each length lies in the
  * cell's [bottom, top], and is all of it with yaw only (vertical walls: one
  * interval per line). Measured (deterministic seeds): the wrist's 2080
- * within 1 % (worst 0.56 %, mean +0.005 %); the denser set's 5880 all but 4
- * (worst 1.73 %, mean -0.004 %), the 4 of nuggets of 4.7 and 8.7 cm^3
+ * within 1 % (worst 0.56 %, mean +0.005 %); the denser set's 2940 all but 2
+ * (40 nuggets: 5880 all but 4; worst 1.73 %, mean -0.004 %), the 4 of
+ * nuggets of 4.7 and 8.7 cm^3
  * (17-25 cells across) where the target centres' sampling of the rotated
  * outline is off by as much (their extents [bottom, top] are off in the
  * same sense: -1.26 / -1.46 / -0.68 / +2.00 %). The extents alone, which
@@ -476,18 +477,19 @@ static int compare_fast_brute(int dim, int cost, int wrist, uint64_t seed)
 START_TEST(test_3d_rotation_keeps_volume)
 {
     racs_pack_config c = racs_pack_config_default();
-    c.width = c.height = 200; c.cell_mm = 1.0; c.item_max = 80; c.dh_mm = 0;
+    c.width = c.height = 100; c.cell_mm = 1.0; c.item_max = 80; c.dh_mm = 0;
     c.yaw_steps = _i ? 7 : 4; c.tilt_max_deg = 30; c.tilt_step_deg = _i ? 7.5 : 15; c.tilt_azimuths = _i ? 5 : 6;
     racs_pack *pk;
     ck_assert_int_eq(racs_pack_create(&c, &pk), RACS_OK);
     ck_assert_int_eq(racs_pack_orientation_count(pk), _i ? 7 * (1 + 4 * 5) : 4 * (1 + 2 * 6));
-    static float g[200 * 200], b[80 * 80], t[80 * 80];
+    static float g[100 * 100], b[80 * 80], t[80 * 80];
     static uint8_t m[80 * 80];
-    ck_assert_int_eq(racs_pack_set_container(pk, g, 200, NULL, 0), RACS_OK);
+    ck_assert_int_eq(racs_pack_set_container(pk, g, 100, NULL, 0), RACS_OK);
     uint64_t s = 77 + (uint64_t)_i;
     double worst = 0, worst_extent = 0, sum = 0;
     int count = 0, over1 = 0;
-    for (int k = 0; k < 40; k++) {
+    const int nuggets = _i ? 20 : 40; /* the denser set's 20: its 2940 renders within the timeout under ASan */
+    for (int k = 0; k < nuggets; k++) {
         int w, h;
         double vol;
         ck_assert_int_eq(racs_pack_sim_nugget(&s, 76.0, 1.0, 80, b, t, m, &w, &h, &vol, NULL), RACS_OK);
@@ -520,8 +522,8 @@ START_TEST(test_3d_rotation_keeps_volume)
             count++;
         }
     }
-    ck_assert_int_eq(count, 40 * (_i ? 147 : 52));
-    ck_assert_msg(over1 <= (_i ? 4 : 0), "%d of %d orientations off by more than 1 %%", over1, count);
+    ck_assert_int_eq(count, nuggets * (_i ? 147 : 52));
+    ck_assert_msg(over1 <= (_i ? 2 : 0), "%d of %d orientations off by more than 1 %%", over1, count);
     ck_assert_msg(worst < (_i ? 0.018 : 0.0065), "worst rendered volume off by %.3f %%", 100 * worst);
     ck_assert_msg(fabs(sum / count) < 0.003, "mean rendered volume off by %.3f %%", 100 * sum / count);
     ck_assert_msg(worst_extent > 0.01, "the extents alone were expected to overshoot (%.3f %%)", 100 * worst_extent);
