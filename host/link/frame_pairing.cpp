@@ -23,12 +23,14 @@ void FramePairer::add(const ControllerFrame &r)
         if (start_word_ >= 0 && r.word(channel_) != start_word_) bad_start_ = true;
         have_first_ = true;
         first_ = r;
-        max_index_ = r.index;
+        max_index_ = last_gated_ = r.index;
         q_.push_back(r);
         return;
     }
     if (r.index <= max_index_) return;   // duplicate or older: not part of this scan
     max_index_ = r.index;
+    if (r.gate && !ungated_after_) last_gated_ = r.index;
+    if (!r.gate && !ungated_after_) ungated_after_ = true, first_ungated_after_ = r.index;
     q_.push_back(r);
 }
 

@@ -63,6 +63,19 @@ public:
     // gate: the camera gate at the frame (Frame.gate). Throws PairingError on a mismatch.
     Result pair(double t_cam, PairedFrame *out, int gate = -1);
     bool started() const { return have_first_; }
+    // From the records alone: the program ran its count frames (its last frame's
+    // record came gated, or the first gate-low record after it lies beyond it:
+    // the last gated records were lost on the link), or the gate fell at a VSYNC
+    // inside the program (cut short).
+    bool program_complete(long count) const
+    {
+        const uint64_t last = uint64_t(first_.index) + uint64_t(count) - 1;
+        return have_first_ && (last_gated_ >= last || (ungated_after_ && first_ungated_after_ > last));
+    }
+    bool program_cut(long count) const
+    {
+        return have_first_ && ungated_after_ && first_ungated_after_ <= uint64_t(first_.index) + uint64_t(count) - 1;
+    }
     long missing_count() const { return missing_; }
     long paired_count() const { return paired_; }
     long before_scan_count() const { return before_; }   // camera frames with the gate low before the scan
@@ -76,7 +89,9 @@ private:
     uint32_t last_ungated_ = 0;
     ControllerFrame first_{};
     double cam_t0_ = 0;
-    uint32_t max_index_ = 0;
+    uint32_t max_index_ = 0, last_gated_ = 0;
+    bool ungated_after_ = false;
+    uint32_t first_ungated_after_ = 0;
     std::deque<ControllerFrame> q_;   // records from the index frame on, not yet passed
     long missing_ = 0, paired_ = 0, before_ = 0;
     uint16_t drops_ = 0;

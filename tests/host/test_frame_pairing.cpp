@@ -137,6 +137,23 @@ int main()
         q.add(wrong);
         CHECK_THROWS(q.pair(1.0, &f, 1));
     }
+    {
+        // A 10-frame program from record 10: the gate falls at 15 (cut short), or
+        // after 19 (complete), or the last gated records are lost on the link and
+        // the first gate-low one is 21 (complete: the gate fell after the program).
+        racs::FramePairer cut(100), whole(100), lost(100);
+        for (uint32_t i = 10; i < 15; i++) cut.add(rec(i, i * P)), whole.add(rec(i, i * P)), lost.add(rec(i, i * P));
+        CHECK(!cut.program_complete(10) && !cut.program_cut(10));   // still running: neither yet
+        cut.add(rec(15, 0.15, 100, false));
+        CHECK(cut.program_cut(10) && !cut.program_complete(10));
+        CHECK(cut.program_complete(5) && !cut.program_cut(5));      // a 5-frame program ended on time
+        for (uint32_t i = 15; i < 20; i++) whole.add(rec(i, i * P));
+        CHECK(whole.program_complete(10) && !whole.program_cut(10));
+        lost.add(rec(21, 0.21, 100, false));
+        CHECK(lost.program_complete(10) && !lost.program_cut(10));
+        lost.add(rec(3, 0.03, 100, false));                          // a reset's records restart low: ignored
+        CHECK(lost.program_complete(10) && !lost.program_cut(10));
+    }
     CHECK_THROWS(racs::FramePairer(0));
     return check_exit("host.frame_pairing");
 }

@@ -88,10 +88,16 @@ class SimCell:
         for k in ("RACS_FW_FAULT_BER", "RACS_FW_FAULT_DROP", "RACS_FW_FAULT_SEED"):
             e.pop(k, None)
         e.update(env or {})
+        # fw_pty's control lines ("reset K": a controller reset at the K-th frame of the next
+        # scan, in simulated time); the pipe reaches fw_pty through racs-simcell's fork.
+        ctl_r, self.ctl = os.pipe()
+        e["RACS_FW_CONTROL_FD"] = str(ctl_r)
         self.log = self.dir / "simcell.log"
         self.proc = subprocess.Popen([SIMCELL, "--fw-elf", FW_ELF, "--fw-pty", FW_PTY, *CELL_ARGS, "--seed", str(seed),
                                       "-r", str(self.run), "-c", str(cfg), "-l", "warn"],
-                                     stdout=subprocess.PIPE, stderr=open(self.log, "w"), text=True, env=e)
+                                     stdout=subprocess.PIPE, stderr=open(self.log, "w"), text=True, env=e,
+                                     pass_fds=(ctl_r,))
+        os.close(ctl_r)
         first = self.proc.stdout.readline()
         if "listening" not in first:
             self.close()
@@ -114,6 +120,10 @@ class SimCell:
     def link(self):
         return {k: int(v) for k, v in self.arm.ask("LINK").items()}
 
+    def reset_at_scan_frame(self, k):
+        """The controller resets at the k-th frame of the next (or running) scan program."""
+        os.write(self.ctl, b"reset %d\n" % k)
+
     def kill9(self):
         self.proc.send_signal(signal.SIGKILL)
         self.proc.wait(10)
@@ -127,6 +137,9 @@ class SimCell:
                 self.proc.kill()
                 self.proc.wait(10)
         self.proc.stdout.close()
+        if self.ctl >= 0:
+            os.close(self.ctl)
+            self.ctl = -1
 
 
 @pytest.fixture
@@ -290,20 +303,21 @@ def test_controller_reset_mid_scan(tmp_path, cells):
     bed(cell)
     cycle(cell, c)   # the first map (global SGA)
     recovered, repeats = [], []
-    for req in ("NGA speed=60", "SGA mode=global"):
+    # The reset fires in fw_pty at a frame of the scan program, in simulated time
+    # (the NGA's 27th of 368, the SGA's 10th), so it lands inside the scan however
+    # late racsd or this test run; a sleep after the ACK landed before the scan
+    # on a fresh clone at idle (the NGA then ran without its laser: "no points").
+    for req, k in (("NGA speed=60", 27), ("SGA mode=global", 10)):
         if req.startswith("NGA"):
             cell.arm.ask("GRASP kind=wall")
-        assert c.cmd(req).startswith("ACK")
-        time.sleep(0.15)                        # inside the scan: a 60 mm/s NGA takes ~2 s, a global SGA ~0.5 s
+        cell.reset_at_scan_frame(k)
         t = time.monotonic()
-        os.kill(cell.fw_pid, signal.SIGUSR1)    # fw_pty: avr_reset(), a controller reset
-        r = c.line()
-        if r.startswith("FAIL"):
-            # a reset during the scan voids it (the controller forgot it; racsd never
-            # plans from half a scan) and the robot repeats it
-            assert "reason=controller_reset" in r, r
-            repeats.append(req)
-            r = c.job(req)
+        r = c.job(req)
+        # a reset during the scan voids it (the controller forgot it; racsd never
+        # plans from half a scan) and the robot repeats it
+        assert r.startswith("FAIL") and "reason=controller_reset" in r, r
+        repeats.append(req)
+        r = c.job(req)
         recovered.append(time.monotonic() - t)
         assert r.startswith(("DONE NGA", "DONE SGA")), r
     r = c.job("PACK")

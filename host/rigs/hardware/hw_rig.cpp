@@ -117,8 +117,35 @@ struct ScanLink {
             if (!cam.grab(*cf)) return false;
             const FramePairer::Result r = pair(p, *cf, pf, abort);
             if (r == FramePairer::missing || r == FramePairer::before_scan) continue;
-            if (r == FramePairer::after_scan) return false;
+            if (r == FramePairer::after_scan) {
+                if (frames < count) await_program_end(p, count, abort);
+                return false;
+            }
             return pf->seq < count;
+        }
+    }
+    // The camera gate fell before the program's last frame reached the camera:
+    // either the camera lost the last frames (the records show the whole
+    // program) or the program was cut short (a controller reset, whose records
+    // restart from 0 and which the link notices, or a program stopped early).
+    // A cut program is never used as a complete scan.
+    void await_program_end(FramePairer &p, long count, const AbortFlag &abort)
+    {
+        const double t0 = now_s();
+        for (;;) {
+            check();
+            if (p.program_complete(count)) return;
+            if (p.program_cut(count) || now_s() - t0 > timeout_s) {
+                char m[240];
+                snprintf(m, sizeof m, "the %s scan program ended after %ld of %ld frames (the camera gate fell early): "
+                         "the scan is void, send %s again", what, frames, count, what);
+                throw StageError("controller_reset", m);
+            }
+            if (abort) throw std::runtime_error("aborted");
+            std::vector<ControllerFrame> got;
+            link.poll(20, got);
+            for (const ControllerFrame &f : got) p.add(f);
+            ping();
         }
     }
     // At the end of the scan: more than max_pct of the camera frames without a record void it.
