@@ -360,8 +360,10 @@ int main(int argc, char **argv)
     cfg.sga_cell_mm = cfg.nga_cell_mm = 2;
     cfg.nga_frame_rate = cfg.sga_frame_rate = fps;   // both cameras on the one VSYNC
     // simavr runs behind a starved machine and catches up in bursts: seconds
-    // of wall time can pass without a FRAME record of the simulated controller.
+    // of wall time can pass without a FRAME record of the simulated controller,
+    // and a reply can take longer than a real controller's 300 ms.
     cfg.hw_frame_timeout_ms = 20000;
+    cfg.serial_timeout_ms = 2000;
     cfg.port = port;
     cfg.run_dir = run_dir;
     cfg.log_level = level;
@@ -379,7 +381,7 @@ int main(int argc, char **argv)
         ControllerLink::Options o;
         o.serial.device = pty;
         o.serial.baud = 115200;
-        o.timeout_ms = 300;
+        o.timeout_ms = cfg.serial_timeout_ms;
         ControllerLink link(o);
         bool up = false;
         for (int i = 0; i < 20 && !up; i++) up = link.connect();   // the AVR boots in simulated time
