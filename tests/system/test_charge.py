@@ -73,8 +73,12 @@ def test_small_crucible_is_charged_as_planned(tmp_path):
     pred, band = predicted_band(mu, sigma, s["placed_volume_fraction"], s["bed_density_pct"])
     assert band[0] <= s["density_pct"] <= band[1], (s["density_pct"], pred, band, mu, sigma)
     # physics: the nuggets rest where they were planned (the TCP within a few
-    # mm of the plan, most often), each over >= 3 contacts
-    assert s["rest_minus_plan_abs_mm"]["median"] < 8, s["rest_minus_plan_abs_mm"]
+    # mm of the plan, most often), each over >= 3 contacts. The median of the 8
+    # placements is not deterministic (the settle follows the rendered scans'
+    # timing): 3.4-6.2 mm in 20 runs (load ~2, two at a time), but 8.03, 9.2 and
+    # 9.59 mm in three fresh-clone runs, where an 8 mm bound failed. 12 mm is
+    # 1.25x the largest seen and still fails a plan half a nugget (~20 mm) off.
+    assert s["rest_minus_plan_abs_mm"]["median"] < 12, s["rest_minus_plan_abs_mm"]
     assert s["settled_3contacts_pct"] >= 75, s["settled_3contacts_pct"]
     for f in ("top_view.png", "side_section.png", "density_vs_height.png"):
         assert (out / f).stat().st_size > 1000
