@@ -96,7 +96,11 @@ void ControllerLink::on_event(int type, const std::vector<uint8_t> &p, std::vect
         last_index_ = f.index;
         last_ticks_ = ticks;
         f.t_s = double(tick_base_ + ticks) * 0.5e-6;
-        if (scanning_) scan_frames_seen_++;
+        // A scan frame counts toward the resume point only while the controller
+        // still runs the program: frames after a detected reset, and those read
+        // while restoring, come from a controller that forgot the scan, however
+        // many a slow host reads before the program is resumed.
+        if (scanning_ && !need_restore_ && !restoring_) scan_frames_seen_++;
         if (frames) frames->push_back(f);
         else pending_.push_back(f);
     } else if (type == RACS_LINK_FAULT && !p.empty()) {
@@ -190,6 +194,9 @@ void ControllerLink::restore()
             racs_link_put16(p + 4, uint16_t(scan_count_ - done_steps));
             racs_link_put16(p + 6, scan_fps_);
             ok = command(RACS_LINK_SCAN, p, 8) == RACS_OK;
+            // The resumed program restarts at a whole step: frames of a step
+            // cut short are seen again.
+            if (ok) scan_frames_seen_ = done_steps * scan_fps_;
         }
     }
     if (!ok) {

@@ -6,6 +6,7 @@
 #include "link/controller.h"
 #include "host_check.h"
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <mutex>
@@ -34,6 +35,10 @@ struct Fake {
     // reset lands mid-scan however late the test thread runs.
     std::atomic<uint32_t> reset_at_scan_frame{0};
     std::atomic<int> self_resets{0};
+    // After its self-reset the fake runs no further scan (it sends no frames
+    // while one is active), so the resumed scan is still in progress at the
+    // unplug below however late the test thread runs.
+    std::atomic<bool> hold_scans_after_reset{false};
     std::thread th;
 
     void sendf(int type, uint8_t seq, const uint8_t *p, size_t n)
@@ -103,6 +108,7 @@ struct Fake {
                     word = 32768;
                     self_resets++;
                 }
+                if (scanning && hold_scans_after_reset && self_resets > 0) continue;
                 if (scanning) {
                     word = uint16_t(start + step * int(scan_frames / fps));
                     if (++scan_frames > uint32_t(count) * fps) {
@@ -202,26 +208,32 @@ int main()
 
     // A scan: 40 steps of 100 counts, 2 frames per step; the fake resets itself
     // at its 30th scan frame (the controller forgets the scan and restarts its
-    // counters), so the reset is mid-scan on any machine.
+    // counters), so the reset is mid-scan on any machine. The host reads
+    // nothing until 300 ms after the reset: the reset controller's idle frames
+    // then wait in the port, as they do behind a slow host, and must not count
+    // toward the resume point.
     fake.reset_at_scan_frame = 30;
+    fake.hold_scans_after_reset = true;
     CHECK(cl.scan(2000, 100, 40, 2) == RACS_OK);
+    wait_until([&] { return fake.self_resets == 1; },
+               [] { std::this_thread::sleep_for(std::chrono::milliseconds(5)); });
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
     std::vector<racs::ControllerFrame> fr;
-    wait_until([&] { return fake.self_resets == 1 && fr.size() >= 25; }, [&] { cl.poll(20, fr); });
-    for (size_t i = 1; i < 25; i++) {
+    wait_until([&] { return cl.restores() >= 2; }, [&] { cl.poll(20, fr); });
+    CHECK(fr.size() >= 25);
+    for (size_t i = 1; i < 25 && i < fr.size(); i++) {
         CHECK(fr[i].index == fr[i - 1].index + 1);
         CHECK(std::abs((fr[i].t_s - fr[i - 1].t_s) - 0.004) < 1e-9);   // 8000 ticks of 0.5 us
     }
     const size_t before = 25;
-    wait_until([&] { return cl.restores() >= 2; }, [&] { cl.poll(20, fr); });
     CHECK_MSG(cl.resets() == 1 && cl.restores() == 2, "resets %d restores %d", cl.resets(), cl.restores());
-    CHECK(fake.hellos == 2 && fake.limits == 2 && fake.scans == 2);
-    if (fake.scan_args.size() == 2) {
-        const auto &a = fake.scan_args[1];
-        // Resumed where it was: start advanced by whole steps done, the rest of the count.
-        const int done = (2000 + 100 * 40 - a[0]) / 100;
-        CHECK_MSG(a[0] > 2000 && (a[0] - 2000) % 100 == 0 && a[2] == 40 - (a[0] - 2000) / 100 && a[3] == 2,
-                  "resumed scan start %u count %u (%d steps left)", a[0], a[2], done);
-    }
+    CHECK_MSG(fake.hellos == 2 && fake.limits == 2 && fake.scans == 2, "hellos %d limits %d scans %d",
+              fake.hellos, fake.limits, fake.scans);
+    // Resumed where it was: 30 scan frames are 15 whole steps, so the program
+    // restarts at 2000 + 15 x 100 with the 25 steps left.
+    const std::array<uint16_t, 4> resumed = {3500, 100, 25, 2};
+    CHECK_MSG(fake.scan_args.size() == 2 && fake.scan_args[1] == resumed, "resumed scan start %u count %u",
+              fake.scan_args.size() == 2 ? fake.scan_args[1][0] : 0, fake.scan_args.size() == 2 ? fake.scan_args[1][2] : 0);
     // Timestamps keep increasing across the reset (the controller clock restarted).
     for (size_t i = before + 1; i < fr.size(); i++) CHECK(fr[i].t_s > fr[i - 1].t_s);
 
@@ -236,6 +248,8 @@ int main()
     wait_until([&] { return fr.size() >= n_before + 5 && cl.restores() >= 3; }, [&] { cl.poll(20, fr); });
     CHECK_MSG(cl.restores() == 3 && fake2.hellos == 1 && fake2.limits == 1 && fake2.scans == 1,
               "restores %d hellos %d limits %d scans %d", cl.restores(), fake2.hellos, fake2.limits, fake2.scans);
+    // The held scan sent no frame after it was resumed: the replacement gets the same program.
+    CHECK(fake2.scan_args.size() == 1 && fake2.scan_args[0] == resumed);
     CHECK(fr.size() >= n_before + 5);
     for (size_t i = n_before + 1; i < fr.size(); i++) CHECK(fr[i].t_s > fr[i - 1].t_s);   // rebased, not reset
     CHECK(cl.stop() == RACS_OK);
