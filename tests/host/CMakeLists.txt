@@ -88,7 +88,9 @@ if(NOT RACS_SANITIZE)
     COMMAND ${_py} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_racsd_enospc.py)
   set_tests_properties(host.racsd_enospc PROPERTIES
     ENVIRONMENT "RACSD=$<TARGET_FILE:racsd>;RACS_ENOSPC_SHIM=$<TARGET_FILE:enospc_shim>;RACS_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
-    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 300)
+    # A hang guard only: the test is deterministic (calls are counted) but
+    # starts racsd once per write of every job: 28 s idle, 207 s at load 20, and once past 300 s.
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 900)
 endif()
 # fault injection through racsd: random SIGKILL, client disconnects, camera stalls, disk full (docs/reliability.md)
 add_test(NAME host.racsd_faults
