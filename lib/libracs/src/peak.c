@@ -58,6 +58,7 @@ struct racs_peak {
     uint8_t *colsince; /* column sweep, counting: samples below threshold since the last one above (sat. 255) */
     uint8_t *colcnt;   /* column sweep, counting: runs above threshold so far (saturating at 255) */
     uint8_t *colrec;   /* AVX2 column sweep, counting: the last three rows' above-threshold masks (3 x max_length) */
+    uint8_t *colblk;   /* AVX2 column sweep: the maximum of each column over a block of rows (max_length) */
     float *blk;       /* generic column path: RACS_PEAK_BLOCK whole columns, column-major */
     uint8_t *blksat;  /* and their clipped-sample marks */
     uint8_t *diff;    /* 8-bit background path: one row of (frame - background)+ */
@@ -152,13 +153,14 @@ int racs_peak_create(const racs_peak_config *cfg, racs_peak **out)
     pk->colsince = (uint8_t *)malloc(n);
     pk->colcnt = (uint8_t *)malloc(n);
     pk->colrec = (uint8_t *)malloc(3 * n);
+    pk->colblk = (uint8_t *)malloc(n);
     pk->blk = (float *)malloc(n * RACS_PEAK_BLOCK * sizeof *pk->blk);
     pk->blksat = (uint8_t *)malloc(n * RACS_PEAK_BLOCK);
     pk->diff = (uint8_t *)malloc(n);
     pk->samp = (float *)malloc(2 * RACS_PEAK_LEVEL_SAMPLES * sizeof *pk->samp);
     pk->tile = (uint8_t *)malloc(n * RACS_PEAK_TILE);
     pk->tile_bg = (uint8_t *)malloc(n * RACS_PEAK_TILE);
-    if (!pk->line || !pk->sat || !pk->colmax || !pk->colarg || !pk->colsince || !pk->colcnt || !pk->colrec ||
+    if (!pk->line || !pk->sat || !pk->colmax || !pk->colarg || !pk->colsince || !pk->colcnt || !pk->colrec || !pk->colblk ||
         !pk->blk || !pk->blksat || !pk->diff || !pk->samp || !pk->tile || !pk->tile_bg) {
         racs_peak_destroy(pk);
         return RACS_ENOMEM;
@@ -189,6 +191,7 @@ void racs_peak_destroy(racs_peak *pk)
     free(pk->colsince);
     free(pk->colcnt);
     free(pk->colrec);
+    free(pk->colblk);
     free(pk->blk);
     free(pk->blksat);
     free(pk->diff);
@@ -971,23 +974,6 @@ strip32_avx2(const uint8_t *src, size_t stride, const uint8_t *bg, size_t bstrid
     _mm256_storeu_si256((__m256i *)(void *)(ca + 16), _mm256_blendv_epi8(w1, g1, k1));
 }
 
-/* A strip reads 16 rows a stride apart at once, more streams than the
- * hardware prefetchers follow: from DRAM the sweep ran at half the read's
- * speed. At the strips of columns x of the block at row y0 (of h rows, xs
- * columns swept) this asks for the next block's lines 256 columns further
- * on (~1.5 us ahead, and in other L1 sets than the strip being read: the
- * rows of a strip, a power-of-two stride apart, fill their sets' ways). */
-static inline void prefetch_next_block(const uint8_t *roi, size_t stride, const uint8_t *broi, size_t bs, int h,
-                                       int xs, int y0, int x)
-{
-    int tx = x + 256, ty = y0 + RACS_PEAK_SWEEP_ROWS;
-    while (tx >= xs) { tx -= xs; ty += RACS_PEAK_SWEEP_ROWS; }
-    for (int i = 0; i < RACS_PEAK_SWEEP_ROWS && ty + i < h; i++) {
-        _mm_prefetch((const char *)(roi + (size_t)(ty + i) * stride + tx), _MM_HINT_T0);
-        if (broi) _mm_prefetch((const char *)(broi + (size_t)(ty + i) * bs + tx), _MM_HINT_T0);
-    }
-}
-
 /* strip32_avx2 for a gap g of 1..3 (min_gap 3 is the default) in half the
  * instructions per row:
  *  - a run starts at a sample >= t8 none of the g samples before which is:
@@ -996,20 +982,16 @@ static inline void prefetch_next_block(const uint8_t *roi, size_t stride, const 
  *    the mask (at most 16, then added to cc saturating, as one by one);
  *  - the maximum's row is kept per block only: ca gets the first row of the
  *    first block whose maximum exceeds the earlier ones' (resolve_rows()
- *    finds the row in it). */
+ *    finds the row in it);
+ *  - the block's maximum per column, bmax, comes from block_max_avx2; the
+ *    rows are read again (from the caches) only where it reaches t8. */
 __attribute__((target("avx2"), always_inline)) static inline void
 strip32_gap_avx2(const uint8_t *src, size_t stride, const uint8_t *bg, size_t bstride, int y0, int n, int counting,
-                 int t8, int g, uint8_t *cm, uint16_t *ca, uint8_t *rec, size_t rstep, uint8_t *cc)
+                 int t8, int g, const uint8_t *bmax, uint8_t *cm, uint16_t *ca, uint8_t *rec, size_t rstep,
+                 uint8_t *cc)
 {
     const __m256i tv = _mm256_set1_epi8((char)t8);
-    __m256i mx = _mm256_setzero_si256();
-    const uint8_t *s0 = src;
-    for (int i = 0; i < n; i++, src += stride) {
-        __m256i px = _mm256_loadu_si256((const __m256i *)(const void *)src);
-        if (bg) px = _mm256_subs_epu8(px, _mm256_loadu_si256((const __m256i *)(const void *)(bg + (size_t)i * bstride)));
-        mx = _mm256_max_epu8(mx, px);
-    }
-    src = s0;
+    const __m256i mx = _mm256_loadu_si256((const __m256i *)(const void *)bmax);
     /* no sample of the block reaches t8: no run starts and the last three
      * rows are below (the stripe crosses a few blocks of a column) */
     if (counting && n >= 3 && !_mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_max_epu8(mx, tv), mx))) {
@@ -1050,22 +1032,47 @@ strip32_gap_avx2(const uint8_t *src, size_t stride, const uint8_t *bg, size_t bs
     _mm256_storeu_si256((__m256i *)(void *)(ca + 16), _mm256_blendv_epi8(row, g1, k1));
 }
 
+/* bm[x] = the maximum of rows 0 .. n-1 of column x < xs (xs a multiple of
+ * 32) of rb (less bb, saturated, when bb is not NULL), row after row in
+ * address order: one sequential stream (two with bb), which the hardware
+ * prefetchers follow at the read's speed, while bm stays in L1. (Strips
+ * down 16 rows a stride apart, or several rows at once, start new streams
+ * every few lines: from DRAM such sweeps ran at half the read's speed, even
+ * with software prefetch.) */
+__attribute__((target("avx2"), always_inline)) static inline void
+block_max_avx2(const uint8_t *rb, size_t stride, const uint8_t *bb, size_t bs, int n, int xs, uint8_t *bm)
+{
+#define RACS_LD(p) _mm256_loadu_si256((const __m256i *)(const void *)(p))
+#define RACS_PX(x) (bb ? _mm256_subs_epu8(RACS_LD(r + (x)), RACS_LD(b + (x))) : RACS_LD(r + (x)))
+    const uint8_t *r = rb, *b = bb;
+    for (int x = 0; x < xs; x += 32) _mm256_storeu_si256((__m256i *)(void *)(bm + x), RACS_PX(x));
+    for (int i = 1; i < n; i++) {
+        r += stride;
+        if (bb) b += bs;
+        for (int x = 0; x < xs; x += 32)
+            _mm256_storeu_si256((__m256i *)(void *)(bm + x), _mm256_max_epu8(RACS_PX(x), RACS_LD(bm + x)));
+    }
+#undef RACS_PX
+#undef RACS_LD
+}
+
 /* The column sweep of cols_fast over columns [0, xs) (xs a multiple of 32);
  * rec: 3 x rstep bytes of row masks for strip32_gap_avx2 (all 0: none above
- * before the first row). */
+ * before the first row); bm: xs bytes of scratch. */
 __attribute__((target("avx2"))) static void sweep_avx2(const uint8_t *roi, size_t stride, const uint8_t *broi,
                                                       size_t bs, int h, int xs, int counting, int t8, int g,
                                                       uint8_t *cm, uint16_t *ca, uint8_t *cs, uint8_t *cc,
-                                                      uint8_t *rec, size_t rstep)
+                                                      uint8_t *rec, size_t rstep, uint8_t *bm)
 {
     for (int y0 = 0; y0 < h; y0 += RACS_PEAK_SWEEP_ROWS) {
         const int n = h - y0 < RACS_PEAK_SWEEP_ROWS ? h - y0 : RACS_PEAK_SWEEP_ROWS;
         const uint8_t *rb = roi + (size_t)y0 * stride;
         const uint8_t *bb = broi ? broi + (size_t)y0 * bs : NULL;
         if (!counting || g <= 3) {
+            if (bb) block_max_avx2(rb, stride, bb, bs, n, xs, bm);
+            else block_max_avx2(rb, stride, NULL, 0, n, xs, bm);
             for (int x = 0; x < xs; x += 32) {
-                if (!(x & 63)) prefetch_next_block(roi, stride, broi, bs, h, xs, y0, x);
-#define RACS_GAP_STRIP(B, C, G) strip32_gap_avx2(rb + x, stride, B, bs, y0, n, C, t8, G, cm + x, ca + x, rec + x, rstep, cc + x)
+#define RACS_GAP_STRIP(B, C, G) strip32_gap_avx2(rb + x, stride, B, bs, y0, n, C, t8, G, bm + x, cm + x, ca + x, rec + x, rstep, cc + x)
                 if (!counting) { if (bb) RACS_GAP_STRIP(bb + x, 0, 1); else RACS_GAP_STRIP(NULL, 0, 1); }
                 else if (g == 1) { if (bb) RACS_GAP_STRIP(bb + x, 1, 1); else RACS_GAP_STRIP(NULL, 1, 1); }
                 else if (g == 2) { if (bb) RACS_GAP_STRIP(bb + x, 1, 2); else RACS_GAP_STRIP(NULL, 1, 2); }
@@ -1129,6 +1136,52 @@ static void resolve_rows(const uint8_t *roi, size_t stride, const uint8_t *broi,
     }
 }
 
+#ifdef RACS_PEAK_HAVE_LANES
+/* cols_fast's refinement of columns p0 .. p0+nb-1 (their rows resolved)
+ * in the lanes, read from the frame's rows (a last tile narrower than 16
+ * takes the 16 columns ending at the ROI's right edge, w >= 16); those
+ * handed back by the lanes read the frame itself. */
+static void cols_lanes(racs_peak *pk, const view *v, const out_desc *o, const uint8_t *roi, const uint8_t *broi,
+                       int p0, int nb, int counting)
+{
+    const racs_peak_frame *f = v->f;
+    const uint8_t *cm = pk->colmax, *cc = pk->colcnt;
+    const uint16_t *ca = pk->colarg;
+    const int rad = racs_peak_radius_(&pk->par), len = v->len;
+    const int q0 = p0 + 16 <= v->w ? p0 : v->w - 16;
+    int m[16];
+    uint16_t fl[16];
+    unsigned want = 0;
+    for (int i = 0; i < 16; i++) {
+        const int p = q0 + i;
+        m[i] = (int)ca[p];
+        fl[i] = counting && cc[p] > 1 ? RACS_PEAK_FLAG_MULTI : 0;
+        if (p < p0 || (float)cm[p] < pk->par.threshold || m[i] < rad || m[i] + rad > len - 1) continue;
+        if ((float)roi[(size_t)m[i] * f->stride + (size_t)p] >= v->satlevel) continue;
+        want |= 1u << i;
+    }
+    racs_peak_result lr[16];
+    const unsigned done = racs_peak_refine_cols_(&pk->par, roi + q0, f->stride, broi ? broi + q0 : NULL,
+                                                 f->bg_stride, m, want, fl, lr);
+    for (int p = p0; p < p0 + nb; p++) {
+        const int i = p - q0;
+        racs_peak_result r;
+        if ((float)cm[p] < pk->par.threshold) {
+            none_result(&r, cm[p]);
+        } else if (done >> i & 1u) {
+            r = lr[i];
+            r.count = counting ? cc[p] : 1;
+            r.pos += (float)(v->y0 + m[i] - rad);
+        } else {
+            r.count = counting ? cc[p] : 1;
+            r.flags = r.count > 1 ? RACS_PEAK_FLAG_MULTI : 0;
+            refine_local(pk, v, p, 0, len - 1, m[i], &r);
+        }
+        put(o, p, &r);
+    }
+}
+#endif
+
 static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
 {
     const racs_peak_frame *f = v->f;
@@ -1157,7 +1210,8 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
     if (pk->avx2 && w >= 32) {
         x0 = w & ~31;
         memset(pk->colrec, 0, 3 * (size_t)w);
-        sweep_avx2(roi, f->stride, broi, bs, v->h, x0, counting, t8, g, cm, ca, cs, cc, pk->colrec, (size_t)w);
+        sweep_avx2(roi, f->stride, broi, bs, v->h, x0, counting, t8, g, cm, ca, cs, cc, pk->colrec, (size_t)w,
+                   pk->colblk);
     }
 #endif
 #ifdef RACS_PEAK_SSE2
@@ -1194,21 +1248,27 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
             }
         }
     }
-    /* Refinement, RACS_PEAK_TILE columns at a time: the rows their spans
-     * can reach are copied into a tile first, transposed (each column
-     * contiguous, refined as a row is). Walking a column of the frame
-     * itself steps by the stride, often a power of two, whose addresses
-     * share a few L1 sets: every sample a conflict miss. */
+    /* Refinement, RACS_PEAK_TILE columns at a time: in the lanes (FIR,
+     * AUTO), which read the frame's rows around the maxima; else the rows
+     * the columns' spans can reach are copied into a tile first,
+     * transposed (each column contiguous, refined as a row is). Walking a
+     * column of the frame itself steps by the stride, often a power of
+     * two, whose addresses share a few L1 sets: every sample a conflict
+     * miss. */
     const int rad = racs_peak_radius_(&pk->par), len = v->len;
 #ifdef RACS_PEAK_HAVE_LANES
     const int lanes = pk->avx2 && (pk->cfg.detector == RACS_PEAK_FIR || pk->cfg.detector == RACS_PEAK_AUTO) &&
                       rad >= RACS_PEAK_LANES_BEFORE && rad >= RACS_PEAK_LANES_AFTER && pk->cfg.half_window >= 4;
-#else
-    const int lanes = 0;
 #endif
     for (int p0 = 0; p0 < w; p0 += RACS_PEAK_TILE) {
         const int nb = w - p0 < RACS_PEAK_TILE ? w - p0 : RACS_PEAK_TILE;
         resolve_rows(roi, f->stride, broi, bs, len, p0, nb, cm, ca, pk->par.threshold);
+#ifdef RACS_PEAK_HAVE_LANES
+        if (lanes && w >= 16) {
+            cols_lanes(pk, v, o, roi, broi, p0, nb, counting);
+            continue;
+        }
+#endif
         int lo = len, hi = -1;
         for (int j = 0; j < nb; j++) {
             if ((float)cm[p0 + j] < pk->par.threshold) continue;
@@ -1216,60 +1276,22 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
             lo = m < lo ? m : lo;
             hi = m > hi ? m : hi;
         }
-        /* with the lanes the tile holds only their windows (the columns
-         * they hand back read the frame itself) */
-        int before = rad, after = rad;
-#ifdef RACS_PEAK_HAVE_LANES
-        if (lanes) { before = RACS_PEAK_LANES_BEFORE; after = RACS_PEAK_LANES_AFTER - 1; }
-#endif
-        const int r0 = lo - before < 0 ? 0 : lo - before, r1 = hi + after > len - 1 ? len - 1 : hi + after;
+        const int r0 = lo - rad < 0 ? 0 : lo - rad, r1 = hi + rad > len - 1 ? len - 1 : hi + rad;
         const size_t tl = (size_t)(r1 - r0 + 1); /* the tile's column length */
         if (r1 >= r0) {
             transpose_tile(pk->tile, tl, roi + (size_t)r0 * f->stride + p0, f->stride, (int)tl, nb);
             if (broi) transpose_tile(pk->tile_bg, tl, broi + (size_t)r0 * bs + p0, bs, (int)tl, nb);
         }
-        unsigned in_lanes = 0;
-#ifdef RACS_PEAK_HAVE_LANES
-        racs_peak_result lr[16];
-        if (lanes && r1 >= r0) {
-            const uint8_t *src[16], *bgs[16];
-            uint16_t fl[16];
-            int nl = 0, lane_of[16];
-            for (int j = 0; j < nb; j++) {
-                const int m = (int)ca[p0 + j];
-                lane_of[j] = -1;
-                if ((float)cm[p0 + j] < pk->par.threshold || m < rad || m + rad > len - 1) continue;
-                const uint8_t *c = pk->tile + (size_t)j * tl + (size_t)(m - r0);
-                if ((float)*c >= v->satlevel) continue;
-                src[nl] = c;
-                bgs[nl] = broi ? pk->tile_bg + (size_t)j * tl + (size_t)(m - r0) : NULL;
-                fl[nl] = counting && cc[p0 + j] > 1 ? RACS_PEAK_FLAG_MULTI : 0;
-                lane_of[j] = nl++;
-            }
-            unsigned done = nl ? racs_peak_refine_lanes_(&pk->par, src, broi ? bgs : NULL, nl, fl, lr) : 0;
-            for (int j = 0; j < nb; j++) {
-                if (lane_of[j] < 0 || !(done >> lane_of[j] & 1u)) continue;
-                const int p = p0 + j;
-                racs_peak_result r = lr[lane_of[j]];
-                r.count = counting ? cc[p] : 1;
-                r.pos += (float)(v->y0 + (int)ca[p] - rad);
-                put(o, p, &r);
-                in_lanes |= 1u << j;
-            }
-        }
-#endif
         for (int j = 0; j < nb; j++) {
             const int p = p0 + j;
             racs_peak_result r;
-            if (in_lanes >> j & 1u) continue;
             if ((float)cm[p] < pk->par.threshold) { none_result(&r, cm[p]); put(o, p, &r); continue; }
             r.count = counting ? cc[p] : 1;
             r.flags = r.count > 1 ? RACS_PEAK_FLAG_MULTI : 0;
             /* the tile's rows r0..r1: the windows reach beyond them only
              * where they end at the profile's own ends */
-            if (lanes) refine_local(pk, v, p, 0, len - 1, ca[p], &r);
-            else refine_span(pk, v, pk->tile + (size_t)j * tl, 1, broi ? pk->tile_bg + (size_t)j * tl : NULL, 1, 0,
-                             r1 - r0, ca[p] - r0, v->y0 + r0, &r);
+            refine_span(pk, v, pk->tile + (size_t)j * tl, 1, broi ? pk->tile_bg + (size_t)j * tl : NULL, 1, 0,
+                        r1 - r0, ca[p] - r0, v->y0 + r0, &r);
             put(o, p, &r);
         }
     }

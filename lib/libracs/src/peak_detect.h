@@ -76,6 +76,14 @@ void racs_peak_transpose16_(const uint8_t *const rows[16], uint8_t *dst, size_t 
 unsigned racs_peak_refine_lanes_(const racs_peak_params *p, const uint8_t *const src[16],
                                  const uint8_t *const bg[16], int n, const uint16_t flags_in[16],
                                  racs_peak_result out[16]);
+/* The same on 16 adjacent columns of an 8-bit frame: col points at row 0
+ * of the first (bg, bstride: the background frame's, or NULL), m[i] the
+ * row of column i's maximum, for the columns of the mask `want`, each as
+ * the caller of racs_peak_refine_lanes_ guarantees; returns the columns
+ * done (a subset of want). */
+unsigned racs_peak_refine_cols_(const racs_peak_params *p, const uint8_t *col, size_t stride, const uint8_t *bg,
+                                size_t bstride, const int m[16], unsigned want, const uint16_t flags_in[16],
+                                racs_peak_result out[16]);
 #endif
 
 #endif

@@ -112,13 +112,13 @@ TGT static vi walk(const float *wf, int dir, int hw, vf level, vf *vin, vf *vout
 
 /* Refines lanes [0, n) of one group of 8 (window wf, 8 floats per offset);
  * returns the lanes done. */
-TGT static unsigned refine8(const racs_peak_params *p, const float *wf, int n, int rad, const uint16_t *flags_in,
-                            racs_peak_result *out)
+TGT static unsigned refine8(const racs_peak_params *p, const float *wf, unsigned want, int rad,
+                            const uint16_t *flags_in, racs_peak_result *out)
 {
     const int hw = p->half_window;
     const vf B = _mm256_set1_ps(p->baseline), T = _mm256_set1_ps(p->threshold), half_c = _mm256_set1_ps(0.5f);
     const vf pk = at(wf, 0);
-    unsigned ok = (1u << n) - 1u;
+    unsigned ok = want;
     vi flags = _mm256_setr_epi32(flags_in[0], flags_in[1], flags_in[2], flags_in[3], flags_in[4], flags_in[5],
                                  flags_in[6], flags_in[7]);
     vf low = CMP(_mm256_sub_ps(pk, B), _mm256_set1_ps(2.0f * (p->threshold - p->baseline)), _CMP_LT_OQ);
@@ -192,17 +192,22 @@ TGT static unsigned refine8(const racs_peak_params *p, const float *wf, int n, i
     {
         int t[8];
         _mm256_storeu_si256((vi *)(void *)t, h);
-        for (int i = 0; i < n; i++) hmax = t[i] > hmax ? t[i] : hmax;
+        for (int i = 0; i < 8; i++) hmax = want >> i & 1u && t[i] > hmax ? t[i] : hmax;
     }
     /* the responses at offsets -4 .. 5, j ascending as in fir_g */
-    vf g[10];
-    for (int q = 0; q < 10; q++) g[q] = _mm256_setzero_ps();
+    /* ten named accumulators: an array of them the compiler keeps in memory */
+    vf g0_ = _mm256_setzero_ps(), g1_ = g0_, g2_ = g0_, g3_ = g0_, g4_ = g0_, g5_ = g0_, g6_ = g0_, g7_ = g0_,
+       g8_ = g0_, g9_ = g0_;
     const vi kt = _mm256_mullo_epi32(k, _mm256_set1_epi32(RACS_PEAK_FIR_MAXHALF));
     for (int j = 1; j <= hmax; j++) {
-        vf w = _mm256_i32gather_ps(&p->fir->taps[0][j - 1], kt, 4);
-        for (int q = 0; q < 10; q++)
-            g[q] = _mm256_add_ps(g[q], _mm256_mul_ps(w, _mm256_sub_ps(at(wf, q - 4 - j), at(wf, q - 4 + j))));
+        const vf w = _mm256_i32gather_ps(&p->fir->taps[0][j - 1], kt, 4);
+        const float *lo = wf + (size_t)(W0 - 4 - j) * 8, *hi = wf + (size_t)(W0 - 4 + j) * 8;
+#define RACS_ACC(q) g##q##_ = _mm256_add_ps(g##q##_, _mm256_mul_ps(w, _mm256_sub_ps(_mm256_loadu_ps(lo + 8 * (q)), _mm256_loadu_ps(hi + 8 * (q)))))
+        RACS_ACC(0); RACS_ACC(1); RACS_ACC(2); RACS_ACC(3); RACS_ACC(4);
+        RACS_ACC(5); RACS_ACC(6); RACS_ACC(7); RACS_ACC(8); RACS_ACC(9);
+#undef RACS_ACC
     }
+    const vf g[10] = {g0_, g1_, g2_, g3_, g4_, g5_, g6_, g7_, g8_, g9_};
 #define G(o) g[(o) + 4]
     /* deriv_bracket: from the maximum the way the response points */
     const vf zero = _mm256_setzero_ps();
@@ -275,7 +280,7 @@ TGT static unsigned refine8(const racs_peak_params *p, const float *wf, int n, i
     _mm256_storeu_ps(tk, pk);
     _mm256_storeu_ps(tw, width);
     _mm256_storeu_si256((vi *)(void *)tf, flags);
-    for (int i = 0; i < n; i++) {
+    for (int i = 0; i < 8; i++) {
         if (!(ok >> i & 1u)) continue;
         out[i].pos = tp[i];
         out[i].peak = tk[i];
@@ -285,14 +290,42 @@ TGT static unsigned refine8(const racs_peak_params *p, const float *wf, int n, i
     return ok;
 }
 
-TGT unsigned racs_peak_refine_lanes_(const racs_peak_params *p, const uint8_t *const src[16],
-                                     const uint8_t *const bg[16], int n, const uint16_t flags_in[16],
-                                     racs_peak_result out[16])
+/* The lanes of `want` (bit i: lane i) refined from the window: win[d][i],
+ * d < WN, lane i's sample at offset d - W0 from its maximum (bwin the
+ * background's, or NULL). */
+TGT static unsigned refine_window(const racs_peak_params *p, const uint8_t win[WN][16], const uint8_t (*bwin)[16],
+                                  unsigned want, const uint16_t flags_in[16], racs_peak_result out[16])
+{
+    const int rad = racs_peak_radius_(p);
+    unsigned done = 0;
+    float wf[WN * 8];
+    for (int g = 0; g < 2; g++) {
+        const unsigned w8 = want >> (8 * g) & 0xffu;
+        if (!w8) continue;
+        for (int d = 0; d < WN; d++) {
+            vi v = _mm256_cvtepu8_epi32(_mm_loadl_epi64((const __m128i *)(const void *)&win[d][8 * g]));
+            if (bwin) v = _mm256_sub_epi32(v, _mm256_cvtepu8_epi32(_mm_loadl_epi64((const __m128i *)(const void *)&bwin[d][8 * g])));
+            _mm256_storeu_ps(wf + (size_t)d * 8, _mm256_cvtepi32_ps(v));
+        }
+        done |= refine8(p, wf, w8, rad, flags_in + 8 * g, out + 8 * g) << (8 * g);
+    }
+    return done;
+}
+
+/* Whether the lanes can refine with p (and the caller's window fits the radius). */
+static int lanes_apply(const racs_peak_params *p)
 {
     if (p->detector != RACS_PEAK_FIR && p->detector != RACS_PEAK_AUTO) return 0;
     const int rad = racs_peak_radius_(p);
     /* the window inside the radius the caller has; 4 steps of the bracket */
-    if (rad < W0 || rad < WN - W0 || p->half_window < 4 || n <= 0) return 0;
+    return rad >= W0 && rad >= WN - W0 && p->half_window >= 4;
+}
+
+TGT unsigned racs_peak_refine_lanes_(const racs_peak_params *p, const uint8_t *const src[16],
+                                     const uint8_t *const bg[16], int n, const uint16_t flags_in[16],
+                                     racs_peak_result out[16])
+{
+    if (!lanes_apply(p) || n <= 0) return 0;
     uint8_t win[WN][16], bwin[WN][16];
     const uint8_t *rows[16];
     for (int c = 0; c < WN; c += 16) {
@@ -303,18 +336,61 @@ TGT unsigned racs_peak_refine_lanes_(const racs_peak_params *p, const uint8_t *c
             racs_peak_transpose16_(rows, &bwin[c][0], 16);
         }
     }
-    unsigned done = 0;
-    float wf[WN * 8];
-    for (int g = 0; g < 2 && 8 * g < n; g++) {
-        for (int d = 0; d < WN; d++) {
-            vi v = _mm256_cvtepu8_epi32(_mm_loadl_epi64((const __m128i *)(const void *)&win[d][8 * g]));
-            if (bg) v = _mm256_sub_epi32(v, _mm256_cvtepu8_epi32(_mm_loadl_epi64((const __m128i *)(const void *)&bwin[d][8 * g])));
-            _mm256_storeu_ps(wf + (size_t)d * 8, _mm256_cvtepi32_ps(v));
+    return refine_window(p, (const uint8_t(*)[16])win, bg ? (const uint8_t(*)[16])bwin : NULL,
+                         n >= 16 ? 0xffffu : (1u << n) - 1u, flags_in, out);
+}
+
+/* win[d][i] = col[(m[i] - W0 + d) * stride + i], d < WN, for the lanes i
+ * of want (the others any of these rows): the frame's rows are the
+ * lanes' offsets already where the maxima share a row; where they lie up
+ * to 15 rows apart, each offset blends the rows the lanes need. */
+TGT static void column_window(uint8_t win[WN][16], const uint8_t *col, size_t stride, const int m[16], unsigned want)
+{
+    int lo = 1 << 30, hi = -1;
+    for (int i = 0; i < 16; i++)
+        if (want >> i & 1u) {
+            lo = m[i] < lo ? m[i] : lo;
+            hi = m[i] > hi ? m[i] : hi;
         }
-        const int m = n - 8 * g < 8 ? n - 8 * g : 8;
-        done |= refine8(p, wf, m, rad, flags_in + 8 * g, out + 8 * g) << (8 * g);
+    const uint8_t *top = col + (size_t)(lo - W0) * stride;
+    if (hi - lo > 15) { /* byte by byte */
+        for (int i = 0; i < 16; i++) {
+            const uint8_t *c = want >> i & 1u ? col + (size_t)(m[i] - W0) * stride + i : top + i;
+            for (int d = 0; d < WN; d++) win[d][i] = c[(size_t)d * stride];
+        }
+        return;
     }
-    return done;
+    /* sel[s]: the lanes whose maximum lies s rows below the first one's */
+    __m128i sel[16];
+    unsigned any = 0;
+    uint8_t off[16];
+    for (int i = 0; i < 16; i++) off[i] = (uint8_t)(want >> i & 1u ? m[i] - lo : 0);
+    const __m128i ov = _mm_loadu_si128((const __m128i *)(const void *)off);
+    const int spread = hi - lo;
+    for (int s = 1; s <= spread; s++) {
+        sel[s] = _mm_cmpeq_epi8(ov, _mm_set1_epi8((char)s));
+        any |= (_mm_movemask_epi8(sel[s]) != 0) << s;
+    }
+    for (int d = 0; d < WN; d++) {
+        const uint8_t *r = top + (size_t)d * stride;
+        __m128i v = _mm_loadu_si128((const __m128i *)(const void *)r);
+        for (int s = 1; s <= spread; s++)
+            if (any >> s & 1u)
+                v = _mm_blendv_epi8(v, _mm_loadu_si128((const __m128i *)(const void *)(r + (size_t)s * stride)), sel[s]);
+        _mm_storeu_si128((__m128i *)(void *)&win[d][0], v);
+    }
+}
+
+TGT unsigned racs_peak_refine_cols_(const racs_peak_params *p, const uint8_t *col, size_t stride, const uint8_t *bg,
+                                    size_t bstride, const int m[16], unsigned want, const uint16_t flags_in[16],
+                                    racs_peak_result out[16])
+{
+    if (!lanes_apply(p) || !want) return 0;
+    uint8_t win[WN][16], bwin[WN][16];
+    column_window(win, col, stride, m, want);
+    if (bg) column_window(bwin, bg, bstride, m, want);
+    return refine_window(p, (const uint8_t(*)[16])win, bg ? (const uint8_t(*)[16])bwin : NULL, want, flags_in,
+                         out);
 }
 #endif
 
