@@ -153,7 +153,7 @@ int racs_peak_create(const racs_peak_config *cfg, racs_peak **out)
     pk->colsince = (uint8_t *)malloc(n);
     pk->colcnt = (uint8_t *)malloc(n);
     pk->colrec = (uint8_t *)malloc(3 * n);
-    pk->colblk = (uint8_t *)malloc(n);
+    pk->colblk = (uint8_t *)malloc(n + 63); /* used from a 64-byte boundary on */
     pk->blk = (float *)malloc(n * RACS_PEAK_BLOCK * sizeof *pk->blk);
     pk->blksat = (uint8_t *)malloc(n * RACS_PEAK_BLOCK);
     pk->diff = (uint8_t *)malloc(n);
@@ -226,12 +226,17 @@ int racs_peak_create_scalar(int detector, int axis, int policy, double threshold
 
 /* ---- where results go: an array of structs or separate arrays ---- */
 typedef struct out_desc {
+    racs_peak_result *aos; /* an array of structs, or NULL: the fields below */
     char *pos, *peak, *width, *flags, *count;
     size_t step_f, step_u; /* bytes between consecutive floats / uint16s */
 } out_desc;
 
 static void put(const out_desc *o, int i, const racs_peak_result *r)
 {
+    if (o->aos) {
+        o->aos[i] = *r;
+        return;
+    }
     memcpy(o->pos + (size_t)i * o->step_f, &r->pos, sizeof(float));
     memcpy(o->peak + (size_t)i * o->step_f, &r->peak, sizeof(float));
     memcpy(o->width + (size_t)i * o->step_f, &r->width, sizeof(float));
@@ -1056,6 +1061,11 @@ block_max_avx2(const uint8_t *rb, size_t stride, const uint8_t *bb, size_t bs, i
 #undef RACS_LD
 }
 
+/* Rows per block of block_max_avx2: one merge of the block's maxima (and
+ * the run counting where they reach the threshold, the rows from L2) per
+ * 32 rows. At most 16 runs start in a block (gap >= 1): a byte counts them. */
+#define RACS_PEAK_BLOCK_ROWS 32
+
 /* The column sweep of cols_fast over columns [0, xs) (xs a multiple of 32);
  * rec: 3 x rstep bytes of row masks for strip32_gap_avx2 (all 0: none above
  * before the first row); bm: xs bytes of scratch. */
@@ -1064,11 +1074,14 @@ __attribute__((target("avx2"))) static void sweep_avx2(const uint8_t *roi, size_
                                                       uint8_t *cm, uint16_t *ca, uint8_t *cs, uint8_t *cc,
                                                       uint8_t *rec, size_t rstep, uint8_t *bm)
 {
-    for (int y0 = 0; y0 < h; y0 += RACS_PEAK_SWEEP_ROWS) {
-        const int n = h - y0 < RACS_PEAK_SWEEP_ROWS ? h - y0 : RACS_PEAK_SWEEP_ROWS;
+    /* the block maxima path merges once per RACS_PEAK_BLOCK_ROWS rows; the
+     * strips keep their rows in L1 */
+    const int gaps = !counting || g <= 3, rows = gaps ? RACS_PEAK_BLOCK_ROWS : RACS_PEAK_SWEEP_ROWS;
+    for (int y0 = 0; y0 < h; y0 += rows) {
+        const int n = h - y0 < rows ? h - y0 : rows;
         const uint8_t *rb = roi + (size_t)y0 * stride;
         const uint8_t *bb = broi ? broi + (size_t)y0 * bs : NULL;
-        if (!counting || g <= 3) {
+        if (gaps) {
             if (bb) block_max_avx2(rb, stride, bb, bs, n, xs, bm);
             else block_max_avx2(rb, stride, NULL, 0, n, xs, bm);
             for (int x = 0; x < xs; x += 32) {
@@ -1091,7 +1104,7 @@ __attribute__((target("avx2"))) static void sweep_avx2(const uint8_t *roi, size_
 }
 #endif
 
-/* The sweep may leave in ca[p] a row up to 15 rows before the first row of
+/* The sweep may leave in ca[p] a row up to RACS_PEAK_BLOCK_ROWS - 1 rows before the first row of
  * column p's maximum cm[p] (strip32_gap_avx2 keeps blocks), with none of
  * the maximum in between: this moves ca[p] of the columns p0 .. p0+nb-1
  * whose maximum reaches t onto that row, one row of 16 columns at a time
@@ -1210,8 +1223,9 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
     if (pk->avx2 && w >= 32) {
         x0 = w & ~31;
         memset(pk->colrec, 0, 3 * (size_t)w);
-        sweep_avx2(roi, f->stride, broi, bs, v->h, x0, counting, t8, g, cm, ca, cs, cc, pk->colrec, (size_t)w,
-                   pk->colblk);
+        /* the block maxima on whole cache lines: a store across two costs twice */
+        uint8_t *bm = pk->colblk + ((64u - ((uintptr_t)pk->colblk & 63u)) & 63u);
+        sweep_avx2(roi, f->stride, broi, bs, v->h, x0, counting, t8, g, cm, ca, cs, cc, pk->colrec, (size_t)w, bm);
     }
 #endif
 #ifdef RACS_PEAK_SSE2
@@ -1324,6 +1338,7 @@ int racs_peak_find(racs_peak *pk, const racs_peak_frame *frame, racs_peak_result
 {
     if (!pk || !frame || !out) return RACS_EINVAL;
     out_desc o;
+    o.aos = out;
     o.pos = (char *)&out[0].pos;
     o.peak = (char *)&out[0].peak;
     o.width = (char *)&out[0].width;
@@ -1354,6 +1369,7 @@ int racs_peak_find_arrays(racs_peak *pk, const void *data, int width, int height
     f.window_lo = window_lo;
     f.window_hi = window_hi;
     out_desc o;
+    o.aos = NULL;
     o.pos = (char *)pos;
     o.peak = (char *)peak;
     o.width = (char *)width_px;

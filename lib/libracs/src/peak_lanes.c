@@ -186,10 +186,21 @@ TGT static unsigned refine8(const racs_peak_params *p, const float *wf, unsigned
     vi k = _mm256_cvttps_epi32(x);
     k = seli(k, _mm256_set1_epi32(RACS_PEAK_FIR_COUNT - 1), CMP(x, _mm256_set1_ps((float)RACS_PEAK_FIR_COUNT), _CMP_GE_OQ));
     k = seli(_mm256_setzero_si256(), k, CMP(x, _mm256_set1_ps(1.0f), _CMP_GE_OQ));
-    const vi h = _mm256_i32gather_epi32(p->fir->half, k, 4);
-    const vf sk = _mm256_i32gather_ps(p->fir->sigma, k, 4);
-    int hmax = 0;
+    /* one kernel for every lane wanted (a stripe of even width): its taps
+     * broadcast instead of gathered, the same values */
+    int ku = -1;
     {
+        int t[8];
+        _mm256_storeu_si256((vi *)(void *)t, k);
+        for (int i = 0; i < 8; i++)
+            if (want >> i & 1u) ku = ku == -1 || ku == t[i] ? t[i] : -2;
+    }
+    const vi h = ku >= 0 ? _mm256_set1_epi32(p->fir->half[ku]) : _mm256_i32gather_epi32(p->fir->half, k, 4);
+    const vf sk = ku >= 0 ? _mm256_set1_ps(p->fir->sigma[ku]) : _mm256_i32gather_ps(p->fir->sigma, k, 4);
+    int hmax = 0;
+    if (ku >= 0) {
+        hmax = p->fir->half[ku];
+    } else {
         int t[8];
         _mm256_storeu_si256((vi *)(void *)t, h);
         for (int i = 0; i < 8; i++) hmax = want >> i & 1u && t[i] > hmax ? t[i] : hmax;
@@ -200,7 +211,7 @@ TGT static unsigned refine8(const racs_peak_params *p, const float *wf, unsigned
        g8_ = g0_, g9_ = g0_;
     const vi kt = _mm256_mullo_epi32(k, _mm256_set1_epi32(RACS_PEAK_FIR_MAXHALF));
     for (int j = 1; j <= hmax; j++) {
-        const vf w = _mm256_i32gather_ps(&p->fir->taps[0][j - 1], kt, 4);
+        const vf w = ku >= 0 ? _mm256_set1_ps(p->fir->taps[ku][j - 1]) : _mm256_i32gather_ps(&p->fir->taps[0][j - 1], kt, 4);
         const float *lo = wf + (size_t)(W0 - 4 - j) * 8, *hi = wf + (size_t)(W0 - 4 + j) * 8;
 #define RACS_ACC(q) g##q##_ = _mm256_add_ps(g##q##_, _mm256_mul_ps(w, _mm256_sub_ps(_mm256_loadu_ps(lo + 8 * (q)), _mm256_loadu_ps(hi + 8 * (q)))))
         RACS_ACC(0); RACS_ACC(1); RACS_ACC(2); RACS_ACC(3); RACS_ACC(4);
@@ -259,10 +270,17 @@ TGT static unsigned refine8(const racs_peak_params *p, const float *wf, unsigned
         /* end_slope over [m - h - 2, m + h + 2]: past 0.02 px the fit */
         vi h2 = _mm256_add_epi32(h, _mm256_set1_epi32(2)), one = _mm256_set1_epi32(1);
         vi lo = _mm256_sub_epi32(_mm256_setzero_si256(), h2);
-        vf lsum = _mm256_add_ps(_mm256_add_ps(gather_at(wf, _mm256_sub_epi32(lo, one)), gather_at(wf, lo)),
-                                gather_at(wf, _mm256_add_epi32(lo, one)));
-        vf rsum = _mm256_add_ps(_mm256_add_ps(gather_at(wf, _mm256_sub_epi32(h2, one)), gather_at(wf, h2)),
-                                gather_at(wf, _mm256_add_epi32(h2, one)));
+        vf lsum, rsum;
+        if (ku >= 0) {
+            const int e = hmax + 2;
+            lsum = _mm256_add_ps(_mm256_add_ps(at(wf, -e - 1), at(wf, -e)), at(wf, -e + 1));
+            rsum = _mm256_add_ps(_mm256_add_ps(at(wf, e - 1), at(wf, e)), at(wf, e + 1));
+        } else {
+            lsum = _mm256_add_ps(_mm256_add_ps(gather_at(wf, _mm256_sub_epi32(lo, one)), gather_at(wf, lo)),
+                                 gather_at(wf, _mm256_add_epi32(lo, one)));
+            rsum = _mm256_add_ps(_mm256_add_ps(gather_at(wf, _mm256_sub_epi32(h2, one)), gather_at(wf, h2)),
+                                 gather_at(wf, _mm256_add_epi32(h2, one)));
+        }
         vf span = _mm256_mul_ps(_mm256_set1_ps(3.0f), _mm256_cvtepi32_ps(_mm256_add_epi32(h2, h2)));
         vf gs = _mm256_div_ps(_mm256_sub_ps(rsum, lsum), span);
         vf amp = _mm256_sub_ps(pk, base);
