@@ -297,6 +297,115 @@ START_TEST(test_fast_paths_equal_the_generic_path)
 }
 END_TEST
 
+/* Compares the 8-bit grey path on img (W x H, stride; bg: a laser-off
+ * frame with bstride, or NULL) with the generic path on the same values as
+ * RGB with weights {1, 0, 0}, for detector d, count_peaks cp and min_gap
+ * gap; returns the profiles with a peak compared. */
+static long compare_with_generic(const uint8_t *img, int W, int H, size_t stride, const uint8_t *bg, size_t bstride,
+                                 int axis, int d, int cp, int gap)
+{
+    uint8_t *rgb = malloc((size_t)W * H * 3), *bgrgb = malloc((size_t)W * H * 3);
+    racs_peak_result *rf = malloc(sizeof *rf * (size_t)(W > H ? W : H)), *rg = malloc(sizeof *rg * (size_t)(W > H ? W : H));
+    ck_assert(rgb && bgrgb && rf && rg);
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+            size_t i = (size_t)y * W + (size_t)x;
+            for (int k = 0; k < 3; k++) {
+                rgb[3 * i + k] = k ? (uint8_t)(i % 251) : img[(size_t)y * stride + (size_t)x];
+                bgrgb[3 * i + k] = k || !bg ? 0 : bg[(size_t)y * bstride + (size_t)x];
+            }
+        }
+    racs_peak_config c = racs_peak_config_default();
+    c.detector = d; c.axis = axis; c.count_peaks = cp; c.min_gap = gap;
+    c.weights[0] = 1.0f;
+    racs_peak *pk = make_cfg(c);
+    racs_peak_frame f = racs_peak_frame_make(img, W, H, stride, 8);
+    racs_peak_frame g = racs_peak_frame_make(rgb, W, H, (size_t)W * 3, 8);
+    g.channels = 3;
+    if (bg) {
+        f.background = bg; f.bg_width = W; f.bg_height = H; f.bg_stride = bstride;
+        g.background = bgrgb; g.bg_width = W; g.bg_height = H; g.bg_stride = (size_t)W * 3;
+    }
+    const int n = racs_peak_find(pk, &f, rf, W > H ? W : H);
+    ck_assert_int_eq(n, axis ? W : H);
+    ck_assert_int_eq(racs_peak_find(pk, &g, rg, W > H ? W : H), n);
+    long compared = 0;
+    for (int p = 0; p < n; p++) {
+        ck_assert_msg(rf[p].flags == rg[p].flags && rf[p].count == rg[p].count,
+                      "%dx%d %s axis %d cp %d gap %d bg %d p %d: flags %x/%x count %u/%u", W, H,
+                      racs_peak_detector_name(d), axis, cp, gap, bg != NULL, p, rf[p].flags, rg[p].flags, rf[p].count,
+                      rg[p].count);
+        if (rf[p].flags & RACS_PEAK_FLAG_NONE) continue;
+        ck_assert_msg(fabsf(rf[p].pos - rg[p].pos) < 1e-4f && fabsf(rf[p].width - rg[p].width) < 1e-4f,
+                      "%dx%d %s axis %d cp %d gap %d bg %d p %d: %.5f/%.5f", W, H, racs_peak_detector_name(d), axis,
+                      cp, gap, bg != NULL, p, rf[p].pos, rg[p].pos);
+        compared++;
+    }
+    racs_peak_destroy(pk);
+    free(rgb); free(bgrgb); free(rf); free(rg);
+    return compared;
+}
+
+START_TEST(test_column_path_equals_the_generic_path_on_odd_frames)
+{
+    /* The column path (AVX2 block sweep, the columns refined in the lanes
+     * while the sweep goes on and checked at its end, the frame's rows
+     * blended into the lanes' windows) against the generic path, over:
+     *  - widths 9 (no AVX2 strip, no 16-lane tile), 20 and 40 (a last tile
+     *    that overlaps the one before), 100 (three 32-column strips and
+     *    plain-C columns);
+     *  - strides and laser-off strides larger than the width, odd;
+     *  - 400 rows: a stripe near the top (row ~60) whose columns are
+     *    refined ahead, then lower down, in every third column a stronger
+     *    peak (the maximum moves after that refinement), in the next a
+     *    weaker one (the count, MULTI, changes after it), and in a band of
+     *    columns a steep stripe (maxima up to 40 rows apart within a tile);
+     *  - FIR and AUTO with min_gap 1-4, COG (no lanes), with and without
+     *    run counting and a laser-off frame. */
+    const int widths[] = {9, 20, 40, 100};
+    enum { H = 400 };
+    long compared = 0;
+    for (size_t wi = 0; wi < sizeof widths / sizeof widths[0]; wi++) {
+        const int W = widths[wi];
+        const size_t stride = (size_t)W + 13, bstride = (size_t)W + 7;
+        uint8_t *img = calloc(stride * H, 1), *bg = calloc(bstride * H, 1), *two = malloc((size_t)W * H);
+        ck_assert(img && bg && two);
+        racs_peak_synth_config s = racs_peak_synth_config_default();
+        s.width = W; s.height = H; s.axis = 1; s.centre = 60.3; s.slope = 0.05;
+        s.sigma = 2.0; s.noise = 1.5; s.seed = 7; s.amplitude = 150;
+        uint8_t *one = malloc((size_t)W * H);
+        ck_assert(one != NULL);
+        ck_assert_int_eq(racs_peak_synth_frame(&s, one, W, NULL, 0), RACS_OK);
+        for (int y = 0; y < H; y++)
+            for (int x = 0; x < W; x++) img[(size_t)y * stride + (size_t)x] = one[(size_t)y * W + (size_t)x];
+        for (int k = 0; k < 3; k++) { /* stronger later, weaker later, steep */
+            s.centre = k == 2 ? 120.0 : 300.0 + 10.0 * k; s.slope = k == 2 ? 2.5 : 0.0;
+            s.amplitude = k == 0 ? 220 : k == 1 ? 60 : 170; s.seed = 8 + k;
+            ck_assert_int_eq(racs_peak_synth_frame(&s, two, W, NULL, 0), RACS_OK);
+            for (int y = 0; y < H; y++)
+                for (int x = 0; x < W; x++) {
+                    const int pick = k == 2 ? x >= W / 2 && x < W / 2 + 16 : x % 3 == k;
+                    uint8_t *px = &img[(size_t)y * stride + (size_t)x];
+                    if (pick && two[(size_t)y * W + (size_t)x] > *px) *px = two[(size_t)y * W + (size_t)x];
+                }
+        }
+        for (int y = 0; y < H; y++)
+            for (int x = 0; x < W; x++) bg[(size_t)y * bstride + (size_t)x] = (uint8_t)(8 + (y * 31 + x * 7) % 9);
+        const int dets[] = {RACS_PEAK_AUTO, RACS_PEAK_FIR, RACS_PEAK_COG};
+        for (int di = 0; di < 3; di++)
+            for (int cp = 0; cp <= 1; cp++)
+                for (int withbg = 0; withbg <= 1; withbg++)
+                    for (int gap = 1; gap <= (dets[di] == RACS_PEAK_COG || !cp ? 1 : 4); gap++)
+                        compared += compare_with_generic(img, W, H, stride, withbg ? bg : NULL, bstride, 1, dets[di],
+                                                         cp, gap);
+        free(img); free(bg); free(two); free(one);
+    }
+    /* every column has the stripe: 169 columns x (10 for FIR and AUTO each: gaps 1-4 counting, 1 not, with
+     * and without the laser-off frame; 4 for COG) */
+    ck_assert_int_gt(compared, 169L * 24 * 9 / 10);
+}
+END_TEST
+
 START_TEST(test_lanes_on_exact_half_level_samples)
 {
     /* Flank samples exactly at the half level (integer data: half of an
@@ -680,6 +789,7 @@ int main(void)
     tcase_add_test(tc, test_rows_cols_8_16_bit_and_stride_agree);
     tcase_add_test(tc, test_fast_path_equals_generic_path);
     tcase_add_test(tc, test_fast_paths_equal_the_generic_path);
+    tcase_add_test(tc, test_column_path_equals_the_generic_path_on_odd_frames);
     tcase_add_test(tc, test_lanes_on_exact_half_level_samples);
     tcase_add_test(tc, test_column_sweep_tall_frame_ties);
     tcase_add_test(tc, test_background_roi_and_window);

@@ -59,6 +59,8 @@ struct racs_peak {
     uint8_t *colcnt;   /* column sweep, counting: runs above threshold so far (saturating at 255) */
     uint8_t *colrec;   /* AVX2 column sweep, counting: the last three rows' above-threshold masks (3 x max_length) */
     uint8_t *colblk;   /* AVX2 column sweep: the maximum of each column over a block of rows (max_length) */
+    uint8_t *colrose;  /* AVX2 column sweep: per 32 columns, whether a maximum rose in the block and the one before */
+    uint16_t *colspec; /* columns refined ahead of the sweep's end: with what (cols_ahead; max_length) */
     float *blk;       /* generic column path: RACS_PEAK_BLOCK whole columns, column-major */
     uint8_t *blksat;  /* and their clipped-sample marks */
     uint8_t *diff;    /* 8-bit background path: one row of (frame - background)+ */
@@ -154,6 +156,8 @@ int racs_peak_create(const racs_peak_config *cfg, racs_peak **out)
     pk->colcnt = (uint8_t *)malloc(n);
     pk->colrec = (uint8_t *)malloc(3 * n);
     pk->colblk = (uint8_t *)malloc(n + 63); /* used from a 64-byte boundary on */
+    pk->colrose = (uint8_t *)malloc(2 * (n / 32 + 1));
+    pk->colspec = (uint16_t *)malloc(n * sizeof *pk->colspec);
     pk->blk = (float *)malloc(n * RACS_PEAK_BLOCK * sizeof *pk->blk);
     pk->blksat = (uint8_t *)malloc(n * RACS_PEAK_BLOCK);
     pk->diff = (uint8_t *)malloc(n);
@@ -161,6 +165,7 @@ int racs_peak_create(const racs_peak_config *cfg, racs_peak **out)
     pk->tile = (uint8_t *)malloc(n * RACS_PEAK_TILE);
     pk->tile_bg = (uint8_t *)malloc(n * RACS_PEAK_TILE);
     if (!pk->line || !pk->sat || !pk->colmax || !pk->colarg || !pk->colsince || !pk->colcnt || !pk->colrec || !pk->colblk ||
+        !pk->colrose || !pk->colspec ||
         !pk->blk || !pk->blksat || !pk->diff || !pk->samp || !pk->tile || !pk->tile_bg) {
         racs_peak_destroy(pk);
         return RACS_ENOMEM;
@@ -192,6 +197,8 @@ void racs_peak_destroy(racs_peak *pk)
     free(pk->colcnt);
     free(pk->colrec);
     free(pk->colblk);
+    free(pk->colrose);
+    free(pk->colspec);
     free(pk->blk);
     free(pk->blksat);
     free(pk->diff);
@@ -979,39 +986,48 @@ strip32_avx2(const uint8_t *src, size_t stride, const uint8_t *bg, size_t bstrid
     _mm256_storeu_si256((__m256i *)(void *)(ca + 16), _mm256_blendv_epi8(w1, g1, k1));
 }
 
-/* strip32_avx2 for a gap g of 1..3 (min_gap 3 is the default) in half the
- * instructions per row:
+/* strip32_avx2 for a gap g of 1..3 (min_gap 3 is the default) or no
+ * counting, in fewer instructions per row:
+ *  - the block's maximum per column, bmax, comes from block_max_avx2; the
+ *    rows are read again (from the caches) only where it reaches t8, for
+ *    the runs and the first row of the maximum (a maximum below t8 is
+ *    below the threshold: ca keeps the block's first row for it);
  *  - a run starts at a sample >= t8 none of the g samples before which is:
  *    the masks of the last three rows (rec[0..2], row -1, -2, -3) say it
  *    without a counter, and the block's starts are counted by subtracting
- *    the mask (at most 16, then added to cc saturating, as one by one);
- *  - the maximum's row is kept per block only: ca gets the first row of the
- *    first block whose maximum exceeds the earlier ones' (resolve_rows()
- *    finds the row in it);
- *  - the block's maximum per column, bmax, comes from block_max_avx2; the
- *    rows are read again (from the caches) only where it reaches t8. */
-__attribute__((target("avx2"), always_inline)) static inline void
+ *    the mask (at most 16, then added to cc saturating, as one by one).
+ * Returns whether the maximum of some column rose to t8 or more. */
+__attribute__((target("avx2"), always_inline)) static inline int
 strip32_gap_avx2(const uint8_t *src, size_t stride, const uint8_t *bg, size_t bstride, int y0, int n, int counting,
                  int t8, int g, const uint8_t *bmax, uint8_t *cm, uint16_t *ca, uint8_t *rec, size_t rstep,
                  uint8_t *cc)
 {
-    const __m256i tv = _mm256_set1_epi8((char)t8);
+    const __m256i tv = _mm256_set1_epi8((char)t8), ff = _mm256_set1_epi8((char)-1);
     const __m256i mx = _mm256_loadu_si256((const __m256i *)(const void *)bmax);
-    /* no sample of the block reaches t8: no run starts and the last three
-     * rows are below (the stripe crosses a few blocks of a column) */
-    if (counting && n >= 3 && !_mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_max_epu8(mx, tv), mx))) {
-        const __m256i z = _mm256_setzero_si256();
-        _mm256_storeu_si256((__m256i *)(void *)rec, z);
-        _mm256_storeu_si256((__m256i *)(void *)(rec + rstep), z);
-        _mm256_storeu_si256((__m256i *)(void *)(rec + 2 * rstep), z);
+    const __m256i reach = _mm256_cmpeq_epi8(_mm256_max_epu8(mx, tv), mx); /* the block's maximum >= t8 */
+    __m256i fr = _mm256_setzero_si256(); /* the first row of the block's maximum (where it reaches t8) */
+#define RACS_FIRST_ROW(px, i) \
+    fr = _mm256_min_epu8(fr, _mm256_or_si256(_mm256_andnot_si256(_mm256_cmpeq_epi8((px), mx), ff), _mm256_set1_epi8((char)(i))))
+    /* no sample of the block reaches t8: no run starts, the last three
+     * rows are below, and these maxima are below the threshold (the
+     * stripe crosses a few blocks of a column) */
+    if (!_mm256_movemask_epi8(reach) && (!counting || n >= 3)) {
+        if (counting) {
+            const __m256i z = _mm256_setzero_si256();
+            _mm256_storeu_si256((__m256i *)(void *)rec, z);
+            _mm256_storeu_si256((__m256i *)(void *)(rec + rstep), z);
+            _mm256_storeu_si256((__m256i *)(void *)(rec + 2 * rstep), z);
+        }
     } else if (counting) {
         __m256i a1 = _mm256_loadu_si256((const __m256i *)(const void *)rec);
         __m256i a2 = _mm256_loadu_si256((const __m256i *)(const void *)(rec + rstep));
         __m256i a3 = _mm256_loadu_si256((const __m256i *)(const void *)(rec + 2 * rstep));
         __m256i cn = _mm256_setzero_si256();
+        fr = ff;
         for (int i = 0; i < n; i++, src += stride) {
             __m256i px = _mm256_loadu_si256((const __m256i *)(const void *)src);
             if (bg) px = _mm256_subs_epu8(px, _mm256_loadu_si256((const __m256i *)(const void *)(bg + (size_t)i * bstride)));
+            RACS_FIRST_ROW(px, i);
             __m256i ab = _mm256_cmpeq_epi8(_mm256_max_epu8(px, tv), px); /* px >= t8 */
             __m256i before = g == 1 ? a1 : g == 2 ? _mm256_or_si256(a1, a2) : _mm256_or_si256(_mm256_or_si256(a1, a2), a3);
             cn = _mm256_sub_epi8(cn, _mm256_andnot_si256(before, ab));
@@ -1024,17 +1040,28 @@ strip32_gap_avx2(const uint8_t *src, size_t stride, const uint8_t *bg, size_t bs
         _mm256_storeu_si256((__m256i *)(void *)(rec + 2 * rstep), a3);
         __m256i c0 = _mm256_loadu_si256((const __m256i *)(const void *)cc);
         _mm256_storeu_si256((__m256i *)(void *)cc, _mm256_adds_epu8(c0, cn));
+    } else {
+        fr = ff;
+        for (int i = 0; i < n; i++, src += stride) {
+            __m256i px = _mm256_loadu_si256((const __m256i *)(const void *)src);
+            if (bg) px = _mm256_subs_epu8(px, _mm256_loadu_si256((const __m256i *)(const void *)(bg + (size_t)i * bstride)));
+            RACS_FIRST_ROW(px, i);
+        }
     }
+#undef RACS_FIRST_ROW
     __m256i gmx = _mm256_loadu_si256((const __m256i *)(const void *)cm);
     __m256i keep = _mm256_cmpeq_epi8(_mm256_max_epu8(mx, gmx), gmx); /* not strictly greater */
     _mm256_storeu_si256((__m256i *)(void *)cm, _mm256_max_epu8(mx, gmx));
-    const __m256i row = _mm256_set1_epi16((short)y0);
+    const __m256i base = _mm256_set1_epi16((short)y0);
+    __m256i r0 = _mm256_add_epi16(_mm256_cvtepu8_epi16(_mm256_castsi256_si128(fr)), base);
+    __m256i r1 = _mm256_add_epi16(_mm256_cvtepu8_epi16(_mm256_extracti128_si256(fr, 1)), base);
     __m256i k0 = _mm256_cvtepi8_epi16(_mm256_castsi256_si128(keep));
     __m256i k1 = _mm256_cvtepi8_epi16(_mm256_extracti128_si256(keep, 1));
     __m256i g0 = _mm256_loadu_si256((const __m256i *)(const void *)ca);
     __m256i g1 = _mm256_loadu_si256((const __m256i *)(const void *)(ca + 16));
-    _mm256_storeu_si256((__m256i *)(void *)ca, _mm256_blendv_epi8(row, g0, k0));
-    _mm256_storeu_si256((__m256i *)(void *)(ca + 16), _mm256_blendv_epi8(row, g1, k1));
+    _mm256_storeu_si256((__m256i *)(void *)ca, _mm256_blendv_epi8(r0, g0, k0));
+    _mm256_storeu_si256((__m256i *)(void *)(ca + 16), _mm256_blendv_epi8(r1, g1, k1));
+    return _mm256_movemask_epi8(_mm256_andnot_si256(keep, reach)) != 0;
 }
 
 /* bm[x] = the maximum of rows 0 .. n-1 of column x < xs (xs a multiple of
@@ -1066,34 +1093,44 @@ block_max_avx2(const uint8_t *rb, size_t stride, const uint8_t *bb, size_t bs, i
  * 32 rows. At most 16 runs start in a block (gap >= 1): a byte counts them. */
 #define RACS_PEAK_BLOCK_ROWS 32
 
-/* The column sweep of cols_fast over columns [0, xs) (xs a multiple of 32);
- * rec: 3 x rstep bytes of row masks for strip32_gap_avx2 (all 0: none above
- * before the first row); bm: xs bytes of scratch. */
-__attribute__((target("avx2"))) static void sweep_avx2(const uint8_t *roi, size_t stride, const uint8_t *broi,
-                                                      size_t bs, int h, int xs, int counting, int t8, int g,
-                                                      uint8_t *cm, uint16_t *ca, uint8_t *cs, uint8_t *cc,
-                                                      uint8_t *rec, size_t rstep, uint8_t *bm)
+/* One block of rows y0 .. y0+n-1 (n <= RACS_PEAK_BLOCK_ROWS) of the column
+ * sweep over columns [0, xs) (xs a multiple of 32) with a gap g of 1..3 or
+ * no counting; rec: 3 x rstep bytes of row masks for strip32_gap_avx2 (all
+ * 0 before the first block); bm: xs bytes of scratch on a 64-byte boundary.
+ * rose[x / 32] says whether the maximum of a column of the strip at x rose
+ * to t8 or more in the block. */
+__attribute__((target("avx2"))) static void sweep_block_avx2(const uint8_t *roi, size_t stride, const uint8_t *broi,
+                                                            size_t bs, int y0, int n, int xs, int counting, int t8,
+                                                            int g, uint8_t *cm, uint16_t *ca, uint8_t *cc,
+                                                            uint8_t *rec, size_t rstep, uint8_t *bm, uint8_t *rose)
 {
-    /* the block maxima path merges once per RACS_PEAK_BLOCK_ROWS rows; the
-     * strips keep their rows in L1 */
-    const int gaps = !counting || g <= 3, rows = gaps ? RACS_PEAK_BLOCK_ROWS : RACS_PEAK_SWEEP_ROWS;
-    for (int y0 = 0; y0 < h; y0 += rows) {
-        const int n = h - y0 < rows ? h - y0 : rows;
+    const uint8_t *rb = roi + (size_t)y0 * stride;
+    const uint8_t *bb = broi ? broi + (size_t)y0 * bs : NULL;
+    if (bb) block_max_avx2(rb, stride, bb, bs, n, xs, bm);
+    else block_max_avx2(rb, stride, NULL, 0, n, xs, bm);
+    for (int x = 0; x < xs; x += 32) {
+#define RACS_GAP_STRIP(B, C, G) strip32_gap_avx2(rb + x, stride, B, bs, y0, n, C, t8, G, bm + x, cm + x, ca + x, rec + x, rstep, cc + x)
+        int r;
+        if (!counting) r = bb ? RACS_GAP_STRIP(bb + x, 0, 1) : RACS_GAP_STRIP(NULL, 0, 1);
+        else if (g == 1) r = bb ? RACS_GAP_STRIP(bb + x, 1, 1) : RACS_GAP_STRIP(NULL, 1, 1);
+        else if (g == 2) r = bb ? RACS_GAP_STRIP(bb + x, 1, 2) : RACS_GAP_STRIP(NULL, 1, 2);
+        else r = bb ? RACS_GAP_STRIP(bb + x, 1, 3) : RACS_GAP_STRIP(NULL, 1, 3);
+#undef RACS_GAP_STRIP
+        rose[x / 32] = (uint8_t)r;
+    }
+}
+
+/* The column sweep of cols_fast over columns [0, xs) (xs a multiple of 32)
+ * in 32-column strips of RACS_PEAK_SWEEP_ROWS rows, counting with a gap g
+ * of 4 or more. */
+__attribute__((target("avx2"))) static void sweep_strips_avx2(const uint8_t *roi, size_t stride, const uint8_t *broi,
+                                                             size_t bs, int h, int xs, int counting, int t8, int g,
+                                                             uint8_t *cm, uint16_t *ca, uint8_t *cs, uint8_t *cc)
+{
+    for (int y0 = 0; y0 < h; y0 += RACS_PEAK_SWEEP_ROWS) {
+        const int n = h - y0 < RACS_PEAK_SWEEP_ROWS ? h - y0 : RACS_PEAK_SWEEP_ROWS;
         const uint8_t *rb = roi + (size_t)y0 * stride;
         const uint8_t *bb = broi ? broi + (size_t)y0 * bs : NULL;
-        if (gaps) {
-            if (bb) block_max_avx2(rb, stride, bb, bs, n, xs, bm);
-            else block_max_avx2(rb, stride, NULL, 0, n, xs, bm);
-            for (int x = 0; x < xs; x += 32) {
-#define RACS_GAP_STRIP(B, C, G) strip32_gap_avx2(rb + x, stride, B, bs, y0, n, C, t8, G, bm + x, cm + x, ca + x, rec + x, rstep, cc + x)
-                if (!counting) { if (bb) RACS_GAP_STRIP(bb + x, 0, 1); else RACS_GAP_STRIP(NULL, 0, 1); }
-                else if (g == 1) { if (bb) RACS_GAP_STRIP(bb + x, 1, 1); else RACS_GAP_STRIP(NULL, 1, 1); }
-                else if (g == 2) { if (bb) RACS_GAP_STRIP(bb + x, 1, 2); else RACS_GAP_STRIP(NULL, 1, 2); }
-                else { if (bb) RACS_GAP_STRIP(bb + x, 1, 3); else RACS_GAP_STRIP(NULL, 1, 3); }
-#undef RACS_GAP_STRIP
-            }
-            continue;
-        }
         for (int x = 0; x < xs; x += 32) {
             if (counting && bb) strip32_avx2(rb + x, stride, bb + x, bs, y0, n, 1, t8, g, cm + x, ca + x, cs + x, cc + x);
             else if (counting) strip32_avx2(rb + x, stride, NULL, 0, y0, n, 1, t8, g, cm + x, ca + x, cs + x, cc + x);
@@ -1104,58 +1141,22 @@ __attribute__((target("avx2"))) static void sweep_avx2(const uint8_t *roi, size_
 }
 #endif
 
-/* The sweep may leave in ca[p] a row up to RACS_PEAK_BLOCK_ROWS - 1 rows before the first row of
- * column p's maximum cm[p] (strip32_gap_avx2 keeps blocks), with none of
- * the maximum in between: this moves ca[p] of the columns p0 .. p0+nb-1
- * whose maximum reaches t onto that row, one row of 16 columns at a time
- * with SSE2 (rows are what the tiles read next). */
-static void resolve_rows(const uint8_t *roi, size_t stride, const uint8_t *broi, size_t bs, int len, int p0, int nb,
-                         const uint8_t *cm, uint16_t *ca, float t)
+#ifdef RACS_PEAK_HAVE_LANES
+/* Whether the 8-bit fast paths refine in the lanes (AVX2, FIR or AUTO, a
+ * radius that holds their window). */
+static int lanes_on(const racs_peak *pk)
 {
-#ifdef RACS_PEAK_SSE2
-    if (nb == 16) {
-        unsigned pending = 0;
-        int r = len;
-        for (int j = 0; j < 16; j++)
-            if ((float)cm[p0 + j] >= t) {
-                pending |= 1u << j;
-                r = ca[p0 + j] < r ? ca[p0 + j] : r;
-            }
-        const __m128i cmv = _mm_loadu_si128((const __m128i *)(const void *)(cm + p0));
-        const __m128i c0 = _mm_loadu_si128((const __m128i *)(const void *)(ca + p0));
-        const __m128i c1 = _mm_loadu_si128((const __m128i *)(const void *)(ca + p0 + 8));
-        for (; pending && r < len; r++) {
-            __m128i px = _mm_loadu_si128((const __m128i *)(const void *)(roi + (size_t)r * stride + p0));
-            if (broi) px = _mm_subs_epu8(px, _mm_loadu_si128((const __m128i *)(const void *)(broi + (size_t)r * bs + p0)));
-            const __m128i rv = _mm_set1_epi16((short)r);
-            unsigned later = (unsigned)_mm_movemask_epi8(_mm_packs_epi16(_mm_cmpgt_epi16(c0, rv), _mm_cmpgt_epi16(c1, rv)));
-            unsigned hit = (unsigned)_mm_movemask_epi8(_mm_cmpeq_epi8(px, cmv)) & ~later & pending;
-            pending &= ~hit;
-            while (hit) {
-                ca[p0 + lowest_bit(hit)] = (uint16_t)r;
-                hit &= hit - 1u;
-            }
-        }
-        return;
-    }
-#endif
-    for (int j = 0; j < nb; j++) {
-        const int p = p0 + j;
-        if ((float)cm[p] < t) continue;
-        for (int r = ca[p]; r < len; r++) {
-            const uint8_t a = roi[(size_t)r * stride + p], b = broi ? broi[(size_t)r * bs + p] : 0;
-            if ((a > b ? a - b : 0) == cm[p]) { ca[p] = (uint16_t)r; break; }
-        }
-    }
+    const int rad = racs_peak_radius_(&pk->par);
+    return pk->avx2 && (pk->cfg.detector == RACS_PEAK_FIR || pk->cfg.detector == RACS_PEAK_AUTO) &&
+           rad >= RACS_PEAK_LANES_BEFORE && rad >= RACS_PEAK_LANES_AFTER && pk->cfg.half_window >= 4;
 }
 
-#ifdef RACS_PEAK_HAVE_LANES
-/* cols_fast's refinement of columns p0 .. p0+nb-1 (their rows resolved)
- * in the lanes, read from the frame's rows (a last tile narrower than 16
- * takes the 16 columns ending at the ROI's right edge, w >= 16); those
- * handed back by the lanes read the frame itself. */
+/* cols_fast's refinement of the columns p0 + j, j < nb, of the mask todo
+ * (bit j) in the lanes, read from the frame's rows (a
+ * last tile narrower than 16 takes the 16 columns ending at the ROI's right
+ * edge, w >= 16); those handed back by the lanes read the frame itself. */
 static void cols_lanes(racs_peak *pk, const view *v, const out_desc *o, const uint8_t *roi, const uint8_t *broi,
-                       int p0, int nb, int counting)
+                       int p0, int nb, int counting, unsigned todo, racs_peak_prefetch *pf)
 {
     const racs_peak_frame *f = v->f;
     const uint8_t *cm = pk->colmax, *cc = pk->colcnt;
@@ -1169,16 +1170,19 @@ static void cols_lanes(racs_peak *pk, const view *v, const out_desc *o, const ui
         const int p = q0 + i;
         m[i] = (int)ca[p];
         fl[i] = counting && cc[p] > 1 ? RACS_PEAK_FLAG_MULTI : 0;
-        if (p < p0 || (float)cm[p] < pk->par.threshold || m[i] < rad || m[i] + rad > len - 1) continue;
+        if (p < p0 || !(todo >> (p - p0) & 1u) || (float)cm[p] < pk->par.threshold || m[i] < rad ||
+            m[i] + rad > len - 1)
+            continue;
         if ((float)roi[(size_t)m[i] * f->stride + (size_t)p] >= v->satlevel) continue;
         want |= 1u << i;
     }
     racs_peak_result lr[16];
     const unsigned done = racs_peak_refine_cols_(&pk->par, roi + q0, f->stride, broi ? broi + q0 : NULL,
-                                                 f->bg_stride, m, want, fl, lr);
+                                                 f->bg_stride, m, want, fl, lr, pf);
     for (int p = p0; p < p0 + nb; p++) {
         const int i = p - q0;
         racs_peak_result r;
+        if (!(todo >> (p - p0) & 1u)) continue;
         if ((float)cm[p] < pk->par.threshold) {
             none_result(&r, cm[p]);
         } else if (done >> i & 1u) {
@@ -1191,6 +1195,51 @@ static void cols_lanes(racs_peak *pk, const view *v, const out_desc *o, const ui
             refine_local(pk, v, p, 0, len - 1, m[i], &r);
         }
         put(o, p, &r);
+    }
+}
+
+/* What a column was refined with ahead of the end of the sweep: 0 (not),
+ * else SPEC_DONE | its maximum then | SPEC_MULTI when it had more than one
+ * run then. The result stands when the sweep ends with the same: the same
+ * row (the maximum only rises), the same flags in (MULTI), the same
+ * frame, threshold and baseline; only the count is rewritten. */
+#define SPEC_DONE 0x100u
+#define SPEC_MULTI 0x200u
+static uint16_t spec_key(const racs_peak *pk, int p, int counting)
+{
+    return (uint16_t)(SPEC_DONE | pk->colmax[p] | (counting && pk->colcnt[p] > 1 ? SPEC_MULTI : 0u));
+}
+
+static void put_count(const out_desc *o, int i, uint16_t count)
+{
+    if (o->aos) o->aos[i].count = count;
+    else memcpy(o->count + (size_t)i * o->step_u, &count, sizeof count);
+}
+
+/* Refines ahead, after the sweep of rows up to `end` - 1, the columns of
+ * [0, xs) whose maximum (at least the threshold) has lain in rows
+ * lo .. lo + RACS_PEAK_BLOCK_ROWS - 1 since (strips flagged in rose): the
+ * lanes' windows, up to RACS_PEAK_LANES_AFTER rows below, are swept and
+ * still in L2. Each column once; meanwhile the lanes prefetch pf's rows
+ * (the sweep's next), a line at a time. */
+static void cols_ahead(racs_peak *pk, const view *v, const out_desc *o, const uint8_t *roi, const uint8_t *broi,
+                       int xs, int counting, int lo, const uint8_t *rose, racs_peak_prefetch *pf)
+{
+    const int hi = lo + RACS_PEAK_BLOCK_ROWS - 1;
+    for (int x = 0; x < xs; x += 32) {
+        if (!rose[x / 32]) continue;
+        for (int p0 = x; p0 < x + 32; p0 += 16) {
+            unsigned todo = 0;
+            for (int j = 0; j < 16; j++) {
+                const int p = p0 + j;
+                if (pk->colspec[p] || (float)pk->colmax[p] < pk->par.threshold) continue;
+                if (pk->colarg[p] >= lo && pk->colarg[p] <= hi) todo |= 1u << j;
+            }
+            if (!todo) continue;
+            cols_lanes(pk, v, o, roi, broi, p0, 16, counting, todo, pf);
+            for (int j = 0; j < 16; j++)
+                if (todo >> j & 1u) pk->colspec[p0 + j] = spec_key(pk, p0 + j, counting);
+        }
     }
 }
 #endif
@@ -1219,13 +1268,54 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
         ? (const uint8_t *)f->background + (size_t)v->y0 * f->bg_stride + v->x0 : NULL;
     const size_t bs = f->bg_stride;
     int x0 = 0;
+#ifdef RACS_PEAK_HAVE_LANES
+    int spec_w = 0; /* columns [0, spec_w) may have been refined ahead */
+#endif
 #ifdef RACS_PEAK_AVX2
     if (pk->avx2 && w >= 32) {
         x0 = w & ~31;
         memset(pk->colrec, 0, 3 * (size_t)w);
-        /* the block maxima on whole cache lines: a store across two costs twice */
-        uint8_t *bm = pk->colblk + ((64u - ((uintptr_t)pk->colblk & 63u)) & 63u);
-        sweep_avx2(roi, f->stride, broi, bs, v->h, x0, counting, t8, g, cm, ca, cs, cc, pk->colrec, (size_t)w, bm);
+        if (counting && g > 3) {
+            sweep_strips_avx2(roi, f->stride, broi, bs, v->h, x0, counting, t8, g, cm, ca, cs, cc);
+        } else {
+            /* the block maxima on whole cache lines: a store across two costs twice */
+            uint8_t *bm = pk->colblk + ((64u - ((uintptr_t)pk->colblk & 63u)) & 63u);
+            uint8_t *rose = pk->colrose, *rose_before = pk->colrose + (size_t)w / 32;
+#ifdef RACS_PEAK_HAVE_LANES
+            /* refining ahead (in the lanes) while the sweep goes on */
+            const int ahead = lanes_on(pk);
+            racs_peak_prefetch pf; /* the rows after those swept: set at the first refinement */
+            pf.row = pf.brow = NULL;
+            pf.stride = f->stride;
+            pf.bstride = bs;
+            pf.x = pf.rows = 0;
+            pf.w = x0;
+            int pf_y = 0; /* pf.row's row */
+            if (ahead) {
+                memset(pk->colspec, 0, (size_t)x0 * sizeof *pk->colspec);
+                spec_w = x0;
+            }
+#endif
+            for (int y0 = 0; y0 < v->h; y0 += RACS_PEAK_BLOCK_ROWS) {
+                const int n = v->h - y0 < RACS_PEAK_BLOCK_ROWS ? v->h - y0 : RACS_PEAK_BLOCK_ROWS;
+                sweep_block_avx2(roi, f->stride, broi, bs, y0, n, x0, counting, t8, g, cm, ca, cc, pk->colrec,
+                                 (size_t)w, bm, rose);
+#ifdef RACS_PEAK_HAVE_LANES
+                if (ahead && y0 > 0) {
+                    if (pf_y < y0 + n) { /* on from the next row to sweep */
+                        pf_y = y0 + n;
+                        pf.row = roi + (size_t)pf_y * f->stride;
+                        pf.brow = broi ? broi + (size_t)pf_y * bs : NULL;
+                        pf.x = 0;
+                        pf.rows = v->h - pf_y;
+                    }
+                    cols_ahead(pk, v, o, roi, broi, x0, counting, y0 - RACS_PEAK_BLOCK_ROWS, rose_before, &pf);
+                    pf_y = v->h - pf.rows;
+                }
+#endif
+                uint8_t *t = rose; rose = rose_before; rose_before = t;
+            }
+        }
     }
 #endif
 #ifdef RACS_PEAK_SSE2
@@ -1270,16 +1360,20 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
      * two, whose addresses share a few L1 sets: every sample a conflict
      * miss. */
     const int rad = racs_peak_radius_(&pk->par), len = v->len;
-#ifdef RACS_PEAK_HAVE_LANES
-    const int lanes = pk->avx2 && (pk->cfg.detector == RACS_PEAK_FIR || pk->cfg.detector == RACS_PEAK_AUTO) &&
-                      rad >= RACS_PEAK_LANES_BEFORE && rad >= RACS_PEAK_LANES_AFTER && pk->cfg.half_window >= 4;
-#endif
     for (int p0 = 0; p0 < w; p0 += RACS_PEAK_TILE) {
         const int nb = w - p0 < RACS_PEAK_TILE ? w - p0 : RACS_PEAK_TILE;
-        resolve_rows(roi, f->stride, broi, bs, len, p0, nb, cm, ca, pk->par.threshold);
 #ifdef RACS_PEAK_HAVE_LANES
-        if (lanes && w >= 16) {
-            cols_lanes(pk, v, o, roi, broi, p0, nb, counting);
+        if (lanes_on(pk) && w >= 16) {
+            /* the columns refined ahead with what the sweep ended with: their count */
+            unsigned todo = 0;
+            for (int j = 0; j < nb; j++) {
+                const int p = p0 + j;
+                if (p < spec_w && pk->colspec[p] && pk->colspec[p] == spec_key(pk, p, counting))
+                    put_count(o, p, counting ? cc[p] : 1);
+                else
+                    todo |= 1u << j;
+            }
+            if (todo) cols_lanes(pk, v, o, roi, broi, p0, nb, counting, todo, NULL);
             continue;
         }
 #endif

@@ -22,6 +22,8 @@
  */
 #include "peak_detect.h"
 
+
+
 #if defined(__SSE2__) && !defined(RACS_PEAK_NO_SIMD)
 #include <emmintrin.h>
 
@@ -77,10 +79,26 @@ TGT static inline vf asf(vi x) { return _mm256_castsi256_ps(x); }
 TGT static inline vi asi(vf x) { return _mm256_castps_si256(x); }
 #define CMP(a, b, op) _mm256_cmp_ps((a), (b), (op))
 
+/* One cache line of pf's rows into L2 (pf NULL or done: nothing). */
+static inline void pf_step(racs_peak_prefetch *pf)
+{
+    if (!pf || pf->rows <= 0) return;
+    _mm_prefetch((const char *)(pf->row + pf->x), _MM_HINT_T1);
+    if (pf->brow) _mm_prefetch((const char *)(pf->brow + pf->x), _MM_HINT_T1);
+    pf->x += 64;
+    if (pf->x >= pf->w) {
+        pf->x = 0;
+        pf->rows--;
+        pf->row += pf->stride;
+        if (pf->brow) pf->brow += pf->bstride;
+    }
+}
+
 /* The walk of racs_peak_refine_ from the maximum towards dir (-1, +1) while
  * the next sample is > level, at most hw steps: the offset where it stops,
  * and (vin, vout) the samples at the stop and one beyond it. */
-TGT static vi walk(const float *wf, int dir, int hw, vf level, vf *vin, vf *vout, unsigned *ok)
+TGT static vi walk(const float *wf, int dir, int hw, vf level, vf *vin, vf *vout, unsigned *ok,
+                   racs_peak_prefetch *pf)
 {
     vf alive = asf(_mm256_set1_epi32(-1));
     vi pos = _mm256_setzero_si256();
@@ -88,6 +106,7 @@ TGT static vi walk(const float *wf, int dir, int hw, vf level, vf *vin, vf *vout
     /* the window holds hw + 1 samples on each side only up to W0 - 1 */
     const int cap = hw < W0 - 1 ? hw : W0 - 2;
     for (int s = 1; s <= cap; s++) {
+        pf_step(pf);
         vf x = at(wf, dir * s);
         vf go = _mm256_and_ps(alive, CMP(x, level, _CMP_GT_OQ));
         vf stop = _mm256_andnot_ps(go, alive);
@@ -113,7 +132,7 @@ TGT static vi walk(const float *wf, int dir, int hw, vf level, vf *vin, vf *vout
 /* Refines lanes [0, n) of one group of 8 (window wf, 8 floats per offset);
  * returns the lanes done. */
 TGT static unsigned refine8(const racs_peak_params *p, const float *wf, unsigned want, int rad,
-                            const uint16_t *flags_in, racs_peak_result *out)
+                            const uint16_t *flags_in, racs_peak_result *out, racs_peak_prefetch *pf)
 {
     const int hw = p->half_window;
     const vf B = _mm256_set1_ps(p->baseline), T = _mm256_set1_ps(p->threshold), half_c = _mm256_set1_ps(0.5f);
@@ -138,7 +157,7 @@ TGT static unsigned refine8(const racs_peak_params *p, const float *wf, unsigned
      * frame's baseline) widened by its length + 3, within +-hw */
     vf d0, d1;
     vf half0 = _mm256_add_ps(B, _mm256_mul_ps(half_c, _mm256_sub_ps(pk, B)));
-    vi l0 = walk(wf, -1, hw, half0, &d0, &d1, &ok), r0 = walk(wf, 1, hw, half0, &d0, &d1, &ok);
+    vi l0 = walk(wf, -1, hw, half0, &d0, &d1, &ok, pf), r0 = walk(wf, 1, hw, half0, &d0, &d1, &ok, pf);
     vi e = _mm256_add_epi32(_mm256_sub_epi32(r0, l0), _mm256_set1_epi32(3));
     vi bl = _mm256_max_epi32(_mm256_sub_epi32(l0, e), _mm256_set1_epi32(-hw));
     vi bh = _mm256_min_epi32(_mm256_add_epi32(r0, e), _mm256_set1_epi32(hw));
@@ -158,6 +177,7 @@ TGT static unsigned refine8(const racs_peak_params *p, const float *wf, unsigned
     }
     vf base = _mm256_set1_ps(INFINITY);
     for (int d = blo; d <= bhi; d++) {
+        pf_step(pf);
         vi dv = _mm256_set1_epi32(d);
         vf in = asf(_mm256_andnot_si256(_mm256_or_si256(_mm256_cmpgt_epi32(bl, dv), _mm256_cmpgt_epi32(dv, bh)),
                                         _mm256_set1_epi32(-1)));
@@ -165,7 +185,7 @@ TGT static unsigned refine8(const racs_peak_params *p, const float *wf, unsigned
     }
     const vf half = _mm256_add_ps(base, _mm256_mul_ps(half_c, _mm256_sub_ps(pk, base)));
     vf vl0, vl1, vr0, vr1;
-    const vi l = walk(wf, -1, hw, half, &vl0, &vl1, &ok), rr = walk(wf, 1, hw, half, &vr0, &vr1, &ok);
+    const vi l = walk(wf, -1, hw, half, &vl0, &vl1, &ok, pf), rr = walk(wf, 1, hw, half, &vr0, &vr1, &ok, pf);
     const vi radv = _mm256_set1_epi32(rad);
     /* the half-level crossings (line coordinates: the maximum at rad) */
     vf xl_in = _mm256_add_ps(_mm256_cvtepi32_ps(_mm256_add_epi32(radv, _mm256_sub_epi32(l, _mm256_set1_epi32(1)))),
@@ -211,6 +231,7 @@ TGT static unsigned refine8(const racs_peak_params *p, const float *wf, unsigned
        g8_ = g0_, g9_ = g0_;
     const vi kt = _mm256_mullo_epi32(k, _mm256_set1_epi32(RACS_PEAK_FIR_MAXHALF));
     for (int j = 1; j <= hmax; j++) {
+        pf_step(pf);
         const vf w = ku >= 0 ? _mm256_set1_ps(p->fir->taps[ku][j - 1]) : _mm256_i32gather_ps(&p->fir->taps[0][j - 1], kt, 4);
         const float *lo = wf + (size_t)(W0 - 4 - j) * 8, *hi = wf + (size_t)(W0 - 4 + j) * 8;
 #define RACS_ACC(q) g##q##_ = _mm256_add_ps(g##q##_, _mm256_mul_ps(w, _mm256_sub_ps(_mm256_loadu_ps(lo + 8 * (q)), _mm256_loadu_ps(hi + 8 * (q)))))
@@ -229,6 +250,7 @@ TGT static unsigned refine8(const racs_peak_params *p, const float *wf, unsigned
     /* falling side: the first i = 0..3 with g(i+1) >= 0; rising side:
      * the first i = -1..-3 with g(i) < 0; the bracket is [i, i+1] */
     for (int c = 0; c < 7; c++) {
+        pf_step(pf);
         const int i = c < 4 ? c : 3 - c;
         vf hit = c < 4 ? _mm256_and_ps(neg, CMP(G(i + 1), zero, _CMP_GE_OQ)) : _mm256_and_ps(posi, CMP(G(i), zero, _CMP_LT_OQ));
         hit = _mm256_andnot_ps(found, hit);
@@ -253,6 +275,7 @@ TGT static unsigned refine8(const racs_peak_params *p, const float *wf, unsigned
     const vf c3 = _mm256_add_ps(_mm256_mul_ps(_mm256_sub_ps(g2, gm), sixth), _mm256_mul_ps(_mm256_sub_ps(ga, gb), half_c));
     vf run = CMP(ga, gb, _CMP_NEQ_OQ);
     for (int it = 0; it < 3 && _mm256_movemask_ps(run); it++) {
+        pf_step(pf);
         vf pv = _mm256_add_ps(_mm256_mul_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_add_ps(_mm256_mul_ps(c3, xc), c2), xc), c1), xc), c0);
         vf dp = _mm256_add_ps(_mm256_mul_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(_mm256_set1_ps(3.0f), c3), xc),
                                                           _mm256_mul_ps(_mm256_set1_ps(2.0f), c2)), xc), c1);
@@ -312,7 +335,8 @@ TGT static unsigned refine8(const racs_peak_params *p, const float *wf, unsigned
  * d < WN, lane i's sample at offset d - W0 from its maximum (bwin the
  * background's, or NULL). */
 TGT static unsigned refine_window(const racs_peak_params *p, const uint8_t win[WN][16], const uint8_t (*bwin)[16],
-                                  unsigned want, const uint16_t flags_in[16], racs_peak_result out[16])
+                                  unsigned want, const uint16_t flags_in[16], racs_peak_result out[16],
+                                  racs_peak_prefetch *pf)
 {
     const int rad = racs_peak_radius_(p);
     unsigned done = 0;
@@ -321,11 +345,12 @@ TGT static unsigned refine_window(const racs_peak_params *p, const uint8_t win[W
         const unsigned w8 = want >> (8 * g) & 0xffu;
         if (!w8) continue;
         for (int d = 0; d < WN; d++) {
+            if (!(d & 3)) pf_step(pf);
             vi v = _mm256_cvtepu8_epi32(_mm_loadl_epi64((const __m128i *)(const void *)&win[d][8 * g]));
             if (bwin) v = _mm256_sub_epi32(v, _mm256_cvtepu8_epi32(_mm_loadl_epi64((const __m128i *)(const void *)&bwin[d][8 * g])));
             _mm256_storeu_ps(wf + (size_t)d * 8, _mm256_cvtepi32_ps(v));
         }
-        done |= refine8(p, wf, w8, rad, flags_in + 8 * g, out + 8 * g) << (8 * g);
+        done |= refine8(p, wf, w8, rad, flags_in + 8 * g, out + 8 * g, pf) << (8 * g);
     }
     return done;
 }
@@ -355,7 +380,7 @@ TGT unsigned racs_peak_refine_lanes_(const racs_peak_params *p, const uint8_t *c
         }
     }
     return refine_window(p, (const uint8_t(*)[16])win, bg ? (const uint8_t(*)[16])bwin : NULL,
-                         n >= 16 ? 0xffffu : (1u << n) - 1u, flags_in, out);
+                         n >= 16 ? 0xffffu : (1u << n) - 1u, flags_in, out, NULL);
 }
 
 /* win[d][i] = col[(m[i] - W0 + d) * stride + i], d < WN, for the lanes i
@@ -401,14 +426,14 @@ TGT static void column_window(uint8_t win[WN][16], const uint8_t *col, size_t st
 
 TGT unsigned racs_peak_refine_cols_(const racs_peak_params *p, const uint8_t *col, size_t stride, const uint8_t *bg,
                                     size_t bstride, const int m[16], unsigned want, const uint16_t flags_in[16],
-                                    racs_peak_result out[16])
+                                    racs_peak_result out[16], racs_peak_prefetch *pf)
 {
     if (!lanes_apply(p) || !want) return 0;
     uint8_t win[WN][16], bwin[WN][16];
     column_window(win, col, stride, m, want);
     if (bg) column_window(bwin, bg, bstride, m, want);
     return refine_window(p, (const uint8_t(*)[16])win, bg ? (const uint8_t(*)[16])bwin : NULL, want, flags_in,
-                         out);
+                         out, pf);
 }
 #endif
 
