@@ -65,6 +65,7 @@ struct racs_peak {
     uint8_t *blksat;  /* and their clipped-sample marks */
     uint8_t *diff;    /* 8-bit background path: one row of (frame - background)+ */
     float *samp;      /* level estimate: sampled values and neighbour differences */
+    uint16_t *hist;   /* level estimate: counts of 8-bit values (RACS_PEAK_LEVEL_BINS) */
     float noise;      /* the last frame's robust noise sigma */
     int have_level;   /* a frame has been processed */
     uint8_t *tile;    /* column refinement: RACS_PEAK_TILE columns of the rows their spans reach, column-major */
@@ -162,11 +163,12 @@ int racs_peak_create(const racs_peak_config *cfg, racs_peak **out)
     pk->blksat = (uint8_t *)malloc(n * RACS_PEAK_BLOCK);
     pk->diff = (uint8_t *)malloc(n);
     pk->samp = (float *)malloc(2 * RACS_PEAK_LEVEL_SAMPLES * sizeof *pk->samp);
+    pk->hist = (uint16_t *)malloc(RACS_PEAK_LEVEL_BINS * sizeof *pk->hist);
     pk->tile = (uint8_t *)malloc(n * RACS_PEAK_TILE);
     pk->tile_bg = (uint8_t *)malloc(n * RACS_PEAK_TILE);
     if (!pk->line || !pk->sat || !pk->colmax || !pk->colarg || !pk->colsince || !pk->colcnt || !pk->colrec || !pk->colblk ||
         !pk->colrose || !pk->colspec ||
-        !pk->blk || !pk->blksat || !pk->diff || !pk->samp || !pk->tile || !pk->tile_bg) {
+        !pk->blk || !pk->blksat || !pk->diff || !pk->samp || !pk->hist || !pk->tile || !pk->tile_bg) {
         racs_peak_destroy(pk);
         return RACS_ENOMEM;
     }
@@ -203,6 +205,7 @@ void racs_peak_destroy(racs_peak *pk)
     free(pk->blksat);
     free(pk->diff);
     free(pk->samp);
+    free(pk->hist);
     free(pk->tile);
     free(pk->tile_bg);
     free(pk);
@@ -305,7 +308,7 @@ static void set_level(racs_peak *pk, const view *v)
         pk->noise = 0.0f;
     } else {
         float base, noise;
-        racs_peak_level_(v, pk->samp, &base, &noise);
+        racs_peak_level_(v, pk->samp, pk->hist, &base, &noise);
         float margin = pk->cfg.noise_k * noise, step = (float)(1L << (v->f->bits - 8));
         if (margin < pk->cfg.threshold) margin = pk->cfg.threshold;
         if (margin < step) margin = step;

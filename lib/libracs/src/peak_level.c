@@ -62,19 +62,52 @@ static float median(float *a, int n, int integral, int nonneg)
     return lo + width * ((0.5f * (float)n - (float)below) / (float)equal);
 }
 
-static void finish(float *val, float *dif, int k, int integral, float *baseline, float *noise)
+/* median() of integer values in [-RACS_PEAK_LEVEL_BINS / 4,
+ * 3 RACS_PEAK_LEVEL_BINS / 4) (8-bit samples, their differences with a
+ * laser-off frame and the absolute differences of those) by counting them
+ * into hist: the same k-th smallest, below and equal counts, the same
+ * floats; 0 when a value is outside (median() then). */
+static int median_counted(const float *a, int n, int nonneg, uint16_t *hist, float *out)
+{
+    const int off = RACS_PEAK_LEVEL_BINS / 4;
+    for (int i = 0; i < RACS_PEAK_LEVEL_BINS; i++) hist[i] = 0;
+    for (int i = 0; i < n; i++) {
+        if (!(a[i] >= (float)-off && a[i] < (float)(RACS_PEAK_LEVEL_BINS - off))) return 0;
+        const int b = (int)a[i] + off;
+        if ((float)(b - off) != a[i]) return 0;
+        hist[b]++;
+    }
+    const int k = n / 2;
+    int below = 0, b = 0;
+    while (below + hist[b] <= k) below += hist[b++];
+    const float m = (float)(b - off);
+    const int equal = hist[b];
+    const float lo = nonneg && m == 0.0f ? 0.0f : m - 0.5f;
+    const float width = nonneg && m == 0.0f ? 0.5f : 1.0f;
+    *out = lo + width * ((0.5f * (float)n - (float)below) / (float)equal);
+    return 1;
+}
+
+static float median_of(float *a, int n, int integral, int nonneg, uint16_t *hist)
+{
+    float m;
+    if (integral && hist && median_counted(a, n, nonneg, hist, &m)) return m;
+    return median(a, n, integral, nonneg);
+}
+
+static void finish(float *val, float *dif, int k, int integral, uint16_t *hist, float *baseline, float *noise)
 {
     if (k == 0) {
         *baseline = 0.0f;
         *noise = 0.0f;
         return;
     }
-    *baseline = median(val, k, integral, 0);
-    float md = median(dif, k, integral, 1);
+    *baseline = median_of(val, k, integral, 0, hist);
+    float md = median_of(dif, k, integral, 1, hist);
     *noise = md > 0.0f ? 1.4826f * md / 1.41421356f : 0.0f;
 }
 
-void racs_peak_level_(const racs_peak_view *v, float *scratch, float *baseline, float *noise)
+void racs_peak_level_(const racs_peak_view *v, float *scratch, uint16_t *hist, float *baseline, float *noise)
 {
     float *val = scratch, *dif = scratch + RACS_PEAK_LEVEL_SAMPLES;
     const int rows = v->h < 8 ? v->h : 8;
@@ -104,7 +137,7 @@ void racs_peak_level_(const racs_peak_view *v, float *scratch, float *baseline, 
             dif[k++] = 0.0f;
         }
     }
-    finish(val, dif, k, v->integral, baseline, noise);
+    finish(val, dif, k, v->integral, hist, baseline, noise);
 }
 
 void racs_peak_level_line_(const float *line, int n, float *scratch, float *baseline, float *noise)
@@ -123,5 +156,5 @@ void racs_peak_level_line_(const float *line, int n, float *scratch, float *base
     }
     int integral = 1;
     for (int i = 0; i < n && integral; i++) integral = line[i] == floorf(line[i]);
-    finish(val, dif, k, integral, baseline, noise);
+    finish(val, dif, k, integral, NULL, baseline, noise);
 }

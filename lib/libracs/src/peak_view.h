@@ -72,10 +72,12 @@ static inline const unsigned char *racs_peak_bg_at_(const racs_peak_view *v, int
  * (1.4826 MAD of differences of pixels RACS_PEAK_LEVEL_GAP apart along a
  * row / sqrt 2) on up to
  * RACS_PEAK_LEVEL_SAMPLES pixel pairs spread over the ROI; scratch holds
- * 2 * RACS_PEAK_LEVEL_SAMPLES floats. peak_level.c. */
+ * 2 * RACS_PEAK_LEVEL_SAMPLES floats, hist RACS_PEAK_LEVEL_BINS counts
+ * (the medians of 8-bit values by counting). peak_level.c. */
 #define RACS_PEAK_LEVEL_SAMPLES 1024
 #define RACS_PEAK_LEVEL_GAP 3
-void racs_peak_level_(const racs_peak_view *v, float *scratch, float *baseline, float *noise);
+#define RACS_PEAK_LEVEL_BINS 1024
+void racs_peak_level_(const racs_peak_view *v, float *scratch, uint16_t *hist, float *baseline, float *noise);
 
 /* The same on one float line v[0..n) (scratch of 2 n floats). */
 void racs_peak_level_line_(const float *line, int n, float *scratch, float *baseline, float *noise);
