@@ -97,8 +97,7 @@ static inline void pf_step(racs_peak_prefetch *pf)
 /* The walk of racs_peak_refine_ from the maximum towards dir (-1, +1) while
  * the next sample is > level, at most hw steps: the offset where it stops,
  * and (vin, vout) the samples at the stop and one beyond it. */
-TGT static vi walk(const float *wf, int dir, int hw, vf level, vf *vin, vf *vout, unsigned *ok,
-                   racs_peak_prefetch *pf)
+TGT static vi walk(const float *wf, int dir, int hw, vf level, vf *vin, vf *vout, unsigned *ok)
 {
     vf alive = asf(_mm256_set1_epi32(-1));
     vi pos = _mm256_setzero_si256();
@@ -106,7 +105,6 @@ TGT static vi walk(const float *wf, int dir, int hw, vf level, vf *vin, vf *vout
     /* the window holds hw + 1 samples on each side only up to W0 - 1 */
     const int cap = hw < W0 - 1 ? hw : W0 - 2;
     for (int s = 1; s <= cap; s++) {
-        pf_step(pf);
         vf x = at(wf, dir * s);
         vf go = _mm256_and_ps(alive, CMP(x, level, _CMP_GT_OQ));
         vf stop = _mm256_andnot_ps(go, alive);
@@ -157,7 +155,7 @@ TGT static unsigned refine8(const racs_peak_params *p, const float *wf, unsigned
      * frame's baseline) widened by its length + 3, within +-hw */
     vf d0, d1;
     vf half0 = _mm256_add_ps(B, _mm256_mul_ps(half_c, _mm256_sub_ps(pk, B)));
-    vi l0 = walk(wf, -1, hw, half0, &d0, &d1, &ok, pf), r0 = walk(wf, 1, hw, half0, &d0, &d1, &ok, pf);
+    vi l0 = walk(wf, -1, hw, half0, &d0, &d1, &ok), r0 = walk(wf, 1, hw, half0, &d0, &d1, &ok);
     vi e = _mm256_add_epi32(_mm256_sub_epi32(r0, l0), _mm256_set1_epi32(3));
     vi bl = _mm256_max_epi32(_mm256_sub_epi32(l0, e), _mm256_set1_epi32(-hw));
     vi bh = _mm256_min_epi32(_mm256_add_epi32(r0, e), _mm256_set1_epi32(hw));
@@ -185,7 +183,7 @@ TGT static unsigned refine8(const racs_peak_params *p, const float *wf, unsigned
     }
     const vf half = _mm256_add_ps(base, _mm256_mul_ps(half_c, _mm256_sub_ps(pk, base)));
     vf vl0, vl1, vr0, vr1;
-    const vi l = walk(wf, -1, hw, half, &vl0, &vl1, &ok, pf), rr = walk(wf, 1, hw, half, &vr0, &vr1, &ok, pf);
+    const vi l = walk(wf, -1, hw, half, &vl0, &vl1, &ok), rr = walk(wf, 1, hw, half, &vr0, &vr1, &ok);
     const vi radv = _mm256_set1_epi32(rad);
     /* the half-level crossings (line coordinates: the maximum at rad) */
     vf xl_in = _mm256_add_ps(_mm256_cvtepi32_ps(_mm256_add_epi32(radv, _mm256_sub_epi32(l, _mm256_set1_epi32(1)))),
@@ -250,7 +248,6 @@ TGT static unsigned refine8(const racs_peak_params *p, const float *wf, unsigned
     /* falling side: the first i = 0..3 with g(i+1) >= 0; rising side:
      * the first i = -1..-3 with g(i) < 0; the bracket is [i, i+1] */
     for (int c = 0; c < 7; c++) {
-        pf_step(pf);
         const int i = c < 4 ? c : 3 - c;
         vf hit = c < 4 ? _mm256_and_ps(neg, CMP(G(i + 1), zero, _CMP_GE_OQ)) : _mm256_and_ps(posi, CMP(G(i), zero, _CMP_LT_OQ));
         hit = _mm256_andnot_ps(found, hit);
@@ -275,7 +272,6 @@ TGT static unsigned refine8(const racs_peak_params *p, const float *wf, unsigned
     const vf c3 = _mm256_add_ps(_mm256_mul_ps(_mm256_sub_ps(g2, gm), sixth), _mm256_mul_ps(_mm256_sub_ps(ga, gb), half_c));
     vf run = CMP(ga, gb, _CMP_NEQ_OQ);
     for (int it = 0; it < 3 && _mm256_movemask_ps(run); it++) {
-        pf_step(pf);
         vf pv = _mm256_add_ps(_mm256_mul_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_add_ps(_mm256_mul_ps(c3, xc), c2), xc), c1), xc), c0);
         vf dp = _mm256_add_ps(_mm256_mul_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(_mm256_set1_ps(3.0f), c3), xc),
                                                           _mm256_mul_ps(_mm256_set1_ps(2.0f), c2)), xc), c1);
