@@ -243,8 +243,14 @@ typedef struct out_desc {
 
 static void put(const out_desc *o, int i, const racs_peak_result *r)
 {
-    if (o->aos) {
-        o->aos[i] = *r;
+    if (o->aos) { /* field by field: a struct copy loads r whole just after its fields were stored one by one,
+                   * which waits (no store forwarding) */
+        racs_peak_result *d = o->aos + i;
+        d->pos = r->pos;
+        d->peak = r->peak;
+        d->width = r->width;
+        d->flags = r->flags;
+        d->count = r->count;
         return;
     }
     memcpy(o->pos + (size_t)i * o->step_f, &r->pos, sizeof(float));
