@@ -79,9 +79,9 @@ static int median_counted(const float *a, int n, int nonneg, uint16_t *hist, flo
     }
     const int k = n / 2;
     int below = 0, b = 0;
-    while (below + hist[b] <= k) below += hist[b++];
+    while (below + (int)hist[b] <= k) below += (int)hist[b++];
     const float m = (float)(b - off);
-    const int equal = hist[b];
+    const int equal = (int)hist[b];
     const float lo = nonneg && m == 0.0f ? 0.0f : m - 0.5f;
     const float width = nonneg && m == 0.0f ? 0.5f : 1.0f;
     *out = lo + width * ((0.5f * (float)n - (float)below) / (float)equal);
