@@ -17,13 +17,16 @@
  *    Rows: a vector max and run count, memchr, then the detector's radius
  *    around the maximum copied with SIMD. Columns: one sweep over the frame
  *    keeps, per column, the running maximum, its first row and the run count
- *    (byte lanes; 32- or 16-column strips over L1-sized blocks of rows, the
- *    state in registers); then 16 columns at a time the rows their spans
- *    reach are copied into a tile, and of each column only the span the
- *    detector reads (found with its own walks) is converted. SSE2 where the
- *    compiler targets it (every x86-64), AVX2 for the sweeps where the CPU
- *    has it (chosen at create), plain C otherwise (AVR, Cortex-M;
- *    RACS_PEAK_NO_SIMD forces it, see tests/c/test_peak_scalar.c).
+ *    (AVX2: blocks of 32 rows read row after row into the block's maxima,
+ *    then merged; SSE2 and plain C: strips over L1-sized blocks of rows, the
+ *    state in registers). FIR and AUTO with AVX2 refine 16 columns at a time
+ *    in the lanes (peak_lanes.c) from the frame's rows, as soon as their
+ *    maxima lie a block behind the sweep, checked at its end; else 16
+ *    columns at a time the rows their spans reach are copied into a tile,
+ *    and of each column only the span the detector reads (found with its own
+ *    walks) is converted. SSE2 where the compiler targets it (every x86-64),
+ *    AVX2 where the CPU has it (chosen at create), plain C otherwise (AVR,
+ *    Cortex-M; RACS_PEAK_NO_SIMD forces it, see tests/c/test_peak_scalar.c).
  *  - generic: everything else (colour, 16-bit, windows on columns,
  *    FIRST/LAST). Each whole profile is copied (columns 16 at a time) and
  *    every run's maximum is examined.
