@@ -39,6 +39,8 @@ FramePairer::Result FramePairer::pair(double t_cam, PairedFrame *out, int gate)
     if (gate == 0) {
         if (have_cam0_) return after_scan;
         before_++;
+        have_before_ = true;
+        before_t_ = t_cam;
         return before_scan;
     }
     if (!have_first_) return need_more;
@@ -53,7 +55,19 @@ FramePairer::Result FramePairer::pair(double t_cam, PairedFrame *out, int gate)
                  first_.index, first_.word(channel_), start_word_);
         throw PairingError(msg);
     }
-    if (!have_cam0_) have_cam0_ = true, cam_t0_ = t_cam;
+    if (!have_cam0_) {
+        // A camera with the gate: its last gate-low frame is the one before the
+        // index frame. More than a frame between them, and the frame lost could
+        // be the index frame (its gate unknown): anchoring on this one could
+        // shift every frame.
+        if (gate == 1 && have_before_ && (t_cam - before_t_) * rate_ > 1.5) {
+            snprintf(msg, sizeof msg, "the camera lost a frame at the scan's start (%.2f frames between its last frame before "
+                     "the scan and its first gated one): the index frame cannot be told, no frame can be placed",
+                     (t_cam - before_t_) * rate_);
+            throw IndexLostError(msg);
+        }
+        have_cam0_ = true, cam_t0_ = t_cam;
+    }
     const double k_real = (t_cam - cam_t0_) * rate_;
     const long k = std::lround(k_real);
     if (k < 0 || std::fabs(k_real - double(k)) > 0.35) {

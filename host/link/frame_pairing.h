@@ -16,7 +16,9 @@
 //     the board's CAMERA_GATE, high from the index frame to the scan's last)
 //     may run free before the scan: its frames with the gate low are not the
 //     scan's (before_scan), its first frame with the gate high is the index
-//     frame's, and a low gate after it ends the scan (after_scan). A camera
+//     frame's, and a low gate after it ends the scan (after_scan); more than
+//     a frame period between its last gate-low frame and that one, and the
+//     camera may have lost the index frame itself (IndexLostError). A camera
 //     without the gate (-1: files, folders, cameras started by the scan)
 //     must deliver the index frame first; every later camera
 //     frame gets the sequence number k = round((t_cam - t_cam0) x rate) from
@@ -89,6 +91,8 @@ private:
     uint32_t last_ungated_ = 0;
     ControllerFrame first_{};
     double cam_t0_ = 0;
+    bool have_before_ = false;
+    double before_t_ = 0;   // the camera's last gate-low frame before the scan
     uint32_t max_index_ = 0, last_gated_ = 0;
     bool ungated_after_ = false;
     uint32_t first_ungated_after_ = 0;

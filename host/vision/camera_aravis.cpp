@@ -48,9 +48,10 @@ std::string split_options(const std::string &spec, const std::string &target, st
         size_t amp = target.find('&', p);
         if (amp == std::string::npos) amp = target.size();
         const std::string kv = target.substr(p, amp - p), key = kv.substr(0, kv.find('='));
-        if (kv.find('=') == std::string::npos || (key != "pixel" && key != "strobe" && key != "strobe_source" && key != "timeout_ms"))
+        if (kv.find('=') == std::string::npos ||
+            (key != "pixel" && key != "strobe" && key != "strobe_source" && key != "gate" && key != "timeout_ms"))
             throw std::runtime_error("camera '" + spec + "': unknown option '" + kv +
-                                     "' (pixel=, strobe=, strobe_source=, timeout_ms=)");
+                                     "' (pixel=, strobe=, strobe_source=, gate=, timeout_ms=)");
         (*opts)[key] = kv.substr(key.size() + 1);
         p = amp + 1;
     }
@@ -64,13 +65,25 @@ std::string join(const char **v, guint n)
     return s.empty() ? "none" : s;
 }
 
+// gate=LineN -> N; gate=none -> -1.
+int gate_line_bit(const std::string &spec, const std::string &gate)
+{
+    if (gate == "none") return -1;
+    char *end = nullptr;
+    const long n = gate.compare(0, 4, "Line") == 0 ? strtol(gate.c_str() + 4, &end, 10) : -1;
+    if (!end || *end || end == gate.c_str() + 4 || n < 0 || n > 63)
+        throw std::runtime_error("camera '" + spec + "': gate= names the camera's input line wired to the controller's "
+                                 "camera gate (Line0 .. Line63) or is none, not '" + gate + "'");
+    return int(n);
+}
+
 class AravisSource : public FrameSource {
 public:
     AravisSource(const std::string &spec, const std::string &target, CameraTag tag, int channel, double rate)
         : spec_(spec), tag_(tag), ch_(channel)
     {
         std::map<std::string, std::string> o{{"pixel", "Mono8"}, {"strobe", "Line1"}, {"strobe_source", "ExposureActive"},
-                                             {"timeout_ms", "2000"}};
+                                             {"gate", "none"}, {"timeout_ms", "2000"}};
         const std::string id = split_options(spec, target, &o);
         char *end = nullptr;
         const long t = strtol(o["timeout_ms"].c_str(), &end, 10);
@@ -81,6 +94,7 @@ public:
         if (!fmt_)
             throw std::runtime_error("camera '" + spec + "': racs reads the pixel formats Mono8, Mono16, RGB8, BGR8, not '" +
                                      o["pixel"] + "'");
+        gate_bit_ = gate_line_bit(spec, o["gate"]);
 
         GError *e = nullptr;
         cam_ = arv_camera_new(id.c_str(), &e);
@@ -96,6 +110,12 @@ public:
         try {
             configure(o, rate);
             start();
+            // With the gate, the camera runs before the scan and its gate-low
+            // frames are skipped: open returns once it delivers, so a camera
+            // that sends nothing (or no gate) is refused before the laser goes on.
+            if (gate_bit_ >= 0 && !(have_pending_ = next(pending_)))
+                throw std::runtime_error("camera '" + spec_ + "' (" + model_ + ") delivered no frame within timeout_ms after "
+                                         "its acquisition started");
         } catch (...) {
             release();
             throw;
@@ -105,18 +125,34 @@ public:
 
     bool grab(Frame &f) override
     {
+        if (have_pending_) {
+            f = pending_;
+            have_pending_ = false;
+            return true;
+        }
+        return next(f);
+    }
+    std::string describe() const override { return std::string(camera_tag_name(tag_)) + " " + spec_ + " (" + model_ + ")"; }
+
+private:
+    bool next(Frame &f)
+    {
         for (;;) {
             ArvBuffer *b = arv_stream_timeout_pop_buffer(stream_, timeout_us_);
             if (!b) return false;   // nothing within timeout_ms: the camera stopped delivering
-            const bool ok = convert(b, f);
+            bool ok;
+            try {
+                ok = convert(b, f);
+            } catch (...) {
+                arv_stream_push_buffer(stream_, b);
+                throw;
+            }
             arv_stream_push_buffer(stream_, b);
             if (ok) return true;
             incomplete_++;   // a frame lost on the wire: skipped, like a dropped frame
         }
     }
-    std::string describe() const override { return std::string(camera_tag_name(tag_)) + " " + spec_ + " (" + model_ + ")"; }
 
-private:
     void configure(std::map<std::string, std::string> &o, double rate)
     {
         GError *e = nullptr;
@@ -163,6 +199,7 @@ private:
             if (arv_device_is_feature_available(dev, "LineMode", nullptr)) set_enum(dev, "LineMode", "Output");
             set_enum(dev, "LineSource", o["strobe_source"]);
         }
+        if (gate_bit_ >= 0) enable_gate_chunk(dev, o["gate"]);
         if (ARV_IS_GV_DEVICE(dev)) {   // the largest packet the path carries: fewer packets per frame
             arv_camera_gv_auto_packet_size(cam_, &e);
             g_clear_error(&e);
@@ -171,6 +208,24 @@ private:
         arv_camera_get_region(cam_, &x, &y, &w, &h, &e);
         if (e) throw std::runtime_error("camera '" + spec_ + "': cannot read its region: " + take_error(&e));
         model_ += ", " + std::to_string(w) + "x" + std::to_string(h) + " " + fmt_->name;
+    }
+
+    // The camera gate from the camera itself: its input line `gate` (wired to
+    // the controller's CAMERA_GATE output) sampled at each exposure's start, in
+    // the frame's chunk data (SFNC ChunkLineStatusAll, one bit per line).
+    void enable_gate_chunk(ArvDevice *dev, const std::string &gate)
+    {
+        GError *e = nullptr;
+        const bool chunks = arv_camera_are_chunks_available(cam_, &e);
+        g_clear_error(&e);
+        if (!chunks || !arv_device_is_feature_available(dev, "ChunkLineStatusAll", nullptr))
+            throw std::runtime_error("camera '" + spec_ + "' (" + model_ + ") cannot report the controller's camera gate on " +
+                                     gate + ": it has no " + (chunks ? "ChunkLineStatusAll chunk" : "chunk data (ChunkModeActive)") +
+                                     "; open it with gate=none (see docs/racsd.md: a camera without the gate)");
+        arv_camera_set_chunks(cam_, "LineStatusAll", &e);
+        if (e) throw std::runtime_error("camera '" + spec_ + "': cannot enable the LineStatusAll chunk: " + take_error(&e));
+        parser_ = arv_camera_create_chunk_parser(cam_);
+        if (!parser_) throw std::runtime_error("camera '" + spec_ + "': cannot parse its chunk data");
     }
 
     void set_enum(ArvDevice *dev, const char *feature, const std::string &value)
@@ -204,7 +259,9 @@ private:
 
     bool convert(ArvBuffer *b, Frame &f)
     {
-        if (arv_buffer_get_status(b) != ARV_BUFFER_STATUS_SUCCESS || arv_buffer_get_payload_type(b) != ARV_BUFFER_PAYLOAD_TYPE_IMAGE)
+        const ArvBufferPayloadType type = arv_buffer_get_payload_type(b);
+        if (arv_buffer_get_status(b) != ARV_BUFFER_STATUS_SUCCESS ||
+            (type != ARV_BUFFER_PAYLOAD_TYPE_IMAGE && type != ARV_BUFFER_PAYLOAD_TYPE_EXTENDED_CHUNK_DATA))
             return false;
         if (arv_buffer_get_image_pixel_format(b) != fmt_->arv)
             throw std::runtime_error("camera '" + spec_ + "' sent a frame in pixel format 0x" +
@@ -228,6 +285,15 @@ private:
         last_id_ = id;
         f.index = index_;
         f.tag = tag_;
+        f.gate = -1;
+        if (parser_) {
+            GError *e = nullptr;
+            const gint64 lines = arv_buffer_has_chunks(b) ? arv_chunk_parser_get_integer_value(parser_, b, "ChunkLineStatusAll", &e) : -1;
+            if (e || lines < 0)
+                throw std::runtime_error("camera '" + spec_ + "' sent frame " + std::to_string(id) +
+                                         " without its ChunkLineStatusAll (the camera gate)" + (e ? ": " + take_error(&e) : ""));
+            f.gate = int((lines >> gate_bit_) & 1);
+        }
         return true;
     }
 
@@ -244,6 +310,8 @@ private:
             g_object_unref(stream_);
         }
         stream_ = nullptr;
+        if (parser_) g_object_unref(parser_);
+        parser_ = nullptr;
         if (cam_) g_object_unref(cam_);
         cam_ = nullptr;
     }
@@ -255,6 +323,10 @@ private:
     guint64 timeout_us_ = 2000000;
     ArvCamera *cam_ = nullptr;
     ArvStream *stream_ = nullptr;
+    ArvChunkParser *parser_ = nullptr;
+    int gate_bit_ = -1;   // the camera gate's bit in ChunkLineStatusAll; -1 without the gate
+    Frame pending_;       // the first frame, taken while opening (with the gate)
+    bool have_pending_ = false;
     bool acquiring_ = false;
     bool have_id_ = false;
     guint64 last_id_ = 0;

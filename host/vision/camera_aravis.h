@@ -8,11 +8,18 @@
 //                       input; "none" leaves the camera's lines as they are
 //                       (a camera whose strobe is set in its saved user set)
 //   strobe_source=ExposureActive   what drives that line (SFNC LineSource)
+//   gate=Line2          the input line wired to the controller's CAMERA_GATE
+//                       output: each frame's Frame.gate is that line's level at
+//                       the exposure, from the frame's chunk data (SFNC
+//                       ChunkLineStatusAll); a camera without that chunk is
+//                       refused. "none" (the default): Frame.gate is -1, a
+//                       camera without the gate (docs/racsd.md)
 //   timeout_ms=2000     how long grab() waits for a frame before it reports none
 // The camera free-runs at the scan's frame rate (AcquisitionFrameRate) and its
 // strobe is the firmware's VSYNC: the controller numbers and timestamps every
 // exposure, and FramePairer checks the camera's own timestamps (the GVSP
-// leader's, in the camera's clock) against the controller's.
+// leader's, in the camera's clock) against the controller's. With the gate,
+// the pairer knows which of the camera's frames is the scan's first.
 #pragma once
 #include "vision/camera.h"
 

@@ -32,6 +32,13 @@ if(RACS_SANITIZE)
   set_property(TEST host.camera APPEND PROPERTY ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()
 
+# A GigE Vision camera on loopback whose exposures are fw_pty's VSYNC edges
+# (Aravis' simulated camera for GVCP, its own GVSP with the camera gate in chunk
+# data): racsd's aravis: source end to end (test_racsd_hw_aravis.py).
+add_executable(gev_vsync_camera ${CMAKE_CURRENT_SOURCE_DIR}/gev_vsync_camera.cpp)
+target_link_libraries(gev_vsync_camera PRIVATE racs_host)
+target_compile_options(gev_vsync_camera PRIVATE -Wall -Wextra -Wpedantic -Werror)
+
 # GenICam cameras against Aravis' simulated GigE camera on 127.0.0.1, in a network
 # namespace of its own: GigE Vision's control port (UDP 3956) is fixed, so a
 # second run on the machine's loopback would collide. Needs root for `unshare -n`
@@ -44,7 +51,7 @@ add_test(NAME host.camera_aravis
   COMMAND unshare -n sh -c "ip link set lo up && exec \"$0\"" $<TARGET_FILE:host_test_camera_aravis>)
 # glib's type system and Aravis' GenICam cache keep their allocations until exit
 set_tests_properties(host.camera_aravis PROPERTIES TIMEOUT 120
-  ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1;RACS_GEV_VSYNC_CAMERA=$<TARGET_FILE:gev_vsync_camera>")
 
 get_property(_fw_elf GLOBAL PROPERTY RACS_FW_ELF)
 if(NOT RACS_SANITIZE AND _fw_elf)

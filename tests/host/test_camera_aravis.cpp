@@ -6,7 +6,9 @@
 // such camera, a pixel format it does not offer or racs does not read, a
 // camera without a strobe line, a misspelt option; and the strobe line's
 // setup (LineSelector, LineMode, LineSource) on a fake camera given those
-// features.
+// features; the camera gate from chunk data (ChunkLineStatusAll) on the
+// test's own GigE Vision device (gev_vsync_camera), and its refusal on a
+// camera without chunks.
 //
 // GigE Vision's control port is fixed (UDP 3956), so two fake cameras on one
 // loopback would collide: ctest runs this in a network namespace of its own
@@ -21,6 +23,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <opencv2/imgcodecs.hpp>
+
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <initializer_list>
@@ -175,6 +180,72 @@ std::vector<double> grab_frames(const std::string &spec, int channel, double rat
     CHECK_MSG(int(ts.size()) == n, "%zu of %d frames", ts.size(), n);
     return ts;
 }
+// The camera gate through chunk data: gev_vsync_camera (the device of
+// racsd's aravis: test) turns each line of its feed, written here, into an
+// exposure with the gate's level in ChunkLineStatusAll, stamped with the
+// line's time in its own clock (+1000 s). Frame.gate and t_s must be the feed's,
+// frame by frame; the gated frames show the device's images in order.
+void check_gate_camera()
+{
+    const char *bin = getenv("RACS_GEV_VSYNC_CAMERA");
+    CHECK_MSG(bin, "RACS_GEV_VSYNC_CAMERA must name the gev_vsync_camera program (CTest sets it)");
+    if (!bin) return;
+    const std::string dir = temp_dir("gev");
+    for (int i = 0; i < 3; i++)
+        cv::imwrite(dir + "/frame_00000" + std::to_string(i) + ".png", cv::Mat(40, 60, CV_8UC1, cv::Scalar(10 * (i + 1))));
+    int feed[2];
+    CHECK(pipe(feed) == 0);
+    const pid_t dev = fork();
+    if (dev == 0) {
+        prctl(PR_SET_PDEATHSIG, SIGKILL);
+        close(feed[1]);
+        execl(bin, bin, "RACS03", std::to_string(feed[0]).c_str(), dir.c_str(), "2", (char *)nullptr);
+        _exit(127);
+    }
+    close(feed[0]);
+    // edge k at 0.01 k s; the gate high at edges 10 k + (5..7)
+    std::atomic<bool> stop{false};
+    auto gate_at = [](long k) { return k % 10 >= 5 && k % 10 <= 7; };
+    std::thread writer([&] {
+        for (long k = 0; !stop; k++) {
+            char line[80];
+            const int n = snprintf(line, sizeof line, "V %ld %.7f 100 200 %d\n", k, 0.01 * double(k), gate_at(k) ? 1 : 0);
+            if (write(feed[1], line, size_t(n)) != n) break;
+            std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        }
+    });
+    const std::string id = "Aravis-Fake-RACS03";
+    if (wait_for_camera(dev, id)) {
+        auto cam = racs::open_camera("aravis:" + id + "?gate=Line2&timeout_ms=10000", racs::CameraTag::sga, -1, 100);
+        racs::Frame f;
+        int gated = 0, low = 0;
+        double last = -1;
+        for (int i = 0; i < 30 && cam->grab(f); i++) {
+            const long k = std::lround((f.t_s - 1000) / 0.01);
+            CHECK_MSG(std::fabs(f.t_s - 1000 - 0.01 * double(k)) < 1e-6, "frame %d at %.7f s: not the feed's edge time", i, f.t_s);
+            CHECK_MSG(f.t_s > last, "frame %d at %.7f s after %.7f", i, f.t_s, last);
+            last = f.t_s;
+            CHECK_MSG(f.gate == (gate_at(k) ? 1 : 0), "frame %d (edge %ld): gate %d", i, k, f.gate);
+            const double mean = cv::mean(f.gray)[0];
+            if (f.gate == 1 && gated < 3) {   // the first gated edges: the device's images in order
+                CHECK_MSG(std::fabs(mean - 10 * (gated + 1)) < 0.5, "gated frame %d: mean %.1f", gated, mean);
+                gated++;
+            } else if (f.gate == 0) {
+                CHECK_MSG(mean < 0.5, "frame %d with the gate low: mean %.1f (dark)", i, mean);
+                low++;
+            }
+        }
+        CHECK_MSG(gated == 3 && low >= 10, "%d gated, %d gate-low frames", gated, low);
+    } else {
+        CHECK_MSG(false, "gev_vsync_camera did not come up");
+    }
+    stop = true;
+    writer.join();
+    close(feed[1]);
+    kill(dev, SIGTERM);
+    int st = 0;
+    waitpid(dev, &st, 0);
+}
 }  // namespace
 
 int main()
@@ -227,6 +298,12 @@ int main()
     CHECK_MSG(has(e, "timeout_ms must be"), "%s", e.c_str());
     e = open_error("aravis:");
     CHECK_MSG(has(e, "must be"), "%s", e.c_str());
+    // the camera gate: Aravis' fake camera sends no chunk data, so it cannot report it
+    e = open_error(spec + "&gate=Line2");
+    CHECK_MSG(has(e, "cannot report the controller's camera gate on Line2") && has(e, "no chunk data") && has(e, "gate=none"),
+              "%s", e.c_str());
+    e = open_error(spec + "&gate=2");
+    CHECK_MSG(has(e, "gate= names the camera's input line") && has(e, "not '2'"), "%s", e.c_str());
 
     // a camera that stops delivering: grab() reports no frame after timeout_ms
     {
@@ -274,6 +351,7 @@ int main()
         kill(fake2, SIGTERM);
         waitpid(fake2, &st, 0);
     }
+    check_gate_camera();
     arv_shutdown();
     return check_exit("host.camera_aravis");
 }

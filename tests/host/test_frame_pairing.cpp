@@ -95,6 +95,26 @@ int main()
         CHECK(p.paired_count() == 3 && p.missing_count() == 0);
     }
     {
+        // A camera with the gate that lost the frame at the scan's start: its last
+        // gate-low frame and its first gated one are two periods apart, and the
+        // lost one may have been the index frame (pairing the next one with the
+        // index record would shift every frame by one): refused as a loss.
+        racs::FramePairer p(100);
+        p.add(rec(20, 2.00, 100, false));
+        for (uint32_t i = 21; i < 25; i++) p.add(rec(i, 2.0 + (i - 20) * P));
+        racs::PairedFrame f;
+        CHECK(p.pair(5.00, &f, 0) == racs::FramePairer::before_scan);
+        bool lost = false;
+        try { p.pair(5.02, &f, 1); } catch (const racs::IndexLostError &e) { lost = std::string(e.what()).find("lost a frame") != std::string::npos; }
+        CHECK(lost);
+        // one period apart: nothing was lost, the gated frame is the index frame
+        racs::FramePairer q(100);
+        q.add(rec(20, 2.00, 100, false));
+        for (uint32_t i = 21; i < 25; i++) q.add(rec(i, 2.0 + (i - 20) * P));
+        CHECK(q.pair(5.00, &f, 0) == racs::FramePairer::before_scan);
+        CHECK(q.pair(5.01, &f, 1) == racs::FramePairer::paired && f.seq == 0 && f.rec.index == 21);
+    }
+    {
         // Without the gate the first camera frame is the index frame: a camera
         // opened early would be paired off by the frames it delivered before it.
         racs::FramePairer p(100);
