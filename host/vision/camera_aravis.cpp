@@ -49,9 +49,9 @@ std::string split_options(const std::string &spec, const std::string &target, st
         if (amp == std::string::npos) amp = target.size();
         const std::string kv = target.substr(p, amp - p), key = kv.substr(0, kv.find('='));
         if (kv.find('=') == std::string::npos ||
-            (key != "pixel" && key != "strobe" && key != "strobe_source" && key != "gate" && key != "timeout_ms"))
+            (key != "pixel" && key != "strobe" && key != "strobe_source" && key != "gate" && key != "timeout_ms" && key != "buffers"))
             throw std::runtime_error("camera '" + spec + "': unknown option '" + kv +
-                                     "' (pixel=, strobe=, strobe_source=, gate=, timeout_ms=)");
+                                     "' (pixel=, strobe=, strobe_source=, gate=, timeout_ms=, buffers=)");
         (*opts)[key] = kv.substr(key.size() + 1);
         p = amp + 1;
     }
@@ -83,12 +83,17 @@ public:
         : spec_(spec), tag_(tag), ch_(channel)
     {
         std::map<std::string, std::string> o{{"pixel", "Mono8"}, {"strobe", "Line1"}, {"strobe_source", "ExposureActive"},
-                                             {"gate", "none"}, {"timeout_ms", "2000"}};
+                                             {"gate", "none"}, {"timeout_ms", "2000"}, {"buffers", "auto"}};
         const std::string id = split_options(spec, target, &o);
         char *end = nullptr;
         const long t = strtol(o["timeout_ms"].c_str(), &end, 10);
         if (*end || t <= 0 || t > 600000) throw std::runtime_error("camera '" + spec + "': timeout_ms must be 1 .. 600000");
         timeout_us_ = guint64(t) * 1000;
+        if (o["buffers"] != "auto") {
+            buffers_ = strtol(o["buffers"].c_str(), &end, 10);
+            if (*end || buffers_ < 2 || buffers_ > 10000) throw std::runtime_error("camera '" + spec + "': buffers must be 2 .. 10000 or auto");
+        }
+        rate_ = rate;
         for (const PixelFormat &f : kFormats)
             if (o["pixel"] == f.name) fmt_ = &f;
         if (!fmt_)
@@ -251,7 +256,16 @@ private:
         if (!stream_) throw std::runtime_error("camera '" + spec_ + "': cannot open its stream: " + take_error(&e));
         const guint payload = arv_camera_get_payload(cam_, &e);
         if (e) throw std::runtime_error("camera '" + spec_ + "': cannot read its payload size: " + take_error(&e));
-        for (int i = 0; i < 16; i++) arv_stream_push_buffer(stream_, arv_buffer_new(payload, nullptr));
+        // The frames wait in these buffers until grab() takes them: a camera
+        // that runs ahead of the scan's processing loses the frames it finds no
+        // buffer for. auto: two seconds of frames (an SGA program is 1-2 s),
+        // within 256 MiB, at least 16.
+        long n = buffers_;
+        if (n <= 0) {
+            n = std::lround(std::ceil(2 * std::max(rate_, 8.0)));
+            n = std::max(16L, std::min(n, long((256u << 20) / std::max(payload, 1u))));
+        }
+        for (long i = 0; i < n; i++) arv_stream_push_buffer(stream_, arv_buffer_new(payload, nullptr));
         arv_camera_start_acquisition(cam_, &e);
         if (e) throw std::runtime_error("camera '" + spec_ + "': cannot start acquisition: " + take_error(&e));
         acquiring_ = true;
@@ -321,6 +335,8 @@ private:
     int ch_;
     const PixelFormat *fmt_ = nullptr;
     guint64 timeout_us_ = 2000000;
+    long buffers_ = 0;    // 0: auto
+    double rate_ = 0;
     ArvCamera *cam_ = nullptr;
     ArvStream *stream_ = nullptr;
     ArvChunkParser *parser_ = nullptr;

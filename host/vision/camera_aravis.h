@@ -15,6 +15,9 @@
 //                       refused. "none" (the default): Frame.gate is -1, a
 //                       camera without the gate (docs/racsd.md)
 //   timeout_ms=2000     how long grab() waits for a frame before it reports none
+//   buffers=auto        frames held for grab(): auto is two seconds of frames
+//                       at the frame rate (at least 16, within 256 MiB); a camera
+//                       that runs ahead of the processing loses what finds none
 // The camera free-runs at the scan's frame rate (AcquisitionFrameRate) and its
 // strobe is the firmware's VSYNC: the controller numbers and timestamps every
 // exposure, and FramePairer checks the camera's own timestamps (the GVSP

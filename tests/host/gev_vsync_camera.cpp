@@ -2,7 +2,7 @@
 // simulated controller's VSYNC edges, for racsd's `aravis:` test
 // (test_racsd_hw_aravis.py).
 //
-//   gev_vsync_camera SERIAL FEED_FD FRAMES_DIR [GATE_LINE]
+//   gev_vsync_camera SERIAL FEED_FD FRAMES_DIR [GATE_LINE [CLOCK_RATE]]
 //   prints "CAMERA Aravis-Fake-SERIAL" once it answers on GVCP; stops at the
 //   end of FEED (fw_pty gone), on SIGTERM, or when its parent dies.
 //
@@ -18,7 +18,9 @@
 // is wired to the board's CAMERA_GATE reports it (SFNC ChunkLineStatusAll).
 // While the gate is low the image is dark (no laser); from the first gated
 // edge of an acquisition on, the k-th gated edge shows FRAMES_DIR's k-th image
-// (hw_scene's rendering of the program's k-th frame).
+// (hw_scene's rendering of the program's k-th frame). CLOCK_RATE (default 1)
+// scales the camera's clock: 0.5 is a camera whose clock or frame rate is not
+// the controller's, which racs must refuse.
 //
 // Aravis' simulated camera (ArvGvFakeCamera, the one arv-fake-gv-camera-0.8
 // runs) answers discovery and the register protocol (GVCP) and holds the
@@ -223,7 +225,7 @@ void send_frame(Stream &s, ArvFakeCamera *cam, const cv::Mat &img, guint64 ts_ns
 int main(int argc, char **argv)
 {
     if (argc < 4) {
-        fprintf(stderr, "usage: gev_vsync_camera SERIAL FEED_FD FRAMES_DIR [GATE_LINE]\n");
+        fprintf(stderr, "usage: gev_vsync_camera SERIAL FEED_FD FRAMES_DIR [GATE_LINE [CLOCK_RATE]]\n");
         return 2;
     }
     prctl(PR_SET_PDEATHSIG, SIGTERM);
@@ -232,8 +234,9 @@ int main(int argc, char **argv)
     const std::string serial = argv[1];
     FILE *feed = fdopen(atoi(argv[2]), "r");
     const int gate_line = argc > 4 ? atoi(argv[4]) : 2;
-    if (!feed || gate_line < 0 || gate_line > 31) {
-        fprintf(stderr, "gev_vsync_camera: FEED_FD must be an open fd and GATE_LINE 0..31\n");
+    const double clock_rate = argc > 5 ? atof(argv[5]) : 1.0;
+    if (!feed || gate_line < 0 || gate_line > 31 || !(clock_rate > 0)) {
+        fprintf(stderr, "gev_vsync_camera: FEED_FD must be an open fd, GATE_LINE 0..31, CLOCK_RATE > 0\n");
         return 2;
     }
     std::vector<cv::Mat> frames;
@@ -300,7 +303,7 @@ int main(int argc, char **argv)
             if (k < long(frames.size())) img = &frames[size_t(k)];
             gated++;
         }
-        const guint64 ts = kClockOffsetNs + guint64(t * 1e9 + 0.5);
+        const guint64 ts = kClockOffsetNs + guint64(t * clock_rate * 1e9 + 0.5);
         // ExposureActive on the strobe line (1) during the exposure, the gate on its input line
         send_frame(s, cam, *img, ts, (1u << 1) | (gate ? 1u << gate_line : 0u));
         sent++;

@@ -139,13 +139,16 @@ class Firmware:
     """racs-fw.elf under simavr, its UART on a pty; SIGUSR1 resets the MCU.
     fw_pty's own messages (resets) go to LOG."""
 
-    def __init__(self, log=os.devnull):
+    def __init__(self, log=os.devnull, camera_fd=None):
+        """camera_fd: a pipe's write end for fw_pty's line per VSYNC edge (a camera's exposures)."""
         assert FW_ELF and FW_PTY, "RACS_FW_ELF and RACS_FW_PTY must be set (CTest sets them)"
         ctl_r, self.ctl = os.pipe()   # fw_pty's control lines (at_scan_frame)
         env = dict(os.environ, RACS_FW_CONTROL_FD=str(ctl_r))
+        args, fds = [FW_PTY, FW_ELF, str(FPS)], (ctl_r,)
+        if camera_fd is not None:
+            args, fds = args + [str(camera_fd)], fds + (camera_fd,)
         with open(log, "a") as err:
-            self.proc = subprocess.Popen([FW_PTY, FW_ELF, str(FPS)], stdout=subprocess.PIPE, stderr=err, text=True,
-                                         env=env, pass_fds=(ctl_r,))
+            self.proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=err, text=True, env=env, pass_fds=fds)
         os.close(ctl_r)
         self.dev = None
         for _ in range(50):

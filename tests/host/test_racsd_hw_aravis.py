@@ -1,0 +1,130 @@
+"""racsd with `rig: hardware` scanning through an `aravis:` GenICam camera:
+the real firmware under simavr is the scanner controller (fw_pty), and a
+GigE Vision camera on the loopback (gev_vsync_camera: Aravis' simulated
+camera answering GVCP, its own GVSP stream) is the SGA camera. racsd opens it
+through its production camera_aravis ("aravis:...?gate=Line2") and pairs its
+frames with the controller's FRAME records in the production FramePairer.
+
+How the two meet (docs/racsd.md "GenICam cameras in the simulated cell"):
+fw_pty pulses VSYNC at 100 Hz in simulated time and writes a line per edge
+(its number, simulated time, latched words, camera gate); the camera turns
+each line into an exposure stamped in its own clock (the edge's time + 1000
+s) with the gate's level in its chunk data (ChunkLineStatusAll, bit 2), dark
+while the gate is low, hw_scene's rendering of the program's k-th frame at the
+k-th gated edge. The camera runs from the moment racsd opens it, before SCAN,
+and racsd's open waits for its first frame, so every scan starts with frames
+the pairer must skip (gate low): asserted from racsd's log.
+
+The NGA camera is hw_scene's image folder, as in test_racsd_hw.py; the
+placement is checked against the true scene the same way.
+
+GigE Vision's control port (UDP 3956) is fixed: CTest runs this in a network
+namespace of its own (unshare -n), where 127.0.0.1 is ours alone.
+"""
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from test_racsd_hw import (Firmware, LoggedRacsd, SPEED, check_placement, fields,  # noqa: E402
+                           frames_ok, render_scene)
+
+GEV = os.environ.get("GEV_VSYNC_CAMERA", "build/tests/host/gev_vsync_camera")
+SERIAL = "RACSSGA"
+
+
+@pytest.fixture(scope="module")
+def scene(tmp_path_factory):
+    return render_scene(tmp_path_factory.mktemp("scene"))
+
+
+class GevCamera:
+    """gev_vsync_camera on feed_fd (fw_pty's VSYNC lines), showing FRAMES; its log to LOG."""
+
+    def __init__(self, feed_fd, frames, log, clock_rate=1.0):
+        with open(log, "a") as err:
+            self.proc = subprocess.Popen([GEV, SERIAL, str(feed_fd), str(frames), "2", str(clock_rate)],
+                                         stdout=subprocess.PIPE, stderr=err, text=True, pass_fds=(feed_fd,))
+        line = self.proc.stdout.readline()
+        assert line.startswith("CAMERA "), f"gev_vsync_camera did not start: {line!r} (see {log})"
+        self.id = line.split()[1]
+
+    def close(self):
+        if self.proc.poll() is None:
+            self.proc.terminate()
+            self.proc.wait(10)
+        self.proc.stdout.close()
+
+
+@pytest.fixture
+def aravis_cell(scene, tmp_path):
+    """fw_pty, the GigE camera on its VSYNC and racsd with `aravis:` as the SGA camera;
+    cell(clock_rate=...) starts them, everything is stopped at the end, also on failure."""
+    parts = []
+
+    def start(clock_rate=1.0):
+        feed_r, feed_w = os.pipe()
+        try:
+            fw = Firmware(tmp_path / "fw_pty.log", camera_fd=feed_w)
+            parts.append(fw)
+        finally:
+            os.close(feed_w)
+        try:
+            cam = GevCamera(feed_r, scene["dir"] / "sga", tmp_path / "camera.log", clock_rate)
+            parts.append(cam)
+        finally:
+            os.close(feed_r)
+        dev = tmp_path / "hardware.yml"
+        dev.write_text(f"%YAML:1.0\n---\nrig: hardware\nserial_device: \"{fw.dev}\"\n"
+                       f"sga_camera: \"aravis:{cam.id}?gate=Line2&timeout_ms=20000\"\n")
+        r = LoggedRacsd(tmp_path / "racsd.log", tmp_path / "run", scene["dir"] / "racsd.yml", extra=["-c", str(dev)])
+        parts.append(r)
+        return r
+
+    yield start
+    for p in reversed(parts):
+        p.close()
+
+
+SGA_LOG = re.compile(r"SGA scan: (\d+) camera frames paired, (\d+) without a FRAME record, (\d+) before the index frame")
+
+
+def test_an_sga_scan_through_an_aravis_camera_is_paired_on_its_gate_and_places(scene, aravis_cell):
+    r = aravis_cell()
+    c = r.client()
+    done = c.job(f"NGA speed={SPEED}")
+    assert done.startswith("DONE NGA") and frames_ok(done, scene["nga_frames"]), done
+    sga = c.job("SGA")
+    assert sga.startswith("DONE SGA") and fields(sga)["mode"] == "global", sga
+    assert frames_ok(sga, scene["sga_frames"]), sga
+    done = c.job("PACK")
+    assert fields(done).get("result") == "place", done
+    check_placement(scene, fields(c.cmd("PLACE")))
+    c.close()
+    rc, log = r.term()
+    assert rc == 0
+    # The camera ran before SCAN: its gate-low frames were skipped, the pairing
+    # started at its first gated frame (a frame off would have shifted the
+    # scan's sheets by one program step and the map with them).
+    scans = [tuple(map(int, m)) for m in SGA_LOG.findall(log)]
+    assert len(scans) == 1, log[-3000:]
+    paired, missing, before = scans[0]
+    assert paired == int(fields(sga)["frames"]), (scans, sga)
+    assert before >= 1, scans
+    assert paired + missing <= scene["sga_frames"] and paired >= 0.9 * scene["sga_frames"], scans
+
+
+def test_an_aravis_camera_off_the_controllers_clock_is_refused(scene, aravis_cell):
+    # The camera's clock runs 1.25 times as fast as the controller's: its frames
+    # 12.5 ms apart in its own time, 10 ms in the controller's (from 1.5 on, the
+    # gap at the scan's start already reads as a lost frame).
+    r = aravis_cell(clock_rate=1.25)
+    c = r.client()
+    done = c.job("SGA")
+    assert done.startswith("FAIL SGA reason=pairing") and "off the 100.00 Hz frame grid" in done, done
+    assert fields(c.cmd("STATUS"))["sga"] == "0"
+    c.close()
