@@ -135,10 +135,11 @@ if(NOT RACS_SANITIZE AND _fw_elf)
     # six cycles on simavr: 52-81 s a run at load 11-17; one run beside two
     # busy loops, a demo and a build went past 300 s
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 600)
-  # racsd's aravis: source end to end: a GigE Vision camera on loopback driven
-  # by fw_pty's VSYNC, in a network namespace of its own (GVCP's port is fixed)
+  # racsd's aravis: source end to end: GigE Vision cameras on loopback driven
+  # by fw_pty's VSYNC, in a network namespace of its own (GVCP's port is fixed:
+  # one camera per address, 127.0.0.1 and 127.0.0.2)
   add_test(NAME host.racsd_hw_aravis
-    COMMAND unshare -n sh -c "ip link set lo up && exec \"$0\" \"$@\"" ${_py} -m pytest -q -p no:cacheprovider
+    COMMAND unshare -n sh -c "ip link set lo up && ip addr add 127.0.0.2/8 dev lo && exec \"$0\" \"$@\"" ${_py} -m pytest -q -p no:cacheprovider
             ${CMAKE_CURRENT_SOURCE_DIR}/test_racsd_hw_aravis.py)
   set_tests_properties(host.racsd_hw_aravis PROPERTIES
     ENVIRONMENT "RACSD=$<TARGET_FILE:racsd>;HW_SCENE=$<TARGET_FILE:hw_scene>;RACS_FW_ELF=${_fw_elf};RACS_FW_PTY=$<TARGET_FILE:fw_pty>;GEV_VSYNC_CAMERA=$<TARGET_FILE:gev_vsync_camera>"

@@ -1,9 +1,11 @@
-// gev_vsync_camera - a GigE Vision camera on 127.0.0.1 whose exposures are the
-// simulated controller's VSYNC edges, for racsd's `aravis:` test
-// (test_racsd_hw_aravis.py).
+// gev_vsync_camera - GigE Vision cameras on the loopback whose exposures are
+// the simulated controller's VSYNC edges, for racsd's `aravis:` test
+// (test_racsd_hw_aravis.py) and host.camera_aravis.
 //
-//   gev_vsync_camera SERIAL FEED_FD FRAMES_DIR [GATE_LINE [CLOCK_RATE]]
-//   prints "CAMERA Aravis-Fake-SERIAL" once it answers on GVCP; stops at the
+//   gev_vsync_camera FEED_FD [--gate-line N] [--clock-rate R] ADDRESS=FRAMES_DIR...
+//   one camera per ADDRESS (127.0.0.1, 127.0.0.2, ...: GVCP's port is fixed,
+//   so one camera per address), serial RACSCAM1, RACSCAM2, ...; prints
+//   "CAMERA ADDRESS DEVICE_ID" for each once it answers on GVCP; stops at the
 //   end of FEED (fw_pty gone), on SIGTERM, or when its parent dies.
 //
 // In a cell the camera free-runs and its exposure strobe is the scanner
@@ -11,16 +13,17 @@
 // simavr's, which falls behind a loaded machine, so the camera's exposure
 // clock lives there too: fw_pty pulses VSYNC at the frame rate and writes one
 // line per edge to FEED (fw_pty.c: "V edge t_s word_a word_b gate"); each
-// line is one exposure of this camera, stamped with the edge's time in the
+// line is one exposure of each camera that is acquiring (the cell's cameras
+// share the VSYNC), stamped with the edge's time in the
 // camera's own clock (simulated time plus an offset of 1000 s: the two clocks
 // share nothing but their rate), and carrying the camera gate's level at the
-// edge in its chunk data, as a camera whose input line GATE_LINE (default 2)
+// edge in its chunk data, as a camera whose input line N (default 2)
 // is wired to the board's CAMERA_GATE reports it (SFNC ChunkLineStatusAll).
 // While the gate is low the image is dark (no laser); from the first gated
 // edge of an acquisition on, the k-th gated edge shows FRAMES_DIR's k-th image
-// (hw_scene's rendering of the program's k-th frame). CLOCK_RATE (default 1)
-// scales the camera's clock: 0.5 is a camera whose clock or frame rate is not
-// the controller's, which racs must refuse.
+// (hw_scene's rendering of the program's k-th frame). --clock-rate (default
+// 1) scales the cameras' clock: 1.25 is a camera whose clock or frame rate is
+// not the controller's, which racs must refuse.
 //
 // Aravis' simulated camera (ArvGvFakeCamera, the one arv-fake-gv-camera-0.8
 // runs) answers discovery and the register protocol (GVCP) and holds the
@@ -220,32 +223,86 @@ void send_frame(Stream &s, ArvFakeCamera *cam, const cv::Mat &img, guint64 ts_ns
     send(p);
 }
 
+struct Camera {
+    std::string address, id;
+    ArvGvFakeCamera *gv = nullptr;
+    ArvFakeCamera *cam = nullptr;
+    std::vector<cv::Mat> frames;
+    cv::Mat dark;
+    Stream s;
+    bool streaming = false;
+    long first_gated = -1, sent = 0, gated = 0;
+};
+
+int usage()
+{
+    fprintf(stderr, "usage: gev_vsync_camera FEED_FD [--gate-line N] [--clock-rate R] ADDRESS=FRAMES_DIR...\n");
+    return 2;
+}
+
+// One exposure at VSYNC edge `edge` (time t, gate level) for a camera, if it is acquiring.
+void expose(Camera &c, long edge, double t, unsigned gate, int gate_line, double clock_rate)
+{
+    const bool on = arv_fake_camera_get_acquisition_status(c.cam) != 0 && arv_fake_camera_get_control_channel_privilege(c.cam) != 0;
+    if (!on) {
+        if (c.streaming)
+            fprintf(stderr, "gev_vsync_camera: %s: acquisition stopped after %ld frames (%ld gated)\n", c.id.c_str(), c.sent, c.gated);
+        c.streaming = false;
+        return;
+    }
+    if (!c.streaming) {   // AcquisitionStart: the stream goes where the host asked, the scan's frames count anew
+        GSocketAddress *a = arv_fake_camera_get_stream_address(c.cam);
+        g_socket_address_to_native(a, &c.s.to, sizeof c.s.to, nullptr);
+        g_object_unref(a);
+        c.s.to.sin_port = htons(guint16(read_reg(c.cam, kStreamPort)));
+        c.streaming = true;
+        c.first_gated = -1;
+        c.sent = c.gated = 0;
+    }
+    const cv::Mat *img = &c.dark;
+    if (gate) {
+        if (c.first_gated < 0) c.first_gated = edge;
+        const long k = edge - c.first_gated;
+        if (k < long(c.frames.size())) img = &c.frames[size_t(k)];
+        c.gated++;
+    }
+    const guint64 ts = kClockOffsetNs + guint64(t * clock_rate * 1e9 + 0.5);
+    // ExposureActive on the strobe line (1) during the exposure, the gate on its input line
+    send_frame(c.s, c.cam, *img, ts, (1u << 1) | (gate ? 1u << gate_line : 0u));
+    c.sent++;
+}
+
 }  // namespace
 
 int main(int argc, char **argv)
 {
-    if (argc < 4) {
-        fprintf(stderr, "usage: gev_vsync_camera SERIAL FEED_FD FRAMES_DIR [GATE_LINE [CLOCK_RATE]]\n");
-        return 2;
-    }
+    if (argc < 3) return usage();
     prctl(PR_SET_PDEATHSIG, SIGTERM);
     signal(SIGTERM, on_term);
     signal(SIGINT, on_term);
-    const std::string serial = argv[1];
-    FILE *feed = fdopen(atoi(argv[2]), "r");
-    const int gate_line = argc > 4 ? atoi(argv[4]) : 2;
-    const double clock_rate = argc > 5 ? atof(argv[5]) : 1.0;
-    if (!feed || gate_line < 0 || gate_line > 31 || !(clock_rate > 0)) {
-        fprintf(stderr, "gev_vsync_camera: FEED_FD must be an open fd, GATE_LINE 0..31, CLOCK_RATE > 0\n");
-        return 2;
+    FILE *feed = fdopen(atoi(argv[1]), "r");
+    int gate_line = 2;
+    double clock_rate = 1.0;
+    std::vector<Camera> cams;
+    for (int i = 2; i < argc; i++) {
+        const std::string a = argv[i];
+        if (a == "--gate-line" && i + 1 < argc) gate_line = atoi(argv[++i]);
+        else if (a == "--clock-rate" && i + 1 < argc) clock_rate = atof(argv[++i]);
+        else if (a.find('=') != std::string::npos && a[0] != '-') {
+            Camera c;
+            c.address = a.substr(0, a.find('='));
+            for (const std::string &f : frame_files(a.substr(a.find('=') + 1))) c.frames.push_back(cv::imread(f, cv::IMREAD_GRAYSCALE));
+            if (c.frames.empty() || c.frames[0].empty()) {
+                fprintf(stderr, "gev_vsync_camera: no PNG frames in %s\n", a.c_str());
+                return 2;
+            }
+            c.dark = cv::Mat::zeros(c.frames[0].size(), CV_8UC1);
+            cams.push_back(c);
+        } else {
+            return usage();
+        }
     }
-    std::vector<cv::Mat> frames;
-    for (const std::string &f : frame_files(argv[3])) frames.push_back(cv::imread(f, cv::IMREAD_GRAYSCALE));
-    if (frames.empty() || frames[0].empty()) {
-        fprintf(stderr, "gev_vsync_camera: no PNG frames in %s\n", argv[3]);
-        return 2;
-    }
-    const cv::Mat dark = cv::Mat::zeros(frames[0].size(), CV_8UC1);
+    if (!feed || cams.empty() || gate_line < 0 || gate_line > 31 || !(clock_rate > 0)) return usage();
 
     char dir[] = "/tmp/gev_vsync_camera.XXXXXX";
     if (!mkdtemp(dir)) return 1;
@@ -254,61 +311,48 @@ int main(int argc, char **argv)
     FILE *xf = fopen(xml_path.c_str(), "w");
     if (!xf || fwrite(xml.data(), 1, xml.size(), xf) != xml.size()) return 1;
     fclose(xf);
-    ArvGvFakeCamera *gv = arv_gv_fake_camera_new_full("127.0.0.1", serial.c_str(), xml_path.c_str());
+    for (size_t i = 0; i < cams.size(); i++) {
+        Camera &c = cams[i];
+        const std::string serial = "RACSCAM" + std::to_string(i + 1);
+        c.gv = arv_gv_fake_camera_new_full(c.address.c_str(), serial.c_str(), xml_path.c_str());
+        if (!c.gv || !arv_gv_fake_camera_is_running(c.gv)) {
+            fprintf(stderr, "gev_vsync_camera: cannot listen on %s (no such address, or GVCP port 3956 taken?)\n", c.address.c_str());
+            return 1;
+        }
+        c.id = "Aravis-Fake-" + serial;
+        c.cam = arv_gv_fake_camera_get_fake_camera(c.gv);
+        arv_fake_camera_write_register(c.cam, kTriggerModeFrameStart, 1);     // the fake's own frame thread waits...
+        arv_fake_camera_write_register(c.cam, kTriggerSourceFrameStart, 0);   // ...for a Line0 trigger that never comes
+        arv_fake_camera_write_register(c.cam, kSpareTriggerMode, 0);
+        arv_fake_camera_write_register(c.cam, ARV_FAKE_CAMERA_REGISTER_WIDTH, guint32(c.frames[0].cols));
+        arv_fake_camera_write_register(c.cam, ARV_FAKE_CAMERA_REGISTER_HEIGHT, guint32(c.frames[0].rows));
+        // the stream leaves from the camera's own address, as a real camera's:
+        // Aravis' receiver filters the packets by their source
+        c.s.sock = socket(AF_INET, SOCK_DGRAM, 0);
+        sockaddr_in from{};
+        from.sin_family = AF_INET;
+        if (inet_pton(AF_INET, c.address.c_str(), &from.sin_addr) != 1 ||
+            bind(c.s.sock, reinterpret_cast<const sockaddr *>(&from), sizeof from) != 0) {
+            fprintf(stderr, "gev_vsync_camera: cannot send from %s\n", c.address.c_str());
+            return 1;
+        }
+        printf("CAMERA %s %s\n", c.address.c_str(), c.id.c_str());
+    }
     unlink(xml_path.c_str());
     rmdir(dir);
-    if (!gv || !arv_gv_fake_camera_is_running(gv)) {
-        fprintf(stderr, "gev_vsync_camera: cannot listen on 127.0.0.1 (GVCP port 3956 taken?)\n");
-        return 1;
-    }
-    ArvFakeCamera *cam = arv_gv_fake_camera_get_fake_camera(gv);
-    arv_fake_camera_write_register(cam, kTriggerModeFrameStart, 1);     // the fake's own frame thread waits...
-    arv_fake_camera_write_register(cam, kTriggerSourceFrameStart, 0);   // ...for a Line0 trigger that never comes
-    arv_fake_camera_write_register(cam, kSpareTriggerMode, 0);
-    arv_fake_camera_write_register(cam, ARV_FAKE_CAMERA_REGISTER_WIDTH, guint32(frames[0].cols));
-    arv_fake_camera_write_register(cam, ARV_FAKE_CAMERA_REGISTER_HEIGHT, guint32(frames[0].rows));
-    printf("CAMERA Aravis-Fake-%s\n", serial.c_str());
     fflush(stdout);
 
-    Stream s;
-    s.sock = socket(AF_INET, SOCK_DGRAM, 0);
-    bool streaming = false;
-    long first_gated = -1;
-    long sent = 0, gated = 0;
     char line[160];
     while (!g_stop && fgets(line, sizeof line, feed)) {
         long edge;
         double t;
         unsigned wa, wb, gate;
         if (sscanf(line, "V %ld %lf %u %u %u", &edge, &t, &wa, &wb, &gate) != 5) continue;
-        const bool on = arv_fake_camera_get_acquisition_status(cam) != 0 && arv_fake_camera_get_control_channel_privilege(cam) != 0;
-        if (!on) {
-            if (streaming) fprintf(stderr, "gev_vsync_camera: acquisition stopped after %ld frames (%ld gated)\n", sent, gated);
-            streaming = false;
-            continue;
-        }
-        if (!streaming) {   // AcquisitionStart: the stream goes where the host asked, the scan's frames count anew
-            GSocketAddress *a = arv_fake_camera_get_stream_address(cam);
-            g_socket_address_to_native(a, &s.to, sizeof s.to, nullptr);
-            g_object_unref(a);
-            s.to.sin_port = htons(guint16(read_reg(cam, kStreamPort)));
-            streaming = true;
-            first_gated = -1;
-            sent = gated = 0;
-        }
-        const cv::Mat *img = &dark;
-        if (gate) {
-            if (first_gated < 0) first_gated = edge;
-            const long k = edge - first_gated;
-            if (k < long(frames.size())) img = &frames[size_t(k)];
-            gated++;
-        }
-        const guint64 ts = kClockOffsetNs + guint64(t * clock_rate * 1e9 + 0.5);
-        // ExposureActive on the strobe line (1) during the exposure, the gate on its input line
-        send_frame(s, cam, *img, ts, (1u << 1) | (gate ? 1u << gate_line : 0u));
-        sent++;
+        for (Camera &c : cams) expose(c, edge, t, gate, gate_line, clock_rate);
     }
-    close(s.sock);
-    g_object_unref(gv);
+    for (Camera &c : cams) {
+        close(c.s.sock);
+        g_object_unref(c.gv);
+    }
     return 0;
 }

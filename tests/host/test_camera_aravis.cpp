@@ -199,7 +199,7 @@ void check_gate_camera()
     if (dev == 0) {
         prctl(PR_SET_PDEATHSIG, SIGKILL);
         close(feed[1]);
-        execl(bin, bin, "RACS03", std::to_string(feed[0]).c_str(), dir.c_str(), "2", (char *)nullptr);
+        execl(bin, bin, std::to_string(feed[0]).c_str(), "--gate-line", "2", ("127.0.0.1=" + dir).c_str(), (char *)nullptr);
         _exit(127);
     }
     close(feed[0]);
@@ -214,7 +214,7 @@ void check_gate_camera()
             std::this_thread::sleep_for(std::chrono::milliseconds(10));
         }
     });
-    const std::string id = "Aravis-Fake-RACS03";
+    const std::string id = "Aravis-Fake-RACSCAM1";
     if (wait_for_camera(dev, id)) {
         auto cam = racs::open_camera("aravis:" + id + "?gate=Line2&timeout_ms=10000", racs::CameraTag::sga, -1, 100);
         racs::Frame f;
