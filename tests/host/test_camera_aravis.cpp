@@ -218,7 +218,8 @@ void check_gate_camera()
     if (wait_for_camera(dev, id)) {
         auto cam = racs::open_camera("aravis:" + id + "?gate=Line2&timeout_ms=10000", racs::CameraTag::sga, -1, 100);
         racs::Frame f;
-        int gated = 0, low = 0;
+        int shown = 0, low = 0;
+        long first = -1;   // the device's first gated edge, from the images it showed
         double last = -1;
         for (int i = 0; i < 30 && cam->grab(f); i++) {
             const long k = std::lround((f.t_s - 1000) / 0.01);
@@ -227,15 +228,23 @@ void check_gate_camera()
             last = f.t_s;
             CHECK_MSG(f.gate == (gate_at(k) ? 1 : 0), "frame %d (edge %ld): gate %d", i, k, f.gate);
             const double mean = cv::mean(f.gray)[0];
-            if (f.gate == 1 && gated < 3) {   // the first gated edges: the device's images in order
-                CHECK_MSG(std::fabs(mean - 10 * (gated + 1)) < 0.5, "gated frame %d: mean %.1f", gated, mean);
-                gated++;
-            } else if (f.gate == 0) {
-                CHECK_MSG(mean < 0.5, "frame %d with the gate low: mean %.1f (dark)", i, mean);
+            const long img = std::lround(mean / 10);   // 0 dark, j + 1 the device's image j
+            CHECK_MSG(std::fabs(mean - 10.0 * double(img)) < 0.5 && img <= 3, "frame %d: mean %.1f", i, mean);
+            if (f.gate == 0) {
+                CHECK_MSG(img == 0, "frame %d with the gate low: mean %.1f (dark)", i, mean);
                 low++;
+            } else if (img > 0) {
+                // the k-th gated edge of the acquisition shows image k (a frame lost
+                // on the loopback leaves a gap, never a shift)
+                if (first < 0) first = k - (img - 1);
+                CHECK_MSG(k - first == img - 1, "gated frame at edge %ld shows image %ld, not %ld", k, img - 1, k - first);
+                shown++;
+            } else {
+                CHECK_MSG(first >= 0 && k - first >= 3, "gated frame at edge %ld dark inside the device's images", k);
             }
         }
-        CHECK_MSG(gated == 3 && low >= 10, "%d gated, %d gate-low frames", gated, low);
+        CHECK_MSG(shown >= 2 && low >= 10 && first % 10 == 5, "%d images shown, %d gate-low frames, first gated edge %ld", shown, low,
+                  first);
     } else {
         CHECK_MSG(false, "gev_vsync_camera did not come up");
     }

@@ -292,12 +292,14 @@ def test_a_controller_reset_mid_scan_voids_the_scan_and_the_repeat_places(scene,
 
 
 def finish_cycle(c, scene):
-    """SGA, PACK and PLACE of a cycle whose NGA is in: whole scans, the right placement."""
-    done = c.job("SGA")
-    assert done.startswith("DONE SGA") and frames_ok(done, scene["sga_frames"]), done
+    """SGA, PACK and PLACE of a cycle whose NGA is in: whole scans, the right
+    placement; returns the SGA's reply."""
+    sga = c.job("SGA")
+    assert sga.startswith("DONE SGA") and frames_ok(sga, scene["sga_frames"]), sga
     done = c.job("PACK")
     assert fields(done).get("result") == "place", done
     check_placement(scene, fields(c.cmd("PLACE")))
+    return sga
 
 
 def test_a_camera_off_the_controllers_vsync_is_refused(scene, cell):

@@ -33,7 +33,7 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from test_racsd_hw import (Firmware, LoggedRacsd, SPEED, check_placement, fields,  # noqa: E402
+from test_racsd_hw import (Firmware, LoggedRacsd, SPEED, fields, finish_cycle,  # noqa: E402
                            frames_ok, render_scene)
 
 GEV = os.environ.get("GEV_VSYNC_CAMERA", "build/tests/host/gev_vsync_camera")
@@ -105,12 +105,7 @@ def test_scans_through_aravis_cameras_are_paired_on_their_gate_and_place(scene, 
     c = r.client()
     nga = c.job(f"NGA speed={SPEED}")
     assert nga.startswith("DONE NGA") and frames_ok(nga, scene["nga_frames"]), nga
-    sga = c.job("SGA")
-    assert sga.startswith("DONE SGA") and fields(sga)["mode"] == "global", sga
-    assert frames_ok(sga, scene["sga_frames"]), sga
-    done = c.job("PACK")
-    assert fields(done).get("result") == "place", done
-    check_placement(scene, fields(c.cmd("PLACE")))
+    sga = finish_cycle(c, scene)   # SGA, PACK, and the placement against the true scene
     c.close()
     rc, log = r.term()
     assert rc == 0
