@@ -63,6 +63,7 @@ const guint32 kTriggerModeFrameStart = 0x300, kTriggerSourceFrameStart = 0x304;
 const guint32 kSpareTriggerMode = 0x9000;   // where the TriggerMode feature points instead
 const guint32 kChunkModeActive = 0x9100, kChunkSelector = 0x9104, kChunkEnable = 0x9108;
 const guint32 kStreamPort = 0x0d00, kStreamPacketSize = 0x0d04;
+const guint32 kHeartbeatTimeout = 0x0938;   // GigE Vision bootstrap register, ms
 const guint32 kChunkIdImage = 0x1, kChunkIdLineStatusAll = 0x5241;   // "RA"
 const guint64 kClockOffsetNs = 1000000000000ull;
 
@@ -324,6 +325,11 @@ int main(int argc, char **argv)
         arv_fake_camera_write_register(c.cam, kTriggerModeFrameStart, 1);     // the fake's own frame thread waits...
         arv_fake_camera_write_register(c.cam, kTriggerSourceFrameStart, 0);   // ...for a Line0 trigger that never comes
         arv_fake_camera_write_register(c.cam, kSpareTriggerMode, 0);
+        // A camera drops the host's control (and stops streaming) when no
+        // heartbeat came for this long; the fake camera's 3 s passed beside two
+        // busy loops (the host's heartbeat thread or this process starved):
+        // a simulated camera on a starved machine gets 60 s.
+        arv_fake_camera_write_register(c.cam, kHeartbeatTimeout, 60000);
         arv_fake_camera_write_register(c.cam, ARV_FAKE_CAMERA_REGISTER_WIDTH, guint32(c.frames[0].cols));
         arv_fake_camera_write_register(c.cam, ARV_FAKE_CAMERA_REGISTER_HEIGHT, guint32(c.frames[0].rows));
         // the stream leaves from the camera's own address, as a real camera's:

@@ -203,11 +203,15 @@ void check_gate_camera()
         _exit(127);
     }
     close(feed[0]);
-    // edge k at 0.01 k s; the gate high at edges 10 k + (5..7)
+    // edge k at 0.01 k s; once the camera is open (acquiring), the gate high at
+    // edges 10 k + (5..7), so that the first gated edge the device sees while
+    // acquiring starts a run
     std::atomic<bool> stop{false};
-    auto gate_at = [](long k) { return k % 10 >= 5 && k % 10 <= 7; };
+    std::atomic<long> gate_from{1L << 40};
+    auto gate_at = [&](long k) { return k >= gate_from && k % 10 >= 5 && k % 10 <= 7; };
+    std::atomic<long> edge{0};
     std::thread writer([&] {
-        for (long k = 0; !stop; k++) {
+        for (long k = 0; !stop; k++, edge = k) {
             char line[80];
             const int n = snprintf(line, sizeof line, "V %ld %.7f 100 200 %d\n", k, 0.01 * double(k), gate_at(k) ? 1 : 0);
             if (write(feed[1], line, size_t(n)) != n) break;
@@ -217,6 +221,7 @@ void check_gate_camera()
     const std::string id = "Aravis-Fake-RACSCAM1";
     if (wait_for_camera(dev, id)) {
         auto cam = racs::open_camera("aravis:" + id + "?gate=Line2&timeout_ms=10000", racs::CameraTag::sga, -1, 100);
+        gate_from = edge + 10;
         racs::Frame f;
         int shown = 0, low = 0;
         long first = -1;   // the device's first gated edge, from the images it showed
