@@ -50,7 +50,9 @@ target_compile_options(host_test_camera_aravis PRIVATE -Wall -Wextra -Wpedantic 
 add_test(NAME host.camera_aravis
   COMMAND unshare -n sh -c "ip link set lo up && exec \"$0\"" $<TARGET_FILE:host_test_camera_aravis>)
 # glib's type system and Aravis' GenICam cache keep their allocations until exit
-set_tests_properties(host.camera_aravis PROPERTIES TIMEOUT 120
+# (10-20 s a run at load 9-13; beside two busy loops at load 20 one run took
+# 59 s and one ran past the then 120 s budget)
+set_tests_properties(host.camera_aravis PROPERTIES TIMEOUT 300
   ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1;RACS_GEV_VSYNC_CAMERA=$<TARGET_FILE:gev_vsync_camera>")
 
 get_property(_fw_elf GLOBAL PROPERTY RACS_FW_ELF)
@@ -143,5 +145,7 @@ if(NOT RACS_SANITIZE AND _fw_elf)
             ${CMAKE_CURRENT_SOURCE_DIR}/test_racsd_hw_aravis.py)
   set_tests_properties(host.racsd_hw_aravis PROPERTIES
     ENVIRONMENT "RACSD=$<TARGET_FILE:racsd>;HW_SCENE=$<TARGET_FILE:hw_scene>;RACS_FW_ELF=${_fw_elf};RACS_FW_PTY=$<TARGET_FILE:fw_pty>;GEV_VSYNC_CAMERA=$<TARGET_FILE:gev_vsync_camera>"
-    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 600)
+    # 11-42 s a run at load 9-23; beside two busy loops (load 17-20) 441 s
+    # (SGA reply past the client's then 120 s) and 674 s
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 1200)
 endif()

@@ -221,12 +221,12 @@ void check_gate_camera()
     const std::string id = "Aravis-Fake-RACSCAM1";
     if (wait_for_camera(dev, id)) {
         auto cam = racs::open_camera("aravis:" + id + "?gate=Line2&timeout_ms=10000", racs::CameraTag::sga, -1, 100);
-        gate_from = edge + 10;
+        gate_from = (edge / 10 + 5) * 10;   // a whole gate run, 0.4 s on, even if this thread is late
         racs::Frame f;
         int shown = 0, low = 0;
         long first = -1;   // the device's first gated edge, from the images it showed
         double last = -1;
-        for (int i = 0; i < 30 && cam->grab(f); i++) {
+        for (int i = 0; i < 80 && cam->grab(f); i++) {
             const long k = std::lround((f.t_s - 1000) / 0.01);
             CHECK_MSG(std::fabs(f.t_s - 1000 - 0.01 * double(k)) < 1e-6, "frame %d at %.7f s: not the feed's edge time", i, f.t_s);
             CHECK_MSG(f.t_s > last, "frame %d at %.7f s after %.7f", i, f.t_s, last);

@@ -22,7 +22,12 @@ GigE Vision's control port (UDP 3956) is fixed: CTest runs this in a network
 namespace of its own (unshare -n) with 127.0.0.2 added to its loopback, one
 camera per address.
 
-Flakiness: see the measurement at the end of this docstring.
+Flakiness (AMD EPYC, 2 cores shared; docs/reliability.md): 20/20 at load 9-13
+(11-29 s a run, every NGA and SGA frame paired); beside two `yes` loops at
+load 17-20, 458 s and 674 s a run (simavr at about 1/100 of real time), both
+passed, hence the robot client's 300 s wait and CTest's 1200 s. Lost frames
+(a GVSP packet lost on the loopback drops its frame: 153-156 of 156 SGA frames
+at load 17-23) are tolerated as in test_racsd_hw.py (90 %).
 """
 import os
 import re
@@ -33,6 +38,7 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from test_racsd import Client  # noqa: E402
 from test_racsd_hw import (Firmware, LoggedRacsd, SPEED, fields, finish_cycle,  # noqa: E402
                            frames_ok, render_scene)
 
@@ -100,9 +106,17 @@ def aravis_cell(scene, tmp_path):
 SCAN_LOG = re.compile(r"(NGA|SGA) scan: (\d+) camera frames paired, (\d+) without a FRAME record, (\d+) before the index frame")
 
 
+def slow_client(r):
+    """A robot client that waits up to 300 s for a reply: beside two busy loops
+    simavr ran at about 1/100 of real time (an 81-frame NGA pass, 0.81 s
+    simulated, took 84 s; the SGA 128 s, past the 120 s of LoggedRacsd's
+    client). The scans' results are what is asserted."""
+    return Client(r.port, timeout=300)
+
+
 def test_scans_through_aravis_cameras_are_paired_on_their_gate_and_place(scene, aravis_cell):
     r = aravis_cell()
-    c = r.client()
+    c = slow_client(r)
     nga = c.job(f"NGA speed={SPEED}")
     assert nga.startswith("DONE NGA") and frames_ok(nga, scene["nga_frames"]), nga
     sga = finish_cycle(c, scene)   # SGA, PACK, and the placement against the true scene
@@ -127,7 +141,7 @@ def test_an_aravis_camera_off_the_controllers_clock_is_refused(scene, aravis_cel
     # 12.5 ms apart in its own time, 10 ms in the controller's (from 1.5 on, the
     # gap at the scan's start already reads as a lost frame).
     r = aravis_cell(clock_rate=1.25)
-    c = r.client()
+    c = slow_client(r)
     done = c.job("SGA")
     assert done.startswith("FAIL SGA reason=pairing") and "off the 100.00 Hz frame grid" in done, done
     assert fields(c.cmd("STATUS"))["sga"] == "0"
