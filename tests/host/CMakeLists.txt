@@ -32,6 +32,13 @@ if(RACS_SANITIZE)
   set_property(TEST host.camera APPEND PROPERTY ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()
 
+# A GigE Vision camera on loopback whose exposures are fw_pty's VSYNC edges
+# (Aravis' simulated camera for GVCP, its own GVSP with the camera gate in chunk
+# data): racsd's aravis: source end to end (test_racsd_hw_aravis.py).
+add_executable(gev_vsync_camera ${CMAKE_CURRENT_SOURCE_DIR}/gev_vsync_camera.cpp)
+target_link_libraries(gev_vsync_camera PRIVATE racs_host)
+target_compile_options(gev_vsync_camera PRIVATE -Wall -Wextra -Wpedantic -Werror)
+
 # GenICam cameras against Aravis' simulated GigE camera on 127.0.0.1, in a network
 # namespace of its own: GigE Vision's control port (UDP 3956) is fixed, so a
 # second run on the machine's loopback would collide. Needs root for `unshare -n`
@@ -43,8 +50,10 @@ target_compile_options(host_test_camera_aravis PRIVATE -Wall -Wextra -Wpedantic 
 add_test(NAME host.camera_aravis
   COMMAND unshare -n sh -c "ip link set lo up && exec \"$0\"" $<TARGET_FILE:host_test_camera_aravis>)
 # glib's type system and Aravis' GenICam cache keep their allocations until exit
-set_tests_properties(host.camera_aravis PROPERTIES TIMEOUT 120
-  ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+# (10-20 s a run at load 9-13; beside two busy loops at load 20 one run took
+# 59 s and one ran past the then 120 s budget)
+set_tests_properties(host.camera_aravis PROPERTIES TIMEOUT 300
+  ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1;RACS_GEV_VSYNC_CAMERA=$<TARGET_FILE:gev_vsync_camera>")
 
 get_property(_fw_elf GLOBAL PROPERTY RACS_FW_ELF)
 if(NOT RACS_SANITIZE AND _fw_elf)
@@ -130,4 +139,15 @@ if(NOT RACS_SANITIZE AND _fw_elf)
     # six cycles on simavr: 52-81 s a run at load 11-17; one run beside two
     # busy loops, a demo and a build went past 300 s
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 600)
+  # racsd's aravis: source end to end: GigE Vision cameras on loopback driven
+  # by fw_pty's VSYNC, in a network namespace of its own (GVCP's port is fixed:
+  # one camera per address, 127.0.0.1 and 127.0.0.2)
+  add_test(NAME host.racsd_hw_aravis
+    COMMAND unshare -n sh -c "ip link set lo up && ip addr add 127.0.0.2/8 dev lo && exec \"$0\" \"$@\"" ${_py} -m pytest -q -p no:cacheprovider
+            ${CMAKE_CURRENT_SOURCE_DIR}/test_racsd_hw_aravis.py)
+  set_tests_properties(host.racsd_hw_aravis PROPERTIES
+    ENVIRONMENT "RACSD=$<TARGET_FILE:racsd>;HW_SCENE=$<TARGET_FILE:hw_scene>;RACS_FW_ELF=${_fw_elf};RACS_FW_PTY=$<TARGET_FILE:fw_pty>;GEV_VSYNC_CAMERA=$<TARGET_FILE:gev_vsync_camera>"
+    # 11-42 s a run at load 9-23; beside two busy loops (load 17-20) 441 s
+    # (SGA reply past the client's then 120 s) and 674 s
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 1200)
 endif()
