@@ -7,6 +7,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <time.h>
 
 static racs_pack *make2d(int W, double dh, double settle)
 {
@@ -458,77 +459,145 @@ static int compare_fast_brute(int dim, int cost, int wrist, uint64_t seed)
     return placed;
 }
 
-/* 3-D rotations keep the item's volume: appendix-H nuggets at 1 mm, every
- * orientation of the 3-dof wrist's 52 (40 nuggets) and of a denser set of
- * 147 yaws and tilts up to 30 deg (20 nuggets), the render's solid lengths (the
- * length of each centre line inside the rotated item) summed against the
- * item's column volume; the identity's exactly. Each length lies in the
- * cell's [bottom, top], and is all of it with yaw only (vertical walls: one
- * interval per line). Measured (deterministic seeds): the wrist's 2080
- * within 1 % (worst 0.56 %, mean +0.005 %); the denser set's 2940 all but 2
- * (40 nuggets: 5880 all but 4; worst 1.73 %, mean -0.004 %), the 4 of
- * nuggets of 4.7 and 8.7 cm^3
- * (17-25 cells across) where the target centres' sampling of the rotated
- * outline is off by as much (their extents [bottom, top] are off in the
- * same sense: -1.26 / -1.46 / -0.68 / +2.00 %). The extents alone, which
- * also hold the notches a tilted line leaves and re-enters between two
- * steps of the outline, reach +1.6 % (wrist) and +2.1 %. Splatting 2 x 2
- * points per cell gave +3.7 % with yaw only and -3.3 % at 30 deg tilt. */
+/* splitmix64, as a uniform double in [0, 1) */
+static double uniform01(uint64_t *s)
+{
+    uint64_t z = (*s += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return (double)((z ^ (z >> 31)) >> 11) / 9007199254740992.0;
+}
+
+/* 3-D rotations keep the item's volume: appendix-H nuggets at 1 mm, the
+ * render's lengths (the rotated solid's volume over each footprint cell's
+ * square / cell^2, slivers over cells outside the footprint included)
+ * summed against the item's column volume, over three orientation sets:
+ * the 3-dof wrist's 52 (40 nuggets), a denser 147 (7 yaws, tilts 7.5..30
+ * deg, 5 azimuths; 40 nuggets) and 1000 random rotations (tilts up to 90
+ * deg; 20 nuggets x 50). The identity's lengths are its columns; every
+ * other render's sum is the volume up to rounding, so the bound is 1e-5
+ * of it (measured: worst 2e-7; sampled on the centre lines instead, the
+ * denser set's worst was 1.73 %, of nuggets 17-25 cells across). Each
+ * length is >= 0. The extents [bottom, top] alone, which also hold the
+ * notches a tilted line leaves and re-enters between two steps of the
+ * outline, overshoot by more than 1 %. The sets are cut into parts, each
+ * one check test of its own, that run within the timeout under ASan on a
+ * loaded machine. */
+static const struct { int set, from, to; } volume_part[] = {
+    { 0, 0, 40 }, { 1, 0, 10 }, { 1, 10, 20 }, { 1, 20, 30 }, { 1, 30, 40 }, { 2, 0, 10 }, { 2, 10, 20 }
+};
+
 START_TEST(test_3d_rotation_keeps_volume)
 {
+    const int set = volume_part[_i].set; /* 0: the wrist's, 1: the denser, 2: random rotations */
     racs_pack_config c = racs_pack_config_default();
     c.width = c.height = 100; c.cell_mm = 1.0; c.item_max = 80; c.dh_mm = 0;
-    c.yaw_steps = _i ? 7 : 4; c.tilt_max_deg = 30; c.tilt_step_deg = _i ? 7.5 : 15; c.tilt_azimuths = _i ? 5 : 6;
+    c.wall_contact_max = 1e12; /* the lengths are rendered for the one rule that reads them */
+    c.yaw_steps = set == 1 ? 7 : 4; c.tilt_max_deg = 30; c.tilt_step_deg = set == 1 ? 7.5 : 15;
+    c.tilt_azimuths = set == 1 ? 5 : 6;
     racs_pack *pk;
     ck_assert_int_eq(racs_pack_create(&c, &pk), RACS_OK);
-    ck_assert_int_eq(racs_pack_orientation_count(pk), _i ? 7 * (1 + 4 * 5) : 4 * (1 + 2 * 6));
+    ck_assert_int_eq(racs_pack_orientation_count(pk), set == 1 ? 7 * (1 + 4 * 5) : 4 * (1 + 2 * 6));
     static float g[100 * 100], b[80 * 80], t[80 * 80];
     static uint8_t m[80 * 80];
     ck_assert_int_eq(racs_pack_set_container(pk, g, 100, NULL, 0), RACS_OK);
-    uint64_t s = 77 + (uint64_t)_i;
-    double worst = 0, worst_extent = 0, sum = 0;
-    int count = 0, over1 = 0;
-    const int nuggets = _i ? 20 : 40; /* the denser set's 20: its 2940 renders within the timeout under ASan */
-    for (int k = 0; k < nuggets; k++) {
+    uint64_t s = 77 + (uint64_t)set, rot = 991;
+    double worst = 0, worst_extent = 0;
+    int count = 0;
+    for (int k = 0; k < volume_part[_i].to; k++) {
         int w, h;
         double vol;
         ck_assert_int_eq(racs_pack_sim_nugget(&s, 76.0, 1.0, 80, b, t, m, &w, &h, &vol, NULL), RACS_OK);
+        if (set == 2) /* random rotations: uniform yaw and azimuth, tilt up to 90 deg */
+            for (int oi = 0; oi < 50; oi++) {
+                pk_orient *o = &pk->orient[oi];
+                o->yaw = 360.0 * uniform01(&rot);
+                o->tilt = 90.0 * uniform01(&rot);
+                o->az = 360.0 * uniform01(&rot);
+                o->mirror = -1; /* each rasterised */
+            }
+        if (k < volume_part[_i].from) continue; /* another part's */
         racs_pack_result r;
         ck_assert_int_eq(racs_pack_place(pk, w, h, b, t, (size_t)w, m, (size_t)w, &r), RACS_OK);
-        for (int oi = 0; oi < pk->n_orient; oi++) {
+        for (int oi = 0; oi < (set == 2 ? 50 : pk->n_orient); oi++) {
             const pk_orient *o = &pk->orient[oi];
             const pk_cell *cl = pk->cells + o->cells;
             const float *ln = pk->lens + o->cells;
-            ck_assert_int_eq(pk_orient_top(pk, oi), RACS_OK); /* the search renders the tops on demand */
-            ck_assert(o->top_ready);
+            ck_assert(o->top_ready); /* never on demand when the lengths are wanted */
             double v = 0, ve = 0;
             for (int i = 0; i < o->n; i++) {
-                const double ext = (double)cl[i].t - cl[i].b;
-                ck_assert_msg(ln[i] >= -1e-3f && ln[i] <= ext + 1e-3,
-                              "orientation %d cell (%d, %d): length %g outside [0, %g]", oi, cl[i].dx, cl[i].dy, ln[i], ext);
-                if (o->tilt == 0) ck_assert_msg(fabs(ln[i] - ext) < 1e-3, "yaw %g: length %g, extent %g", o->yaw, ln[i], ext);
+                ck_assert_msg(ln[i] >= -1e-4f, "orientation %d cell (%d, %d): length %g", oi, cl[i].dx, cl[i].dy, ln[i]);
                 v += ln[i];
-                ve += ext;
+                ve += (double)cl[i].t - cl[i].b;
             }
             const double dev = v / vol - 1.0;
-            if (o->tilt == 0 && o->yaw == 0) ck_assert_msg(fabs(dev) < 1e-6, "identity off by %g", dev); /* the identity is the item */
-            /* the wrist's set: every one within 1 %; the denser set: see above */
-            ck_assert_msg(_i || fabs(dev) < 0.01, "nugget %d (%.0f mm^3) orientation %d (yaw %g, tilt %g, az %g): volume off by %.3f %%",
-                          k, vol, oi, o->yaw, o->tilt, o->az, 100 * dev);
-            over1 += fabs(dev) > 0.01;
+            if (o->tilt == 0 && o->yaw == 0) ck_assert_msg(fabs(dev) < 1e-6, "identity off by %g", dev); /* the item */
+            ck_assert_msg(fabs(dev) < 1e-5, "nugget %d (%.0f mm^3, %d x %d cells) orientation %d (yaw %g, tilt %g, az %g): volume off by %.5f %%",
+                          k, vol, w, h, oi, o->yaw, o->tilt, o->az, 100 * dev);
             if (fabs(dev) > worst) worst = fabs(dev);
             if (fabs(ve / vol - 1.0) > worst_extent) worst_extent = fabs(ve / vol - 1.0);
-            sum += dev;
             count++;
         }
     }
-    ck_assert_int_eq(count, nuggets * (_i ? 147 : 52));
-    ck_assert_msg(over1 <= (_i ? 2 : 0), "%d of %d orientations off by more than 1 %%", over1, count);
-    ck_assert_msg(worst < (_i ? 0.018 : 0.0065), "worst rendered volume off by %.3f %%", 100 * worst);
-    ck_assert_msg(fabs(sum / count) < 0.003, "mean rendered volume off by %.3f %%", 100 * sum / count);
+    ck_assert_int_eq(count, (volume_part[_i].to - volume_part[_i].from) * (set == 2 ? 50 : set == 1 ? 147 : 52));
     ck_assert_msg(worst_extent > 0.01, "the extents alone were expected to overshoot (%.3f %%)", 100 * worst_extent);
-    fprintf(stderr, "volume: %d orientations, worst %.3f %%, mean %+.3f %%; extents alone worst %.3f %%\n", count,
-            100 * worst, 100 * sum / count, 100 * worst_extent);
+    fprintf(stderr, "volume: %d orientations, worst %.2g %%; extents alone worst %.3f %%; %.1f s CPU\n", count,
+            100 * worst, 100 * worst_extent, (double)clock() / CLOCKS_PER_SEC);
+    racs_pack_destroy(pk);
+}
+END_TEST
+
+/* The lengths are local: a flat box turned by yaw alone has its full
+ * thickness over every cell whose square lies inside the turned outline
+ * (and whose neighbours are all in the footprint, so it takes no sliver),
+ * and its volume summed. */
+START_TEST(test_3d_depth_of_a_box)
+{
+    racs_pack_config c = racs_pack_config_default();
+    c.width = c.height = 100; c.cell_mm = 1.0; c.item_max = 40; c.dh_mm = 0;
+    c.wall_contact_max = 1e12;
+    c.yaw_steps = 7; c.tilt_max_deg = 0;
+    racs_pack *pk;
+    ck_assert_int_eq(racs_pack_create(&c, &pk), RACS_OK);
+    static float g[100 * 100], b[30 * 17], t[30 * 17];
+    ck_assert_int_eq(racs_pack_set_container(pk, g, 100, NULL, 0), RACS_OK);
+    const int w = 30, h = 17;
+    for (int i = 0; i < w * h; i++) { b[i] = 2.0f; t[i] = 7.0f; }
+    racs_pack_result r;
+    ck_assert_int_eq(racs_pack_place(pk, w, h, b, t, (size_t)w, NULL, 0, &r), RACS_OK);
+    int inner = 0;
+    for (int oi = 1; oi < pk->n_orient; oi++) {
+        const pk_orient *o = &pk->orient[oi];
+        const pk_cell *cl = pk->cells + o->cells;
+        const float *ln = pk->lens + o->cells;
+        const double a = -o->yaw * 3.14159265358979323846 / 180.0, ca = cos(a), sa = sin(a);
+        double v = 0;
+        static uint8_t listed[100 * 100];
+        memset(listed, 0, sizeof listed);
+        for (int i = 0; i < o->n; i++) listed[cl[i].dy * 100 + cl[i].dx] = 1;
+        for (int i = 0; i < o->n; i++) {
+            /* the cell's corners in the item frame (mm from the item's centre, turned about it) */
+            int in = 0;
+            for (int q = 0; q < 4; q++) {
+                const double x = cl[i].dx + (q & 1) - o->ox, y = cl[i].dy + (q >> 1) - o->oy;
+                const double u = ca * x - sa * y, vv = sa * x + ca * y;
+                in += fabs(u) < 0.5 * w - 1e-6 && fabs(vv) < 0.5 * h - 1e-6;
+            }
+            int nb = 0; /* listed neighbours: an inner cell next to one left out may take its sliver */
+            for (int q = 0; q < 9; q++) {
+                const int x = cl[i].dx + q % 3 - 1, y = cl[i].dy + q / 3 - 1;
+                nb += x >= 0 && y >= 0 && x < o->w && y < o->h && listed[y * 100 + x];
+            }
+            if (in == 4 && nb == 9) {
+                ck_assert_msg(fabs(ln[i] - 5.0f) < 1e-4f, "yaw %g cell (%d, %d) inside: length %g", o->yaw, cl[i].dx, cl[i].dy, ln[i]);
+                inner++;
+            }
+            ck_assert_msg(ln[i] >= 0.0f && ln[i] < 5.0f * 4, "yaw %g cell (%d, %d): length %g", o->yaw, cl[i].dx, cl[i].dy, ln[i]);
+            v += ln[i];
+        }
+        ck_assert_msg(fabs(v - 5.0 * w * h) < 1e-3, "yaw %g: volume %g of %d", o->yaw, v, 5 * w * h);
+    }
+    ck_assert_int_gt(inner, 6 * 300);
     racs_pack_destroy(pk);
 }
 END_TEST
@@ -538,16 +607,19 @@ END_TEST
  * the bottoms alone (the triangles facing down), with the tops rendered on
  * demand, are the full render's. Compared cell by cell against the full
  * render of every orientation (wall_contact_max >= 0 renders the tops with
- * the bottoms; mirror -1 rasterises). */
+ * the bottoms, and the lengths; mirror -1 rasterises): the extents of the
+ * default packer (bottoms alone, half turns), the lengths of one with the
+ * lengths (half turns). */
 START_TEST(test_3d_render_shortcuts)
 {
     racs_pack_config c = racs_pack_config_default();
     c.width = c.height = 200; c.cell_mm = 1.0; c.item_max = 80; c.dh_mm = 0;
     c.yaw_steps = 4; c.tilt_max_deg = 30; c.tilt_step_deg = 15; c.tilt_azimuths = 6;
-    racs_pack *fast, *full;
+    racs_pack *fast, *full, *turned;
     ck_assert_int_eq(racs_pack_create(&c, &fast), RACS_OK);
-    c.wall_contact_max = 1e9; /* needs the tops: rendered with the bottoms */
+    c.wall_contact_max = 1e9; /* needs the tops and the lengths: rendered with the bottoms */
     ck_assert_int_eq(racs_pack_create(&c, &full), RACS_OK);
+    ck_assert_int_eq(racs_pack_create(&c, &turned), RACS_OK);
     int mirrored = 0;
     for (int oi = 0; oi < full->n_orient; oi++) {
         mirrored += full->orient[oi].mirror >= 0;
@@ -558,50 +630,62 @@ START_TEST(test_3d_render_shortcuts)
     static uint8_t m[80 * 80];
     ck_assert_int_eq(racs_pack_set_container(fast, g, 200, NULL, 0), RACS_OK);
     ck_assert_int_eq(racs_pack_set_container(full, g, 200, NULL, 0), RACS_OK);
+    ck_assert_int_eq(racs_pack_set_container(turned, g, 200, NULL, 0), RACS_OK);
     uint64_t s = 123;
     long compared = 0;
     for (int k = 0; k < 6; k++) {
         int w, h;
         double vol;
         ck_assert_int_eq(racs_pack_sim_nugget(&s, 76.0, 1.0, 80, b, t, m, &w, &h, &vol, NULL), RACS_OK);
-        racs_pack_result r1, r2;
+        racs_pack_result r1, r2, r3;
         ck_assert_int_eq(racs_pack_place(fast, w, h, b, t, (size_t)w, m, (size_t)w, &r1), RACS_OK);
         ck_assert_int_eq(racs_pack_place(full, w, h, b, t, (size_t)w, m, (size_t)w, &r2), RACS_OK);
+        ck_assert_int_eq(racs_pack_place(turned, w, h, b, t, (size_t)w, m, (size_t)w, &r3), RACS_OK);
         ck_assert_int_eq(r1.orientation, r2.orientation); /* the same search on the same renders */
         ck_assert_int_eq(r1.cell_x, r2.cell_x);
         ck_assert_int_eq(r1.cell_y, r2.cell_y);
-        for (int oi = 0; oi < fast->n_orient; oi++) {
-            const pk_orient *a = &fast->orient[oi], *e = &full->orient[oi];
-            ck_assert(e->top_ready);
-            ck_assert_int_eq(pk_orient_top(fast, oi), RACS_OK);
-            ck_assert_int_eq(a->n, e->n);
-            ck_assert_int_eq(a->gx, e->gx); ck_assert_int_eq(a->gy, e->gy);
-            ck_assert_int_eq(a->w, e->w); ck_assert_int_eq(a->h, e->h);
-            ck_assert(fabs(a->ox - e->ox) < 1e-9 && fabs(a->oy - e->oy) < 1e-9);
-            ck_assert(fabs(a->com_z - e->com_z) < 1e-9);
-            ck_assert(a->tmax == e->tmax);
-            for (int i = 0; i < 400 * 400; i++) tb[i] = tt[i] = tl[i] = NAN;
-            const pk_cell *ca = fast->cells + a->cells, *ce = full->cells + e->cells;
-            const float *la = fast->lens + a->cells, *le = full->lens + e->cells;
-            for (int i = 0; i < e->n; i++) {
-                tb[ce[i].dy * 400 + ce[i].dx] = ce[i].b;
-                tt[ce[i].dy * 400 + ce[i].dx] = ce[i].t;
-                tl[ce[i].dy * 400 + ce[i].dx] = le[i];
+        ck_assert_int_eq(r3.orientation, r2.orientation);
+        for (int oi = 0; oi < fast->n_orient; oi++)
+            for (int with_len = 0; with_len <= 1; with_len++) {
+                racs_pack *pa = with_len ? turned : fast;
+                const pk_orient *a = &pa->orient[oi], *e = &full->orient[oi];
+                ck_assert(e->top_ready);
+                ck_assert_int_eq(pk_orient_top(pa, oi), RACS_OK);
+                ck_assert_int_eq(a->n, e->n);
+                ck_assert_int_eq(a->gx, e->gx); ck_assert_int_eq(a->gy, e->gy);
+                ck_assert_int_eq(a->w, e->w); ck_assert_int_eq(a->h, e->h);
+                ck_assert(fabs(a->ox - e->ox) < 1e-9 && fabs(a->oy - e->oy) < 1e-9);
+                ck_assert(fabs(a->com_z - e->com_z) < 1e-9);
+                ck_assert(a->tmax == e->tmax);
+                for (int i = 0; i < 400 * 400; i++) tb[i] = tt[i] = tl[i] = NAN;
+                const pk_cell *ca = pa->cells + a->cells, *ce = full->cells + e->cells;
+                const float *le = full->lens + e->cells, *la = with_len ? pa->lens + a->cells : NULL;
+                const int from_identity = with_len && a->mirror >= 0 && pa->orient[a->mirror].yaw == 0 && pa->orient[a->mirror].tilt == 0;
+                for (int i = 0; i < e->n; i++) {
+                    tb[ce[i].dy * 400 + ce[i].dx] = ce[i].b;
+                    tt[ce[i].dy * 400 + ce[i].dx] = ce[i].t;
+                    tl[ce[i].dy * 400 + ce[i].dx] = le[i];
+                }
+                for (int i = 0; i < a->n; i++) {
+                    const int q = ca[i].dy * 400 + ca[i].dx;
+                    const float l = la ? la[i] : tl[q];
+                    /* the identity's half turn is its columns turned, lengths t - b (the rasterised
+                     * turn has the smooth solid's depths: the same volume, spread a little otherwise) */
+                    const float lx = from_identity ? ca[i].t - ca[i].b : tl[q];
+                    ck_assert_msg(fabsf(ca[i].b - tb[q]) < 1e-3f && fabsf(ca[i].t - tt[q]) < 1e-3f && fabsf(l - lx) < 1e-3f,
+                                  "orientation %d cell (%d, %d): %g..%g length %g, full render %g..%g length %g", oi,
+                                  ca[i].dx, ca[i].dy, ca[i].b, ca[i].t, l, tb[q], tt[q], lx);
+                    compared++;
+                }
             }
-            for (int i = 0; i < a->n; i++) {
-                const int q = ca[i].dy * 400 + ca[i].dx;
-                ck_assert_msg(fabsf(ca[i].b - tb[q]) < 1e-3f && fabsf(ca[i].t - tt[q]) < 1e-3f && fabsf(la[i] - tl[q]) < 1e-3f,
-                              "orientation %d cell (%d, %d): %g..%g length %g, full render %g..%g length %g", oi,
-                              ca[i].dx, ca[i].dy, ca[i].b, ca[i].t, la[i], tb[q], tt[q], tl[q]);
-                compared++;
-            }
-        }
         ck_assert_int_eq(racs_pack_commit(fast), RACS_OK);
         ck_assert_int_eq(racs_pack_commit(full), RACS_OK);
+        ck_assert_int_eq(racs_pack_commit(turned), RACS_OK);
     }
-    ck_assert_int_gt(compared, 100000);
+    ck_assert_int_gt(compared, 200000);
     racs_pack_destroy(fast);
     racs_pack_destroy(full);
+    racs_pack_destroy(turned);
 }
 END_TEST
 
@@ -708,7 +792,8 @@ int main(void)
     tcase_add_test(tc, test_config_and_create_errors);
     tcase_add_test(tc, test_rotation_sets);
     tcase_add_test(tc, test_2d_rotation_samples_column_centres);
-    tcase_add_loop_test(tc, test_3d_rotation_keeps_volume, 0, 2);
+    tcase_add_loop_test(tc, test_3d_rotation_keeps_volume, 0, (int)(sizeof volume_part / sizeof volume_part[0]));
+    tcase_add_test(tc, test_3d_depth_of_a_box);
     tcase_add_test(tc, test_3d_render_shortcuts);
     tcase_add_test(tc, test_exact_first_contact_and_commit);
     tcase_add_test(tc, test_first_contact_is_max_over_footprint);

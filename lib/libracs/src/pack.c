@@ -141,7 +141,6 @@ void racs_pack_destroy(racs_pack *pk)
     free(pk->smax); free(pk->tmp); free(pk->wline); free(pk->orient); free(pk->order); free(pk->okey); free(pk->ib); free(pk->it); free(pk->im);
     free(pk->rpt);
     free(pk->rpi);
-    free(pk->rpq);
     free(pk->rl);
     free(pk->lens);
     free(pk->rb); free(pk->rt); free(pk->rm); free(pk->cells); free(pk->samples); free(pk->sort_tmp);
@@ -161,6 +160,7 @@ int racs_pack_create(const racs_pack_config *cfg, racs_pack **out)
     pk->H = cfg->height;
     pk->WH = (long)pk->W * pk->H;
     pk->is2d = cfg->height == 1;
+    pk->want_len = cfg->wall_contact_max >= 0; /* the one rule that reads the lengths */
     pk->settle_tan = tan(cfg->settle_deg * 3.14159265358979323846 / 180.0);
     pk->sector = (int)ceil(cfg->sector_mm / cfg->cell_mm - 1e-9);
     if (pk->sector < 1) pk->sector = 1;
@@ -196,16 +196,15 @@ int racs_pack_create(const racs_pack_config *cfg, racs_pack **out)
     size_t ic = (size_t)(cfg->item_max + 1) * (size_t)(cfg->item_max + 1);
     pk->rpt = (double *)malloc(6 * (ic + im) * sizeof(double));
     pk->rpi = (int32_t *)malloc(8 * (ic + im) * sizeof(int32_t));
-    pk->rpq = (int64_t *)malloc(4 * (ic + im) * sizeof(int64_t));
     pk->R = 2 * cfg->item_max + 8;
     size_t rr = (size_t)pk->R * (size_t)(pk->is2d ? 1 : pk->R);
     pk->rb = (float *)malloc(rr * sizeof(float));
     pk->rt = (float *)malloc(rr * sizeof(float));
-    pk->rl = (float *)malloc(rr * sizeof(float));
+    pk->rl = (double *)malloc(rr * sizeof(double));
     pk->rm = (uint8_t *)malloc(rr);
     pk->pool_cap = (long)rr * pk->n_orient;
     pk->cells = (pk_cell *)malloc((size_t)pk->pool_cap * sizeof(pk_cell));
-    pk->lens = (float *)malloc((size_t)pk->pool_cap * sizeof(float));
+    pk->lens = pk->want_len ? (float *)malloc((size_t)pk->pool_cap * sizeof(float)) : NULL;
     pk->samples = (int32_t *)malloc((size_t)pk->n_orient * (PK_SAMPLE_COARSE + PK_SAMPLE_FINE) * sizeof(int32_t));
     pk->sort_tmp = (pk_cell *)malloc(rr * sizeof(pk_cell));
     long top = ((long)pk->W / (1 << PK_LEVELS) + 1) * (pk->is2d ? 1 : (long)pk->H / (1 << PK_LEVELS) + 1);
@@ -221,7 +220,7 @@ int racs_pack_create(const racs_pack_config *cfg, racs_pack **out)
         if (pk->phase)
             for (size_t i = 0; i < np; i++) pk->phase[i] = PK_BIG; /* padding past the last column */
     }
-    ok = ok && pk->smax && pk->tmp && pk->wline && pk->ib && pk->it && pk->im && pk->rpt && pk->rpi && pk->rpq && pk->rb && pk->rt && pk->rl && pk->rm && pk->cells && pk->lens &&
+    ok = ok && pk->smax && pk->tmp && pk->wline && pk->ib && pk->it && pk->im && pk->rpt && pk->rpi && pk->rb && pk->rt && pk->rl && pk->rm && pk->cells && (pk->lens || !pk->want_len) &&
          pk->samples && pk->sort_tmp && pk->heap;
     if (!ok) { racs_pack_destroy(pk); return RACS_ENOMEM; }
     pk_orient_build_set(pk);

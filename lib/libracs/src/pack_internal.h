@@ -22,7 +22,6 @@
 #define PK_TOP 4             /* 3-D top blocks: 16 x 16 positions (2-D: PK_LEVELS) */
 #define PK_SAMPLE_COARSE 48  /* footprint cells used for bounds at levels >= 3 */
 #define PK_SAMPLE_FINE 192   /* ... at levels 1-2 */
-#define PK_SNAP 65536        /* exact render coordinates per cell (item_max <= 4000: products < 2^62) */
 
 /* One orientation of the current item, rendered into the rotated grid. */
 typedef struct pk_orient {
@@ -96,20 +95,20 @@ struct racs_pack {
     double *rpt;        /* 3-D rotations: the rotated corners ((iw+1)(ih+1)) and centres (iw ih) of the
                          * item's bottom and top surfaces, 3 coordinates each */
     int32_t *rpi;       /* per rotated point: the target centres it bounds (4 each, pack_orient.c) */
-    int64_t *rpq;       /* per rotated point: its x, y on the target grid in 1/PK_SNAP cells, exact
-                         * coordinates for the solid-length coverage (pack_orient.c) */
     double settle_tan;  /* tan(settle_deg) */
     double zc;          /* rotation centre height (centre of the item's z range) */
     /* per-orientation rendering scratch (R x R) and cell pools */
     int R;
     float *rb, *rt;
-    float *rl;          /* the solid's length on each centre line being summed (0 when clear) */
+    double *rl;         /* the solid's depth integral over each cell being summed (0 when clear) */
     uint8_t *rm;
     long pool_cap;      /* cells in all orientations together */
     pk_cell *cells;     /* every orientation's footprint cells, sorted by bottom */
-    float *lens;        /* per cell of the pool: the length of its centre line inside the item, at
-                         * most t - b (less where the line leaves the item and re-enters it);
-                         * rendered with the tops (top_ready 0: not yet) */
+    int want_len;       /* a rule reads the lengths (the wall-contact limit): renders write lens */
+    float *lens;        /* per cell of the pool (when want_len): the item's volume over the cell's
+                         * square / cell^2, its mean depth there (t - b for the identity and in
+                         * 2-D), the slivers over cells outside the footprint included
+                         * (pack_orient.c): they sum to the item's volume at any orientation */
     int32_t *samples;   /* per orientation: PK_SAMPLE_COARSE then PK_SAMPLE_FINE cell indices */
     pk_cell *sort_tmp;  /* R x R cells: the radix sort's other buffer */
     /* search */

@@ -147,7 +147,7 @@ static void clear_box(racs_pack *pk, int x0, int y0, int x1, int y1)
     for (int iy = y0; iy <= y1; iy++)
         for (int ix = x0; ix <= x1; ix++) {
             long k = (long)iy * pk->R + ix;
-            pk->rm[k] = 0; pk->rb[k] = PK_BIG; pk->rt[k] = -PK_BIG; pk->rl[k] = 0.0f;
+            pk->rm[k] = 0; pk->rb[k] = PK_BIG; pk->rt[k] = -PK_BIG; pk->rl[k] = 0.0;
         }
 }
 
@@ -243,29 +243,19 @@ static int render_2d_rotated(racs_pack *pk, const double m[9], double zc, int Px
 typedef struct pk_raster {
     racs_pack *pk;
     int faces;                /* PK_FACES_*: which facing triangles are rasterised */
+    int len;                  /* also integrate the solid's depth over each cell (pk->rl) */
     const double *pt;         /* rotated points, 3 coordinates each */
     const int32_t *span;      /* per point: the target columns and rows it bounds (see bound_point) */
-    const int64_t *pq;        /* per point: x, y in 1/PK_SNAP cells from target centre (0, 0) */
     double zc, x0, y0;        /* target centre ix at x0 + ix cell */
     int box[4], overflow;
-    int lbox[4];              /* the centres whose solid length (pk->rl) a triangle changed */
+    int lbox[4];              /* the cells whose depth integral (pk->rl) a triangle changed */
 } pk_raster;
 
 /* The first target centre at or right of (above) the point and the last at
  * or left of (below) it, per axis: a triangle's centres lie in the min of
  * its corners' first and the max of their last, so each point is bounded
  * once instead of once per triangle it belongs to. */
-static int64_t snap(double v)
-{
-    const double lim = 4.0e12; /* far off any grid: such triangles overflow it anyway */
-    v = v < -lim ? -lim : v > lim ? lim : v;
-    const double t = v * PK_SNAP + 0.5;
-    const int64_t k = (int64_t)t;
-    return k - (k > t);
-}
-
-/* exact: also the snapped point (for the solid length, summed with the tops) */
-static void bound_point(const pk_raster *rs, double inv, long p, int exact)
+static void bound_point(const pk_raster *rs, double inv, long p)
 {
     const double *P = rs->pt + 3 * p;
     int32_t *q = (int32_t *)rs->span + 4 * p;
@@ -274,39 +264,6 @@ static void bound_point(const pk_raster *rs, double inv, long p, int exact)
     q[1] = floor_int(P[0] * inv - ox);
     q[2] = -floor_int(oy - P[1] * inv);
     q[3] = floor_int(P[1] * inv - oy);
-    if (!exact) return;
-    int64_t *c = (int64_t *)rs->pq + 2 * p;
-    c[0] = snap(P[0] * inv - ox);
-    c[1] = snap(P[1] * inv - oy);
-    /* the snapped point's centres too, so both coverages find theirs (c / PK_SNAP is exact) */
-    for (int a = 0; a < 2; a++) {
-        const double v = (double)c[a] / PK_SNAP;
-        if (v < -1.0e6 || v > 1.0e6) continue; /* off the grid either way */
-        const int f = -floor_int(-v), l = floor_int(v);
-        if (f < q[2 * a]) q[2 * a] = f;
-        if (l > q[2 * a + 1]) q[2 * a + 1] = l;
-    }
-}
-
-/* Exact coverage for the solid length: is target centre (X, Y) (in
- * 1/PK_SNAP cells) inside the counter-clockwise snapped triangle a, b, c?
- * A centre on an edge belongs to the side the point (X + e, Y + e^2)
- * lies on for an infinitesimal e, so on a closed surface every vertical
- * line meets each crossing exactly once, on shared edges and corners too. */
-typedef struct pk_edge { int64_t ux, uy, ex, ey; int tie; } pk_edge;
-
-static pk_edge edge_of(const int64_t *u, const int64_t *v)
-{
-    pk_edge e;
-    e.ux = u[0]; e.uy = u[1];
-    e.ex = v[0] - u[0]; e.ey = v[1] - u[1];
-    e.tie = e.ey < 0 || (e.ey == 0 && e.ex > 0);
-    return e;
-}
-
-static inline int edge_in(const pk_edge *e, int64_t X, int64_t Y)
-{
-    return e->ex * (Y - e->uy) - e->ey * (X - e->ux) + e->tie > 0;
 }
 
 static inline int min3(int a, int b, int c) { int m = a < b ? a : b; return m < c ? m : c; }
@@ -324,60 +281,30 @@ static void raster_tri(pk_raster *rs, long i0, long i1, long i2, int outer, int 
     const double *P0 = rs->pt + 3 * i0, *P1 = rs->pt + 3 * i1, *P2 = rs->pt + 3 * i2;
     const double e1x = P1[0] - P0[0], e1y = P1[1] - P0[1], e2x = P2[0] - P0[0], e2y = P2[1] - P0[1];
     const double det = e1x * e2y - e1y * e2x;
-    /* the snapped triangle, for the solid length, which is summed over every
-     * triangle with the tops (its orientation decides its facing there) */
-    const int64_t *c0 = rs->pq + 2 * i0, *c1 = rs->pq + 2 * i1, *c2 = rs->pq + 2 * i2;
-    const int64_t sdet = (rs->faces & PK_FACES_UP) ? (c1[0] - c0[0]) * (c2[1] - c0[1]) - (c1[1] - c0[1]) * (c2[0] - c0[0]) : 0;
-    const int sdown = kind == PK_SURF_BOTTOM ? sdet > 0 : sdet < 0;
-    const int use_len = sdet != 0;
-    const int use_bt = fabs(det) >= 1e-9 * cell * cell;
-    if (!use_bt && !use_len) return;
+    if (fabs(det) < 1e-9 * cell * cell) return;
     const int R = pk->R;
     if (ia < 0 || ja < 0 || ib >= R || jb >= R) { rs->overflow = 1; return; }
     /* facing down (its outward normal points down): the item's bottom fans
      * are listed in the same corner order as its top fans, the walls
      * outward */
     const int down = kind == PK_SURF_BOTTOM ? det > 0 : det < 0;
-    const int set_b = use_bt && (rs->faces & PK_FACES_DOWN) && (down || rs->faces == PK_FACES_ALL);
-    const int set_t = use_bt && (rs->faces & PK_FACES_UP) && (!down || rs->faces == PK_FACES_ALL);
-    if (!set_b && !set_t && !use_len) return;
-    const double id = det != 0.0 ? 1.0 / det : 0.0, tol = -1e-9;
+    const int set_b = (rs->faces & PK_FACES_DOWN) && (down || rs->faces == PK_FACES_ALL);
+    const int set_t = (rs->faces & PK_FACES_UP) && (!down || rs->faces == PK_FACES_ALL);
+    if (!set_b && !set_t) return;
+    const double id = 1.0 / det, tol = -1e-9;
     const double dz1 = P1[2] - P0[2], dz2 = P2[2] - P0[2];
     /* P1 -> P2 in the counter-clockwise order: top (horizontal, leftwards) or left (downwards) */
     double ex = P2[0] - P1[0], ey = P2[1] - P1[1];
     if (det < 0) { ex = -ex; ey = -ey; }
     const double tol0 = !outer || ey < -1e-12 * cell || (fabs(ey) <= 1e-12 * cell && ex < 0) ? tol : -tol;
-    /* the solid length: + height where the line leaves the item (facing
-     * up), - where it enters, summed over every crossing */
-    const int64_t *ca = c0, *cb = sdet > 0 ? c1 : c2, *cc = sdet > 0 ? c2 : c1;
-    const pk_edge ea = edge_of(ca, cb), eb = edge_of(cb, cc), ec = edge_of(cc, ca);
-    const float sign = sdown ? -1.0f : 1.0f;
-    double zlo = P0[2], zhi = P0[2];
-    if (P1[2] < zlo) zlo = P1[2];
-    if (P1[2] > zhi) zhi = P1[2];
-    if (P2[2] < zlo) zlo = P2[2];
-    if (P2[2] > zhi) zhi = P2[2];
     for (int iy = ja; iy <= jb; iy++) {
         const double dy = rs->y0 + iy * cell - P0[1];
-        const int64_t Y = (int64_t)iy * PK_SNAP;
         for (int ix = ia; ix <= ib; ix++) {
             const double dx = rs->x0 + ix * cell - P0[0];
             const double s = (dx * e2y - dy * e2x) * id, r = (e1x * dy - e1y * dx) * id;
-            const long k = (long)iy * R + ix;
-            if (use_len) {
-                const int64_t X = (int64_t)ix * PK_SNAP;
-                if (edge_in(&ea, X, Y) && edge_in(&eb, X, Y) && edge_in(&ec, X, Y)) {
-                    double z = P0[2] + s * dz1 + r * dz2;
-                    z = z < zlo ? zlo : z > zhi ? zhi : z; /* a sliver's barycentrics may run off */
-                    pk->rl[k] += sign * (float)z;
-                    if (ix < rs->lbox[0]) rs->lbox[0] = ix;
-                    if (ix > rs->lbox[2]) rs->lbox[2] = ix;
-                    if (iy < rs->lbox[1]) rs->lbox[1] = iy;
-                    if (iy > rs->lbox[3]) rs->lbox[3] = iy;
-                }
-            }
-            if (!(set_b || set_t) || s < tol || r < tol || s + r > 1 - tol0) continue;
+            if (s < tol || r < tol || s + r > 1 - tol0) continue;
             const float z = (float)(P0[2] + s * dz1 + r * dz2 + rs->zc);
+            const long k = (long)iy * R + ix;
             pk->rm[k] = 1;
             if (set_b && z < pk->rb[k]) pk->rb[k] = z;
             if (set_t && z > pk->rt[k]) pk->rt[k] = z;
@@ -387,6 +314,145 @@ static void raster_tri(pk_raster *rs, long i0, long i1, long i2, int outer, int 
             if (iy > rs->box[3]) rs->box[3] = iy;
         }
     }
+}
+
+/* The part of polygon p (n corners x, y, z; at most PK_CLIP_MAX - 1) on the
+ * side of the line x[a] = c where sgn (x[a] - c) >= 0, into o; z is linear
+ * along each edge. Returns the corner count. */
+#define PK_CLIP_MAX 10
+static int clip_axis(double (*p)[3], int n, int a, double c, double sgn, double (*o)[3])
+{
+    int m = 0;
+    for (int i = 0, j = n - 1; i < n; j = i++) {
+        const double *u = p[j], *v = p[i];
+        const double du = sgn * (u[a] - c), dv = sgn * (v[a] - c);
+        if (du >= 0) { o[m][0] = u[0]; o[m][1] = u[1]; o[m][2] = u[2]; m++; }
+        if ((du >= 0) != (dv >= 0)) {
+            const double t = du / (du - dv);
+            for (int k = 0; k < 3; k++) o[m][k] = u[k] + t * (v[k] - u[k]);
+            o[m][a] = c;
+            m++;
+        }
+    }
+    return m;
+}
+
+/* The integral of z over polygon p (signed: counter-clockwise positive),
+ * z linear on it: a fan from the first corner, each triangle's signed area
+ * times its mean z. */
+static double z_integral(double (*p)[3], int n)
+{
+    double s = 0;
+    for (int i = 1; i + 1 < n; i++) {
+        const double cr = (p[i][0] - p[0][0]) * (p[i + 1][1] - p[0][1]) - (p[i][1] - p[0][1]) * (p[i + 1][0] - p[0][0]);
+        s += cr * (p[0][2] + p[i][2] + p[i + 1][2]);
+    }
+    return s / 6.0;
+}
+
+static void add_depth(pk_raster *rs, int ix, int iy, double v)
+{
+    rs->pk->rl[(long)iy * rs->pk->R + ix] += v;
+    if (ix < rs->lbox[0]) rs->lbox[0] = ix;
+    if (ix > rs->lbox[2]) rs->lbox[2] = ix;
+    if (iy < rs->lbox[1]) rs->lbox[1] = iy;
+    if (iy > rs->lbox[3]) rs->lbox[3] = iy;
+}
+
+/* One triangle's share of the solid's depth over each target cell it
+ * overlaps: the integral of its height over its projection clipped to the
+ * cell's square (in cells, so a whole cell weighs 1), + where the solid's
+ * surface faces up, - where down. Summed over the closed surface, that is
+ * per cell the solid's volume over the cell's square / cell^2, the mean
+ * length of the vertical lines through the square inside the solid; over
+ * all cells, the solid's volume, at any orientation (up to rounding). */
+static void depth_tri(pk_raster *rs, long i0, long i1, long i2, int kind)
+{
+    const racs_pack *pk = rs->pk;
+    const double inv = 1.0 / pk->cfg.cell_mm;
+    /* in cells, target cell ix spanning [ix, ix + 1) */
+    double p[3][3];
+    const long id[3] = { i0, i1, i2 };
+    for (int c = 0; c < 3; c++) {
+        const double *P = rs->pt + 3 * id[c];
+        p[c][0] = (P[0] - rs->x0) * inv + 0.5;
+        p[c][1] = (P[1] - rs->y0) * inv + 0.5;
+        p[c][2] = kind == PK_SURF_BOTTOM ? -P[2] : P[2]; /* the bottoms are listed like the tops */
+    }
+    double ulo = p[0][0], uhi = ulo, vlo = p[0][1], vhi = vlo;
+    for (int c = 1; c < 3; c++) {
+        if (p[c][0] < ulo) ulo = p[c][0];
+        if (p[c][0] > uhi) uhi = p[c][0];
+        if (p[c][1] < vlo) vlo = p[c][1];
+        if (p[c][1] > vhi) vhi = p[c][1];
+    }
+    if (uhi - ulo < 1e-12 && vhi - vlo < 1e-12) return;
+    const int ia = floor_int(ulo), ib = floor_int(uhi), ja = floor_int(vlo), jb = floor_int(vhi);
+    const int R = pk->R;
+    if (ia < 0 || ja < 0 || ib >= R || jb >= R) { rs->overflow = 1; return; }
+    if (ia == ib && ja == jb) { add_depth(rs, ia, ja, z_integral(p, 3)); return; }
+    double s[PK_CLIP_MAX][3], t[PK_CLIP_MAX][3], r[PK_CLIP_MAX][3], q[PK_CLIP_MAX][3];
+    for (int ix = ia; ix <= ib; ix++) {
+        /* the column strip [ix, ix + 1) */
+        int n = 3;
+        double (*cur)[3] = p;
+        if (ix > ia) { n = clip_axis(cur, n, 0, ix, 1.0, s); cur = s; }
+        if (ix < ib && n) { n = clip_axis(cur, n, 0, ix + 1, -1.0, t); cur = t; }
+        if (n < 3) continue;
+        double lo = cur[0][1], hi = lo;
+        for (int c = 1; c < n; c++) {
+            if (cur[c][1] < lo) lo = cur[c][1];
+            if (cur[c][1] > hi) hi = cur[c][1];
+        }
+        const int ya = floor_int(lo), yb = floor_int(hi);
+        for (int iy = ya; iy <= yb; iy++) {
+            int m = n;
+            double (*cc)[3] = cur;
+            if (iy > ya) { m = clip_axis(cc, m, 1, iy, 1.0, r); cc = r; }
+            if (iy < yb && m) { m = clip_axis(cc, m, 1, iy + 1, -1.0, q); cc = q; }
+            if (m >= 3) add_depth(rs, ix, iy, z_integral(cc, m));
+        }
+    }
+}
+
+/* A triangle of the surface: its centres' extremes, and its depth integral when asked */
+static void surface_tri(pk_raster *rs, long i0, long i1, long i2, int outer, int kind)
+{
+    if (rs->len) depth_tri(rs, i0, i1, i2, kind);
+    raster_tri(rs, i0, i1, i2, outer, kind);
+}
+
+/* Gives the depth integral over each cell outside the footprint (a sliver
+ * of the solid that covers no centre) to the footprint cells next to it:
+ * in equal parts to those sharing a side, else to those sharing a corner,
+ * else to those in the next rings out (up to 3 cells away; equal parts, so
+ * a half turn gives the same split). The footprint's lengths then sum to
+ * the solid's volume. Cells of box b only. */
+static void give_slivers(racs_pack *pk, const int *b)
+{
+    const int R = pk->R;
+    for (int iy = b[1]; iy <= b[3]; iy++)
+        for (int ix = b[0]; ix <= b[2]; ix++) {
+            const long k = (long)iy * R + ix;
+            if (pk->rm[k] || pk->rl[k] == 0.0) continue;
+            for (int ring = 1; ring <= 3; ring++) {
+                long to[24];
+                int n = 0;
+                for (int pass = 0; pass < (ring == 1 ? 2 : 1) && n == 0; pass++)
+                    for (int dy = -ring; dy <= ring; dy++)
+                        for (int dx = -ring; dx <= ring; dx++) {
+                            if (dx != -ring && dx != ring && dy != -ring && dy != ring) continue;
+                            if (ring == 1 && (pass == 0) != (dx == 0 || dy == 0)) continue;
+                            const int x = ix + dx, y = iy + dy;
+                            if (x < 0 || y < 0 || x >= R || y >= R || !pk->rm[(long)y * R + x]) continue;
+                            to[n++] = (long)y * R + x;
+                        }
+                if (n == 0) continue;
+                const double share = pk->rl[k] / n;
+                for (int i = 0; i < n; i++) pk->rl[to[i]] += share;
+                break;
+            }
+        }
 }
 
 /* Rotates item-frame point (u, v, z about zc) by m and shifts it by sh. */
@@ -406,17 +472,17 @@ static void rotate_point(const double m[9], const double sh[2], double u, double
  * volume is the columns' exactly. Rasterising that closed surface at the
  * target cell centres gives per centre the lowest and highest point of the
  * rotated solid on the vertical line through it, as the identity samples
- * the item, and the line's length inside the solid (pk->rl): the heights
- * where it leaves the solid (triangles facing up) minus those where it
- * enters (facing down). That length is less than [lowest, highest] where a
- * tilted line leaves the solid through one step of the mask's outline and
- * re-enters through the next; summed, it is the item's volume to the
- * sampling of the centres (test_3d_rotation_keeps_volume). The coverage of
- * the length is exact: each corner snapped to 1/PK_SNAP cell, integer edge
- * functions, and a centre on an edge or corner given to one side by a fixed
- * infinitesimal shift, so every crossing of the closed surface is counted
- * once (the extremes keep their tolerant test, which may count a centre on
- * a shared edge twice; harmless for a minimum). The columns' own boxes would not do:
+ * the item. With the lengths (pk->want_len, the full render only) every
+ * triangle's height is also integrated over its projection clipped to each
+ * target cell's square (depth_tri): per cell the solid's volume over the
+ * square / cell^2, its mean depth there (pk->rl), the slivers over cells
+ * whose centre the solid misses given to their footprint neighbours
+ * (give_slivers), so the lengths sum to the solid's volume at any
+ * orientation, up to rounding (test_3d_rotation_keeps_volume). Sampled on
+ * the centre lines instead, the lengths summed to the volume only to the
+ * sampling of the footprint's outline (up to 1.7 % off for nuggets 17-25
+ * cells across). The extents stay the centre line's [lowest, highest]: the
+ * fit and the surface read those. The columns' own boxes would not do:
  * tilted, their steps leave notches that a vertical line leaves and
  * re-enters, filled in by [lowest, highest] (+1.5-3.5 % volume); splatting
  * 2 x 2 points per cell kept the extremes of whatever landed in a target
@@ -442,12 +508,11 @@ static int render_3d_rotated(racs_pack *pk, const double m[9], const double sh[2
     rs.faces = faces;
     rs.pt = pk->rpt;
     rs.span = pk->rpi;
-    rs.pq = pk->rpq;
     rs.zc = zc;
     rs.x0 = (-Px - 0.5 * w + 0.5) * cell;
     rs.y0 = (-Py - 0.5 * h + 0.5) * cell;
     const double inv = 1.0 / cell;
-    const int exact = (faces & PK_FACES_UP) != 0;
+    rs.len = pk->want_len && faces == PK_FACES_ALL;
     double zhi = -1e30; /* every rendered height is a mix of these points' */
     for (int cj = 0; cj <= h; cj++)
         for (int ci = 0; ci <= w; ci++) {
@@ -468,8 +533,8 @@ static int render_3d_rotated(racs_pack *pk, const double m[9], const double sh[2
             rotate_point(m, sh, u, v, st / n - zc, ctop + 3 * q);
             if (cbot[3 * q + 2] > zhi) zhi = cbot[3 * q + 2];
             if (ctop[3 * q + 2] > zhi) zhi = ctop[3 * q + 2];
-            bound_point(&rs, inv, kbot + q, exact);
-            bound_point(&rs, inv, ktop + q, exact);
+            bound_point(&rs, inv, kbot + q);
+            bound_point(&rs, inv, ktop + q);
         }
     for (int j = 0; j < h; j++)
         for (int i = 0; i < w; i++) {
@@ -480,8 +545,8 @@ static int render_3d_rotated(racs_pack *pk, const double m[9], const double sh[2
             rotate_point(m, sh, u, v, pk->it[q] - zc, mtop + 3 * q);
             if (mbot[3 * q + 2] > zhi) zhi = mbot[3 * q + 2];
             if (mtop[3 * q + 2] > zhi) zhi = mtop[3 * q + 2];
-            bound_point(&rs, inv, mb + q, exact);
-            bound_point(&rs, inv, mt + q, exact);
+            bound_point(&rs, inv, mb + q);
+            bound_point(&rs, inv, mt + q);
         }
     for (int k = 0; k < 4; k++) rs.box[k] = box[k];
     rs.lbox[0] = rs.lbox[1] = pk->R; rs.lbox[2] = rs.lbox[3] = -1;
@@ -497,14 +562,15 @@ static int render_3d_rotated(racs_pack *pk, const double m[9], const double sh[2
                 const long ca = (long)(j + kj[e]) * cw + i + ki[e], cb = (long)(j + kj[e + 1]) * cw + i + ki[e + 1];
                 const int xi = i + ni[e], yj = j + nj[e];
                 const int outer = !(xi >= 0 && yj >= 0 && xi < w && yj < h && pk->im[(long)yj * w + xi]);
-                raster_tri(&rs, mt + q, ktop + ca, ktop + cb, outer, PK_SURF_TOP);
-                raster_tri(&rs, mb + q, kbot + ca, kbot + cb, outer, PK_SURF_BOTTOM);
+                surface_tri(&rs, mt + q, ktop + ca, ktop + cb, outer, PK_SURF_TOP);
+                surface_tri(&rs, mb + q, kbot + ca, kbot + cb, outer, PK_SURF_BOTTOM);
                 if (!outer) continue;
                 /* the mask's edge: a wall from the bottom's corners to the top's */
-                raster_tri(&rs, kbot + ca, kbot + cb, ktop + cb, 0, PK_SURF_WALL);
-                raster_tri(&rs, kbot + ca, ktop + cb, ktop + ca, 0, PK_SURF_WALL);
+                surface_tri(&rs, kbot + ca, kbot + cb, ktop + cb, 0, PK_SURF_WALL);
+                surface_tri(&rs, kbot + ca, ktop + cb, ktop + ca, 0, PK_SURF_WALL);
             }
         }
+    if (rs.len && !rs.overflow) give_slivers(pk, rs.lbox);
     for (int k = 0; k < 4; k++) box[k] = rs.box[k];
     for (int k = 0; k < 4; k++) lbox[k] = rs.lbox[k];
     *zmax = zhi;
@@ -524,14 +590,14 @@ static void write_half_turn(racs_pack *pk, const pk_orient *src, int tops, int *
     const int Px = (R - w) / 2, Py = (R - h) / 2;
     const int cx = w % 2 + 2 * Px + w - 1, cy = h % 2 + 2 * Py + h - 1;
     const pk_cell *cl = pk->cells + src->cells;
-    const float *ln = pk->lens + src->cells;
+    const float *ln = pk->want_len ? pk->lens + src->cells : NULL;
     for (int i = 0; i < src->n; i++) {
         const int ix = cx - (src->gx + cl[i].dx), iy = cy - (src->gy + cl[i].dy);
         const long k = (long)iy * R + ix;
         pk->rm[k] = 1;
         pk->rb[k] = cl[i].b;
         pk->rt[k] = tops ? cl[i].t : cl[i].b;
-        pk->rl[k] = ln[i];
+        if (ln) pk->rl[k] = ln[i];
     }
     box[0] = cx - (src->gx + src->w - 1);
     box[1] = cy - (src->gy + src->h - 1);
@@ -578,7 +644,8 @@ static void corner_shift(const racs_pack *pk, const double m[9], double sh[2])
 /* Is orientation o's top rendered only on demand (pk_orient_top)? Rotated
  * 3-D orientations whose search needs only the bottoms: the tops are read
  * by the crown test (near the lid), the wall-contact limit, lowest-top's
- * cost and the commit. */
+ * cost and the commit. Never when the lengths are wanted (the wall-contact
+ * limit reads them): a render with its tops on demand has no lengths. */
 static int top_on_demand(const racs_pack *pk, const pk_orient *o)
 {
     return !pk->is2d && !(o->tilt == 0.0 && o->yaw == 0.0) && pk->cfg.wall_contact_max < 0 &&
@@ -592,9 +659,8 @@ int pk_orient_top(racs_pack *pk, int oi)
     const int R = pk->R;
     int box[4] = { R, R, -1, -1 }, lbox[4] = { R, R, -1, -1 };
     int overflow = 0;
-    const int turned = o->mirror >= 0 && pk->orient[o->mirror].n > 0;
-    if (turned) {
-        /* the partner's tops and solid lengths turned, as its bottoms were */
+    if (o->mirror >= 0 && pk->orient[o->mirror].n > 0) {
+        /* the partner's tops turned, as its bottoms were */
         const int rc = pk_orient_top(pk, o->mirror);
         if (rc < 0) return rc;
         write_half_turn(pk, &pk->orient[o->mirror], 1, box);
@@ -606,7 +672,6 @@ int pk_orient_top(racs_pack *pk, int oi)
         overflow = render_3d_rotated(pk, m, sh, pk->zc, Px, Py, box, lbox, PK_FACES_UP, &zmax);
     }
     pk_cell *cl = pk->cells + o->cells;
-    float *ln = pk->lens + o->cells;
     float tmax = -PK_BIG;
     for (int i = 0; i < o->n && !overflow; i++) {
         const long k = (long)(o->gy + cl[i].dy) * R + o->gx + cl[i].dx;
@@ -614,7 +679,6 @@ int pk_orient_top(racs_pack *pk, int oi)
         const float t = pk->rt[k] > cl[i].b ? pk->rt[k] : cl[i].b;
         cl[i].t = t;
         if (t > tmax) tmax = t;
-        ln[i] = pk->rl[k]; /* summed with the tops (a turned partner's: its own) */
     }
     box_union(box, lbox);
     if (box[2] >= 0) clear_box(pk, box[0], box[1], box[2], box[3]);
@@ -726,10 +790,10 @@ int pk_orient_render(racs_pack *pk, int oi, long pool_at)
         }
     }
     if (n > 0) sort_cells(cl, pk->sort_tmp, n);
-    /* the solid lengths, in the sorted order (summed with the tops: without them, pk_orient_top) */
+    /* the lengths, in the sorted order, when a rule reads them (the tops are then never on demand) */
     float *ln = pk->lens + pool_at;
-    for (int i = 0; i < n; i++)
-        ln[i] = !have_top ? 0.0f : summed ? pk->rl[(long)(y0 + cl[i].dy) * R + x0 + cl[i].dx] : cl[i].t - cl[i].b;
+    for (int i = 0; i < n && pk->want_len; i++)
+        ln[i] = summed ? (float)pk->rl[(long)(y0 + cl[i].dy) * R + x0 + cl[i].dx] : cl[i].t - cl[i].b;
     clear_box(pk, dirty[0], dirty[1], dirty[2], dirty[3]);
     o->n = n;
     o->cells = pool_at;

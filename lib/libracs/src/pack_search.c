@@ -168,7 +168,7 @@ static pk_eval eval(racs_pack *pk, const pk_orient *o, int x, int y, int use_bou
     }
     if (c->wall_contact_max >= 0) {
         const uint8_t *wa = pk->walladj + base;
-        const float *ln = pk->lens + o->cells; /* the item's own length on each centre line */
+        const float *ln = pk->lens + o->cells; /* the item's own depth over each cell */
         double area = 0;
         double f = pk->is2d ? 1.0 : c->cell_mm;
         for (int i = 0; i < n; i++)

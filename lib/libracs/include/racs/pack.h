@@ -100,9 +100,9 @@ typedef struct racs_pack_config {
     /* crown: no item top may rise above crown_rim_mm + crown_height_mm*(1-(r/R)^2); crown_rim_mm <= 0: none */
     double crown_rim_mm, crown_height_mm;
     /* planar wall contact: sum over footprint cells next to the wall of the
-     * item's length on the cell's centre line (top - bottom, less where a
-     * rotated item's line leaves it and re-enters) * cell_mm, in mm^2
-     * (2-D: mm); < 0: no limit */
+     * item's depth there (top - bottom unrotated; rotated, its volume over
+     * the cell's square / cell_mm^2) * cell_mm, in mm^2 (2-D: top - bottom,
+     * mm); < 0: no limit (and the renders skip the depths) */
     double wall_contact_max;
 } racs_pack_config;
 
