@@ -480,11 +480,14 @@ static double uniform01(uint64_t *s)
  * denser set's worst was 1.73 %, of nuggets 17-25 cells across). Each
  * length is >= 0. The extents [bottom, top] alone, which also hold the
  * notches a tilted line leaves and re-enters between two steps of the
- * outline, overshoot by more than 1 %. The sets are cut into parts, each
- * one check test of its own, that run within the timeout under ASan on a
- * loaded machine. */
+ * outline, overshoot by 0.94-2.8 % (worst per part), asserted > 0.8 %. The sets are cut into parts, each
+ * one check test of its own of 1-3 s CPU (5 s under ASan), so that each
+ * runs within the 120 s timeout on a loaded machine: parts of 5-10 s CPU
+ * timed out at load 18-19 run at nice 10. */
 static const struct { int set, from, to; } volume_part[] = {
-    { 0, 0, 40 }, { 1, 0, 10 }, { 1, 10, 20 }, { 1, 20, 30 }, { 1, 30, 40 }, { 2, 0, 10 }, { 2, 10, 20 }
+    { 0, 0, 10 }, { 0, 10, 20 }, { 0, 20, 30 }, { 0, 30, 40 }, { 1, 0, 5 }, { 1, 5, 10 }, { 1, 10, 15 }, { 1, 15,
+    20 }, { 1, 20, 25 }, { 1, 25, 30 }, { 1, 30, 35 }, { 1, 35, 40 }, { 2, 0, 5 }, { 2, 5, 10 }, { 2, 10, 15 }, {
+    2, 15, 20 }
 };
 
 START_TEST(test_3d_rotation_keeps_volume)
@@ -540,7 +543,7 @@ START_TEST(test_3d_rotation_keeps_volume)
         }
     }
     ck_assert_int_eq(count, (volume_part[_i].to - volume_part[_i].from) * (set == 2 ? 50 : set == 1 ? 147 : 52));
-    ck_assert_msg(worst_extent > 0.01, "the extents alone were expected to overshoot (%.3f %%)", 100 * worst_extent);
+    ck_assert_msg(worst_extent > 0.008, "the extents alone were expected to overshoot (%.3f %%)", 100 * worst_extent);
     fprintf(stderr, "volume: %d orientations, worst %.2g %%; extents alone worst %.3f %%; %.1f s CPU\n", count,
             100 * worst, 100 * worst_extent, (double)clock() / CLOCKS_PER_SEC);
     racs_pack_destroy(pk);
