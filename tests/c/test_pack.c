@@ -481,7 +481,7 @@ static double uniform01(uint64_t *s)
  * length is >= 0. The extents [bottom, top] alone, which also hold the
  * notches a tilted line leaves and re-enters between two steps of the
  * outline, overshoot by 0.94-2.8 % (worst per part), asserted > 0.8 %. The sets are cut into parts, each
- * one check test of its own of 1-3 s CPU (5 s under ASan), so that each
+ * one check test of its own of 1-4 s CPU (up to 11 s under ASan), so that each
  * runs within the 120 s timeout on a loaded machine: parts of 5-10 s CPU
  * timed out at load 18-19 run at nice 10. */
 static const struct { int set, from, to; } volume_part[] = {
