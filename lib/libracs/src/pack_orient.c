@@ -791,8 +791,8 @@ int pk_orient_render(racs_pack *pk, int oi, long pool_at)
     }
     if (n > 0) sort_cells(cl, pk->sort_tmp, n);
     /* the lengths, in the sorted order, when a rule reads them (the tops are then never on demand) */
-    float *ln = pk->lens + pool_at;
-    for (int i = 0; i < n && pk->want_len; i++)
+    float *ln = pk->want_len ? pk->lens + pool_at : NULL; /* lens is NULL without the rule */
+    for (int i = 0; ln && i < n; i++)
         ln[i] = summed ? (float)pk->rl[(long)(y0 + cl[i].dy) * R + x0 + cl[i].dx] : cl[i].t - cl[i].b;
     clear_box(pk, dirty[0], dirty[1], dirty[2], dirty[3]);
     o->n = n;
