@@ -349,17 +349,18 @@ static long compare_with_generic(const uint8_t *img, int W, int H, size_t stride
 START_TEST(test_column_path_equals_the_generic_path_on_odd_frames)
 {
     /* The column path (AVX2 block sweep, the columns refined in the lanes
-     * while the sweep goes on and checked at its end, the frame's rows
-     * blended into the lanes' windows) against the generic path, over:
+     * from the frame's rows, blended into the lanes' windows, their
+     * samples converted where the refinement reads them) against the
+     * generic path, over:
      *  - widths 9 (no AVX2 strip, no 16-lane tile), 20 and 40 (a last tile
      *    that overlaps the one before), 100 (three 32-column strips and
      *    plain-C columns);
      *  - strides and laser-off strides larger than the width, odd;
-     *  - 400 rows: a stripe near the top (row ~60) whose columns are
-     *    refined ahead, then lower down, in every third column a stronger
-     *    peak (the maximum moves after that refinement), in the next a
-     *    weaker one (the count, MULTI, changes after it), and in a band of
-     *    columns a steep stripe (maxima up to 40 rows apart within a tile);
+     *  - 400 rows: a stripe near the top (row ~60), then lower down, in
+     *    every third column a stronger peak (the maximum moves late in the
+     *    sweep), in the next a weaker one (the count, MULTI, changes late),
+     *    and in a band of columns a steep stripe (maxima up to 40 rows
+     *    apart within a tile);
      *  - FIR and AUTO with min_gap 1-4, COG (no lanes), with and without
      *    run counting and a laser-off frame. */
     const int widths[] = {9, 20, 40, 100};

@@ -20,8 +20,10 @@
  *    (AVX2: blocks of 32 rows read row after row into the block's maxima,
  *    then merged; SSE2 and plain C: strips over L1-sized blocks of rows, the
  *    state in registers). FIR and AUTO with AVX2 refine 16 columns at a time
- *    in the lanes (peak_lanes.c) from the frame's rows, as soon as their
- *    maxima lie a block behind the sweep, checked at its end; else 16
+ *    in the lanes (peak_lanes.c) from the frame's rows once the sweep
+ *    is done (refined during the sweep, with the rows still to sweep
+ *    prefetched meanwhile, they took longer: the lanes waited for the miss
+ *    buffers and the prefetches overflowed L2); else 16
  *    columns at a time the rows their spans reach are copied into a tile,
  *    and of each column only the span the detector reads (found with its own
  *    walks) is converted. SSE2 where the compiler targets it (every x86-64),
@@ -62,8 +64,6 @@ struct racs_peak {
     uint8_t *colcnt;   /* column sweep, counting: runs above threshold so far (saturating at 255) */
     uint8_t *colrec;   /* AVX2 column sweep, counting: the last three rows' above-threshold masks (3 x max_length) */
     uint8_t *colblk;   /* AVX2 column sweep: the maximum of each column over a block of rows (max_length) */
-    uint8_t *colrose;  /* AVX2 column sweep: per 32 columns, whether a maximum rose in the block and the one before */
-    uint16_t *colspec; /* columns refined ahead of the sweep's end: with what (cols_ahead; max_length) */
     float *blk;       /* generic column path: RACS_PEAK_BLOCK whole columns, column-major */
     uint8_t *blksat;  /* and their clipped-sample marks */
     uint8_t *diff;    /* 8-bit background path: one row of (frame - background)+ */
@@ -160,8 +160,6 @@ int racs_peak_create(const racs_peak_config *cfg, racs_peak **out)
     pk->colcnt = (uint8_t *)malloc(n);
     pk->colrec = (uint8_t *)malloc(3 * n);
     pk->colblk = (uint8_t *)malloc(n + 63); /* used from a 64-byte boundary on */
-    pk->colrose = (uint8_t *)malloc(2 * (n / 32 + 1));
-    pk->colspec = (uint16_t *)malloc(n * sizeof *pk->colspec);
     pk->blk = (float *)malloc(n * RACS_PEAK_BLOCK * sizeof *pk->blk);
     pk->blksat = (uint8_t *)malloc(n * RACS_PEAK_BLOCK);
     pk->diff = (uint8_t *)malloc(n);
@@ -170,7 +168,6 @@ int racs_peak_create(const racs_peak_config *cfg, racs_peak **out)
     pk->tile = (uint8_t *)malloc(n * RACS_PEAK_TILE);
     pk->tile_bg = (uint8_t *)malloc(n * RACS_PEAK_TILE);
     if (!pk->line || !pk->sat || !pk->colmax || !pk->colarg || !pk->colsince || !pk->colcnt || !pk->colrec || !pk->colblk ||
-        !pk->colrose || !pk->colspec ||
         !pk->blk || !pk->blksat || !pk->diff || !pk->samp || !pk->hist || !pk->tile || !pk->tile_bg) {
         racs_peak_destroy(pk);
         return RACS_ENOMEM;
@@ -202,8 +199,6 @@ void racs_peak_destroy(racs_peak *pk)
     free(pk->colcnt);
     free(pk->colrec);
     free(pk->colblk);
-    free(pk->colrose);
-    free(pk->colspec);
     free(pk->blk);
     free(pk->blksat);
     free(pk->diff);
@@ -1007,9 +1002,8 @@ strip32_avx2(const uint8_t *src, size_t stride, const uint8_t *bg, size_t bstrid
  *  - a run starts at a sample >= t8 none of the g samples before which is:
  *    the masks of the last three rows (rec[0..2], row -1, -2, -3) say it
  *    without a counter, and the block's starts are counted by subtracting
- *    the mask (at most 16, then added to cc saturating, as one by one).
- * Returns whether the maximum of some column rose to t8 or more. */
-__attribute__((target("avx2"), always_inline)) static inline int
+ *    the mask (at most 16, then added to cc saturating, as one by one). */
+__attribute__((target("avx2"), always_inline)) static inline void
 strip32_gap_avx2(const uint8_t *src, size_t stride, const uint8_t *bg, size_t bstride, int y0, int n, int counting,
                  int t8, int g, const uint8_t *bmax, uint8_t *cm, uint16_t *ca, uint8_t *rec, size_t rstep,
                  uint8_t *cc)
@@ -1073,7 +1067,6 @@ strip32_gap_avx2(const uint8_t *src, size_t stride, const uint8_t *bg, size_t bs
     __m256i g1 = _mm256_loadu_si256((const __m256i *)(const void *)(ca + 16));
     _mm256_storeu_si256((__m256i *)(void *)ca, _mm256_blendv_epi8(r0, g0, k0));
     _mm256_storeu_si256((__m256i *)(void *)(ca + 16), _mm256_blendv_epi8(r1, g1, k1));
-    return _mm256_movemask_epi8(_mm256_andnot_si256(keep, reach)) != 0;
 }
 
 /* bm[x] = the maximum of rows 0 .. n-1 of column x < xs (xs a multiple of
@@ -1108,13 +1101,11 @@ block_max_avx2(const uint8_t *rb, size_t stride, const uint8_t *bb, size_t bs, i
 /* One block of rows y0 .. y0+n-1 (n <= RACS_PEAK_BLOCK_ROWS) of the column
  * sweep over columns [0, xs) (xs a multiple of 32) with a gap g of 1..3 or
  * no counting; rec: 3 x rstep bytes of row masks for strip32_gap_avx2 (all
- * 0 before the first block); bm: xs bytes of scratch on a 64-byte boundary.
- * rose[x / 32] says whether the maximum of a column of the strip at x rose
- * to t8 or more in the block. */
+ * 0 before the first block); bm: xs bytes of scratch on a 64-byte boundary. */
 __attribute__((target("avx2"))) static void sweep_block_avx2(const uint8_t *roi, size_t stride, const uint8_t *broi,
                                                             size_t bs, int y0, int n, int xs, int counting, int t8,
                                                             int g, uint8_t *cm, uint16_t *ca, uint8_t *cc,
-                                                            uint8_t *rec, size_t rstep, uint8_t *bm, uint8_t *rose)
+                                                            uint8_t *rec, size_t rstep, uint8_t *bm)
 {
     const uint8_t *rb = roi + (size_t)y0 * stride;
     const uint8_t *bb = broi ? broi + (size_t)y0 * bs : NULL;
@@ -1122,13 +1113,11 @@ __attribute__((target("avx2"))) static void sweep_block_avx2(const uint8_t *roi,
     else block_max_avx2(rb, stride, NULL, 0, n, xs, bm);
     for (int x = 0; x < xs; x += 32) {
 #define RACS_GAP_STRIP(B, C, G) strip32_gap_avx2(rb + x, stride, B, bs, y0, n, C, t8, G, bm + x, cm + x, ca + x, rec + x, rstep, cc + x)
-        int r;
-        if (!counting) r = bb ? RACS_GAP_STRIP(bb + x, 0, 1) : RACS_GAP_STRIP(NULL, 0, 1);
-        else if (g == 1) r = bb ? RACS_GAP_STRIP(bb + x, 1, 1) : RACS_GAP_STRIP(NULL, 1, 1);
-        else if (g == 2) r = bb ? RACS_GAP_STRIP(bb + x, 1, 2) : RACS_GAP_STRIP(NULL, 1, 2);
-        else r = bb ? RACS_GAP_STRIP(bb + x, 1, 3) : RACS_GAP_STRIP(NULL, 1, 3);
+        if (!counting) bb ? RACS_GAP_STRIP(bb + x, 0, 1) : RACS_GAP_STRIP(NULL, 0, 1);
+        else if (g == 1) bb ? RACS_GAP_STRIP(bb + x, 1, 1) : RACS_GAP_STRIP(NULL, 1, 1);
+        else if (g == 2) bb ? RACS_GAP_STRIP(bb + x, 1, 2) : RACS_GAP_STRIP(NULL, 1, 2);
+        else bb ? RACS_GAP_STRIP(bb + x, 1, 3) : RACS_GAP_STRIP(NULL, 1, 3);
 #undef RACS_GAP_STRIP
-        rose[x / 32] = (uint8_t)r;
     }
 }
 
@@ -1168,7 +1157,7 @@ static int lanes_on(const racs_peak *pk)
  * last tile narrower than 16 takes the 16 columns ending at the ROI's right
  * edge, w >= 16); those handed back by the lanes read the frame itself. */
 static void cols_lanes(racs_peak *pk, const view *v, const out_desc *o, const uint8_t *roi, const uint8_t *broi,
-                       int p0, int nb, int counting, unsigned todo, racs_peak_prefetch *pf)
+                       int p0, int nb, int counting, unsigned todo)
 {
     const racs_peak_frame *f = v->f;
     const uint8_t *cm = pk->colmax, *cc = pk->colcnt;
@@ -1190,7 +1179,7 @@ static void cols_lanes(racs_peak *pk, const view *v, const out_desc *o, const ui
     }
     racs_peak_result lr[16];
     const unsigned done = racs_peak_refine_cols_(&pk->par, roi + q0, f->stride, broi ? broi + q0 : NULL,
-                                                 f->bg_stride, m, want, fl, lr, pf);
+                                                 f->bg_stride, m, want, fl, lr);
     for (int p = p0; p < p0 + nb; p++) {
         const int i = p - q0;
         racs_peak_result r;
@@ -1210,50 +1199,6 @@ static void cols_lanes(racs_peak *pk, const view *v, const out_desc *o, const ui
     }
 }
 
-/* What a column was refined with ahead of the end of the sweep: 0 (not),
- * else SPEC_DONE | its maximum then | SPEC_MULTI when it had more than one
- * run then. The result stands when the sweep ends with the same: the same
- * row (the maximum only rises), the same flags in (MULTI), the same
- * frame, threshold and baseline; only the count is rewritten. */
-#define SPEC_DONE 0x100u
-#define SPEC_MULTI 0x200u
-static uint16_t spec_key(const racs_peak *pk, int p, int counting)
-{
-    return (uint16_t)(SPEC_DONE | pk->colmax[p] | (counting && pk->colcnt[p] > 1 ? SPEC_MULTI : 0u));
-}
-
-static void put_count(const out_desc *o, int i, uint16_t count)
-{
-    if (o->aos) o->aos[i].count = count;
-    else memcpy(o->count + (size_t)i * o->step_u, &count, sizeof count);
-}
-
-/* Refines ahead, after the sweep of rows up to `end` - 1, the columns of
- * [0, xs) whose maximum (at least the threshold) has lain in rows
- * lo .. lo + RACS_PEAK_BLOCK_ROWS - 1 since (strips flagged in rose): the
- * lanes' windows, up to RACS_PEAK_LANES_AFTER rows below, are swept and
- * still in L2. Each column once; meanwhile the lanes prefetch pf's rows
- * (the sweep's next), a line at a time. */
-static void cols_ahead(racs_peak *pk, const view *v, const out_desc *o, const uint8_t *roi, const uint8_t *broi,
-                       int xs, int counting, int lo, const uint8_t *rose, racs_peak_prefetch *pf)
-{
-    const int hi = lo + RACS_PEAK_BLOCK_ROWS - 1;
-    for (int x = 0; x < xs; x += 32) {
-        if (!rose[x / 32]) continue;
-        for (int p0 = x; p0 < x + 32; p0 += 16) {
-            unsigned todo = 0;
-            for (int j = 0; j < 16; j++) {
-                const int p = p0 + j;
-                if (pk->colspec[p] || (float)pk->colmax[p] < pk->par.threshold) continue;
-                if (pk->colarg[p] >= lo && pk->colarg[p] <= hi) todo |= 1u << j;
-            }
-            if (!todo) continue;
-            cols_lanes(pk, v, o, roi, broi, p0, 16, counting, todo, pf);
-            for (int j = 0; j < 16; j++)
-                if (todo >> j & 1u) pk->colspec[p0 + j] = spec_key(pk, p0 + j, counting);
-        }
-    }
-}
 #endif
 
 static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
@@ -1280,9 +1225,6 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
         ? (const uint8_t *)f->background + (size_t)v->y0 * f->bg_stride + v->x0 : NULL;
     const size_t bs = f->bg_stride;
     int x0 = 0;
-#ifdef RACS_PEAK_HAVE_LANES
-    int spec_w = 0; /* columns [0, spec_w) may have been refined ahead */
-#endif
 #ifdef RACS_PEAK_AVX2
     if (pk->avx2 && w >= 32) {
         x0 = w & ~31;
@@ -1292,40 +1234,10 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
         } else {
             /* the block maxima on whole cache lines: a store across two costs twice */
             uint8_t *bm = pk->colblk + ((64u - ((uintptr_t)pk->colblk & 63u)) & 63u);
-            uint8_t *rose = pk->colrose, *rose_before = pk->colrose + (size_t)w / 32;
-#ifdef RACS_PEAK_HAVE_LANES
-            /* refining ahead (in the lanes) while the sweep goes on */
-            const int ahead = lanes_on(pk);
-            racs_peak_prefetch pf; /* the rows after those swept: set at the first refinement */
-            pf.row = pf.brow = NULL;
-            pf.stride = f->stride;
-            pf.bstride = bs;
-            pf.x = pf.rows = 0;
-            pf.w = x0;
-            int pf_y = 0; /* pf.row's row */
-            if (ahead) {
-                memset(pk->colspec, 0, (size_t)x0 * sizeof *pk->colspec);
-                spec_w = x0;
-            }
-#endif
             for (int y0 = 0; y0 < v->h; y0 += RACS_PEAK_BLOCK_ROWS) {
                 const int n = v->h - y0 < RACS_PEAK_BLOCK_ROWS ? v->h - y0 : RACS_PEAK_BLOCK_ROWS;
                 sweep_block_avx2(roi, f->stride, broi, bs, y0, n, x0, counting, t8, g, cm, ca, cc, pk->colrec,
-                                 (size_t)w, bm, rose);
-#ifdef RACS_PEAK_HAVE_LANES
-                if (ahead && y0 > 0) {
-                    if (pf_y < y0 + n) { /* on from the next row to sweep */
-                        pf_y = y0 + n;
-                        pf.row = roi + (size_t)pf_y * f->stride;
-                        pf.brow = broi ? broi + (size_t)pf_y * bs : NULL;
-                        pf.x = 0;
-                        pf.rows = v->h - pf_y;
-                    }
-                    cols_ahead(pk, v, o, roi, broi, x0, counting, y0 - RACS_PEAK_BLOCK_ROWS, rose_before, &pf);
-                    pf_y = v->h - pf.rows;
-                }
-#endif
-                uint8_t *t = rose; rose = rose_before; rose_before = t;
+                                 (size_t)w, bm);
             }
         }
     }
@@ -1376,16 +1288,7 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
         const int nb = w - p0 < RACS_PEAK_TILE ? w - p0 : RACS_PEAK_TILE;
 #ifdef RACS_PEAK_HAVE_LANES
         if (lanes_on(pk) && w >= 16) {
-            /* the columns refined ahead with what the sweep ended with: their count */
-            unsigned todo = 0;
-            for (int j = 0; j < nb; j++) {
-                const int p = p0 + j;
-                if (p < spec_w && pk->colspec[p] && pk->colspec[p] == spec_key(pk, p, counting))
-                    put_count(o, p, counting ? cc[p] : 1);
-                else
-                    todo |= 1u << j;
-            }
-            if (todo) cols_lanes(pk, v, o, roi, broi, p0, nb, counting, todo, NULL);
+            cols_lanes(pk, v, o, roi, broi, p0, nb, counting, (1u << nb) - 1u);
             continue;
         }
 #endif

@@ -77,23 +77,13 @@ unsigned racs_peak_refine_lanes_(const racs_peak_params *p, const uint8_t *const
                                  const uint8_t *const bg[16], int n, const uint16_t flags_in[16],
                                  racs_peak_result out[16]);
 /* The same on 16 adjacent columns of an 8-bit frame: col points at row 0
- * of the first (bg, bstride: the background frame's, or NULL), m[i] the
- * row of column i's maximum, for the columns of the mask `want`, each as
- * the caller of racs_peak_refine_lanes_ guarantees; returns the columns
- * done (a subset of want). pf (or NULL): rows to prefetch meanwhile. */
-/* Rows of a frame the lanes prefetch into L2 a cache line at a time while
- * they compute (pf_step: one line of row, one of brow when not NULL; rows
- * rows of w bytes left): the DRAM reads them meanwhile, where a burst of
- * prefetches would wait for the core's few miss buffers instead. */
-typedef struct racs_peak_prefetch {
-    const uint8_t *row, *brow;
-    size_t stride, bstride;
-    int x, w, rows;
-} racs_peak_prefetch;
-
+ * of the first (bg, bstride: the background frame's, or NULL), m[i] the row
+ * of column i's maximum, for the columns of the mask `want`, each as the
+ * caller of racs_peak_refine_lanes_ guarantees; returns the columns done (a
+ * subset of want). */
 unsigned racs_peak_refine_cols_(const racs_peak_params *p, const uint8_t *col, size_t stride, const uint8_t *bg,
                                 size_t bstride, const int m[16], unsigned want, const uint16_t flags_in[16],
-                                racs_peak_result out[16], racs_peak_prefetch *pf);
+                                racs_peak_result out[16]);
 #endif
 
 #endif

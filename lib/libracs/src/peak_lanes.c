@@ -6,7 +6,8 @@
  * steps (walks, a minimum, the FIR responses, a cubic's Newton steps):
  * ~120 ns, several times the DRAM read of its samples. Here the samples
  * around each profile's maximum are transposed so that the vector of
- * offset d holds every lane's sample at m + d; the walks run to the longest
+ * offset d holds every lane's sample at m + d, converted to floats only
+ * at the offsets the refinement reaches; the walks run to the longest
  * lane with masks, the FIR taps of each lane's kernel are gathered (a
  * lane's taps past its own kernel half are 0 and add exactly nothing).
  * Every lane does the float operations of the scalar code in the same
@@ -79,32 +80,77 @@ TGT static inline vf asf(vi x) { return _mm256_castsi256_ps(x); }
 TGT static inline vi asi(vf x) { return _mm256_castps_si256(x); }
 #define CMP(a, b, op) _mm256_cmp_ps((a), (b), (op))
 
-/* One cache line of pf's rows into L2 (pf NULL or done: nothing). */
-static inline void pf_step(racs_peak_prefetch *pf)
+/* The lanes' samples as floats, converted only at the offsets the
+ * refinement reads (a walk, the baseline's region, the kernel's taps: ~25
+ * of WN for a stripe a few pixels wide), straight from the rows of bytes
+ * they come from: f[g][(d + W0) * 8 + i] is lane 8g + i's sample at offset
+ * d from its maximum, for d in [lo, hi]. Row d + W0 of top (stride apart)
+ * holds every lane's byte at offset d, except lanes whose maximum lies s
+ * rows below the first one's (sel[s], s <= spread), which take row
+ * d + W0 + s; btop (NULL: none) the same for the background. */
+typedef struct lane_win {
+    float f[2][WN * 8];
+    int lo, hi;
+    const uint8_t *top, *btop;
+    size_t stride, bstride;
+    int spread;
+    unsigned any; /* bit s: some lane takes row + s */
+    __m128i sel[16];
+} lane_win;
+
+/* The 16 lanes' bytes at offset d of rows r (a stride apart, blended). */
+TGT static inline __m128i win_row(const lane_win *w, const uint8_t *r, size_t stride)
 {
-    if (!pf || pf->rows <= 0) return;
-    _mm_prefetch((const char *)(pf->row + pf->x), _MM_HINT_T1);
-    if (pf->brow) _mm_prefetch((const char *)(pf->brow + pf->x), _MM_HINT_T1);
-    pf->x += 64;
-    if (pf->x >= pf->w) {
-        pf->x = 0;
-        pf->rows--;
-        pf->row += pf->stride;
-        if (pf->brow) pf->brow += pf->bstride;
+    __m128i v = _mm_loadu_si128((const __m128i *)(const void *)r);
+    for (int s = 1; s <= w->spread; s++)
+        if (w->any >> s & 1u)
+            v = _mm_blendv_epi8(v, _mm_loadu_si128((const __m128i *)(const void *)(r + (size_t)s * stride)), w->sel[s]);
+    return v;
+}
+
+/* Converts offsets a..b of both groups. */
+TGT static void win_convert(lane_win *w, int a, int b)
+{
+    for (int d = a; d <= b; d++) {
+        const __m128i v = win_row(w, w->top + (size_t)(d + W0) * w->stride, w->stride);
+        __m128i bv = _mm_setzero_si128();
+        if (w->btop) bv = win_row(w, w->btop + (size_t)(d + W0) * w->bstride, w->bstride);
+        for (int g = 0; g < 2; g++) {
+            vi x = _mm256_cvtepu8_epi32(g ? _mm_unpackhi_epi64(v, v) : v);
+            if (w->btop) x = _mm256_sub_epi32(x, _mm256_cvtepu8_epi32(g ? _mm_unpackhi_epi64(bv, bv) : bv));
+            _mm256_storeu_ps(w->f[g] + (size_t)(d + W0) * 8, _mm256_cvtepi32_ps(x));
+        }
     }
+}
+
+/* Offsets a..b converted (cut to the window). */
+TGT static inline void need(lane_win *w, int a, int b)
+{
+    if (a < -W0) a = -W0;
+    if (b > WN - W0 - 1) b = WN - W0 - 1;
+    if (w->lo > w->hi) {
+        win_convert(w, a, b);
+        w->lo = a;
+        w->hi = b;
+        return;
+    }
+    if (a < w->lo) { win_convert(w, a, w->lo - 1); w->lo = a; }
+    if (b > w->hi) { win_convert(w, w->hi + 1, b); w->hi = b; }
 }
 
 /* The walk of racs_peak_refine_ from the maximum towards dir (-1, +1) while
  * the next sample is > level, at most hw steps: the offset where it stops,
  * and (vin, vout) the samples at the stop and one beyond it. */
-TGT static vi walk(const float *wf, int dir, int hw, vf level, vf *vin, vf *vout, unsigned *ok)
+TGT static vi walk(lane_win *lw, int g, int dir, int hw, vf level, vf *vin, vf *vout, unsigned *ok)
 {
+    const float *wf = lw->f[g];
     vf alive = asf(_mm256_set1_epi32(-1));
     vi pos = _mm256_setzero_si256();
     vf prev = at(wf, 0), vo = prev, vn = prev;
     /* the window holds hw + 1 samples on each side only up to W0 - 1 */
     const int cap = hw < W0 - 1 ? hw : W0 - 2;
     for (int s = 1; s <= cap; s++) {
+        if (dir * s < lw->lo || dir * s > lw->hi) need(lw, dir < 0 ? -s - 7 : s, dir < 0 ? -s : s + 7);
         vf x = at(wf, dir * s);
         vf go = _mm256_and_ps(alive, CMP(x, level, _CMP_GT_OQ));
         vf stop = _mm256_andnot_ps(go, alive);
@@ -120,8 +166,12 @@ TGT static vi walk(const float *wf, int dir, int hw, vf level, vf *vin, vf *vout
         alive = _mm256_setzero_ps();
     }
     /* lanes that walked all hw steps stop at the radius */
-    vn = sel(vn, at(wf, dir * cap), alive);
-    vo = sel(vo, at(wf, dir * (cap + 1)), alive);
+    if (_mm256_movemask_ps(alive)) {
+        need(lw, dir * (cap + 1), dir * (cap + 1));
+        need(lw, dir * cap, dir * cap);
+        vn = sel(vn, at(wf, dir * cap), alive);
+        vo = sel(vo, at(wf, dir * (cap + 1)), alive);
+    }
     *vin = vn;
     *vout = vo;
     return pos;
@@ -129,9 +179,10 @@ TGT static vi walk(const float *wf, int dir, int hw, vf level, vf *vin, vf *vout
 
 /* Refines lanes [0, n) of one group of 8 (window wf, 8 floats per offset);
  * returns the lanes done. */
-TGT static unsigned refine8(const racs_peak_params *p, const float *wf, unsigned want, int rad,
-                            const uint16_t *flags_in, racs_peak_result *out, racs_peak_prefetch *pf)
+TGT static unsigned refine8(const racs_peak_params *p, lane_win *lw, int gi, unsigned want, int rad,
+                            const uint16_t *flags_in, racs_peak_result *out)
 {
+    const float *wf = lw->f[gi];
     const int hw = p->half_window;
     const vf B = _mm256_set1_ps(p->baseline), T = _mm256_set1_ps(p->threshold), half_c = _mm256_set1_ps(0.5f);
     const vf pk = at(wf, 0);
@@ -155,7 +206,7 @@ TGT static unsigned refine8(const racs_peak_params *p, const float *wf, unsigned
      * frame's baseline) widened by its length + 3, within +-hw */
     vf d0, d1;
     vf half0 = _mm256_add_ps(B, _mm256_mul_ps(half_c, _mm256_sub_ps(pk, B)));
-    vi l0 = walk(wf, -1, hw, half0, &d0, &d1, &ok), r0 = walk(wf, 1, hw, half0, &d0, &d1, &ok);
+    vi l0 = walk(lw, gi, -1, hw, half0, &d0, &d1, &ok), r0 = walk(lw, gi, 1, hw, half0, &d0, &d1, &ok);
     vi e = _mm256_add_epi32(_mm256_sub_epi32(r0, l0), _mm256_set1_epi32(3));
     vi bl = _mm256_max_epi32(_mm256_sub_epi32(l0, e), _mm256_set1_epi32(-hw));
     vi bh = _mm256_min_epi32(_mm256_add_epi32(r0, e), _mm256_set1_epi32(hw));
@@ -173,9 +224,9 @@ TGT static unsigned refine8(const racs_peak_params *p, const float *wf, unsigned
         _mm256_storeu_si256((vi *)(void *)t, bh);
         for (int i = 0; i < 8; i++) bhi = t[i] > bhi ? t[i] : bhi;
     }
+    need(lw, blo, bhi);
     vf base = _mm256_set1_ps(INFINITY);
     for (int d = blo; d <= bhi; d++) {
-        pf_step(pf);
         vi dv = _mm256_set1_epi32(d);
         vf in = asf(_mm256_andnot_si256(_mm256_or_si256(_mm256_cmpgt_epi32(bl, dv), _mm256_cmpgt_epi32(dv, bh)),
                                         _mm256_set1_epi32(-1)));
@@ -183,7 +234,7 @@ TGT static unsigned refine8(const racs_peak_params *p, const float *wf, unsigned
     }
     const vf half = _mm256_add_ps(base, _mm256_mul_ps(half_c, _mm256_sub_ps(pk, base)));
     vf vl0, vl1, vr0, vr1;
-    const vi l = walk(wf, -1, hw, half, &vl0, &vl1, &ok), rr = walk(wf, 1, hw, half, &vr0, &vr1, &ok);
+    const vi l = walk(lw, gi, -1, hw, half, &vl0, &vl1, &ok), rr = walk(lw, gi, 1, hw, half, &vr0, &vr1, &ok);
     const vi radv = _mm256_set1_epi32(rad);
     /* the half-level crossings (line coordinates: the maximum at rad) */
     vf xl_in = _mm256_add_ps(_mm256_cvtepi32_ps(_mm256_add_epi32(radv, _mm256_sub_epi32(l, _mm256_set1_epi32(1)))),
@@ -228,8 +279,10 @@ TGT static unsigned refine8(const racs_peak_params *p, const float *wf, unsigned
     vf g0_ = _mm256_setzero_ps(), g1_ = g0_, g2_ = g0_, g3_ = g0_, g4_ = g0_, g5_ = g0_, g6_ = g0_, g7_ = g0_,
        g8_ = g0_, g9_ = g0_;
     const vi kt = _mm256_mullo_epi32(k, _mm256_set1_epi32(RACS_PEAK_FIR_MAXHALF));
+    /* the taps' samples, and AUTO's end slope's */
+    need(lw, -4 - hmax, 5 + hmax);
+    if (p->detector == RACS_PEAK_AUTO) need(lw, -hmax - 3, hmax + 3);
     for (int j = 1; j <= hmax; j++) {
-        pf_step(pf);
         const vf w = ku >= 0 ? _mm256_set1_ps(p->fir->taps[ku][j - 1]) : _mm256_i32gather_ps(&p->fir->taps[0][j - 1], kt, 4);
         const float *lo = wf + (size_t)(W0 - 4 - j) * 8, *hi = wf + (size_t)(W0 - 4 + j) * 8;
 #define RACS_ACC(q) g##q##_ = _mm256_add_ps(g##q##_, _mm256_mul_ps(w, _mm256_sub_ps(_mm256_loadu_ps(lo + 8 * (q)), _mm256_loadu_ps(hi + 8 * (q)))))
@@ -287,7 +340,9 @@ TGT static unsigned refine8(const racs_peak_params *p, const float *wf, unsigned
     vf pos = sel(_mm256_add_ps(af, xc), af, CMP(ga, gb, _CMP_EQ_OQ));
     if (p->detector == RACS_PEAK_AUTO) {
         /* end_slope over [m - h - 2, m + h + 2]: past 0.02 px the fit */
-        vi h2 = _mm256_add_epi32(h, _mm256_set1_epi32(2)), one = _mm256_set1_epi32(1);
+        /* (the lanes not wanted cut to hmax: they read converted samples only) */
+        vi h2 = _mm256_add_epi32(_mm256_min_epi32(h, _mm256_set1_epi32(hmax)), _mm256_set1_epi32(2)),
+           one = _mm256_set1_epi32(1);
         vi lo = _mm256_sub_epi32(_mm256_setzero_si256(), h2);
         vf lsum, rsum;
         if (ku >= 0) {
@@ -327,26 +382,18 @@ TGT static unsigned refine8(const racs_peak_params *p, const float *wf, unsigned
     return ok;
 }
 
-/* The lanes of `want` (bit i: lane i) refined from the window: win[d][i],
- * d < WN, lane i's sample at offset d - W0 from its maximum (bwin the
- * background's, or NULL). */
-TGT static unsigned refine_window(const racs_peak_params *p, const uint8_t win[WN][16], const uint8_t (*bwin)[16],
-                                  unsigned want, const uint16_t flags_in[16], racs_peak_result out[16],
-                                  racs_peak_prefetch *pf)
+/* The lanes of `want` (bit i: lane i) refined from lw (nothing converted yet). */
+TGT static unsigned refine_window(const racs_peak_params *p, lane_win *lw, unsigned want, const uint16_t flags_in[16],
+                                  racs_peak_result out[16])
 {
     const int rad = racs_peak_radius_(p);
     unsigned done = 0;
-    float wf[WN * 8];
+    lw->lo = 0;
+    lw->hi = -1;
+    need(lw, -2, 2); /* the maximum and the flat-top test */
     for (int g = 0; g < 2; g++) {
         const unsigned w8 = want >> (8 * g) & 0xffu;
-        if (!w8) continue;
-        for (int d = 0; d < WN; d++) {
-            if (!(d & 3)) pf_step(pf);
-            vi v = _mm256_cvtepu8_epi32(_mm_loadl_epi64((const __m128i *)(const void *)&win[d][8 * g]));
-            if (bwin) v = _mm256_sub_epi32(v, _mm256_cvtepu8_epi32(_mm_loadl_epi64((const __m128i *)(const void *)&bwin[d][8 * g])));
-            _mm256_storeu_ps(wf + (size_t)d * 8, _mm256_cvtepi32_ps(v));
-        }
-        done |= refine8(p, wf, w8, rad, flags_in + 8 * g, out + 8 * g, pf) << (8 * g);
+        if (w8) done |= refine8(p, lw, g, w8, rad, flags_in + 8 * g, out + 8 * g) << (8 * g);
     }
     return done;
 }
@@ -375,15 +422,22 @@ TGT unsigned racs_peak_refine_lanes_(const racs_peak_params *p, const uint8_t *c
             racs_peak_transpose16_(rows, &bwin[c][0], 16);
         }
     }
-    return refine_window(p, (const uint8_t(*)[16])win, bg ? (const uint8_t(*)[16])bwin : NULL,
-                         n >= 16 ? 0xffffu : (1u << n) - 1u, flags_in, out, NULL);
+    lane_win lw;
+    lw.top = &win[0][0];
+    lw.btop = bg ? &bwin[0][0] : NULL;
+    lw.stride = lw.bstride = 16;
+    lw.spread = 0;
+    lw.any = 0;
+    return refine_window(p, &lw, n >= 16 ? 0xffffu : (1u << n) - 1u, flags_in, out);
 }
 
-/* win[d][i] = col[(m[i] - W0 + d) * stride + i], d < WN, for the lanes i
- * of want (the others any of these rows): the frame's rows are the
- * lanes' offsets already where the maxima share a row; where they lie up
- * to 15 rows apart, each offset blends the rows the lanes need. */
-TGT static void column_window(uint8_t win[WN][16], const uint8_t *col, size_t stride, const int m[16], unsigned want)
+/* lw's rows for 16 adjacent columns from col (and bg), m[i] the row of
+ * lane i's maximum, for the lanes of want (the others take any of these
+ * rows): where the maxima share a row, the frame's rows are the lanes'
+ * offsets already; up to 15 rows apart, each offset blends the rows the
+ * lanes need (sel); further apart, win and bwin are filled byte by byte. */
+TGT static void column_source(lane_win *lw, uint8_t win[WN][16], uint8_t bwin[WN][16], const uint8_t *col,
+                              size_t stride, const uint8_t *bg, size_t bstride, const int m[16], unsigned want)
 {
     int lo = 1 << 30, hi = -1;
     for (int i = 0; i < 16; i++)
@@ -391,45 +445,45 @@ TGT static void column_window(uint8_t win[WN][16], const uint8_t *col, size_t st
             lo = m[i] < lo ? m[i] : lo;
             hi = m[i] > hi ? m[i] : hi;
         }
-    const uint8_t *top = col + (size_t)(lo - W0) * stride;
+    lw->spread = 0;
+    lw->any = 0;
     if (hi - lo > 15) { /* byte by byte */
         for (int i = 0; i < 16; i++) {
-            const uint8_t *c = want >> i & 1u ? col + (size_t)(m[i] - W0) * stride + i : top + i;
+            const int r = want >> i & 1u ? m[i] : lo;
+            const uint8_t *c = col + (size_t)(r - W0) * stride + i;
             for (int d = 0; d < WN; d++) win[d][i] = c[(size_t)d * stride];
+            if (!bg) continue;
+            c = bg + (size_t)(r - W0) * bstride + i;
+            for (int d = 0; d < WN; d++) bwin[d][i] = c[(size_t)d * bstride];
         }
+        lw->top = &win[0][0];
+        lw->btop = bg ? &bwin[0][0] : NULL;
+        lw->stride = lw->bstride = 16;
         return;
     }
-    /* sel[s]: the lanes whose maximum lies s rows below the first one's */
-    __m128i sel[16];
-    unsigned any = 0;
+    lw->top = col + (size_t)(lo - W0) * stride;
+    lw->btop = bg ? bg + (size_t)(lo - W0) * bstride : NULL;
+    lw->stride = stride;
+    lw->bstride = bstride;
     uint8_t off[16];
     for (int i = 0; i < 16; i++) off[i] = (uint8_t)(want >> i & 1u ? m[i] - lo : 0);
     const __m128i ov = _mm_loadu_si128((const __m128i *)(const void *)off);
-    const int spread = hi - lo;
-    for (int s = 1; s <= spread; s++) {
-        sel[s] = _mm_cmpeq_epi8(ov, _mm_set1_epi8((char)s));
-        any |= (_mm_movemask_epi8(sel[s]) != 0) << s;
-    }
-    for (int d = 0; d < WN; d++) {
-        const uint8_t *r = top + (size_t)d * stride;
-        __m128i v = _mm_loadu_si128((const __m128i *)(const void *)r);
-        for (int s = 1; s <= spread; s++)
-            if (any >> s & 1u)
-                v = _mm_blendv_epi8(v, _mm_loadu_si128((const __m128i *)(const void *)(r + (size_t)s * stride)), sel[s]);
-        _mm_storeu_si128((__m128i *)(void *)&win[d][0], v);
+    lw->spread = hi - lo;
+    for (int s = 1; s <= lw->spread; s++) {
+        lw->sel[s] = _mm_cmpeq_epi8(ov, _mm_set1_epi8((char)s));
+        lw->any |= (unsigned)(_mm_movemask_epi8(lw->sel[s]) != 0) << s;
     }
 }
 
 TGT unsigned racs_peak_refine_cols_(const racs_peak_params *p, const uint8_t *col, size_t stride, const uint8_t *bg,
                                     size_t bstride, const int m[16], unsigned want, const uint16_t flags_in[16],
-                                    racs_peak_result out[16], racs_peak_prefetch *pf)
+                                    racs_peak_result out[16])
 {
     if (!lanes_apply(p) || !want) return 0;
     uint8_t win[WN][16], bwin[WN][16];
-    column_window(win, col, stride, m, want);
-    if (bg) column_window(bwin, bg, bstride, m, want);
-    return refine_window(p, (const uint8_t(*)[16])win, bg ? (const uint8_t(*)[16])bwin : NULL, want, flags_in,
-                         out, pf);
+    lane_win lw;
+    column_source(&lw, win, bwin, col, stride, bg, bstride, m, want);
+    return refine_window(p, &lw, want, flags_in, out);
 }
 #endif
 
