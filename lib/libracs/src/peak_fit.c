@@ -138,21 +138,28 @@ float racs_peak_gauss_fit_(const float *v, const uint8_t *sat, float clip, int a
             double f = lim / fabs(step[1]);
             for (int i = 0; i < FIT_NP; i++) step[i] *= f;
         }
-        double nq[FIT_NP], nsse = 0.0;
+        /* each trial step's normal equations come with its residual (one
+         * exp per pixel edge serves both): the first step is nearly always
+         * taken, and is then not evaluated again */
+        double nq[FIT_NP], nsse = 0.0, njtj[FIT_NP][FIT_NP], njtr[FIT_NP];
         int ok = 0;
         for (int h = 0; h < 6 && !ok; h++) {
             for (int i = 0; i < FIT_NP; i++) nq[i] = q[i] + step[i];
             if (nq[2] < 0.2) nq[2] = 0.2;
             if (nq[2] > smax) nq[2] = smax;
             if (nq[0] < 1e-6) nq[0] = 1e-6;
-            nsse = evaluate(v, sat, clip, a, b, m, nq, NULL, NULL);
+            nsse = evaluate(v, sat, clip, a, b, m, nq, njtj, njtr);
             if (nsse <= sse * (1.0 + 1e-12) || !(sse > 0.0)) ok = 1;
             else for (int i = 0; i < FIT_NP; i++) step[i] *= 0.5;
         }
         if (!ok) break; /* no step lowers the residual: a minimum up to rounding */
         double dc = fabs(nq[1] - q[1]), ds = fabs(nq[2] - q[2]);
-        for (int i = 0; i < FIT_NP; i++) q[i] = nq[i];
-        sse = evaluate(v, sat, clip, a, b, m, q, jtj, jtr);
+        for (int i = 0; i < FIT_NP; i++) {
+            q[i] = nq[i];
+            jtr[i] = njtr[i];
+            for (int j = 0; j <= i; j++) jtj[i][j] = njtj[i][j];
+        }
+        sse = nsse;
         if (dc < 1e-4 && ds < 1e-4 * q[2]) break;
         if (it == FIT_ITER - 1 && dc > 1e-2) return NAN;
     }

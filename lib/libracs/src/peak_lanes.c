@@ -225,13 +225,17 @@ TGT static unsigned refine8(const racs_peak_params *p, lane_win *lw, int gi, uns
         for (int i = 0; i < 8; i++) bhi = t[i] > bhi ? t[i] : bhi;
     }
     need(lw, blo, bhi);
-    vf base = _mm256_set1_ps(INFINITY);
+    /* the minimum of exact integers in any order: two chains of min only */
+    const vf inf = _mm256_set1_ps(INFINITY);
+    vf base = inf, base2 = inf;
     for (int d = blo; d <= bhi; d++) {
         vi dv = _mm256_set1_epi32(d);
-        vf in = asf(_mm256_andnot_si256(_mm256_or_si256(_mm256_cmpgt_epi32(bl, dv), _mm256_cmpgt_epi32(dv, bh)),
-                                        _mm256_set1_epi32(-1)));
-        base = sel(base, _mm256_min_ps(base, at(wf, d)), in);
+        vf out = asf(_mm256_or_si256(_mm256_cmpgt_epi32(bl, dv), _mm256_cmpgt_epi32(dv, bh)));
+        vf x = sel(at(wf, d), inf, out);
+        if ((d - blo) & 1) base2 = _mm256_min_ps(base2, x);
+        else base = _mm256_min_ps(base, x);
     }
+    base = _mm256_min_ps(base, base2);
     const vf half = _mm256_add_ps(base, _mm256_mul_ps(half_c, _mm256_sub_ps(pk, base)));
     vf vl0, vl1, vr0, vr1;
     const vi l = walk(lw, gi, -1, hw, half, &vl0, &vl1, &ok), rr = walk(lw, gi, 1, hw, half, &vr0, &vr1, &ok);
