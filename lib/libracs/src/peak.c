@@ -239,6 +239,28 @@ typedef struct out_desc {
     size_t step_f, step_u; /* bytes between consecutive floats / uint16s */
 } out_desc;
 
+/* put() from values: a result assembled field by field in memory and read
+ * back by put() has its flags and count loaded as one word, which waits
+ * for the two halfword stores (no store forwarding). */
+static inline void put_fields(const out_desc *o, int i, float pos, float peak, float width, uint16_t flags,
+                              uint16_t count)
+{
+    if (o->aos) {
+        racs_peak_result *d = o->aos + i;
+        d->pos = pos;
+        d->peak = peak;
+        d->width = width;
+        d->flags = flags;
+        d->count = count;
+        return;
+    }
+    memcpy(o->pos + (size_t)i * o->step_f, &pos, sizeof(float));
+    memcpy(o->peak + (size_t)i * o->step_f, &peak, sizeof(float));
+    memcpy(o->width + (size_t)i * o->step_f, &width, sizeof(float));
+    memcpy(o->flags + (size_t)i * o->step_u, &flags, sizeof(uint16_t));
+    memcpy(o->count + (size_t)i * o->step_u, &count, sizeof(uint16_t));
+}
+
 static void put(const out_desc *o, int i, const racs_peak_result *r)
 {
     if (o->aos) { /* field by field: a struct copy loads r whole just after its fields were stored one by one,
@@ -1174,7 +1196,8 @@ static void cols_lanes(racs_peak *pk, const view *v, const out_desc *o, const ui
         if (p < p0 || !(todo >> (p - p0) & 1u) || (float)cm[p] < pk->par.threshold || m[i] < rad ||
             m[i] + rad > len - 1)
             continue;
-        if ((float)roi[(size_t)m[i] * f->stride + (size_t)p] >= v->satlevel) continue;
+        /* the raw sample at the maximum: without a background the maximum itself (no load from the frame) */
+        if ((float)(broi ? roi[(size_t)m[i] * f->stride + (size_t)p] : cm[p]) >= v->satlevel) continue;
         want |= 1u << i;
     }
     racs_peak_result lr[16];
@@ -1187,9 +1210,9 @@ static void cols_lanes(racs_peak *pk, const view *v, const out_desc *o, const ui
         if ((float)cm[p] < pk->par.threshold) {
             none_result(&r, cm[p]);
         } else if (done >> i & 1u) {
-            r = lr[i];
-            r.count = counting ? cc[p] : 1;
-            r.pos += (float)(v->y0 + m[i] - rad);
+            put_fields(o, p, lr[i].pos + (float)(v->y0 + m[i] - rad), lr[i].peak, lr[i].width, lr[i].flags,
+                       counting ? cc[p] : 1);
+            continue;
         } else {
             r.count = counting ? cc[p] : 1;
             r.flags = r.count > 1 ? RACS_PEAK_FLAG_MULTI : 0;

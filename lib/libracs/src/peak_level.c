@@ -107,6 +107,50 @@ static void finish(float *val, float *dif, int k, int integral, uint16_t *hist, 
     *noise = md > 0.0f ? 1.4826f * md / 1.41421356f : 0.0f;
 }
 
+/* The samples of racs_peak_level_ on an 8-bit grey frame, the same
+ * values: the pixel pairs of `rows` rows, x stepped by (w - gap) / pairs
+ * exactly (quotient and remainder, no division per pixel), the rows
+ * fetched ahead (from DRAM one row after another waited for each). */
+static int sample_u8(const racs_peak_view *v, int rows, int pairs, int gap, float *val, float *dif)
+{
+    const racs_peak_frame *f = v->f;
+    const uint8_t *row[8], *brow[8];
+    for (int r = 0; r < rows; r++) {
+        const int y = v->y0 + (int)(((long)(2 * r + 1) * v->h) / (2L * rows));
+        row[r] = (const uint8_t *)f->data + (size_t)y * f->stride + (size_t)v->x0;
+        brow[r] = f->background ? (const uint8_t *)f->background + (size_t)y * f->bg_stride + (size_t)v->x0 : NULL;
+#if defined(__GNUC__)
+        for (int x = 0; x < v->w; x += 64) {
+            __builtin_prefetch(row[r] + x);
+            if (brow[r]) __builtin_prefetch(brow[r] + x);
+        }
+#endif
+    }
+    const int span = v->w - gap, q = span / pairs, rq = span % pairs;
+    int k = 0;
+    for (int r = 0; r < rows; r++) {
+        const uint8_t *p = row[r], *bp = brow[r];
+        int x = 0, rem = 0; /* x = floor(j * span / pairs) */
+        for (int j = 0; j < pairs; j++) {
+            float a = (float)p[x], b = (float)p[x + gap];
+            if (bp) {
+                a -= (float)bp[x];
+                b -= (float)bp[x + gap];
+            }
+            val[k] = a;
+            dif[k] = fabsf(b - a);
+            k++;
+            x += q;
+            rem += rq;
+            if (rem >= pairs) {
+                rem -= pairs;
+                x++;
+            }
+        }
+    }
+    return k;
+}
+
 void racs_peak_level_(const racs_peak_view *v, float *scratch, uint16_t *hist, float *baseline, float *noise)
 {
     float *val = scratch, *dif = scratch + RACS_PEAK_LEVEL_SAMPLES;
@@ -119,6 +163,11 @@ void racs_peak_level_(const racs_peak_view *v, float *scratch, uint16_t *hist, f
     const int pairs = v->w - gap < per_row ? v->w - gap : per_row;
     int k = 0;
     uint8_t clip;
+    if (v->bpp == 1 && v->ch == 1 && pairs > 0) {
+        k = sample_u8(v, rows, pairs, gap, val, dif);
+        finish(val, dif, k, v->integral, hist, baseline, noise);
+        return;
+    }
     for (int r = 0; r < rows && pairs > 0; r++) {
         int y = v->y0 + (int)(((long)(2 * r + 1) * v->h) / (2L * rows));
         for (int j = 0; j < pairs; j++) {
