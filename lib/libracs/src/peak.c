@@ -1174,12 +1174,12 @@ static int lanes_on(const racs_peak *pk)
            rad >= RACS_PEAK_LANES_BEFORE && rad >= RACS_PEAK_LANES_AFTER && pk->cfg.half_window >= 4;
 }
 
-/* cols_fast's refinement of the columns p0 + j, j < nb, of the mask todo
- * (bit j) in the lanes, read from the frame's rows (a
- * last tile narrower than 16 takes the 16 columns ending at the ROI's right
- * edge, w >= 16); those handed back by the lanes read the frame itself. */
+/* cols_fast's refinement of the columns p0 .. p0 + nb - 1 in the lanes,
+ * read from the frame's rows (a last tile narrower than 16 takes the 16
+ * columns ending at the ROI's right edge, w >= 16); those handed back by
+ * the lanes read the frame itself. */
 static void cols_lanes(racs_peak *pk, const view *v, const out_desc *o, const uint8_t *roi, const uint8_t *broi,
-                       int p0, int nb, int counting, unsigned todo)
+                       int p0, int nb, int counting)
 {
     const racs_peak_frame *f = v->f;
     const uint8_t *cm = pk->colmax, *cc = pk->colcnt;
@@ -1189,16 +1189,18 @@ static void cols_lanes(racs_peak *pk, const view *v, const out_desc *o, const ui
     int m[16];
     uint16_t fl[16];
     unsigned want = 0;
+    /* the tests on integers (an 8-bit v >= x is v >= ceil(x)), without branches */
+    const int t8 = threshold_u8(pk);
+    const int s8 = v->satlevel <= 0.0f ? 0 : v->satlevel > 255.0f ? 256 : (int)ceilf(v->satlevel);
     for (int i = 0; i < 16; i++) {
-        const int p = q0 + i;
-        m[i] = (int)ca[p];
+        const int p = q0 + i, mi = (int)ca[p];
+        m[i] = mi;
         fl[i] = counting && cc[p] > 1 ? RACS_PEAK_FLAG_MULTI : 0;
-        if (p < p0 || !(todo >> (p - p0) & 1u) || (float)cm[p] < pk->par.threshold || m[i] < rad ||
-            m[i] + rad > len - 1)
-            continue;
-        /* the raw sample at the maximum: without a background the maximum itself (no load from the frame) */
-        if ((float)(broi ? roi[(size_t)m[i] * f->stride + (size_t)p] : cm[p]) >= v->satlevel) continue;
-        want |= 1u << i;
+        unsigned in = (unsigned)(p >= p0) & (unsigned)(cm[p] >= t8) & (unsigned)(mi >= rad) &
+                      (unsigned)(mi + rad <= len - 1);
+        /* not clipped at the maximum: without a background the maximum itself (no load from the frame) */
+        if (in) in = broi ? (float)roi[(size_t)mi * f->stride + (size_t)p] < v->satlevel : cm[p] < s8;
+        want |= in << i;
     }
     racs_peak_result lr[16];
     const unsigned done = racs_peak_refine_cols_(&pk->par, roi + q0, f->stride, broi ? broi + q0 : NULL,
@@ -1206,7 +1208,6 @@ static void cols_lanes(racs_peak *pk, const view *v, const out_desc *o, const ui
     for (int p = p0; p < p0 + nb; p++) {
         const int i = p - q0;
         racs_peak_result r;
-        if (!(todo >> (p - p0) & 1u)) continue;
         if ((float)cm[p] < pk->par.threshold) {
             none_result(&r, cm[p]);
         } else if (done >> i & 1u) {
@@ -1311,7 +1312,7 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
         const int nb = w - p0 < RACS_PEAK_TILE ? w - p0 : RACS_PEAK_TILE;
 #ifdef RACS_PEAK_HAVE_LANES
         if (lanes_on(pk) && w >= 16) {
-            cols_lanes(pk, v, o, roi, broi, p0, nb, counting, (1u << nb) - 1u);
+            cols_lanes(pk, v, o, roi, broi, p0, nb, counting);
             continue;
         }
 #endif
