@@ -411,6 +411,12 @@ static void none_result(racs_peak_result *r, float maxval)
     r->count = 0;
 }
 
+/* none_result() straight into the output (see put_fields) */
+static void put_none(const out_desc *o, int i, float maxval)
+{
+    put_fields(o, i, NAN, maxval, 0.0f, RACS_PEAK_FLAG_NONE, 0);
+}
+
 /* The profile's search range [*a, *b] in ROI coordinates; 0 when empty. */
 static int profile_range(const view *v, int p, int *a, int *b)
 {
@@ -826,7 +832,7 @@ static void rows_fast(racs_peak *pk, const view *v, const out_desc *o)
     for (int p = 0; p < v->nprof; p++) {
         racs_peak_result r;
         int a, b;
-        if (!profile_range(v, p, &a, &b)) { none_result(&r, 0.0f); put(o, p, &r); continue; }
+        if (!profile_range(v, p, &a, &b)) { put_none(o, p, 0.0f); continue; }
         const uint8_t *row = (const uint8_t *)f->data + (size_t)(v->y0 + p) * f->stride + v->x0;
 #ifdef RACS_PEAK_SSE2
         /* the row 4 rows on: the lanes refine 16 rows at a time without
@@ -852,7 +858,7 @@ static void rows_fast(racs_peak *pk, const view *v, const out_desc *o)
         else if (pk->avx2 && t8 <= 255) mx = max_runs_u8_avx2(row + a, b - a + 1, t8, pk->cfg.min_gap, &count);
 #endif
         else mx = max_runs_u8(row + a, b - a + 1, t8, pk->cfg.min_gap, &count);
-        if ((float)mx < pk->par.threshold) { none_result(&r, mx); put(o, p, &r); continue; }
+        if ((float)mx < pk->par.threshold) { put_none(o, p, mx); continue; }
         const uint8_t *hit = (const uint8_t *)memchr(row + a, mx, (size_t)(b - a + 1));
         const int m = (int)(hit - row);
         r.flags = count > 1 ? RACS_PEAK_FLAG_MULTI : 0;
@@ -1209,7 +1215,8 @@ static void cols_lanes(racs_peak *pk, const view *v, const out_desc *o, const ui
         const int i = p - q0;
         racs_peak_result r;
         if ((float)cm[p] < pk->par.threshold) {
-            none_result(&r, cm[p]);
+            put_none(o, p, cm[p]);
+            continue;
         } else if (done >> i & 1u) {
             put_fields(o, p, lr[i].pos + (float)(v->y0 + m[i] - rad), lr[i].peak, lr[i].width, lr[i].flags,
                        counting ? cc[p] : 1);
@@ -1332,7 +1339,7 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
         for (int j = 0; j < nb; j++) {
             const int p = p0 + j;
             racs_peak_result r;
-            if ((float)cm[p] < pk->par.threshold) { none_result(&r, cm[p]); put(o, p, &r); continue; }
+            if ((float)cm[p] < pk->par.threshold) { put_none(o, p, cm[p]); continue; }
             r.count = counting ? cc[p] : 1;
             r.flags = r.count > 1 ? RACS_PEAK_FLAG_MULTI : 0;
             /* the tile's rows r0..r1: the windows reach beyond them only
