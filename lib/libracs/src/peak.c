@@ -1180,6 +1180,36 @@ static int lanes_on(const racs_peak *pk)
            rad >= RACS_PEAK_LANES_BEFORE && rad >= RACS_PEAK_LANES_AFTER && pk->cfg.half_window >= 4;
 }
 
+/* cols_lanes's inputs for the 16 columns from q: m (the rows of their
+ * maxima), fl (MULTI where counting found more than one run) and the
+ * columns the lanes may refine: a maximum of at least t8, below s8 (not
+ * clipped; with a background the caller tests the raw sample), a radius
+ * from either end of the profile. Unsigned 16-bit compares: rows reach
+ * 65534. */
+__attribute__((target("avx2"))) static unsigned lanes_inputs_avx2(const uint8_t *cm, const uint16_t *ca,
+                                                                  const uint8_t *cc, int counting, int t8, int s8,
+                                                                  int rad, int len, int m[16], uint16_t fl[16])
+{
+    const __m256i a = _mm256_loadu_si256((const __m256i *)(const void *)ca);
+    const __m256i c = _mm256_cvtepu8_epi16(_mm_loadu_si128((const __m128i *)(const void *)cm));
+    _mm256_storeu_si256((__m256i *)(void *)m, _mm256_cvtepu16_epi32(_mm256_castsi256_si128(a)));
+    _mm256_storeu_si256((__m256i *)(void *)(m + 8), _mm256_cvtepu16_epi32(_mm256_extracti128_si256(a, 1)));
+    __m256i f = _mm256_setzero_si256();
+    if (counting) {
+        const __m256i n = _mm256_cvtepu8_epi16(_mm_loadu_si128((const __m128i *)(const void *)cc));
+        f = _mm256_and_si256(_mm256_cmpgt_epi16(n, _mm256_set1_epi16(1)), _mm256_set1_epi16(RACS_PEAK_FLAG_MULTI));
+    }
+    _mm256_storeu_si256((__m256i *)(void *)fl, f);
+    if (len - 1 - rad < rad) return 0;
+#define RACS_GE(x, k) _mm256_cmpeq_epi16(_mm256_max_epu16((x), _mm256_set1_epi16((short)(k))), (x))
+#define RACS_LE(x, k) _mm256_cmpeq_epi16(_mm256_min_epu16((x), _mm256_set1_epi16((short)(k))), (x))
+    __m256i ok = _mm256_and_si256(RACS_GE(c, t8 < 256 ? t8 : 0xffff), _mm256_and_si256(RACS_GE(a, rad), RACS_LE(a, len - 1 - rad)));
+    if (s8 < 256) ok = _mm256_andnot_si256(RACS_GE(c, s8), ok);
+#undef RACS_GE
+#undef RACS_LE
+    return (unsigned)_mm_movemask_epi8(_mm_packs_epi16(_mm256_castsi256_si128(ok), _mm256_extracti128_si256(ok, 1)));
+}
+
 /* cols_fast's refinement of the columns p0 .. p0 + nb - 1 in the lanes,
  * read from the frame's rows (a last tile narrower than 16 takes the 16
  * columns ending at the ROI's right edge, w >= 16); those handed back by
@@ -1195,19 +1225,16 @@ static void cols_lanes(racs_peak *pk, const view *v, const out_desc *o, const ui
     int m[16];
     uint16_t fl[16];
     unsigned want = 0;
-    /* the tests on integers (an 8-bit v >= x is v >= ceil(x)), without branches */
+    /* on integers: an 8-bit v >= x is v >= ceil(x); without a background the
+     * raw sample at a maximum is the maximum itself */
     const int t8 = threshold_u8(pk);
-    const int s8 = v->satlevel <= 0.0f ? 0 : v->satlevel > 255.0f ? 256 : (int)ceilf(v->satlevel);
-    for (int i = 0; i < 16; i++) {
-        const int p = q0 + i, mi = (int)ca[p];
-        m[i] = mi;
-        fl[i] = counting && cc[p] > 1 ? RACS_PEAK_FLAG_MULTI : 0;
-        unsigned in = (unsigned)(p >= p0) & (unsigned)(cm[p] >= t8) & (unsigned)(mi >= rad) &
-                      (unsigned)(mi + rad <= len - 1);
-        /* not clipped at the maximum: without a background the maximum itself (no load from the frame) */
-        if (in) in = broi ? (float)roi[(size_t)mi * f->stride + (size_t)p] < v->satlevel : cm[p] < s8;
-        want |= in << i;
-    }
+    const int s8 = broi || v->satlevel > 255.0f ? 256 : v->satlevel <= 0.0f ? 0 : (int)ceilf(v->satlevel);
+    want = lanes_inputs_avx2(cm + q0, ca + q0, cc + q0, counting, t8, s8, rad, len, m, fl);
+    want &= ~((1u << (p0 - q0)) - 1u); /* columns left of p0: the tile before's */
+    if (broi)
+        for (int i = 0; i < 16; i++)
+            if (want >> i & 1u && (float)roi[(size_t)m[i] * f->stride + (size_t)(q0 + i)] >= v->satlevel)
+                want &= ~(1u << i);
     racs_peak_result lr[16];
     const unsigned done = racs_peak_refine_cols_(&pk->par, roi + q0, f->stride, broi ? broi + q0 : NULL,
                                                  f->bg_stride, m, want, fl, lr);
