@@ -141,7 +141,9 @@ TGT static inline void need(lane_win *w, int a, int b)
 /* The walk of racs_peak_refine_ from the maximum towards dir (-1, +1) while
  * the next sample is > level, at most hw steps: the offset where it stops,
  * and (vin, vout) the samples at the stop and one beyond it. */
-TGT static vi walk(lane_win *lw, int g, int dir, int hw, vf level, vf *vin, vf *vout, unsigned *ok)
+/* (inlined: the first walk's stop samples are not used, and go) */
+TGT __attribute__((always_inline)) static inline vi walk(lane_win *lw, int g, int dir, int hw, vf level, vf *vin,
+                                                         vf *vout, unsigned *ok)
 {
     const float *wf = lw->f[g];
     vf alive = asf(_mm256_set1_epi32(-1));
@@ -149,8 +151,12 @@ TGT static vi walk(lane_win *lw, int g, int dir, int hw, vf level, vf *vin, vf *
     vf prev = at(wf, 0), vo = prev, vn = prev;
     /* the window holds hw + 1 samples on each side only up to W0 - 1 */
     const int cap = hw < W0 - 1 ? hw : W0 - 2;
+    int have = dir < 0 ? -lw->lo : lw->hi; /* steps converted on this side */
     for (int s = 1; s <= cap; s++) {
-        if (dir * s < lw->lo || dir * s > lw->hi) need(lw, dir < 0 ? -s - 7 : s, dir < 0 ? -s : s + 7);
+        if (s > have) {
+            need(lw, dir < 0 ? -s - 7 : s, dir < 0 ? -s : s + 7);
+            have = dir < 0 ? -lw->lo : lw->hi;
+        }
         vf x = at(wf, dir * s);
         vf go = _mm256_and_ps(alive, CMP(x, level, _CMP_GT_OQ));
         vf stop = _mm256_andnot_ps(go, alive);
