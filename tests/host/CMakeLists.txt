@@ -22,8 +22,8 @@ foreach(src ${_tests})
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 120)
 endforeach()
 # the lowest-fit planner lives with bench-racsd, its only user besides this test
-target_sources(host_test_planner PRIVATE ${PROJECT_SOURCE_DIR}/bench/racsd/lowest_fit.cpp)
-target_include_directories(host_test_planner PRIVATE ${PROJECT_SOURCE_DIR}/bench/racsd)
+include(${PROJECT_SOURCE_DIR}/bench/racsd/lowest_fit.cmake)
+target_link_libraries(host_test_planner PRIVATE racs_lowest_fit)
 # OpenCV's videoio backends (GStreamer plugins, libdc1394 through libusb) leak
 # from modules they unload again, so LeakSanitizer cannot even name them; the
 # camera test keeps ASan and UBSan but not leak detection. Our sources are
