@@ -45,3 +45,10 @@ endif()
 if(RACS_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()
+
+# Precompiled Eigen/OpenCV/standard headers for the C++ host targets (cmake/host_pch.cmake).
+option(RACS_HOST_PCH "Precompile the host code's common headers" ON)
+if(RACS_HOST_PCH)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/host_pch.cmake)
+  racs_host_precompiled_headers()
+endif()
