@@ -24,3 +24,12 @@ foreach(src ${_tests})
     ENVIRONMENT "RACS_SOURCE_DIR=${PROJECT_SOURCE_DIR};CK_DEFAULT_TIMEOUT=120"
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endforeach()
+# COST (seconds at idle, AMD EPYC; the ASan build's where it differs) makes a fresh
+# build tree's CTest, which has no timing data yet, start the long tests first
+# so that no long one starts last and runs alone at the end of `ctest -j2`.
+if(RACS_SANITIZE)
+  set_tests_properties(c.pack PROPERTIES COST 184)
+  set_tests_properties(c.pack_prune PROPERTIES COST 12)
+else()
+  set_tests_properties(c.pack PROPERTIES COST 44)
+endif()

@@ -151,3 +151,23 @@ if(NOT RACS_SANITIZE AND _fw_elf)
     # (SGA reply past the client's then 120 s) and 674 s
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 1200)
 endif()
+# COST (seconds at idle, AMD EPYC; the ASan build's where it differs) makes a fresh
+# build tree's CTest, which has no timing data yet, start the long tests first
+# so that no long one starts last and runs alone at the end of `ctest -j2`.
+set_tests_properties(host.racsd_tcp PROPERTIES COST 21)
+set_tests_properties(host.camera_aravis PROPERTIES COST 14)
+set_tests_properties(host.command_lines host.racsd_security host.vision_sga PROPERTIES COST 8)
+if(RACS_SANITIZE)
+  set_tests_properties(host.racsd_tcp PROPERTIES COST 33)
+  set_tests_properties(host.command_lines PROPERTIES COST 17)
+endif()
+if(TEST host.racsd_enospc)
+  set_tests_properties(host.racsd_enospc PROPERTIES COST 45)
+endif()
+if(TEST host.racsd_hw)
+  set_tests_properties(host.racsd_hw PROPERTIES COST 24)
+  set_tests_properties(host.racsd_hw_aravis PROPERTIES COST 9)
+endif()
+if(TEST host.link_faults)
+  set_tests_properties(host.link_faults PROPERTIES COST 12)
+endif()
