@@ -73,9 +73,19 @@ test: build firmware $(ASAN_BUILD)/build.ninja
 	cmake --build $(ASAN_BUILD) -j $(JOBS)
 	cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest --output-on-failure -j $(JOBS)
+	@$(MAKE) -s -j $(JOBS) -O test-python test-fuzz
+
+# make test runs these two side by side, after CTest: pytest (one process; its
+# tests have no timed waits) keeps one core busy, the clang build of fuzz/ and
+# its smoke take the other, and both once pytest is done. Every timed host and
+# system test runs in CTest, with nothing else of make test beside it.
+test-python: build
 	@echo "== Python package (pytest)"
 	@RACS_LIBRARY=$(abspath $(BUILD))/lib/libracs.so.0 $(PY) -m pytest $(PYTEST_ARGS) tests/python; \
 	  rc=$$?; if [ $$rc -eq 5 ]; then echo "pytest collected no tests: tests/python must not be empty" >&2; exit 1; fi; exit $$rc
+
+test-fuzz: deps
+	@$(MAKE) -s -C fuzz all OUT=$(abspath $(FUZZ_BUILD))
 	@echo "== Fuzz smoke (clang libFuzzer + ASan/UBSan: committed seeds, then $(SMOKE_RUNS) inputs per target from seed 1)"
 	@$(MAKE) -s -C fuzz smoke SMOKE_RUNS=$(SMOKE_RUNS) OUT=$(abspath $(FUZZ_BUILD))
 
@@ -112,4 +122,4 @@ clean:
 	rm -rf $(BUILD) $(ASAN_BUILD) $(FUZZ_BUILD) bench/results
 	$(MAKE) -C firmware clean
 
-.PHONY: all deps build firmware flash fuse python python-dist test demo lab bench install clean fuzz soak
+.PHONY: all deps build firmware flash fuse python python-dist test test-python test-fuzz demo lab bench install clean fuzz soak

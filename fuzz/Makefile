@@ -2,7 +2,7 @@
 # UBSan, separate from CMake so the two toolchains never mix. From the top:
 #   make fuzz FUZZ_SECONDS=N   each target: replay its corpus, then fuzz N s
 #   make soak                  each target fuzzes SOAK_SECONDS (default 60) s
-#   make fuzz-smoke            what `make test` runs: corpus replay + a few s
+#   make smoke                 what `make test` runs: corpus replay + SMOKE_RUNS inputs
 # Targets: targets/fuzz_NAME.c(pp) -> $(OUT)/fuzz_NAME; seeds in corpus/NAME/.
 # New inputs found while fuzzing go to $(OUT)/corpus/NAME/ (not committed);
 # a crash leaves $(OUT)/crash-* and stops with a non-zero status.
@@ -61,8 +61,13 @@ NAMES := $(patsubst fuzz_%,%,$(TARGETS))
 fuzz: $(BINS)
 	@./run.sh $(OUT) $(FUZZ_SECONDS) $(NAMES)
 
-smoke: $(BINS)
-	@FUZZ_RUNS=$(SMOKE_RUNS) ./run.sh $(OUT) $(SMOKE_SECONDS) $(NAMES)
+# One rule per target, so that `make -j2 -O smoke` (make test) replays and
+# fuzzes two targets at a time on two cores, each with its output kept together;
+# every target still runs its own SMOKE_RUNS inputs from seed 1.
+smoke: $(addprefix smoke-,$(NAMES))
+
+smoke-%: $(OUT)/fuzz_%
+	@FUZZ_RUNS=$(SMOKE_RUNS) ./run.sh $(OUT) $(SMOKE_SECONDS) $*
 
 soak: $(BINS)
 	@./run.sh $(OUT) $(SOAK_SECONDS) $(NAMES)
