@@ -24,12 +24,9 @@ foreach(src ${_tests})
     ENVIRONMENT "RACS_SOURCE_DIR=${PROJECT_SOURCE_DIR};CK_DEFAULT_TIMEOUT=120"
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endforeach()
-# COST (seconds at idle, AMD EPYC; the ASan build's where it differs) makes a fresh
-# build tree's CTest, which has no timing data yet, start the long tests first
-# so that no long one starts last and runs alone at the end of `ctest -j2`.
+# the long tests' seconds at idle, so that CTest starts them first (cmake/test_cost.cmake)
 if(RACS_SANITIZE)
-  set_tests_properties(c.pack PROPERTIES COST 184)
-  set_tests_properties(c.pack_prune PROPERTIES COST 12)
+  racs_test_cost(c.pack 184 c.pack_prune 12)
 else()
-  set_tests_properties(c.pack PROPERTIES COST 44)
+  racs_test_cost(c.pack 44)
 endif()

@@ -7,7 +7,5 @@ if(NOT RACS_SANITIZE)
   set(_script ${CMAKE_CURRENT_SOURCE_DIR}/cross_compile.sh)
   add_test(NAME portable.avr COMMAND ${_script} avr ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/avr)
   add_test(NAME portable.arm COMMAND ${_script} arm ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/arm)
-  # seconds at idle: CTest starts the longer tests first on a fresh build tree
-  set_tests_properties(portable.arm PROPERTIES COST 9)
-  set_tests_properties(portable.avr PROPERTIES COST 6)
+  racs_test_cost(portable.arm 9 portable.avr 6)   # seconds at idle: started first (cmake/test_cost.cmake)
 endif()
