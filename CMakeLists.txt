@@ -31,7 +31,6 @@ endif()
 
 include(GNUInstallDirs)
 enable_testing()
-include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/test_cost.cmake)   # racs_test_cost()
 
 add_subdirectory(lib/libracs)
 

@@ -151,11 +151,3 @@ if(NOT RACS_SANITIZE AND _fw_elf)
     # (SGA reply past the client's then 120 s) and 674 s
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 1200)
 endif()
-# the long tests' seconds at idle, so that CTest starts them first (cmake/test_cost.cmake)
-racs_test_cost(host.racsd_enospc 45 host.racsd_hw 24 host.camera_aravis 14 host.link_faults 12
-  host.racsd_hw_aravis 9 host.racsd_security 8 host.vision_sga 8)
-if(RACS_SANITIZE)
-  racs_test_cost(host.racsd_tcp 33 host.command_lines 17)
-else()
-  racs_test_cost(host.racsd_tcp 21 host.command_lines 8)
-endif()

@@ -28,10 +28,7 @@ add_test(NAME system.sphere_pour COMMAND system_test_sphere_pour)
 set_tests_properties(system.sphere_pour PROPERTIES TIMEOUT 900
   ENVIRONMENT "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/host/lsan.supp:print_suppressions=0")
 
-# the long tests' seconds at idle, so that CTest starts them first (cmake/test_cost.cmake)
-racs_test_cost(system.sphere_pour 23)
 if(RACS_SANITIZE)
-  racs_test_cost(system.render 19)
   return()
 endif()
 # system.rigid_world: the Bullet charge on a few bodies (docs/demo.md); normal
@@ -63,7 +60,6 @@ add_test(NAME system.simcell_faults
 set_tests_properties(system.simcell_faults PROPERTIES
   ENVIRONMENT "RACS_SIMCELL=$<TARGET_FILE:racs-simcell>;RACSD=$<TARGET_FILE:racsd>;RACS_FW_PTY=$<TARGET_FILE:fw_pty>;RACS_FW_ELF=${_fw_elf};RACS_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 300)
-racs_test_cost(system.simcell_faults 85)
 
 add_test(NAME system.simcell_kill
   COMMAND ${_py} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_simcell_kill.py)
