@@ -244,7 +244,15 @@ def test_serial_faults_never_a_wrong_placement(tmp_path, cells):
     t0 = time.monotonic()
     cell = start(cells, tmp_path, "faulty", env={"RACS_FW_FAULT_BER": str(BER), "RACS_FW_FAULT_DROP": str(DROP),
                                                  "RACS_FW_FAULT_SEED": "20261212"})
-    got, repeated, st = charge(cell, FAULT_CYCLES, retries=2)
+    # A scan whose index-frame FRAME record is lost or corrupted is refused
+    # (reason=pairing, counted as unpaired_refusals) and the robot scans again.
+    # At BER 1e-3 and DROP 1e-2 that refusal came 0 and 4 times in the 12 scans
+    # of two fresh-clone runs, and one fresh clone beside two busy loops had the
+    # same NGA refused three times in a row, the old budget of two repeats.
+    # With eight: 9 of 9 runs (AMD EPYC; 4 idle, 5 beside two busy loops at
+    # load 3-4), 0-2 repeats a run. At a refusal rate of 1 in 4, eight repeats
+    # leave one scan in 260 000 without a result.
+    got, repeated, st = charge(cell, FAULT_CYCLES, retries=8)
     wall = time.monotonic() - t0
     link = cell.link()
     cell.arm.ask("STOP")
