@@ -249,8 +249,8 @@ def test_serial_faults_never_a_wrong_placement(tmp_path, cells):
     # At BER 1e-3 and DROP 1e-2 that refusal came 0 and 4 times in the 12 scans
     # of two fresh-clone runs, and one fresh clone beside two busy loops had the
     # same NGA refused three times in a row, the old budget of two repeats.
-    # With eight: 9 of 9 runs (AMD EPYC; 4 idle, 5 beside two busy loops at
-    # load 3-4), 0-2 repeats a run. At a refusal rate of 1 in 4, eight repeats
+    # With eight: 20 of 20 runs (AMD EPYC; 15 idle, 5 beside two busy loops at
+    # load 3-4), 0-3 repeats a run. At a refusal rate of 1 in 4, eight repeats
     # leave one scan in 260 000 without a result.
     got, repeated, st = charge(cell, FAULT_CYCLES, retries=8)
     wall = time.monotonic() - t0
