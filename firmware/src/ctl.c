@@ -383,6 +383,30 @@ static void line_step(ctl *c)
         c->drops++;
 }
 
+/* Ticks until `elapsed` reaches `period` (0 once it has). */
+static uint32_t until(uint32_t elapsed, uint32_t period) { return elapsed >= period ? 0 : period - elapsed; }
+
+uint32_t ctl_idle_ticks(const ctl *c, uint32_t now)
+{
+    uint32_t w = HAL_IDLE_UNTIMED, t;
+    if (c->laser) {   /* safety() acts once the silence is longer than the timeout */
+        t = until(now - c->last_rx_ticks, (uint32_t)c->set.host_timeout_ms * HAL_TICKS_PER_MS + 1u);
+        if (t < w)
+            w = t;
+    }
+    if (c->line_mode) {
+        t = until(now - c->last_line_ticks, (uint32_t)c->set.line_period_us * 2u);
+        if (t < w)
+            w = t;
+    }
+    if (c->set.output_xy2) {
+        t = until(now - c->xy2_last, CTL_XY2_REFRESH_TICKS);
+        if (t < w)
+            w = t;
+    }
+    return w;
+}
+
 void ctl_poll(ctl *c)
 {
     hal_watchdog_kick();

@@ -3,7 +3,8 @@
  * records, safety. Hardware-free (talks to hal.h only), so the host unit
  * tests run this exact code.
  *
- * main() calls ctl_init once and then ctl_poll forever; ctl_poll does all the
+ * main() calls ctl_init once and then ctl_poll forever, sleeping between
+ * polls (ctl_idle_ticks, hal_idle); ctl_poll does all the
  * work the ISRs flagged: decode received bytes, report VSYNC captures, arm
  * the next galvo word, watch the interlock and the host-silence timer.
  */
@@ -47,6 +48,14 @@ typedef struct ctl {
 
 void ctl_init(ctl *c, uint8_t settings_ok, uint8_t watchdog_reset);
 void ctl_poll(ctl *c);
+
+/* How long (Timer1 ticks from `now`) ctl_poll has no timed work: the line
+ * sensor period in line mode, the XY2-100 refresh in XY2 mode, the host
+ * timeout while the laser is on. 0: some is due now; HAL_IDLE_UNTIMED: none
+ * is pending (only an interrupt can give ctl_poll work). Work the ISRs flag
+ * (bytes, captures, the interlock) is the HAL's to check (hal_idle). main()
+ * sleeps this long between polls. */
+uint32_t ctl_idle_ticks(const ctl *c, uint32_t now);
 
 /* Pieces of ctl_poll, exposed for the unit tests. */
 void ctl_handle_frame(ctl *c, int type, int seq, const uint8_t *p, int len);

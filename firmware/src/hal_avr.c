@@ -4,11 +4,13 @@
  *                queue (index, 32-bit time, word) for the main loop;
  *   TIMER1_OVF   upper 16 bits of the time base;
  *   USART RX/UDRE  byte rings;
- *   INT0         interlock opened: laser pin low at once, flag it.
+ *   INT0         interlock opened: laser pin low at once, flag it;
+ *   TIMER1_COMPA the end of an idle sleep at a deadline (hal_idle).
  */
 #include <avr/eeprom.h>
 #include <avr/interrupt.h>
 #include <avr/io.h>
+#include <avr/sleep.h>
 #include <avr/wdt.h>
 
 #include "board.h"
@@ -80,6 +82,10 @@ ISR(TIMER1_CAPT_vect)
 }
 
 ISR(TIMER1_OVF_vect) { t1_high++; }
+
+/* Only wakes the core: hal_idle set OCR1A to the deadline (the OC1A/OC1B
+ * pins stay disconnected: TCCR1A is 0, PB1 is the laser enable). */
+EMPTY_INTERRUPT(TIMER1_COMPA_vect)
 
 ISR(USART_RX_vect)
 {
@@ -186,6 +192,8 @@ void hal_init(uint32_t baud, uint8_t vsync_rising)
     ADMUX = _BV(REFS0);                      /* AVCC reference, ADC0 */
     ADCSRA = _BV(ADEN) | _BV(ADPS2);         /* F_CPU/16 = 1 MHz: 13 us a conversion */
 
+    set_sleep_mode(SLEEP_MODE_IDLE);         /* hal_idle: only the CPU and flash clocks stop */
+
     wdt_enable(WDTO_250MS);
     sei();
 }
@@ -199,6 +207,38 @@ uint32_t hal_now(void)
         hi++;
     SREG = sreg;
     return ((uint32_t)hi << 16) | lo;
+}
+
+/* Waits shorter than this are not slept: the compare match must be set
+ * ahead of TCNT1 by more than the instructions up to the sleep (8 us). */
+#define IDLE_MIN_TICKS 16u
+
+void hal_idle(uint32_t now, uint32_t ticks)
+{
+    cli();
+    uint8_t work = rx_head != rx_tail || cap_head != cap_tail || interlock_trip || rx_ovf;
+    if (!work && ticks != HAL_IDLE_UNTIMED) {
+        uint32_t gone = hal_now() - now;   /* hal_now keeps interrupts off */
+        if (gone + IDLE_MIN_TICKS >= ticks) {
+            work = 1;                      /* due now: poll again */
+        } else if (ticks - gone <= 0xFFFFu) {
+            uint16_t at = (uint16_t)(now + ticks);
+            OCR1A = at ? at : 1u;          /* simavr 1.6 never matches 0; a tick late is harmless */
+            TIFR1 = _BV(OCF1A);
+            TIMSK1 |= _BV(OCIE1A);
+        }                                  /* else an overflow wakes it first */
+    }
+    if (!work) {
+        /* sei takes effect after the next instruction: an interrupt pending
+         * now wakes the sleep at once instead of running before it */
+        sleep_enable();
+        sei();
+        sleep_cpu();
+        sleep_disable();
+        cli();
+    }
+    TIMSK1 &= (uint8_t)~_BV(OCIE1A);
+    sei();
 }
 
 int hal_uart_getc(void)

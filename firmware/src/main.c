@@ -3,8 +3,11 @@
  *
  * GRBL-like structure: board.h is the pin map, hal_avr.c the only file that
  * touches registers, ISRs capture and flag, and this loop does the work
- * through ctl_poll (ctl.c, unit-tested on the host). The laser-enable pin is
- * already low from .init3 (hal_avr.c) before main runs.
+ * through ctl_poll (ctl.c, unit-tested on the host). Between polls the core
+ * sleeps until an interrupt or the next thing ctl_poll does on time
+ * (ctl_idle_ticks, hal_idle): the VSYNC timestamps are input captures, taken
+ * by the timer hardware whether the core sleeps or not. The laser-enable pin
+ * is already low from .init3 (hal_avr.c) before main runs.
  */
 #include "ctl.h"
 #include "hal.h"
@@ -21,6 +24,9 @@ int main(void)
     uint8_t ok = settings_load(&g_ctl.set);
     hal_init(g_ctl.set.baud, g_ctl.set.vsync_rising);
     ctl_init(&g_ctl, ok, wd);
-    for (;;)
+    for (;;) {
         ctl_poll(&g_ctl);
+        uint32_t now = hal_now();
+        hal_idle(now, ctl_idle_ticks(&g_ctl, now));
+    }
 }

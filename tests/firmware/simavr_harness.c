@@ -14,6 +14,7 @@
  *   limits   random command streams never drive the outputs past the soft limits
  *   line     line-sensor mode on synthetic stripes = the host library's result
  *   xy2      XY2-100 frames on SPI with SYNC low during the last bit
+ *   idle     a host polling STATUS and 100 Hz VSYNC: the core sleeps most cycles, captures stay exact
  *   bench    prints "METRIC name value" lines for bench-firmware
  *
  * Models attached to the simulated pins: a USB-UART (bytes in at line rate,
@@ -210,6 +211,16 @@ static void gate_hook(struct avr_irq_t *irq, uint32_t v, void *param) { (void)ir
 static int n_edge, next_edge;
 static uint64_t rise_at;
 
+/* The firmware sleeps between polls (hal_idle), and a sleeping simavr core
+ * jumps straight to its next cycle timer (a Timer1 event, the watchdog, a
+ * UART byte). A timer at the harness's next event (host byte, VSYNC edge,
+ * pulse end) stops the jump there, so step() raises each at its cycle just
+ * as for a running core; simavr's default sleep callback (usleep to wall
+ * time) is replaced by one that counts the cycles slept. */
+static uint64_t slept, wake_at;
+static int edges_asleep;                     /* VSYNC edges that found the core asleep */
+static void sleep_hook(avr_t *a, avr_cycle_count_t how_long) { (void)a; slept += how_long + 1; }
+
 /* ---------------- setup and run ---------------- */
 static void eeprom_settings(uint32_t baud, uint16_t timeout_ms)
 {
@@ -246,6 +257,8 @@ static void reset_state(void)
     rise_at = 0;
     watch_on = ilk_open = laser_open_violations = 0;
     ilk_open_at = 0;
+    slept = wake_at = 0;
+    edges_asleep = 0;
 }
 
 static void boot(const char *elf, uint32_t baud)
@@ -262,6 +275,7 @@ static void boot(const char *elf, uint32_t baud)
         exit(1);
     }
     avr_init(avr);
+    avr->sleep = sleep_hook;
     avr->log = LOG_ERROR;
     avr_load_firmware(avr, &fw);
     avr->frequency = (uint32_t)F_CPU;
@@ -306,8 +320,32 @@ static void drive_interlock(int open)
     avr_raise_irq(pin_ilk, (uint32_t)open);
 }
 
+static avr_cycle_count_t wake_timer(avr_t *a, avr_cycle_count_t when, void *param)
+{
+    (void)a; (void)when; (void)param;
+    return 0;
+}
+static void arm_wake(void)
+{
+    uint64_t e = UINT64_MAX;
+    if (inq_t != inq_h)
+        e = next_feed;
+    if (next_edge < n_edge && edge_at[next_edge] < e)
+        e = edge_at[next_edge];
+    if (rise_at && rise_at < e)
+        e = rise_at;
+    if (e == UINT64_MAX || e <= avr->cycle)
+        return;
+    if (e == wake_at && avr_cycle_timer_status(avr, wake_timer, NULL))
+        return;
+    wake_at = e;
+    avr_cycle_timer_register(avr, e - avr->cycle, wake_timer, NULL);
+}
+
 static void step(void)
 {
+    if (avr->state == cpu_Sleeping)
+        arm_wake();
     int st = avr_run(avr);
     if (watch_on && ilk_open && laser_level && avr->cycle - ilk_open_at > ILK_RESPONSE_CYCLES)
         laser_open_violations++;
@@ -322,6 +360,7 @@ static void step(void)
         last_host_byte = c;
     }
     if (next_edge < n_edge && c >= edge_at[next_edge]) {
+        edges_asleep += avr->state == cpu_Sleeping;
         avr_raise_irq(pin_vsync, 0);             /* the falling edge is the capture edge */
         edge_real[next_edge] = c;
         edge_gate[next_edge] = (uint8_t)gate_level;

@@ -455,6 +455,93 @@ START_TEST(test_line_mode_matches_library)
 }
 END_TEST
 
+/* ctl_idle_ticks is how long main() may sleep: polling at any time before it
+ * ends does no timed work, polling when it ends does, and it is untimed
+ * (HAL_IDLE_UNTIMED) when nothing is timed. */
+static void poll_to(uint32_t t)
+{
+    fh.now = t;
+    run();
+}
+
+START_TEST(test_idle_ticks_untimed_when_nothing_is_timed)
+{
+    boot();
+    run();
+    ck_assert_uint_eq(ctl_idle_ticks(&C, fh.now), HAL_IDLE_UNTIMED);
+    fake_vsync(10);                         /* captures and bytes are the ISRs' flags, not deadlines */
+    ck_assert_uint_eq(ctl_idle_ticks(&C, fh.now), HAL_IDLE_UNTIMED);
+    run();
+    host(RACS_LINK_PING, NULL, 0);
+    ck_assert_uint_eq(ctl_idle_ticks(&C, fh.now), HAL_IDLE_UNTIMED);
+}
+END_TEST
+
+START_TEST(test_idle_ticks_host_timeout)
+{
+    boot();
+    fh.now = 0xFFFFF000u;                   /* across the 32-bit wrap */
+    uint8_t on = 1;
+    host(RACS_LINK_LASER, &on, 1);
+    run();
+    ck_assert_uint_eq(fh.laser, 1);
+    const uint32_t t0 = fh.now, limit = 1000u * HAL_TICKS_PER_MS + 1u;   /* the 1000 ms default */
+    ck_assert_uint_eq(ctl_idle_ticks(&C, t0), limit);
+    ck_assert_uint_eq(ctl_idle_ticks(&C, t0 + 12345u), limit - 12345u);
+    poll_to(t0 + limit - 1u);               /* one tick before: still on */
+    ck_assert_uint_eq(fh.laser, 1);
+    ck_assert_ptr_null(find(RACS_LINK_FAULT));
+    ck_assert_uint_eq(ctl_idle_ticks(&C, fh.now), 1);
+    poll_to(t0 + limit);                    /* at the end of the sleep: off, FAULT */
+    ck_assert_uint_eq(fh.laser, 0);
+    ck_assert_int_eq(find(RACS_LINK_FAULT)->p[0], RACS_LINK_FAULT_HOST_TIMEOUT);
+    ck_assert_uint_eq(ctl_idle_ticks(&C, fh.now), HAL_IDLE_UNTIMED);
+    ck_assert_uint_eq(ctl_idle_ticks(&C, fh.now + 5000000u), HAL_IDLE_UNTIMED);
+}
+END_TEST
+
+START_TEST(test_idle_ticks_line_period_and_xy2_refresh)
+{
+    boot();
+    uint8_t on = 1, s = host(RACS_LINK_LINE_MODE, &on, 1);
+    run();
+    ck_assert_int_eq(ack_status(s), RACS_OK);
+    const uint32_t period = (uint32_t)C.set.line_period_us * 2u;   /* 2000 us = 4000 ticks */
+    ck_assert_uint_eq(period, 4000);
+    uint32_t t = fh.now;
+    for (int k = 0; k < 3; k++) {
+        ck_assert_uint_eq(ctl_idle_ticks(&C, t), period);
+        poll_to(t + period - 1u);
+        ck_assert_ptr_null(find(RACS_LINK_LINE));
+        ck_assert_uint_eq(ctl_idle_ticks(&C, fh.now), 1);
+        poll_to(t + period);
+        ck_assert_ptr_nonnull(find(RACS_LINK_LINE));
+        t += period;
+    }
+    /* XY2-100 as well: the sooner of the two */
+    uint8_t p[5] = {RACS_LINK_SET_OUTPUT, 1, 0, 0, 0};
+    host(RACS_LINK_SET_SETTING, p, 5);
+    poll_to(t + 100u);                      /* the setting sends a frame now */
+    fh.n_xy2 = 0;
+    ck_assert_uint_eq(ctl_idle_ticks(&C, fh.now), CTL_XY2_REFRESH_TICKS);
+    ctl later = C;                          /* a refresh just went out: the line period ends first */
+    later.xy2_last = t + 3000u;
+    ck_assert_uint_eq(ctl_idle_ticks(&later, t + 3500u), period - 3500u);
+    ck_assert_uint_eq(ctl_idle_ticks(&later, t + 3990u), period - 3990u);
+    on = 0;
+    host(RACS_LINK_LINE_MODE, &on, 1);
+    run();
+    uint32_t x = fh.now;
+    poll_to(x + CTL_XY2_REFRESH_TICKS - 1u);
+    ck_assert_int_eq(fh.n_xy2, 0);
+    ck_assert_uint_eq(ctl_idle_ticks(&C, fh.now), 1);
+    poll_to(x + CTL_XY2_REFRESH_TICKS);
+    ck_assert_int_eq(fh.n_xy2, 1);
+    ck_assert_uint_eq(ctl_idle_ticks(&C, fh.now), CTL_XY2_REFRESH_TICKS);
+    ck_assert_uint_eq(ctl_idle_ticks(&C, fh.now + 3u * CTL_XY2_REFRESH_TICKS), 0);
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("firmware_logic");
@@ -471,6 +558,9 @@ int main(void)
     tcase_add_test(tc, test_laser_interlock_and_host_timeout);
     tcase_add_test(tc, test_frame_drops_counted_when_tx_full);
     tcase_add_test(tc, test_line_mode_matches_library);
+    tcase_add_test(tc, test_idle_ticks_untimed_when_nothing_is_timed);
+    tcase_add_test(tc, test_idle_ticks_host_timeout);
+    tcase_add_test(tc, test_idle_ticks_line_period_and_xy2_refresh);
     suite_add_tcase(s, tc);
     return racs_test_run(s);
 }
