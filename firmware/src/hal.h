@@ -19,12 +19,12 @@ void hal_init(uint32_t baud, uint8_t vsync_rising);
 uint32_t hal_now(void);                     /* 32-bit tick count, overflow-race free */
 
 /* Sleep (idle mode: the timers, the USART and INT0 keep running) until an
- * interrupt, or until `ticks` after `now` (a Timer1 compare match ends it on
- * time); HAL_IDLE_UNTIMED: no limit but the next interrupt (the Timer1
- * overflow comes every 32.8 ms). Returns at once, without sleeping, when an
- * ISR has already handed over work (bytes, captures, the interlock) or the
- * time is (nearly) up: the check and the sleep are one step, so a flag set
- * after the main loop last looked is never slept over. */
+ * ISR hands over work (a byte received, a capture, the interlock), `ticks`
+ * after `now` (a Timer2 compare match ends it on time), or the next Timer1
+ * overflow (32.8 ms at most); HAL_IDLE_UNTIMED: no deadline. Returns at once
+ * when that work is already there or the time is (nearly) up: the check and
+ * the sleep are one step, so a flag set after the main loop last looked is
+ * never slept over. */
 #define HAL_IDLE_UNTIMED 0xFFFFFFFFu
 void hal_idle(uint32_t now, uint32_t ticks);
 

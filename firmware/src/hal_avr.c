@@ -5,7 +5,7 @@
  *   TIMER1_OVF   upper 16 bits of the time base;
  *   USART RX/UDRE  byte rings;
  *   INT0         interlock opened: laser pin low at once, flag it;
- *   TIMER1_COMPA the end of an idle sleep at a deadline (hal_idle).
+ *   TIMER2_COMPA the end of an idle sleep at a deadline (hal_idle).
  */
 #include <avr/eeprom.h>
 #include <avr/interrupt.h>
@@ -83,9 +83,10 @@ ISR(TIMER1_CAPT_vect)
 
 ISR(TIMER1_OVF_vect) { t1_high++; }
 
-/* Only wakes the core: hal_idle set OCR1A to the deadline (the OC1A/OC1B
- * pins stay disconnected: TCCR1A is 0, PB1 is the laser enable). */
-EMPTY_INTERRUPT(TIMER1_COMPA_vect)
+/* The wake timer's deadline: ends the sleep (hal_idle). OC2A/OC2B stay
+ * disconnected: TCCR2A is 0, and PB3/PD3 are MOSI and the camera gate. */
+static volatile uint8_t wake_due;
+ISR(TIMER2_COMPA_vect) { wake_due = 1; }
 
 ISR(USART_RX_vect)
 {
@@ -192,6 +193,8 @@ void hal_init(uint32_t baud, uint8_t vsync_rising)
     ADMUX = _BV(REFS0);                      /* AVCC reference, ADC0 */
     ADCSRA = _BV(ADEN) | _BV(ADPS2);         /* F_CPU/16 = 1 MHz: 13 us a conversion */
 
+    TCCR2A = 0;                              /* Timer2: hal_idle's one-shot wake, normal mode, pins off */
+    TCCR2B = 0;
     set_sleep_mode(SLEEP_MODE_IDLE);         /* hal_idle: only the CPU and flash clocks stop */
 
     wdt_enable(WDTO_250MS);
@@ -209,36 +212,70 @@ uint32_t hal_now(void)
     return ((uint32_t)hi << 16) | lo;
 }
 
-/* Waits shorter than this are not slept: the compare match must be set
- * ahead of TCNT1 by more than the instructions up to the sleep (8 us). */
-#define IDLE_MIN_TICKS 16u
+/* Waits shorter than this are not slept (the set-up costs about as much). */
+#define IDLE_MIN_TICKS 8u
+
+/* Timer2 is the wake-up timer, so Timer1 (the time base of the VSYNC
+ * timestamps) is never written after hal_init. One-shot: restarted from 0 with
+ * the finest prescaler that reaches `left` Timer1 ticks in 8 bits, its
+ * compare match ends the sleep at or (by less than one of its ticks) before
+ * the deadline; hal_idle then sleeps the rest at a finer one. Beyond 16.3 ms
+ * it wakes at 16.3 ms and sleeps again. */
+static void wake_timer_start(uint32_t left)
+{
+    static const uint8_t cs[] = {_BV(CS21), _BV(CS21) | _BV(CS20), _BV(CS22), _BV(CS22) | _BV(CS20),
+                                 _BV(CS22) | _BV(CS21), _BV(CS22) | _BV(CS21) | _BV(CS20)};
+    static const uint8_t shift[] = {0, 2, 3, 4, 5, 7};   /* a Timer2 tick: 1 << shift Timer1 ticks */
+    uint8_t i = 0;
+    while (i < 5u && (left >> shift[i]) > 255u)
+        i++;
+    uint32_t n = left >> shift[i];
+    if (n > 255u)
+        n = 255u;
+    TCCR2B = 0;                        /* stopped while it is set up */
+    TIFR2 = _BV(OCF2A);
+    wake_due = 0;
+    TCNT2 = 0;
+    OCR2A = (uint8_t)(n - 1u);         /* the flag rises as TCNT2 passes OCR2A: n ticks */
+    TIMSK2 = _BV(OCIE2A);
+    GTCCR = _BV(PSRASY);               /* its prescaler from 0 too */
+    TCCR2B = cs[i];
+}
 
 void hal_idle(uint32_t now, uint32_t ticks)
 {
     cli();
-    uint8_t work = rx_head != rx_tail || cap_head != cap_tail || interlock_trip || rx_ovf;
-    if (!work && ticks != HAL_IDLE_UNTIMED) {
-        uint32_t gone = hal_now() - now;   /* hal_now keeps interrupts off */
-        if (gone + IDLE_MIN_TICKS >= ticks) {
-            work = 1;                      /* due now: poll again */
-        } else if (ticks - gone <= 0xFFFFu) {
-            uint16_t at = (uint16_t)(now + ticks);
-            OCR1A = at ? at : 1u;          /* simavr 1.6 never matches 0; a tick late is harmless */
-            TIFR1 = _BV(OCF1A);
-            TIMSK1 |= _BV(OCIE1A);
-        }                                  /* else an overflow wakes it first */
-    }
-    if (!work) {
-        /* sei takes effect after the next instruction: an interrupt pending
-         * now wakes the sleep at once instead of running before it */
-        sleep_enable();
-        sei();
-        sleep_cpu();
-        sleep_disable();
-        cli();
-    }
-    TIMSK1 &= (uint8_t)~_BV(OCIE1A);
+    const uint16_t high = t1_high;
     sei();
+    /* Back to sleep after a wake that brought no work (a byte sent, a wake
+     * short of the deadline), but return at every Timer1 overflow at the
+     * latest: the main loop kicks the watchdog at least every 32.8 ms.
+     * Interrupts are off only from the check to the sleep (the INT0 cut and
+     * the capture strobe are never held up for long). */
+    for (;;) {
+        if (ticks != HAL_IDLE_UNTIMED) {
+            uint32_t gone = hal_now() - now;
+            if (gone + IDLE_MIN_TICKS >= ticks)
+                break;                 /* due: poll */
+            wake_timer_start(ticks - gone);
+        }
+        cli();
+        if (rx_head != rx_tail || cap_head != cap_tail || interlock_trip || rx_ovf || t1_high != high) {
+            sei();
+            break;
+        }
+        if (!wake_due) {
+            /* sei takes effect after the next instruction: an interrupt
+             * pending now ends the sleep at once instead of running before it */
+            sleep_enable();
+            sei();
+            sleep_cpu();
+            sleep_disable();
+        }
+        sei();
+    }
+    TCCR2B = 0;                        /* the wake timer off until the next sleep */
+    TIMSK2 = 0;
 }
 
 int hal_uart_getc(void)

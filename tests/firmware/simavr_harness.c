@@ -334,18 +334,19 @@ static void arm_wake(void)
         e = edge_at[next_edge];
     if (rise_at && rise_at < e)
         e = rise_at;
-    if (e == UINT64_MAX || e <= avr->cycle)
+    if (e == UINT64_MAX)
         return;
-    if (e == wake_at && avr_cycle_timer_status(avr, wake_timer, NULL))
-        return;
+    if (e <= avr->cycle)                     /* overdue (queued while asleep): raised after this run */
+        e = avr->cycle + 1;
+    if (e == wake_at && (avr->state != cpu_Sleeping || avr_cycle_timer_status(avr, wake_timer, NULL)))
+        return;                              /* armed (a reset clears simavr's timers: checked asleep) */
     wake_at = e;
     avr_cycle_timer_register(avr, e - avr->cycle, wake_timer, NULL);
 }
 
 static void step(void)
 {
-    if (avr->state == cpu_Sleeping)
-        arm_wake();
+    arm_wake();                              /* also when running: the next SLEEP jumps in this avr_run */
     int st = avr_run(avr);
     if (watch_on && ilk_open && laser_level && avr->cycle - ilk_open_at > ILK_RESPONSE_CYCLES)
         laser_open_violations++;
@@ -424,7 +425,7 @@ static void boot_and_wait(const char *elf, uint32_t baud)
 /* Check the frame records against the edges: all present, in order, and one
  * Timer1 origin t0 (in CPU cycles) explains every 32-bit timestamp exactly:
  * 8*ts <= edge - t0 < 8*ts + 8. */
-static void check_frames(int first_msg, int edges, const char *what)
+static void check_frames_from(int first_msg, int edges, uint32_t first_index, const char *what)
 {
     int k = 0;
     long long lo = -(1ll << 62), hi = 1ll << 62;
@@ -434,7 +435,7 @@ static void check_frames(int first_msg, int edges, const char *what)
             continue;
         uint32_t idx = racs_link_get32(msgs[i].p), ts = racs_link_get32(msgs[i].p + 4);
         drops = racs_link_get16(msgs[i].p + 10);
-        CHECK(idx == (uint32_t)k, "%s: frame %d reported as index %u (lost or reordered)", what, k, idx);
+        CHECK(idx == first_index + (uint32_t)k, "%s: frame %d reported as index %u (lost or reordered)", what, k, idx);
         if (getenv("HARNESS_DEBUG") && k < edges)
             printf("frame %d edge %llu ts %u edge-8ts %lld\n", k, (unsigned long long)edge_real[k], ts,
                    (long long)edge_real[k] - 8ll * ts);
@@ -451,6 +452,7 @@ static void check_frames(int first_msg, int edges, const char *what)
     printf("%s: %d frames, indices in order, 0 drops, every timestamp exact to the 0.5 us tick "
            "(Timer1 origin at cycle %lld..%lld)\n", what, k, lo, hi);
 }
+static void check_frames(int first_msg, int edges, const char *what) { check_frames_from(first_msg, edges, 0, what); }
 
 static int scenario_vsync(const char *elf, uint32_t baud, double hz, int frames, int near_overflow, const char *what)
 {
@@ -1270,6 +1272,77 @@ static int bench_fps(const char *elf)
     return 0;
 }
 
+/* Idle the way racsd keeps a cell: STATUS every 20 ms, VSYNC at 100 Hz, for
+ * one simulated second; then the same in XY2-100 mode (a refresh every 1 ms).
+ * Every poll is answered, every frame reported with its timestamp exact to
+ * the tick although the edges find the core asleep, and the core sleeps
+ * through most cycles. simavr is deterministic: the fractions are the same
+ * every run (0.931 and 0.653 at 115200 baud, 90 and 57 edges asleep; an XY2-100 frame costs ~4800
+ * cycles to build); the bounds leave a margin
+ * for firmware changes, not for chance. */
+#define IDLE_SLEPT_MIN 0.85
+#define IDLE_SLEPT_MIN_XY2 0.55
+static int edges_total;                      /* VSYNC edges since boot: the next frame's index */
+static int idle_second(const char *what, double min_fraction, int min_asleep)
+{
+    int first = nmsg, asleep0 = edges_asleep;
+    const uint32_t first_index = (uint32_t)edges_total;
+    const uint64_t c0 = avr->cycle, s0 = slept, period = F_CPU / 100u, ms = F_CPU / 1000u;
+    n_edge = next_edge = 0;
+    for (int k = 0; k < 100; k++)           /* edges at every phase of the polls and of Timer1 */
+        edge_at[k] = c0 + 5000u + (uint64_t)k * period + (uint64_t)(k * 7919 % 4001);
+    n_edge = 100;
+    for (int k = 0; k < 50; k++) {
+        host(RACS_LINK_STATUS, NULL, 0);
+        run_until(c0 + (uint64_t)(k + 1) * 20u * ms);
+    }
+    const double fraction = (double)(slept - s0) / (double)(avr->cycle - c0);
+    const int asleep = edges_asleep - asleep0;
+    printf("%s: the core slept %.3f of the cycles of 1 s; %d of 100 VSYNC edges found it asleep\n", what, fraction,
+           asleep);
+    printf("METRIC %s_slept_fraction %.4f\n", what, fraction);
+    CHECK(count_type(RACS_LINK_STATUS_REPLY, first) == 50, "%s: %d STATUS replies to 50 polls", what,
+          count_type(RACS_LINK_STATUS_REPLY, first));
+    CHECK(rx_bad == 0, "%s: %d corrupt frames from the firmware", what, rx_bad);
+    check_frames_from(first, n_edge, first_index, what);
+    edges_total += n_edge;
+    CHECK(fraction >= min_fraction, "%s: the core slept %.3f of the cycles, want >= %.2f (does it still sleep?)", what,
+          fraction, min_fraction);
+    CHECK(asleep >= min_asleep, "%s: only %d of 100 edges found the core asleep: the capture-while-asleep case is untested",
+          what, asleep);
+    return fails;
+}
+
+static int scenario_idle(const char *elf)
+{
+    boot_and_wait(elf, 115200);
+    edges_total = 0;
+    idle_second("idle", IDLE_SLEPT_MIN, 80);
+    uint8_t o[5] = {RACS_LINK_SET_OUTPUT, 1, 0, 0, 0};
+    CHECK(ack_of(host(RACS_LINK_SET_SETTING, o, 5), 80) == RACS_OK, "XY2-100 output refused");
+    int sync0 = n_sync;
+    idle_second("idle_xy2", IDLE_SLEPT_MIN_XY2, 40);
+    /* SYNC falls once a frame. The refresh is due 1 ms after the last frame
+     * was sent (building one takes 0.3 ms), later when a capture or a poll is
+     * handled first: the same gaps as a firmware that never sleeps (mostly
+     * 1.27-1.31 ms, the widest 1.52 ms; 1.50 ms sleeping), none stretched by
+     * a late wake. */
+    int frames = 0;
+    uint64_t last = 0, widest = 0;
+    for (int i = sync0; i < n_sync; i++) {
+        if (sync_log[i].v != 0)
+            continue;
+        frames++;
+        if (last && sync_log[i].cycle - last > widest)
+            widest = sync_log[i].cycle - last;
+        last = sync_log[i].cycle;
+    }
+    printf("idle_xy2: %d XY2-100 frames in 1 s, widest gap %.3f ms\n", frames, (double)widest / 16000.0);
+    CHECK(frames >= 700 && widest <= 25600, "idle_xy2: %d XY2-100 frames, widest gap %.3f ms (want <= 1.6 ms)", frames,
+          (double)widest / 16000.0);
+    return fails;
+}
+
 int main(int argc, char **argv)
 {
     if (argc != 3) {
@@ -1292,6 +1365,7 @@ int main(int argc, char **argv)
     else if (!strcmp(s, "xy2")) rc = scenario_xy2(elf);
     else if (!strcmp(s, "chaos")) rc = scenario_chaos(elf);
     else if (!strcmp(s, "hang")) rc = scenario_hang(elf);
+    else if (!strcmp(s, "idle")) rc = scenario_idle(elf);
     else if (!strcmp(s, "bench")) {
         rc = scenario_size(elf);
         avr_terminate(avr);
