@@ -137,6 +137,12 @@ static void spi_config(uint8_t xy2)
 void hal_init(uint32_t baud, uint8_t vsync_rising)
 {
     cli();
+    /* INT0 (the interlock) on any change; INT1 (PD3, the camera gate
+     * output) stays disabled, but on any change too and before the gate is
+     * driven low: in its reset mode (low level) a low pin is a level source
+     * that simulators poll every cycle (simavr 1.6 even after a later mode
+     * change), which no idle sleep survives. */
+    EICRA = _BV(ISC00) | _BV(ISC10);
     BOARD_CLR(BOARD_LASER_EN_PIN);
     BOARD_OUTPUT(BOARD_LASER_EN_PIN);
     BOARD_OUTPUT(BOARD_GALVO_LATCH_PIN);
@@ -186,8 +192,7 @@ void hal_init(uint32_t baud, uint8_t vsync_rising)
     TIFR1 = _BV(ICF1) | _BV(TOV1);
     TIMSK1 = _BV(ICIE1) | _BV(TOIE1);
 
-    EICRA = _BV(ISC00);                      /* INT0 on any change of the interlock */
-    EIFR = _BV(INTF0);
+    EIFR = _BV(INTF0);                       /* INT0: any change of the interlock (EICRA above) */
     EIMSK = _BV(INT0);
 
     ADMUX = _BV(REFS0);                      /* AVCC reference, ADC0 */
