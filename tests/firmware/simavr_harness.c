@@ -100,6 +100,8 @@ static uint8_t host(int type, const uint8_t *p, int len)
 
 /* ---------------- pins ---------------- */
 static avr_irq_t *pin_vsync, *pin_ilk;
+static int ilk_close_at_int0;                /* boot: close the loop once INT0 is on (boot()) */
+enum { EIMSK_DATA = 0x3D, EIMSK_INT0 = 0x01 };   /* ATmega328P: EIMSK is I/O 0x1D */
 #define MAXLOG 20000
 typedef struct ev { uint64_t cycle; uint32_t v; } ev;
 static ev latch_log[MAXLOG], laser_log[MAXLOG], sync_log[MAXLOG], spi_log[MAXLOG], vs_log[MAXLOG];
@@ -304,7 +306,13 @@ static void boot(const char *elf, uint32_t baud)
     pin_vsync = avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), 0);
     pin_ilk = avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('D'), 2);
     avr_raise_irq(pin_vsync, 1);                 /* LM1881 VSYNC idles high, pulses low */
-    avr_raise_irq(pin_ilk, 0);                   /* interlock loop closed */
+    /* The interlock loop is closed, but presented open until the firmware
+     * has enabled INT0 (no firmware can tell before then): simavr 1.6 polls
+     * a pin that goes low while INT0 is in its reset mode (low level) every
+     * cycle for as long as it stays low, even after the mode changed, and a
+     * cycle timer every cycle leaves a sleeping core no jump. step() closes it. */
+    avr_raise_irq(pin_ilk, 1);
+    ilk_close_at_int0 = 1;
     racs_link_decoder_init(&dec);
 }
 
@@ -314,6 +322,7 @@ static void boot(const char *elf, uint32_t baud)
 #define ILK_RESPONSE_CYCLES 200u
 static void drive_interlock(int open)
 {
+    ilk_close_at_int0 = 0;
     if (open && !ilk_open)
         ilk_open_at = avr->cycle;
     ilk_open = open;
@@ -355,6 +364,10 @@ static void step(void)
         exit(1);
     }
     uint64_t c = avr->cycle;
+    if (ilk_close_at_int0 && (avr->data[EIMSK_DATA] & EIMSK_INT0)) {
+        avr_raise_irq(pin_ilk, 0);
+        ilk_close_at_int0 = 0;
+    }
     if (inq_t != inq_h && c >= next_feed) {
         avr_raise_irq(uart_in, inq[inq_t++ & 0xFFFF]);
         next_feed = c + byte_cycles;
@@ -1277,7 +1290,7 @@ static int bench_fps(const char *elf)
  * Every poll is answered, every frame reported with its timestamp exact to
  * the tick although the edges find the core asleep, and the core sleeps
  * through most cycles. simavr is deterministic: the fractions are the same
- * every run (0.931 and 0.653 at 115200 baud, 90 and 57 edges asleep; an XY2-100 frame costs ~4800
+ * every run (0.932 and 0.653 at 115200 baud, 100 and 61 edges asleep; an XY2-100 frame costs ~4800
  * cycles to build); the bounds leave a margin
  * for firmware changes, not for chance. */
 #define IDLE_SLEPT_MIN 0.85
