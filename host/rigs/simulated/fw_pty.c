@@ -20,6 +20,16 @@
  * gate's level at the edge. The fd is non-blocking: a reader that falls behind loses
  * frames (a camera dropping them), never the simulation's pace.
  *
+ * The firmware sleeps between polls, and a sleeping simavr core jumps
+ * straight to its next cycle timer. So every outside event is a cycle timer
+ * too: the VSYNC edges (raised at their cycle, so the capture and the
+ * strobe happen as on the board), and a tick every BYTE_TICK_CYCLES that
+ * bounds each jump, so a byte racsd writes to the pty (queued by uart_pty's
+ * thread) and a SIGUSR1 are seen within 10 us of simulated time. The wall-
+ * clock throttle is fw_pty's alone (simavr's own sleep callback, which
+ * usleeps, is replaced by one that counts the cycles slept); at exit
+ * "fw_pty: the AVR slept F of N cycles" goes to stderr.
+ *
  * Serial faults (docs/reliability.md), from the environment so
  * they pass through racs-simcell unchanged:
  *   RACS_FW_FAULT_BER=P    each byte, both directions, has one random bit
@@ -130,6 +140,93 @@ static void control_edge(control_t *c, uint32_t gate)
     fprintf(stderr, "fw_pty: %s at the gated VSYNC %ld\n", c->unplug ? "unplug" : "reset", c->k);
     if (c->unplug) g_stop = 1;
     else g_reset = 1;
+}
+
+/* ---- simulated time and the VSYNC pulses --------------------------------- */
+typedef struct {
+    avr_t *avr;
+    avr_irq_t *vsync;
+    uint64_t period;         /* cycles between falling edges */
+    uint64_t sim, last;      /* simulated cycles since start (across resets); avr->cycle when sim was counted */
+    uint64_t slept;          /* of them, cycles the AVR slept */
+    uint64_t edges;          /* frames written to camera_fd */
+    uint64_t edge_sim;       /* sim at the last falling edge */
+    uint32_t edge_gate;
+    int low;                 /* the pulse is on (VSYNC low) */
+    int camera_fd;
+    control_t *control;
+} vsync_t;
+
+static vsync_t g_vs;
+
+static uint64_t sim_now(const vsync_t *v) { return v->sim + (v->avr->cycle >= v->last ? v->avr->cycle - v->last : 0); }
+
+/* VSYNC: a 100 us low pulse every period; the falling edge is the capture edge. */
+enum { VSYNC_PULSE_CYCLES = 1600 };
+static avr_cycle_count_t vsync_timer(avr_t *avr, avr_cycle_count_t when, void *param)
+{
+    vsync_t *v = param;
+    if (!v->low) {
+        v->edge_gate = g_gate;   /* the cameras sample the gate at the frame start */
+        v->edge_sim = sim_now(v);
+        control_read(v->control);
+        control_edge(v->control, v->edge_gate);
+    } else if (v->camera_fd >= 0) {
+        char line[96];
+        int n = snprintf(line, sizeof line, "V %llu %.7f %u %u %u\n", (unsigned long long)v->edges,
+                         (double)v->edge_sim / 16e6, (unsigned)g_outputs, (unsigned)g_outputs_b, (unsigned)v->edge_gate);
+        if (write(v->camera_fd, line, (size_t)n) < 0) { /* full: this frame is lost */ }
+        v->edges++;
+    }
+    avr_raise_irq(v->vsync, v->low ? 1 : 0);
+    v->low = !v->low;
+    (void)avr;
+    return when + (v->low ? VSYNC_PULSE_CYCLES : v->period - VSYNC_PULSE_CYCLES);
+}
+
+/* Bounds a sleeping core's jump to the next cycle timer (see the top). */
+enum { BYTE_TICK_CYCLES = 160 };   /* 10 us: a byte at 1 Mbaud, 1/8 of one at 115200 */
+static avr_cycle_count_t byte_tick(avr_t *avr, avr_cycle_count_t when, void *param)
+{
+    (void)avr, (void)param;
+    return when + BYTE_TICK_CYCLES;
+}
+
+/* The interlock loop (PD2, INT0; closed = low). simavr 1.6 polls a pin
+ * that goes low while INT0 is still in its reset mode (low level) every
+ * cycle for as long as it stays low, even after the firmware has chosen
+ * any-change: a cycle timer every cycle, so a sleeping core never jumped and
+ * cost as much as a running one. The loop is therefore closed only once the
+ * firmware has enabled INT0 (the board's loop is closed all along, but no
+ * firmware can see the difference before then) and opened again while a
+ * reset (ours or the watchdog's) has INT0 off. */
+enum { EIMSK_DATA = 0x3D, EIMSK_INT0 = 0x01 };   /* ATmega328P: EIMSK is I/O 0x1D */
+typedef struct {
+    avr_irq_t *pin;
+    int closed;
+} interlock_t;
+static void interlock_follow(interlock_t *l, const avr_t *avr)
+{
+    const int int0 = (avr->data[EIMSK_DATA] & EIMSK_INT0) != 0;
+    if (int0 != l->closed) {
+        avr_raise_irq(l->pin, int0 ? 0 : 1);
+        l->closed = int0;
+    }
+}
+
+static void sleep_counted(avr_t *avr, avr_cycle_count_t how_long)
+{
+    (void)avr;
+    g_vs.slept += how_long + 1;   /* sim_avr adds 1 + how_long to the cycle count */
+}
+
+/* (Re)starts the pulse train with VSYNC high and the tick; a reset clears simavr's timers. */
+static void vsync_start(vsync_t *v)
+{
+    avr_raise_irq(v->vsync, 1);
+    v->low = 0;
+    avr_cycle_timer_register(v->avr, v->period, vsync_timer, v);
+    avr_cycle_timer_register(v->avr, BYTE_TICK_CYCLES, byte_tick, NULL);
 }
 
 /* Bytes the AVR sent that uart_pty's thread has not yet written to the pty
@@ -306,6 +403,7 @@ int main(int argc, char **argv)
     avr_t *avr = avr_make_mcu_by_name("atmega328p");
     if (!avr) return 1;
     avr_init(avr);
+    avr->sleep = sleep_counted;
     avr->log = LOG_ERROR;
     avr_load_firmware(avr, &fw);
     avr->frequency = 16000000;
@@ -321,8 +419,8 @@ int main(int argc, char **argv)
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_SPI_GETIRQ(0), SPI_IRQ_OUTPUT), spi_hook, NULL);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), 2), latch_hook, NULL);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('D'), 3), gate_hook, NULL);
-    avr_raise_irq(vsync, 1);
-    avr_raise_irq(ilk, 0);
+    interlock_t loop = {ilk, 0};
+    avr_raise_irq(ilk, 1);   /* open until the firmware enables INT0 (interlock_follow) */
     signal(SIGUSR1, on_usr1);
     signal(SIGTERM, on_term);
     pthread_t relay_th;
@@ -334,22 +432,23 @@ int main(int argc, char **argv)
     printf("PTY %s\n", outer ? outer : pty.pty.slavename);
     fflush(stdout);
 
-    const uint64_t period = (uint64_t)(16000000.0 / fps);
-    uint64_t next_edge = avr->cycle + period, sim = 0, last = avr->cycle, edges = 0;
-    uint64_t edge_sim = 0;      /* simulated cycles at the last falling edge */
+    vsync_t *v = &g_vs;
+    v->avr = avr;
+    v->vsync = vsync;
+    v->period = (uint64_t)(16000000.0 / fps);
+    v->last = avr->cycle;
+    v->camera_fd = camera_fd;
+    v->control = &control;
+    vsync_start(v);
     uint64_t next_clock = 0;    /* simulated cycles at which the throttle next reads the clock */
-    uint32_t edge_gate = 0;
-    int low = 0;
     const double t0 = wall();
     while (!g_stop) {
         if (g_reset) {
             g_reset = 0;
+            v->sim = sim_now(v);
             avr_reset(avr);
-            last = avr->cycle;   /* the cycle counter may restart: simulated time goes on */
-            avr_raise_irq(vsync, 1);
-            avr_raise_irq(ilk, 0);
-            low = 0;
-            next_edge = avr->cycle + period;
+            v->last = avr->cycle;   /* the cycle counter may restart: simulated time goes on */
+            vsync_start(v);
             fprintf(stderr, "fw_pty: AVR reset\n");
         }
         /* Back-pressure: simavr's uart_pty passes the AVR's output through a
@@ -367,36 +466,21 @@ int main(int argc, char **argv)
             fprintf(stderr, "fw_pty: the AVR stopped (state %d)\n", st);
             return 1;
         }
-        if (avr->cycle >= next_edge) {
-            /* VSYNC: a 100 us low pulse; the falling edge is the capture edge */
-            if (!low) {
-                edge_gate = g_gate;   /* the cameras sample the gate at the frame start */
-                edge_sim = sim + (avr->cycle >= last ? avr->cycle - last : 0);
-                control_read(&control);
-                control_edge(&control, edge_gate);
-            } else if (camera_fd >= 0) {
-                char line[96];
-                int n = snprintf(line, sizeof line, "V %llu %.7f %u %u %u\n", (unsigned long long)edges,
-                                 (double)edge_sim / 16e6, (unsigned)g_outputs, (unsigned)g_outputs_b, (unsigned)edge_gate);
-                if (write(camera_fd, line, (size_t)n) < 0) { /* full: this frame is lost */ }
-                edges++;
-            }
-            avr_raise_irq(vsync, low ? 1 : 0);
-            next_edge += low ? period - 1600 : 1600;
-            low = !low;
-        }
-        if (avr->cycle >= last) sim += avr->cycle - last;
-        last = avr->cycle;
+        v->sim = sim_now(v);
+        v->last = avr->cycle;
+        interlock_follow(&loop, avr);
         /* throttle to wall-clock time (2 ms granularity), looking at the clock
          * once per 0.25 ms of simulated time, not after every instruction:
          * reading it each time cost as much as the simulation itself, and a
          * starved fw_pty fell further behind real time */
-        if (sim >= next_clock) {
-            next_clock = sim + 4000;
-            const double ahead = (double)sim / 16e6 - (wall() - t0);
+        if (v->sim >= next_clock) {
+            next_clock = v->sim + 4000;
+            const double ahead = (double)v->sim / 16e6 - (wall() - t0);
             if (ahead > 0.002) usleep((useconds_t)(ahead * 1e6));
         }
     }
+    fprintf(stderr, "fw_pty: the AVR slept %.3f of %llu cycles\n", v->sim ? (double)v->slept / (double)v->sim : 0.0,
+            (unsigned long long)v->sim);
     /* Exit without joining anything: simavr's uart_pty_stop() interrupts its
      * thread with SIGINT and joins it, which waits forever when SIGINT is
      * ignored (inherited from a background shell, as under CI), and the relay
