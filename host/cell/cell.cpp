@@ -15,6 +15,16 @@
 namespace racs {
 
 namespace {
+// The state after a cycle ends, placed or rejected: the next cycle starts with
+// no scan and no plan, one more cycle since the last global map.
+CellState cycle_ended(CellState s)
+{
+    s.cycle++;
+    s.nga = s.sga = s.plan = false;
+    s.cycles_since_global++;
+    return s;
+}
+
 double now_s()
 {
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -150,7 +160,7 @@ void Cell::shutdown()
 void Cell::commit(const CellState &s, const std::vector<RunDir::Move> &moves)
 {
     try {
-        run_.write_atomic("state.yml", state_yaml(s, moves));
+        run_.commit("state.yml", state_yaml(s, moves));   // the staged files become durable with it
     } catch (...) {
         run_.discard(moves);   // not committed: the staged files go, the committed ones never changed
         throw;
@@ -242,11 +252,8 @@ bool Cell::resume()
     }
     st_ = s;
     if (reject_pending) {   // killed between the rejected plan and its commit
-        CellState r = st_;
-        r.cycle++;
-        r.nga = r.sga = r.plan = false;
+        CellState r = cycle_ended(st_);
         r.rejected++;
-        r.cycles_since_global++;
         r.bulk_pending = plan_.bulk_fill;
         commit(r);
     }
@@ -539,9 +546,9 @@ std::string Cell::job_nga(double speed, const std::string &tag)
         run_.discard(moves);
         throw;
     }
-    float zmin = 0;
+    double zmin = 0;
     int known = 0;
-    for (float z : s.lower.z)
+    for (double z : s.lower.z)
         if (!std::isnan(z)) zmin = std::min(zmin, z), known++;
     std::lock_guard<std::mutex> lk(mu_);
     CellState st = st_;
@@ -579,7 +586,7 @@ std::string Cell::job_sga(const std::string &mode, const std::string &tag)
     const double t_a = now_s();
     crucible_map_apply(c_, map, s.band, global);
     const double t_b = now_s();
-    // The planner prepares its container while the scan file is fsynced.
+    // The planner prepares its container while the scan files are written and committed.
     std::exception_ptr prep_err;
     std::thread prep([&]() {
         try { planner_.prepare(map); } catch (...) { prep_err = std::current_exception(); }
@@ -600,19 +607,32 @@ std::string Cell::job_sga(const std::string &mode, const std::string &tag)
         prep.join();
         throw;
     }
-    prep.join();
-    if (prep_err) {
-        run_.discard(moves);
-        std::rethrow_exception(prep_err);
-    }
-    RLOG_DEBUG("SGA %s: map update %.2f ms, scan files staged %.2f ms", global ? "global" : "local", (t_b - t_a) * 1e3,
-               (now_s() - t_b) * 1e3);
+    const double t_c = now_s();
+    // The commit's fsyncs overlap the container preparation too. A planner
+    // that could not prepare does not void the scan: PACK sets the container
+    // itself (VtePlanner::plan) and reports the failure there.
     std::lock_guard<std::mutex> lk(mu_);
     CellState next = st_;
     next.sga = true;
     next.have_map = true;
     if (global) next.cycles_since_global = 0, next.force_global = false;
-    commit(next, moves);
+    try {
+        commit(next, moves);
+    } catch (...) {
+        prep.join();
+        throw;
+    }
+    const double t_d = now_s();
+    prep.join();
+    if (prep_err) {
+        try {
+            std::rethrow_exception(prep_err);
+        } catch (const std::exception &e) {
+            RLOG_WARN("SGA: the planner could not prepare its container (%s); PACK sets it", e.what());
+        }
+    }
+    RLOG_DEBUG("SGA %s: map update %.2f ms, scan files staged %.2f ms, committed %.2f ms, planner ready %.2f ms later",
+               global ? "global" : "local", (t_b - t_a) * 1e3, (t_c - t_b) * 1e3, (t_d - t_c) * 1e3, (now_s() - t_d) * 1e3);
     map_ = std::move(map);
     last_frame_s_ = std::max(last_frame_s_, t_last);
     return format_reply("DONE", "SGA", tag,
@@ -652,10 +672,8 @@ std::string Cell::job_pack(const std::string &tag, bool whole_space)
     plan_ = p;
     if (p.rejected) {
         // The nugget is set aside; the cycle ends without a placement (§5.1).
-        st.cycle++;
-        st.nga = st.sga = st.plan = false;
+        st = cycle_ended(st);
         st.rejected++;
-        st.cycles_since_global++;
         st.bulk_pending = p.bulk_fill;
         commit(st, moves);
         std::string line = format_reply("DONE", "PACK", tag,
@@ -683,11 +701,8 @@ std::string Cell::do_place(const std::string &tag)
     const RobotPlacement rp = to_robot(c_.sga_to_robot, plan_);
     const std::string rel = RunDir::cycle_file(cycle, "placement.yml");
     const std::vector<RunDir::Move> moves{{run_.stage(rel, placement_yaml(cycle, nugget_.nugget_id, plan_, &rp)), rel}};
-    CellState st = st_;
-    st.cycle++;
-    st.nga = st.sga = st.plan = false;
+    CellState st = cycle_ended(st_);
     st.placed++;
-    st.cycles_since_global++;
     st.last_x_mm = plan_.x_mm;
     st.last_placed_cycle = cycle;
     commit(st, moves);   // from here the placement is acknowledged

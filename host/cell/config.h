@@ -6,6 +6,8 @@
 #include "base/rigid.h"
 
 #include <array>
+#include <map>
+#include <set>
 #include <string>
 
 namespace racs {
@@ -27,16 +29,18 @@ struct Config {
     std::string run_dir = "racs-run";
 
     // devices: rig = "hardware" (the scanner controller and cameras) or "sim"
-    // (racsd's built-in simulated rig, for tests); no default: racsd refuses
-    // to start without it, so it never plans from a fake world by omission
+    // (racsd's built-in simulated rig, for tests, configured in its own `sim:`
+    // section); no default: racsd refuses to start without it, so it never
+    // plans from a fake world by omission
     std::string rig;
     std::string serial_device;    // scanner controller, e.g. /dev/ttyUSB0
     int serial_baud = 115200;
     int serial_reconnect_ms = 500;
-    std::string nga_camera;       // "v4l2:/dev/video0", "file:scan.avi", "folder:DIR"
+    std::string nga_camera;       // "v4l2:/dev/video0", "file:scan.avi", "folder:DIR", "aravis:DEVICE"
     std::string sga_camera;
     double sga_frame_rate = 30.0;   // SGA camera frames per second (both cameras on the controller's VSYNC)
     int hw_max_unpaired_pct = 10;   // a scan with more camera frames lacking a FRAME record is refused
+    int hw_frame_timeout_ms = 3000; // a scan fails when no FRAME record (or no camera frame) comes for this long
 
     // calibration (racs-calib output files; empty = not calibrated)
     std::string nga_intrinsics, sga_intrinsics;
@@ -67,6 +71,16 @@ struct Config {
     double sga_galvo_scale = 1e-5;           // rad per command count
     double sga_galvo_cmd_zero = 32768, sga_galvo_offset = 0, sga_galvo_max_mech = 0.35;
     double sga_peak_threshold = 25;
+    // rig: hardware - the second SGA scanner (appendix E: two galvo scanners, one per
+    // half of the crucible). With sga_scanners 2, the sga_* scanner above (galvo
+    // channel A) covers x <= sga_split_x_mm and this one (channel B) x >= it.
+    int sga_scanners = 1;                    // 1 or 2
+    double sga_split_x_mm = 0;               // SGA frame
+    std::string sga2_camera, sga2_intrinsics;
+    Eigen::Isometry3d sga2_cam_to_sga = Eigen::Isometry3d::Identity();
+    Vec3d sga2_galvo_axis_point = {0, 0, 0}, sga2_galvo_axis_dir = {0, 1, 0}, sga2_galvo_n_ref = {1, 0, 0};
+    double sga2_galvo_scale = 1e-5, sga2_galvo_cmd_zero = 32768, sga2_galvo_offset = 0, sga2_galvo_max_mech = 0.35;
+    double sga2_peak_threshold = 25;
 
     // crucible and packer (§4.3.3)
     double crucible_in = 18.0;
@@ -78,16 +92,24 @@ struct Config {
     std::string planner = "vte";        // vte: libracs' packer (racs/pack.h), the only planner of racsd
     int pack_yaw_steps = 1;             // wrist rotations about the vertical tried by vte (1: none)
     double pack_tilt_max_deg = 0;       // vte: wrist tilts up to this (5-degree steps, 6 azimuths; 0: none)
-
-    // simulated rig
-    unsigned sim_seed = 1;
-    double sim_noise_mm = 0.3;
-    double sim_frame_ms = 0;        // simulated camera time per frame (0: as fast as possible)
-    int sim_camera_stall_every = 0; // fault injection: every Nth scan the camera stops delivering frames (0: never)
 };
 
+// A section of a configuration file that another part of the program reads
+// (racsd: `sim:`, the simulated rig's own settings, rigs/simulated/simrig.h):
+// its keys with their scalar values and where each was set ("FILE line N").
+struct ConfigSection {
+    struct Value {
+        std::string text, where;
+    };
+    std::map<std::string, Value> keys;
+};
+using ConfigSections = std::map<std::string, ConfigSection>;
+
 // Reads path over the defaults. Throws std::runtime_error naming the key.
-Config load_config(const std::string &path, const Config &defaults = Config());
+// Top-level maps named in `sections` are not Config keys: their scalars are
+// merged into (*out)[name] (a later file's value wins), for their owner to read.
+Config load_config(const std::string &path, const Config &defaults = Config(),
+                   const std::set<std::string> &sections = {}, ConfigSections *out = nullptr);
 // The whole configuration as YAML (what --print-config prints).
 std::string config_to_yaml(const Config &c);
 // Checks ranges; throws std::runtime_error naming the first bad parameter.

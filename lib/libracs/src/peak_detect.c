@@ -7,6 +7,9 @@
 #include "peak_detect.h"
 
 #include <math.h>
+#if defined(__SSE2__) && !defined(RACS_PEAK_NO_SIMD)
+#include <emmintrin.h>
+#endif
 
 void racs_peak_fir_init_(racs_peak_fir_table *t)
 {
@@ -25,17 +28,19 @@ void racs_peak_fir_init_(racs_peak_fir_table *t)
 
 static int fir_index(const racs_peak_fir_table *t, float sigma)
 {
-    int k = (int)floor((sigma - 0.5f) / 0.25f + 0.5f);
-    if (k < 0) k = 0;
-    if (k >= RACS_PEAK_FIR_COUNT) k = RACS_PEAK_FIR_COUNT - 1;
+    /* the nearest tabulated sigma; truncation is floor here (x >= 0), and
+     * cheaper than floor() on targets without a rounding instruction */
+    float x = (sigma - 0.5f) * 4.0f + 0.5f;
     (void)t;
-    return k;
+    if (!(x >= 1.0f)) return 0;
+    if (x >= (float)RACS_PEAK_FIR_COUNT) return RACS_PEAK_FIR_COUNT - 1;
+    return (int)x;
 }
 
 int racs_peak_radius_(const racs_peak_params *p)
 {
     int r = p->half_window;
-    if (p->detector == RACS_PEAK_FIR) r += RACS_PEAK_FIR_MAXHALF + 4;
+    if (p->detector == RACS_PEAK_FIR || p->detector == RACS_PEAK_AUTO) r += RACS_PEAK_FIR_MAXHALF + 4;
     else r += 6; /* BR8 reads i +- 4 around m +- 1 */
     return r;
 }
@@ -62,31 +67,75 @@ static float fir_g(const racs_peak_fir_table *t, int k, const float *v, int n, i
 {
     float s = 0.0f;
     const float *w = t->taps[k];
-    for (int j = 1; j <= t->half[k]; j++) s += w[j - 1] * (v[clampi(i - j, n)] - v[clampi(i + j, n)]);
+    const int h = t->half[k];
+    if (i - h >= 0 && i + h < n) { /* inside the line: no clamping (the usual case) */
+        const float *c = v + i;
+        for (int j = 1; j <= h; j++) s += w[j - 1] * (c[-j] - c[j]);
+        return s;
+    }
+    for (int j = 1; j <= h; j++) s += w[j - 1] * (v[clampi(i - j, n)] - v[clampi(i + j, n)]);
     return s;
 }
 
-static float deriv_at(const float *v, int n, int i, int order, const racs_peak_fir_table *t, int k)
+/* The FIR kernel k and its response at c0 .. c0 + cn - 1, computed together
+ * (fir_near) where the stripe's zero crossing is looked for. */
+typedef struct fir_ctx {
+    const racs_peak_fir_table *t;
+    int k, c0, cn;
+    float g[8];
+} fir_ctx;
+
+/* Fills fc with the responses at m - 3 .. m + 4 when the kernel stays inside
+ * the line there: with SSE2 four positions per instruction, each lane the
+ * same sum in the same order as fir_g (the same float). */
+static void fir_near(fir_ctx *fc, const racs_peak_fir_table *t, int k, const float *v, int n, int m)
 {
-    return order ? br_g(v, n, i, order) : fir_g(t, k, v, n, i);
+    fc->t = t;
+    fc->k = k;
+    fc->c0 = m - 3;
+    fc->cn = 0;
+#if defined(__SSE2__) && !defined(RACS_PEAK_NO_SIMD)
+    const int h = t->half[k];
+    if (fc->c0 - h < 0 || fc->c0 + 7 + h >= n) return;
+    const float *c = v + fc->c0;
+    __m128 s0 = _mm_setzero_ps(), s1 = _mm_setzero_ps();
+    for (int j = 1; j <= h; j++) {
+        const __m128 w = _mm_set1_ps(t->taps[k][j - 1]);
+        s0 = _mm_add_ps(s0, _mm_mul_ps(w, _mm_sub_ps(_mm_loadu_ps(c - j), _mm_loadu_ps(c + j))));
+        s1 = _mm_add_ps(s1, _mm_mul_ps(w, _mm_sub_ps(_mm_loadu_ps(c + 4 - j), _mm_loadu_ps(c + 4 + j))));
+    }
+    _mm_storeu_ps(fc->g, s0);
+    _mm_storeu_ps(fc->g + 4, s1);
+    fc->cn = 8;
+#else
+    (void)v;
+    (void)n;
+#endif
+}
+
+static float deriv_at(const float *v, int n, int i, int order, const fir_ctx *fc)
+{
+    if (order) return br_g(v, n, i, order);
+    if ((unsigned)(i - fc->c0) < (unsigned)fc->cn) return fc->g[i - fc->c0];
+    return fir_g(fc->t, fc->k, v, n, i);
 }
 
 /* The sample i with g(i) < 0 <= g(i+1) nearest to m, walking from m in the
  * direction g points (at most `steps` samples), as in peak_fixed.c; -1 when
  * there is none (a flat or noisy top): the caller keeps m. */
-static int deriv_bracket(const float *v, int n, int m, int steps, int order,
-                         const racs_peak_fir_table *t, int k, float *ga, float *gb)
+static int deriv_bracket(const float *v, int n, int m, int steps, int order, const fir_ctx *fc, float *ga,
+                         float *gb)
 {
-    float g0 = deriv_at(v, n, m, order, t, k);
+    float g0 = deriv_at(v, n, m, order, fc);
     if (g0 < 0.0f) {
         for (int i = m; i < n - 1 && i < m + steps; i++) {
-            float g1 = deriv_at(v, n, i + 1, order, t, k);
+            float g1 = deriv_at(v, n, i + 1, order, fc);
             if (g1 >= 0.0f) { *ga = g0; *gb = g1; return i; }
             g0 = g1;
         }
     } else if (g0 > 0.0f) {
         for (int i = m - 1; i >= 0 && i > m - 1 - steps; i--) {
-            float g1 = deriv_at(v, n, i, order, t, k);
+            float g1 = deriv_at(v, n, i, order, fc);
             if (g1 < 0.0f) { *ga = g1; *gb = g0; return i; }
             g0 = g1;
         }
@@ -100,23 +149,26 @@ static int deriv_bracket(const float *v, int n, int m, int steps, int order,
 /* Zero crossing of g between a and a+1, from the cubic through g(a-1..a+2)
  * (Lagrange, Newton from the linear estimate): removes most of the linear
  * interpolation's bias on narrow stripes. */
-static float cubic_cross(const float *v, int n, int a, float ga, float gb,
-                         const racs_peak_fir_table *t, int k)
+static float cubic_cross(const float *v, int n, int a, float ga, float gb, const fir_ctx *fc)
 {
-    float gm = fir_g(t, k, v, n, a - 1), g2 = fir_g(t, k, v, n, a + 2);
+    float gm = deriv_at(v, n, a - 1, 0, fc), g2 = deriv_at(v, n, a + 2, 0, fc);
     float x = gb != ga ? -ga / (gb - ga) : 0.5f;
+    /* p(x) and p'(x) of the cubic through (-1,gm), (0,ga), (1,gb), (2,g2) */
+    const float c0 = ga;
+    const float c1 = -gm * (1.0f / 3.0f) - ga * 0.5f + gb - g2 * (1.0f / 6.0f);
+    const float c2 = gm * 0.5f - ga + gb * 0.5f;
+    const float c3 = (g2 - gm) * (1.0f / 6.0f) + (ga - gb) * 0.5f;
     for (int it = 0; it < 3; it++) {
-        /* p(x) and p'(x) of the cubic through (-1,gm), (0,ga), (1,gb), (2,g2) */
-        float c0 = ga;
-        float c1 = -gm / 3.0f - ga / 2.0f + gb - g2 / 6.0f;
-        float c2 = gm / 2.0f - ga + gb / 2.0f;
-        float c3 = -gm / 6.0f + ga / 2.0f - gb / 2.0f + g2 / 6.0f;
         float p = ((c3 * x + c2) * x + c1) * x + c0;
         float dp = (3.0f * c3 * x + 2.0f * c2) * x + c1;
         if (dp == 0.0f) break;
-        float nx = x - p / dp;
+        float d = p / dp, nx = x - d;
         if (!(nx >= 0.0f && nx <= 1.0f)) break; /* keep the linear estimate's bracket */
         x = nx;
+        /* Newton converges quadratically: after a step of d the error is
+         * about d^2 (the cubic's curvature is of order 1 over [0, 1]), so a
+         * step below 0.01 px leaves ~1e-4 px, 200x below the best rms */
+        if (fabsf(d) < 1e-2f) break;
     }
     return (float)a + x;
 }
@@ -130,6 +182,24 @@ void racs_peak_base_region_(const float *v, int lo, int hi, int m, float baselin
     int e = r - l + 3;
     *bl = l - e < lo ? lo : l - e;
     *bh = r + e > hi ? hi : r + e;
+}
+
+/* The least of v[a..b] (a <= b); four running minima break the chain of
+ * dependent compares (the same value: min is exact). */
+static float min_of(const float *v, int a, int b)
+{
+    float m0 = v[a], m1 = m0, m2 = m0, m3 = m0;
+    int i = a + 1;
+    for (; i + 3 <= b; i += 4) {
+        m0 = v[i] < m0 ? v[i] : m0;
+        m1 = v[i + 1] < m1 ? v[i + 1] : m1;
+        m2 = v[i + 2] < m2 ? v[i + 2] : m2;
+        m3 = v[i + 3] < m3 ? v[i + 3] : m3;
+    }
+    for (; i <= b; i++) m0 = v[i] < m0 ? v[i] : m0;
+    m0 = m1 < m0 ? m1 : m0;
+    m2 = m3 < m2 ? m3 : m2;
+    return m2 < m0 ? m2 : m0;
 }
 
 /* The background slope across [a, b] from 3-sample means at its ends. */
@@ -165,8 +235,7 @@ void racs_peak_refine_(const racs_peak_params *p, const float *v, const uint8_t 
      * on the stripe itself, not over a lit scene that sits under it. */
     int bl, bh;
     racs_peak_base_region_(v, lo, hi, m, p->baseline, &bl, &bh);
-    float base = v[bl];
-    for (int i = bl + 1; i <= bh; i++) base = v[i] < base ? v[i] : base;
+    const float base = min_of(v, bl, bh);
     const float half = base + 0.5f * (pk - base);
     int l = m, rr = m;
     while (l > lo && v[l - 1] > half) l--;
@@ -237,7 +306,7 @@ void racs_peak_refine_(const racs_peak_params *p, const float *v, const uint8_t 
         int h = det == RACS_PEAK_BR4 ? 2 : 4;
         if (m < h || m > n - 1 - h) r->flags |= RACS_PEAK_FLAG_EDGE;
         float ga, gb;
-        int a = deriv_bracket(v, n, m, hw, 2 * h, NULL, 0, &ga, &gb);
+        int a = deriv_bracket(v, n, m, hw, 2 * h, NULL, &ga, &gb);
         if (a >= 0) pos = ga == gb ? (float)a : zero_cross(a, ga, gb);
         break;
     }
@@ -247,14 +316,20 @@ void racs_peak_refine_(const racs_peak_params *p, const float *v, const uint8_t 
         int h = p->fir->half[k];
         if (m < h + 1 || m > n - 2 - h) r->flags |= RACS_PEAK_FLAG_EDGE;
         float ga, gb;
-        int a = deriv_bracket(v, n, m, hw, 0, p->fir, k, &ga, &gb);
-        if (a >= 0) pos = ga == gb ? (float)a : cubic_cross(v, n, a, ga, gb, p->fir, k);
+        fir_ctx fc;
+        fir_near(&fc, p->fir, k, v, n, m);
+        int a = deriv_bracket(v, n, m, hw, 0, &fc, &ga, &gb);
+        if (a >= 0) pos = ga == gb ? (float)a : cubic_cross(v, n, a, ga, gb, &fc);
         if (p->detector == RACS_PEAK_AUTO) {
             /* A background slope g shifts the derivative's zero crossing by
              * about 2 sqrt2 g s^2 / A px; past 0.02 px the fit takes over. */
             float sk = p->fir->sigma[k], amp = pk - base;
             float g = end_slope(v, n, m - h - 2, m + h + 2);
             if (amp > 0.0f && fabsf(g) * sk * sk * 2.83f > 0.02f * amp) det = RACS_PEAK_GAUSSFIT;
+            /* a weak peak among others may be noise on a slope too shallow to
+             * measure over the kernel: the fit's height tells (SUSPECT below) */
+            const uint16_t weak = RACS_PEAK_FLAG_LOW_CONTRAST | RACS_PEAK_FLAG_MULTI;
+            if ((r->flags & weak) == weak) det = RACS_PEAK_GAUSSFIT;
         }
         break;
     }
