@@ -39,7 +39,9 @@ class Cell:
 
     def __init__(self, port, sim_port):
         self.r = Client(port, timeout=60)
-        self.sim = SimArm(sim_port, timeout=60)
+        # a bulk fill or the shake is a rigid-body simulation of hundreds of
+        # bodies: minutes on a loaded machine
+        self.sim = SimArm(sim_port, timeout=900)
         self.notices = self.r.notices
 
     def job(self, line):
@@ -87,7 +89,7 @@ def charge(cell, a, log, acc):
     lv = cell.arm("LEVEL")
     rim = float(lv["rim"])
     ring_n = a.ring or max(6, round(2 * math.pi * (R - 30) / 45))
-    bed_mm = 40 if a.crucible < 30 else 60
+    bed_mm = a.bed_mm or (40 if a.crucible < 30 else 60)
     crown_start = rim - 100                      # §1.2: rings up to 10 cm below the rim
     cycles, placements, puts = [], [], []
     st = {"placed": 0, "rejected": 0, "bulk_fills": 0, "rings": 0, "crown": 0, "streak": 0, "phase_reached": "bed"}
@@ -280,7 +282,8 @@ def pct(xs, f):
     return {"median": round(statistics.median(v), 2), "p10": q(0.1), "p90": q(0.9)}
 
 
-def report(a, out, st, cycles, placements, puts, status_line, world_dir, run_dir, wall_s, error=None, pairing=None):
+def report(a, out, st, cycles, placements, puts, status_line, world_dir, run_dir, wall_s, error=None, pairing=None,
+           shaken=None):
     import numpy as np
     W = json.load(open(os.path.join(world_dir, "world.json")))
     n = W["n"]
@@ -300,6 +303,16 @@ def report(a, out, st, cycles, placements, puts, status_line, world_dir, run_dir
         "depth_mm": W["depth_mm"],
         "density_pct": round(W["density_pct"], 2),
         "human_baseline_pct": baseline,
+        # the same bodies shaken in the same engine at the end (SHAKE): the
+        # densest random packing of this charge's population
+        "shaken_density_pct": shaken,
+        "physics_engine": W["physics_engine"],
+        # crucible protection (§1.1): nuggets resting with a face on the wall,
+        # the largest contact impulse on the wall and on the bottom (N s)
+        "stickers": W["stickers"],
+        "wall_impulse_max_ns": round(W["wall_impulse_max_ns"], 5),
+        "bottom_impulse_max_ns": round(W["bottom_impulse_max_ns"], 5),
+        "settle_timeouts": W["settle_timeouts"],
         "nuggets_placed": st["placed"],
         "nuggets_rejected": st["rejected"],
         "bulk_fills": st["bulk_fills"],
@@ -323,7 +336,7 @@ def report(a, out, st, cycles, placements, puts, status_line, world_dir, run_dir
         "planning_s_median": round(med("planning_s", cycles), 4),
         "fall_mm_median": round(med("fall_mm", placed), 2),
         "settled_stable_pct": round(100 * sum(c["stable"] for c in placed) / max(1, len(placed)), 1),
-        "settled_3contacts_pct": round(100 * sum(c["stable"] and c["supports"] >= 3 for c in placed) / max(1, len(placed)), 1),
+        "settled_3contacts_pct": round(100 * sum(c["stable"] and c["contacts"] >= 3 for c in placed) / max(1, len(placed)), 1),
         "settled_on_wall": sum(c["wall"] for c in placed),
         # where the TCP rested against the plan, and why: first contact of the
         # vertical drop minus plan = NGA share (true nugget vs scanned bottom on
@@ -402,6 +415,7 @@ def main():
     ap.add_argument("--crucible", type=float, default=18)
     ap.add_argument("--depth-mm", type=float, default=0, help="crucible depth (0: appendix E)")
     ap.add_argument("--nuggets", type=int, default=4000, help="at most this many individually placed nuggets")
+    ap.add_argument("--bed-mm", type=float, default=0, help="the bed's mean level, mm (0: 40 mm, 60 mm for 36\")")
     ap.add_argument("--ring", type=int, default=0, help="wall nuggets per ring (0: from the circumference)")
     ap.add_argument("--crown", type=int, default=0, help="at most this many crown nuggets (0: until the crown is full, 5 nuggets in a row rejected by the virtual crown)")
     ap.add_argument("--speed", type=float, default=200, help="NGA carry speed, mm/s (1 mm per frame at 200 fps)")
@@ -413,6 +427,8 @@ def main():
     ap.add_argument("--max-rejects", type=int, default=400, help="stop after this many rejections")
     ap.add_argument("--figure", default="", help="also write the three figures side by side into this PNG")
     ap.add_argument("--quiet", action="store_true")
+    ap.add_argument("--shake-s", type=float, default=3,
+                    help="shake the finished charge this long for shaken_density_pct (0: not shaken, null in the summary)")
     ap.add_argument("--prefill-mm", type=float, default=0,
                     help="pour the charge in bulk up to this level before placing (reaches the crown in minutes; not the §1.2 rings)")
     ap.add_argument("--global-cell-mm", type=float, default=0, help="racsd's sga_global_cell_mm (0: its default, 15)")
@@ -487,13 +503,16 @@ def main():
         world_dir = os.path.join(a.out, "world")
         cell.arm("DUMP dir=%s" % os.path.abspath(world_dir))
         pairing = {k: int(v) for k, v in cell.arm("LINK").items()}
+        shaken = None
+        if a.shake_s > 0 and error is None:      # after the dump: the figures are of the charge as charged
+            shaken = float(cell.arm("SHAKE seconds=%g" % a.shake_s)["density_pct"])
         print("pairing: %(frames)d camera frames paired with their FRAME record over %(scans)d scans, "
               "%(lost)d without one (lost on the link), %(before_scan)d before their scan's index frame, "
               "%(held)d at a held position, %(pairing_errors)d scans refused for a mismatch, "
               "%(unpaired_refusals)d for too many lost records; link: %(retries)d retries, "
               "%(corrupt)d corrupt frames, %(resets)d controller resets" % pairing, file=sys.stderr)
         summary = report(a, a.out, acc["st"], acc["cycles"], acc["placements"], acc["puts"], status, world_dir,
-                         run_dir, time.time() - t0, error, pairing)
+                         run_dir, time.time() - t0, error, pairing, shaken)
         json.dump(log, open(os.path.join(a.out, "events.json"), "w"), indent=0)
         if error is None:
             cell.r.cmd("QUIT")

@@ -20,7 +20,7 @@
 #include "rigs/hardware/hw_rig.h"
 #include "vision/intrinsics.h"
 #include "rigs/simulated/render.h"
-#include "rigs/simulated/world.h"
+#include "rigs/simulated/rigid_world.h"
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -103,7 +103,7 @@ Config scene_config(double fps, double speed)
     return c;
 }
 
-void build_world(sim::World &w)
+void build_world(sim::RigidWorld &w)
 {
     const double R = w.radius() - 3;
     std::vector<P2> circle;
@@ -128,7 +128,7 @@ int render(const std::string &out, double fps, double speed)
     mkdir((out + "/sga").c_str(), 0755);
     const sim::RigGeometry g = sim::rig_geometry("lab", 0.6, 0.5);
     Config c = scene_config(fps, speed);
-    sim::World w(c.crucible_in, c.crucible_depth_mm, 1.0, 50);
+    sim::RigidWorld w(c.crucible_in, c.crucible_depth_mm, 1.0, 50, sim::Bottom::flat);
     build_world(w);
     sim::Renderer ren(g, 7);
 
@@ -191,7 +191,7 @@ int render(const std::string &out, double fps, double speed)
 int check(double x, double y, double z, double yaw_deg)
 {
     Config c = scene_config(100, 100);
-    sim::World w(c.crucible_in, c.crucible_depth_mm, 1.0, 50);
+    sim::RigidWorld w(c.crucible_in, c.crucible_depth_mm, 1.0, 50, sim::Bottom::flat);
     build_world(w);
     const sim::Raster r = sim::rasterize(box_nugget(), yaw_deg * kPi / 180, 1.0);
     double rest = -1e9, gmin = 1e9, gmax = -1e9;

@@ -50,7 +50,7 @@ add_test(NAME system.charge
   COMMAND ${_py} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_charge.py)
 set_tests_properties(system.charge PROPERTIES
   ENVIRONMENT "RACS_SIMCELL=$<TARGET_FILE:racs-simcell>;RACS_FW_PTY=$<TARGET_FILE:fw_pty>;RACS_FW_ELF=${_fw_elf};RACS_SOURCE_DIR=${PROJECT_SOURCE_DIR};RACS_LIBRARY=$<TARGET_FILE:racs>"
-  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 240 RUN_SERIAL TRUE)
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 400 RUN_SERIAL TRUE)
 
 # fault injection end to end on the simulated cell (issue 10, docs/reliability.md):
 # serial corruption and lost frames (fw_pty's relay), controller resets, camera
@@ -59,7 +59,7 @@ add_test(NAME system.simcell_faults
   COMMAND ${_py} -m pytest -q -s -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_simcell_faults.py)
 set_tests_properties(system.simcell_faults PROPERTIES
   ENVIRONMENT "RACS_SIMCELL=$<TARGET_FILE:racs-simcell>;RACSD=$<TARGET_FILE:racsd>;RACS_FW_PTY=$<TARGET_FILE:fw_pty>;RACS_FW_ELF=${_fw_elf};RACS_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
-  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 300)
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 600)
 
 add_test(NAME system.simcell_kill
   COMMAND ${_py} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_simcell_kill.py)

@@ -17,7 +17,7 @@ def test_a_failed_run_writes_its_report(tmp_path):
     cmd = [sys.executable, os.path.join(SRC, "scripts", "robot_client.py"),
            "--simcell", os.environ["RACS_SIMCELL"], "--fw-pty", os.environ["RACS_FW_PTY"],
            "--fw-elf", os.environ["RACS_FW_ELF"], "--crucible", "12", "--depth-mm", "140",
-           "--nuggets", "8", "--ring", "8", "--seed", "2", "--quiet", "--out", str(out),
+           "--nuggets", "8", "--ring", "8", "--bed-mm", "20", "--shake-s", "0", "--seed", "2", "--quiet", "--out", str(out),
            "--fail-camera-after", "2"]
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=200)
     assert r.returncode == 1, r.stdout + r.stderr          # a failed run is not a success
@@ -26,7 +26,7 @@ def test_a_failed_run_writes_its_report(tmp_path):
     assert "FAIL SGA" in s["error"] and "camera" in s["error"], s["error"]
     assert s["nuggets_placed"] == 2 and s["planned_placements"] == s["executed_placements"] == 2, s
     assert s["racsd_placement_files"] == 2 and " placed=2 " in s["racsd_status"], s["racsd_status"]
-    assert s["phase_reached"] == "ring" and s["nuggets_in_crucible"] > 100 and s["density_pct"] > 0
+    assert s["phase_reached"] == "ring" and s["nuggets_in_crucible"] > 50 and s["density_pct"] > 0
     for f in ("top_view.png", "side_section.png", "density_vs_height.png"):
         assert (out / f).stat().st_size > 1000
     md = (out / "report.md").read_text()

@@ -1,6 +1,5 @@
-// The virtual rig's parts against their ground truth, without the firmware:
-// - physics: a nugget dropped on the flat floor rests on it (lowest point at
-//   z = 0), stable, its volume booked; a second one dropped on top rests on it;
+// The virtual rig's parts against their ground truth, without the firmware
+// (the physics itself: system.rigid_world):
 // - SGA: frames rendered over the world, through racsd's VisionSgaScanner
 //   (peaks -> galvo plane -> triangulation -> RACS_GRID_MAX), give the true
 //   heights where they are seen, and both half-crucible scanners see;
@@ -8,7 +7,7 @@
 //   timing) give its true lower surface.
 #include "host_check.h"
 #include "rigs/simulated/render.h"
-#include "rigs/simulated/world.h"
+#include "rigs/simulated/rigid_world.h"
 
 #include <racs/grid.h>
 
@@ -21,7 +20,7 @@ using namespace racs;
 namespace {
 struct Program : SgaFrameSource {
     sim::Renderer *ren;
-    const sim::World *w;
+    const sim::RigidWorld *w;
     int side;
     std::vector<uint16_t> words;
     size_t i = 0;
@@ -74,62 +73,8 @@ double median(std::vector<double> v)
 
 int main()
 {
-    // --- physics: rigid 3-D settle over the height field
-    {
-        // A 40 mm cube turned 20 degrees about x, dropped on the flat floor of a
-        // 12" crucible: it first touches with one edge, pivots about it and comes
-        // to rest on its face (tilted back by 20 degrees, its bottom on the floor).
-        sim::World w(12, 140, 1.0, 100);
-        sim::Nugget cube = box_nugget(40);
-        const double a = 20 * M_PI / 180;
-        for (sim::Vec3 &q : cube.v) {
-            const double y = q.y, z = q.z + 20;   // about the cube's centre
-            q = {q.x, std::cos(a) * y - std::sin(a) * z, std::sin(a) * y + std::cos(a) * z - 20};
-        }
-        const sim::PlaceResult r = w.place(cube, 0, 0, 0, 100);
-        CHECK_MSG(r.stable && r.supports >= 3 && !r.wall, "stable %d supports %d wall %d", r.stable, r.supports, r.wall);
-        CHECK_MSG(std::abs(r.tilt_deg - 20) < 1.0, "tilted back by %.2f deg", r.tilt_deg);
-        CHECK_MSG(std::abs(r.bottom_z) < 0.6 && r.steps > 0, "bottom %.2f after %d steps", r.bottom_z, r.steps);
-        CHECK_MSG(r.contact_z > r.z, "the first contact (an edge) holds the TCP higher: %.2f vs %.2f", r.contact_z, r.z);
-        // Resting on its face, the top of the field is the cube's top: 40 mm.
-        CHECK_MSG(std::abs(w.height(r.x, r.y) - 40) < 0.7, "top %.2f", w.height(r.x, r.y));
-        // A second, untilted cube on top of it rests flat without turning.
-        const sim::PlaceResult r2 = w.place(box_nugget(20), 0, r.x, r.y, 200);
-        CHECK_MSG(r2.stable && r2.tilt_deg < 0.01 && std::abs(r2.bottom_z - 40) < 0.7, "stacked: stable %d tilt %.2f bottom %.2f",
-                  r2.stable, r2.tilt_deg, r2.bottom_z);
-        CHECK(std::abs(w.nugget_volume() - cube.volume_mm3 - 8000) < 1e-6 && w.nuggets() == 2);
-    }
-    {
-        // A nugget commanded half into the wall is held inside it.
-        sim::World w(12, 140, 1.0, 100);
-        const sim::Nugget n = sim::make_nugget(7, 3, sim::Supply::wall);
-        const double R = w.radius();
-        const sim::PlaceResult r = w.place(n, 0, R - 5, 0, 100);
-        CHECK_MSG(r.x < R - 5 && r.slide_mm > 0, "pushed in: x %.1f of R %.1f", r.x, R);
-        CHECK(w.height(R + 5, 0) == w.depth());   // the wall is untouched
-    }
-    {
-        // Random non-convex nuggets onto a bulk bed: (nearly) all come to rest
-        // over >= 3 contacts, none below the surface it met.
-        sim::World w(12, 140, 1.0, 100);
-        uint64_t id = 1000000;
-        w.bulk_fill(sim::Supply::bulk_small, 0, w.radius(), 40, 20000, 1, &id);
-        std::mt19937_64 g(5);
-        std::uniform_real_distribution<double> U(0, 1);
-        int stable = 0, N = 30;
-        for (int i = 0; i < N; i++) {
-            const sim::Nugget n = sim::make_nugget(1, uint64_t(i + 1), sim::Supply::wall);
-            const double r = (w.radius() - 40) * std::sqrt(U(g)), th = U(g) * 2 * M_PI;
-            const sim::PlaceResult p = w.place(n, U(g) * 2 * M_PI, r * std::cos(th), r * std::sin(th), 150);
-            stable += p.stable && p.supports >= 3;
-            CHECK(p.z <= p.contact_z + 40 && p.fall_mm > 0);
-        }
-        printf("physics: %d of %d random nuggets on a bulk bed rest on >= 3 contacts\n", stable, N);
-        CHECK_MSG(stable >= N * 85 / 100, "%d of %d stable", stable, N);
-    }
-
     // --- SGA: a box (a 60 mm cube on the floor) in an 18" crucible
-    sim::World sw(18, 356, 1.0, 100);
+    sim::RigidWorld sw(18, 356, 1.0, 100, sim::Bottom::flat);
     sw.place(box_nugget(60), 0, -80, 0, 300);
     const sim::RigGeometry g = sim::rig_geometry("lab", 1.0, 0.5);
     sim::Renderer ren(g, 3);
@@ -188,7 +133,7 @@ int main()
     // The same rig on a bed (60 mm) keeps mapping the low charge.
     for (const double base : {60.0, 23.5 * 25.4 + 30}) {
         const double depth = 23.5 * 25.4;
-        sim::World fw(36, depth, 1.0, 100);
+        sim::RigidWorld fw(36, depth, 1.0, 100, sim::Bottom::flat);
         auto surf = [&](double x, double y) { return base + 0.03 * x + 8 * std::sin(y / 60); };
         fw.raise_surface(surf);
         const sim::RigGeometry fg = sim::rig_geometry("factory", 0.5, 0.25);

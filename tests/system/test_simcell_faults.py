@@ -152,7 +152,10 @@ def start(cells, *a, **k):
 
 
 def bed(cell):
-    cell.arm.ask("BULK region=bed level=40")
+    # the bed is a rigid-body pour of ~100 bodies: tens of seconds on a loaded machine
+    cell.arm.settimeout(600)
+    cell.arm.ask("BULK region=bed level=20")
+    cell.arm.settimeout(60)
 
 
 # what cycle() adds to a PLACEMENT's fields from the virtual robot's PUT

@@ -3,7 +3,7 @@
 // mass, convex hull, and the column raster (per cell the lowest and highest
 // surface point seen from above).
 #pragma once
-#include "rigs/simulated/world.h"
+#include "rigs/simulated/nugget.h"
 
 #include <vector>
 

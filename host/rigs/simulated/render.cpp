@@ -129,8 +129,17 @@ NgaGeometry nga_geometry(const RigGeometry &g, double half_len)
 }
 
 Renderer::Renderer(const RigGeometry &g, uint64_t seed)
-    : g_(g), galvo_{sga_galvo(g, 0), sga_galvo(g, 1)}, sga_(sga_setup(g)), nga_(nga_setup(g)), rng_(seed)
+    : g_(g), galvo_{sga_galvo(g, 0), sga_galvo(g, 1)}, sga_(sga_setup(g)), nga_(nga_setup(g)), seed_(seed), rng_(seed)
 {
+}
+
+void Renderer::seed_frame(uint64_t key)
+{
+    // splitmix64 of the seed and the key: neighbouring keys give unrelated streams
+    uint64_t z = seed_ * 0x9E3779B97F4A7C15ull + key + 0x9E3779B97F4A7C15ull;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    rng_.seed(z ^ (z >> 31));
 }
 
 double Renderer::speckle()
@@ -191,7 +200,7 @@ double Renderer::sga_sheet_x(int side, uint16_t word, double z) const
     return (d - n[2] * z) / n[0];
 }
 
-cv::Mat Renderer::sga_frame(const World &w, int side, uint16_t word)
+cv::Mat Renderer::sga_frame(const RigidWorld &w, int side, uint16_t word)
 {
     const double H = g_.sga_H_mm, f = sga_.intrinsics.camera_matrix.at<double>(0, 0),
                  cc = sga_.intrinsics.camera_matrix.at<double>(0, 2);

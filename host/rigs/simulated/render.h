@@ -13,7 +13,7 @@
 // sensor noise, 8-bit quantisation and saturation at 255.
 #pragma once
 #include "vision/vision.h"
-#include "rigs/simulated/world.h"
+#include "rigs/simulated/rigid_world.h"
 
 #include <opencv2/core.hpp>
 #include <random>
@@ -52,8 +52,15 @@ NgaGeometry nga_geometry(const RigGeometry &g, double half_len_mm);
 class Renderer {
 public:
     Renderer(const RigGeometry &g, uint64_t seed);
+    // The noise (speckle, jitter, sensor noise) of the next frame from the
+    // renderer's seed and `key` alone, not from how many frames came before:
+    // the cameras key a frame by what it shows (scanner, galvo word, world
+    // state; nugget and frame index from the pass's first gated frame), so
+    // that frames rendered before a scan, whose number depends on timing,
+    // do not change the frames of the scan.
+    void seed_frame(uint64_t key);
     // One SGA frame for galvo word `word` over the world.
-    cv::Mat sga_frame(const World &w, int side, uint16_t word);
+    cv::Mat sga_frame(const RigidWorld &w, int side, uint16_t word);
     // The SGA-frame x where the sheet of `word` meets height z (for scan programs).
     double sga_sheet_x(int side, uint16_t word, double z) const;
     // One NGA frame: the nugget (raster at 1 mm, TCP-relative) with its TCP at tcp_x (NGA frame, z = z').
@@ -66,6 +73,7 @@ private:
     RigGeometry g_;
     GalvoModel galvo_[2];
     StripeSetup sga_, nga_;
+    uint64_t seed_;
     std::mt19937_64 rng_;
 };
 

@@ -95,6 +95,7 @@ struct Devices::Camera : FrameSource {
     int side;                        // SGA scanner (0, 1); -1: the NGA camera
     std::shared_ptr<CameraFeed::Queue> q;
     Raster nug;
+    uint64_t nug_id = 0;
     long n = 0;
     bool moving = false;
     double t_pass0 = 0, speed = 30;
@@ -104,6 +105,7 @@ struct Devices::Camera : FrameSource {
             std::lock_guard<std::mutex> lk(d.hand_mu_);
             if (!d.hand_) throw std::runtime_error("the robot holds no nugget (GRASP on the sim port first)");
             nug = rasterize(*d.hand_, 0, 0.5);
+            nug_id = d.hand_->id;
             speed = d.speed_mm_s;
         }
         q = d.feed_.subscribe();
@@ -136,11 +138,16 @@ struct Devices::Camera : FrameSource {
             if (v.gate && !moving) moving = true, t_pass0 = v.t_s;
             const double half = d.c_.nga_scan_length_mm / 2;
             const double tcp_x = -half + (moving ? speed * (v.t_s - t_pass0) : 0);
+            // frames of the pass keyed by the nugget and their index from the first gated one
+            const long k = moving ? long(std::lround((v.t_s - t_pass0) * d.c_.nga_frame_rate)) : -1;
             std::lock_guard<std::mutex> lk(d.ren_mu_);
+            d.ren_.seed_frame((nug_id << 20) ^ uint64_t(k + 1));
             f.gray = d.ren_.nga_frame(nug, tcp_x);
         } else {
             std::lock_guard<std::mutex> wl(d.world_mu_);
             std::lock_guard<std::mutex> rl(d.ren_mu_);
+            // keyed by the scanner, the word and the world's state (its settles so far)
+            d.ren_.seed_frame((uint64_t(d.w_.settles()) << 24) ^ (uint64_t(side + 1) << 17) ^ v.word[side] ^ (1ull << 62));
             f.gray = d.ren_.sga_frame(d.w_, side, v.word[side]);   // the sheet where its mirror really is
         }
         if (const char *dir = getenv("RACS_SIM_FRAMES"))   // debugging aid: keep the rendered frames
@@ -158,7 +165,7 @@ struct Devices::Camera : FrameSource {
     std::string describe() const override { return side < 0 ? "rendered NGA camera" : "rendered SGA camera " + std::to_string(side); }
 };
 
-Devices::Devices(const Config &c, const RigGeometry &g, World &world, int camera_fd, uint64_t seed)
+Devices::Devices(const Config &c, const RigGeometry &g, RigidWorld &world, int camera_fd, uint64_t seed)
     : c_(c), g_(g), w_(world), ren_(g, seed), feed_(camera_fd)
 {
 }

@@ -16,7 +16,7 @@
 #pragma once
 #include "rigs/hardware/hw_rig.h"
 #include "rigs/simulated/render.h"
-#include "rigs/simulated/world.h"
+#include "rigs/simulated/rigid_world.h"
 
 #include <atomic>
 #include <condition_variable>
@@ -67,7 +67,7 @@ private:
 
 class Devices {
 public:
-    Devices(const Config &c, const RigGeometry &g, World &world, int camera_fd, uint64_t seed);
+    Devices(const Config &c, const RigGeometry &g, RigidWorld &world, int camera_fd, uint64_t seed);
     // The rig racsd's hardware rig drives: the NGA camera "render:nga" and the
     // two half-crucible SGA scanners "render:sga0" (mirror at +b, x <= 0) and
     // "render:sga1" (mirror at -b, x >= 0), calibrated exactly.
@@ -95,7 +95,7 @@ private:
     friend struct Camera;
     Config c_;
     RigGeometry g_;
-    World &w_;
+    RigidWorld &w_;
     Renderer ren_;
     std::mutex ren_mu_, world_mu_, hand_mu_;
     std::unique_ptr<Nugget> hand_;

@@ -6,11 +6,12 @@
 // force-controlled descent), releases it and lets the engine settle it;
 // pours drop nuggets from a low height over n x n overlapping regions.
 // Fixed time step, fixed insertion order, one thread: the same seed gives
-// the same charge. It has World's interface so that the cell can move onto it.
+// the same charge.
 #pragma once
 #include "rigs/simulated/engine_params.h"
-#include "rigs/simulated/world.h"
+#include "rigs/simulated/nugget.h"
 
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>

@@ -6,9 +6,11 @@
 //
 // Sim port lines (one reply line each, "OK VERB k=v ..." or "ERR text=..."):
 //   GRASP kind=wall|crown      take the next nugget of the supply into the gripper
-//   PUT x= y= z= rz=           lower the held nugget at a robot-frame pose and let go
+//   PUT x= y= z= rz=           lower the held nugget along the vertical of a robot-frame pose until the
+//                              contact force passes the threshold, release it; the engine settles it
 //   DISCARD                    drop the held nugget into the bulk centre (a rejection)
-//   BULK region=bed|center|ring level=MM [max=N]   bulk fill up to a mean level
+//   BULK region=bed|center|ring level=MM [max=N]   bulk fill up to a mean level, poured as §5.1 does:
+//                              n x n overlapping regions, from 30 mm above the surface
 //   LEVEL                      true mean levels: ring (outer annulus), center, all
 //   SECTOR                     where the packer's lowest sector lay in the last plan's map
 //   TIMES                      the last NGA and SGA scan split into capture and extraction
@@ -17,7 +19,9 @@
 //                              lost (no FRAME record), before_scan, held, pairing_errors (mismatches),
 //                              unpaired_refusals (too many lost records), camera_timeouts,
 //                              retries, corrupt, resets, restores
-//   DUMP dir=PATH              the world for the report (height field, section, slabs)
+//   DUMP dir=PATH              the world for the report (height field, section, slabs, engine, protection)
+//   SHAKE [seconds=S]          shakes the finished charge (0.5 g, 10 Hz; default 3 s) and settles it:
+//                              the densest random packing of the same bodies in the same engine
 //   STOP                       shut the cell down
 #include "cell/cell.h"
 #include "tools/cli.h"
@@ -96,7 +100,7 @@ double first_contact(const std::vector<double> &lx, const std::vector<double> &l
 }
 
 struct SimPort {
-    sim::World &world;
+    sim::RigidWorld &world;
     sim::Devices &dev;
     sim::SimulatedRig &rig;
     const Config &cfg;
@@ -171,7 +175,8 @@ struct SimPort {
                    " contact_z=" + num(contact_z_robot) + " tilt_deg=" + num(r.tilt_deg, 2) + " bottom_z=" + num(r.bottom_z) +
                    " contacts=" + std::to_string(r.contacts) + " supports=" + std::to_string(r.supports) +
                    " steps=" + std::to_string(r.steps) + " stable=" + std::to_string(int(r.stable)) +
-                   " wall=" + std::to_string(int(r.wall)) +
+                   " wall=" + std::to_string(int(r.wall)) + " sticker=" + std::to_string(int(r.sticker)) +
+                   " wall_impulse_ns=" + num(r.protection.wall_impulse_ns, 5) +
                    " volume_mm3=" + num(n->volume_mm3, 0);
         }
         if (verb == "DISCARD") {
@@ -196,7 +201,8 @@ struct SimPort {
             else if (region == "ring")   // small nuggets into the gaps of the outer annulus
                 n = world.bulk_fill(sim::Supply::bulk_small, R - cfg.pack_annulus_mm, R, level, mx, seed, &next_bulk);
             else return "ERR BULK text=\"region must be bed, center or ring\"";
-            return "OK BULK dropped=" + std::to_string(n) + " level=" + num(world.mean_level(0, R), 1);
+            return "OK BULK dropped=" + std::to_string(n) + " level=" + num(world.mean_level(0, R), 1) +
+                   " wall_impulse_ns=" + num(world.last_fill_protection().wall_impulse_ns, 5);
         }
         if (verb == "LEVEL") {
             std::lock_guard<std::mutex> lk(dev.world_mutex());
@@ -239,6 +245,13 @@ struct SimPort {
                    " restores=" + std::to_string(l.restores);
         }
         if (verb == "DUMP") return dump(a["dir"]);
+        if (verb == "SHAKE") {
+            const double secs = a.count("seconds") ? d("seconds") : 3.0;
+            if (!(secs > 0 && secs <= 60)) return "ERR SHAKE text=\"seconds must be in (0, 60]\"";
+            std::lock_guard<std::mutex> lk(dev.world_mutex());
+            world.shake(0.5, secs);
+            return "OK SHAKE density_pct=" + num(world.density_pct(), 2) + " level=" + num(world.mean_level(0, R), 1);
+        }
         if (verb == "STOP") {
             on_signal(0);
             return "OK STOP";
@@ -262,6 +275,11 @@ struct SimPort {
            << ", \"slab_mm\": " << world.slab_mm() << ", \"density_pct\": " << world.density_pct()
            << ", \"mean_level_mm\": " << world.mean_level(0, world.radius()) << ", \"nuggets\": " << world.nuggets()
            << ", \"volume_mm3\": " << world.nugget_volume() << ", \"mass_g\": " << world.nugget_mass()
+           << ", \"physics_engine\": \"" << sim::RigidWorld::engine() << "\", \"stickers\": " << world.stickers()
+           << ", \"wall_impulse_max_ns\": " << world.protection_max().wall_impulse_ns
+           << ", \"bottom_impulse_max_ns\": " << world.protection_max().bottom_impulse_ns
+           << ", \"simulated_s\": " << world.simulated_s() << ", \"settles\": " << world.settles()
+           << ", \"settle_timeouts\": " << world.settle_timeouts()
            << ", \"slab_density\": [";
         const std::vector<double> s = world.slab_density();
         for (size_t i = 0; i < s.size(); i++) js << (i ? ", " : "") << s[i];
@@ -383,7 +401,7 @@ int main(int argc, char **argv)
         }
 
         const sim::RigGeometry g = sim::rig_geometry(geometry, sga_scale > 0 ? sga_scale : geometry == "factory" ? 0.75 : 1.0, nga_scale);
-        sim::World world(cfg.crucible_in, cfg.crucible_depth_mm, 1.0, 200);
+        sim::RigidWorld world(cfg.crucible_in, cfg.crucible_depth_mm, 1.0, 200);
         sim::Devices dev(cfg, g, world, fw.camera_fd, seed);
         fw.camera_fd = -1;   // the feed owns it now
         sim::SimulatedRig rig(cfg, dev, link);
