@@ -146,7 +146,12 @@ def charge(cell, a, log, acc):
             cell.arm("CAMERA state=stop")        # fault injection (the report of a failed run is tested)
         t_sga = time.time()
         d = cell.job("SGA mode=%s" % sga_mode)
-        if d.startswith("FAIL SGA"):             # e.g. a map with nothing seen: scan the whole crucible once more
+        # e.g. a map with nothing seen, or a scan refused for lost FRAME records or
+        # an unanswered controller command on a starved machine: scan the whole
+        # crucible again, up to 3 times (a stopped camera fails every time)
+        for _ in range(3):
+            if not d.startswith("FAIL SGA"):
+                break
             st["sga_retries"] = st.get("sga_retries", 0) + 1
             log.append({"event": "sga_retry", "reply": d})
             d = cell.job("SGA mode=global")
