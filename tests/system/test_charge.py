@@ -14,10 +14,17 @@ racsd refuse a scan, which the client repeats), so the map, the plans and the
 charge after the bed can differ from run to run. Those figures are bounded by
 margins measured over 20 runs (docs/reliability.md, flake table):
 
-  PROVISIONAL: the first 3 runs (AMD EPYC, 2 cores shared, load 10-14):
-  density 39.8-40.7 %, shaken 43.0-45.1 %, stickers 0-2, wall impulse
-  0.009-0.024 N s, median |rest - plan| 5.7-8.0 mm, settled 100 %; the
-  margins below are wide until the 20-run measurement replaces them.
+  20 runs, AMD EPYC, 2 cores shared with the other engineers' builds and
+  tests and one more simulated charge (load 10-17), nice 10, the arguments
+  below: 19 completed, 1 stopped on an unanswered controller command ("no
+  reply from the controller", load 13; the client now repeats a failed SGA
+  up to 3 times, not re-measured). In all 19: bed 80 nuggets and 43.2 %
+  (identical), 102 nuggets in the crucible, 7 placed (3 ring + 4 crown),
+  every plan executed; density 39.2-42.3 %, shaken 42.8-46.7 % (always
+  >= 2.2 points above the charge), stickers 0-2, wall impulse 0.005-0.024
+  N s, median |rest - plan| 5.6-8.0 mm, at rest on >= 3 contacts 85.7-100 %,
+  up to 75 camera frames lost on the simulated link per run, 109-199 s.
+  The margins: about the measured spread again beyond each end.
 """
 import glob
 import json
@@ -35,12 +42,12 @@ ARGS = ["--crucible", "8", "--depth-mm", "125", "--bed-mm", "20", "--annulus", "
         "--ring", "4", "--crown", "4", "--seed", "2", "--shake-s", "1", "--quiet"]
 BED_DROPPED, BED_DENSITY_PCT = 80, 43.2           # exact: seed 2, the same on every run
 # margins over the 20 runs (MEASURED above)
-DENSITY_BAND = (36.0, 46.0)
+DENSITY_BAND = (36.0, 45.5)
 SHAKEN_MAX = 50.0
-STICKERS_MAX = 3
-WALL_IMPULSE_MAX_NS = 0.1
-REST_MEDIAN_MAX_MM = 12.0
-SETTLED_MIN_PCT = 75.0
+STICKERS_MAX = 4
+WALL_IMPULSE_MAX_NS = 0.06
+REST_MEDIAN_MAX_MM = 10.5
+SETTLED_MIN_PCT = 70.0
 
 
 def test_small_crucible_is_charged_as_planned(tmp_path):
