@@ -19,6 +19,16 @@ onto the true surface. Tolerances:
     tolerance, and the map's cell; the scan noise (SGA ~0.13 mm median,
     NGA ~0.3 mm, docs/demo.md) and the packer's max over ~150 footprint
     cells stay well inside it.
+
+Flakiness (AMD EPYC, 2 cores shared, docs/reliability.md): 20/20 runs at load
+11-17 (52-81 s a run); beside two `yes >/dev/null` loops a run takes 235 s
+or more (1 of 2 within 300 s): see reliability.md.
+What made it deterministic: the resets and the unplug fire in fw_pty at the
+K-th camera-gated VSYNC (Firmware.at_scan_frame), fw_pty pauses simulated
+time instead of overflowing simavr's UART FIFO, the controller's reply wait
+is 5 s (hw_scene's serial_timeout_ms: simavr ran at 1/5 of real time at load
+11) and the FRAME wait 20 s. A failed run keeps racsd.log and fw_pty.log in
+the test's folder.
 """
 import json
 import math
@@ -26,13 +36,14 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from test_racsd import Racsd, fields  # noqa: E402  (the shared robot-client helpers)
+from test_racsd import Client, Racsd, fields  # noqa: E402  (the shared robot-client helpers)
 from racs import link  # noqa: E402  (test_racsd put bindings/python on the path)
 
 HW_SCENE = os.environ.get("HW_SCENE", "build/tests/host/hw_scene")
@@ -47,6 +58,10 @@ def frames_ok(done, want):
     link (simavr's pty on this loaded machine loses some; hw_max_unpaired_pct 10)."""
     got = int(fields(done)["frames"])
     return 0.9 * want <= got <= want
+# Share of the slab top each of two SGA scanners must see in its half: 0.99 and
+# 0.99 measured (medians 30.06 and 30.06 mm); one scanner alone sees 0.46 of the
+# far half, so 0.9 tells the second scanner's half from the first one's reach.
+SEEN_MIN = 0.9
 GRASP_YAW_SGA = -20 - 30   # the box's yaw in the SGA frame as held: nga_to_robot's, then back through sga_to_robot
 
 
@@ -64,21 +79,74 @@ def robot_to_sga(p):
     return [sum(T[r][c] * d[r] for r in range(3)) for c in range(3)]
 
 
-@pytest.fixture(scope="module")
-def scene(tmp_path_factory):
-    out = tmp_path_factory.mktemp("scene")
-    info = json.loads(subprocess.run([HW_SCENE, "render", str(out), "--fps", str(FPS), "--speed", str(SPEED)],
+def render_scene(out, *args):
+    info = json.loads(subprocess.run([HW_SCENE, "render", str(out), "--fps", str(FPS), "--speed", str(SPEED), *args],
                                      check=True, capture_output=True, text=True).stdout)
     info["dir"] = out
     return info
 
 
-class Firmware:
-    """racs-fw.elf under simavr, its UART on a pty; SIGUSR1 resets the MCU."""
+@pytest.fixture(scope="module")
+def scene(tmp_path_factory):
+    return render_scene(tmp_path_factory.mktemp("scene"))
 
-    def __init__(self):
+
+@pytest.fixture(scope="module")
+def scene2(tmp_path_factory):
+    """The same scene seen by the factory's two SGA scanners, one per half (folders sga/ and sga2/)."""
+    return render_scene(tmp_path_factory.mktemp("scene2"), "--sga-scanners", "2")
+
+
+class LoggedRacsd(Racsd):
+    """racsd whose log (stderr) goes on into LOG as it runs, so a failed run
+    leaves it in the test's folder (pytest's basetemp) and a long run never
+    fills the pipe."""
+
+    def __init__(self, log, *args, **kw):
+        super().__init__(*args, **kw)
+        self.log = Path(log)
+        self._drain = threading.Thread(target=self._copy, args=(self.proc.stderr, self.log.open("a")), daemon=True)
+        self._drain.start()
+
+    def client(self):
+        """A robot client that waits up to 120 s for a reply: beside two busy
+        loops simavr runs far below real time and a scan's reply took more than
+        the 20 s default (the scans' results are what is asserted)."""
+        return Client(self.port, timeout=120)
+
+    @staticmethod
+    def _copy(src, dst):
+        with dst:
+            for line in src:
+                dst.write(line)
+                dst.flush()
+
+    def term(self):
+        self.proc.send_signal(signal.SIGTERM)
+        rc = self.proc.wait(10)
+        self._drain.join(10)
+        return rc, self.log.read_text()
+
+    def close(self):
+        if self.proc.poll() is None:
+            self.proc.kill()
+            self.proc.wait(10)
+        self._drain.join(10)   # the log to its end before the pipe is closed
+        super().close()
+
+
+class Firmware:
+    """racs-fw.elf under simavr, its UART on a pty; SIGUSR1 resets the MCU.
+    fw_pty's own messages (resets) go to LOG."""
+
+    def __init__(self, log=os.devnull):
         assert FW_ELF and FW_PTY, "RACS_FW_ELF and RACS_FW_PTY must be set (CTest sets them)"
-        self.proc = subprocess.Popen([FW_PTY, FW_ELF, str(FPS)], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+        ctl_r, self.ctl = os.pipe()   # fw_pty's control lines (at_scan_frame)
+        env = dict(os.environ, RACS_FW_CONTROL_FD=str(ctl_r))
+        with open(log, "a") as err:
+            self.proc = subprocess.Popen([FW_PTY, FW_ELF, str(FPS)], stdout=subprocess.PIPE, stderr=err, text=True,
+                                         env=env, pass_fds=(ctl_r,))
+        os.close(ctl_r)
         self.dev = None
         for _ in range(50):
             line = self.proc.stdout.readline()
@@ -113,10 +181,18 @@ class Firmware:
         finally:
             os.close(fd)
 
-    def reset(self):
-        self.proc.send_signal(signal.SIGUSR1)
+    def at_scan_frame(self, what, k):
+        """Reset the MCU ("reset") or pull its cable ("unplug": fw_pty exits, the
+        pty hangs up) at the k-th frame of the next scan program: the k-th VSYNC
+        with the camera gate high, counted by the simulator in simulated time,
+        so the event lands at that point of the scan however late this process
+        or racsd runs on a loaded machine."""
+        os.write(self.ctl, f"{what} {k}\n".encode())
 
     def close(self):
+        if self.ctl >= 0:
+            os.close(self.ctl)
+            self.ctl = -1
         if self.proc.poll() is not None:
             if not self.proc.stdout.closed:
                 self.proc.stdout.close()
@@ -133,13 +209,13 @@ class Firmware:
 @pytest.fixture
 def cell(scene, tmp_path):
     """A fresh firmware and a racsd on it (rig: hardware); extra config lines by cell.start(...)."""
-    fw = Firmware()
+    fw = Firmware(tmp_path / "fw_pty.log")
     started = []
 
-    def start(extra=""):
+    def start(extra="", config=None):
         dev = tmp_path / "hardware.yml"
         dev.write_text(f"%YAML:1.0\n---\nrig: hardware\nserial_device: \"{fw.dev}\"\n{extra}")
-        r = Racsd(tmp_path / "run", scene["dir"] / "racsd.yml", extra=["-c", str(dev)])
+        r = LoggedRacsd(tmp_path / "racsd.log", tmp_path / "run", config or scene["dir"] / "racsd.yml", extra=["-c", str(dev)])
         started.append(r)
         return r
 
@@ -189,19 +265,17 @@ def test_a_hardware_cycle_places_the_nugget_where_the_scene_has_room(scene, cell
 def test_a_controller_reset_mid_scan_voids_the_scan_and_the_repeat_places(scene, cell):
     r = cell()
     c = r.client()
-    # NGA: reset the MCU a third of the way through the 0.8 s pass.
+    # NGA: reset the MCU at the pass's 27th of 81 frames.
+    cell.fw.at_scan_frame("reset", scene["nga_frames"] // 3)
     assert c.cmd(f"NGA speed={SPEED}").startswith("ACK NGA")
-    time.sleep(0.3)
-    cell.fw.reset()
     done = c.line()
     assert done.startswith("FAIL NGA reason=controller_reset"), done
     assert "void" in done
     st = fields(c.cmd("STATUS"))
     assert st["nga"] == "0" and st["state"] == "idle", st
-    # SGA: the same half way through the 1.6 s scan.
+    # SGA: the same half way through the scan (frame 78 of 156).
+    cell.fw.at_scan_frame("reset", scene["sga_frames"] // 2)
     assert c.cmd("SGA").startswith("ACK SGA")
-    time.sleep(0.7)
-    cell.fw.reset()
     done = c.line()
     assert done.startswith("FAIL SGA reason=controller_reset"), done
     st = fields(c.cmd("STATUS"))
@@ -253,26 +327,26 @@ def test_dropped_camera_frames_are_tolerated(scene, cell, tmp_path):
 
 
 def test_an_unplugged_controller_is_reconnected_and_restored(scene, tmp_path):
-    """The controller disappears mid-scan (its process killed: the pty hangs up)
-    and another appears on the same device path (a symlink, as udev gives a
+    """The controller disappears mid-scan (the simulator exits at the scan's 50th
+    frame: the pty hangs up, as when the USB cable is pulled) and another appears on the same device path (a symlink, as udev gives a
     USB serial adapter): racsd voids the scan, reopens the port, restores the
     new controller (HELLO, soft limits) and the repeated scan places right."""
     link = tmp_path / "ttyRACS"
-    fw = Firmware()
+    fw = Firmware(tmp_path / "fw_pty.log")
     link.symlink_to(fw.dev)
     cfg = tmp_path / "hardware.yml"
     cfg.write_text(f"%YAML:1.0\n---\nrig: hardware\nserial_device: \"{link}\"\nserial_reconnect_ms: 100\n")
-    r = Racsd(tmp_path / "run", scene["dir"] / "racsd.yml", extra=["-c", str(cfg)])
+    r = LoggedRacsd(tmp_path / "racsd.log", tmp_path / "run", scene["dir"] / "racsd.yml", extra=["-c", str(cfg)])
     fw2 = None
     try:
         c = r.client()
         assert c.job(f"NGA speed={SPEED}").startswith("DONE NGA")
+        fw2 = Firmware(tmp_path / "fw_pty2.log")   # the fresh controller
+        fw.at_scan_frame("unplug", 50)      # the cable pulled at the SGA scan's 50th of 156 frames
         assert c.cmd("SGA").startswith("ACK SGA")
-        time.sleep(0.5)
-        fw.proc.kill()                      # unplugged
+        fw.proc.wait(60)
         fw.close()
-        fw2 = Firmware()                    # plugged in again, a fresh controller
-        tmp = tmp_path / "ttyRACS.new"
+        tmp = tmp_path / "ttyRACS.new"      # and plugged in again
         tmp.symlink_to(fw2.dev)
         os.replace(tmp, link)
         done = c.line()
@@ -285,3 +359,34 @@ def test_an_unplugged_controller_is_reconnected_and_restored(scene, tmp_path):
         if fw2:
             fw2.close()
         fw.close()
+
+
+def test_two_sga_scanners_scan_both_halves_and_merge(scene2, cell):
+    """sga_scanners: 2 through racsd's configuration: the first scanner (channel A,
+    folder sga/) scans x <= 0, the second (channel B, folder sga2/) x >= 0; each
+    scanner's frames are paired with its own channel's latched words (a word of
+    the other channel is refused), and the merged map is what the packer plans on."""
+    import numpy as np
+    from racs.rundir import RunDir
+    r = cell(config=scene2["dir"] / "racsd.yml")
+    c = r.client()
+    assert c.job(f"NGA speed={SPEED}").startswith("DONE NGA")
+    done = c.job("SGA")
+    assert done.startswith("DONE SGA") and fields(done)["mode"] == "global", done
+    assert frames_ok(done, scene2["sga_frames"]), done
+    grid = RunDir(r.run_dir).cycle(1).crucible
+    X, Y = np.meshgrid(grid.x_mm(), grid.y_mm())
+    # The one slab that spans both halves (x > the pocket's end + 10 mm, away
+    # from the wall): its flat top must be seen on both sides of the split, at
+    # one height.
+    top = (X > scene2["pocket_x1"] + 10) & (X ** 2 + Y ** 2 < (scene2["radius_mm"] - 15) ** 2)
+    left, right = top & (X < -4), top & (X > 4)
+    seen_left, seen_right = (~np.isnan(grid.z[left])).mean(), (~np.isnan(grid.z[right])).mean()
+    assert seen_left >= SEEN_MIN and seen_right >= SEEN_MIN, (seen_left, seen_right)
+    z_left, z_right = np.nanmedian(grid.z[left]), np.nanmedian(grid.z[right])
+    assert abs(z_left - z_right) <= 1.0, (z_left, z_right)
+    done = c.job("PACK")
+    assert fields(done).get("result") == "place", done
+    check_placement(scene2, fields(c.cmd("PLACE")))
+    c.close()
+

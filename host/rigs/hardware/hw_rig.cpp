@@ -8,6 +8,7 @@
 #include <racs/triangulate.h>
 
 #include <algorithm>
+#include <functional>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -57,6 +58,21 @@ struct ScanLink {
             throw StageError("controller_reset", m);
         }
     }
+    // A program that could not be started because the controller went away
+    // (port hung up, reset) is a lost controller, not a refusal.
+    void start(const std::function<void()> &f)
+    {
+        try {
+            f();
+        } catch (const StageError &) {
+            throw;
+        } catch (const std::runtime_error &e) {
+            if (!link.port().is_open() || link.resets() != resets0 || link.port().opens() != opens0)
+                throw StageError("controller_reset", std::string("the scanner controller was lost while the ") + what +
+                                                         " scan started (" + e.what() + "): send " + what + " again");
+            throw;
+        }
+    }
     void ping()
     {
         if (now_s() - last_ping > 0.3) {   // the laser is on: feed the controller's host-silence timer
@@ -101,8 +117,35 @@ struct ScanLink {
             if (!cam.grab(*cf)) return false;
             const FramePairer::Result r = pair(p, *cf, pf, abort);
             if (r == FramePairer::missing || r == FramePairer::before_scan) continue;
-            if (r == FramePairer::after_scan) return false;
+            if (r == FramePairer::after_scan) {
+                if (frames < count) await_program_end(p, count, abort);
+                return false;
+            }
             return pf->seq < count;
+        }
+    }
+    // The camera gate fell before the program's last frame reached the camera:
+    // either the camera lost the last frames (the records show the whole
+    // program) or the program was cut short (a controller reset, whose records
+    // restart from 0 and which the link notices, or a program stopped early).
+    // A cut program is never used as a complete scan.
+    void await_program_end(FramePairer &p, long count, const AbortFlag &abort)
+    {
+        const double t0 = now_s();
+        for (;;) {
+            check();
+            if (p.program_complete(count)) return;
+            if (p.program_cut(count) || now_s() - t0 > timeout_s) {
+                char m[240];
+                snprintf(m, sizeof m, "the %s scan program ended after %ld of %ld frames (the camera gate fell early): "
+                         "the scan is void, send %s again", what, frames, count, what);
+                throw StageError("controller_reset", m);
+            }
+            if (abort) throw std::runtime_error("aborted");
+            std::vector<ControllerFrame> got;
+            link.poll(20, got);
+            for (const ControllerFrame &f : got) p.add(f);
+            ping();
         }
     }
     // At the end of the scan: more than max_pct of the camera frames without a record void it.
@@ -337,6 +380,15 @@ void HardwareRig::check_unpaired(const ScanLink &sl, const FramePairer &p)
     }
 }
 
+void HardwareRig::count_scan(const FramePairer &p, long held)
+{
+    std::lock_guard<std::mutex> lk(stats_mu_);
+    st_.paired += p.paired_count();
+    st_.missing += p.missing_count();
+    st_.before_scan += p.before_scan_count();
+    st_.held += held;
+}
+
 struct HardwareRig::NgaSource : FrameSource {
     HardwareRig &r;
     const AbortFlag &abort;
@@ -353,17 +405,14 @@ struct HardwareRig::NgaSource : FrameSource {
         cam = r.open_(r.s_.nga_camera, CameraTag::nga, r.c_.nga_frame_rate);
         // The NGA sheet is fixed: the galvo holds one word (step 0); only the timestamps matter.
         const uint16_t w = uint16_t(std::lround(r.c_.sga_galvo_cmd_zero));
-        start_program(r.link_, 0, w, w, 0, uint16_t(count));
+        sl.start([&] { start_program(r.link_, 0, w, w, 0, uint16_t(count)); });
         std::lock_guard<std::mutex> lk(r.stats_mu_);
         r.st_.scans++;
     }
     ~NgaSource() override
     {
         end_program(r.link_);
-        std::lock_guard<std::mutex> lk(r.stats_mu_);
-        r.st_.paired += pairer.paired_count();
-        r.st_.missing += pairer.missing_count();
-        r.st_.before_scan += pairer.before_scan_count();
+        r.count_scan(pairer, 0);
     }
     bool grab(Frame &f) override
     {
@@ -404,18 +453,14 @@ struct HardwareRig::SgaSource : SgaFrameSource {
         // Park the galvo off the start word first, so the first record carrying
         // the start word is the program's first frame and nothing older.
         const uint16_t pre = prog.word(-1) != prog.start ? prog.word(-1) : prog.word(1);
-        start_program(r.link_, ch, pre, prog.start, prog.step, prog.count);
+        sl.start([&] { start_program(r.link_, ch, pre, prog.start, prog.step, prog.count); });
         std::lock_guard<std::mutex> lk(r.stats_mu_);
         r.st_.scans++;
     }
     ~SgaSource() override
     {
         end_program(r.link_);
-        std::lock_guard<std::mutex> lk(r.stats_mu_);
-        r.st_.paired += pairer.paired_count();
-        r.st_.missing += pairer.missing_count();
-        r.st_.before_scan += pairer.before_scan_count();
-        r.st_.held += held;
+        r.count_scan(pairer, held);
     }
     bool next(SgaFrame &f) override
     {

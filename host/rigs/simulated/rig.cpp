@@ -120,6 +120,7 @@ struct Devices::Camera : FrameSource {
             const double t0 = now_s();
             for (;;) {
                 if (!d.camera_on_) q->q.clear();   // VSYNCs go on, but no image comes with them
+                while (!q->q.empty() && d.drop_frames_ > 0) q->q.pop_front(), d.drop_frames_--;   // a counted stall
                 if (!q->q.empty()) break;
                 if (now_s() - t0 > kCameraTimeoutS) {
                     d.camera_timeouts_++;
@@ -133,6 +134,7 @@ struct Devices::Camera : FrameSource {
             v = q->q.front();
             q->q.pop_front();
         }
+
         if (side < 0) {
             // The robot waits at the start of the pass and moves from the scan's first frame on.
             if (v.gate && !moving) moving = true, t_pass0 = v.t_s;
@@ -160,6 +162,7 @@ struct Devices::Camera : FrameSource {
         f.gate = v.gate;
         d.last_frame_s = now_s();
         d.frames++;
+        if (v.gate) d.gated_frames_++;
         return true;
     }
     std::string describe() const override { return side < 0 ? "rendered NGA camera" : "rendered SGA camera " + std::to_string(side); }

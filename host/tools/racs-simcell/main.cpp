@@ -15,6 +15,8 @@
 //   SECTOR                     where the packer's lowest sector lay in the last plan's map
 //   TIMES                      the last NGA and SGA scan split into capture and extraction
 //   CAMERA state=stop|run      fault injection: the camera stops (scans time out) / delivers again
+//   CAMERA frames=N            a stall of exactly N frames (the next N VSYNCs bring no image)
+//   CAMERA                     state=stop|run gated_frames=N (frames delivered inside scans, over the run)
 //   LINK                       racsd's frame pairing and serial link (hw_rig.h PairingStats): frames paired,
 //                              lost (no FRAME record), before_scan, held, pairing_errors (mismatches),
 //                              unpaired_refusals (too many lost records), camera_timeouts,
@@ -230,6 +232,16 @@ struct SimPort {
                    " nga_frames=" + std::to_string(t.nga_frames) + " sga_frames=" + std::to_string(t.sga_frames);
         }
         if (verb == "CAMERA") {
+            if (a.empty())
+                return std::string("OK CAMERA state=") + (dev.camera_on() ? "run" : "stop") +
+                       " gated_frames=" + std::to_string(dev.gated_frames());
+            if (a.count("frames")) {   // CAMERA frames=N: a stall of exactly N frames
+                const double n = d("frames");
+                if (a.size() != 1 || n < 0 || n > 100000 || n != std::floor(n))
+                    return "ERR CAMERA text=\"frames must be a whole number in [0, 100000], alone\"";
+                dev.drop_frames(long(n));
+                return "OK CAMERA frames=" + std::to_string(long(n));
+            }
             if (a["state"] != "stop" && a["state"] != "run") return "ERR CAMERA text=\"state must be stop or run\"";
             dev.set_camera(a["state"] == "run");
             return "OK CAMERA state=" + a["state"];
@@ -366,8 +378,10 @@ int main(int argc, char **argv)
     cfg.sga_cell_mm = cfg.nga_cell_mm = 2;
     cfg.nga_frame_rate = cfg.sga_frame_rate = fps;   // both cameras on the one VSYNC
     // simavr runs behind a starved machine and catches up in bursts: seconds
-    // of wall time can pass without a FRAME record of the simulated controller.
+    // of wall time can pass without a FRAME record of the simulated controller,
+    // and a reply can take longer than a real controller's 300 ms.
     cfg.hw_frame_timeout_ms = 20000;
+    cfg.serial_timeout_ms = 2000;
     cfg.port = port;
     cfg.run_dir = run_dir;
     cfg.log_level = level;
@@ -385,7 +399,7 @@ int main(int argc, char **argv)
         ControllerLink::Options o;
         o.serial.device = pty;
         o.serial.baud = 115200;
-        o.timeout_ms = 300;
+        o.timeout_ms = cfg.serial_timeout_ms;
         ControllerLink link(o);
         bool up = false;
         for (int i = 0; i < 20 && !up; i++) up = link.connect();   // the AVR boots in simulated time
