@@ -38,7 +38,10 @@ class Cell:
     """racsd's robot port (self.r) and the virtual robot's sim port (self.sim)."""
 
     def __init__(self, port, sim_port):
-        self.r = Client(port, timeout=60)
+        # racsd answers every request; on a starved machine (load 25 seen) a scan
+        # can take over a minute of wall time, so the wait is long (a hang still
+        # ends there, or at the test's timeout)
+        self.r = Client(port, timeout=300)
         # a bulk fill or the shake is a rigid-body simulation of hundreds of
         # bodies: minutes on a loaded machine
         self.sim = SimArm(sim_port, timeout=900)
@@ -53,11 +56,11 @@ class Cell:
 
     def drain_notice(self):
         # A NOTICE BULKFILL follows its DONE PACK; read it before the next request.
-        self.r.settimeout(5)
+        self.r.settimeout(60)   # it follows at once; a starved machine delays it
         try:
             self.notices.append(self.r.line())
         finally:
-            self.r.settimeout(60)
+            self.r.settimeout(300)
 
 
 CROWN_FULL_STREAK = 5   # "full" rejections in a row that end the crown
@@ -271,6 +274,12 @@ def charge(cell, a, log, acc):
                 break
     if phase == "ring" and in_ring:
         bulk_center(float(cell.arm("LEVEL")["ring"]))   # the last, partial ring gets its centre fill too
+    if a.pebbles_mm > 0:
+        # small nuggets poured over the whole charge into the gaps the placed
+        # ones and the centre fill left at the top (docs/demo.md, "Density")
+        top = float(cell.arm("LEVEL")["all"])
+        r = cell.arm("BULK region=bed level=%.1f" % (top + a.pebbles_mm))
+        log.append({"event": "pebbles", "level": top + a.pebbles_mm, "dropped": int(r["dropped"])})
     lv = cell.arm("LEVEL")
     prog.show(st["placed"], st["rejected"], phase, float(lv["all"]), rim)
     prog.done()
@@ -421,6 +430,8 @@ def main():
     ap.add_argument("--depth-mm", type=float, default=0, help="crucible depth (0: appendix E)")
     ap.add_argument("--nuggets", type=int, default=4000, help="at most this many individually placed nuggets")
     ap.add_argument("--bed-mm", type=float, default=0, help="the bed's mean level, mm (0: 40 mm, 60 mm for 36\")")
+    ap.add_argument("--pebbles-mm", type=float, default=0,
+                    help="at the end, small nuggets poured over the whole charge until its mean level rose this much, mm (0: none)")
     ap.add_argument("--ring", type=int, default=0, help="wall nuggets per ring (0: from the circumference)")
     ap.add_argument("--crown", type=int, default=0, help="at most this many crown nuggets (0: until the crown is full, 5 nuggets in a row rejected by the virtual crown)")
     ap.add_argument("--speed", type=float, default=200, help="NGA carry speed, mm/s (1 mm per frame at 200 fps)")

@@ -40,7 +40,7 @@ SRC = os.environ.get("RACS_SOURCE_DIR", os.path.join(os.path.dirname(__file__), 
 # starts 10 cm below the rim, §1.2), ~100 bodies in the engine.
 ARGS = ["--crucible", "8", "--depth-mm", "125", "--bed-mm", "20", "--annulus", "40", "--nuggets", "12",
         "--ring", "4", "--crown", "4", "--seed", "2", "--shake-s", "1", "--quiet"]
-BED_DROPPED, BED_DENSITY_PCT = 80, 43.2           # exact: seed 2, the same on every run
+BED_DROPPED, BED_DENSITY_PCT = 80, 41.19          # exact: seed 2, the same on every run
 # margins over the 20 runs (MEASURED above)
 DENSITY_BAND = (36.0, 45.5)
 SHAKEN_MAX = 50.0

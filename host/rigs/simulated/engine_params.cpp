@@ -34,6 +34,8 @@ const Field kFields[] = {
     {"linear_damping", &EngineParams::linear_damping, nullptr, nullptr},
     {"angular_damping", &EngineParams::angular_damping, nullptr, nullptr},
     {"live_depth_mm", &EngineParams::live_depth_mm, nullptr, nullptr},
+    {"place_window_mm", &EngineParams::place_window_mm, nullptr, nullptr},
+    {"pour_on_static", nullptr, nullptr, &EngineParams::pour_on_static},
     {"sleep_lin_mm_s", &EngineParams::sleep_lin_mm_s, nullptr, nullptr},
     {"sleep_ang", &EngineParams::sleep_ang, nullptr, nullptr},
     {"sleep_time_s", &EngineParams::sleep_time_s, nullptr, nullptr},

@@ -52,9 +52,16 @@ struct EngineParams {
     // docs/demo.md).
     double rolling_friction = 0.05, spinning_friction = 0.05;
     double linear_damping = 0.05, angular_damping = 0.3;
-    // The live window's depth: asleep bodies this far below the mean level
-    // (or outside the pour region) become static until a pour reaches them.
+    // The live window's depth: asleep bodies buried this far below the top
+    // surface (or outside the window) become static until a window reaches them.
     double live_depth_mm = 100;
+    // A placement's live window: the bodies within this distance of the placed
+    // nugget's outline (the nugget is released a hair above its contact, so
+    // only its neighbours can move).
+    double place_window_mm = 20;
+    // A pour's batch lands on the settled charge made static (only the batch
+    // is simulated); false: on the bodies within 60 mm of the pour region.
+    bool pour_on_static = true;
     // Sleep: below sleep_lin_mm_s and sleep_ang for sleep_time_s. A resting
     // body's velocity after a step is the solver's residual, up to g dt (20
     // mm/s) and a few rad/s for a 10 mm body; the thresholds sit above it, so

@@ -21,7 +21,7 @@ const double kPi = 3.14159265358979323846;
 const double kU = kEngineUnitsPerMm;
 const double kMaxSettle = 4.0;            // s of simulated time per settle at most
 const int kBatchMax = 40;                 // nuggets of a pour dropped together per region
-const double kWindowMarginMm = 60;        // the live window reaches this far beyond where nuggets land
+const double kPourMarginMm = 60;          // a pour's live window reaches this far beyond its region
 // Materials (docs/demo.md, "Physics"). Bullet combines two bodies' friction
 // and restitution by their product, so each material carries the square root
 // of its own pair value and the Si - fused silica pair comes out exact:
@@ -222,22 +222,31 @@ void RigidWorld::thaw(size_t i)
     b.frozen = false;
 }
 
+// A body is buried when its top lies more than depth_mm below the top
+// surface over its centre (the bodies resting on it): what lands on the
+// charge moves it too little to matter, so it can be static.
+bool RigidWorld::buried(size_t i, double depth_mm) const
+{
+    btVector3 lo, hi;
+    e_->bodies[i].rb->getAabb(lo, hi);
+    return hi.z() / kU < height((lo.x() + hi.x()) / 2 / kU, (lo.y() + hi.y()) / 2 / kU) - depth_mm;
+}
+
 // Only the bodies near where the next nuggets land take part in the
 // engine: the live window is the rectangle (x0, y0)-(x1, y1) widened by
-// kWindowMarginMm, down to depth_mm below the mean level. Asleep bodies
-// outside it freeze; frozen ones inside it thaw (and the surface under the
-// charge is rebuilt from the frozen ones left). A pile then wakes as one
-// island only as far as the window reaches.
-void RigidWorld::set_live_window(double x0, double y0, double x1, double y1, double depth_mm)
+// margin_mm, down to depth_mm below the top surface over each body.
+// Asleep bodies outside it freeze; frozen ones inside it thaw (and the
+// surface under the charge is rebuilt from the frozen ones left). A pile then
+// wakes as one island only as far as the window reaches.
+void RigidWorld::set_live_window(double x0, double y0, double x1, double y1, double m, double depth_mm)
 {
-    const double m = kWindowMarginMm, below = mean_level(0, R_) - depth_mm;
     bool thawed = false;
     for (size_t i = 0; i < e_->bodies.size(); i++) {
         const Body &b = e_->bodies[i];
         btVector3 lo, hi;
         b.rb->getAabb(lo, hi);
         const double cx = (lo.x() + hi.x()) / 2 / kU, cy = (lo.y() + hi.y()) / 2 / kU;
-        const bool inside = cx >= x0 - m && cx <= x1 + m && cy >= y0 - m && cy <= y1 + m && hi.z() / kU > below;
+        const bool inside = cx >= x0 - m && cx <= x1 + m && cy >= y0 - m && cy <= y1 + m && !buried(i, depth_mm);
         if (b.frozen && inside) thaw(i), thawed = true;
         else if (!b.frozen && !inside && !b.rb->isActive()) freeze(i);
     }
@@ -250,6 +259,13 @@ void RigidWorld::set_live_window(double x0, double y0, double x1, double y1, dou
             raise_to_top(wv, b.tri, &base_);
         }
     refresh_field();
+}
+
+// Every body at rest becomes static: what comes next lands on a fixed charge.
+void RigidWorld::freeze_resting()
+{
+    for (size_t i = 0; i < e_->bodies.size(); i++)
+        if (!e_->bodies[i].frozen && !e_->bodies[i].rb->isActive()) freeze(i);
 }
 
 // Steps the engine until every live body sleeps (or kMaxSettle), keeping the
@@ -306,20 +322,16 @@ double RigidWorld::settle(Protection *p, int *steps)
     sim_s_ += t;
     settles_++;
     timeouts_ += !asleep;
-    // Bodies lost over the lip and down the outside leave the world's books alone; 
-    // bodies deep below the surface and asleep become static so that an island
-    // woken by the next nugget stays near the surface.
-    const double freeze_below = mean_level(0, R_) - e_->p.live_depth_mm;
-    for (size_t i = 0; i < e_->bodies.size(); i++) {
-        const Body &b = e_->bodies[i];
-        if (b.frozen || b.rb->isActive()) continue;
-        btVector3 lo, hi;
-        b.rb->getAabb(lo, hi);
-        if (hi.z() / kU <= freeze_below) freeze(i);
-    }
     prot_max_.wall_impulse_ns = std::max(prot_max_.wall_impulse_ns, p->wall_impulse_ns);
     prot_max_.bottom_impulse_ns = std::max(prot_max_.bottom_impulse_ns, p->bottom_impulse_ns);
     refresh_field();
+    // Bodies buried below the live depth and asleep become static, so that an
+    // island woken by the next nugget stays near the surface (freezing bakes
+    // them into the surface under the charge; the top surface stays the same).
+    for (size_t i = 0; i < e_->bodies.size(); i++) {
+        const Body &b = e_->bodies[i];
+        if (!b.frozen && !b.rb->isActive() && buried(i, e_->p.live_depth_mm)) freeze(i);
+    }
     *steps = k;
     return t;
 }
@@ -392,10 +404,12 @@ Body hull_body(const Nugget &n, double yaw, const EngineParams &ep, std::vector<
 PlaceResult RigidWorld::place(const Nugget &n, double yaw, double x, double y, double z)
 {
     PlaceResult res;
-    set_live_window(x - 40, y - 40, x + 40, y + 40, e_->p.live_depth_mm);
     std::vector<Vec3> tv;
     Vec3 com;
     Body b = hull_body(n, yaw, e_->p, &tv, &com);
+    double rad = 0;   // the outline's radius about the TCP
+    for (const Vec3 &q : tv) rad = std::max(rad, std::hypot(q.x, q.y));
+    set_live_window(x - rad, y - rad, x + rad, y + rad, e_->p.place_window_mm, e_->p.live_depth_mm);
     double zmin = 1e18;
     for (const Vec3 &q : tv) zmin = std::min(zmin, q.z);
     // The gripper cannot push a nugget into the wall: inward until the outline clears it (below the rim).
@@ -528,7 +542,8 @@ int RigidWorld::bulk_fill(Supply kind, double r_min, double r_max, double level,
         for (int ry = 0; ry < nreg && dropped < max; ry++)
             for (int rx = 0; rx < nreg && dropped < max; rx++) {
                 const double cx = -r_max + (rx + 0.5) * pitch, cy = -r_max + (ry + 0.5) * pitch;
-                set_live_window(cx - side / 2, cy - side / 2, cx + side / 2, cy + side / 2, e_->p.live_depth_mm);
+                if (e_->p.pour_on_static) freeze_resting();
+                else set_live_window(cx - side / 2, cy - side / 2, cx + side / 2, cy + side / 2, kPourMarginMm, e_->p.live_depth_mm);
                 // One batch per region: nuggets side by side from the drop height (a
                 // rain from the bin), each outline clear of the others and of the
                 // wall, then the engine settles them together.
@@ -581,7 +596,7 @@ void RigidWorld::shake(double accel_g, double seconds)
 {
     // Every live body gets the crucible's horizontal acceleration a sin(w t)
     // (the frame of a crucible shaken at 10 Hz), then the charge settles.
-    set_live_window(-R_, -R_, R_, R_, 1e9);   // the whole charge, down to the bottom
+    set_live_window(-R_, -R_, R_, R_, 0, 1e9);   // the whole charge, down to the bottom
     btDiscreteDynamicsWorld &w = e_->world;
     const double f = 10, a = accel_g * 9810 * kU;
     const double dt = e_->p.step_s;

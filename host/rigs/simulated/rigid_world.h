@@ -100,7 +100,9 @@ private:
     double drop_z(const Nugget &n, double yaw, double x, double y) const;
     void freeze(size_t body);
     void thaw(size_t body);
-    void set_live_window(double x0, double y0, double x1, double y1, double depth_mm);
+    bool buried(size_t body, double depth_mm) const;
+    void set_live_window(double x0, double y0, double x1, double y1, double margin_mm, double depth_mm);
+    void freeze_resting();
     void refresh_field();
     // Raises a field (the top surface, or the crucible's) to a posed body's top inside the wall.
     void raise_to_top(const std::vector<Vec3> &wv, const std::vector<int> &tri, std::vector<float> *field) const;
