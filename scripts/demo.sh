@@ -4,7 +4,7 @@
 # simavr; scripts/robot_client.py is the robot controller that charges the
 # crucible by the §1.2 procedure and writes the report.
 #
-#   make demo                      short run: 18" crucible (shallow, 180 mm), 30 placed nuggets
+#   make demo                      short run: 18" crucible (shallow, 180 mm), 30 placed nuggets, pebbles on top
 #   make demo FULL=1               the full 36" charge (appendix E factory geometry, through the crown)
 #   make demo DEMO_ARGS="..."      extra robot_client.py options (--seed 3, --nuggets 60, ...)
 # BUILD is the CMake build folder; RACS_DEMO_OUT (default demo-out) the report folder.
@@ -29,7 +29,9 @@ if [ "${FULL:-0}" = 1 ]; then
   args=(--crucible 36 --fps 500 --speed 500 --annulus 60 --simcell-arg=--sga-px-scale=0.5
         --simcell-arg=--nga-px-scale=0.25 --out "$out")
 else
-  args=(--crucible 18 --depth-mm 180 --nuggets 30 --out "$out")
+  # small nuggets into the top's gaps at the end (docs/demo.md, "On the
+  # rigid-body world"); the reference shake 1 s (a third of the 3 s cost)
+  args=(--crucible 18 --depth-mm 180 --nuggets 30 --pebbles-mm 15 --shake-s 1 --out "$out")
 fi
 # shellcheck disable=SC2206
 extra=(${DEMO_ARGS:-})

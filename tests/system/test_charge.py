@@ -12,18 +12,20 @@ What passes through the scans is not exact on a loaded machine: a FRAME
 record lost on the simulated serial link drops its camera frame (and can make
 racsd refuse a scan, which the client repeats), so the map, the plans and the
 charge after the bed can differ from run to run. Those figures are bounded by
-margins measured over 20 runs (docs/reliability.md, flake table):
+margins measured over the runs below (docs/reliability.md, flake table):
 
-  20 runs, AMD EPYC, 2 cores shared with the other engineers' builds and
-  tests and one more simulated charge (load 10-17), nice 10, the arguments
-  below: 19 completed, 1 stopped on an unanswered controller command ("no
-  reply from the controller", load 13; the client now repeats a failed SGA
-  up to 3 times, not re-measured). In all 19: bed 80 nuggets and 43.2 %
-  (identical), 102 nuggets in the crucible, 7 placed (3 ring + 4 crown),
-  every plan executed; density 39.2-42.3 %, shaken 42.8-46.7 % (always
-  >= 2.2 points above the charge), stickers 0-2, wall impulse 0.005-0.024
-  N s, median |rest - plan| 5.6-8.0 mm, at rest on >= 3 contacts 85.7-100 %,
-  up to 75 camera frames lost on the simulated link per run, 109-199 s.
+  AMD EPYC, 2 cores shared with the other engineers' builds, tests and
+  busy loops, the arguments below, pours on the static charge: 9 runs at
+  load 10-25 (beside one or two more simulated 18" charges of mine): 8
+  completed, 1 stopped at load 25 when a global SGA's reply outlasted the
+  client's 60 s wait (the wait is 300 s now). In all 9: bed 80 nuggets and
+  41.19 % (identical). In the 8: 89 nuggets in the crucible, 9 placed (5
+  ring + 4 crown), every plan executed, 0 frames lost; density 37.2-39.2 %,
+  shaken 42.9-44.7 % (always >= 4.2 points above the charge), stickers 0,
+  wall impulse 0.003-0.025 N s, median |rest - plan| 4.6-8.2 mm, at rest on
+  >= 3 contacts 88.9-100 %, 80-180 s a run. (On the former live window, 20
+  runs at load 10-17: density 39.2-42.3 %, shaken 42.8-46.7 %, stickers
+  0-2, wall impulse 0.005-0.024 N s, median |rest - plan| 5.6-8.0 mm.)
   The margins: about the measured spread again beyond each end.
 """
 import glob
@@ -41,8 +43,9 @@ SRC = os.environ.get("RACS_SOURCE_DIR", os.path.join(os.path.dirname(__file__), 
 ARGS = ["--crucible", "8", "--depth-mm", "125", "--bed-mm", "20", "--annulus", "40", "--nuggets", "12",
         "--ring", "4", "--crown", "4", "--seed", "2", "--shake-s", "1", "--quiet"]
 BED_DROPPED, BED_DENSITY_PCT = 80, 41.19          # exact: seed 2, the same on every run
-# margins over the 20 runs (MEASURED above)
-DENSITY_BAND = (36.0, 45.5)
+# margins over the runs MEASURED above (fewer than 20 on this world: the
+# bounds keep the wider margins of the 20 runs on the former window)
+DENSITY_BAND = (35.0, 45.5)
 SHAKEN_MAX = 50.0
 STICKERS_MAX = 4
 WALL_IMPULSE_MAX_NS = 0.06
