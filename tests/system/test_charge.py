@@ -15,15 +15,15 @@ charge after the bed can differ from run to run. Those figures are bounded by
 margins measured over the runs below (docs/reliability.md, flake table):
 
   AMD EPYC, 2 cores shared with the other engineers' builds, tests and
-  busy loops, the arguments below, pours on the static charge: 9 runs at
-  load 10-25 (beside one or two more simulated 18" charges of mine): 8
+  busy loops, the arguments below, pours on the static charge: 10 runs at
+  load 10-25 (beside one or two more simulated 18" charges of mine): 9
   completed, 1 stopped at load 25 when a global SGA's reply outlasted the
-  client's 60 s wait (the wait is 300 s now). In all 9: bed 80 nuggets and
-  41.19 % (identical). In the 8: 89 nuggets in the crucible, 9 placed (5
-  ring + 4 crown), every plan executed, 0 frames lost; density 37.2-39.2 %,
+  client's 60 s wait (the wait is 300 s now). In all 10: bed 80 nuggets and
+  41.19 % (identical). In the 9: 89 nuggets in the crucible, 9 placed (5
+  ring + 4 crown), every plan executed, 0 frames lost; density 37.2-39.3 %,
   shaken 42.9-44.7 % (always >= 4.2 points above the charge), stickers 0,
   wall impulse 0.003-0.025 N s, median |rest - plan| 4.6-8.2 mm, at rest on
-  >= 3 contacts 88.9-100 %, 80-180 s a run. (On the former live window, 20
+  >= 3 contacts 88.9-100 %, 72-180 s a run. (On the former live window, 20
   runs at load 10-17: density 39.2-42.3 %, shaken 42.8-46.7 %, stickers
   0-2, wall impulse 0.005-0.024 N s, median |rest - plan| 5.6-8.0 mm.)
   The margins: about the measured spread again beyond each end.
@@ -86,7 +86,10 @@ def test_small_crucible_is_charged_as_planned(tmp_path):
     assert events[0] == {"event": "bed", "level": 20.0, "dropped": BED_DROPPED}, events[0]
     assert s["bed_density_pct"] == BED_DENSITY_PCT, s["bed_density_pct"]
     assert s["physics_engine"].startswith("Bullet "), s["physics_engine"]
-    assert s["bulk_fills"] >= 1 and s["nuggets_in_crucible"] > BED_DROPPED + n
+    # the ring's centre fill is requested; in this small crucible on the static
+    # pours it finds the centre already at the ring's level (0 dropped in 8 of 8
+    # runs), so the bodies are the bed and the placed nuggets at least
+    assert s["bulk_fills"] >= 1 and s["nuggets_in_crucible"] >= BED_DROPPED + n
     # crucible protection: nuggets resting with a face on the wall, the peak wall impulse
     assert 0 <= s["stickers"] <= STICKERS_MAX, s["stickers"]
     assert 0 < s["wall_impulse_max_ns"] < WALL_IMPULSE_MAX_NS, s["wall_impulse_max_ns"]
