@@ -29,9 +29,11 @@ if [ "${FULL:-0}" = 1 ]; then
   args=(--crucible 36 --fps 500 --speed 500 --annulus 60 --simcell-arg=--sga-px-scale=0.5
         --simcell-arg=--nga-px-scale=0.25 --out "$out")
 else
-  # small nuggets into the top's gaps at the end (docs/demo.md, "On the
-  # rigid-body world"); the reference shake 1 s (a third of the 3 s cost)
-  args=(--crucible 18 --depth-mm 180 --nuggets 30 --pebbles-mm 15 --shake-s 1 --out "$out")
+  # the bed and the centre fills move the top 10 mm of the charge under each
+  # batch (compaction), small nuggets into the top's gaps at the end on the
+  # static charge (docs/demo.md, "On the rigid-body world"); the reference
+  # shake 1 s (a third of the 3 s cost)
+  args=(--crucible 18 --depth-mm 180 --nuggets 30 --live-mm 10 --pebbles-mm 15 --pebbles-live-mm 0 --shake-s 1 --out "$out")
 fi
 # shellcheck disable=SC2206
 extra=(${DEMO_ARGS:-})

@@ -100,11 +100,13 @@ def charge(cell, a, log, acc):
     prog = Progress(a.nuggets, a.quiet)
 
     def bulk_center(level):
-        r = cell.arm("BULK region=center level=%.1f" % level)
+        r = cell.arm("BULK region=center level=%.1f%s" % (level, live))
         st["bulk_fills"] += 1
         log.append({"event": "bulk_center", "level": level, "dropped": int(r["dropped"])})
 
-    r = cell.arm("BULK region=bed level=%.1f" % bed_mm)
+    # the pours' live top layer (--live-mm; the sim port's default otherwise)
+    live = " live=%g" % a.live_mm if a.live_mm >= 0 else ""
+    r = cell.arm("BULK region=bed level=%.1f%s" % (bed_mm, live))
     log.append({"event": "bed", "level": bed_mm, "dropped": int(r["dropped"])})
     if a.prefill_mm > 0:
         # Not the §1.2 procedure: the rings below prefill_mm are poured in bulk
@@ -201,7 +203,7 @@ def charge(cell, a, log, acc):
                     bulk_center(ring + lift)
                     rec["bulk"] = "center"
                 else:
-                    r = cell.arm("BULK region=ring level=%.1f max=80" % min(center, ring + lift))
+                    r = cell.arm("BULK region=ring level=%.1f max=80%s" % (min(center, ring + lift), live))
                     st["bulk_fills"] += 1
                     rec["bulk"] = "ring"
                     log.append({"event": "bulk_ring", "dropped": int(r["dropped"])})
@@ -278,7 +280,8 @@ def charge(cell, a, log, acc):
         # small nuggets poured over the whole charge into the gaps the placed
         # ones and the centre fill left at the top (docs/demo.md, "Density")
         top = float(cell.arm("LEVEL")["all"])
-        r = cell.arm("BULK region=bed level=%.1f" % (top + a.pebbles_mm))
+        plive = " live=%g" % a.pebbles_live_mm if a.pebbles_live_mm >= 0 else live
+        r = cell.arm("BULK region=bed level=%.1f%s" % (top + a.pebbles_mm, plive))
         log.append({"event": "pebbles", "level": top + a.pebbles_mm, "dropped": int(r["dropped"])})
     lv = cell.arm("LEVEL")
     prog.show(st["placed"], st["rejected"], phase, float(lv["all"]), rim)
@@ -432,6 +435,9 @@ def main():
     ap.add_argument("--bed-mm", type=float, default=0, help="the bed's mean level, mm (0: 40 mm, 60 mm for 36\")")
     ap.add_argument("--pebbles-mm", type=float, default=0,
                     help="at the end, small nuggets poured over the whole charge until its mean level rose this much, mm (0: none)")
+    ap.add_argument("--live-mm", type=float, default=-1,
+                    help="each pour's batch can move the top MM of the charge under its region (0: it lands on the charge made static; -1: the simulator's default)")
+    ap.add_argument("--pebbles-live-mm", type=float, default=-1, help="the same for the pebbles (-1: as --live-mm)")
     ap.add_argument("--ring", type=int, default=0, help="wall nuggets per ring (0: from the circumference)")
     ap.add_argument("--crown", type=int, default=0, help="at most this many crown nuggets (0: until the crown is full, 5 nuggets in a row rejected by the virtual crown)")
     ap.add_argument("--speed", type=float, default=200, help="NGA carry speed, mm/s (1 mm per frame at 200 fps)")

@@ -70,7 +70,7 @@ int pour_study(int argc, char **argv)
     int max = 150;
     uint64_t seed = 1;
     bool small = false;
-    double shake_s = 0;
+    double shake_s = 0, live_mm = -1, top_mm = 0, top_live_mm = -1;
     sim::EngineParams ep;
     for (int i = 2; i < argc; i++) {
         const std::string kv = argv[i], key = key_of(kv);
@@ -78,6 +78,9 @@ int pour_study(int argc, char **argv)
         if (key == "crucible_in") in = v;
         else if (key == "small") small = v != 0;   // the bed's supply (< 20 g) instead of all classes
         else if (key == "shake_s") shake_s = v;    // then the reference shake (0.5 g, 10 Hz) for this long
+        else if (key == "live_mm") live_mm = v;    // each batch moves the top layer under its region (RigidWorld::bulk_fill)
+        else if (key == "top_mm") top_mm = v;      // then small nuggets over it until the level rose this much (make demo's pebbles)
+        else if (key == "top_live_mm") top_live_mm = v;   // their live_mm
         else if (key == "level_mm") level = v;
         else if (key == "depth_mm") depth = v;
         else if (key == "max") max = int(v);
@@ -91,12 +94,18 @@ int pour_study(int argc, char **argv)
     sim::RigidWorld w(in, depth, 1.0, 100, sim::Bottom::cz_rounded, ep);
     uint64_t id = 1;
     const double t0 = racs_bench_now(), c0 = cpu_s();
-    const int n = w.bulk_fill(small ? sim::Supply::bulk_small : sim::Supply::bulk_all, 0, w.radius(), level, max, seed, &id);
+    const int n = w.bulk_fill(small ? sim::Supply::bulk_small : sim::Supply::bulk_all, 0, w.radius(), level, max, seed, &id, live_mm);
     const double wall = racs_bench_now() - t0, cpu = cpu_s() - c0;
-    printf("crucible_in=%g level_mm=%g max=%d seed=%llu small=%d %s\n", in, level, max, (unsigned long long)seed, int(small),
+    printf("crucible_in=%g level_mm=%g max=%d seed=%llu small=%d live_mm=%g %s\n", in, level, max, (unsigned long long)seed, int(small), live_mm,
            sim::describe(ep).c_str());
     printf("  nuggets %d  level %.1f mm  density %.2f %%  stickers %d  wall %.1f s  cpu %.1f s  %.2f bodies/s cpu  %.0f ms cpu per body  sim %.1f s in %d settles (%d timed out)\n", n,
            w.mean_level(0, w.radius()), w.density_pct(), w.stickers(), wall, cpu, n / cpu, 1000 * cpu / n, w.simulated_s(), w.settles(), w.settle_timeouts());
+    if (top_mm > 0) {
+        const double t1 = racs_bench_now(), c1 = cpu_s();
+        const int k = w.bulk_fill(sim::Supply::bulk_small, 0, w.radius(), w.mean_level(0, w.radius()) + top_mm, 100000, seed, &id, top_live_mm);
+        printf("  + %d small nuggets to %g mm more (live_mm=%g): density %.2f %%  level %.1f mm  wall %.1f s  cpu %.1f s  (%d timed out)\n", k, top_mm,
+               top_live_mm, w.density_pct(), w.mean_level(0, w.radius()), racs_bench_now() - t1, cpu_s() - c1, w.settle_timeouts());
+    }
     if (shake_s > 0) {
         const double t1 = racs_bench_now(), c1 = cpu_s();
         w.shake(0.5, shake_s);

@@ -28,6 +28,8 @@ def test_sim_port_refuses_bad_values_clearly(tmp_path):
             "GRASP kind=sideways": "ERR GRASP text=\"kind must be wall or crown\"",
             "BULK region=bed level=+3": "ERR text=\"level must be a plain decimal number, not '+3'\"",
             "BULK region=bed level=3 max=2.5": "ERR BULK text=\"max must be a whole number in [0, 1000000]\"",
+            "BULK region=bed level=3 live=-1": "ERR BULK text=\"live must be in [0, 1000] mm\"",
+            "BULK region=bed level=3 live=x": "ERR text=\"live must be a plain decimal number, not 'x'\"",
             "CAMERA state": "ERR text=\"argument 'state' is not key=value\"",
             "": "ERR text=\"empty line\"",
         }

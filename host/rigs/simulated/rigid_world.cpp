@@ -524,8 +524,13 @@ PlaceResult RigidWorld::pour(const Nugget &n, double yaw, double x, double y, do
     return place(n, yaw, x, y, drop_z(n, yaw, x, y));
 }
 
-int RigidWorld::bulk_fill(Supply kind, double r_min, double r_max, double level, int max, uint64_t seed, uint64_t *next_id)
+int RigidWorld::bulk_fill(Supply kind, double r_min, double r_max, double level, int max, uint64_t seed, uint64_t *next_id,
+                          double live_mm)
 {
+    const bool on_static = live_mm < 0 ? e_->p.pour_on_static : live_mm == 0;
+    // the engine's live window (the region widened by kPourMarginMm, live_depth_mm
+    // deep), or the top layer under the region alone
+    const double margin = live_mm > 0 ? 0 : kPourMarginMm, depth = live_mm > 0 ? live_mm : e_->p.live_depth_mm;
     std::mt19937_64 g(seed * 31 + *next_id);
     auto U = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(g); };
     r_max = std::min(r_max, R_ - 8);
@@ -542,8 +547,8 @@ int RigidWorld::bulk_fill(Supply kind, double r_min, double r_max, double level,
         for (int ry = 0; ry < nreg && dropped < max; ry++)
             for (int rx = 0; rx < nreg && dropped < max; rx++) {
                 const double cx = -r_max + (rx + 0.5) * pitch, cy = -r_max + (ry + 0.5) * pitch;
-                if (e_->p.pour_on_static) freeze_resting();
-                else set_live_window(cx - side / 2, cy - side / 2, cx + side / 2, cy + side / 2, kPourMarginMm, e_->p.live_depth_mm);
+                if (on_static) freeze_resting();
+                else set_live_window(cx - side / 2, cy - side / 2, cx + side / 2, cy + side / 2, margin, depth);
                 // One batch per region: nuggets side by side from the drop height (a
                 // rain from the bin), each outline clear of the others and of the
                 // wall, then the engine settles them together.

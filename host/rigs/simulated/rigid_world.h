@@ -39,7 +39,12 @@ public:
     // overlapping square regions, each filled in turn with nuggets of `kind`
     // dropped from drop_height_mm() above the surface, until the mean level
     // there reaches `level_mm` or `max` nuggets were dropped. Returns how many.
-    int bulk_fill(Supply kind, double r_min, double r_max, double level_mm, int max, uint64_t seed, uint64_t *next_id);
+    // live_mm > 0: each batch lands on the bodies under its own region whose
+    // top lies within live_mm of the top surface, which it can move (the top
+    // layer compacts under the impacts); 0: on the charge made static (only
+    // the batch moves); < 0: as EngineParams::pour_on_static says.
+    int bulk_fill(Supply kind, double r_min, double r_max, double level_mm, int max, uint64_t seed, uint64_t *next_id,
+                  double live_mm = -1);
     // Pours one nugget at (x, y) from the drop height (a discarded nugget).
     PlaceResult pour(const Nugget &n, double yaw_rad, double x, double y, double r_max);
     // Shakes the charge (horizontal sinusoidal motion of the crucible at

@@ -10,7 +10,9 @@
 //                              contact force passes the threshold, release it; the engine settles it
 //   DISCARD                    drop the held nugget into the bulk centre (a rejection)
 //   BULK region=bed|center|ring level=MM [max=N]   bulk fill up to a mean level, poured as §5.1 does:
-//                              n x n overlapping regions, from 30 mm above the surface
+//                              n x n overlapping regions, from 30 mm above the surface;
+//                              [live=MM]: each batch can move the top MM of the charge under its
+//                              region (0: lands on the charge made static; default: the engine's)
 //   LEVEL                      true mean levels: ring (outer annulus), center, all
 //   SECTOR                     where the packer's lowest sector lay in the last plan's map
 //   TIMES                      the last NGA and SGA scan split into capture and extraction
@@ -195,13 +197,15 @@ struct SimPort {
             const double mx_d = a.count("max") ? d("max") : 20000;
             if (mx_d < 0 || mx_d > 1e6 || mx_d != std::floor(mx_d)) return "ERR BULK text=\"max must be a whole number in [0, 1000000]\"";
             const int mx = int(mx_d);
+            const double live = a.count("live") ? d("live") : -1;
+            if (a.count("live") && !(live >= 0 && live <= 1000)) return "ERR BULK text=\"live must be in [0, 1000] mm\"";
             std::lock_guard<std::mutex> lk(dev.world_mutex());
             int n;
-            if (region == "bed") n = world.bulk_fill(sim::Supply::bulk_small, 0, R, level, mx, seed, &next_bulk);
+            if (region == "bed") n = world.bulk_fill(sim::Supply::bulk_small, 0, R, level, mx, seed, &next_bulk, live);
             else if (region == "center")
-                n = world.bulk_fill(sim::Supply::bulk_all, 0, R - cfg.pack_annulus_mm, level, mx, seed, &next_bulk);
+                n = world.bulk_fill(sim::Supply::bulk_all, 0, R - cfg.pack_annulus_mm, level, mx, seed, &next_bulk, live);
             else if (region == "ring")   // small nuggets into the gaps of the outer annulus
-                n = world.bulk_fill(sim::Supply::bulk_small, R - cfg.pack_annulus_mm, R, level, mx, seed, &next_bulk);
+                n = world.bulk_fill(sim::Supply::bulk_small, R - cfg.pack_annulus_mm, R, level, mx, seed, &next_bulk, live);
             else return "ERR BULK text=\"region must be bed, center or ring\"";
             return "OK BULK dropped=" + std::to_string(n) + " level=" + num(world.mean_level(0, R), 1) +
                    " wall_impulse_ns=" + num(world.last_fill_protection().wall_impulse_ns, 5);
@@ -342,7 +346,7 @@ struct SimPort {
 int main(int argc, char **argv)
 {
     std::string elf, runner, geometry, run_dir = "simcell-run", level = "warn";
-    std::vector<std::string> configs;
+    std::vector<std::string> configs, engine;
     double crucible = 18, depth = 0, sga_scale = 0, nga_scale = 0.5, fps = 200;
     int port = 0, sim_port = 0;
     uint64_t seed = 1;
@@ -366,6 +370,10 @@ int main(int argc, char **argv)
     app.add_option("-r,--run-dir", run_dir, "run directory (default simcell-run; must be new)")->type_name("DIR");
     app.add_option("-c,--config", configs, "extra racsd configuration (YAML)")->type_name("FILE");
     app.add_option("-l,--log-level", level, "debug | info | warn | error")->check(CLI::IsMember({"debug", "info", "warn", "error"}));
+    sim::EngineParams ep;
+    app.add_option("--engine", engine, "an engine setting KEY=VALUE of engine_params.h (repeatable), e.g. pour_on_static=0")
+        ->type_name("KEY=VALUE")
+        ->check([&ep](const std::string &kv) { return sim::set_param(&ep, kv) ? std::string() : "not an engine setting: " + kv; });
     add_version_flags(app, tool_version("racs-simcell"));
     const int rc = parse_command_line(app, argc, argv);
     if (rc >= 0) return rc;
@@ -415,7 +423,7 @@ int main(int argc, char **argv)
         }
 
         const sim::RigGeometry g = sim::rig_geometry(geometry, sga_scale > 0 ? sga_scale : geometry == "factory" ? 0.75 : 1.0, nga_scale);
-        sim::RigidWorld world(cfg.crucible_in, cfg.crucible_depth_mm, 1.0, 200);
+        sim::RigidWorld world(cfg.crucible_in, cfg.crucible_depth_mm, 1.0, 200, sim::Bottom::cz_rounded, ep);
         sim::Devices dev(cfg, g, world, fw.camera_fd, seed);
         fw.camera_fd = -1;   // the feed owns it now
         sim::SimulatedRig rig(cfg, dev, link);
