@@ -23,7 +23,12 @@ margins measured over the runs below (docs/reliability.md, flake table):
   ring + 4 crown), every plan executed, 0 frames lost; density 37.2-39.3 %,
   shaken 42.9-44.7 % (always >= 4.2 points above the charge), stickers 0,
   wall impulse 0.003-0.025 N s, median |rest - plan| 4.6-8.2 mm, at rest on
-  >= 3 contacts 88.9-100 %, 72-180 s a run. (On the former live window, 20
+  >= 3 contacts 88.9-100 %, 72-180 s a run. 5 more runs of the same command
+  at load 2.6-4.1 (alone): all passed, bed identical, density 38.0-39.3 %,
+  shaken 42.3-44.3 %, stickers 0, wall impulse 0.004-0.024 N s, median
+  |rest - plan| 4.6-7.2 mm, 88.9-100 % on >= 3 contacts, 0 frames lost,
+  30-48 s wall (48-53 s CPU) a run: 15 runs in all, 14 completed, still
+  fewer than 20 and none beside busy loops of mine. (On the former live window, 20
   runs at load 10-17: density 39.2-42.3 %, shaken 42.8-46.7 %, stickers
   0-2, wall impulse 0.005-0.024 N s, median |rest - plan| 5.6-8.0 mm.)
   The margins: about the measured spread again beyond each end.
