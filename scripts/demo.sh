@@ -26,8 +26,13 @@ if [ "${FULL:-0}" = 1 ]; then
   # the factory 1000 px scaled to 750, the NGA camera 250 x 250 (as the lab
   # default), and the packed annulus is one wall nugget wide, 60 mm (§4.4:
   # "an annulus of characteristic packable nugget width"; docs/demo.md).
+  # The engine updates only the moving bodies' boxes and lets the bodies
+  # 150 mm under the top leave it: with ~20 000 bodies Bullet's default
+  # (every body's box at every step) costs more than the settles themselves
+  # (docs/demo.md, "The full 36\" charge on the engine").
   args=(--crucible 36 --fps 500 --speed 500 --annulus 60 --simcell-arg=--sga-px-scale=0.5
-        --simcell-arg=--nga-px-scale=0.25 --out "$out")
+        --simcell-arg=--nga-px-scale=0.25 --simcell-arg=--engine=update_all_aabbs=0
+        --simcell-arg=--engine=retire_depth_mm=150 --out "$out")
 else
   # small nuggets into the top's gaps at the end (docs/demo.md, "On the
   # rigid-body world"); the reference shake 1 s (a third of the 3 s cost)

@@ -12,6 +12,7 @@ extern "C" {
 }
 
 #include <cstdio>
+#include <algorithm>
 #include <cstdlib>
 #include <ctime>
 #include <string>
@@ -70,7 +71,7 @@ int pour_study(int argc, char **argv)
     int max = 150;
     uint64_t seed = 1;
     bool small = false;
-    double shake_s = 0;
+    double shake_s = 0, lift = 0;
     sim::EngineParams ep;
     for (int i = 2; i < argc; i++) {
         const std::string kv = argv[i], key = key_of(kv);
@@ -78,6 +79,7 @@ int pour_study(int argc, char **argv)
         if (key == "crucible_in") in = v;
         else if (key == "small") small = v != 0;   // the bed's supply (< 20 g) instead of all classes
         else if (key == "shake_s") shake_s = v;    // then the reference shake (0.5 g, 10 Hz) for this long
+        else if (key == "lift_mm") lift = v;       // pour in lifts of this height, one cost line per lift
         else if (key == "level_mm") level = v;
         else if (key == "depth_mm") depth = v;
         else if (key == "max") max = int(v);
@@ -91,7 +93,20 @@ int pour_study(int argc, char **argv)
     sim::RigidWorld w(in, depth, 1.0, 100, sim::Bottom::cz_rounded, ep);
     uint64_t id = 1;
     const double t0 = racs_bench_now(), c0 = cpu_s();
-    const int n = w.bulk_fill(small ? sim::Supply::bulk_small : sim::Supply::bulk_all, 0, w.radius(), level, max, seed, &id);
+    const sim::Supply kind = small ? sim::Supply::bulk_small : sim::Supply::bulk_all;
+    int n = 0;
+    // In lifts: how the cost of a body grows with the bodies already in the
+    // world (the charge's own history: each lift lands on all the earlier ones).
+    for (double to = lift > 0 ? lift : level; n < max; to = std::min(level, to + lift)) {
+        const double cl = cpu_s();
+        const int k = w.bulk_fill(kind, 0, w.radius(), to, max - n, seed, &id);
+        n += k;
+        if (lift > 0)
+            printf("  lift to %.0f mm: +%d = %d nuggets  level %.1f mm  cpu %.1f s  %.1f ms cpu per body  (total cpu %.1f s)\n", to, k, n,
+                   w.mean_level(0, w.radius()), cpu_s() - cl, k ? 1000 * (cpu_s() - cl) / k : 0.0, cpu_s() - c0);
+        fflush(stdout);
+        if (to >= level || k == 0) break;
+    }
     const double wall = racs_bench_now() - t0, cpu = cpu_s() - c0;
     printf("crucible_in=%g level_mm=%g max=%d seed=%llu small=%d %s\n", in, level, max, (unsigned long long)seed, int(small),
            sim::describe(ep).c_str());

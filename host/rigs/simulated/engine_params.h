@@ -62,6 +62,24 @@ struct EngineParams {
     // A pour's batch lands on the settled charge made static (only the batch
     // is simulated); false: on the bodies within 60 mm of the pour region.
     bool pour_on_static = true;
+    // Bodies that lie this far below the top surface everywhere over them
+    // leave the engine (their shape and pose stay for the surface, density
+    // and renders): nothing that lands on the charge reaches them, and every
+    // body in the world costs the engine a little at each step (its island
+    // bookkeeping), which for a 36" charge of ~20 000 bodies outweighs the
+    // batch being settled. 0 (the default): they stay; the 36" charge uses
+    // 150 with update_all_aabbs off (docs/demo.md).
+    double retire_depth_mm = 0;
+    // Bullet's default recomputes the bounding box of every body at every
+    // step, also of static and sleeping ones, whose boxes do not change;
+    // false updates only the moving ones (the world updates a body's box
+    // itself when it puts it to sleep). The same physics, but the broadphase
+    // then keeps the resting bodies in its tree of fixed ones, which orders
+    // new contact pairs differently: the same seed gives another (equally
+    // deterministic) charge. The default keeps Bullet's; the 36" charge,
+    // where the boxes of ~20 000 bodies cost more than the settles, turns it
+    // off (docs/demo.md).
+    bool update_all_aabbs = true;
     // Sleep: below sleep_lin_mm_s and sleep_ang for sleep_time_s. A resting
     // body's velocity after a step is the solver's residual, up to g dt (20
     // mm/s) and a few rad/s for a 10 mm body; the thresholds sit above it, so

@@ -41,6 +41,7 @@ struct Body {
     std::vector<int> tri;
     double volume = 0;
     bool frozen = false;
+    bool retired = false;     // frozen and out of the engine (deep under the charge)
     double mass_kg = 0;       // while frozen (a static body has none)
     btVector3 inertia{0, 0, 0};
 };
@@ -60,7 +61,8 @@ struct RigidWorld::Engine {
     std::vector<Body> bodies;
     ~Engine()
     {
-        for (Body &b : bodies) world.removeRigidBody(b.rb.get());
+        for (Body &b : bodies)
+            if (!b.retired) world.removeRigidBody(b.rb.get());
         if (crucible) world.removeRigidBody(crucible.get());
     }
     // Calls fn(lo, hi) for each column (cell x cell, grid origin -half) of the
@@ -130,6 +132,7 @@ RigidWorld::RigidWorld(double diameter_in, double depth_mm, double cell_mm, doub
 
     btDiscreteDynamicsWorld &w = e_->world;
     configure_engine(w, e_->p);
+    w.setForceUpdateAllAabbs(e_->p.update_all_aabbs);
     // The crucible: convex pieces of the inside (crucible_body.h), 0.25 mm
     // from the true surface at most, 10 mm thick.
     build_crucible([this](double r) { return floor_z(r); }, R_, depth_, 10, 0.25, e_->p.margin_mm, &e_->crucible_body);
@@ -214,7 +217,8 @@ void RigidWorld::thaw(size_t i)
 {
     Body &b = e_->bodies[i];
     btDiscreteDynamicsWorld &w = e_->world;
-    w.removeRigidBody(b.rb.get());
+    if (!b.retired) w.removeRigidBody(b.rb.get());
+    b.retired = false;
     b.rb->setMassProps(btScalar(b.mass_kg), b.inertia);
     b.rb->updateInertiaTensor();
     w.addRigidBody(b.rb.get());
@@ -240,25 +244,70 @@ bool RigidWorld::buried(size_t i, double depth_mm) const
 // wakes as one island only as far as the window reaches.
 void RigidWorld::set_live_window(double x0, double y0, double x1, double y1, double m, double depth_mm)
 {
-    bool thawed = false;
+    double tx0 = 1e18, ty0 = 1e18, tx1 = -1e18, ty1 = -1e18;   // what the thawed bodies covered (mm)
     for (size_t i = 0; i < e_->bodies.size(); i++) {
         const Body &b = e_->bodies[i];
         btVector3 lo, hi;
         b.rb->getAabb(lo, hi);
         const double cx = (lo.x() + hi.x()) / 2 / kU, cy = (lo.y() + hi.y()) / 2 / kU;
         const bool inside = cx >= x0 - m && cx <= x1 + m && cy >= y0 - m && cy <= y1 + m && !buried(i, depth_mm);
-        if (b.frozen && inside) thaw(i), thawed = true;
-        else if (!b.frozen && !inside && !b.rb->isActive()) freeze(i);
+        if (b.frozen && inside) {
+            thaw(i);
+            tx0 = std::min(tx0, lo.x() / kU), ty0 = std::min(ty0, lo.y() / kU);
+            tx1 = std::max(tx1, hi.x() / kU), ty1 = std::max(ty1, hi.y() / kU);
+        } else if (!b.frozen && !inside && !b.rb->isActive())
+            freeze(i);
     }
-    if (!thawed) return;
-    base_ = ground_;
-    std::vector<Vec3> wv;
-    for (const Body &b : e_->bodies)
-        if (b.frozen) {
-            e_->posed(b, &wv);
-            raise_to_top(wv, b.tri, &base_);
-        }
+    if (tx1 < tx0) return;
+    rebuild_base(tx0, ty0, tx1, ty1);
     refresh_field();
+}
+
+// The surface under the charge over the rectangle (x0, y0)-(x1, y1) again
+// from the crucible and the frozen bodies over it (after bodies there
+// thawed): elsewhere it is unchanged, since the frozen bodies are all in it
+// and raising a cell to a body it already holds changes nothing.
+void RigidWorld::rebuild_base(double x0, double y0, double x1, double y1)
+{
+    const int c0 = std::max(0, int(std::floor((x0 + half_) / cell_))), c1 = std::min(n_ - 1, int(std::ceil((x1 + half_) / cell_)));
+    const int r0 = std::max(0, int(std::floor((y0 + half_) / cell_))), r1 = std::min(n_ - 1, int(std::ceil((y1 + half_) / cell_)));
+    for (int r = r0; r <= r1; r++)
+        for (int c = c0; c <= c1; c++) base_[size_t(r) * n_ + c] = ground_[size_t(r) * n_ + c];
+    const double bx0 = -half_ + (c0 - 1) * cell_, bx1 = -half_ + (c1 + 1) * cell_;
+    const double by0 = -half_ + (r0 - 1) * cell_, by1 = -half_ + (r1 + 1) * cell_;
+    std::vector<Vec3> wv;
+    for (const Body &b : e_->bodies) {
+        if (!b.frozen) continue;
+        btVector3 lo, hi;
+        b.rb->getAabb(lo, hi);
+        if (hi.x() / kU < bx0 || lo.x() / kU > bx1 || hi.y() / kU < by0 || lo.y() / kU > by1) continue;
+        e_->posed(b, &wv);
+        raise_to_top(wv, b.tri, &base_);
+    }
+}
+
+// Frozen bodies lying retire_depth_mm below the top surface all over their
+// outline (sampled at its box's corners, edges' middles and centre, inside
+// the wall) leave the engine; a live window that reaches them brings them back.
+void RigidWorld::retire_buried()
+{
+    const double d = e_->p.retire_depth_mm, rin = R_ - 1;
+    if (d <= 0) return;
+    for (Body &b : e_->bodies) {
+        if (!b.frozen || b.retired) continue;
+        btVector3 lo, hi;
+        b.rb->getAabb(lo, hi);
+        const double top = hi.z() / kU;
+        bool deep = true;
+        for (double x : {lo.x() / kU, (lo.x() + hi.x()) / 2 / kU, hi.x() / kU})
+            for (double y : {lo.y() / kU, (lo.y() + hi.y()) / 2 / kU, hi.y() / kU}) {
+                const double r = std::hypot(x, y), s = r > rin ? rin / r : 1;
+                deep = deep && height(x * s, y * s) - top > d;
+            }
+        if (!deep) continue;
+        e_->world.removeRigidBody(b.rb.get());
+        b.retired = true;
+    }
 }
 
 // Every body at rest becomes static: what comes next lands on a fixed charge.
@@ -312,6 +361,7 @@ double RigidWorld::settle(Protection *p, int *steps)
                         b.rb->setActivationState(ISLAND_SLEEPING);
                         b.rb->setLinearVelocity(btVector3(0, 0, 0));
                         b.rb->setAngularVelocity(btVector3(0, 0, 0));
+                        w.updateSingleAabb(b.rb.get());   // its last step moved it; asleep, the engine no longer does
                     }
                 asleep = true;
                 break;
@@ -332,6 +382,7 @@ double RigidWorld::settle(Protection *p, int *steps)
         const Body &b = e_->bodies[i];
         if (!b.frozen && !b.rb->isActive() && buried(i, e_->p.live_depth_mm)) freeze(i);
     }
+    retire_buried();
     *steps = k;
     return t;
 }

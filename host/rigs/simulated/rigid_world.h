@@ -102,6 +102,8 @@ private:
     void thaw(size_t body);
     bool buried(size_t body, double depth_mm) const;
     void set_live_window(double x0, double y0, double x1, double y1, double margin_mm, double depth_mm);
+    void rebuild_base(double x0, double y0, double x1, double y1);
+    void retire_buried();
     void freeze_resting();
     void refresh_field();
     // Raises a field (the top surface, or the crucible's) to a posed body's top inside the wall.

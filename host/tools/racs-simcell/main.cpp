@@ -29,6 +29,7 @@
 #include "tools/cli.h"
 #include "cell/config.h"
 #include "rigs/simulated/diag_planner.h"
+#include "rigs/simulated/engine_params.h"
 #include "rigs/simulated/fw_pty_launch.h"
 #include "base/log.h"
 #include "rigs/simulated/rig.h"
@@ -342,7 +343,7 @@ struct SimPort {
 int main(int argc, char **argv)
 {
     std::string elf, runner, geometry, run_dir = "simcell-run", level = "warn";
-    std::vector<std::string> configs;
+    std::vector<std::string> configs, engine_kv;
     double crucible = 18, depth = 0, sga_scale = 0, nga_scale = 0.5, fps = 200;
     int port = 0, sim_port = 0;
     uint64_t seed = 1;
@@ -366,9 +367,17 @@ int main(int argc, char **argv)
     app.add_option("-r,--run-dir", run_dir, "run directory (default simcell-run; must be new)")->type_name("DIR");
     app.add_option("-c,--config", configs, "extra racsd configuration (YAML)")->type_name("FILE");
     app.add_option("-l,--log-level", level, "debug | info | warn | error")->check(CLI::IsMember({"debug", "info", "warn", "error"}));
+    sim::EngineParams engine;
+    app.add_option("--engine", engine_kv, "an engine setting KEY=VALUE (rigs/simulated/engine_params.h; repeatable)")
+        ->type_name("KEY=VALUE")
+        ->check([](const std::string &kv) {
+            sim::EngineParams p;
+            return sim::set_param(&p, kv) ? std::string() : "not an engine setting KEY=VALUE: " + kv;
+        });
     add_version_flags(app, tool_version("racs-simcell"));
     const int rc = parse_command_line(app, argc, argv);
     if (rc >= 0) return rc;
+    for (const std::string &kv : engine_kv) sim::set_param(&engine, kv);
     Config cfg;
     cfg.crucible_in = crucible;
     cfg.crucible_depth_mm = depth > 0 ? depth : crucible >= 30 ? 23.5 * 25.4 : 14 * 25.4;   // appendix E h'
@@ -415,7 +424,7 @@ int main(int argc, char **argv)
         }
 
         const sim::RigGeometry g = sim::rig_geometry(geometry, sga_scale > 0 ? sga_scale : geometry == "factory" ? 0.75 : 1.0, nga_scale);
-        sim::RigidWorld world(cfg.crucible_in, cfg.crucible_depth_mm, 1.0, 200);
+        sim::RigidWorld world(cfg.crucible_in, cfg.crucible_depth_mm, 1.0, 200, sim::Bottom::cz_rounded, engine);
         sim::Devices dev(cfg, g, world, fw.camera_fd, seed);
         fw.camera_fd = -1;   // the feed owns it now
         sim::SimulatedRig rig(cfg, dev, link);
