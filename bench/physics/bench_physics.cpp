@@ -154,7 +154,11 @@ int main(int argc, char **argv)
     if (with36) sizes.push_back({36, 600});
     for (auto &sz : sizes) {
         const double in = sz.first, depth = sz.second;
-        sim::RigidWorld w(in, depth, 1.0, 100);
+        // The 36" with make demo FULL=1's engine settings (only moving bodies'
+        // boxes updated, bodies 150 mm under the top out of the engine).
+        sim::EngineParams ep;
+        if (in >= 30) sim::set_param(&ep, "update_all_aabbs=0"), sim::set_param(&ep, "retire_depth_mm=150");
+        sim::RigidWorld w(in, depth, 1.0, 100, sim::Bottom::cz_rounded, ep);
         uint64_t id = 1;
         const double t0 = racs_bench_now(), c0 = cpu_s();
         const int n = w.bulk_fill(sim::Supply::bulk_all, 0, w.radius(), b.quick ? 60 : depth - 60, b.quick ? 150 : 100000, 1, &id);

@@ -39,6 +39,8 @@ def test_help_and_version_everywhere(cmd):
     ([SIMCELL, "--fw-elf=e", "--fw-pty=p", "--fps=0"], "--fps"),
     ([SIMCELL, "--crucible", "18"], "--fw-elf is required"),
     ([SIMCELL, "--fw-elf", "e", "--fw-pty", "p", "--port", "-1"], "--port"),
+    ([SIMCELL, "--fw-elf=e", "--fw-pty=p", "--engine", "warp=9"], "not an engine setting KEY=VALUE: warp=9"),
+    ([SIMCELL, "--fw-elf=e", "--fw-pty=p", "--engine=step_s=fast"], "not an engine setting KEY=VALUE: step_s=fast"),
     ([RACSD, "--port=abc"], "--port"),
     ([RACSD, "--log-level", "loud"], "--log-level"),
     ([RACSD, "--config"], "--config"),
