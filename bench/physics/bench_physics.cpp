@@ -12,6 +12,7 @@ extern "C" {
 }
 
 #include <cstdio>
+#include <algorithm>
 #include <cstdlib>
 #include <ctime>
 #include <string>
@@ -70,7 +71,7 @@ int pour_study(int argc, char **argv)
     int max = 150;
     uint64_t seed = 1;
     bool small = false;
-    double shake_s = 0, live_mm = -1, top_mm = 0, top_live_mm = -1;
+    double shake_s = 0, live_mm = -1, top_mm = 0, top_live_mm = -1, lift = 0;
     sim::EngineParams ep;
     for (int i = 2; i < argc; i++) {
         const std::string kv = argv[i], key = key_of(kv);
@@ -81,6 +82,7 @@ int pour_study(int argc, char **argv)
         else if (key == "live_mm") live_mm = v;    // each batch moves the top layer under its region (RigidWorld::bulk_fill)
         else if (key == "top_mm") top_mm = v;      // then small nuggets over it until the level rose this much (make demo's pebbles)
         else if (key == "top_live_mm") top_live_mm = v;   // their live_mm
+        else if (key == "lift_mm") lift = v;       // pour in lifts of this height, one cost line per lift
         else if (key == "level_mm") level = v;
         else if (key == "depth_mm") depth = v;
         else if (key == "max") max = int(v);
@@ -94,7 +96,20 @@ int pour_study(int argc, char **argv)
     sim::RigidWorld w(in, depth, 1.0, 100, sim::Bottom::cz_rounded, ep);
     uint64_t id = 1;
     const double t0 = racs_bench_now(), c0 = cpu_s();
-    const int n = w.bulk_fill(small ? sim::Supply::bulk_small : sim::Supply::bulk_all, 0, w.radius(), level, max, seed, &id, live_mm);
+    const sim::Supply kind = small ? sim::Supply::bulk_small : sim::Supply::bulk_all;
+    int n = 0;
+    // In lifts: how the cost of a body grows with the bodies already in the
+    // world (the charge's own history: each lift lands on all the earlier ones).
+    for (double to = lift > 0 ? lift : level; n < max; to = std::min(level, to + lift)) {
+        const double cl = cpu_s();
+        const int k = w.bulk_fill(kind, 0, w.radius(), to, max - n, seed, &id, live_mm);
+        n += k;
+        if (lift > 0)
+            printf("  lift to %.0f mm: +%d = %d nuggets  level %.1f mm  cpu %.1f s  %.1f ms cpu per body  (total cpu %.1f s)\n", to, k, n,
+                   w.mean_level(0, w.radius()), cpu_s() - cl, k ? 1000 * (cpu_s() - cl) / k : 0.0, cpu_s() - c0);
+        fflush(stdout);
+        if (to >= level || k == 0) break;
+    }
     const double wall = racs_bench_now() - t0, cpu = cpu_s() - c0;
     printf("crucible_in=%g level_mm=%g max=%d seed=%llu small=%d live_mm=%g %s\n", in, level, max, (unsigned long long)seed, int(small), live_mm,
            sim::describe(ep).c_str());
@@ -148,7 +163,11 @@ int main(int argc, char **argv)
     if (with36) sizes.push_back({36, 600});
     for (auto &sz : sizes) {
         const double in = sz.first, depth = sz.second;
-        sim::RigidWorld w(in, depth, 1.0, 100);
+        // The 36" with make demo FULL=1's engine settings (only moving bodies'
+        // boxes updated, bodies 150 mm under the top out of the engine).
+        sim::EngineParams ep;
+        if (in >= 30) sim::set_param(&ep, "update_all_aabbs=0"), sim::set_param(&ep, "retire_depth_mm=150");
+        sim::RigidWorld w(in, depth, 1.0, 100, sim::Bottom::cz_rounded, ep);
         uint64_t id = 1;
         const double t0 = racs_bench_now(), c0 = cpu_s();
         const int n = w.bulk_fill(sim::Supply::bulk_all, 0, w.radius(), b.quick ? 60 : depth - 60, b.quick ? 150 : 100000, 1, &id);
