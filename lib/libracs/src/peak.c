@@ -20,8 +20,10 @@
  *    (AVX2: blocks of 32 rows read row after row into the block's maxima,
  *    then merged; SSE2 and plain C: strips over L1-sized blocks of rows, the
  *    state in registers). FIR and AUTO with AVX2 refine 16 columns at a time
- *    in the lanes (peak_lanes.c) from the frame's rows, as soon as their
- *    maxima lie a block behind the sweep, checked at its end; else 16
+ *    in the lanes (peak_lanes.c) from the frame's rows once the sweep
+ *    is done (refined during the sweep, with the rows still to sweep
+ *    prefetched meanwhile, they took longer: the lanes waited for the miss
+ *    buffers and the prefetches overflowed L2); else 16
  *    columns at a time the rows their spans reach are copied into a tile,
  *    and of each column only the span the detector reads (found with its own
  *    walks) is converted. SSE2 where the compiler targets it (every x86-64),
@@ -62,8 +64,6 @@ struct racs_peak {
     uint8_t *colcnt;   /* column sweep, counting: runs above threshold so far (saturating at 255) */
     uint8_t *colrec;   /* AVX2 column sweep, counting: the last three rows' above-threshold masks (3 x max_length) */
     uint8_t *colblk;   /* AVX2 column sweep: the maximum of each column over a block of rows (max_length) */
-    uint8_t *colrose;  /* AVX2 column sweep: per 32 columns, whether a maximum rose in the block and the one before */
-    uint16_t *colspec; /* columns refined ahead of the sweep's end: with what (cols_ahead; max_length) */
     float *blk;       /* generic column path: RACS_PEAK_BLOCK whole columns, column-major */
     uint8_t *blksat;  /* and their clipped-sample marks */
     uint8_t *diff;    /* 8-bit background path: one row of (frame - background)+ */
@@ -160,8 +160,6 @@ int racs_peak_create(const racs_peak_config *cfg, racs_peak **out)
     pk->colcnt = (uint8_t *)malloc(n);
     pk->colrec = (uint8_t *)malloc(3 * n);
     pk->colblk = (uint8_t *)malloc(n + 63); /* used from a 64-byte boundary on */
-    pk->colrose = (uint8_t *)malloc(2 * (n / 32 + 1));
-    pk->colspec = (uint16_t *)malloc(n * sizeof *pk->colspec);
     pk->blk = (float *)malloc(n * RACS_PEAK_BLOCK * sizeof *pk->blk);
     pk->blksat = (uint8_t *)malloc(n * RACS_PEAK_BLOCK);
     pk->diff = (uint8_t *)malloc(n);
@@ -170,7 +168,6 @@ int racs_peak_create(const racs_peak_config *cfg, racs_peak **out)
     pk->tile = (uint8_t *)malloc(n * RACS_PEAK_TILE);
     pk->tile_bg = (uint8_t *)malloc(n * RACS_PEAK_TILE);
     if (!pk->line || !pk->sat || !pk->colmax || !pk->colarg || !pk->colsince || !pk->colcnt || !pk->colrec || !pk->colblk ||
-        !pk->colrose || !pk->colspec ||
         !pk->blk || !pk->blksat || !pk->diff || !pk->samp || !pk->hist || !pk->tile || !pk->tile_bg) {
         racs_peak_destroy(pk);
         return RACS_ENOMEM;
@@ -202,8 +199,6 @@ void racs_peak_destroy(racs_peak *pk)
     free(pk->colcnt);
     free(pk->colrec);
     free(pk->colblk);
-    free(pk->colrose);
-    free(pk->colspec);
     free(pk->blk);
     free(pk->blksat);
     free(pk->diff);
@@ -243,6 +238,28 @@ typedef struct out_desc {
     char *pos, *peak, *width, *flags, *count;
     size_t step_f, step_u; /* bytes between consecutive floats / uint16s */
 } out_desc;
+
+/* put() from values: a result assembled field by field in memory and read
+ * back by put() has its flags and count loaded as one word, which waits
+ * for the two halfword stores (no store forwarding). */
+static inline void put_fields(const out_desc *o, int i, float pos, float peak, float width, uint16_t flags,
+                              uint16_t count)
+{
+    if (o->aos) {
+        racs_peak_result *d = o->aos + i;
+        d->pos = pos;
+        d->peak = peak;
+        d->width = width;
+        d->flags = flags;
+        d->count = count;
+        return;
+    }
+    memcpy(o->pos + (size_t)i * o->step_f, &pos, sizeof(float));
+    memcpy(o->peak + (size_t)i * o->step_f, &peak, sizeof(float));
+    memcpy(o->width + (size_t)i * o->step_f, &width, sizeof(float));
+    memcpy(o->flags + (size_t)i * o->step_u, &flags, sizeof(uint16_t));
+    memcpy(o->count + (size_t)i * o->step_u, &count, sizeof(uint16_t));
+}
 
 static void put(const out_desc *o, int i, const racs_peak_result *r)
 {
@@ -392,6 +409,12 @@ static void none_result(racs_peak_result *r, float maxval)
     r->width = 0.0f;
     r->flags = RACS_PEAK_FLAG_NONE;
     r->count = 0;
+}
+
+/* none_result() straight into the output (see put_fields) */
+static void put_none(const out_desc *o, int i, float maxval)
+{
+    put_fields(o, i, NAN, maxval, 0.0f, RACS_PEAK_FLAG_NONE, 0);
 }
 
 /* The profile's search range [*a, *b] in ROI coordinates; 0 when empty. */
@@ -809,7 +832,7 @@ static void rows_fast(racs_peak *pk, const view *v, const out_desc *o)
     for (int p = 0; p < v->nprof; p++) {
         racs_peak_result r;
         int a, b;
-        if (!profile_range(v, p, &a, &b)) { none_result(&r, 0.0f); put(o, p, &r); continue; }
+        if (!profile_range(v, p, &a, &b)) { put_none(o, p, 0.0f); continue; }
         const uint8_t *row = (const uint8_t *)f->data + (size_t)(v->y0 + p) * f->stride + v->x0;
 #ifdef RACS_PEAK_SSE2
         /* the row 4 rows on: the lanes refine 16 rows at a time without
@@ -835,7 +858,7 @@ static void rows_fast(racs_peak *pk, const view *v, const out_desc *o)
         else if (pk->avx2 && t8 <= 255) mx = max_runs_u8_avx2(row + a, b - a + 1, t8, pk->cfg.min_gap, &count);
 #endif
         else mx = max_runs_u8(row + a, b - a + 1, t8, pk->cfg.min_gap, &count);
-        if ((float)mx < pk->par.threshold) { none_result(&r, mx); put(o, p, &r); continue; }
+        if ((float)mx < pk->par.threshold) { put_none(o, p, mx); continue; }
         const uint8_t *hit = (const uint8_t *)memchr(row + a, mx, (size_t)(b - a + 1));
         const int m = (int)(hit - row);
         r.flags = count > 1 ? RACS_PEAK_FLAG_MULTI : 0;
@@ -1007,9 +1030,8 @@ strip32_avx2(const uint8_t *src, size_t stride, const uint8_t *bg, size_t bstrid
  *  - a run starts at a sample >= t8 none of the g samples before which is:
  *    the masks of the last three rows (rec[0..2], row -1, -2, -3) say it
  *    without a counter, and the block's starts are counted by subtracting
- *    the mask (at most 16, then added to cc saturating, as one by one).
- * Returns whether the maximum of some column rose to t8 or more. */
-__attribute__((target("avx2"), always_inline)) static inline int
+ *    the mask (at most 16, then added to cc saturating, as one by one). */
+__attribute__((target("avx2"), always_inline)) static inline void
 strip32_gap_avx2(const uint8_t *src, size_t stride, const uint8_t *bg, size_t bstride, int y0, int n, int counting,
                  int t8, int g, const uint8_t *bmax, uint8_t *cm, uint16_t *ca, uint8_t *rec, size_t rstep,
                  uint8_t *cc)
@@ -1073,7 +1095,6 @@ strip32_gap_avx2(const uint8_t *src, size_t stride, const uint8_t *bg, size_t bs
     __m256i g1 = _mm256_loadu_si256((const __m256i *)(const void *)(ca + 16));
     _mm256_storeu_si256((__m256i *)(void *)ca, _mm256_blendv_epi8(r0, g0, k0));
     _mm256_storeu_si256((__m256i *)(void *)(ca + 16), _mm256_blendv_epi8(r1, g1, k1));
-    return _mm256_movemask_epi8(_mm256_andnot_si256(keep, reach)) != 0;
 }
 
 /* bm[x] = the maximum of rows 0 .. n-1 of column x < xs (xs a multiple of
@@ -1108,13 +1129,11 @@ block_max_avx2(const uint8_t *rb, size_t stride, const uint8_t *bb, size_t bs, i
 /* One block of rows y0 .. y0+n-1 (n <= RACS_PEAK_BLOCK_ROWS) of the column
  * sweep over columns [0, xs) (xs a multiple of 32) with a gap g of 1..3 or
  * no counting; rec: 3 x rstep bytes of row masks for strip32_gap_avx2 (all
- * 0 before the first block); bm: xs bytes of scratch on a 64-byte boundary.
- * rose[x / 32] says whether the maximum of a column of the strip at x rose
- * to t8 or more in the block. */
+ * 0 before the first block); bm: xs bytes of scratch on a 64-byte boundary. */
 __attribute__((target("avx2"))) static void sweep_block_avx2(const uint8_t *roi, size_t stride, const uint8_t *broi,
                                                             size_t bs, int y0, int n, int xs, int counting, int t8,
                                                             int g, uint8_t *cm, uint16_t *ca, uint8_t *cc,
-                                                            uint8_t *rec, size_t rstep, uint8_t *bm, uint8_t *rose)
+                                                            uint8_t *rec, size_t rstep, uint8_t *bm)
 {
     const uint8_t *rb = roi + (size_t)y0 * stride;
     const uint8_t *bb = broi ? broi + (size_t)y0 * bs : NULL;
@@ -1122,13 +1141,11 @@ __attribute__((target("avx2"))) static void sweep_block_avx2(const uint8_t *roi,
     else block_max_avx2(rb, stride, NULL, 0, n, xs, bm);
     for (int x = 0; x < xs; x += 32) {
 #define RACS_GAP_STRIP(B, C, G) strip32_gap_avx2(rb + x, stride, B, bs, y0, n, C, t8, G, bm + x, cm + x, ca + x, rec + x, rstep, cc + x)
-        int r;
-        if (!counting) r = bb ? RACS_GAP_STRIP(bb + x, 0, 1) : RACS_GAP_STRIP(NULL, 0, 1);
-        else if (g == 1) r = bb ? RACS_GAP_STRIP(bb + x, 1, 1) : RACS_GAP_STRIP(NULL, 1, 1);
-        else if (g == 2) r = bb ? RACS_GAP_STRIP(bb + x, 1, 2) : RACS_GAP_STRIP(NULL, 1, 2);
-        else r = bb ? RACS_GAP_STRIP(bb + x, 1, 3) : RACS_GAP_STRIP(NULL, 1, 3);
+        if (!counting) bb ? RACS_GAP_STRIP(bb + x, 0, 1) : RACS_GAP_STRIP(NULL, 0, 1);
+        else if (g == 1) bb ? RACS_GAP_STRIP(bb + x, 1, 1) : RACS_GAP_STRIP(NULL, 1, 1);
+        else if (g == 2) bb ? RACS_GAP_STRIP(bb + x, 1, 2) : RACS_GAP_STRIP(NULL, 1, 2);
+        else bb ? RACS_GAP_STRIP(bb + x, 1, 3) : RACS_GAP_STRIP(NULL, 1, 3);
 #undef RACS_GAP_STRIP
-        rose[x / 32] = (uint8_t)r;
     }
 }
 
@@ -1163,12 +1180,42 @@ static int lanes_on(const racs_peak *pk)
            rad >= RACS_PEAK_LANES_BEFORE && rad >= RACS_PEAK_LANES_AFTER && pk->cfg.half_window >= 4;
 }
 
-/* cols_fast's refinement of the columns p0 + j, j < nb, of the mask todo
- * (bit j) in the lanes, read from the frame's rows (a
- * last tile narrower than 16 takes the 16 columns ending at the ROI's right
- * edge, w >= 16); those handed back by the lanes read the frame itself. */
+/* cols_lanes's inputs for the 16 columns from q: m (the rows of their
+ * maxima), fl (MULTI where counting found more than one run) and the
+ * columns the lanes may refine: a maximum of at least t8, below s8 (not
+ * clipped; with a background the caller tests the raw sample), a radius
+ * from either end of the profile. Unsigned 16-bit compares: rows reach
+ * 65534. */
+__attribute__((target("avx2"))) static unsigned lanes_inputs_avx2(const uint8_t *cm, const uint16_t *ca,
+                                                                  const uint8_t *cc, int counting, int t8, int s8,
+                                                                  int rad, int len, int m[16], uint16_t fl[16])
+{
+    const __m256i a = _mm256_loadu_si256((const __m256i *)(const void *)ca);
+    const __m256i c = _mm256_cvtepu8_epi16(_mm_loadu_si128((const __m128i *)(const void *)cm));
+    _mm256_storeu_si256((__m256i *)(void *)m, _mm256_cvtepu16_epi32(_mm256_castsi256_si128(a)));
+    _mm256_storeu_si256((__m256i *)(void *)(m + 8), _mm256_cvtepu16_epi32(_mm256_extracti128_si256(a, 1)));
+    __m256i f = _mm256_setzero_si256();
+    if (counting) {
+        const __m256i n = _mm256_cvtepu8_epi16(_mm_loadu_si128((const __m128i *)(const void *)cc));
+        f = _mm256_and_si256(_mm256_cmpgt_epi16(n, _mm256_set1_epi16(1)), _mm256_set1_epi16(RACS_PEAK_FLAG_MULTI));
+    }
+    _mm256_storeu_si256((__m256i *)(void *)fl, f);
+    if (len - 1 - rad < rad) return 0;
+#define RACS_GE(x, k) _mm256_cmpeq_epi16(_mm256_max_epu16((x), _mm256_set1_epi16((short)(k))), (x))
+#define RACS_LE(x, k) _mm256_cmpeq_epi16(_mm256_min_epu16((x), _mm256_set1_epi16((short)(k))), (x))
+    __m256i ok = _mm256_and_si256(RACS_GE(c, t8 < 256 ? t8 : 0xffff), _mm256_and_si256(RACS_GE(a, rad), RACS_LE(a, len - 1 - rad)));
+    if (s8 < 256) ok = _mm256_andnot_si256(RACS_GE(c, s8), ok);
+#undef RACS_GE
+#undef RACS_LE
+    return (unsigned)_mm_movemask_epi8(_mm_packs_epi16(_mm256_castsi256_si128(ok), _mm256_extracti128_si256(ok, 1)));
+}
+
+/* cols_fast's refinement of the columns p0 .. p0 + nb - 1 in the lanes,
+ * read from the frame's rows (a last tile narrower than 16 takes the 16
+ * columns ending at the ROI's right edge, w >= 16); those handed back by
+ * the lanes read the frame itself. */
 static void cols_lanes(racs_peak *pk, const view *v, const out_desc *o, const uint8_t *roi, const uint8_t *broi,
-                       int p0, int nb, int counting, unsigned todo, racs_peak_prefetch *pf)
+                       int p0, int nb, int counting)
 {
     const racs_peak_frame *f = v->f;
     const uint8_t *cm = pk->colmax, *cc = pk->colcnt;
@@ -1178,29 +1225,29 @@ static void cols_lanes(racs_peak *pk, const view *v, const out_desc *o, const ui
     int m[16];
     uint16_t fl[16];
     unsigned want = 0;
-    for (int i = 0; i < 16; i++) {
-        const int p = q0 + i;
-        m[i] = (int)ca[p];
-        fl[i] = counting && cc[p] > 1 ? RACS_PEAK_FLAG_MULTI : 0;
-        if (p < p0 || !(todo >> (p - p0) & 1u) || (float)cm[p] < pk->par.threshold || m[i] < rad ||
-            m[i] + rad > len - 1)
-            continue;
-        if ((float)roi[(size_t)m[i] * f->stride + (size_t)p] >= v->satlevel) continue;
-        want |= 1u << i;
-    }
+    /* on integers: an 8-bit v >= x is v >= ceil(x); without a background the
+     * raw sample at a maximum is the maximum itself */
+    const int t8 = threshold_u8(pk);
+    const int s8 = broi || v->satlevel > 255.0f ? 256 : v->satlevel <= 0.0f ? 0 : (int)ceilf(v->satlevel);
+    want = lanes_inputs_avx2(cm + q0, ca + q0, cc + q0, counting, t8, s8, rad, len, m, fl);
+    want &= ~((1u << (p0 - q0)) - 1u); /* columns left of p0: the tile before's */
+    if (broi)
+        for (int i = 0; i < 16; i++)
+            if (want >> i & 1u && (float)roi[(size_t)m[i] * f->stride + (size_t)(q0 + i)] >= v->satlevel)
+                want &= ~(1u << i);
     racs_peak_result lr[16];
     const unsigned done = racs_peak_refine_cols_(&pk->par, roi + q0, f->stride, broi ? broi + q0 : NULL,
-                                                 f->bg_stride, m, want, fl, lr, pf);
+                                                 f->bg_stride, m, want, fl, lr);
     for (int p = p0; p < p0 + nb; p++) {
         const int i = p - q0;
         racs_peak_result r;
-        if (!(todo >> (p - p0) & 1u)) continue;
         if ((float)cm[p] < pk->par.threshold) {
-            none_result(&r, cm[p]);
+            put_none(o, p, cm[p]);
+            continue;
         } else if (done >> i & 1u) {
-            r = lr[i];
-            r.count = counting ? cc[p] : 1;
-            r.pos += (float)(v->y0 + m[i] - rad);
+            put_fields(o, p, lr[i].pos + (float)(v->y0 + m[i] - rad), lr[i].peak, lr[i].width, lr[i].flags,
+                       counting ? cc[p] : 1);
+            continue;
         } else {
             r.count = counting ? cc[p] : 1;
             r.flags = r.count > 1 ? RACS_PEAK_FLAG_MULTI : 0;
@@ -1210,50 +1257,6 @@ static void cols_lanes(racs_peak *pk, const view *v, const out_desc *o, const ui
     }
 }
 
-/* What a column was refined with ahead of the end of the sweep: 0 (not),
- * else SPEC_DONE | its maximum then | SPEC_MULTI when it had more than one
- * run then. The result stands when the sweep ends with the same: the same
- * row (the maximum only rises), the same flags in (MULTI), the same
- * frame, threshold and baseline; only the count is rewritten. */
-#define SPEC_DONE 0x100u
-#define SPEC_MULTI 0x200u
-static uint16_t spec_key(const racs_peak *pk, int p, int counting)
-{
-    return (uint16_t)(SPEC_DONE | pk->colmax[p] | (counting && pk->colcnt[p] > 1 ? SPEC_MULTI : 0u));
-}
-
-static void put_count(const out_desc *o, int i, uint16_t count)
-{
-    if (o->aos) o->aos[i].count = count;
-    else memcpy(o->count + (size_t)i * o->step_u, &count, sizeof count);
-}
-
-/* Refines ahead, after the sweep of rows up to `end` - 1, the columns of
- * [0, xs) whose maximum (at least the threshold) has lain in rows
- * lo .. lo + RACS_PEAK_BLOCK_ROWS - 1 since (strips flagged in rose): the
- * lanes' windows, up to RACS_PEAK_LANES_AFTER rows below, are swept and
- * still in L2. Each column once; meanwhile the lanes prefetch pf's rows
- * (the sweep's next), a line at a time. */
-static void cols_ahead(racs_peak *pk, const view *v, const out_desc *o, const uint8_t *roi, const uint8_t *broi,
-                       int xs, int counting, int lo, const uint8_t *rose, racs_peak_prefetch *pf)
-{
-    const int hi = lo + RACS_PEAK_BLOCK_ROWS - 1;
-    for (int x = 0; x < xs; x += 32) {
-        if (!rose[x / 32]) continue;
-        for (int p0 = x; p0 < x + 32; p0 += 16) {
-            unsigned todo = 0;
-            for (int j = 0; j < 16; j++) {
-                const int p = p0 + j;
-                if (pk->colspec[p] || (float)pk->colmax[p] < pk->par.threshold) continue;
-                if (pk->colarg[p] >= lo && pk->colarg[p] <= hi) todo |= 1u << j;
-            }
-            if (!todo) continue;
-            cols_lanes(pk, v, o, roi, broi, p0, 16, counting, todo, pf);
-            for (int j = 0; j < 16; j++)
-                if (todo >> j & 1u) pk->colspec[p0 + j] = spec_key(pk, p0 + j, counting);
-        }
-    }
-}
 #endif
 
 static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
@@ -1280,9 +1283,6 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
         ? (const uint8_t *)f->background + (size_t)v->y0 * f->bg_stride + v->x0 : NULL;
     const size_t bs = f->bg_stride;
     int x0 = 0;
-#ifdef RACS_PEAK_HAVE_LANES
-    int spec_w = 0; /* columns [0, spec_w) may have been refined ahead */
-#endif
 #ifdef RACS_PEAK_AVX2
     if (pk->avx2 && w >= 32) {
         x0 = w & ~31;
@@ -1292,40 +1292,10 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
         } else {
             /* the block maxima on whole cache lines: a store across two costs twice */
             uint8_t *bm = pk->colblk + ((64u - ((uintptr_t)pk->colblk & 63u)) & 63u);
-            uint8_t *rose = pk->colrose, *rose_before = pk->colrose + (size_t)w / 32;
-#ifdef RACS_PEAK_HAVE_LANES
-            /* refining ahead (in the lanes) while the sweep goes on */
-            const int ahead = lanes_on(pk);
-            racs_peak_prefetch pf; /* the rows after those swept: set at the first refinement */
-            pf.row = pf.brow = NULL;
-            pf.stride = f->stride;
-            pf.bstride = bs;
-            pf.x = pf.rows = 0;
-            pf.w = x0;
-            int pf_y = 0; /* pf.row's row */
-            if (ahead) {
-                memset(pk->colspec, 0, (size_t)x0 * sizeof *pk->colspec);
-                spec_w = x0;
-            }
-#endif
             for (int y0 = 0; y0 < v->h; y0 += RACS_PEAK_BLOCK_ROWS) {
                 const int n = v->h - y0 < RACS_PEAK_BLOCK_ROWS ? v->h - y0 : RACS_PEAK_BLOCK_ROWS;
                 sweep_block_avx2(roi, f->stride, broi, bs, y0, n, x0, counting, t8, g, cm, ca, cc, pk->colrec,
-                                 (size_t)w, bm, rose);
-#ifdef RACS_PEAK_HAVE_LANES
-                if (ahead && y0 > 0) {
-                    if (pf_y < y0 + n) { /* on from the next row to sweep */
-                        pf_y = y0 + n;
-                        pf.row = roi + (size_t)pf_y * f->stride;
-                        pf.brow = broi ? broi + (size_t)pf_y * bs : NULL;
-                        pf.x = 0;
-                        pf.rows = v->h - pf_y;
-                    }
-                    cols_ahead(pk, v, o, roi, broi, x0, counting, y0 - RACS_PEAK_BLOCK_ROWS, rose_before, &pf);
-                    pf_y = v->h - pf.rows;
-                }
-#endif
-                uint8_t *t = rose; rose = rose_before; rose_before = t;
+                                 (size_t)w, bm);
             }
         }
     }
@@ -1376,16 +1346,7 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
         const int nb = w - p0 < RACS_PEAK_TILE ? w - p0 : RACS_PEAK_TILE;
 #ifdef RACS_PEAK_HAVE_LANES
         if (lanes_on(pk) && w >= 16) {
-            /* the columns refined ahead with what the sweep ended with: their count */
-            unsigned todo = 0;
-            for (int j = 0; j < nb; j++) {
-                const int p = p0 + j;
-                if (p < spec_w && pk->colspec[p] && pk->colspec[p] == spec_key(pk, p, counting))
-                    put_count(o, p, counting ? cc[p] : 1);
-                else
-                    todo |= 1u << j;
-            }
-            if (todo) cols_lanes(pk, v, o, roi, broi, p0, nb, counting, todo, NULL);
+            cols_lanes(pk, v, o, roi, broi, p0, nb, counting);
             continue;
         }
 #endif
@@ -1405,7 +1366,7 @@ static void cols_fast(racs_peak *pk, const view *v, const out_desc *o)
         for (int j = 0; j < nb; j++) {
             const int p = p0 + j;
             racs_peak_result r;
-            if ((float)cm[p] < pk->par.threshold) { none_result(&r, cm[p]); put(o, p, &r); continue; }
+            if ((float)cm[p] < pk->par.threshold) { put_none(o, p, cm[p]); continue; }
             r.count = counting ? cc[p] : 1;
             r.flags = r.count > 1 ? RACS_PEAK_FLAG_MULTI : 0;
             /* the tile's rows r0..r1: the windows reach beyond them only
