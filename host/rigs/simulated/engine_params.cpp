@@ -36,6 +36,7 @@ const Field kFields[] = {
     {"live_depth_mm", &EngineParams::live_depth_mm, nullptr, nullptr},
     {"place_window_mm", &EngineParams::place_window_mm, nullptr, nullptr},
     {"pour_on_static", nullptr, nullptr, &EngineParams::pour_on_static},
+    {"settle_on_batch", nullptr, nullptr, &EngineParams::settle_on_batch},
     {"retire_depth_mm", &EngineParams::retire_depth_mm, nullptr, nullptr},
     {"update_all_aabbs", nullptr, nullptr, &EngineParams::update_all_aabbs},
     {"sleep_lin_mm_s", &EngineParams::sleep_lin_mm_s, nullptr, nullptr},

@@ -62,6 +62,13 @@ struct EngineParams {
     // A pour's batch lands on the settled charge made static (only the batch
     // is simulated); false: on the bodies within 60 mm of the pour region.
     bool pour_on_static = true;
+    // A pour whose batch lands on a live top layer (bulk_fill's live_mm > 0):
+    // true ends the settle when the batch's own nuggets rest, and then puts the
+    // layer under them to sleep as it is; false waits until every live body
+    // rests. A top layer of ~1 000 bodies jostled by the impacts takes far
+    // longer to fall below the sleep thresholds everywhere than the batch
+    // takes to land (docs/demo.md). The default keeps the whole-world rest.
+    bool settle_on_batch = false;
     // Bodies that lie this far below the top surface everywhere over them
     // leave the engine (their shape and pose stay for the surface, density
     // and renders): nothing that lands on the charge reaches them, and every

@@ -317,9 +317,10 @@ void RigidWorld::freeze_resting()
         if (!e_->bodies[i].frozen && !e_->bodies[i].rb->isActive()) freeze(i);
 }
 
-// Steps the engine until every live body sleeps (or kMaxSettle), keeping the
-// largest contact impulse on the wall and on the bottom. Returns the time.
-double RigidWorld::settle(Protection *p, int *steps)
+// Steps the engine until every live body from watch_from on is at rest (or
+// kMaxSettle), then puts every live body to sleep; keeps the largest contact
+// impulse on the wall and on the bottom. Returns the time.
+double RigidWorld::settle(Protection *p, int *steps, size_t watch_from)
 {
     btDiscreteDynamicsWorld &w = e_->world;
     const double zc = floor_z(R_);
@@ -344,12 +345,12 @@ double RigidWorld::settle(Protection *p, int *steps)
                 slot = std::max(slot, imp);
             }
         }
-        // At rest: every live body below the sleep thresholds for their time
-        // (checked every 50 ms); then they are put to sleep together.
+        // At rest: every watched live body below the sleep thresholds for
+        // their time (checked every 50 ms); then all are put to sleep together.
         if (k % every == every - 1) {
             bool slow = true;
-            for (const Body &b : e_->bodies)
-                if (!b.frozen && b.rb->getActivationState() != ISLAND_SLEEPING &&
+            for (size_t i = watch_from; i < e_->bodies.size(); i++)
+                if (const Body &b = e_->bodies[i]; !b.frozen && b.rb->getActivationState() != ISLAND_SLEEPING &&
                     (b.rb->getLinearVelocity().length() > btScalar(ep.sleep_lin_mm_s * kU) || b.rb->getAngularVelocity().length() > btScalar(ep.sleep_ang))) {
                     slow = false;
                     break;
@@ -638,7 +639,7 @@ int RigidWorld::bulk_fill(Supply kind, double r_min, double r_max, double level,
                 }
                 Protection p;
                 int steps;
-                settle(&p, &steps);
+                settle(&p, &steps, !on_static && e_->p.settle_on_batch ? e_->bodies.size() - batch.size() : 0);
                 prot_fill_.wall_impulse_ns = std::max(prot_fill_.wall_impulse_ns, p.wall_impulse_ns);
                 prot_fill_.bottom_impulse_ns = std::max(prot_fill_.bottom_impulse_ns, p.bottom_impulse_ns);
             }

@@ -113,7 +113,8 @@ private:
     void refresh_field();
     // Raises a field (the top surface, or the crucible's) to a posed body's top inside the wall.
     void raise_to_top(const std::vector<Vec3> &wv, const std::vector<int> &tri, std::vector<float> *field) const;
-    double settle(Protection *p, int *steps);
+    // watch_from: the first body whose rest ends the settle (0: every live body).
+    double settle(Protection *p, int *steps, size_t watch_from = 0);
     double R_, depth_, cell_, half_, slab_;
     Bottom bottom_;
     int n_, zrows_;
