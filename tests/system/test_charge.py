@@ -95,9 +95,13 @@ def test_small_crucible_is_charged_as_planned(tmp_path):
     # pours it finds the centre already at the ring's level (0 dropped in 8 of 8
     # runs), so the bodies are the bed and the placed nuggets at least
     assert s["bulk_fills"] >= 1 and s["nuggets_in_crucible"] >= BED_DROPPED + n
-    # crucible protection: nuggets resting with a face on the wall, the peak wall impulse
+    # crucible protection: nuggets resting with a face on the wall, the peak
+    # impulses. The wall's is 0 in a run where no nugget strikes the wall (the
+    # bed keeps clear of it, and 1 of the measured runs placed no nugget
+    # against it); the bottom's includes the bed's landing, which every run has.
     assert 0 <= s["stickers"] <= STICKERS_MAX, s["stickers"]
-    assert 0 < s["wall_impulse_max_ns"] < WALL_IMPULSE_MAX_NS, s["wall_impulse_max_ns"]
+    assert 0 <= s["wall_impulse_max_ns"] < WALL_IMPULSE_MAX_NS, s["wall_impulse_max_ns"]
+    assert s["bottom_impulse_max_ns"] > 0, s["bottom_impulse_max_ns"]
     # the charge after the bed, within the margins of 20 runs
     assert DENSITY_BAND[0] <= s["density_pct"] <= DENSITY_BAND[1], s["density_pct"]
     assert s["density_pct"] < s["shaken_density_pct"] <= SHAKEN_MAX, (s["density_pct"], s["shaken_density_pct"])
