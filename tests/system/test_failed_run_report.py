@@ -3,13 +3,21 @@ camera is stopped on purpose (the sim port's CAMERA state=stop, through the
 robot client's --fail-camera-after) before the SGA of the cycle after the
 second placement; the SGA and its global retry fail, the client stops, and
 summary.json says completed: false with the error, the placed count, and the
-figures and report.md show what was charged so far."""
+figures and report.md show what was charged so far.
+
+The bed is poured before any scan from the seed alone, so it is asserted
+exactly (121 nuggets, 36.47 %), and so are the bodies (the bed and the two
+placed nuggets: the ring of 8 is not closed, so no centre fill). The rest is
+exact by the procedure. Measured on the rigid-body world (AMD EPYC, 2 cores
+shared with the other engineers' builds and simulations): see
+docs/reliability.md, "Tests that must not flake"."""
 import json
 import os
 import subprocess
 import sys
 
 SRC = os.environ.get("RACS_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
+BED_DROPPED, BED_DENSITY_PCT = 121, 36.47          # exact: seed 2, the same on every run
 
 
 def test_a_failed_run_writes_its_report(tmp_path):
@@ -26,7 +34,13 @@ def test_a_failed_run_writes_its_report(tmp_path):
     assert "FAIL SGA" in s["error"] and "camera" in s["error"], s["error"]
     assert s["nuggets_placed"] == 2 and s["planned_placements"] == s["executed_placements"] == 2, s
     assert s["racsd_placement_files"] == 2 and " placed=2 " in s["racsd_status"], s["racsd_status"]
-    assert s["phase_reached"] == "ring" and s["nuggets_in_crucible"] > 50 and s["density_pct"] > 0
+    assert s["phase_reached"] == "ring" and s["density_pct"] > 0
+    events = json.load(open(out / "events.json"))
+    assert events[0] == {"event": "bed", "level": 20.0, "dropped": BED_DROPPED}, events[0]
+    assert s["bed_density_pct"] == BED_DENSITY_PCT, s["bed_density_pct"]
+    assert s["bulk_fills"] == 0 and s["nuggets_in_crucible"] == BED_DROPPED + 2, s
+    # the stopped camera fails the SGA and each of the client's three global retries
+    assert s["sga_retries"] >= 3 and events[-1]["event"] == "sga_retry" and "camera" in events[-1]["reply"], events[-3:]
     for f in ("top_view.png", "side_section.png", "density_vs_height.png"):
         assert (out / f).stat().st_size > 1000
     md = (out / "report.md").read_text()
