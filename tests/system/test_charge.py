@@ -15,22 +15,18 @@ charge after the bed can differ from run to run. Those figures are bounded by
 margins measured over the runs below (docs/reliability.md, flake table):
 
   AMD EPYC, 2 cores shared with the other engineers' builds, tests and
-  busy loops, the arguments below, pours on the static charge: 10 runs at
-  load 10-25 (beside one or two more simulated 18" charges of mine): 9
-  completed, 1 stopped at load 25 when a global SGA's reply outlasted the
-  client's 60 s wait (the wait is 300 s now). In all 10: bed 80 nuggets and
-  41.19 % (identical). In the 9: 89 nuggets in the crucible, 9 placed (5
-  ring + 4 crown), every plan executed, 0 frames lost; density 37.2-39.3 %,
-  shaken 42.9-44.7 % (always >= 4.2 points above the charge), stickers 0,
-  wall impulse 0.003-0.025 N s, median |rest - plan| 4.6-8.2 mm, at rest on
-  >= 3 contacts 88.9-100 %, 72-180 s a run. 5 more runs of the same command
-  at load 2.6-4.1 (alone): all passed, bed identical, density 38.0-39.3 %,
-  shaken 42.3-44.3 %, stickers 0, wall impulse 0.004-0.024 N s, median
-  |rest - plan| 4.6-7.2 mm, 88.9-100 % on >= 3 contacts, 0 frames lost,
-  30-48 s wall (48-53 s CPU) a run: 15 runs in all, 14 completed, still
-  fewer than 20 and none beside busy loops of mine. (On the former live window, 20
-  runs at load 10-17: density 39.2-42.3 %, shaken 42.8-46.7 %, stickers
-  0-2, wall impulse 0.005-0.024 N s, median |rest - plan| 5.6-8.0 mm.)
+  simulations, the arguments below, pours on the static charge: 20 runs
+  (15 at load 1.6-18.6, 5 beside two busy loops of mine at load 7.5-13.8),
+  each 77-201 s wall, 50-113 s CPU. All 20: bed 80 nuggets and 41.19 %
+  (identical), every plan executed, 8-9 placed, 88-89 nuggets in the
+  crucible; density 37.43-39.47 %, shaken 42.26-45.66 %, stickers 0-1,
+  wall impulse 0-0.030 N s, median |rest - plan| 4.6-7.6 mm, at rest on
+  >= 3 contacts 88.9-100 %. 19 passed; 1 (beside the busy loops, load
+  13.8) placed no nugget that struck the wall, a wall impulse of 0, which
+  the test then refused (> 0 was asserted; now >= 0, and the bottom's
+  impulse, which includes the bed's landing, > 0); its other figures were
+  inside every bound. 15 earlier runs (load 2.6-25) agree: density
+  37.2-39.3 %, shaken 42.3-44.7 %, wall impulse 0.003-0.025 N s.
   The margins: about the measured spread again beyond each end.
 """
 import glob
@@ -48,14 +44,13 @@ SRC = os.environ.get("RACS_SOURCE_DIR", os.path.join(os.path.dirname(__file__), 
 ARGS = ["--crucible", "8", "--depth-mm", "125", "--bed-mm", "20", "--annulus", "40", "--nuggets", "12",
         "--ring", "4", "--crown", "4", "--seed", "2", "--shake-s", "1", "--quiet"]
 BED_DROPPED, BED_DENSITY_PCT = 80, 41.19          # exact: seed 2, the same on every run
-# margins over the runs MEASURED above (fewer than 20 on this world: the
-# bounds keep the wider margins of the 20 runs on the former window)
-DENSITY_BAND = (35.0, 45.5)
-SHAKEN_MAX = 50.0
+# margins over the 20 runs measured above
+DENSITY_BAND = (35.0, 41.5)
+SHAKEN_MAX = 49.0
 STICKERS_MAX = 4
 WALL_IMPULSE_MAX_NS = 0.06
 REST_MEDIAN_MAX_MM = 10.5
-SETTLED_MIN_PCT = 70.0
+SETTLED_MIN_PCT = 75.0
 
 
 def test_small_crucible_is_charged_as_planned(tmp_path):
@@ -102,7 +97,7 @@ def test_small_crucible_is_charged_as_planned(tmp_path):
     assert 0 <= s["stickers"] <= STICKERS_MAX, s["stickers"]
     assert 0 <= s["wall_impulse_max_ns"] < WALL_IMPULSE_MAX_NS, s["wall_impulse_max_ns"]
     assert s["bottom_impulse_max_ns"] > 0, s["bottom_impulse_max_ns"]
-    # the charge after the bed, within the margins of 20 runs
+    # the charge after the bed, within the margins of the 20 runs
     assert DENSITY_BAND[0] <= s["density_pct"] <= DENSITY_BAND[1], s["density_pct"]
     assert s["density_pct"] < s["shaken_density_pct"] <= SHAKEN_MAX, (s["density_pct"], s["shaken_density_pct"])
     assert 0 < s["placed_volume_fraction"] < 1
