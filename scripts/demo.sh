@@ -4,7 +4,7 @@
 # simavr; scripts/robot_client.py is the robot controller that charges the
 # crucible by the §1.2 procedure and writes the report.
 #
-#   make demo                      short run: 18" crucible (shallow, 180 mm), 30 placed nuggets
+#   make demo                      short run: 18" crucible (shallow, 180 mm), 30 placed nuggets, pebbles on top
 #   make demo FULL=1               the full 36" charge (appendix E factory geometry, through the crown)
 #   make demo DEMO_ARGS="..."      extra robot_client.py options (--seed 3, --nuggets 60, ...)
 # BUILD is the CMake build folder; RACS_DEMO_OUT (default demo-out) the report folder.
@@ -26,10 +26,22 @@ if [ "${FULL:-0}" = 1 ]; then
   # the factory 1000 px scaled to 750, the NGA camera 250 x 250 (as the lab
   # default), and the packed annulus is one wall nugget wide, 60 mm (§4.4:
   # "an annulus of characteristic packable nugget width"; docs/demo.md).
+  # The engine updates only the moving bodies' boxes and lets the bodies
+  # 150 mm under the top leave it: with ~20 000 bodies Bullet's default
+  # (every body's box at every step) costs more than the settles themselves
+  # (docs/demo.md, "The full 36\" charge on the engine").
   args=(--crucible 36 --fps 500 --speed 500 --annulus 60 --simcell-arg=--sga-px-scale=0.5
-        --simcell-arg=--nga-px-scale=0.25 --out "$out")
+        --simcell-arg=--nga-px-scale=0.25 --simcell-arg=--engine=update_all_aabbs=0
+        --simcell-arg=--engine=retire_depth_mm=150 --out "$out")
 else
-  args=(--crucible 18 --depth-mm 180 --nuggets 30 --out "$out")
+  # the bed and the centre fills move the top 10 mm of the charge under each
+  # batch (compaction), small nuggets into the top's gaps at the end moving
+  # the top 5 mm; each such settle ends when the batch's own nuggets rest.
+  # No reference shake: its whole-charge settle was ~40 % of the demo's own
+  # CPU (DEMO_ARGS="--shake-s 1" adds shaken_density_pct; docs/demo.md,
+  # "On the rigid-body world")
+  args=(--crucible 18 --depth-mm 180 --nuggets 30 --live-mm 10 --pebbles-mm 15 --pebbles-live-mm 5
+        --simcell-arg=--engine=settle_on_batch=1 --shake-s 0 --out "$out")
 fi
 # shellcheck disable=SC2206
 extra=(${DEMO_ARGS:-})

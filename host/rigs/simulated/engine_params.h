@@ -52,9 +52,41 @@ struct EngineParams {
     // docs/demo.md).
     double rolling_friction = 0.05, spinning_friction = 0.05;
     double linear_damping = 0.05, angular_damping = 0.3;
-    // The live window's depth: asleep bodies this far below the mean level
-    // (or outside the pour region) become static until a pour reaches them.
+    // The live window's depth: asleep bodies buried this far below the top
+    // surface (or outside the window) become static until a window reaches them.
     double live_depth_mm = 100;
+    // A placement's live window: the bodies within this distance of the placed
+    // nugget's outline (the nugget is released a hair above its contact, so
+    // only its neighbours can move).
+    double place_window_mm = 20;
+    // A pour's batch lands on the settled charge made static (only the batch
+    // is simulated); false: on the bodies within 60 mm of the pour region.
+    bool pour_on_static = true;
+    // A pour whose batch lands on a live top layer (bulk_fill's live_mm > 0):
+    // true ends the settle when the batch's own nuggets rest, and then puts the
+    // layer under them to sleep as it is; false waits until every live body
+    // rests. A top layer of ~1 000 bodies jostled by the impacts takes far
+    // longer to fall below the sleep thresholds everywhere than the batch
+    // takes to land (docs/demo.md). The default keeps the whole-world rest.
+    bool settle_on_batch = false;
+    // Bodies that lie this far below the top surface everywhere over them
+    // leave the engine (their shape and pose stay for the surface, density
+    // and renders): nothing that lands on the charge reaches them, and every
+    // body in the world costs the engine a little at each step (its island
+    // bookkeeping), which for a 36" charge of ~20 000 bodies outweighs the
+    // batch being settled. 0 (the default): they stay; the 36" charge uses
+    // 150 with update_all_aabbs off (docs/demo.md).
+    double retire_depth_mm = 0;
+    // Bullet's default recomputes the bounding box of every body at every
+    // step, also of static and sleeping ones, whose boxes do not change;
+    // false updates only the moving ones (the world updates a body's box
+    // itself when it puts it to sleep). The same physics, but the broadphase
+    // then keeps the resting bodies in its tree of fixed ones, which orders
+    // new contact pairs differently: the same seed gives another (equally
+    // deterministic) charge. The default keeps Bullet's; the 36" charge,
+    // where the boxes of ~20 000 bodies cost more than the settles, turns it
+    // off (docs/demo.md).
+    bool update_all_aabbs = true;
     // Sleep: below sleep_lin_mm_s and sleep_ang for sleep_time_s. A resting
     // body's velocity after a step is the solver's residual, up to g dt (20
     // mm/s) and a few rad/s for a 10 mm body; the thresholds sit above it, so

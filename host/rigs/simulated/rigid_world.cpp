@@ -21,7 +21,7 @@ const double kPi = 3.14159265358979323846;
 const double kU = kEngineUnitsPerMm;
 const double kMaxSettle = 4.0;            // s of simulated time per settle at most
 const int kBatchMax = 40;                 // nuggets of a pour dropped together per region
-const double kWindowMarginMm = 60;        // the live window reaches this far beyond where nuggets land
+const double kPourMarginMm = 60;          // a pour's live window reaches this far beyond its region
 // Materials (docs/demo.md, "Physics"). Bullet combines two bodies' friction
 // and restitution by their product, so each material carries the square root
 // of its own pair value and the Si - fused silica pair comes out exact:
@@ -41,6 +41,7 @@ struct Body {
     std::vector<int> tri;
     double volume = 0;
     bool frozen = false;
+    bool retired = false;     // frozen and out of the engine (deep under the charge)
     double mass_kg = 0;       // while frozen (a static body has none)
     btVector3 inertia{0, 0, 0};
 };
@@ -60,7 +61,8 @@ struct RigidWorld::Engine {
     std::vector<Body> bodies;
     ~Engine()
     {
-        for (Body &b : bodies) world.removeRigidBody(b.rb.get());
+        for (Body &b : bodies)
+            if (!b.retired) world.removeRigidBody(b.rb.get());
         if (crucible) world.removeRigidBody(crucible.get());
     }
     // Calls fn(lo, hi) for each column (cell x cell, grid origin -half) of the
@@ -130,6 +132,7 @@ RigidWorld::RigidWorld(double diameter_in, double depth_mm, double cell_mm, doub
 
     btDiscreteDynamicsWorld &w = e_->world;
     configure_engine(w, e_->p);
+    w.setForceUpdateAllAabbs(e_->p.update_all_aabbs);
     // The crucible: convex pieces of the inside (crucible_body.h), 0.25 mm
     // from the true surface at most, 10 mm thick.
     build_crucible([this](double r) { return floor_z(r); }, R_, depth_, 10, 0.25, e_->p.margin_mm, &e_->crucible_body);
@@ -214,7 +217,8 @@ void RigidWorld::thaw(size_t i)
 {
     Body &b = e_->bodies[i];
     btDiscreteDynamicsWorld &w = e_->world;
-    w.removeRigidBody(b.rb.get());
+    if (!b.retired) w.removeRigidBody(b.rb.get());
+    b.retired = false;
     b.rb->setMassProps(btScalar(b.mass_kg), b.inertia);
     b.rb->updateInertiaTensor();
     w.addRigidBody(b.rb.get());
@@ -222,39 +226,101 @@ void RigidWorld::thaw(size_t i)
     b.frozen = false;
 }
 
+// A body is buried when its top lies more than depth_mm below the top
+// surface over its centre (the bodies resting on it): what lands on the
+// charge moves it too little to matter, so it can be static.
+bool RigidWorld::buried(size_t i, double depth_mm) const
+{
+    btVector3 lo, hi;
+    e_->bodies[i].rb->getAabb(lo, hi);
+    return hi.z() / kU < height((lo.x() + hi.x()) / 2 / kU, (lo.y() + hi.y()) / 2 / kU) - depth_mm;
+}
+
 // Only the bodies near where the next nuggets land take part in the
 // engine: the live window is the rectangle (x0, y0)-(x1, y1) widened by
-// kWindowMarginMm, down to depth_mm below the mean level. Asleep bodies
-// outside it freeze; frozen ones inside it thaw (and the surface under the
-// charge is rebuilt from the frozen ones left). A pile then wakes as one
-// island only as far as the window reaches.
-void RigidWorld::set_live_window(double x0, double y0, double x1, double y1, double depth_mm)
+// margin_mm, down to depth_mm below the top surface over each body.
+// Asleep bodies outside it freeze; frozen ones inside it thaw (and the
+// surface under the charge is rebuilt from the frozen ones left). A pile then
+// wakes as one island only as far as the window reaches.
+void RigidWorld::set_live_window(double x0, double y0, double x1, double y1, double m, double depth_mm)
 {
-    const double m = kWindowMarginMm, below = mean_level(0, R_) - depth_mm;
-    bool thawed = false;
+    double tx0 = 1e18, ty0 = 1e18, tx1 = -1e18, ty1 = -1e18;   // what the thawed bodies covered (mm)
     for (size_t i = 0; i < e_->bodies.size(); i++) {
         const Body &b = e_->bodies[i];
         btVector3 lo, hi;
         b.rb->getAabb(lo, hi);
         const double cx = (lo.x() + hi.x()) / 2 / kU, cy = (lo.y() + hi.y()) / 2 / kU;
-        const bool inside = cx >= x0 - m && cx <= x1 + m && cy >= y0 - m && cy <= y1 + m && hi.z() / kU > below;
-        if (b.frozen && inside) thaw(i), thawed = true;
-        else if (!b.frozen && !inside && !b.rb->isActive()) freeze(i);
+        const bool inside = cx >= x0 - m && cx <= x1 + m && cy >= y0 - m && cy <= y1 + m && !buried(i, depth_mm);
+        if (b.frozen && inside) {
+            thaw(i);
+            tx0 = std::min(tx0, lo.x() / kU), ty0 = std::min(ty0, lo.y() / kU);
+            tx1 = std::max(tx1, hi.x() / kU), ty1 = std::max(ty1, hi.y() / kU);
+        } else if (!b.frozen && !inside && !b.rb->isActive())
+            freeze(i);
     }
-    if (!thawed) return;
-    base_ = ground_;
-    std::vector<Vec3> wv;
-    for (const Body &b : e_->bodies)
-        if (b.frozen) {
-            e_->posed(b, &wv);
-            raise_to_top(wv, b.tri, &base_);
-        }
+    if (tx1 < tx0) return;
+    rebuild_base(tx0, ty0, tx1, ty1);
     refresh_field();
 }
 
-// Steps the engine until every live body sleeps (or kMaxSettle), keeping the
-// largest contact impulse on the wall and on the bottom. Returns the time.
-double RigidWorld::settle(Protection *p, int *steps)
+// The surface under the charge over the rectangle (x0, y0)-(x1, y1) again
+// from the crucible and the frozen bodies over it (after bodies there
+// thawed): elsewhere it is unchanged, since the frozen bodies are all in it
+// and raising a cell to a body it already holds changes nothing.
+void RigidWorld::rebuild_base(double x0, double y0, double x1, double y1)
+{
+    const int c0 = std::max(0, int(std::floor((x0 + half_) / cell_))), c1 = std::min(n_ - 1, int(std::ceil((x1 + half_) / cell_)));
+    const int r0 = std::max(0, int(std::floor((y0 + half_) / cell_))), r1 = std::min(n_ - 1, int(std::ceil((y1 + half_) / cell_)));
+    for (int r = r0; r <= r1; r++)
+        for (int c = c0; c <= c1; c++) base_[size_t(r) * n_ + c] = ground_[size_t(r) * n_ + c];
+    const double bx0 = -half_ + (c0 - 1) * cell_, bx1 = -half_ + (c1 + 1) * cell_;
+    const double by0 = -half_ + (r0 - 1) * cell_, by1 = -half_ + (r1 + 1) * cell_;
+    std::vector<Vec3> wv;
+    for (const Body &b : e_->bodies) {
+        if (!b.frozen) continue;
+        btVector3 lo, hi;
+        b.rb->getAabb(lo, hi);
+        if (hi.x() / kU < bx0 || lo.x() / kU > bx1 || hi.y() / kU < by0 || lo.y() / kU > by1) continue;
+        e_->posed(b, &wv);
+        raise_to_top(wv, b.tri, &base_);
+    }
+}
+
+// Frozen bodies lying retire_depth_mm below the top surface all over their
+// outline (sampled at its box's corners, edges' middles and centre, inside
+// the wall) leave the engine; a live window that reaches them brings them back.
+void RigidWorld::retire_buried()
+{
+    const double d = e_->p.retire_depth_mm, rin = R_ - 1;
+    if (d <= 0) return;
+    for (Body &b : e_->bodies) {
+        if (!b.frozen || b.retired) continue;
+        btVector3 lo, hi;
+        b.rb->getAabb(lo, hi);
+        const double top = hi.z() / kU;
+        bool deep = true;
+        for (double x : {lo.x() / kU, (lo.x() + hi.x()) / 2 / kU, hi.x() / kU})
+            for (double y : {lo.y() / kU, (lo.y() + hi.y()) / 2 / kU, hi.y() / kU}) {
+                const double r = std::hypot(x, y), s = r > rin ? rin / r : 1;
+                deep = deep && height(x * s, y * s) - top > d;
+            }
+        if (!deep) continue;
+        e_->world.removeRigidBody(b.rb.get());
+        b.retired = true;
+    }
+}
+
+// Every body at rest becomes static: what comes next lands on a fixed charge.
+void RigidWorld::freeze_resting()
+{
+    for (size_t i = 0; i < e_->bodies.size(); i++)
+        if (!e_->bodies[i].frozen && !e_->bodies[i].rb->isActive()) freeze(i);
+}
+
+// Steps the engine until every live body from watch_from on is at rest (or
+// kMaxSettle), then puts every live body to sleep; keeps the largest contact
+// impulse on the wall and on the bottom. Returns the time.
+double RigidWorld::settle(Protection *p, int *steps, size_t watch_from)
 {
     btDiscreteDynamicsWorld &w = e_->world;
     const double zc = floor_z(R_);
@@ -279,12 +345,12 @@ double RigidWorld::settle(Protection *p, int *steps)
                 slot = std::max(slot, imp);
             }
         }
-        // At rest: every live body below the sleep thresholds for their time
-        // (checked every 50 ms); then they are put to sleep together.
+        // At rest: every watched live body below the sleep thresholds for
+        // their time (checked every 50 ms); then all are put to sleep together.
         if (k % every == every - 1) {
             bool slow = true;
-            for (const Body &b : e_->bodies)
-                if (!b.frozen && b.rb->getActivationState() != ISLAND_SLEEPING &&
+            for (size_t i = watch_from; i < e_->bodies.size(); i++)
+                if (const Body &b = e_->bodies[i]; !b.frozen && b.rb->getActivationState() != ISLAND_SLEEPING &&
                     (b.rb->getLinearVelocity().length() > btScalar(ep.sleep_lin_mm_s * kU) || b.rb->getAngularVelocity().length() > btScalar(ep.sleep_ang))) {
                     slow = false;
                     break;
@@ -296,6 +362,7 @@ double RigidWorld::settle(Protection *p, int *steps)
                         b.rb->setActivationState(ISLAND_SLEEPING);
                         b.rb->setLinearVelocity(btVector3(0, 0, 0));
                         b.rb->setAngularVelocity(btVector3(0, 0, 0));
+                        w.updateSingleAabb(b.rb.get());   // its last step moved it; asleep, the engine no longer does
                     }
                 asleep = true;
                 break;
@@ -306,20 +373,17 @@ double RigidWorld::settle(Protection *p, int *steps)
     sim_s_ += t;
     settles_++;
     timeouts_ += !asleep;
-    // Bodies lost over the lip and down the outside leave the world's books alone; 
-    // bodies deep below the surface and asleep become static so that an island
-    // woken by the next nugget stays near the surface.
-    const double freeze_below = mean_level(0, R_) - e_->p.live_depth_mm;
-    for (size_t i = 0; i < e_->bodies.size(); i++) {
-        const Body &b = e_->bodies[i];
-        if (b.frozen || b.rb->isActive()) continue;
-        btVector3 lo, hi;
-        b.rb->getAabb(lo, hi);
-        if (hi.z() / kU <= freeze_below) freeze(i);
-    }
     prot_max_.wall_impulse_ns = std::max(prot_max_.wall_impulse_ns, p->wall_impulse_ns);
     prot_max_.bottom_impulse_ns = std::max(prot_max_.bottom_impulse_ns, p->bottom_impulse_ns);
     refresh_field();
+    // Bodies buried below the live depth and asleep become static, so that an
+    // island woken by the next nugget stays near the surface (freezing bakes
+    // them into the surface under the charge; the top surface stays the same).
+    for (size_t i = 0; i < e_->bodies.size(); i++) {
+        const Body &b = e_->bodies[i];
+        if (!b.frozen && !b.rb->isActive() && buried(i, e_->p.live_depth_mm)) freeze(i);
+    }
+    retire_buried();
     *steps = k;
     return t;
 }
@@ -392,10 +456,12 @@ Body hull_body(const Nugget &n, double yaw, const EngineParams &ep, std::vector<
 PlaceResult RigidWorld::place(const Nugget &n, double yaw, double x, double y, double z)
 {
     PlaceResult res;
-    set_live_window(x - 40, y - 40, x + 40, y + 40, e_->p.live_depth_mm);
     std::vector<Vec3> tv;
     Vec3 com;
     Body b = hull_body(n, yaw, e_->p, &tv, &com);
+    double rad = 0;   // the outline's radius about the TCP
+    for (const Vec3 &q : tv) rad = std::max(rad, std::hypot(q.x, q.y));
+    set_live_window(x - rad, y - rad, x + rad, y + rad, e_->p.place_window_mm, e_->p.live_depth_mm);
     double zmin = 1e18;
     for (const Vec3 &q : tv) zmin = std::min(zmin, q.z);
     // The gripper cannot push a nugget into the wall: inward until the outline clears it (below the rim).
@@ -510,8 +576,13 @@ PlaceResult RigidWorld::pour(const Nugget &n, double yaw, double x, double y, do
     return place(n, yaw, x, y, drop_z(n, yaw, x, y));
 }
 
-int RigidWorld::bulk_fill(Supply kind, double r_min, double r_max, double level, int max, uint64_t seed, uint64_t *next_id)
+int RigidWorld::bulk_fill(Supply kind, double r_min, double r_max, double level, int max, uint64_t seed, uint64_t *next_id,
+                          double live_mm)
 {
+    const bool on_static = live_mm < 0 ? e_->p.pour_on_static : live_mm == 0;
+    // the engine's live window (the region widened by kPourMarginMm, live_depth_mm
+    // deep), or the top layer under the region alone
+    const double margin = live_mm > 0 ? 0 : kPourMarginMm, depth = live_mm > 0 ? live_mm : e_->p.live_depth_mm;
     std::mt19937_64 g(seed * 31 + *next_id);
     auto U = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(g); };
     r_max = std::min(r_max, R_ - 8);
@@ -528,7 +599,8 @@ int RigidWorld::bulk_fill(Supply kind, double r_min, double r_max, double level,
         for (int ry = 0; ry < nreg && dropped < max; ry++)
             for (int rx = 0; rx < nreg && dropped < max; rx++) {
                 const double cx = -r_max + (rx + 0.5) * pitch, cy = -r_max + (ry + 0.5) * pitch;
-                set_live_window(cx - side / 2, cy - side / 2, cx + side / 2, cy + side / 2, e_->p.live_depth_mm);
+                if (on_static) freeze_resting();
+                else set_live_window(cx - side / 2, cy - side / 2, cx + side / 2, cy + side / 2, margin, depth);
                 // One batch per region: nuggets side by side from the drop height (a
                 // rain from the bin), each outline clear of the others and of the
                 // wall, then the engine settles them together.
@@ -567,7 +639,7 @@ int RigidWorld::bulk_fill(Supply kind, double r_min, double r_max, double level,
                 }
                 Protection p;
                 int steps;
-                settle(&p, &steps);
+                settle(&p, &steps, !on_static && e_->p.settle_on_batch ? e_->bodies.size() - batch.size() : 0);
                 prot_fill_.wall_impulse_ns = std::max(prot_fill_.wall_impulse_ns, p.wall_impulse_ns);
                 prot_fill_.bottom_impulse_ns = std::max(prot_fill_.bottom_impulse_ns, p.bottom_impulse_ns);
             }
@@ -581,7 +653,7 @@ void RigidWorld::shake(double accel_g, double seconds)
 {
     // Every live body gets the crucible's horizontal acceleration a sin(w t)
     // (the frame of a crucible shaken at 10 Hz), then the charge settles.
-    set_live_window(-R_, -R_, R_, R_, 1e9);   // the whole charge, down to the bottom
+    set_live_window(-R_, -R_, R_, R_, 0, 1e9);   // the whole charge, down to the bottom
     btDiscreteDynamicsWorld &w = e_->world;
     const double f = 10, a = accel_g * 9810 * kU;
     const double dt = e_->p.step_s;

@@ -6,11 +6,12 @@
 // force-controlled descent), releases it and lets the engine settle it;
 // pours drop nuggets from a low height over n x n overlapping regions.
 // Fixed time step, fixed insertion order, one thread: the same seed gives
-// the same charge. It has World's interface so that the cell can move onto it.
+// the same charge.
 #pragma once
 #include "rigs/simulated/engine_params.h"
-#include "rigs/simulated/world.h"
+#include "rigs/simulated/nugget.h"
 
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -38,7 +39,12 @@ public:
     // overlapping square regions, each filled in turn with nuggets of `kind`
     // dropped from drop_height_mm() above the surface, until the mean level
     // there reaches `level_mm` or `max` nuggets were dropped. Returns how many.
-    int bulk_fill(Supply kind, double r_min, double r_max, double level_mm, int max, uint64_t seed, uint64_t *next_id);
+    // live_mm > 0: each batch lands on the bodies under its own region whose
+    // top lies within live_mm of the top surface, which it can move (the top
+    // layer compacts under the impacts); 0: on the charge made static (only
+    // the batch moves); < 0: as EngineParams::pour_on_static says.
+    int bulk_fill(Supply kind, double r_min, double r_max, double level_mm, int max, uint64_t seed, uint64_t *next_id,
+                  double live_mm = -1);
     // Pours one nugget at (x, y) from the drop height (a discarded nugget).
     PlaceResult pour(const Nugget &n, double yaw_rad, double x, double y, double r_max);
     // Shakes the charge (horizontal sinusoidal motion of the crucible at
@@ -99,11 +105,16 @@ private:
     double drop_z(const Nugget &n, double yaw, double x, double y) const;
     void freeze(size_t body);
     void thaw(size_t body);
-    void set_live_window(double x0, double y0, double x1, double y1, double depth_mm);
+    bool buried(size_t body, double depth_mm) const;
+    void set_live_window(double x0, double y0, double x1, double y1, double margin_mm, double depth_mm);
+    void rebuild_base(double x0, double y0, double x1, double y1);
+    void retire_buried();
+    void freeze_resting();
     void refresh_field();
     // Raises a field (the top surface, or the crucible's) to a posed body's top inside the wall.
     void raise_to_top(const std::vector<Vec3> &wv, const std::vector<int> &tri, std::vector<float> *field) const;
-    double settle(Protection *p, int *steps);
+    // watch_from: the first body whose rest ends the settle (0: every live body).
+    double settle(Protection *p, int *steps, size_t watch_from = 0);
     double R_, depth_, cell_, half_, slab_;
     Bottom bottom_;
     int n_, zrows_;

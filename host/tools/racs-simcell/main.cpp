@@ -6,9 +6,13 @@
 //
 // Sim port lines (one reply line each, "OK VERB k=v ..." or "ERR text=..."):
 //   GRASP kind=wall|crown      take the next nugget of the supply into the gripper
-//   PUT x= y= z= rz=           lower the held nugget at a robot-frame pose and let go
+//   PUT x= y= z= rz=           lower the held nugget along the vertical of a robot-frame pose until the
+//                              contact force passes the threshold, release it; the engine settles it
 //   DISCARD                    drop the held nugget into the bulk centre (a rejection)
-//   BULK region=bed|center|ring level=MM [max=N]   bulk fill up to a mean level
+//   BULK region=bed|center|ring level=MM [max=N]   bulk fill up to a mean level, poured as §5.1 does:
+//                              n x n overlapping regions, from 30 mm above the surface;
+//                              [live=MM]: each batch can move the top MM of the charge under its
+//                              region (0: lands on the charge made static; default: the engine's)
 //   LEVEL                      true mean levels: ring (outer annulus), center, all
 //   SECTOR                     where the packer's lowest sector lay in the last plan's map
 //   TIMES                      the last NGA and SGA scan split into capture and extraction
@@ -19,7 +23,9 @@
 //                              lost (no FRAME record), before_scan, held, pairing_errors (mismatches),
 //                              unpaired_refusals (too many lost records), camera_timeouts,
 //                              retries, corrupt, resets, restores
-//   DUMP dir=PATH              the world for the report (height field, section, slabs)
+//   DUMP dir=PATH              the world for the report (height field, section, slabs, engine, protection)
+//   SHAKE [seconds=S]          shakes the finished charge (0.5 g, 10 Hz; default 3 s) and settles it:
+//                              the densest random packing of the same bodies in the same engine
 //   STOP                       shut the cell down
 #include "cell/cell.h"
 #include "tools/cli.h"
@@ -98,7 +104,7 @@ double first_contact(const std::vector<double> &lx, const std::vector<double> &l
 }
 
 struct SimPort {
-    sim::World &world;
+    sim::RigidWorld &world;
     sim::Devices &dev;
     sim::SimulatedRig &rig;
     const Config &cfg;
@@ -173,7 +179,8 @@ struct SimPort {
                    " contact_z=" + num(contact_z_robot) + " tilt_deg=" + num(r.tilt_deg, 2) + " bottom_z=" + num(r.bottom_z) +
                    " contacts=" + std::to_string(r.contacts) + " supports=" + std::to_string(r.supports) +
                    " steps=" + std::to_string(r.steps) + " stable=" + std::to_string(int(r.stable)) +
-                   " wall=" + std::to_string(int(r.wall)) +
+                   " wall=" + std::to_string(int(r.wall)) + " sticker=" + std::to_string(int(r.sticker)) +
+                   " wall_impulse_ns=" + num(r.protection.wall_impulse_ns, 5) +
                    " volume_mm3=" + num(n->volume_mm3, 0);
         }
         if (verb == "DISCARD") {
@@ -190,15 +197,18 @@ struct SimPort {
             const double mx_d = a.count("max") ? d("max") : 20000;
             if (mx_d < 0 || mx_d > 1e6 || mx_d != std::floor(mx_d)) return "ERR BULK text=\"max must be a whole number in [0, 1000000]\"";
             const int mx = int(mx_d);
+            const double live = a.count("live") ? d("live") : -1;
+            if (a.count("live") && !(live >= 0 && live <= 1000)) return "ERR BULK text=\"live must be in [0, 1000] mm\"";
             std::lock_guard<std::mutex> lk(dev.world_mutex());
             int n;
-            if (region == "bed") n = world.bulk_fill(sim::Supply::bulk_small, 0, R, level, mx, seed, &next_bulk);
+            if (region == "bed") n = world.bulk_fill(sim::Supply::bulk_small, 0, R, level, mx, seed, &next_bulk, live);
             else if (region == "center")
-                n = world.bulk_fill(sim::Supply::bulk_all, 0, R - cfg.pack_annulus_mm, level, mx, seed, &next_bulk);
+                n = world.bulk_fill(sim::Supply::bulk_all, 0, R - cfg.pack_annulus_mm, level, mx, seed, &next_bulk, live);
             else if (region == "ring")   // small nuggets into the gaps of the outer annulus
-                n = world.bulk_fill(sim::Supply::bulk_small, R - cfg.pack_annulus_mm, R, level, mx, seed, &next_bulk);
+                n = world.bulk_fill(sim::Supply::bulk_small, R - cfg.pack_annulus_mm, R, level, mx, seed, &next_bulk, live);
             else return "ERR BULK text=\"region must be bed, center or ring\"";
-            return "OK BULK dropped=" + std::to_string(n) + " level=" + num(world.mean_level(0, R), 1);
+            return "OK BULK dropped=" + std::to_string(n) + " level=" + num(world.mean_level(0, R), 1) +
+                   " wall_impulse_ns=" + num(world.last_fill_protection().wall_impulse_ns, 5);
         }
         if (verb == "LEVEL") {
             std::lock_guard<std::mutex> lk(dev.world_mutex());
@@ -251,6 +261,13 @@ struct SimPort {
                    " restores=" + std::to_string(l.restores);
         }
         if (verb == "DUMP") return dump(a["dir"]);
+        if (verb == "SHAKE") {
+            const double secs = a.count("seconds") ? d("seconds") : 3.0;
+            if (!(secs > 0 && secs <= 60)) return "ERR SHAKE text=\"seconds must be in (0, 60]\"";
+            std::lock_guard<std::mutex> lk(dev.world_mutex());
+            world.shake(0.5, secs);
+            return "OK SHAKE density_pct=" + num(world.density_pct(), 2) + " level=" + num(world.mean_level(0, R), 1);
+        }
         if (verb == "STOP") {
             on_signal(0);
             return "OK STOP";
@@ -274,6 +291,11 @@ struct SimPort {
            << ", \"slab_mm\": " << world.slab_mm() << ", \"density_pct\": " << world.density_pct()
            << ", \"mean_level_mm\": " << world.mean_level(0, world.radius()) << ", \"nuggets\": " << world.nuggets()
            << ", \"volume_mm3\": " << world.nugget_volume() << ", \"mass_g\": " << world.nugget_mass()
+           << ", \"physics_engine\": \"" << sim::RigidWorld::engine() << "\", \"stickers\": " << world.stickers()
+           << ", \"wall_impulse_max_ns\": " << world.protection_max().wall_impulse_ns
+           << ", \"bottom_impulse_max_ns\": " << world.protection_max().bottom_impulse_ns
+           << ", \"simulated_s\": " << world.simulated_s() << ", \"settles\": " << world.settles()
+           << ", \"settle_timeouts\": " << world.settle_timeouts()
            << ", \"slab_density\": [";
         const std::vector<double> s = world.slab_density();
         for (size_t i = 0; i < s.size(); i++) js << (i ? ", " : "") << s[i];
@@ -324,7 +346,7 @@ struct SimPort {
 int main(int argc, char **argv)
 {
     std::string elf, runner, geometry, run_dir = "simcell-run", level = "warn";
-    std::vector<std::string> configs;
+    std::vector<std::string> configs, engine;
     double crucible = 18, depth = 0, sga_scale = 0, nga_scale = 0.5, fps = 200;
     int port = 0, sim_port = 0;
     uint64_t seed = 1;
@@ -348,6 +370,10 @@ int main(int argc, char **argv)
     app.add_option("-r,--run-dir", run_dir, "run directory (default simcell-run; must be new)")->type_name("DIR");
     app.add_option("-c,--config", configs, "extra racsd configuration (YAML)")->type_name("FILE");
     app.add_option("-l,--log-level", level, "debug | info | warn | error")->check(CLI::IsMember({"debug", "info", "warn", "error"}));
+    sim::EngineParams ep;
+    app.add_option("--engine", engine, "an engine setting KEY=VALUE of engine_params.h (repeatable), e.g. pour_on_static=0")
+        ->type_name("KEY=VALUE")
+        ->check([&ep](const std::string &kv) { return sim::set_param(&ep, kv) ? std::string() : "not an engine setting: " + kv; });
     add_version_flags(app, tool_version("racs-simcell"));
     const int rc = parse_command_line(app, argc, argv);
     if (rc >= 0) return rc;
@@ -397,7 +423,7 @@ int main(int argc, char **argv)
         }
 
         const sim::RigGeometry g = sim::rig_geometry(geometry, sga_scale > 0 ? sga_scale : geometry == "factory" ? 0.75 : 1.0, nga_scale);
-        sim::World world(cfg.crucible_in, cfg.crucible_depth_mm, 1.0, 200);
+        sim::RigidWorld world(cfg.crucible_in, cfg.crucible_depth_mm, 1.0, 200, sim::Bottom::cz_rounded, ep);
         sim::Devices dev(cfg, g, world, fw.camera_fd, seed);
         fw.camera_fd = -1;   // the feed owns it now
         sim::SimulatedRig rig(cfg, dev, link);
