@@ -529,7 +529,7 @@ START_TEST(test_3d_rotation_keeps_volume)
             ck_assert(o->top_ready); /* never on demand when the lengths are wanted */
             double v = 0, ve = 0;
             for (int i = 0; i < o->n; i++) {
-                ck_assert_msg(ln[i] >= -1e-4f, "orientation %d cell (%d, %d): length %g", oi, cl[i].dx, cl[i].dy, ln[i]);
+                ck_require_msg(ln[i] >= -1e-4f, "orientation %d cell (%d, %d): length %g", oi, cl[i].dx, cl[i].dy, ln[i]);
                 v += ln[i];
                 ve += (double)cl[i].t - cl[i].b;
             }
@@ -636,6 +636,7 @@ START_TEST(test_3d_render_shortcuts)
     ck_assert_int_eq(racs_pack_set_container(turned, g, 200, NULL, 0), RACS_OK);
     uint64_t s = 123;
     long compared = 0;
+    for (int i = 0; i < 400 * 400; i++) tb[i] = tt[i] = tl[i] = NAN; /* each comparison puts its cells back */
     for (int k = 0; k < 6; k++) {
         int w, h;
         double vol;
@@ -660,7 +661,6 @@ START_TEST(test_3d_render_shortcuts)
                 ck_assert(fabs(a->ox - e->ox) < 1e-9 && fabs(a->oy - e->oy) < 1e-9);
                 ck_assert(fabs(a->com_z - e->com_z) < 1e-9);
                 ck_assert(a->tmax == e->tmax);
-                for (int i = 0; i < 400 * 400; i++) tb[i] = tt[i] = tl[i] = NAN;
                 const pk_cell *ca = pa->cells + a->cells, *ce = full->cells + e->cells;
                 const float *le = full->lens + e->cells, *la = with_len ? pa->lens + a->cells : NULL;
                 const int from_identity = with_len && a->mirror >= 0 && pa->orient[a->mirror].yaw == 0 && pa->orient[a->mirror].tilt == 0;
@@ -675,11 +675,12 @@ START_TEST(test_3d_render_shortcuts)
                     /* the identity's half turn is its columns turned, lengths t - b (the rasterised
                      * turn has the smooth solid's depths: the same volume, spread a little otherwise) */
                     const float lx = from_identity ? ca[i].t - ca[i].b : tl[q];
-                    ck_assert_msg(fabsf(ca[i].b - tb[q]) < 1e-3f && fabsf(ca[i].t - tt[q]) < 1e-3f && fabsf(l - lx) < 1e-3f,
+                    ck_require_msg(fabsf(ca[i].b - tb[q]) < 1e-3f && fabsf(ca[i].t - tt[q]) < 1e-3f && fabsf(l - lx) < 1e-3f,
                                   "orientation %d cell (%d, %d): %g..%g length %g, full render %g..%g length %g", oi,
                                   ca[i].dx, ca[i].dy, ca[i].b, ca[i].t, l, tb[q], tt[q], lx);
                     compared++;
                 }
+                for (int i = 0; i < e->n; i++) tb[ce[i].dy * 400 + ce[i].dx] = tt[ce[i].dy * 400 + ce[i].dx] = tl[ce[i].dy * 400 + ce[i].dx] = NAN;
             }
         ck_assert_int_eq(racs_pack_commit(fast), RACS_OK);
         ck_assert_int_eq(racs_pack_commit(full), RACS_OK);

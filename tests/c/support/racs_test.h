@@ -28,6 +28,15 @@ static inline int racs_test_run(Suite *s)
         ck_assert((a).cost == (b).cost);                      \
     } while (0)
 
+/* ck_assert_msg for loops over many cells: fails the same way (the message
+ * and the caller's line), but a passed check records nothing. Check writes
+ * the location of every passed ck_assert* to its message file, one write(2)
+ * each, which over millions of cells costs more than the code under test. */
+#define ck_require_msg(expr, ...)                               \
+    do {                                                        \
+        if (!(expr)) _ck_assert_failed(__FILE__, __LINE__, "Assertion '" #expr "' failed", __VA_ARGS__); \
+    } while (0)
+
 /* Path of a file under ../shared relative to the project root, or NULL with a
  * clear message on stderr when the shared data folder is absent. The buffer is
  * the caller's. */
