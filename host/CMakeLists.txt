@@ -65,4 +65,14 @@ foreach(t racsd racs-calib racs-simcell)
   target_link_libraries(${t} PRIVATE CLI11::CLI11)
   set_target_properties(${t} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 endforeach()
+# Under the sanitizers the tools' main.cpp are the slowest objects of the tree
+# (each compiles CLI11's header-only parser: 55 CPU s at -O1, 27 s at -O0, AMD
+# EPYC). They parse the command line and wire the parts together, which run in
+# racs_host at the tree's -O1; -O0 instruments the same code, and cannot use
+# the -O1 precompiled header.
+if(RACS_SANITIZE)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/tools/racsd/main.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/tools/racs-calib/main.cpp ${CMAKE_CURRENT_SOURCE_DIR}/tools/racs-simcell/main.cpp
+    PROPERTIES COMPILE_OPTIONS -O0 SKIP_PRECOMPILE_HEADERS ON)
+endif()
 install(TARGETS racsd racs-calib RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
