@@ -69,16 +69,21 @@ $(ASAN_BUILD)/build.ninja:
 test: build firmware $(ASAN_BUILD)/build.ninja
 	@echo "== C suites (CTest: Check, firmware, portability, install)"
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+	@$(MAKE) -s -j $(JOBS) -O test-python test-fuzz asan-build
 	@echo "== C suites again under AddressSanitizer + UndefinedBehaviorSanitizer"
-	cmake --build $(ASAN_BUILD) -j $(JOBS)
 	cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest --output-on-failure -j $(JOBS)
-	@$(MAKE) -s -j $(JOBS) -O test-python test-fuzz
 
-# make test runs these two side by side, after CTest: pytest (one process; its
-# tests have no timed waits) keeps one core busy, the clang build of fuzz/ and
-# its smoke take the other, and both once pytest is done. Every timed host and
-# system test runs in CTest, with nothing else of make test beside it.
+# make test runs these three side by side, between the two CTest runs: pytest
+# (one process; its tests have no timed waits), the clang build of fuzz/ and
+# its smoke, and the sanitizer build, none of which measures time, so together
+# they keep both cores busy where one alone leaves gaps (the build's serial
+# header and link steps, pytest's single process). Every timed host and system
+# test runs in one of the CTest runs, with nothing else of make test beside it.
+asan-build: $(ASAN_BUILD)/build.ninja
+	@echo "== Build under AddressSanitizer + UndefinedBehaviorSanitizer ($(ASAN_BUILD))"
+	@cmake --build $(ASAN_BUILD) -j $(JOBS)
+
 test-python: build
 	@echo "== Python package (pytest)"
 	@RACS_LIBRARY=$(abspath $(BUILD))/lib/libracs.so.0 $(PY) -m pytest $(PYTEST_ARGS) tests/python; \
@@ -122,4 +127,4 @@ clean:
 	rm -rf $(BUILD) $(ASAN_BUILD) $(FUZZ_BUILD) bench/results
 	$(MAKE) -C firmware clean
 
-.PHONY: all deps build firmware flash fuse python python-dist test test-python test-fuzz demo lab bench install clean fuzz soak
+.PHONY: all deps build firmware flash fuse python python-dist test test-python test-fuzz asan-build demo lab bench install clean fuzz soak
