@@ -37,11 +37,12 @@ else
   # the bed and the centre fills move the top 10 mm of the charge under each
   # batch (compaction), small nuggets into the top's gaps at the end moving
   # the top 5 mm; each such settle ends when the batch's own nuggets rest.
-  # No reference shake: its whole-charge settle was ~40 % of the demo's own
-  # CPU (DEMO_ARGS="--shake-s 1" adds shaken_density_pct; docs/demo.md,
-  # "On the rigid-body world")
+  # The reference shake (shaken_density_pct: the same bodies shaken, the
+  # densest packing of this population in this engine) for 1 s, a third of
+  # the client's 3 s default: its whole-charge settle is ~40 % of the demo's
+  # own CPU (docs/demo.md, "On the rigid-body world")
   args=(--crucible 18 --depth-mm 180 --nuggets 30 --live-mm 10 --pebbles-mm 15 --pebbles-live-mm 5
-        --simcell-arg=--engine=settle_on_batch=1 --shake-s 0 --out "$out")
+        --simcell-arg=--engine=settle_on_batch=1 --shake-s 1 --out "$out")
 fi
 # shellcheck disable=SC2206
 extra=(${DEMO_ARGS:-})
