@@ -20,7 +20,7 @@ for f in "$simcell" "$runner" "$elf"; do
   [ -x "$f" ] || [ -f "$f" ] || { echo "demo: $f is not built (run 'make' first)" >&2; exit 1; }
 done
 if [ "${FULL:-0}" = 1 ]; then
-  # The full 36" charge is ~800 nugget cycles: to finish on 2 cores the camera
+  # The full 36" charge is ~1 200 nugget cycles: to finish on 2 cores the camera
   # runs at 500 frames/s (the robot carries the nugget at 500 mm/s: still 1 mm
   # per frame), the SGA camera has appendix C's 500 x 500 pixels instead of
   # the factory 1000 px scaled to 750, the NGA camera 250 x 250 (as the lab
@@ -39,8 +39,8 @@ else
   # the top 5 mm; each such settle ends when the batch's own nuggets rest.
   # The reference shake (shaken_density_pct: the same bodies shaken, the
   # densest packing of this population in this engine) for 1 s, a third of
-  # the client's 3 s default: its whole-charge settle is ~40 % of the demo's
-  # own CPU (docs/demo.md, "On the rigid-body world")
+  # the client's 3 s default: with its whole-charge settle it costs ~40 of
+  # the demo's ~200 CPU s on 2 idle cores (docs/demo.md, "On the rigid-body world")
   args=(--crucible 18 --depth-mm 180 --nuggets 30 --live-mm 10 --pebbles-mm 15 --pebbles-live-mm 5
         --simcell-arg=--engine=settle_on_batch=1 --shake-s 1 --out "$out")
 fi
