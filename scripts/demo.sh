@@ -22,7 +22,9 @@ done
 if [ "${FULL:-0}" = 1 ]; then
   # The full 36" charge is ~1 200 nugget cycles: to finish on 2 cores the camera
   # runs at 500 frames/s (the robot carries the nugget at 500 mm/s: still 1 mm
-  # per frame), the SGA camera has appendix C's 500 x 500 pixels instead of
+  # per frame) and the controller's link at 1 Mbaud (a FRAME record is ~21
+  # bytes: 115200 baud carries ~500 a second, too few beside the replies, and
+  # every scan lost its index frame), the SGA camera has appendix C's 500 x 500 pixels instead of
   # the factory 1000 px scaled to 750, the NGA camera 250 x 250 (as the lab
   # default), and the packed annulus is one wall nugget wide, 60 mm (§4.4:
   # "an annulus of characteristic packable nugget width"; docs/demo.md).
@@ -30,7 +32,7 @@ if [ "${FULL:-0}" = 1 ]; then
   # 150 mm under the top leave it: with ~20 000 bodies Bullet's default
   # (every body's box at every step) costs more than the settles themselves
   # (docs/demo.md, "The full 36\" charge on the engine").
-  args=(--crucible 36 --fps 500 --speed 500 --annulus 60 --simcell-arg=--sga-px-scale=0.5
+  args=(--crucible 36 --fps 500 --speed 500 --baud 1000000 --annulus 60 --simcell-arg=--sga-px-scale=0.5
         --simcell-arg=--nga-px-scale=0.25 --simcell-arg=--engine=update_all_aabbs=0
         --simcell-arg=--engine=retire_depth_mm=150 --out "$out")
 else

@@ -442,6 +442,8 @@ def main():
     ap.add_argument("--crown", type=int, default=0, help="at most this many crown nuggets (0: until the crown is full, 5 nuggets in a row rejected by the virtual crown)")
     ap.add_argument("--speed", type=float, default=200, help="NGA carry speed, mm/s (1 mm per frame at 200 fps)")
     ap.add_argument("--fps", type=float, default=200)
+    ap.add_argument("--baud", type=int, default=115200,
+                    help="racsd's serial_baud, the controller's link speed (FRAME records per second it can carry: ~500 at 115200)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--dh", type=float, default=25, help="the packer's stability parameter dh, mm")
     ap.add_argument("--simcell-arg", action="append", default=[], help="extra racs-simcell option (repeatable), e.g. --simcell-arg=--sga-px-scale=0.5")
@@ -471,6 +473,8 @@ def main():
         # floor between small nuggets, so a physical cell needs dh of about a bed
         # nugget's size or every nugget is rejected (docs/demo.md).
         f.write("%%YAML:1.0\n---\nrim_margin_mm: -76.0\npack_dh_mm: %.1f\npack_annulus_mm: %.1f\n" % (a.dh, a.annulus))
+        if a.baud != 115200:
+            f.write("serial_baud: %d\n" % a.baud)
         if a.global_cell_mm > 0:
             f.write("sga_global_cell_mm: %.1f\n" % a.global_cell_mm)
     cmd = [a.simcell, "--fw-elf", a.fw_elf, "--fw-pty", a.fw_pty, "--crucible", str(a.crucible),

@@ -1,4 +1,5 @@
 #include "cell/config.h"
+#include "link/serial.h"
 
 #include <opencv2/core.hpp>
 #include <opencv2/core/persistence.hpp>
@@ -380,6 +381,9 @@ void validate_config(const Config &c)
     if (c.hw_max_unpaired_pct < 0 || c.hw_max_unpaired_pct > 100) bad("hw_max_unpaired_pct", "must lie in [0, 100]");
     if (c.hw_frame_timeout_ms < 100 || c.hw_frame_timeout_ms > 600000) bad("hw_frame_timeout_ms", "must lie in [100, 600000]");
     if (c.serial_timeout_ms < 10 || c.serial_timeout_ms > 60000) bad("serial_timeout_ms", "must lie in [10, 60000]");
+    unsigned speed = 0;   // a rate termios names, within the controller's BAUD range (docs/firmware-protocol.md)
+    if (!SerialPort::baud_constant(c.serial_baud, &speed) || c.serial_baud > 1000000)
+        bad("serial_baud", "must be a standard rate from 9600 to 1000000 (the controller's BAUD range)");
     if (!(c.nga_scan_length_mm > 0)) bad("nga_scan_length_mm", "must be positive");
     if (std::sqrt(c.nga_motion_dir[0] * c.nga_motion_dir[0] + c.nga_motion_dir[1] * c.nga_motion_dir[1] +
                   c.nga_motion_dir[2] * c.nga_motion_dir[2]) < 1e-9)

@@ -159,6 +159,15 @@ int main()
         bad.nga_camera = "folder:n";
         bad.sga2_intrinsics.clear();
         CHECK_MSG(refused(bad, "sga2_intrinsics"), "sga_scanners 2 without sga2_intrinsics");
+        // the link speed: a termios rate within the controller's BAUD range, nothing else
+        for (int baud : {0, 1200, 115201, 2000000}) {
+            bad = two;
+            bad.serial_baud = baud;
+            CHECK_MSG(refused(bad, "serial_baud"), "serial_baud %d accepted", baud);
+        }
+        bad = two;
+        bad.serial_baud = 1000000;
+        CHECK_MSG(!refused(bad, "serial_baud"), "serial_baud 1000000 refused");
     }
     return check_exit("host.hw_rig");
 }

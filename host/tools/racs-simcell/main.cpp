@@ -41,6 +41,7 @@
 #include <racs/racs.h>
 
 #include <arpa/inet.h>
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -406,7 +407,7 @@ int main(int argc, char **argv)
         const std::string pty = fw.dev;
         ControllerLink::Options o;
         o.serial.device = pty;
-        o.serial.baud = 115200;
+        o.serial.baud = cfg.serial_baud;   // a pty has no speed; the firmware's BAUD setting below sets the wire's
         o.timeout_ms = cfg.serial_timeout_ms;
         ControllerLink link(o);
         bool up = false;
@@ -420,6 +421,25 @@ int main(int argc, char **argv)
             racs_link_put32(p + 1, 10000);
             if (link.command(RACS_LINK_SET_SETTING, p, 5) != RACS_OK)
                 throw std::runtime_error("the simulated scanner controller refused its host timeout: " + link.last_error());
+        }
+        // The controller boots at its BAUD setting (115200 from a blank EEPROM) and
+        // applies a new one after a reset (docs/firmware-protocol.md): a cell
+        // configured for another serial_baud sets it and resets the board once,
+        // as a technician commissioning the controller would. simavr times the
+        // UART's bytes by the rate, so it decides how many FRAME records per
+        // second the link can carry (about 21 bytes each: ~500/s at 115200).
+        if (cfg.serial_baud != 115200) {
+            uint8_t p[5] = {RACS_LINK_SET_BAUD, 0, 0, 0, 0};
+            racs_link_put32(p + 1, uint32_t(cfg.serial_baud));
+            if (link.command(RACS_LINK_SET_SETTING, p, 5) != RACS_OK)
+                throw std::runtime_error("the simulated scanner controller refused serial_baud " +
+                                         std::to_string(cfg.serial_baud) + ": " + link.last_error());
+            if (kill(fw.pid, SIGUSR1) != 0) throw std::runtime_error(std::string("resetting the simulated controller: ") + strerror(errno));
+            usleep(100000);   // fw_pty resets within 10 us of simulated time; the boot then runs on
+            up = false;
+            for (int i = 0; i < 20 && !up; i++) up = link.connect();
+            if (!up) throw std::runtime_error("the simulated scanner controller does not answer at " +
+                                              std::to_string(cfg.serial_baud) + " baud: " + link.last_error());
         }
 
         const sim::RigGeometry g = sim::rig_geometry(geometry, sga_scale > 0 ? sga_scale : geometry == "factory" ? 0.75 : 1.0, nga_scale);
