@@ -39,6 +39,27 @@ std::vector<double> charge(uint64_t seed)
     return out;
 }
 
+// A 60 mm bed poured and six nuggets placed over it, with or without parking
+// (park_margin_mm: far frozen bodies out of the engine): rest poses, each
+// placement's settle drop, then the density.
+std::vector<double> bed_and_placements(double park_mm)
+{
+    sim::EngineParams ep;
+    ep.park_margin_mm = park_mm;
+    sim::RigidWorld w(12, 140, 1.0, 100, sim::Bottom::cz_rounded, ep);
+    uint64_t id = 1;
+    w.bulk_fill(sim::Supply::bulk_all, 0, w.radius(), 60, 150, 5, &id);
+    std::vector<double> out;
+    for (int i = 0; i < 6; i++) {
+        const double a = i * 1.047, r = i % 2 ? 90 : 30;
+        const sim::Nugget n = sim::make_nugget(5, 1000 + uint64_t(i), sim::Supply::wall);
+        const sim::PlaceResult p = w.place(n, 0.5 * i, r * std::cos(a), r * std::sin(a), 130);
+        out.insert(out.end(), {p.x, p.y, p.z, p.contact_z - p.z});
+    }
+    out.push_back(w.density_pct());
+    return out;
+}
+
 }  // namespace
 
 int main()
@@ -90,6 +111,23 @@ int main()
         const std::vector<double> a = charge(3), b = charge(3);
         CHECK(a == b);
         printf("rigid_world: 4 nuggets, rest z %.3f %.3f %.3f %.3f, identical twice: %d\n", a[2], a[7], a[12], a[17], int(a == b));
+    }
+    {
+        // Parking: frozen bodies far from the settle leave the engine. The
+        // parked run is deterministic by itself, and its charge is the same
+        // physics: as dense within 2 points (the broadphase then orders the
+        // contacts differently, so not to the bit; measured 46.63 % against
+        // 46.28 %) and its placements settle as far on average within 25 mm
+        // (the mean settle drop below the first contact: 52 against 48 mm; a
+        // body falling through a missing neighbour would sink to the floor).
+        const std::vector<double> off = bed_and_placements(0), on = bed_and_placements(25), again = bed_and_placements(25);
+        CHECK(on == again);
+        double d_on = 0, d_off = 0;
+        for (int i = 0; i < 6; i++) d_on += on[4 * i + 3] / 6, d_off += off[4 * i + 3] / 6;
+        CHECK_MSG(std::abs(d_on - d_off) < 25, "mean settle drop %.1f mm parked, %.1f mm not", d_on, d_off);
+        CHECK_MSG(std::abs(on.back() - off.back()) < 2, "density %.2f %% parked, %.2f %% not", on.back(), off.back());
+        printf("rigid_world: bed + 6 placements, density %.2f %% parked (margin 25 mm), %.2f %% not; mean settle drop %.1f / %.1f mm\n",
+               on.back(), off.back(), d_on, d_off);
     }
     return check_exit("system.rigid_world");
 }

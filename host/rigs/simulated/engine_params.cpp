@@ -38,6 +38,7 @@ const Field kFields[] = {
     {"pour_on_static", nullptr, nullptr, &EngineParams::pour_on_static},
     {"settle_on_batch", nullptr, nullptr, &EngineParams::settle_on_batch},
     {"retire_depth_mm", &EngineParams::retire_depth_mm, nullptr, nullptr},
+    {"park_margin_mm", &EngineParams::park_margin_mm, nullptr, nullptr},
     {"update_all_aabbs", nullptr, nullptr, &EngineParams::update_all_aabbs},
     {"sleep_lin_mm_s", &EngineParams::sleep_lin_mm_s, nullptr, nullptr},
     {"sleep_ang", &EngineParams::sleep_ang, nullptr, nullptr},

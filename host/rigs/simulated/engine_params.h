@@ -77,6 +77,15 @@ struct EngineParams {
     // batch being settled. 0 (the default): they stay; the 36" charge uses
     // 150 with update_all_aabbs off (docs/demo.md).
     double retire_depth_mm = 0;
+    // Frozen bodies farther than this from every live body and from the
+    // live window (in plan, mm) leave the engine while they are that far
+    // (parked), and come back when a settle's bodies or a window get
+    // nearer; the settle checks every 50 ms of simulated time, so no moving
+    // body reaches a parked one. Bullet walks every body in the world at
+    // every step (activation, islands, kinematic state, boxes), so in a
+    // 36" charge a placement's settle of a few bodies paid for ~5 000 frozen
+    // ones. 0 (the default): all stay; the 36" charge uses 100 (docs/demo.md).
+    double park_margin_mm = 0;
     // Bullet's default recomputes the bounding box of every body at every
     // step, also of static and sleeping ones, whose boxes do not change;
     // false updates only the moving ones (the world updates a body's box

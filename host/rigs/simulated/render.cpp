@@ -131,6 +131,15 @@ NgaGeometry nga_geometry(const RigGeometry &g, double half_len)
 Renderer::Renderer(const RigGeometry &g, uint64_t seed)
     : g_(g), galvo_{sga_galvo(g, 0), sga_galvo(g, 1)}, sga_(sga_setup(g)), nga_(nga_setup(g)), seed_(seed), rng_(seed)
 {
+    // near-Gaussian sensor noise (a sum of four uniforms) of noise_dn standard deviation
+    noise_.resize(size_t(1) << 18);
+    uint64_t x = (seed * 0x9E3779B97F4A7C15ull) | 1;
+    const double k = g_.noise_dn / 0.57735;
+    for (float &v : noise_) {
+        x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+        v = float(k * ((double(x & 0xffff) + double((x >> 16) & 0xffff) + double((x >> 32) & 0xffff) +
+                        double((x >> 48) & 0xffff)) / 65536.0 - 2.0));
+    }
 }
 
 void Renderer::seed_frame(uint64_t key)
@@ -164,18 +173,18 @@ void Renderer::splat(cv::Mat &acc, double u, double v, double amp)
 cv::Mat Renderer::finish(const cv::Mat &acc)
 {
     cv::Mat out(acc.rows, acc.cols, CV_8UC1);
-    // Sensor noise: a cheap near-Gaussian (sum of four uniforms) per pixel, then 8 bits with saturation.
-    uint64_t x = rng_() | 1;
-    const double k = g_.noise_dn / 0.57735;
+    // Sensor noise per pixel from the table (a random window of it per row,
+    // drawn from the frame's stream), then 8 bits with saturation. A window
+    // instead of a draw per pixel: the same distribution at a tenth of the
+    // cost, which at 500 frames/s and 250 000 pixels was most of the render.
+    const float bg = float(g_.background_dn);
     for (int r = 0; r < acc.rows; r++) {
         const float *a = acc.ptr<float>(r);
+        const float *t = noise_.data() + (rng_() % (noise_.size() - size_t(acc.cols)));
         uint8_t *o = out.ptr<uint8_t>(r);
         for (int c = 0; c < acc.cols; c++) {
-            x ^= x << 13, x ^= x >> 7, x ^= x << 17;
-            const double n = (double(x & 0xffff) + double((x >> 16) & 0xffff) + double((x >> 32) & 0xffff) +
-                              double((x >> 48) & 0xffff)) / 65536.0 - 2.0;
-            const double v = g_.background_dn + a[c] + k * n;
-            o[c] = uint8_t(std::clamp(std::lround(v), 0L, 255L));
+            const float v = std::min(std::max(bg + a[c] + t[c], 0.0f), 255.0f);
+            o[c] = uint8_t(v + 0.5f);
         }
     }
     return out;

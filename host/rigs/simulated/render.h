@@ -17,6 +17,7 @@
 
 #include <opencv2/core.hpp>
 #include <random>
+#include <vector>
 
 namespace racs {
 namespace sim {
@@ -75,6 +76,7 @@ private:
     StripeSetup sga_, nga_;
     uint64_t seed_;
     std::mt19937_64 rng_;
+    std::vector<float> noise_;   // sensor noise, DN; finish() reads a window of it per row
 };
 
 }  // namespace sim

@@ -42,6 +42,7 @@ struct Body {
     double volume = 0;
     bool frozen = false;
     bool retired = false;     // frozen and out of the engine (deep under the charge)
+    bool parked = false;      // frozen and out of the engine (far from every moving body)
     double mass_kg = 0;       // while frozen (a static body has none)
     btVector3 inertia{0, 0, 0};
 };
@@ -62,7 +63,7 @@ struct RigidWorld::Engine {
     ~Engine()
     {
         for (Body &b : bodies)
-            if (!b.retired) world.removeRigidBody(b.rb.get());
+            if (!b.retired && !b.parked) world.removeRigidBody(b.rb.get());
         if (crucible) world.removeRigidBody(crucible.get());
     }
     // Calls fn(lo, hi) for each column (cell x cell, grid origin -half) of the
@@ -217,8 +218,8 @@ void RigidWorld::thaw(size_t i)
 {
     Body &b = e_->bodies[i];
     btDiscreteDynamicsWorld &w = e_->world;
-    if (!b.retired) w.removeRigidBody(b.rb.get());
-    b.retired = false;
+    if (!b.retired && !b.parked) w.removeRigidBody(b.rb.get());
+    b.retired = b.parked = false;
     b.rb->setMassProps(btScalar(b.mass_kg), b.inertia);
     b.rb->updateInertiaTensor();
     w.addRigidBody(b.rb.get());
@@ -244,6 +245,8 @@ bool RigidWorld::buried(size_t i, double depth_mm) const
 // wakes as one island only as far as the window reaches.
 void RigidWorld::set_live_window(double x0, double y0, double x1, double y1, double m, double depth_mm)
 {
+    have_window_ = true;
+    window_[0] = x0 - m, window_[1] = y0 - m, window_[2] = x1 + m, window_[3] = y1 + m;
     double tx0 = 1e18, ty0 = 1e18, tx1 = -1e18, ty1 = -1e18;   // what the thawed bodies covered (mm)
     for (size_t i = 0; i < e_->bodies.size(); i++) {
         const Body &b = e_->bodies[i];
@@ -258,6 +261,7 @@ void RigidWorld::set_live_window(double x0, double y0, double x1, double y1, dou
         } else if (!b.frozen && !inside && !b.rb->isActive())
             freeze(i);
     }
+    update_parking();   // before anything sweeps through the window
     if (tx1 < tx0) return;
     rebuild_base(tx0, ty0, tx1, ty1);
     refresh_field();
@@ -305,8 +309,43 @@ void RigidWorld::retire_buried()
                 deep = deep && height(x * s, y * s) - top > d;
             }
         if (!deep) continue;
-        e_->world.removeRigidBody(b.rb.get());
+        if (!b.parked) e_->world.removeRigidBody(b.rb.get());
         b.retired = true;
+        b.parked = false;
+    }
+}
+
+// With park_margin_mm: frozen bodies whose box lies farther than the margin
+// (in plan) from every live body's box and from the live window leave the
+// engine; parked ones within it come back as the static bodies they are.
+void RigidWorld::update_parking()
+{
+    const double m = e_->p.park_margin_mm;
+    if (m <= 0) return;
+    double x0 = 1e18, y0 = 1e18, x1 = -1e18, y1 = -1e18;
+    if (have_window_) x0 = window_[0], y0 = window_[1], x1 = window_[2], y1 = window_[3];
+    for (const Body &b : e_->bodies) {
+        if (b.frozen) continue;
+        btVector3 lo, hi;
+        b.rb->getAabb(lo, hi);
+        x0 = std::min(x0, lo.x() / kU), y0 = std::min(y0, lo.y() / kU);
+        x1 = std::max(x1, hi.x() / kU), y1 = std::max(y1, hi.y() / kU);
+    }
+    x0 -= m, y0 -= m, x1 += m, y1 += m;
+    btDiscreteDynamicsWorld &w = e_->world;
+    for (Body &b : e_->bodies) {
+        if (!b.frozen || b.retired) continue;
+        btVector3 lo, hi;
+        b.rb->getAabb(lo, hi);
+        const bool near = hi.x() / kU >= x0 && lo.x() / kU <= x1 && hi.y() / kU >= y0 && lo.y() / kU <= y1;
+        if (near && b.parked) {
+            w.addRigidBody(b.rb.get());
+            b.rb->setActivationState(ISLAND_SLEEPING);
+            b.parked = false;
+        } else if (!near && !b.parked) {
+            w.removeRigidBody(b.rb.get());
+            b.parked = true;
+        }
     }
 }
 
@@ -330,6 +369,7 @@ double RigidWorld::settle(Protection *p, int *steps, size_t watch_from)
     const EngineParams &ep = e_->p;
     const double dt = ep.step_s;
     const int every = std::max(1, int(0.05 / dt));
+    update_parking();
     for (; t < kMaxSettle; t += dt, k++) {
         w.stepSimulation(btScalar(dt), 0, btScalar(dt));
         for (int m = 0; m < e_->dispatcher.getNumManifolds(); m++) {
@@ -348,6 +388,7 @@ double RigidWorld::settle(Protection *p, int *steps, size_t watch_from)
         // At rest: every watched live body below the sleep thresholds for
         // their time (checked every 50 ms); then all are put to sleep together.
         if (k % every == every - 1) {
+            update_parking();   // the moving bodies' neighbourhood, before any of them can leave it
             bool slow = true;
             for (size_t i = watch_from; i < e_->bodies.size(); i++)
                 if (const Body &b = e_->bodies[i]; !b.frozen && b.rb->getActivationState() != ISLAND_SLEEPING &&
@@ -384,6 +425,7 @@ double RigidWorld::settle(Protection *p, int *steps, size_t watch_from)
         if (!b.frozen && !b.rb->isActive() && buried(i, e_->p.live_depth_mm)) freeze(i);
     }
     retire_buried();
+    have_window_ = false;
     *steps = k;
     return t;
 }

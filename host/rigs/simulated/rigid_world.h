@@ -109,6 +109,7 @@ private:
     void set_live_window(double x0, double y0, double x1, double y1, double margin_mm, double depth_mm);
     void rebuild_base(double x0, double y0, double x1, double y1);
     void retire_buried();
+    void update_parking();
     void freeze_resting();
     void refresh_field();
     // Raises a field (the top surface, or the crucible's) to a posed body's top inside the wall.
@@ -126,6 +127,8 @@ private:
     double sim_s_ = 0;
     int settles_ = 0, timeouts_ = 0;
     bool last_asleep_ = false;                        // the last settle ended with everything at rest
+    bool have_window_ = false;                        // the live window of the next settle (mm), for parking
+    double window_[4] = {0, 0, 0, 0};
     Protection prot_max_, prot_fill_;
     std::unique_ptr<Engine> e_;
 };
