@@ -300,7 +300,7 @@ def pct(xs, f):
 
 
 def report(a, out, st, cycles, placements, puts, status_line, world_dir, run_dir, wall_s, error=None, pairing=None,
-           shaken=None):
+           shaken=None, shaken_ref=None):
     import numpy as np
     W = json.load(open(os.path.join(world_dir, "world.json")))
     n = W["n"]
@@ -320,9 +320,13 @@ def report(a, out, st, cycles, placements, puts, status_line, world_dir, run_dir
         "depth_mm": W["depth_mm"],
         "density_pct": round(W["density_pct"], 2),
         "human_baseline_pct": baseline,
-        # the same bodies shaken in the same engine at the end (SHAKE): the
-        # densest random packing of this charge's population
+        # the same bodies shaken in the same engine at the end (SHAKE), or the
+        # same population poured into a crucible of its own and shaken beside
+        # the charge (REFERENCE, --reference-level-mm): the densest random
+        # packing of this charge's population; shaken_reference says which
         "shaken_density_pct": shaken,
+        "shaken_reference": shaken_ref,
+        "density_over_shaken": round(W["density_pct"] / shaken, 3) if shaken else None,
         "physics_engine": W["physics_engine"],
         # crucible protection (§1.1): nuggets resting with a face on the wall,
         # the largest contact impulse on the wall and on the bottom (N s)
@@ -453,6 +457,9 @@ def main():
     ap.add_argument("--quiet", action="store_true")
     ap.add_argument("--shake-s", type=float, default=3,
                     help="shake the finished charge this long for shaken_density_pct (0: not shaken, null in the summary)")
+    ap.add_argument("--reference-level-mm", type=float, default=0,
+                    help="shaken_density_pct from the same population poured to this level in a crucible of its own and "
+                         "shaken beside the charge (racs-simcell --reference-level-mm), instead of shaking the charge (--shake-s 0)")
     ap.add_argument("--prefill-mm", type=float, default=0,
                     help="pour the charge in bulk up to this level before placing (reaches the crown in minutes; not the §1.2 rings)")
     ap.add_argument("--global-cell-mm", type=float, default=0, help="racsd's sga_global_cell_mm (0: its default, 15)")
@@ -481,6 +488,8 @@ def main():
            "--fps", str(a.fps), "--seed", str(a.seed), "-r", run_dir, "-c", cfg]
     if a.depth_mm:
         cmd += ["--depth-mm", str(a.depth_mm)]
+    if a.reference_level_mm > 0:
+        cmd += ["--reference-level-mm", str(a.reference_level_mm)]
     for x in a.simcell_arg:
         cmd += x.split("=", 1) if x.startswith("--") and "=" in x else [x]
     # SIGTERM like Ctrl-C: the finally below stops racs-simcell (and with it the firmware).
@@ -529,16 +538,24 @@ def main():
         world_dir = os.path.join(a.out, "world")
         cell.arm("DUMP dir=%s" % os.path.abspath(world_dir))
         pairing = {k: int(v) for k, v in cell.arm("LINK").items()}
-        shaken = None
+        shaken, shaken_ref = None, None
         if a.shake_s > 0 and error is None:      # after the dump: the figures are of the charge as charged
             shaken = float(cell.arm("SHAKE seconds=%g" % a.shake_s)["density_pct"])
+            shaken_ref = {"of": "the charge itself", "shake_s": a.shake_s}
+        elif a.reference_level_mm > 0 and error is None:
+            ref = cell.arm("REFERENCE")
+            shaken = float(ref["shaken_pct"])
+            shaken_ref = {"of": "the same population poured into the same crucible up to level_mm, then shaken",
+                          "level_mm": float(ref["level_mm"]), "nuggets": int(ref["nuggets"]),
+                          "poured_pct": float(ref["poured_pct"]), "shake_s": float(ref["shake_s"]),
+                          "cpu_s": float(ref["cpu_s"])}
         print("pairing: %(frames)d camera frames paired with their FRAME record over %(scans)d scans, "
               "%(lost)d without one (lost on the link), %(before_scan)d before their scan's index frame, "
               "%(held)d at a held position, %(pairing_errors)d scans refused for a mismatch, "
               "%(unpaired_refusals)d for too many lost records; link: %(retries)d retries, "
               "%(corrupt)d corrupt frames, %(resets)d controller resets" % pairing, file=sys.stderr)
         summary = report(a, a.out, acc["st"], acc["cycles"], acc["placements"], acc["puts"], status, world_dir,
-                         run_dir, time.time() - t0, error, pairing, shaken)
+                         run_dir, time.time() - t0, error, pairing, shaken, shaken_ref)
         json.dump(log, open(os.path.join(a.out, "events.json"), "w"), indent=0)
         if error is None:
             cell.r.cmd("QUIT")

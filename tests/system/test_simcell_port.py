@@ -32,6 +32,7 @@ def test_sim_port_refuses_bad_values_clearly(tmp_path):
             "BULK region=bed level=3 live=x": "ERR text=\"live must be a plain decimal number, not 'x'\"",
             "CAMERA state": "ERR text=\"argument 'state' is not key=value\"",
             "": "ERR text=\"empty line\"",
+            "REFERENCE": "ERR REFERENCE text=\"no reference is computed (racs-simcell --reference-level-mm)\"",
         }
         before = arm.cmd("LEVEL")
         for line, want in bad.items():
@@ -40,6 +41,32 @@ def test_sim_port_refuses_bad_values_clearly(tmp_path):
         assert arm.line().startswith("ERR text=\"line longer than")
         assert arm.cmd("LEVEL") == before                      # nothing changed
         assert arm.cmd("GRASP kind=wall\r").startswith("OK GRASP id=")   # CRLF, and the port still works
+        arm.close()
+    finally:
+        p.kill()
+        p.wait(10)
+        p.stdout.close()
+        p.stderr.close()
+
+
+def test_reference_is_the_population_poured_and_shaken_beside_the_charge(tmp_path):
+    """--reference-level-mm pours the same population into a crucible of its own
+    on a thread of its own and shakes it; REFERENCE waits for it. The port
+    answers other commands meanwhile (the charge goes on)."""
+    cmd = [os.environ["RACS_SIMCELL"], "--fw-elf=" + os.environ["RACS_FW_ELF"], "--fw-pty", os.environ["RACS_FW_PTY"],
+           "--crucible", "8", "--depth-mm", "120", "--reference-level-mm", "30", "--reference-shake-s", "0.5",
+           "-r", str(tmp_path / "run")]
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        first = p.stdout.readline()
+        assert "listening" in first, first + p.stderr.read()
+        arm = LineConnection(int(fields(first)["sim_port"]), timeout=600)
+        assert fields(arm.cmd("LEVEL"))["nuggets"] == "0"     # the charge's world is not the reference's
+        r = fields(arm.cmd("REFERENCE"))
+        assert int(r["nuggets"]) > 20 and float(r["level_mm"]) == 30.0 and float(r["shake_s"]) == 0.5
+        # poured to 30 mm: a bowl's loose pour; the shake compacts it (never loosens it by more than noise)
+        assert 25 < float(r["poured_pct"]) < 60 and float(r["shaken_pct"]) > float(r["poured_pct"]) - 1, r
+        assert fields(arm.cmd("LEVEL"))["nuggets"] == "0"
         arm.close()
     finally:
         p.kill()

@@ -26,6 +26,8 @@
 //   DUMP dir=PATH              the world for the report (height field, section, slabs, engine, protection)
 //   SHAKE [seconds=S]          shakes the finished charge (0.5 g, 10 Hz; default 3 s) and settles it:
 //                              the densest random packing of the same bodies in the same engine
+//   REFERENCE                  waits for the reference of --reference-level-mm: the same population
+//                              poured into a crucible of its own and shaken (shaken_pct, poured_pct, ...)
 //   STOP                       shut the cell down
 #include "cell/cell.h"
 #include "tools/cli.h"
@@ -34,6 +36,7 @@
 #include "rigs/simulated/fw_pty_launch.h"
 #include "base/log.h"
 #include "rigs/simulated/rig.h"
+#include "rigs/simulated/shaken_reference.h"
 #include "cell/rundir.h"
 #include "cell/server.h"
 #include "plan/vte_planner.h"
@@ -104,6 +107,9 @@ double first_contact(const std::vector<double> &lx, const std::vector<double> &l
     return z;
 }
 
+// A ring fill's drop points keep this far from the wall (the bed's nuggets are < 20 g, ~25 mm).
+constexpr double kRingFillWallClearMm = 25;
+
 struct SimPort {
     sim::RigidWorld &world;
     sim::Devices &dev;
@@ -111,6 +117,7 @@ struct SimPort {
     const Config &cfg;
     sim::DiagPlanner &diag;
     uint64_t seed;
+    sim::ShakenReference *reference = nullptr;
     uint64_t next_id = 1, next_bulk = 1000000;
     int fd = -1, port = 0;
 
@@ -206,7 +213,10 @@ struct SimPort {
             else if (region == "center")
                 n = world.bulk_fill(sim::Supply::bulk_all, 0, R - cfg.pack_annulus_mm, level, mx, seed, &next_bulk, live);
             else if (region == "ring")   // small nuggets into the gaps of the outer annulus
-                n = world.bulk_fill(sim::Supply::bulk_small, R - cfg.pack_annulus_mm, R, level, mx, seed, &next_bulk, live);
+                // dropped no nearer the wall than a small nugget's size: a rain
+                // right at the wall left some lying flat against it (stickers)
+                n = world.bulk_fill(sim::Supply::bulk_small, R - cfg.pack_annulus_mm, R - kRingFillWallClearMm, level, mx, seed,
+                                    &next_bulk, live);
             else return "ERR BULK text=\"region must be bed, center or ring\"";
             return "OK BULK dropped=" + std::to_string(n) + " level=" + num(world.mean_level(0, R), 1) +
                    " wall_impulse_ns=" + num(world.last_fill_protection().wall_impulse_ns, 5);
@@ -268,6 +278,14 @@ struct SimPort {
             std::lock_guard<std::mutex> lk(dev.world_mutex());
             world.shake(0.5, secs);
             return "OK SHAKE density_pct=" + num(world.density_pct(), 2) + " level=" + num(world.mean_level(0, R), 1);
+        }
+        if (verb == "REFERENCE") {   // the shaken reference computed beside the charge (--reference-level-mm)
+            if (!reference) return "ERR REFERENCE text=\"no reference is computed (racs-simcell --reference-level-mm)\"";
+            sim::ShakenReferenceResult r;
+            if (!reference->wait(3600, &r)) return "ERR REFERENCE text=\"the reference did not finish within an hour\"";
+            return "OK REFERENCE shaken_pct=" + num(r.shaken_pct, 2) + " poured_pct=" + num(r.poured_pct, 2) +
+                   " level_mm=" + num(reference->level_mm(), 1) + " shaken_level_mm=" + num(r.level_mm, 1) +
+                   " nuggets=" + std::to_string(r.nuggets) + " shake_s=" + num(reference->shake_s(), 1) + " cpu_s=" + num(r.cpu_s, 1);
         }
         if (verb == "STOP") {
             on_signal(0);
@@ -348,7 +366,7 @@ int main(int argc, char **argv)
 {
     std::string elf, runner, geometry, run_dir = "simcell-run", level = "warn";
     std::vector<std::string> configs, engine;
-    double crucible = 18, depth = 0, sga_scale = 0, nga_scale = 0.5, fps = 200;
+    double crucible = 18, depth = 0, sga_scale = 0, nga_scale = 0.5, fps = 200, ref_level = 0, ref_shake = 3;
     int port = 0, sim_port = 0;
     uint64_t seed = 1;
     CLI::App app(kDescription, "racs-simcell");
@@ -371,6 +389,11 @@ int main(int argc, char **argv)
     app.add_option("-r,--run-dir", run_dir, "run directory (default simcell-run; must be new)")->type_name("DIR");
     app.add_option("-c,--config", configs, "extra racsd configuration (YAML)")->type_name("FILE");
     app.add_option("-l,--log-level", level, "debug | info | warn | error")->check(CLI::IsMember({"debug", "info", "warn", "error"}));
+    app.add_option("--reference-level-mm", ref_level,
+                   "also pour the same population into a second crucible of this size up to this level and shake it, "
+                   "on its own thread (the sim port's REFERENCE; 0: none, default)")
+        ->type_name("MM")->check(CLI::Range(0.0, 1000.0));
+    app.add_option("--reference-shake-s", ref_shake, "the reference's shake (default 3 s)")->type_name("S")->check(CLI::Range(0.1, 60.0));
     sim::EngineParams ep;
     app.add_option("--engine", engine, "an engine setting KEY=VALUE of engine_params.h (repeatable), e.g. pour_on_static=0")
         ->type_name("KEY=VALUE")
@@ -456,6 +479,11 @@ int main(int argc, char **argv)
         server.set_cell(&cell);
         g_wake = server.wake_fd();
         SimPort sp{world, dev, rig, cfg, planner, seed};
+        std::unique_ptr<sim::ShakenReference> reference;
+        if (ref_level > 0) {
+            reference = std::make_unique<sim::ShakenReference>(cfg.crucible_in, cfg.crucible_depth_mm, ref_level, ref_shake, seed, ep);
+            sp.reference = reference.get();
+        }
         sp.listen_on(sim_port);
         struct sigaction sa {};
         sa.sa_handler = on_signal;
