@@ -1,6 +1,7 @@
 """racs-simcell's sim port speaks the robot protocol's grammar through the
 same line reader and field parser as racsd's port (cell/protocol.h): bad
 values get a clear error reply and change nothing; the port stays usable."""
+import contextlib
 import os
 import subprocess
 import sys
@@ -11,13 +12,25 @@ sys.path.insert(0, str(SRC / "bindings" / "python"))
 from racs.robot import LineConnection, fields  # noqa: E402
 
 
-def test_sim_port_refuses_bad_values_clearly(tmp_path):
+@contextlib.contextmanager
+def simcell(tmp_path, *args):
+    """racs-simcell on a new run directory; yields its first stdout line (the ports)."""
     cmd = [os.environ["RACS_SIMCELL"], "--fw-elf=" + os.environ["RACS_FW_ELF"], "--fw-pty", os.environ["RACS_FW_PTY"],
-           "--crucible", "12", "--depth-mm", "140", "-r", str(tmp_path / "run")]
+           *args, "-r", str(tmp_path / "run")]
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         first = p.stdout.readline()
         assert "listening" in first, first + p.stderr.read()
+        yield first
+    finally:
+        p.kill()
+        p.wait(10)
+        p.stdout.close()
+        p.stderr.close()
+
+
+def test_sim_port_refuses_bad_values_clearly(tmp_path):
+    with simcell(tmp_path, "--crucible", "12", "--depth-mm", "140") as first:
         arm = LineConnection(int(fields(first)["sim_port"]), timeout=60)
         bad = {
             "PUT x=abc y=0 z=0 rz=0": "ERR text=\"x must be a plain decimal number, not 'abc'\"",
@@ -42,24 +55,14 @@ def test_sim_port_refuses_bad_values_clearly(tmp_path):
         assert arm.cmd("LEVEL") == before                      # nothing changed
         assert arm.cmd("GRASP kind=wall\r").startswith("OK GRASP id=")   # CRLF, and the port still works
         arm.close()
-    finally:
-        p.kill()
-        p.wait(10)
-        p.stdout.close()
-        p.stderr.close()
 
 
 def test_reference_is_the_population_poured_and_shaken_beside_the_charge(tmp_path):
     """--reference-level-mm pours the same population into a crucible of its own
     on a thread of its own and shakes it; REFERENCE waits for it. The port
     answers other commands meanwhile (the charge goes on)."""
-    cmd = [os.environ["RACS_SIMCELL"], "--fw-elf=" + os.environ["RACS_FW_ELF"], "--fw-pty", os.environ["RACS_FW_PTY"],
-           "--crucible", "8", "--depth-mm", "120", "--reference-level-mm", "30", "--reference-shake-s", "0.5",
-           "-r", str(tmp_path / "run")]
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        first = p.stdout.readline()
-        assert "listening" in first, first + p.stderr.read()
+    with simcell(tmp_path, "--crucible", "8", "--depth-mm", "120", "--reference-level-mm", "30",
+                 "--reference-shake-s", "0.5") as first:
         arm = LineConnection(int(fields(first)["sim_port"]), timeout=600)
         assert fields(arm.cmd("LEVEL"))["nuggets"] == "0"     # the charge's world is not the reference's
         r = fields(arm.cmd("REFERENCE"))
@@ -68,8 +71,3 @@ def test_reference_is_the_population_poured_and_shaken_beside_the_charge(tmp_pat
         assert 25 < float(r["poured_pct"]) < 60 and float(r["shaken_pct"]) > float(r["poured_pct"]) - 1, r
         assert fields(arm.cmd("LEVEL"))["nuggets"] == "0"
         arm.close()
-    finally:
-        p.kill()
-        p.wait(10)
-        p.stdout.close()
-        p.stderr.close()
