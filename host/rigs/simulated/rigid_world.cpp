@@ -178,6 +178,7 @@ void RigidWorld::raise_to_top(const std::vector<Vec3> &wv, const std::vector<int
 
 void RigidWorld::refresh_field()
 {
+    field_version_++;   // the bodies may have moved: the cached figures are stale
     h_ = base_;
     std::vector<Vec3> wv;
     for (const Body &b : e_->bodies) {
@@ -587,6 +588,10 @@ int RigidWorld::stickers() const
 
 double RigidWorld::mean_level(double r_min, double r_max) const
 {
+    // The cell asks for the same few levels many times between two settles
+    // (every LEVEL on the sim port walks the whole field, ~1 M cells at 36")
+    for (const LevelCache &c : level_cache_)
+        if (c.version == field_version_ && c.r_min == r_min && c.r_max == r_max) return c.level;
     double s = 0;
     long k = 0;
     for (int r = 0; r < n_; r++)
@@ -595,7 +600,10 @@ double RigidWorld::mean_level(double r_min, double r_max) const
             if (rr < r_min || rr > r_max || rr > R_) continue;
             s += h_[size_t(r) * n_ + c], k++;
         }
-    return k ? s / double(k) : 0;
+    const double level = k ? s / double(k) : 0;
+    LevelCache &slot = level_cache_[level_cache_next_++ % level_cache_.size()];
+    slot = {field_version_, r_min, r_max, level};
+    return level;
 }
 
 // The TCP height that holds nugget n (turned by yaw, TCP over (x, y)) the
@@ -769,6 +777,13 @@ std::vector<double> RigidWorld::slab_density() const
 }
 
 double RigidWorld::density_pct() const
+{
+    if (density_version_ == field_version_) return density_cache_;
+    density_version_ = field_version_;
+    return density_cache_ = density_now();
+}
+
+double RigidWorld::density_now() const
 {
     const double L = mean_level(0, R_);
     const double cv = crucible_volume_to(L);

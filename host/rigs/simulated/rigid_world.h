@@ -12,6 +12,7 @@
 #include "rigs/simulated/nugget.h"
 
 #include <algorithm>
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -127,6 +128,17 @@ private:
     double sim_s_ = 0;
     int settles_ = 0, timeouts_ = 0;
     bool last_asleep_ = false;                        // the last settle ended with everything at rest
+    // figures of the field cached until it next changes (refresh_field)
+    struct LevelCache {
+        uint64_t version = 0;
+        double r_min = 0, r_max = 0, level = 0;
+    };
+    uint64_t field_version_ = 1;
+    mutable std::array<LevelCache, 4> level_cache_{};
+    mutable size_t level_cache_next_ = 0;
+    mutable uint64_t density_version_ = 0;
+    mutable double density_cache_ = 0;
+    double density_now() const;
     bool have_window_ = false;                        // the live window of the next settle (mm), for parking
     double window_[4] = {0, 0, 0, 0};
     Protection prot_max_, prot_fill_;
