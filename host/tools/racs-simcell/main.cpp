@@ -391,7 +391,7 @@ int main(int argc, char **argv)
     app.add_option("-l,--log-level", level, "debug | info | warn | error")->check(CLI::IsMember({"debug", "info", "warn", "error"}));
     app.add_option("--reference-level-mm", ref_level,
                    "also pour the same population into a second crucible of this size up to this level and shake it, "
-                   "on its own thread (the sim port's REFERENCE; 0: none, default)")
+                   "in a process of its own (the sim port's REFERENCE; 0: none, default)")
         ->type_name("MM")->check(CLI::Range(0.0, 1000.0));
     app.add_option("--reference-shake-s", ref_shake, "the reference's shake (default 3 s)")->type_name("S")->check(CLI::Range(0.1, 60.0));
     sim::EngineParams ep;
@@ -425,6 +425,10 @@ int main(int argc, char **argv)
         if (!log_parse_level(cfg.log_level, &lv)) throw std::runtime_error("bad log level");
         log_set_level(lv);
         signal(SIGPIPE, SIG_IGN);
+        // forked before any thread of ours starts (fw_pty's launcher forks too)
+        std::unique_ptr<sim::ShakenReference> reference;
+        if (ref_level > 0)
+            reference = std::make_unique<sim::ShakenReference>(cfg.crucible_in, cfg.crucible_depth_mm, ref_level, ref_shake, seed, ep);
         std::string err;
         if (!fw_pty_launch(runner.c_str(), elf.c_str(), num(fps, 1).c_str(), fw, &err, true)) throw std::runtime_error(err);
         const std::string pty = fw.dev;
@@ -479,11 +483,7 @@ int main(int argc, char **argv)
         server.set_cell(&cell);
         g_wake = server.wake_fd();
         SimPort sp{world, dev, rig, cfg, planner, seed};
-        std::unique_ptr<sim::ShakenReference> reference;
-        if (ref_level > 0) {
-            reference = std::make_unique<sim::ShakenReference>(cfg.crucible_in, cfg.crucible_depth_mm, ref_level, ref_shake, seed, ep);
-            sp.reference = reference.get();
-        }
+        sp.reference = reference.get();
         sp.listen_on(sim_port);
         struct sigaction sa {};
         sa.sa_handler = on_signal;
