@@ -399,18 +399,23 @@ double RigidWorld::settle(Protection *p, int *steps, size_t watch_from)
                 }
             quiet = slow ? quiet + every * dt : 0;
             if (quiet >= ep.sleep_time_s) {
-                for (Body &b : e_->bodies)
-                    if (!b.frozen) {
-                        b.rb->setActivationState(ISLAND_SLEEPING);
-                        b.rb->setLinearVelocity(btVector3(0, 0, 0));
-                        b.rb->setAngularVelocity(btVector3(0, 0, 0));
-                        w.updateSingleAabb(b.rb.get());   // its last step moved it; asleep, the engine no longer does
-                    }
                 asleep = true;
                 break;
             }
         }
     }
+    // At rest, or at the time limit: every live body is put to sleep where it
+    // is. A body still jittering after kMaxSettle (wedged against the wall,
+    // say) left awake would be simulated in every later settle, which then
+    // ran into the limit too, and the awake set grew (36" charge: from cycle
+    // ~200 on every placement took 4 s of simulated time, cycles a minute).
+    for (Body &b : e_->bodies)
+        if (!b.frozen) {
+            b.rb->setActivationState(ISLAND_SLEEPING);
+            b.rb->setLinearVelocity(btVector3(0, 0, 0));
+            b.rb->setAngularVelocity(btVector3(0, 0, 0));
+            w.updateSingleAabb(b.rb.get());   // its last step moved it; asleep, the engine no longer does
+        }
     last_asleep_ = asleep;
     sim_s_ += t;
     settles_++;
