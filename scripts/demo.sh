@@ -29,17 +29,18 @@ if [ "${FULL:-0}" = 1 ]; then
   # default), and the packed annulus is one wall nugget wide, 60 mm (§4.4:
   # "an annulus of characteristic packable nugget width"; docs/demo.md).
   # The engine updates only the moving bodies' boxes and lets the bodies
-  # 150 mm under the top leave it, and so do frozen bodies farther than 100 mm
-  # from a settle: with ~20 000 bodies Bullet's default (every body's box and
-  # island state at every step) costs more than the settles themselves
-  # (docs/demo.md, "The full 36\" charge on the engine").
+  # 150 mm under the top leave it: with ~20 000 bodies Bullet's default
+  # (every body's box at every step) costs more than the settles themselves
+  # (docs/demo.md, "The full 36\" charge on the engine"; parking the far
+  # frozen bodies too, park_margin_mm, is cheaper still but came with more
+  # settles that never rest, not yet understood).
   # The reference shake of the whole charge (~20 000 bodies as one island)
   # would cost half an hour of CPU by itself: shaken_density_pct is the same
   # population poured to 300 mm in a 36" crucible of its own and shaken 3 s,
   # on the second core while the charge goes on.
   args=(--crucible 36 --fps 500 --speed 500 --baud 1000000 --annulus 60 --shake-s 0 --reference-level-mm 300 --simcell-arg=--sga-px-scale=0.5
         --simcell-arg=--nga-px-scale=0.25 --simcell-arg=--engine=update_all_aabbs=0
-        --simcell-arg=--engine=retire_depth_mm=150 --simcell-arg=--engine=park_margin_mm=100 --out "$out")
+        --simcell-arg=--engine=retire_depth_mm=150 --out "$out")
 else
   # the bed and the centre fills move the top 10 mm of the charge under each
   # batch (compaction), small nuggets into the top's gaps at the end moving

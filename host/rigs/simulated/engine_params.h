@@ -84,7 +84,8 @@ struct EngineParams {
     // body reaches a parked one. Bullet walks every body in the world at
     // every step (activation, islands, kinematic state, boxes), so in a
     // 36" charge a placement's settle of a few bodies paid for ~5 000 frozen
-    // ones. 0 (the default): all stay; the 36" charge uses 100 (docs/demo.md).
+    // ones. 0 (the default): all stay (docs/demo.md: 100 made 36" pours 18 %
+    // cheaper, but more placements' settles did not come to rest).
     double park_margin_mm = 0;
     // Bullet's default recomputes the bounding box of every body at every
     // step, also of static and sleeping ones, whose boxes do not change;
