@@ -17,17 +17,6 @@ static double mono_s()
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-bool SerialPort::baud_constant(int baud, unsigned *out)
-{
-    static const struct { int b; speed_t s; } t[] = {
-        {9600, B9600}, {19200, B19200}, {38400, B38400}, {57600, B57600}, {115200, B115200},
-        {230400, B230400}, {460800, B460800}, {500000, B500000}, {1000000, B1000000}, {2000000, B2000000},
-    };
-    for (const auto &e : t)
-        if (e.b == baud) { *out = unsigned(e.s); return true; }
-    return false;
-}
-
 SerialPort::SerialPort(Options o) : o_(std::move(o)) {}
 SerialPort::~SerialPort() { close_port(); }
 

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <termios.h>
 #include <sys/types.h>
 
 namespace racs {
@@ -39,8 +40,18 @@ public:
     void set_on_open(std::function<void()> f) { on_open_ = std::move(f); }
     int opens() const { return opens_; }
     const std::string &last_error() const { return err_; }
-    // termios speed constant for a baud rate; false when unsupported.
-    static bool baud_constant(int baud, unsigned *out);
+    // termios speed constant for a baud rate; false when unsupported (inline:
+    // the configuration check uses it without the port).
+    static bool baud_constant(int baud, unsigned *out)
+    {
+        static const struct { int b; speed_t s; } t[] = {
+            {9600, B9600}, {19200, B19200}, {38400, B38400}, {57600, B57600}, {115200, B115200},
+            {230400, B230400}, {460800, B460800}, {500000, B500000}, {1000000, B1000000}, {2000000, B2000000},
+        };
+        for (const auto &e : t)
+            if (e.b == baud) { *out = unsigned(e.s); return true; }
+        return false;
+    }
 
 private:
     Options o_;
