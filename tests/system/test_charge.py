@@ -63,6 +63,10 @@ def test_small_crucible_is_charged_as_planned(tmp_path):
     s = json.load(open(out / "summary.json"))
     # every planned placement was executed: the robot's PLACEMENTs, its PUTs on
     # the virtual robot, racsd's placement files and racsd's own count agree
+    # the bounded figures, for the margins' measurement (pytest -s / ctest -V show it)
+    print("charge figures:", json.dumps({k: s[k] for k in ("density_pct", "shaken_density_pct", "stickers", "wall_impulse_max_ns",
+                                                           "settled_3contacts_pct", "nuggets_placed", "settle_timeouts")},
+                                        sort_keys=True), s["rest_minus_plan_abs_mm"]["median"])
     assert s["completed"] and s["phase_reached"] == "crown" and s["crown_nuggets"] == 4, s
     n = s["nuggets_placed"]
     assert s["planned_placements"] == s["executed_placements"] == s["racsd_placement_files"] == n

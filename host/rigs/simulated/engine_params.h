@@ -75,7 +75,9 @@ struct EngineParams {
     // body in the world costs the engine a little at each step (its island
     // bookkeeping), which for a 36" charge of ~20 000 bodies outweighs the
     // batch being settled. 0 (the default): they stay; the 36" charge uses
-    // 150 with update_all_aabbs off (docs/demo.md).
+    // 150 with update_all_aabbs off (docs/demo.md). Never less than
+    // live_depth_mm + the largest nugget + 10 mm (186 mm with the defaults):
+    // a thawed body must not rest on a retired one.
     double retire_depth_mm = 0;
     // Frozen bodies farther than this from every live body and from the
     // live window (in plan, mm) leave the engine while they are that far

@@ -11,7 +11,6 @@ namespace sim {
 
 static const double kPi = 3.14159265358979323846;
 static const double kSiliconGPerMm3 = 2.33e-3;   // 2.33 g/cm^3
-static const double kMaxSizeMm = 76;             // the gripper's largest nugget (§4.3.3)
 
 namespace {
 
@@ -107,7 +106,7 @@ Nugget make_nugget(uint64_t seed, uint64_t id, Supply kind)
         for (int i = 0; i < 3; i++) lo[i] = std::min(lo[i], p[i]), hi[i] = std::max(hi[i], p[i]);
     }
     const double ext = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
-    if (ext * k > kMaxSizeMm) k = kMaxSizeMm / ext;   // the heaviest class is capped by the gripper
+    if (ext * k > kNuggetMaxSizeMm) k = kNuggetMaxSizeMm / ext;   // the heaviest class is capped by the gripper
     // TCP: the suction cup on the top, above the centre of the outline.
     const double cx = (lo[0] + hi[0]) / 2, cy = (lo[1] + hi[1]) / 2;
     for (Vec3 &q : n.v) q = {(q.x - cx) * k, (q.y - cy) * k, (q.z - hi[2]) * k};

@@ -14,6 +14,9 @@ struct Vec3 { double x, y, z; };
 
 // A star-shaped, generally non-convex polyhedron (a dented icosphere), in the
 // gripper frame: the TCP (suction cup on the top) is the origin, z up.
+// The gripper's largest nugget (§4.3.3): no nugget of the supply is larger.
+constexpr double kNuggetMaxSizeMm = 76;
+
 struct Nugget {
     uint64_t id = 0;
     std::vector<Vec3> v;                     // vertices

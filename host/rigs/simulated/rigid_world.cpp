@@ -296,8 +296,13 @@ void RigidWorld::rebuild_base(double x0, double y0, double x1, double y1)
 // the wall) leave the engine; a live window that reaches them brings them back.
 void RigidWorld::retire_buried()
 {
-    const double d = e_->p.retire_depth_mm, rin = R_ - 1;
-    if (d <= 0) return;
+    if (e_->p.retire_depth_mm <= 0) return;
+    // Never shallower than a thawable body's bottom can reach: a live window
+    // thaws bodies down to live_depth_mm, and the largest nugget resting
+    // there reaches kNuggetMaxSizeMm lower. A retired body under it was a
+    // hole (150 mm with the 100 mm live depth: placed nuggets fell into the
+    // charge, tumbled and their settles ran into the time limit).
+    const double d = std::max(e_->p.retire_depth_mm, e_->p.live_depth_mm + kNuggetMaxSizeMm + 10), rin = R_ - 1;
     for (Body &b : e_->bodies) {
         if (!b.frozen || b.retired) continue;
         btVector3 lo, hi;
@@ -405,8 +410,8 @@ double RigidWorld::settle(Protection *p, int *steps, size_t watch_from)
         }
     }
     // At rest, or at the time limit: every live body is put to sleep where it
-    // is. A body still jittering after kMaxSettle (wedged against the wall,
-    // say) left awake would be simulated in every later settle, which then
+    // is. A body still rolling or rocking after kMaxSettle left awake would
+    // be simulated in every later settle, which then
     // ran into the limit too, and the awake set grew (36" charge: from cycle
     // ~200 on every placement took 4 s of simulated time, cycles a minute).
     for (Body &b : e_->bodies)
