@@ -28,6 +28,13 @@ margins measured over the runs below (docs/reliability.md, flake table):
   inside every bound. 15 earlier runs (load 2.6-25) agree: density
   37.2-39.3 %, shaken 42.3-44.7 %, wall impulse 0.003-0.025 N s.
   The margins: about the measured spread again beyond each end.
+  Re-measured after the renderer's noise table and the settle that puts its
+  bodies to sleep at the time limit (AMD EPYC, 2 cores): 20 runs idle (load
+  0.6-1.0, 20-24 s each) and 5 beside two busy loops (load 1.8-2.9, 24-27 s):
+  25 of 25 passed; bed exact, 9 placed, density 37.76-40.30 %, shaken
+  42.07-45.38 %, stickers 0-1, wall impulse 0.002-0.029 N s, median
+  |rest - plan| 4.6-7.9 mm, at rest on >= 3 contacts 88.9-100 %, no settle
+  at its time limit: inside the margins, which stay.
 """
 import glob
 import json
