@@ -1,7 +1,8 @@
 // system.rigid_world: the Bullet charge (rigs/simulated/rigid_world.h) on a
 // few bodies, small enough for make test: the crucible's CZ shape and volume,
 // a tilted cube lowered onto a flat floor tips onto its face, a nugget
-// commanded into the wall is held inside it, the angular nugget shape is a
+// commanded into the wall is held inside it, a pour over the lip spills onto
+// the cell floor (not a sticker), the angular nugget shape is a
 // closed convex solid of the dented one's mass, and the same placements give
 // bit-identical rest poses (fixed step, fixed order, one thread).
 #include "host_check.h"
@@ -143,6 +144,38 @@ int main()
                   open, concave, tcp, mass);
         CHECK_MSG(faces_min >= 12, "angular: fewest triangles %d", faces_min);
         printf("rigid_world: 200 angular nuggets closed, convex, TCP on top, the dented mass (%d capped), >= %d triangles\n", capped, faces_min);
+    }
+    {
+        // A pour over the lip spills: what rolls over the rim comes to rest on
+        // the cell floor (not falling for ever, which held every settle at its
+        // time limit), is no part of the charge and no sticker, and every body
+        // says where it came from.
+        sim::RigidWorld w(12, 15, 1.0, 100, sim::Bottom::flat);
+        uint64_t id = 1;
+        const int n = w.bulk_fill(sim::Supply::bulk_all, 0, w.radius(), 45, 300, 9, &id, -1, sim::Origin::ring);
+        const std::vector<sim::RigidWorld::BodyState> bs = w.body_states();
+        const double R = w.radius();
+        int spilled = 0, on_floor = 0, stickers = 0, wrong_origin = 0, outside_counted = 0;
+        for (const auto &b : bs) {
+            spilled += b.spilled;
+            stickers += b.sticker;
+            wrong_origin += b.origin != sim::Origin::ring;
+            const double r = std::hypot(b.x, b.y);
+            CHECK_MSG(b.spilled == (r > R), "body %llu at r %.1f: spilled %d", (unsigned long long)b.id, r, b.spilled);
+            on_floor += r > R + 10 + sim::kNuggetMaxSizeMm && b.z < -100 + sim::kNuggetMaxSizeMm;
+            outside_counted += b.spilled && (b.sticker || b.wall_face_mm2 > 0);
+        }
+        CHECK_MSG(int(bs.size()) == n && n == w.nuggets() && wrong_origin == 0, "%d bodies of %d poured, %d not tagged ring",
+                  int(bs.size()), n, wrong_origin);
+        CHECK_MSG(spilled > 0 && spilled == w.spilled() && stickers == w.stickers() && outside_counted == 0,
+                  "spilled %d (world %d), stickers %d (world %d), %d outside counted", spilled, w.spilled(), stickers, w.stickers(),
+                  outside_counted);
+        // the far ones lie on the floor: nothing is left falling or asleep in mid-air
+        int far = 0;
+        for (const auto &b : bs) far += std::hypot(b.x, b.y) > R + 10 + sim::kNuggetMaxSizeMm;
+        CHECK_MSG(far == on_floor, "%d bodies far outside, %d of them on the floor", far, on_floor);
+        printf("rigid_world: %d poured over a 15 mm tray's lip (level %.1f mm), %d spilled (%d on the floor), %d stickers\n", n,
+               w.mean_level(0, R), spilled, on_floor, stickers);
     }
     {
         // Determinism: the same seed gives the same charge, to the bit.

@@ -119,6 +119,13 @@ void cut_box(Rng &r, const double ax[3], std::vector<Vec3> *v, std::vector<int> 
 
 const char *shape_name(NuggetShape s) { return s == NuggetShape::angular ? "angular" : "dented"; }
 
+const char *origin_name(Origin o)
+{
+    static const char *const names[kOrigins] = {"placed", "discarded", "bed", "center", "ring", "pour"};
+    const int i = int(o);
+    return i >= 0 && i < kOrigins ? names[i] : "pour";
+}
+
 bool parse_nugget_shape(const std::string &name, NuggetShape *out)
 {
     for (NuggetShape s : {NuggetShape::dented, NuggetShape::angular})

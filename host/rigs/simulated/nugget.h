@@ -36,6 +36,12 @@ struct Raster {
 
 enum class Supply { bulk_small, bulk_all, wall, crown };
 
+// Where a body of the charge came from: the crucible-protection figures say
+// which placements or pours left the stickers and the spills.
+enum class Origin : uint8_t { placed, discarded, bed, center, ring, pour };
+constexpr int kOrigins = 6;
+const char *origin_name(Origin o);   // "placed", "discarded", "bed", "center", "ring", "pour"
+
 // The solid a nugget is drawn as. Both start from the same flattened
 // ellipsoid (axes 1 : 0.6-1 : 0.4-0.8, the same draw for the same id).
 //   dented:  a star-shaped, generally non-convex icosphere (42 vertices with

@@ -30,6 +30,7 @@ const double kPourMarginMm = 60;          // a pour's live window reaches this f
 // 0.3 for both (fracture-faceted chunks; an assumption, see docs/demo.md).
 const double kMuSiSi = 0.5, kMuSiGlass = 0.4, kRestSi = 0.3, kRestGlass = 0.3;
 const double kStickerAreaMm2 = 50;        // a face this large on the wall is a planar contact
+const double kCellFloorZ = -100;          // the cell floor around the crucible (mm, the crucible's frame)
 
 btVector3 to_bt(const Vec3 &p) { return btVector3(btScalar(p.x * kU), btScalar(p.y * kU), btScalar(p.z * kU)); }
 Vec3 from_bt(const btVector3 &p) { return {p.x() / kU, p.y() / kU, p.z() / kU}; }
@@ -40,6 +41,8 @@ struct Body {
     std::vector<Vec3> v;      // hull vertices in the body frame (mm, origin at the centre of mass)
     std::vector<int> tri;
     double volume = 0;
+    uint64_t id = 0;
+    Origin origin = Origin::pour;
     bool frozen = false;
     bool retired = false;     // frozen and out of the engine (deep under the charge)
     bool parked = false;      // frozen and out of the engine (far from every moving body)
@@ -59,12 +62,18 @@ struct RigidWorld::Engine {
     btDiscreteDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
     CrucibleBody crucible_body;
     std::unique_ptr<btRigidBody> crucible;
+    // The cell floor around the crucible (kCellFloorZ): what spills over the
+    // lip comes to rest there. A slab, not a plane: a plane's box is
+    // infinite and would pair with every body of the charge in the broadphase.
+    std::unique_ptr<btBoxShape> floor_shape;
+    std::unique_ptr<btRigidBody> floor;
     std::vector<Body> bodies;
     ~Engine()
     {
         for (Body &b : bodies)
             if (!b.retired && !b.parked) world.removeRigidBody(b.rb.get());
         if (crucible) world.removeRigidBody(crucible.get());
+        if (floor) world.removeRigidBody(floor.get());
     }
     // Calls fn(lo, hi) for each column (cell x cell, grid origin -half) of the
     // posed body whose centre lies inside radius R: the body's extent in it (mm).
@@ -125,7 +134,7 @@ RigidWorld::RigidWorld(double diameter_in, double depth_mm, double cell_mm, doub
             const double x = -half_ + c * cell_, y = -half_ + r * cell_;
             const double rr = std::sqrt(x * x + y * y);
             // The crucible wall (10 mm thick) up to the rim; outside it the cell floor far below.
-            base_[size_t(r) * n_ + c] = float(rr <= R_ ? floor_z(rr) : rr <= R_ + 10 ? depth_ : -100.0);
+            base_[size_t(r) * n_ + c] = float(rr <= R_ ? floor_z(rr) : rr <= R_ + 10 ? depth_ : kCellFloorZ);
         }
     ground_ = h_ = base_;
     zrows_ = int((depth_ + crown_mm + 50) / 2) + 1;
@@ -146,13 +155,29 @@ RigidWorld::RigidWorld(double diameter_in, double depth_mm, double cell_mm, doub
     e_->crucible->setActivationState(ISLAND_SLEEPING);
 }
 
+// The cell floor enters the engine when the first body leaves over the lip:
+// a charge that spills nothing has exactly the bodies, and so the contact
+// order and the rest poses, it had without it.
+void RigidWorld::add_cell_floor()
+{
+    const double fh = 3 * R_;
+    e_->floor_shape.reset(new btBoxShape(btVector3(btScalar(fh * kU), btScalar(fh * kU), btScalar(5 * kU))));
+    btRigidBody::btRigidBodyConstructionInfo fi(0, nullptr, e_->floor_shape.get());
+    fi.m_startWorldTransform.setOrigin(btVector3(0, 0, btScalar((kCellFloorZ - 5) * kU)));
+    fi.m_friction = btScalar(kMuSiGlass / std::sqrt(kMuSiSi));
+    fi.m_restitution = btScalar(kRestGlass / std::sqrt(kRestSi));
+    e_->floor.reset(new btRigidBody(fi));
+    e_->world.addRigidBody(e_->floor.get());
+    e_->floor->setActivationState(ISLAND_SLEEPING);
+}
+
 RigidWorld::~RigidWorld() = default;
 
 double RigidWorld::height(double x, double y) const
 {
     const double fc = (x + half_) / cell_, fr = (y + half_) / cell_;
     const int c = int(std::floor(fc)), r = int(std::floor(fr));
-    if (c < 0 || r < 0 || c + 1 >= n_ || r + 1 >= n_) return -100;   // the cell floor around the crucible
+    if (c < 0 || r < 0 || c + 1 >= n_ || r + 1 >= n_) return kCellFloorZ;   // the cell floor around the crucible
     const double a = fc - c, b = fr - r;
     auto at = [&](int cc, int rr) { return double(h_[size_t(rr) * n_ + cc]); };
     return (1 - b) * ((1 - a) * at(c, r) + a * at(c + 1, r)) + b * ((1 - a) * at(c, r + 1) + a * at(c + 1, r + 1));
@@ -395,6 +420,15 @@ double RigidWorld::settle(Protection *p, int *steps, size_t watch_from)
         // their time (checked every 50 ms); then all are put to sleep together.
         if (k % every == every - 1) {
             update_parking();   // the moving bodies' neighbourhood, before any of them can leave it
+            if (!e_->floor)
+                for (size_t i = watch_from; i < e_->bodies.size(); i++)
+                    if (const Body &b = e_->bodies[i]; !b.frozen && b.rb->isActive()) {
+                        const Vec3 c = from_bt(b.rb->getWorldTransform().getOrigin());
+                        if (std::hypot(c.x, c.y) > R_ + 10) {   // beyond the wall's top: falling outside
+                            add_cell_floor();
+                            break;
+                        }
+                    }
             bool slow = true;
             for (size_t i = watch_from; i < e_->bodies.size(); i++)
                 if (const Body &b = e_->bodies[i]; !b.frozen && b.rb->getActivationState() != ISLAND_SLEEPING &&
@@ -466,17 +500,21 @@ std::unique_ptr<btRigidBody> make_body(const std::vector<Vec3> &v, double mass_g
     return rb;
 }
 
-// The area of a posed hull's faces lying on the wall (all three corners
-// within 0.7 mm of it, below the rim): a planar contact, where a nugget
-// sticks to the crucible in the melt (§1.1). A face that touches along an
-// edge or a corner has no area here.
+// The area of a posed hull's faces lying on the wall's inside (all three
+// corners within 0.7 mm of it, below the rim; the wall's facets lie up to
+// 0.25 mm outside R): a planar contact, where a nugget sticks to the
+// crucible in the melt (§1.1). A face that touches along an edge or a corner
+// has no area here, nor does a body outside the wall.
 double wall_face_area(const std::vector<Vec3> &wv, const std::vector<int> &tri, double R, double rim)
 {
     double area = 0;
     for (size_t t = 0; t < tri.size(); t += 3) {
         const Vec3 &a = wv[size_t(tri[t])], &b = wv[size_t(tri[t + 1])], &c = wv[size_t(tri[t + 2])];
         bool on = true;
-        for (const Vec3 *q : {&a, &b, &c}) on = on && std::hypot(q->x, q->y) > R - 0.7 && q->z < rim;
+        for (const Vec3 *q : {&a, &b, &c}) {
+            const double r = std::hypot(q->x, q->y);
+            on = on && r > R - 0.7 && r < R + 1 && q->z < rim;
+        }
         if (!on) continue;
         const Vec3 u{b.x - a.x, b.y - a.y, b.z - a.z}, v{c.x - a.x, c.y - a.y, c.z - a.z};
         area += 0.5 * std::sqrt(std::pow(u.y * v.z - u.z * v.y, 2) + std::pow(u.z * v.x - u.x * v.z, 2) +
@@ -495,6 +533,7 @@ Body hull_body(const Nugget &n, double yaw, const EngineParams &ep, std::vector<
     std::vector<Vec3> turned(n.v.size());
     for (size_t i = 0; i < n.v.size(); i++) turned[i] = {cs * n.v[i].x - sn * n.v[i].y, sn * n.v[i].x + cs * n.v[i].y, n.v[i].z};
     Body b;
+    b.id = n.id;
     convex_hull(turned, tv, &b.tri);
     *com = mesh_centre_of_mass(*tv, b.tri);
     for (const Vec3 &q : *tv) b.v.push_back({q.x - com->x, q.y - com->y, q.z - com->z});
@@ -597,21 +636,47 @@ PlaceResult RigidWorld::settle_released()
         res.contacts += pts;
         res.supports += pts > 0;
     }
-    res.sticker = wall_face_area(wv, me.tri, R_, depth_) >= kStickerAreaMm2;
+    me.origin = Origin::placed;
+    res.sticker = state_of(e_->bodies.size() - 1).sticker;
     vol_ += me.volume;
     mass_ += me.volume * 2.33e-3;
     count_++;
     return res;
 }
 
+RigidWorld::BodyState RigidWorld::state_of(size_t i) const
+{
+    const Body &b = e_->bodies[i];
+    std::vector<Vec3> wv;
+    e_->posed(b, &wv);
+    const Vec3 c = from_bt(b.rb->getWorldTransform().getOrigin());
+    BodyState s{b.id, b.origin, c.x, c.y, c.z, b.volume, 0, false, false};
+    // outside the wall's inside: over the lip or on the cell floor
+    s.spilled = std::hypot(c.x, c.y) > R_;
+    if (!s.spilled) s.wall_face_mm2 = wall_face_area(wv, b.tri, R_, depth_);
+    s.sticker = s.wall_face_mm2 >= kStickerAreaMm2;
+    return s;
+}
+
+std::vector<RigidWorld::BodyState> RigidWorld::body_states() const
+{
+    std::vector<BodyState> out;
+    out.reserve(e_->bodies.size());
+    for (size_t i = 0; i < e_->bodies.size(); i++) out.push_back(state_of(i));
+    return out;
+}
+
 int RigidWorld::stickers() const
 {
     int k = 0;
-    std::vector<Vec3> wv;
-    for (const Body &b : e_->bodies) {
-        e_->posed(b, &wv);
-        k += wall_face_area(wv, b.tri, R_, depth_) >= kStickerAreaMm2;
-    }
+    for (size_t i = 0; i < e_->bodies.size(); i++) k += state_of(i).sticker;
+    return k;
+}
+
+int RigidWorld::spilled() const
+{
+    int k = 0;
+    for (size_t i = 0; i < e_->bodies.size(); i++) k += state_of(i).spilled;
     return k;
 }
 
@@ -653,11 +718,13 @@ PlaceResult RigidWorld::pour(const Nugget &n, double yaw, double x, double y, do
 {
     (void)r_max;
     if (released_.pending) settle_released();   // the drop height is over the settled surface
-    return place(n, yaw, x, y, drop_z(n, yaw, x, y));
+    const PlaceResult r = place(n, yaw, x, y, drop_z(n, yaw, x, y));
+    e_->bodies.back().origin = Origin::discarded;
+    return r;
 }
 
 int RigidWorld::bulk_fill(Supply kind, double r_min, double r_max, double level, int max, uint64_t seed, uint64_t *next_id,
-                          double live_mm)
+                          double live_mm, Origin origin)
 {
     if (released_.pending) settle_released();
     const bool on_static = live_mm < 0 ? e_->p.pour_on_static : live_mm == 0;
@@ -707,6 +774,7 @@ int RigidWorld::bulk_fill(Supply kind, double r_min, double r_max, double level,
                     std::vector<Vec3> tv;
                     Vec3 com;
                     Body b = hull_body(n, yaw, e_->p, &tv, &com);
+                    b.origin = origin;
                     btTransform T;
                     T.setIdentity();
                     T.setOrigin(to_bt({sx + com.x, sy + com.y, z + com.z}));

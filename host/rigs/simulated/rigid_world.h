@@ -52,13 +52,14 @@ public:
     // top lies within live_mm of the top surface, which it can move (the top
     // layer compacts under the impacts); 0: on the charge made static (only
     // the batch moves); < 0: as EngineParams::pour_on_static says.
+    // The bodies are tagged `origin` (BodyState).
     int bulk_fill(Supply kind, double r_min, double r_max, double level_mm, int max, uint64_t seed, uint64_t *next_id,
-                  double live_mm = -1);
+                  double live_mm = -1, Origin origin = Origin::pour);
     // The shape bulk_fill draws its nuggets as (dented unless set); whoever
     // draws the placed nuggets (the sim port's GRASP) draws them the same way.
     void set_nugget_shape(NuggetShape s) { shape_ = s; }
     NuggetShape nugget_shape() const { return shape_; }
-    // Pours one nugget at (x, y) from the drop height (a discarded nugget).
+    // Pours one nugget at (x, y) from the drop height (a discarded nugget, tagged so).
     PlaceResult pour(const Nugget &n, double yaw_rad, double x, double y, double r_max);
     // Shakes the charge (horizontal sinusoidal motion of the crucible at
     // `accel_g` peak for `seconds`, then settle): the densest random packing
@@ -89,7 +90,7 @@ public:
     int cols() const { return n_; }
     double x0() const { return -half_; }
     const std::vector<float> &field() const { return h_; }
-    double nugget_volume() const { return vol_; }
+    double nugget_volume() const { return vol_; }     // every body's, the spilled ones too
     double nugget_mass() const { return mass_; }
     int nuggets() const { return count_; }
     // density per 10 mm slab: nugget volume in the slab / crucible volume of the slab
@@ -101,10 +102,23 @@ public:
     // silicon inside the crucible up to the mean surface level / the crucible's volume to that level
     double density_pct() const;
     double crucible_volume_to(double level_mm) const;
-    // Crucible protection over the whole run so far, and the stickers now.
+    // Crucible protection over the whole run so far, and the stickers now:
+    // bodies inside the crucible with >= 50 mm² of hull faces on the
+    // wall. Spilled bodies came to rest outside the wall's inside (over the
+    // lip, on the cell floor): not part of the charge, not stickers.
     Protection protection_max() const { return prot_max_; }
     Protection last_fill_protection() const { return prot_fill_; }
     int stickers() const;
+    int spilled() const;
+    struct BodyState {
+        uint64_t id;
+        Origin origin;
+        double x, y, z;            // centre of mass (mm)
+        double volume_mm3;
+        double wall_face_mm2;      // hull faces lying on the wall's inside, below the rim
+        bool sticker, spilled;
+    };
+    std::vector<BodyState> body_states() const;
     // The engine's work so far: simulated seconds, settles, and settles that
     // reached their time limit with something still moving.
     double simulated_s() const { return sim_s_; }
@@ -118,6 +132,8 @@ private:
     double drop_z(const Nugget &n, double yaw, double x, double y) const;
     void freeze(size_t body);
     void thaw(size_t body);
+    BodyState state_of(size_t body) const;
+    void add_cell_floor();
     bool buried(size_t body, double depth_mm) const;
     void set_live_window(double x0, double y0, double x1, double y1, double margin_mm, double depth_mm);
     void rebuild_base(double x0, double y0, double x1, double y1);

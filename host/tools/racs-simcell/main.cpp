@@ -26,7 +26,8 @@
 //                              lost (no FRAME record), before_scan, held, pairing_errors (mismatches),
 //                              unpaired_refusals (too many lost records), camera_timeouts,
 //                              retries, corrupt, resets, restores
-//   DUMP dir=PATH              the world for the report (height field, section, slabs, engine, protection)
+//   DUMP dir=PATH              the world for the report (height field, section, slabs, engine, protection;
+//                              bodies.csv: every body's origin, rest, wall contact, sticker, spill)
 //   SHAKE [seconds=S]          shakes the finished charge (0.5 g, 10 Hz; default 3 s) and settles it:
 //                              the densest random packing of the same bodies in the same engine
 //   REFERENCE                  waits for the reference of --reference-level-mm: the same population
@@ -266,14 +267,15 @@ struct SimPort {
             if (a.count("live") && !(live >= 0 && live <= 1000)) return "ERR BULK text=\"live must be in [0, 1000] mm\"";
             std::lock_guard<std::mutex> lk(dev.world_mutex());
             int n;
-            if (region == "bed") n = world.bulk_fill(sim::Supply::bulk_small, 0, R, level, mx, seed, &next_bulk, live);
+            if (region == "bed") n = world.bulk_fill(sim::Supply::bulk_small, 0, R, level, mx, seed, &next_bulk, live, sim::Origin::bed);
             else if (region == "center")
-                n = world.bulk_fill(sim::Supply::bulk_all, 0, R - cfg.pack_annulus_mm, level, mx, seed, &next_bulk, live);
+                n = world.bulk_fill(sim::Supply::bulk_all, 0, R - cfg.pack_annulus_mm, level, mx, seed, &next_bulk, live,
+                                    sim::Origin::center);
             else if (region == "ring")   // small nuggets into the gaps of the outer annulus
                 // dropped no nearer the wall than a small nugget's size: a rain
                 // right at the wall left some lying flat against it (stickers)
                 n = world.bulk_fill(sim::Supply::bulk_small, R - cfg.pack_annulus_mm, R - kRingFillWallClearMm, level, mx, seed,
-                                    &next_bulk, live);
+                                    &next_bulk, live, sim::Origin::ring);
             else return "ERR BULK text=\"region must be bed, center or ring\"";
             return "OK BULK dropped=" + std::to_string(n) + " level=" + num(world.mean_level(0, R), 1) +
                    " wall_impulse_ns=" + num(world.last_fill_protection().wall_impulse_ns, 5);
@@ -360,6 +362,31 @@ struct SimPort {
             .write(reinterpret_cast<const char *>(world.field().data()), std::streamsize(world.field().size() * 4));
         std::ofstream(dir + "/section.u8", std::ios::binary)
             .write(reinterpret_cast<const char *>(world.section().data()), std::streamsize(world.section().size()));
+        // Every body: where it came from and where it rests (the stickers and
+        // spills can be traced to the placement or pour that left them).
+        const std::vector<sim::RigidWorld::BodyState> bs = world.body_states();
+        int stickers[sim::kOrigins] = {}, spilled[sim::kOrigins] = {}, in_crucible = 0;
+        double mass_in = 0;
+        {
+            std::ofstream csv(dir + "/bodies.csv");
+            csv << "id,origin,x_mm,y_mm,z_mm,volume_mm3,wall_face_mm2,sticker,spilled\n";
+            for (const auto &b : bs) {
+                csv << b.id << ',' << sim::origin_name(b.origin) << ',' << num(b.x, 2) << ',' << num(b.y, 2) << ',' << num(b.z, 2)
+                    << ',' << num(b.volume_mm3, 0) << ',' << num(b.wall_face_mm2, 1) << ',' << int(b.sticker) << ','
+                    << int(b.spilled) << '\n';
+                stickers[int(b.origin)] += b.sticker;
+                spilled[int(b.origin)] += b.spilled;
+                if (!b.spilled) in_crucible++, mass_in += b.volume_mm3 * 2.33e-3;
+            }
+        }
+        auto by_origin = [](const int *k) {
+            std::string o = "{";
+            for (int i = 0; i < sim::kOrigins; i++)
+                o += std::string(i ? ", " : "") + "\"" + sim::origin_name(sim::Origin(i)) + "\": " + std::to_string(k[i]);
+            return o + "}";
+        };
+        int st = 0, sp = 0;
+        for (int i = 0; i < sim::kOrigins; i++) st += stickers[i], sp += spilled[i];
         std::ofstream js(dir + "/world.json");
         js << "{\"n\": " << world.cols() << ", \"cell_mm\": " << world.cell() << ", \"x0_mm\": " << world.x0()
            << ", \"radius_mm\": " << world.radius() << ", \"depth_mm\": " << world.depth()
@@ -368,7 +395,9 @@ struct SimPort {
            << ", \"mean_level_mm\": " << world.mean_level(0, world.radius()) << ", \"nuggets\": " << world.nuggets()
            << ", \"volume_mm3\": " << world.nugget_volume() << ", \"mass_g\": " << world.nugget_mass()
            << ", \"physics_engine\": \"" << sim::RigidWorld::engine() << "\", \"nugget_shape\": \"" << sim::shape_name(world.nugget_shape())
-           << "\", \"stickers\": " << world.stickers()
+           << "\", \"stickers\": " << st << ", \"stickers_by_origin\": " << by_origin(stickers)
+           << ", \"spilled\": " << sp << ", \"spilled_by_origin\": " << by_origin(spilled)
+           << ", \"nuggets_in_crucible\": " << in_crucible << ", \"mass_in_crucible_g\": " << mass_in
            << ", \"wall_impulse_max_ns\": " << world.protection_max().wall_impulse_ns
            << ", \"bottom_impulse_max_ns\": " << world.protection_max().bottom_impulse_ns
            << ", \"simulated_s\": " << world.simulated_s() << ", \"settles\": " << world.settles()
