@@ -65,6 +65,7 @@ class Cell:
 
 
 CROWN_FULL_STREAK = 5   # "full" rejections in a row that end the crown
+RING_FILL_RIM_CLEAR_MM = 20   # annulus fills stop this far below the rim
 
 
 class Progress:
@@ -206,18 +207,27 @@ def charge(cell, a, log, acc):
                 # packer treats as wall): small nuggets into its gaps. Repeated
                 # rejections fill a little further, never more than 30 mm above
                 # the ring (no centre pile running away from the rings).
+                # No annulus fill reaches higher than RING_FILL_RIM_CLEAR_MM below
+                # the rim: poured at the lip, small nuggets roll over it (spills).
                 cell.drain_notice()
                 st["streak"] += 1
                 lift = min(30.0, 10.0 * st["streak"])
                 ring, center = rec["ring_level"], rec["center_level"]
+                ring_to = min(center, ring + lift, rim - RING_FILL_RIM_CLEAR_MM)
                 if center < ring + lift:
                     bulk_center(ring + lift)
                     rec["bulk"] = "center"
-                else:
-                    r = cell.arm("BULK region=ring level=%.1f max=80%s" % (min(center, ring + lift), live))
+                elif ring_to > ring:
+                    r = cell.arm("BULK region=ring level=%.1f max=80%s" % (ring_to, live))
                     st["bulk_fills"] += 1
                     rec["bulk"] = "ring"
                     log.append({"event": "bulk_ring", "dropped": int(r["dropped"])})
+                else:
+                    # The annulus is at the lip: nothing is poured. In the crown
+                    # the packer still finds nothing within dh of its lowest
+                    # sector (the annulus by the wall), so such a rejection ends
+                    # the crown as "full" does.
+                    rec["bulk"] = "none:rim"
                 ok = cell.r.cmd("BULK_DONE")
                 if not ok.startswith("OK BULK_DONE"):
                     raise RuntimeError(ok)
@@ -227,7 +237,8 @@ def charge(cell, a, log, acc):
                 sga_mode = "global"
             rec["cycle_s"] = time.time() - t0
             cycles.append(rec)
-            return "full" if f.get("reason") == "full" else "rejected"
+            at_lip = phase == "crown" and rec.get("bulk") == "none:rim"
+            return "full" if f.get("reason") == "full" or at_lip else "rejected"
         p = cell.job("PLACE")
         if not p.startswith("PLACEMENT"):
             raise RuntimeError(p)
@@ -255,7 +266,7 @@ def charge(cell, a, log, acc):
         rec.update(result="placed", cycle=int(pf["cycle"]), plan_z=float(pf["z_mm"]), fall_mm=float(put["fall_mm"]),
                    contact_z=float(put["contact_z"]), rest_z=float(put["z"]), tilt_deg=float(put["tilt_deg"]),
                    slide_mm=float(put["slide_mm"]), contacts=int(put["contacts"]), supports=int(put["supports"]),
-                   steps=int(put["steps"]), stable=int(put["stable"]), wall=int(put["wall"]),
+                   steps=int(put["steps"]), stable=int(put["stable"]), wall=int(put["wall"]), sticker=int(put["sticker"]),
                    map_z=float(put["map_z"]), scan_z=float(put["scan_z"]),
                    cycle_s=time.time() - t0)
         if "pred_tilt_deg" in pf:   # racsd's physical trial (pack_trials > 0): its predicted rest
@@ -359,6 +370,12 @@ def report(a, out, st, cycles, placements, puts, status_line, world_dir, run_dir
         # crucible protection (§1.1): nuggets resting with a face on the wall,
         # the largest contact impulse on the wall and on the bottom (N s)
         "stickers": W["stickers"],
+        # which placements or pours left them (world/bodies.csv has every body)
+        "stickers_by_origin": W.get("stickers_by_origin"),
+        "stickers_placed_at_put": sum(c.get("sticker", 0) for c in placed),
+        # nuggets that came to rest outside the crucible (over the lip)
+        "spilled": W.get("spilled", 0),
+        "spilled_by_origin": W.get("spilled_by_origin"),
         "wall_impulse_max_ns": round(W["wall_impulse_max_ns"], 5),
         "bottom_impulse_max_ns": round(W["bottom_impulse_max_ns"], 5),
         "settle_timeouts": W["settle_timeouts"],
@@ -369,11 +386,11 @@ def report(a, out, st, cycles, placements, puts, status_line, world_dir, run_dir
         "rings_closed": st["rings"],
         "crown_nuggets": st["crown"],
         "phase_reached": st["phase_reached"],
-        "nuggets_in_crucible": W["nuggets"],
+        "nuggets_in_crucible": W.get("nuggets_in_crucible", W["nuggets"]),
         "bed_density_pct": round(st.get("bed_density_pct", 0.0), 2),
         "prefilled_in_bulk_to_mm": st.get("prefill_mm", 0),
         "placed_volume_fraction": round(st.get("placed_volume_mm3", 0.0) / max(1.0, W["volume_mm3"]), 4),
-        "charge_kg": round(W["mass_g"] / 1000, 2),
+        "charge_kg": round(W.get("mass_in_crucible_g", W["mass_g"]) / 1000, 2),
         "mean_level_mm": round(W["mean_level_mm"], 1),
         "planned_placements": len(placements),
         "executed_placements": executed,
