@@ -2,7 +2,10 @@
 // (the physics itself: system.rigid_world):
 // - SGA: frames rendered over the world, through racsd's VisionSgaScanner
 //   (peaks -> galvo plane -> triangulation -> RACS_GRID_MAX), give the true
-//   heights where they are seen, and both half-crucible scanners see;
+//   heights where they are seen, and both half-crucible scanners see; the
+//   rays meet the bodies (under a table's overhang the floor is lit and
+//   seen, where a height field shows a curtain), and over a poured bed they
+//   agree with the top surface;
 // - NGA: frames of the grasped nugget through VisionNgaScanner (on-line
 //   timing) give its true lower surface.
 #include "host_check.h"
@@ -12,6 +15,7 @@
 #include <racs/grid.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <vector>
 
@@ -69,6 +73,56 @@ double median(std::vector<double> v)
     std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
     return v[v.size() / 2];
 }
+
+// Both lab SGA scanners over |x| <= half, one frame per mm of floor (only
+// the sheets that meet the floor in [wx0, wx1], if given): the two halves'
+// bands. *frames / *render_s: the frames rendered and their time.
+std::vector<Grid> lab_scan(sim::Renderer &ren, const sim::RigidWorld &w, const sim::RigGeometry &g, const Config &c, double half,
+                           int *frames = nullptr, double *render_s = nullptr, double wx0 = -1e9, double wx1 = 1e9)
+{
+    std::vector<Grid> halves;
+    for (int side = 0; side < 2; side++) {
+        std::vector<uint16_t> words;
+        int last = -1;
+        for (int wd = 0; wd < 65536; wd += 4) {
+            const double x = ren.sga_sheet_x(side, uint16_t(wd), 0);
+            const int k = int(std::floor(x));
+            if (std::isnan(x) || k == last || x < std::max(wx0, side == 0 ? -half : 0) || x > std::min(wx1, side == 0 ? 0 : half)) continue;
+            last = k;
+            words.push_back(uint16_t(wd));
+        }
+        if (words.empty()) continue;   // no sheet of this scanner meets the floor in [wx0, wx1]
+        VisionSgaScanner sga(sim::sga_setup(g), sim::sga_galvo(g, side), c,
+                             [&](bool, double x0, double x1) -> std::unique_ptr<SgaFrameSource> {
+                                 auto p = std::make_unique<Program>();
+                                 p->ren = &ren, p->w = &w, p->side = side;
+                                 for (uint16_t wd : words) {
+                                     const double x = ren.sga_sheet_x(side, wd, 0);
+                                     if (x >= x0 && x <= x1) p->words.push_back(wd);
+                                 }
+                                 return p;
+                             });
+        AbortFlag ab{false};
+        const auto t0 = std::chrono::steady_clock::now();
+        halves.push_back(sga.scan_crucible(false, side == 0 ? -half : 0, side == 0 ? 0 : half, ab).band);
+        if (render_s) *render_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (frames)
+            for (uint16_t wd : words) {
+                const double x = ren.sga_sheet_x(side, wd, 0);
+                *frames += x >= (side == 0 ? -half : 0) && x <= (side == 0 ? 0 : half);
+            }
+    }
+    return halves;
+}
+
+// A box nugget: ax x ay x az, hanging from its top face's centre (the TCP).
+sim::Nugget slab_nugget(double ax, double ay, double az)
+{
+    sim::Nugget c = box_nugget(1);
+    for (sim::Vec3 &q : c.v) q = {q.x * ax, q.y * ay, q.z * az};
+    c.volume_mm3 = ax * ay * az;
+    return c;
+}
 }  // namespace
 
 int main()
@@ -81,26 +135,7 @@ int main()
     Config c;
     c.crucible_in = 18;
     c.sga_cell_mm = 2;
-    std::vector<Grid> halves;
-    for (int side = 0; side < 2; side++) {
-        VisionSgaScanner sga(sim::sga_setup(g), sim::sga_galvo(g, side), c,
-                             [&](bool, double x0, double x1) -> std::unique_ptr<SgaFrameSource> {
-                                 auto p = std::make_unique<Program>();
-                                 p->ren = &ren, p->w = &sw, p->side = side;
-                                 int last = -1;
-                                 for (int wd = 0; wd < 65536; wd += 4) {
-                                     const double x = ren.sga_sheet_x(side, uint16_t(wd), 0);
-                                     if (!(x >= x0 && x <= x1)) continue;
-                                     const int k = int(std::floor(x));   // one frame per mm of floor
-                                     if (k == last) continue;
-                                     last = k;
-                                     p->words.push_back(uint16_t(wd));
-                                 }
-                                 return p;
-                             });
-        AbortFlag ab{false};
-        halves.push_back(sga.scan_crucible(false, side == 0 ? -150 : 0, side == 0 ? 0 : 150, ab).band);
-    }
+    const std::vector<Grid> halves = lab_scan(ren, sw, g, c, 150);
     int box = 0, floor_n = 0, bad = 0;
     std::vector<double> err;
     for (const Grid &band : halves)
@@ -199,6 +234,76 @@ int main()
         const double need_in = base > depth ? 0.9 : 0.5, need_out = base > depth ? 0.9 : 0.5;
         CHECK_MSG(ein.size() > need_in * n_in && mi < 1.5, "centre: %zu of %d seen, median %.2f", ein.size(), n_in, mi);
         CHECK_MSG(eout.size() > need_out * n_out && mo < 2.0, "annulus: %zu of %d seen, median %.2f", eout.size(), n_out, mo);
+    }
+
+    // --- SGA under an overhang: a 100 x 60 x 10 mm plate on a 120 mm tall
+    // 40 x 40 mm post (a table, x -190 .. -90 over the post's -160 .. -120),
+    // lit by the sheets of the far scanner (+x mirror) that meet the floor
+    // at x -97 .. -93. Each passes under the plate's inner edge (at the
+    // plate's 120 mm underside it is still at x > -10) onto the floor
+    // beneath it, which the camera on the axis sees past the edge (its line
+    // of sight crosses 120 mm at x > -87): the bodies give floor cells (0 mm)
+    // under the plate. A top-surface height field stops each ray at the
+    // plate's cliff instead (x -90, a few mm up) and sees no floor there.
+    {
+        sim::RigidWorld tw(18, 356, 1.0, 100, sim::Bottom::flat);
+        tw.place(slab_nugget(40, 40, 120), 0, -140, 0, 300);
+        tw.place(slab_nugget(100, 60, 10), 0, -140, 0, 300);
+        int under[2] = {0, 0}, cliff[2] = {0, 0};
+        for (int exact = 1; exact >= 0; exact--) {
+            sim::Renderer tr(g, 5);
+            tr.set_exact_rays(exact);
+            for (const Grid &band : lab_scan(tr, tw, g, c, 228, nullptr, nullptr, -97, -93))
+                for (int r = 0; r < band.rows; r++)
+                    for (int col = 0; col < band.cols; col++) {
+                        const float z = band.at(col, r);
+                        const double x = band.x_of(col), y = band.y_of(r);
+                        if (std::isnan(z) || std::abs(y) > 25) continue;
+                        under[exact] += x > -98.5 && x < -91.5 && z < 2;   // the floor under the plate
+                        cliff[exact] += z > 2 && z < 60;                  // the field's curtain below the edge
+                    }
+        }
+        printf("SGA under a plate's overhang: %d floor cells beneath it, %d on the edge's curtain (bodies); %d / %d (top height field)\n",
+               under[1], cliff[1], under[0], cliff[0]);
+        CHECK_MSG(under[1] >= 10 && cliff[1] == 0, "bodies: %d floor cells under the overhang, %d on a curtain", under[1], cliff[1]);
+        CHECK_MSG(under[0] == 0 && cliff[0] >= 10, "height field: %d floor cells under the overhang, %d on its curtain", under[0], cliff[0]);
+    }
+
+    // --- SGA over a poured bed: the bodies' rays against the height field's.
+    // Both give the top surface where no overhang is (their maps agree in
+    // most cells); the cost of the engine's ray tests is printed.
+    {
+        sim::RigidWorld bw(18, 356, 1.0, 100);
+        uint64_t id = 1;
+        bw.bulk_fill(sim::Supply::bulk_all, 0, bw.radius(), 70, 250, 3, &id);
+        std::vector<Grid> maps[2];
+        int frames[2] = {0, 0};
+        double secs[2] = {0, 0};
+        for (int exact = 0; exact < 2; exact++) {
+            sim::Renderer br(g, 6);
+            br.set_exact_rays(exact);
+            maps[exact] = lab_scan(br, bw, g, c, 200, &frames[exact], &secs[exact]);
+        }
+        int both = 0, agree = 0, only_exact = 0, only_field = 0;
+        std::vector<double> err;
+        for (int h = 0; h < 2; h++) {
+            const Grid &a = maps[1][size_t(h)], &b = maps[0][size_t(h)];
+            for (int r = 0; r < a.rows; r++)
+                for (int col = 0; col < a.cols; col++) {
+                    const float za = a.at(col, r), zb = b.at(col, r);
+                    if (std::isnan(za) != std::isnan(zb)) (std::isnan(za) ? only_field : only_exact)++;
+                    if (std::isnan(za) || std::isnan(zb)) continue;
+                    both++;
+                    agree += std::abs(za - zb) < 1;
+                    err.push_back(std::abs(za - zb));
+                }
+        }
+        printf("SGA over %d poured nuggets: %d cells in both maps, %d within 1 mm of each other, %d seen only with the bodies, %d only "
+               "with the field; median |bodies - field| %.2f mm; %.2f ms a frame with the bodies, %.2f with the field\n",
+               bw.nuggets(), both, agree, only_exact, only_field, median(err), 1e3 * secs[1] / std::max(1, frames[1]),
+               1e3 * secs[0] / std::max(1, frames[0]));
+        CHECK_MSG(both > 10000 && agree > 0.9 * both, "%d of %d cells agree", agree, both);
+        CHECK_MSG(median(err) < 0.5, "median |bodies - field| %.2f mm", median(err));
     }
 
     // --- NGA: the grasped nugget's lower surface

@@ -13,6 +13,13 @@ namespace racs {
 namespace sim {
 
 static const double kPi = 3.14159265358979323846;
+// The first stretch of a laser ray past its dip below the top surface that
+// the engine's ray test covers before the rest (a nugget's overhang is
+// shorter than the largest nugget).
+static const double kExactStretchMm = 20;
+// Where the top surface is steeper than this (its slope squared: 63 degrees)
+// it is a nugget's side, under which the body may overhang.
+static const double kCliffSlope2 = 4;
 
 RigGeometry rig_geometry(const std::string &name, double s, double sn)
 {
@@ -250,20 +257,66 @@ cv::Mat Renderer::sga_frame(const RigidWorld &w, int side, uint16_t word)
             tp = t;
         }
         if (!hit) continue;
-        for (int k = 0; k < 8; k++) {   // refine the laser's first contact
+        for (int k = 0; k < 8; k++) {   // refine the laser's first contact on the field
             const double tm = (tp + t) / 2;
             if (S[2] + tm * dir[2] <= w.height(S[0] + tm * dir[0], y)) t = tm;
             else tp = tm;
         }
-        const double P[3] = {S[0] + t * dir[0], y, S[2] + t * dir[2]};
-        // Incidence (§3.2.1): a surface turned away from the beam is not lit.
+        double P[3] = {S[0] + t * dir[0], y, S[2] + t * dir[2]};
         const double e = 1.5;
         const double gx = (w.height(P[0] + e, y) - w.height(P[0] - e, y)) / (2 * e),
                      gy = (w.height(P[0], y + e) - w.height(P[0], y - e)) / (2 * e);
-        const double nl = std::sqrt(gx * gx + gy * gy + 1);
-        const double cos_i = (gx * dir[0] - dir[2]) / nl;   // n . (-dir), n = (-gx, -gy, 1)/nl
+        // Incidence (§3.2.1): a surface turned away from the beam is not lit.
+        double cos_i = (gx * dir[0] - dir[2]) / std::sqrt(gx * gx + gy * gy + 1);   // n . (-dir), n = (-gx, -gy, 1)/|.|
+        // Above the top surface the ray is in free space (no body reaches
+        // higher), and where the top is no steeper than 63 degrees it is the
+        // body's own top within the field's millimetre. Where it is steeper
+        // (a nugget's side: a cliff in the field, under which the body may
+        // overhang) the bodies themselves say where the ray stops: on the
+        // hull it meets, or further on under the overhang. Where no body is
+        // the top along the stretch (the crucible's floor and wall), the field
+        // is exact.
+        if (exact_rays_ && !w.has_raised_surface() && gx * gx + gy * gy > kCliffSlope2) {
+            const double t_end = (S[2] + 5) / -dir[2];
+            const double ta = std::max(t0, tp - 2);
+            // First the bodies whose tops the ray passes under over the first
+            // stretch (cheap: one body each): the nearest hit among them is its
+            // first contact unless the ray runs under a body that is nowhere
+            // the top along its path; only where none of them is hit does the
+            // whole world's ray test (broadphase and all) decide.
+            {
+                const double tb0 = std::min(t_end, t + kExactStretchMm);
+                const Vec3 A0{S[0] + ta * dir[0], y, S[2] + ta * dir[2]}, B0{S[0] + tb0 * dir[0], y, S[2] + tb0 * dir[2]};
+                int seen_ids[32], n_ids = 0;
+                double best = 2;
+                Vec3 best_n{0, 0, 1};
+                for (double tc = tp; tc <= tb0 && n_ids < 32; tc += w.cell()) {
+                    const int id = w.top_body(S[0] + tc * dir[0], y);
+                    if (id < 0 || std::find(seen_ids, seen_ids + n_ids, id) != seen_ids + n_ids) continue;
+                    seen_ids[n_ids++] = id;
+                    double fr;
+                    Vec3 nrm;
+                    if (w.ray_hit_body(id, A0, B0, &fr, &nrm) && fr < best) best = fr, best_n = nrm;
+                }
+                bool done = best <= 1;
+                if (!done && n_ids > 0) {   // under an overhang: the world's ray test to the end
+                    double fr;
+                    Vec3 nrm;
+                    const Vec3 B{S[0] + t_end * dir[0], y, S[2] + t_end * dir[2]};
+                    if (w.ray_hit(A0, B, &fr, &nrm)) best = fr * (t_end - ta) / (tb0 - ta), best_n = nrm, done = true;
+                }
+                if (done) {
+                    t = ta + best * (tb0 - ta);
+                    P[0] = S[0] + t * dir[0], P[2] = S[2] + t * dir[2];
+                    cos_i = -(best_n.x * dir[0] + best_n.z * dir[2]);   // n . (-dir)
+                }
+            }
+        }
         if (cos_i < 0.08) continue;
-        // The camera's line of sight must be free (walls and nuggets hide what lies behind them).
+        // The camera's line of sight must be free (walls and nuggets hide what
+        // lies behind them): free where it runs above the top surface; where it
+        // dips below, the engine's ray test says whether a body is in the way
+        // or the line passes under an overhang.
         const double V[3] = {-P[0], -P[1], H - P[2]};
         const double vl = std::sqrt(V[0] * V[0] + V[1] * V[1] + V[2] * V[2]);
         bool seen = true;
@@ -274,7 +327,32 @@ cv::Mat Renderer::sga_frame(const RigidWorld &w, int side, uint16_t word)
                 if (P[0] * P[0] + P[1] * P[1] > R * R) seen = q[2] > rim || P[2] >= rim - 1;
                 break;
             }
-            if (q[2] < w.height(q[0], q[1]) - 0.3) { seen = false; break; }
+            if (q[2] < w.height(q[0], q[1]) - 0.3) {
+                if (exact_rays_ && !w.has_raised_surface()) {
+                    // The bodies whose tops the line passes under first (one
+                    // each), then the whole world's ray test if none is in the way.
+                    const double s_top = (top - P[2]) / (V[2] / vl);
+                    double fr;
+                    Vec3 nrm;
+                    const Vec3 A{P[0] + 0.5 * V[0] / vl, P[1] + 0.5 * V[1] / vl, P[2] + 0.5 * V[2] / vl},
+                               B{P[0] + s_top * V[0] / vl, P[1] + s_top * V[1] / vl, top};
+                    int ids[32], n_ids = 0;
+                    bool blocked = false;
+                    for (double sc = s; sc < s_top && n_ids < 32 && !blocked; sc += w.cell()) {
+                        const double qx = P[0] + sc * V[0] / vl, qy = P[1] + sc * V[1] / vl, qz = P[2] + sc * V[2] / vl;
+                        if (qz >= w.height(qx, qy)) continue;
+                        const int id = w.top_body(qx, qy);
+                        if (id < 0 || std::find(ids, ids + n_ids, id) != ids + n_ids) continue;
+                        ids[n_ids++] = id;
+                        blocked = w.ray_hit_body(id, A, B, &fr, &nrm);
+                    }
+                    seen = !blocked && !w.ray_hit(A, B, &fr, &nrm);
+                    if (seen && P[0] * P[0] + P[1] * P[1] > R * R) seen = P[2] >= rim - 1;
+                } else {
+                    seen = false;
+                }
+                break;
+            }
         }
         if (!seen) continue;
         const double zc = H - P[2];

@@ -5,12 +5,15 @@
 // galvanometer-steered laser sheet from a mirror b to the side at the same
 // height; each frame's sheet is the galvo plane of the word the firmware
 // latched. NGA: a fixed vertical sheet (x = 0) from below, a camera at the
-// triangulation angle gamma below the nugget. Every ray is cast against the
-// height-field scene: the first surface the laser meets is lit (the laser
-// shadow), a point is seen only if the camera's line of sight is free and the
-// surface faces the laser (§3.2.1 blind zones: surfaces steeper than the
-// incidence are not lit); its image is a Gaussian beam profile with speckle,
-// sensor noise, 8-bit quantisation and saturation at 255.
+// triangulation angle gamma below the nugget. The SGA's rays are cast
+// against the bodies (the engine's ray test, the top surface's height field
+// only to skip the free space above it): the first surface the laser meets
+// is lit (the laser shadow; under an overhang the ray goes on), a point is
+// seen only if the camera's line of sight is free and the surface faces the
+// laser (§3.2.1 blind zones: surfaces steeper than the incidence are not
+// lit); its image is a Gaussian beam profile with speckle, sensor noise,
+// 8-bit quantisation and saturation at 255. The NGA's nugget is its own
+// mesh's lower surface.
 #pragma once
 #include "vision/vision.h"
 #include "rigs/simulated/rigid_world.h"
@@ -62,6 +65,10 @@ public:
     void seed_frame(uint64_t key);
     // One SGA frame for galvo word `word` over the world.
     cv::Mat sga_frame(const RigidWorld &w, int side, uint16_t word);
+    // The SGA's rays meet the bodies as the engine holds them (the default),
+    // or only their top surface as a 1 mm height field (no overhangs: a ray
+    // stops where it first dips below the top; kept for comparison).
+    void set_exact_rays(bool on) { exact_rays_ = on; }
     // The SGA-frame x where the sheet of `word` meets height z (for scan programs).
     double sga_sheet_x(int side, uint16_t word, double z) const;
     // One NGA frame: the nugget (raster at 1 mm, TCP-relative) with its TCP at tcp_x (NGA frame, z = z').
@@ -77,6 +84,7 @@ private:
     uint64_t seed_;
     std::mt19937_64 rng_;
     std::vector<float> noise_;   // sensor noise, DN; finish() reads a window of it per row
+    bool exact_rays_ = true;
 };
 
 }  // namespace sim

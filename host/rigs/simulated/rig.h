@@ -88,6 +88,12 @@ public:
     // waits on it to act in the middle of a scan instead of sleeping.
     long gated_frames() const { return gated_frames_; }
     std::mutex &world_mutex() { return world_mu_; }
+    // The SGA cameras' rays against the bodies (default) or the top surface (Renderer::set_exact_rays).
+    void set_exact_rays(bool on)
+    {
+        std::lock_guard<std::mutex> lk(ren_mu_);
+        ren_.set_exact_rays(on);
+    }
     std::mutex &hand_mutex() { return hand_mu_; }
 
     // Set by the scanners before each scan (the robot's pass speed), read by the cameras.

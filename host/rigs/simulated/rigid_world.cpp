@@ -137,6 +137,8 @@ RigidWorld::RigidWorld(double diameter_in, double depth_mm, double cell_mm, doub
             base_[size_t(r) * n_ + c] = float(rr <= R_ ? floor_z(rr) : rr <= R_ + 10 ? depth_ : kCellFloorZ);
         }
     ground_ = h_ = base_;
+    base_id_.assign(base_.size(), -1);
+    h_id_ = base_id_;
     zrows_ = int((depth_ + crown_mm + 50) / 2) + 1;
     if (floor_z(R_) >= depth_) throw std::invalid_argument("crucible: the rounded bottom reaches the rim (too shallow)");
 
@@ -185,7 +187,8 @@ double RigidWorld::height(double x, double y) const
 
 // The top surface: the crucible (and the frozen bodies baked into it) under
 // the highest point of every live body, cell by cell, inside the wall.
-void RigidWorld::raise_to_top(const std::vector<Vec3> &wv, const std::vector<int> &tri, std::vector<float> *field) const
+void RigidWorld::raise_to_top(const std::vector<Vec3> &wv, const std::vector<int> &tri, std::vector<float> *field,
+                              std::vector<int32_t> *ids, int32_t id) const
 {
     Footprint f;
     raster_on_grid(wv, tri, -half_, cell_, &f);
@@ -197,7 +200,7 @@ void RigidWorld::raise_to_top(const std::vector<Vec3> &wv, const std::vector<int
             const double px = -half_ + wc * cell_, py = -half_ + wr * cell_;
             if (px * px + py * py > R_ * R_) continue;
             float &h = (*field)[size_t(wr) * n_ + wc];
-            h = std::max(h, hi);
+            if (hi > h) h = hi, (*ids)[size_t(wr) * n_ + wc] = id;
         }
 }
 
@@ -205,11 +208,13 @@ void RigidWorld::refresh_field()
 {
     field_version_++;   // the bodies may have moved: the cached figures are stale
     h_ = base_;
+    h_id_ = base_id_;
     std::vector<Vec3> wv;
-    for (const Body &b : e_->bodies) {
+    for (size_t i = 0; i < e_->bodies.size(); i++) {
+        const Body &b = e_->bodies[i];
         if (b.frozen) continue;
         e_->posed(b, &wv);
-        raise_to_top(wv, b.tri, &h_);
+        raise_to_top(wv, b.tri, &h_, &h_id_, int32_t(i));
     }
     top_ = 0;
     for (int r = 0; r < n_; r++)
@@ -237,7 +242,7 @@ void RigidWorld::freeze(size_t i)
     b.frozen = true;
     std::vector<Vec3> wv;
     e_->posed(b, &wv);
-    raise_to_top(wv, b.tri, &base_);
+    raise_to_top(wv, b.tri, &base_, &base_id_, int32_t(i));
 }
 
 void RigidWorld::thaw(size_t i)
@@ -302,17 +307,18 @@ void RigidWorld::rebuild_base(double x0, double y0, double x1, double y1)
     const int c0 = std::max(0, int(std::floor((x0 + half_) / cell_))), c1 = std::min(n_ - 1, int(std::ceil((x1 + half_) / cell_)));
     const int r0 = std::max(0, int(std::floor((y0 + half_) / cell_))), r1 = std::min(n_ - 1, int(std::ceil((y1 + half_) / cell_)));
     for (int r = r0; r <= r1; r++)
-        for (int c = c0; c <= c1; c++) base_[size_t(r) * n_ + c] = ground_[size_t(r) * n_ + c];
+        for (int c = c0; c <= c1; c++) base_[size_t(r) * n_ + c] = ground_[size_t(r) * n_ + c], base_id_[size_t(r) * n_ + c] = -1;
     const double bx0 = -half_ + (c0 - 1) * cell_, bx1 = -half_ + (c1 + 1) * cell_;
     const double by0 = -half_ + (r0 - 1) * cell_, by1 = -half_ + (r1 + 1) * cell_;
     std::vector<Vec3> wv;
-    for (const Body &b : e_->bodies) {
+    for (size_t i = 0; i < e_->bodies.size(); i++) {
+        const Body &b = e_->bodies[i];
         if (!b.frozen) continue;
         btVector3 lo, hi;
         b.rb->getAabb(lo, hi);
         if (hi.x() / kU < bx0 || lo.x() / kU > bx1 || hi.y() / kU < by0 || lo.y() / kU > by1) continue;
         e_->posed(b, &wv);
-        raise_to_top(wv, b.tri, &base_);
+        raise_to_top(wv, b.tri, &base_, &base_id_, int32_t(i));
     }
 }
 
@@ -678,6 +684,45 @@ int RigidWorld::spilled() const
     int k = 0;
     for (size_t i = 0; i < e_->bodies.size(); i++) k += state_of(i).spilled;
     return k;
+}
+
+int RigidWorld::top_body(double x, double y) const
+{
+    // the highest of the four cells height() interpolates between
+    const int c = int(std::floor((x + half_) / cell_)), r = int(std::floor((y + half_) / cell_));
+    if (c < 0 || r < 0 || c + 1 >= n_ || r + 1 >= n_) return -1;
+    size_t best = size_t(r) * n_ + c;
+    for (const size_t k : {best + 1, best + size_t(n_), best + size_t(n_) + 1})
+        if (h_[k] > h_[best]) best = k;
+    return h_id_[best];
+}
+
+bool RigidWorld::ray_hit_body(int body, const Vec3 &from, const Vec3 &to, double *frac, Vec3 *normal) const
+{
+    if (body < 0 || size_t(body) >= e_->bodies.size()) return false;
+    const Body &b = e_->bodies[size_t(body)];
+    btTransform A, B;
+    A.setIdentity(), B.setIdentity();
+    A.setOrigin(to_bt(from)), B.setOrigin(to_bt(to));
+    btCollisionWorld::ClosestRayResultCallback cb(A.getOrigin(), B.getOrigin());
+    btCollisionWorld::rayTestSingle(A, B, b.rb.get(), b.shape.get(), b.rb->getWorldTransform(), cb);
+    if (!cb.hasHit()) return false;
+    *frac = cb.m_closestHitFraction;
+    const btVector3 n = cb.m_hitNormalWorld.normalized();
+    *normal = {n.x(), n.y(), n.z()};
+    return true;
+}
+
+bool RigidWorld::ray_hit(const Vec3 &from, const Vec3 &to, double *frac, Vec3 *normal) const
+{
+    const btVector3 a = to_bt(from), b = to_bt(to);
+    btCollisionWorld::ClosestRayResultCallback cb(a, b);
+    e_->world.rayTest(a, b, cb);
+    if (!cb.hasHit()) return false;
+    *frac = cb.m_closestHitFraction;
+    const btVector3 n = cb.m_hitNormalWorld.normalized();
+    *normal = {n.x(), n.y(), n.z()};
+    return true;
 }
 
 double RigidWorld::mean_level(double r_min, double r_max) const

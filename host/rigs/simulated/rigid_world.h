@@ -75,12 +75,26 @@ public:
                 const double x = -half_ + c * cell_, y = -half_ + r * cell_;
                 if (x * x + y * y > R_ * R_) continue;
                 float &b = base_[size_t(r) * n_ + c], &g = ground_[size_t(r) * n_ + c];
+                if (float(z(x, y)) > b) base_id_[size_t(r) * n_ + c] = -1;
                 b = std::max(b, float(z(x, y)));
                 g = std::max(g, float(z(x, y)));
             }
+        raised_ = true;
         refresh_field();
     }
     double mean_level(double r_min, double r_max) const;
+    // The first surface of a body, the crucible or the cell floor on the
+    // segment from -> to (mm), as the engine holds it (each nugget its hull;
+    // bodies retired deep under the charge are not in it, nor are surfaces
+    // raised by raise_surface): false if the segment meets none. *frac: where
+    // along the segment (0 .. 1), *normal: the outward unit normal there.
+    bool ray_hit(const Vec3 &from, const Vec3 &to, double *frac, Vec3 *normal) const;
+    // The same against one body alone (cheap: no broadphase), and the body
+    // whose top is the top surface at (x, y) (-1: the crucible, or outside).
+    bool ray_hit_body(int body, const Vec3 &from, const Vec3 &to, double *frac, Vec3 *normal) const;
+    int top_body(double x, double y) const;
+    // Whether raise_surface put solids into the field that the engine does not have.
+    bool has_raised_surface() const { return raised_; }
     double height(double x, double y) const;          // bilinear over the bodies' top surface, walls outside R
     double floor_z(double r) const;                   // the crucible's inside bottom at radius r
     double top_inside() const { return top_; }        // highest point of the charge inside the wall
@@ -142,7 +156,9 @@ private:
     void freeze_resting();
     void refresh_field();
     // Raises a field (the top surface, or the crucible's) to a posed body's top inside the wall.
-    void raise_to_top(const std::vector<Vec3> &wv, const std::vector<int> &tri, std::vector<float> *field) const;
+    // ids[cell] becomes id where the body raises the cell.
+    void raise_to_top(const std::vector<Vec3> &wv, const std::vector<int> &tri, std::vector<float> *field,
+                      std::vector<int32_t> *ids, int32_t id) const;
     // watch_from: the first body whose rest ends the settle (0: every live body).
     double settle(Protection *p, int *steps, size_t watch_from = 0);
     double R_, depth_, cell_, half_, slab_;
@@ -150,6 +166,7 @@ private:
     NuggetShape shape_ = NuggetShape::dented;
     int n_, zrows_;
     std::vector<float> ground_, base_, h_;            // crucible (+ raised solids); + frozen bodies; top of everything
+    std::vector<int32_t> base_id_, h_id_;             // the body whose top is base_ / h_ there (-1: the crucible)
     mutable std::vector<uint8_t> section_;
     double vol_ = 0, mass_ = 0;
     int count_ = 0;
@@ -157,6 +174,7 @@ private:
     double sim_s_ = 0;
     int settles_ = 0, timeouts_ = 0;
     bool last_asleep_ = false;                        // the last settle ended with everything at rest
+    bool raised_ = false;                             // raise_surface was called
     // figures of the field cached until it next changes (refresh_field)
     struct LevelCache {
         uint64_t version = 0;

@@ -451,7 +451,7 @@ struct SimPort {
 
 int main(int argc, char **argv)
 {
-    std::string elf, runner, geometry, run_dir = "simcell-run", level = "warn", shape_arg = "dented";
+    std::string elf, runner, geometry, run_dir = "simcell-run", level = "warn", shape_arg = "dented", rays = "bodies";
     std::vector<std::string> configs, engine;
     double crucible = 18, depth = 0, sga_scale = 0, nga_scale = 0.5, fps = 200, ref_level = 0, ref_shake = 3;
     int port = 0, sim_port = 0;
@@ -475,6 +475,10 @@ int main(int argc, char **argv)
                    "the nuggets' solid: dented (rounded dented icospheres, default) or angular (boxes cut by random planes: "
                    "flat faces), for the placed, poured and reference nuggets alike")
         ->check(CLI::IsMember({"dented", "angular"}));
+    app.add_option("--sga-rays", rays,
+                   "what the SGA's laser rays and lines of sight meet: bodies (each nugget's hull as the engine holds it, "
+                   "overhangs included; default) or field (the top surface as a 1 mm height field, for comparison)")
+        ->check(CLI::IsMember({"bodies", "field"}));
     app.add_option("-p,--port", port, "robot-protocol port (0: any, default)")->type_name("N")->check(CLI::Range(0, 65535));
     app.add_option("--sim-port", sim_port, "virtual-robot port (0: any, default)")->type_name("N")->check(CLI::Range(0, 65535));
     app.add_option("-r,--run-dir", run_dir, "run directory (default simcell-run; must be new)")->type_name("DIR");
@@ -566,6 +570,7 @@ int main(int argc, char **argv)
         sim::RigidWorld world(cfg.crucible_in, cfg.crucible_depth_mm, 1.0, 200, sim::Bottom::cz_rounded, ep);
         world.set_nugget_shape(shape);
         sim::Devices dev(cfg, g, world, fw.camera_fd, seed);
+        dev.set_exact_rays(rays == "bodies");
         fw.camera_fd = -1;   // the feed owns it now
         sim::SimulatedRig rig(cfg, dev, link);
         RunDir run(cfg.run_dir);
