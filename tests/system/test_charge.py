@@ -82,7 +82,7 @@ def test_small_crucible_is_charged_as_planned(tmp_path):
     # the virtual robot, racsd's placement files and racsd's own count agree
     # the bounded figures, for the margins' measurement (pytest -s / ctest -V show it)
     print("charge figures:", json.dumps({k: s[k] for k in ("density_pct", "shaken_density_pct", "stickers", "wall_impulse_max_ns",
-                                                           "settled_3contacts_pct", "nuggets_placed", "settle_timeouts")},
+                                                           "settled_3contacts_pct", "nuggets_placed", "settle_timeouts", "spilled")},
                                         sort_keys=True), s["rest_minus_plan_abs_mm"]["median"])
     assert s["completed"] and s["phase_reached"] == "crown" and s["crown_nuggets"] == 4, s
     n = s["nuggets_placed"]
