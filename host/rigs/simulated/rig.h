@@ -93,7 +93,9 @@ public:
     {
         std::lock_guard<std::mutex> lk(ren_mu_);
         ren_.set_exact_rays(on);
+        exact_rays_ = on;
     }
+    bool exact_rays() const { return exact_rays_; }
     std::mutex &hand_mutex() { return hand_mu_; }
 
     // Set by the scanners before each scan (the robot's pass speed), read by the cameras.
@@ -112,6 +114,7 @@ private:
     std::mutex ren_mu_, world_mu_, hand_mu_;
     std::unique_ptr<Nugget> hand_;
     std::atomic<bool> camera_on_{true};
+    bool exact_rays_ = false;
     std::atomic<long> camera_timeouts_{0};
     std::atomic<long> gated_frames_{0}, drop_frames_{0};
     CameraFeed feed_;

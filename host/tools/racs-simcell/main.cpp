@@ -394,7 +394,8 @@ struct SimPort {
            << ", \"slab_mm\": " << world.slab_mm() << ", \"density_pct\": " << world.density_pct()
            << ", \"mean_level_mm\": " << world.mean_level(0, world.radius()) << ", \"nuggets\": " << world.nuggets()
            << ", \"volume_mm3\": " << world.nugget_volume() << ", \"mass_g\": " << world.nugget_mass()
-           << ", \"physics_engine\": \"" << sim::RigidWorld::engine() << "\", \"nugget_shape\": \"" << sim::shape_name(world.nugget_shape())
+           << ", \"physics_engine\": \"" << sim::RigidWorld::engine() << "\", \"sga_rays\": \""
+           << (dev.exact_rays() ? "bodies" : "field") << "\", \"nugget_shape\": \"" << sim::shape_name(world.nugget_shape())
            << "\", \"stickers\": " << st << ", \"stickers_by_origin\": " << by_origin(stickers)
            << ", \"spilled\": " << sp << ", \"spilled_by_origin\": " << by_origin(spilled)
            << ", \"nuggets_in_crucible\": " << in_crucible << ", \"mass_in_crucible_g\": " << mass_in
