@@ -367,7 +367,7 @@ def report(a, out, st, cycles, placements, puts, status_line, world_dir, run_dir
         "density_over_shaken": round(W["density_pct"] / shaken, 3) if shaken else None,
         "physics_engine": W["physics_engine"],
         "nugget_shape": W.get("nugget_shape", "dented"),   # racs-simcell --nugget-shape
-        "sga_rays": W.get("sga_rays", "field"),             # racs-simcell --sga-rays
+        "sga_rays": W.get("sga_rays"),                      # racs-simcell --sga-rays
         # crucible protection (§1.1): nuggets resting with a face on the wall,
         # the largest contact impulse on the wall and on the bottom (N s)
         "stickers": W["stickers"],

@@ -45,6 +45,18 @@ margins measured over the runs below (docs/reliability.md, flake table):
   density sits ~0.8 points higher than before (the plans differ: the first
   crown nugget is the wall-class one already held); the band's upper end
   moves from 41.5 to 42.5, about that spread again beyond the new maximum.
+  Re-measured with the SGA's rays cast against the bodies' hulls (racs-simcell
+  --sga-rays bodies, now the default; docs/demo.md "Renderer"; AMD EPYC Zen
+  3, 2 cores): 20 runs at load 3.3-9.2 (a 36" charge and an 18" demo beside
+  them, 15-66 s each): bed exact, 7-8 placed, density 37.03-41.05 %, shaken
+  43.63-46.32 %, stickers 0, spilled 0, wall impulse 0.0019-0.044 N s in 19
+  runs and 0.154 in one (a ring nugget that struck the wall), median
+  |rest - plan| 5.72-10.77 mm, at rest on >= 3 contacts 85.7-100 %, no
+  settle at its time limit. This seed's plans rest farther from plan than
+  with the height-field renderer (3.1-7.9 mm; seeds 3-7 rest nearer with
+  the bodies, docs/demo.md), so the rest bound moves from 10.5 to 13.5 mm
+  (about half the spread beyond the maximum, as before) and the wall
+  impulse's from 0.06 to 0.3 N s (twice the maximum, as before).
 """
 import glob
 import json
@@ -65,8 +77,8 @@ BED_DROPPED, BED_DENSITY_PCT = 80, 41.19          # exact: seed 2, the same on e
 DENSITY_BAND = (35.0, 42.5)
 SHAKEN_MAX = 49.0
 STICKERS_MAX = 4
-WALL_IMPULSE_MAX_NS = 0.06
-REST_MEDIAN_MAX_MM = 10.5
+WALL_IMPULSE_MAX_NS = 0.3
+REST_MEDIAN_MAX_MM = 13.5
 SETTLED_MIN_PCT = 75.0
 
 
@@ -116,6 +128,9 @@ def test_small_crucible_is_charged_as_planned(tmp_path):
     # bed keeps clear of it, and 1 of the measured runs placed no nugget
     # against it); the bottom's includes the bed's landing, which every run has.
     assert 0 <= s["stickers"] <= STICKERS_MAX, s["stickers"]
+    # the crown stays 75 mm under this crucible's lip: nothing can roll over it
+    assert s["spilled"] == 0 and sum(s["spilled_by_origin"].values()) == 0, (s["spilled"], s["spilled_by_origin"])
+    assert s["sga_rays"] == "bodies", s["sga_rays"]
     assert 0 <= s["wall_impulse_max_ns"] < WALL_IMPULSE_MAX_NS, s["wall_impulse_max_ns"]
     assert s["bottom_impulse_max_ns"] > 0, s["bottom_impulse_max_ns"]
     # the charge after the bed, within the margins of the 20 runs

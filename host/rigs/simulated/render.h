@@ -6,10 +6,10 @@
 // height; each frame's sheet is the galvo plane of the word the firmware
 // latched. NGA: a fixed vertical sheet (x = 0) from below, a camera at the
 // triangulation angle gamma below the nugget. The SGA's rays are cast
-// against the top surface's height field, or (set_exact_rays) against the
-// bodies (the engine's ray test, the field only to skip the free space above
-// them): the first surface the laser meets is lit (the laser shadow; with the
-// bodies, under an overhang the ray goes on), a point is
+// against the bodies (the engine's ray test; the top surface's height field
+// skips the free space above them), or (set_exact_rays(false)) against that
+// field alone: the first surface the laser meets is lit (the laser shadow;
+// with the bodies, under an overhang the ray goes on), a point is
 // seen only if the camera's line of sight is free and the surface faces the
 // laser (§3.2.1 blind zones: surfaces steeper than the incidence are not
 // lit); its image is a Gaussian beam profile with speckle, sensor noise,
@@ -66,9 +66,9 @@ public:
     void seed_frame(uint64_t key);
     // One SGA frame for galvo word `word` over the world.
     cv::Mat sga_frame(const RigidWorld &w, int side, uint16_t word);
-    // The SGA's rays meet the bodies as the engine holds them, or only their
-    // top surface as a 1 mm height field (no overhangs: a ray stops where it
-    // first dips below the top; the default, see docs/demo.md "Renderer").
+    // The SGA's rays meet the bodies as the engine holds them (the default),
+    // or only their top surface as a 1 mm height field (no overhangs: a ray
+    // stops where it first dips below the top; docs/demo.md "Renderer").
     void set_exact_rays(bool on) { exact_rays_ = on; }
     // The SGA-frame x where the sheet of `word` meets height z (for scan programs).
     double sga_sheet_x(int side, uint16_t word, double z) const;
@@ -85,7 +85,7 @@ private:
     uint64_t seed_;
     std::mt19937_64 rng_;
     std::vector<float> noise_;   // sensor noise, DN; finish() reads a window of it per row
-    bool exact_rays_ = false;
+    bool exact_rays_ = true;
 };
 
 }  // namespace sim

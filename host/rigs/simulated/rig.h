@@ -114,7 +114,7 @@ private:
     std::mutex ren_mu_, world_mu_, hand_mu_;
     std::unique_ptr<Nugget> hand_;
     std::atomic<bool> camera_on_{true};
-    bool exact_rays_ = false;
+    bool exact_rays_ = true;
     std::atomic<long> camera_timeouts_{0};
     std::atomic<long> gated_frames_{0}, drop_frames_{0};
     CameraFeed feed_;

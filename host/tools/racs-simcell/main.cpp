@@ -452,7 +452,7 @@ struct SimPort {
 
 int main(int argc, char **argv)
 {
-    std::string elf, runner, geometry, run_dir = "simcell-run", level = "warn", shape_arg = "dented", rays = "field";
+    std::string elf, runner, geometry, run_dir = "simcell-run", level = "warn", shape_arg = "dented", rays = "bodies";
     std::vector<std::string> configs, engine;
     double crucible = 18, depth = 0, sga_scale = 0, nga_scale = 0.5, fps = 200, ref_level = 0, ref_shake = 3;
     int port = 0, sim_port = 0;
@@ -477,8 +477,8 @@ int main(int argc, char **argv)
                    "flat faces), for the placed, poured and reference nuggets alike")
         ->check(CLI::IsMember({"dented", "angular"}));
     app.add_option("--sga-rays", rays,
-                   "what the SGA's laser rays and lines of sight meet: field (the bodies' top surface as a 1 mm height "
-                   "field; default) or bodies (each nugget's hull as the engine holds it, overhangs included)")
+                   "what the SGA's laser rays and lines of sight meet: bodies (each nugget's hull as the engine holds it, "
+                   "overhangs included; default) or field (the bodies' top surface as a 1 mm height field)")
         ->check(CLI::IsMember({"bodies", "field"}));
     app.add_option("-p,--port", port, "robot-protocol port (0: any, default)")->type_name("N")->check(CLI::Range(0, 65535));
     app.add_option("--sim-port", sim_port, "virtual-robot port (0: any, default)")->type_name("N")->check(CLI::Range(0, 65535));
