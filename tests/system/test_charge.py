@@ -56,7 +56,11 @@ margins measured over the runs below (docs/reliability.md, flake table):
   with the height-field renderer (3.1-7.9 mm; seeds 3-7 rest nearer with
   the bodies, docs/demo.md), so the rest bound moves from 10.5 to 13.5 mm
   (about half the spread beyond the maximum, as before) and the wall
-  impulse's from 0.06 to 0.3 N s (twice the maximum, as before).
+  impulse's from 0.06 to 0.3 N s (twice the maximum, as before). Then 5
+  runs beside two busy loops (load 1.3-2.7, 19-20 s each), with the spill
+  and renderer assertions: 5 passed; 7 placed, density 39.29-40.22 %,
+  shaken 43.89-45.25 %, stickers 0, spilled 0, wall impulse
+  0.0009-0.004 N s, median |rest - plan| 5.59-5.72 mm.
 """
 import glob
 import json
