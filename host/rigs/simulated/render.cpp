@@ -21,6 +21,43 @@ static const double kExactStretchMm = 20;
 // it is a nugget's side, under which the body may overhang.
 static const double kCliffSlope2 = 4;
 
+// The first hull the segment A -> B meets: first the bodies that are the
+// top surface along it, looked up in cell steps from `from` (the length
+// along A -> B where it first dipped under the top) on, only where it runs
+// under the top if `under_only` (Bullet's test against one body each,
+// cheap), then, if none of them is in the way, the whole world's ray test
+// over A -> far (the segment runs under an overhang; skipped when no body
+// was a candidate and `always` is false: the crucible's own field is
+// exact). *hit: the point, *n: the outward normal.
+static bool hull_hit(const RigidWorld &w, const Vec3 &A, const Vec3 &B, double from, bool under_only, const Vec3 &far, bool always,
+                     Vec3 *hit, Vec3 *n)
+{
+    const Vec3 d{B.x - A.x, B.y - A.y, B.z - A.z};
+    const double len = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+    int ids[32], n_ids = 0;
+    double best = 2;
+    for (double s = from; s <= len && n_ids < 32; s += w.cell()) {
+        const double f = s / len, x = A.x + f * d.x, y = A.y + f * d.y;
+        if (under_only && A.z + f * d.z >= w.height(x, y)) continue;   // above the top: free
+        const int id = w.top_body(x, y);
+        if (id < 0 || std::find(ids, ids + n_ids, id) != ids + n_ids) continue;
+        ids[n_ids++] = id;
+        double fr;
+        Vec3 nrm;
+        if (w.ray_hit_body(id, A, B, &fr, &nrm) && fr < best) best = fr, *n = nrm;
+    }
+    if (best <= 1) {
+        *hit = {A.x + best * d.x, A.y + best * d.y, A.z + best * d.z};
+        return true;
+    }
+    double fr;
+    if ((n_ids > 0 || always) && w.ray_hit(A, far, &fr, n)) {
+        *hit = {A.x + fr * (far.x - A.x), A.y + fr * (far.y - A.y), A.z + fr * (far.z - A.z)};
+        return true;
+    }
+    return false;
+}
+
 RigGeometry rig_geometry(const std::string &name, double s, double sn)
 {
     RigGeometry g;
@@ -273,43 +310,17 @@ cv::Mat Renderer::sga_frame(const RigidWorld &w, int side, uint16_t word)
         // body's own top within the field's millimetre. Where it is steeper
         // (a nugget's side: a cliff in the field, under which the body may
         // overhang) the bodies themselves say where the ray stops: on the
-        // hull it meets, or further on under the overhang. Where no body is
-        // the top along the stretch (the crucible's floor and wall), the field
-        // is exact.
+        // hull it meets over the next stretch, or further on under the
+        // overhang. Where no body is the top along the stretch (the
+        // crucible's floor and wall), the field is exact.
         if (exact_rays_ && !w.has_raised_surface() && gx * gx + gy * gy > kCliffSlope2) {
-            const double t_end = (S[2] + 5) / -dir[2];
-            const double ta = std::max(t0, tp - 2);
-            // First the bodies whose tops the ray passes under over the first
-            // stretch (cheap: one body each): the nearest hit among them is its
-            // first contact unless the ray runs under a body that is nowhere
-            // the top along its path; only where none of them is hit does the
-            // whole world's ray test (broadphase and all) decide.
-            {
-                const double tb0 = std::min(t_end, t + kExactStretchMm);
-                const Vec3 A0{S[0] + ta * dir[0], y, S[2] + ta * dir[2]}, B0{S[0] + tb0 * dir[0], y, S[2] + tb0 * dir[2]};
-                int seen_ids[32], n_ids = 0;
-                double best = 2;
-                Vec3 best_n{0, 0, 1};
-                for (double tc = tp; tc <= tb0 && n_ids < 32; tc += w.cell()) {
-                    const int id = w.top_body(S[0] + tc * dir[0], y);
-                    if (id < 0 || std::find(seen_ids, seen_ids + n_ids, id) != seen_ids + n_ids) continue;
-                    seen_ids[n_ids++] = id;
-                    double fr;
-                    Vec3 nrm;
-                    if (w.ray_hit_body(id, A0, B0, &fr, &nrm) && fr < best) best = fr, best_n = nrm;
-                }
-                bool done = best <= 1;
-                if (!done && n_ids > 0) {   // under an overhang: the world's ray test to the end
-                    double fr;
-                    Vec3 nrm;
-                    const Vec3 B{S[0] + t_end * dir[0], y, S[2] + t_end * dir[2]};
-                    if (w.ray_hit(A0, B, &fr, &nrm)) best = fr * (t_end - ta) / (tb0 - ta), best_n = nrm, done = true;
-                }
-                if (done) {
-                    t = ta + best * (tb0 - ta);
-                    P[0] = S[0] + t * dir[0], P[2] = S[2] + t * dir[2];
-                    cos_i = -(best_n.x * dir[0] + best_n.z * dir[2]);   // n . (-dir)
-                }
+            const double t_end = (S[2] + 5) / -dir[2], ta = std::max(t0, tp - 2), tb = std::min(t_end, t + kExactStretchMm);
+            const Vec3 A{S[0] + ta * dir[0], y, S[2] + ta * dir[2]}, B{S[0] + tb * dir[0], y, S[2] + tb * dir[2]},
+                       far{S[0] + t_end * dir[0], y, S[2] + t_end * dir[2]};
+            Vec3 q, nrm;
+            if (hull_hit(w, A, B, tp - ta, false, far, false, &q, &nrm)) {
+                P[0] = q.x, P[2] = q.z;
+                cos_i = -(nrm.x * dir[0] + nrm.z * dir[2]);   // n . (-dir)
             }
         }
         if (cos_i < 0.08) continue;
@@ -329,24 +340,11 @@ cv::Mat Renderer::sga_frame(const RigidWorld &w, int side, uint16_t word)
             }
             if (q[2] < w.height(q[0], q[1]) - 0.3) {
                 if (exact_rays_ && !w.has_raised_surface()) {
-                    // The bodies whose tops the line passes under first (one
-                    // each), then the whole world's ray test if none is in the way.
                     const double s_top = (top - P[2]) / (V[2] / vl);
-                    double fr;
-                    Vec3 nrm;
                     const Vec3 A{P[0] + 0.5 * V[0] / vl, P[1] + 0.5 * V[1] / vl, P[2] + 0.5 * V[2] / vl},
                                B{P[0] + s_top * V[0] / vl, P[1] + s_top * V[1] / vl, top};
-                    int ids[32], n_ids = 0;
-                    bool blocked = false;
-                    for (double sc = s; sc < s_top && n_ids < 32 && !blocked; sc += w.cell()) {
-                        const double qx = P[0] + sc * V[0] / vl, qy = P[1] + sc * V[1] / vl, qz = P[2] + sc * V[2] / vl;
-                        if (qz >= w.height(qx, qy)) continue;
-                        const int id = w.top_body(qx, qy);
-                        if (id < 0 || std::find(ids, ids + n_ids, id) != ids + n_ids) continue;
-                        ids[n_ids++] = id;
-                        blocked = w.ray_hit_body(id, A, B, &fr, &nrm);
-                    }
-                    seen = !blocked && !w.ray_hit(A, B, &fr, &nrm);
+                    Vec3 at, nrm;
+                    seen = !hull_hit(w, A, B, s - 0.5, true, B, true, &at, &nrm);
                     if (seen && P[0] * P[0] + P[1] * P[1] > R * R) seen = P[2] >= rim - 1;
                 } else {
                     seen = false;
