@@ -47,13 +47,27 @@ class Cell:
         # bodies: minutes on a loaded machine
         self.sim = SimArm(sim_port, timeout=900)
         self.notices = self.r.notices
+        self.spent = {}   # wall seconds per request verb since the last take_spent()
+
+    def _timed(self, line, f):
+        t = time.time()
+        try:
+            return f(line)
+        finally:
+            v = line.split(" ", 1)[0].lower()
+            self.spent[v] = self.spent.get(v, 0.0) + time.time() - t
+
+    def take_spent(self):
+        """The wall time each verb took since the last call, in s (a cycle's breakdown)."""
+        s, self.spent = self.spent, {}
+        return {k: round(v, 4) for k, v in s.items()}
 
     def job(self, line):
         """Sends a §5.1 request and waits for its final answer (DONE/FAIL/ERR/PLACEMENT)."""
-        return self.r.job(line)
+        return self._timed(line, self.r.job)
 
     def arm(self, line):
-        return self.sim.ask(line)
+        return self._timed(line, self.sim.ask)
 
     def drain_notice(self):
         # A NOTICE BULKFILL follows its DONE PACK; read it before the next request.
@@ -155,7 +169,7 @@ def charge(cell, a, log, acc):
             st["rejected"] += 1
             cycles.append({"nugget": int(g["id"]), "mass_g": float(g["mass_g"]), "kind": kind, "phase": phase,
                            "result": "reject:nga", "scan_s": 0, "extraction_s": 0, "planning_s": 0,
-                           "cycle_s": time.time() - t0})
+                           "cycle_s": time.time() - t0, "spent_s": cell.take_spent()})
             return "rejected"
         if not d.startswith("DONE NGA"):
             raise RuntimeError(d)
@@ -236,6 +250,7 @@ def charge(cell, a, log, acc):
                 # auto mode forces that after BULK_DONE too; said here).
                 sga_mode = "global"
             rec["cycle_s"] = time.time() - t0
+            rec["spent_s"] = cell.take_spent()
             cycles.append(rec)
             at_lip = phase == "crown" and rec.get("bulk") == "none:rim"
             return "full" if f.get("reason") == "full" or at_lip else "rejected"
@@ -268,7 +283,7 @@ def charge(cell, a, log, acc):
                    slide_mm=float(put["slide_mm"]), contacts=int(put["contacts"]), supports=int(put["supports"]),
                    steps=int(put["steps"]), stable=int(put["stable"]), wall=int(put["wall"]), sticker=int(put["sticker"]),
                    map_z=float(put["map_z"]), scan_z=float(put["scan_z"]),
-                   cycle_s=time.time() - t0)
+                   cycle_s=time.time() - t0, spent_s=cell.take_spent())
         if "pred_tilt_deg" in pf:   # racsd's physical trial (pack_trials > 0): its predicted rest
             rec.update(pred_tilt_deg=float(pf["pred_tilt_deg"]), pred_dz_mm=float(pf["pred_dz_mm"]),
                        pred_shift_mm=float(pf["pred_shift_mm"]))
