@@ -187,8 +187,8 @@ int render(const std::string &out, double fps, double speed, int scanners)
                   {&c.sga2_galvo_scale, &c.sga2_galvo_cmd_zero, &c.sga2_galvo_offset, &c.sga2_galvo_max_mech});
         c.sga2_peak_threshold = ss.threshold;
     }
-    // The controller is the firmware under simavr, which falls behind on a
-    // starved machine and catches up in bursts: seconds can pass without a FRAME,
+    // The controller is the firmware under simavr, which falls behind real
+    // time on a starved machine: seconds can pass without a FRAME,
     // and a reply within 300 ms of wall time is a reply within 60 ms of simulated
     // time at the 1/5 of real time measured at load 11 (an NGA pass of 0.81 s
     // took 5 s; LASER on went unanswered through its four 300 ms attempts).

@@ -2,15 +2,75 @@
 // simavr, UART on a pty, tests/host/fw_pty.c): HELLO and limits, a scan whose
 // FRAME timestamps and galvo words come from the firmware, then a controller
 // reset mid-scan (SIGUSR1 -> avr_reset): the link notices it, restores the
-// limits and resumes the scan from the step it had reached.
+// limits and resumes the scan from the step it had reached. Then the pace of
+// simulated time: a runner stopped for a second (a starved or paused
+// simulation) goes on at the frame rate afterwards, without a burst of the
+// VSYNCs it missed (each one a camera frame to render).
 #include "link/controller.h"
 #include "rigs/simulated/fw_pty_launch.h"
 #include "host_check.h"
 
+#include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <fcntl.h>
+#include <poll.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+static double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+// Camera lines ("V ...", one per VSYNC) read from fd for `seconds` while the
+// link is polled (the firmware's FRAME record of every VSYNC must be read, or
+// the runner's back-pressure stops simulated time).
+static long count_vsyncs(int fd, racs::ControllerLink &cl, double seconds)
+{
+    long n = 0;
+    char b[4096];
+    std::vector<racs::ControllerFrame> fr;
+    for (const double t0 = now_s(); now_s() - t0 < seconds;) {
+        cl.poll(0, fr);
+        fr.clear();
+        pollfd p{fd, POLLIN, 0};
+        if (poll(&p, 1, 5) <= 0) continue;
+        const ssize_t k = read(fd, b, sizeof b);
+        for (ssize_t i = 0; i < k; i++) n += b[i] == '\n';
+    }
+    return n;
+}
+
+// 500 VSYNCs a second; the runner is stopped (SIGSTOP) for 1 s; in the 0.4 s
+// after it resumes it delivers 0.4 s of frames (200), not also the 500 it
+// missed. Returns false when the runner does not start.
+static bool check_no_catch_up()
+{
+    const char *elf = getenv("RACS_FW_ELF"), *runner = getenv("RACS_FW_PTY");
+    FwPty fw;
+    std::string err;
+    if (!fw_pty_launch(runner, elf, "500", fw, &err, true)) {
+        fprintf(stderr, "fw_pty did not start: %s\n", err.c_str());
+        return false;
+    }
+    racs::ControllerLink::Options o;
+    o.serial.device = fw.dev;
+    o.serial.baud = 115200;
+    o.timeout_ms = 300;
+    racs::ControllerLink cl(o);
+    bool up = false;
+    for (int i = 0; i < 20 && !up; i++) up = cl.connect();
+    CHECK_MSG(up, "connect: %s", cl.last_error().c_str());
+    const long running = count_vsyncs(fw.camera_fd, cl, 0.5);
+    CHECK_MSG(running > 0, "no VSYNC in 0.5 s");
+    kill(fw.pid, SIGSTOP);
+    usleep(1000000);
+    kill(fw.pid, SIGCONT);
+    const long after = count_vsyncs(fw.camera_fd, cl, 0.4);
+    printf("fw_pty at 500 fps: %ld VSYNCs in 0.5 s running, %ld in the 0.4 s after a 1 s stop\n", running, after);
+    // 200 at the frame rate (fewer on a starved machine); a catch-up adds the 500 missed
+    CHECK_MSG(after < 200 + 150, "%ld VSYNCs in the 0.4 s after a 1 s stop: the runner caught up the stop", after);
+    fw_pty_stop(fw);
+    return true;
+}
 
 int main()
 {
@@ -69,5 +129,6 @@ int main()
     int status = 0;
     waitpid(pid, &status, 0);
     fclose(f);
+    if (!check_no_catch_up()) return 1;
     return check_exit("host.fw_pty");
 }

@@ -1,7 +1,8 @@
 /*
  * fw_pty - the real racs-fw.elf under simavr with its UART on a pseudo-terminal
  * (simavr's uart_pty part), so racsd's controller link can talk to it as to a
- * board on /dev/ttyUSB0. The simulation is throttled to wall-clock time, the
+ * board on /dev/ttyUSB0. The simulation is throttled to wall-clock time (a lag
+ * of more than MAX_LAG_S is dropped, not caught up), the
  * camera's VSYNC pulses at --fps, the interlock loop is closed.
  *
  *   usage: fw_pty racs-fw.elf [fps [camera-fd]]
@@ -232,6 +233,8 @@ static void vsync_start(vsync_t *v)
 /* Bytes the AVR sent that uart_pty's thread has not yet written to the pty
  * (uart_pty names FIFOs from the pty's side: the AVR's output goes "in"). */
 enum { UART_OUT_PAUSE = uart_pty_fifo_fifo_size / 2 };
+/* The most simulated time may fall behind the wall clock before the throttle lets it go (s). */
+#define MAX_LAG_S 0.05
 static unsigned uart_out_fill(const uart_pty_t *p)
 {
     const unsigned w = p->pty.in.write, r = p->pty.in.read;
@@ -441,7 +444,7 @@ int main(int argc, char **argv)
     v->control = &control;
     vsync_start(v);
     uint64_t next_clock = 0;    /* simulated cycles at which the throttle next reads the clock */
-    const double t0 = wall();
+    double t0 = wall();   /* wall time at simulated time 0 (moves on when the simulation lags) */
     while (!g_stop) {
         if (g_reset) {
             g_reset = 0;
@@ -477,6 +480,13 @@ int main(int argc, char **argv)
             next_clock = v->sim + 4000;
             const double ahead = (double)v->sim / 16e6 - (wall() - t0);
             if (ahead > 0.002) usleep((useconds_t)(ahead * 1e6));
+            /* Behind by more than MAX_LAG_S (paused by the back-pressure above
+             * while racsd read nothing, or starved of a core): the lag is time
+             * the board did not see. Catching it up would run the AVR flat out
+             * for as long as the pause lasted, every VSYNC of it a camera frame
+             * (at 4x the frame rate, a camera open then renders a backlog of
+             * thousands); a board's clock runs at its own pace. */
+            else if (ahead < -MAX_LAG_S) t0 += -ahead;
         }
     }
     fprintf(stderr, "fw_pty: the AVR slept %.3f of %llu cycles\n", v->sim ? (double)v->slept / (double)v->sim : 0.0,

@@ -95,6 +95,7 @@ struct Devices::Camera : FrameSource {
     int side;                        // SGA scanner (0, 1); -1: the NGA camera
     std::shared_ptr<CameraFeed::Queue> q;
     Raster nug;
+    cv::Mat dark;   // the frame outside a scan program
     uint64_t nug_id = 0;
     long n = 0;
     bool moving = false;
@@ -140,7 +141,12 @@ struct Devices::Camera : FrameSource {
             q->q.pop_front();
         }
 
-        if (side < 0) {
+        if (!v.gate && !dark.empty()) {
+            // Outside a scan program (the camera gate low) racsd's pairing
+            // drops the frame by its gate without reading its pixels: it comes
+            // dark, not rendered (a backlog of them cost a render each).
+            f.gray = dark;
+        } else if (side < 0) {
             // The robot waits at the start of the pass and moves from the scan's first frame on.
             if (v.gate && !moving) moving = true, t_pass0 = v.t_s;
             const double half = d.c_.nga_scan_length_mm / 2;
@@ -150,12 +156,14 @@ struct Devices::Camera : FrameSource {
             std::lock_guard<std::mutex> lk(d.ren_mu_);
             d.ren_.seed_frame((nug_id << 20) ^ uint64_t(k + 1));
             f.gray = d.ren_.nga_frame(nug, tcp_x);
+            if (dark.empty()) dark = cv::Mat::zeros(f.gray.size(), f.gray.type());
         } else {
             std::lock_guard<std::mutex> wl(d.world_mu_);
             std::lock_guard<std::mutex> rl(d.ren_mu_);
             // keyed by the scanner, the word and the world's state (its settles so far)
             d.ren_.seed_frame((uint64_t(d.w_.settles()) << 24) ^ (uint64_t(side + 1) << 17) ^ v.word[side] ^ (1ull << 62));
             f.gray = d.ren_.sga_frame(d.w_, side, v.word[side]);   // the sheet where its mirror really is
+            if (dark.empty()) dark = cv::Mat::zeros(f.gray.size(), f.gray.type());
         }
         if (const char *dir = getenv("RACS_SIM_FRAMES"))   // debugging aid: keep the rendered frames
             cv::imwrite(std::string(dir) + "/" + (side < 0 ? std::string("nga") : "sga" + std::to_string(side)) + "_" +

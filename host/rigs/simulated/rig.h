@@ -11,7 +11,9 @@
 // free-running camera on the board's VSYNC: an SGA frame is rendered with the
 // sheet where the latch put the mirror for that exposure, an NGA frame with
 // the nugget where the robot is at the frame's time along the pass (it starts
-// moving at the scan's first gated frame). The world and the grasped nugget
+// moving at the scan's first gated frame). A frame with the gate low (outside
+// a scan program, which the pairing drops by its gate) comes dark, not
+// rendered. The world and the grasped nugget
 // live here, because the virtual robot (sim port) moves them.
 #pragma once
 #include "rigs/hardware/hw_rig.h"
