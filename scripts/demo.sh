@@ -34,13 +34,16 @@ if [ "${FULL:-0}" = 1 ]; then
   # (docs/demo.md, "The full 36\" charge on the engine"; parking the far
   # frozen bodies too, park_margin_mm, is cheaper still but came with more
   # settles that never rest, not yet understood).
+  # A settle ends after 2 s of simulated time (the default 4 s): what still
+  # moves then is mostly a body creeping in a gap by the wall, and the 4 s
+  # settles were a third of the settles' wall time (docs/demo.md).
   # The reference shake of the whole charge (~20 000 bodies as one island)
   # would cost half an hour of CPU by itself: shaken_density_pct is the same
   # population poured to 300 mm in a 36" crucible of its own and shaken 3 s,
   # on the second core while the charge goes on.
   args=(--crucible 36 --fps 500 --speed 500 --baud 1000000 --annulus 60 --shake-s 0 --reference-level-mm 300 --simcell-arg=--sga-px-scale=0.5
         --simcell-arg=--nga-px-scale=0.25 --simcell-arg=--engine=update_all_aabbs=0
-        --simcell-arg=--engine=retire_depth_mm=150 --out "$out")
+        --simcell-arg=--engine=retire_depth_mm=150 --simcell-arg=--engine=settle_max_s=2 --out "$out")
 else
   # the bed and the centre fills move the top 10 mm of the charge under each
   # batch (compaction), small nuggets into the top's gaps at the end moving

@@ -1,6 +1,7 @@
 // system.rigid_world: the Bullet charge (rigs/simulated/rigid_world.h) on a
 // few bodies, small enough for make test: the crucible's CZ shape and volume,
-// a tilted cube lowered onto a flat floor tips onto its face, a nugget
+// a tilted cube lowered onto a flat floor tips onto its face (and stays on its
+// edge when the settle's time limit is shorter than the tipping), a nugget
 // commanded into the wall is held inside it, a pour over the lip spills onto
 // the cell floor (not a sticker), the angular nugget shape is a
 // closed convex solid of the dented one's mass, and the same placements give
@@ -28,6 +29,18 @@ sim::Nugget box_nugget(double a)
     c.mass_g = c.volume_mm3 * 2.33e-3;
     c.size_mm = a;
     return c;
+}
+
+// A 40 mm cube turned 20 degrees about x (resting on an edge when lowered onto a floor).
+sim::Nugget tilted_cube()
+{
+    sim::Nugget cube = box_nugget(40);
+    const double a = 20 * M_PI / 180;
+    for (sim::Vec3 &q : cube.v) {
+        const double y = q.y, z = q.z + 20;
+        q = {q.x, std::cos(a) * y - std::sin(a) * z, std::sin(a) * y + std::cos(a) * z - 20};
+    }
+    return cube;
 }
 
 std::vector<double> charge(uint64_t seed)
@@ -85,13 +98,7 @@ int main()
         // A 40 mm cube turned 20 degrees about x, lowered onto a flat floor: the
         // descent stops at its lowest edge, then it tips onto its face.
         sim::RigidWorld w(12, 140, 1.0, 100, sim::Bottom::flat);
-        sim::Nugget cube = box_nugget(40);
-        const double a = 20 * M_PI / 180;
-        for (sim::Vec3 &q : cube.v) {
-            const double y = q.y, z = q.z + 20;
-            q = {q.x, std::cos(a) * y - std::sin(a) * z, std::sin(a) * y + std::cos(a) * z - 20};
-        }
-        const sim::PlaceResult r = w.place(cube, 0, 0, 0, 100);
+        const sim::PlaceResult r = w.place(tilted_cube(), 0, 0, 0, 100);
         CHECK_MSG(r.stable && !r.wall && !r.sticker, "stable %d wall %d sticker %d", r.stable, r.wall, r.sticker);
         CHECK_MSG(std::abs(r.tilt_deg - 20) < 3.0, "tilted back by %.2f deg", r.tilt_deg);
         CHECK_MSG(std::abs(r.bottom_z) < 0.6, "bottom %.2f", r.bottom_z);
@@ -100,6 +107,18 @@ int main()
         // the hull is kept in single precision (btVector3): 0.013 % off here
         CHECK_MSG(std::abs(w.nugget_volume() - 64000) < 64 && w.nuggets() == 1, "volume %.1f", w.nugget_volume());
         CHECK(r.protection.bottom_impulse_ns > 0 && r.protection.wall_impulse_ns == 0);
+    }
+    {
+        // settle_max_s ends a settle: given 20 ms the same cube is put to sleep
+        // on its edge (a timeout, counted), not tipped onto its face.
+        sim::EngineParams ep;
+        ep.settle_max_s = 0.02;
+        sim::RigidWorld w(12, 140, 1.0, 100, sim::Bottom::flat, ep);
+        const sim::PlaceResult r = w.place(tilted_cube(), 0, 0, 0, 100);
+        CHECK_MSG(!r.stable && w.settle_timeouts() == 1 && r.steps <= 10, "stable %d timeouts %d steps %d", r.stable,
+                  w.settle_timeouts(), r.steps);
+        CHECK_MSG(r.tilt_deg < 5 && r.contact_z - r.z < 1, "tilted %.2f deg, %.2f mm under its contact", r.tilt_deg,
+                  r.contact_z - r.z);
     }
     {
         // A nugget commanded half into the wall is held inside it.

@@ -43,6 +43,7 @@ const Field kFields[] = {
     {"sleep_lin_mm_s", &EngineParams::sleep_lin_mm_s, nullptr, nullptr},
     {"sleep_ang", &EngineParams::sleep_ang, nullptr, nullptr},
     {"sleep_time_s", &EngineParams::sleep_time_s, nullptr, nullptr},
+    {"settle_max_s", &EngineParams::settle_max_s, nullptr, nullptr},
 };
 
 }  // namespace

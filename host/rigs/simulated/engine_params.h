@@ -104,6 +104,12 @@ struct EngineParams {
     // mm/s) and a few rad/s for a 10 mm body; the thresholds sit above it, so
     // that a pile at rest sleeps instead of creeping.
     double sleep_lin_mm_s = 40, sleep_ang = 5.0, sleep_time_s = 0.3;
+    // A settle's simulated time at most: then every live body is put to sleep
+    // where it is. Most placements rest within 0.6 s; what still moves after
+    // 2 s is mostly a body creeping in a gap by the wall (36" charge: 114 of
+    // 1 474 placements ran to 4 s, a third of the settles' wall time;
+    // docs/demo.md). The 36" charge uses 2.
+    double settle_max_s = 4.0;
 };
 
 // The fields as "key=value ..." (bench output, docs).

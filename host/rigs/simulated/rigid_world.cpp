@@ -19,7 +19,6 @@ namespace {
 
 const double kPi = 3.14159265358979323846;
 const double kU = kEngineUnitsPerMm;
-const double kMaxSettle = 4.0;            // s of simulated time per settle at most
 const int kBatchMax = 40;                 // nuggets of a pour dropped together per region
 const double kPourMarginMm = 60;          // a pour's live window reaches this far beyond its region
 // Materials (docs/demo.md, "Physics"). Bullet combines two bodies' friction
@@ -394,7 +393,7 @@ void RigidWorld::freeze_resting()
 }
 
 // Steps the engine until every live body from watch_from on is at rest (or
-// kMaxSettle), then puts every live body to sleep; keeps the largest contact
+// the engine's settle_max_s), then puts every live body to sleep; keeps the largest contact
 // impulse on the wall and on the bottom. Returns the time.
 double RigidWorld::settle(Protection *p, int *steps, size_t watch_from)
 {
@@ -407,7 +406,7 @@ double RigidWorld::settle(Protection *p, int *steps, size_t watch_from)
     const double dt = ep.step_s;
     const int every = std::max(1, int(0.05 / dt));
     update_parking();
-    for (; t < kMaxSettle; t += dt, k++) {
+    for (; t < ep.settle_max_s; t += dt, k++) {
         w.stepSimulation(btScalar(dt), 0, btScalar(dt));
         for (int m = 0; m < e_->dispatcher.getNumManifolds(); m++) {
             const btPersistentManifold *mf = e_->dispatcher.getManifoldByIndexInternal(m);
@@ -450,7 +449,7 @@ double RigidWorld::settle(Protection *p, int *steps, size_t watch_from)
         }
     }
     // At rest, or at the time limit: every live body is put to sleep where it
-    // is. A body still rolling or rocking after kMaxSettle left awake would
+    // is. A body still rolling or rocking after settle_max_s left awake would
     // be simulated in every later settle, which then
     // ran into the limit too, and the awake set grew (36" charge: from cycle
     // ~200 on every placement took 4 s of simulated time, cycles a minute).

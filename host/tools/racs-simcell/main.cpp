@@ -525,8 +525,13 @@ int main(int argc, char **argv)
         signal(SIGPIPE, SIG_IGN);
         // forked before any thread of ours starts (fw_pty's launcher forks too)
         std::unique_ptr<sim::ShakenReference> reference;
-        if (ref_level > 0)
-            reference = std::make_unique<sim::ShakenReference>(cfg.crucible_in, cfg.crucible_depth_mm, ref_level, ref_shake, seed, ep, shape);
+        if (ref_level > 0) {
+            // the reference settles as long as the bench's (bench-physics): a
+            // shorter settle limit for the charge's placements is no part of it
+            sim::EngineParams ref_ep = ep;
+            ref_ep.settle_max_s = sim::EngineParams().settle_max_s;
+            reference = std::make_unique<sim::ShakenReference>(cfg.crucible_in, cfg.crucible_depth_mm, ref_level, ref_shake, seed, ref_ep, shape);
+        }
         std::string err;
         if (!fw_pty_launch(runner.c_str(), elf.c_str(), num(fps, 1).c_str(), fw, &err, true)) throw std::runtime_error(err);
         const std::string pty = fw.dev;
