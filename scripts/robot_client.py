@@ -130,7 +130,7 @@ def charge(cell, a, log, acc):
         # in 25 mm lifts: one BULK request of ~20 000 nuggets outlasts the sim
         # port's 60 s reply timeout on a loaded machine
         for _ in range(400):
-            now = float(cell.arm("LEVEL")["all"])
+            now = float(cell.arm("LEVEL density=0")["all"])
             if now >= a.prefill_mm:
                 break
             lift = min(a.prefill_mm, now + 25)
@@ -205,7 +205,7 @@ def charge(cell, a, log, acc):
         if f.get("result") == "reject":
             rec["result"] = "reject:" + f.get("reason", "")
             sec = cell.arm("SECTOR")             # where the lowest sector lay (dh is measured from it)
-            lv = cell.arm("LEVEL")
+            lv = cell.arm("LEVEL density=0")
             rec.update(sector_r=float(sec["r"]), sector_z=float(sec["z"]), sector_true_z=float(sec.get("true_z", "nan")), ring_level=float(lv["ring"]),
                        center_level=float(lv["center"]))
             cell.arm("DISCARD")                  # the nugget is poured into the bulk centre
@@ -295,7 +295,7 @@ def charge(cell, a, log, acc):
     while st["placed"] < a.nuggets and st["rejected"] < a.max_rejects:
         if len(cycles) % 20 == 19:               # a long run can be followed (and judged if stopped)
             json.dump({"state": st, "cycles": cycles, "events": log}, open(os.path.join(a.out, "partial.json"), "w"))
-        lv = cell.arm("LEVEL")
+        lv = cell.arm("LEVEL density=0")
         prog.show(st["placed"], st["rejected"], phase, float(lv["all"]), rim)
         st["phase_reached"] = phase
         if phase == "ring":
@@ -310,7 +310,7 @@ def charge(cell, a, log, acc):
                 continue
             in_ring += res == "placed"
             if in_ring >= ring_n:                # the ring is closed: bulk centre fill to its level
-                bulk_center(float(cell.arm("LEVEL")["ring"]))
+                bulk_center(float(cell.arm("LEVEL density=0")["ring"]))
                 st["rings"] += 1
                 in_ring, sga_mode = 0, "global"
         else:
@@ -323,15 +323,15 @@ def charge(cell, a, log, acc):
             if full_streak >= CROWN_FULL_STREAK or (a.crown and st["crown"] >= a.crown):
                 break
     if phase == "ring" and in_ring:
-        bulk_center(float(cell.arm("LEVEL")["ring"]))   # the last, partial ring gets its centre fill too
+        bulk_center(float(cell.arm("LEVEL density=0")["ring"]))   # the last, partial ring gets its centre fill too
     if a.pebbles_mm > 0:
         # small nuggets poured over the whole charge into the gaps the placed
         # ones and the centre fill left at the top (docs/demo.md, "Density")
-        top = float(cell.arm("LEVEL")["all"])
+        top = float(cell.arm("LEVEL density=0")["all"])
         plive = " live=%g" % a.pebbles_live_mm if a.pebbles_live_mm >= 0 else live
         r = cell.arm("BULK region=bed level=%.1f%s" % (top + a.pebbles_mm, plive))
         log.append({"event": "pebbles", "level": top + a.pebbles_mm, "dropped": int(r["dropped"])})
-    lv = cell.arm("LEVEL")
+    lv = cell.arm("LEVEL density=0")
     prog.show(st["placed"], st["rejected"], phase, float(lv["all"]), rim)
     prog.done()
     st["phase_reached"] = phase

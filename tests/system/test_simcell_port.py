@@ -46,6 +46,8 @@ def test_sim_port_refuses_bad_values_clearly(tmp_path):
             "CAMERA state": "ERR text=\"argument 'state' is not key=value\"",
             "": "ERR text=\"empty line\"",
             "REFERENCE": "ERR REFERENCE text=\"no reference is computed (racs-simcell --reference-level-mm)\"",
+            "LEVEL density=2": "ERR LEVEL text=\"density must be 0 or 1\"",
+            "LEVEL density=yes": "ERR text=\"density must be a plain decimal number, not 'yes'\"",
         }
         before = arm.cmd("LEVEL")
         for line, want in bad.items():
@@ -53,6 +55,9 @@ def test_sim_port_refuses_bad_values_clearly(tmp_path):
         arm.send("X" * 5000 + "\n")
         assert arm.line().startswith("ERR text=\"line longer than")
         assert arm.cmd("LEVEL") == before                      # nothing changed
+        # density=0: the same levels without the density (which walks every body)
+        lean = fields(arm.cmd("LEVEL density=0"))
+        assert "density_pct" not in lean and lean == {k: v for k, v in fields(before).items() if k != "density_pct"}
         assert arm.cmd("GRASP kind=wall\r").startswith("OK GRASP id=")   # CRLF, and the port still works
         arm.close()
 

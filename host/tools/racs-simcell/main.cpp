@@ -16,7 +16,8 @@
 //                              n x n overlapping regions, from 30 mm above the surface;
 //                              [live=MM]: each batch can move the top MM of the charge under its
 //                              region (0: lands on the charge made static; default: the engine's)
-//   LEVEL                      true mean levels: ring (outer annulus), center, all
+//   LEVEL [density=0]          true mean levels: ring (outer annulus), center, all; the density
+//                              (density_pct) unless density=0
 //   SECTOR                     where the packer's lowest sector lay in the last plan's map
 //   TIMES                      the last NGA and SGA scan split into capture and extraction
 //   CAMERA state=stop|run      fault injection: the camera stops (scans time out) / delivers again
@@ -281,11 +282,15 @@ struct SimPort {
                    " wall_impulse_ns=" + num(world.last_fill_protection().wall_impulse_ns, 5);
         }
         if (verb == "LEVEL") {
+            const double density = a.count("density") ? d("density") : 1;
+            if (density != 0 && density != 1) return "ERR LEVEL text=\"density must be 0 or 1\"";
             std::lock_guard<std::mutex> lk(dev.world_mutex());
+            // the density walks every body (0.1 s at 36"): density=0 leaves it out
             return "OK LEVEL ring=" + num(world.mean_level(R - cfg.pack_annulus_mm, R), 1) +
                    " center=" + num(world.mean_level(0, R - cfg.pack_annulus_mm), 1) +
                    " all=" + num(world.mean_level(0, R), 1) + " rim=" + num(world.depth(), 1) +
-                   " density_pct=" + num(world.density_pct(), 2) + " nuggets=" + std::to_string(world.nuggets());
+                   (density ? " density_pct=" + num(world.density_pct(), 2) : std::string()) +
+                   " nuggets=" + std::to_string(world.nuggets());
         }
         if (verb == "SECTOR") {   // the lowest sector of the map racsd last planned on
             const sim::SectorLow sl = diag.sector_low();
