@@ -42,6 +42,7 @@ def test_help_and_version_everywhere(cmd):
     ([SIMCELL, "--fw-elf", "e", "--fw-pty", "p", "--engine", "nope=1"], "not an engine setting: nope=1"),
     ([SIMCELL, "--fw-elf", "e", "--fw-pty", "p", "--engine=step_s"], "not an engine setting: step_s"),
     ([SIMCELL, "--fw-elf=e", "--fw-pty=p", "--engine=step_s=fast"], "not an engine setting: step_s=fast"),
+    ([SIMCELL, "--fw-elf=e", "--fw-pty=p", "--engine=settle_max_s=0"], "settle_max_s must be in (0, 60] s: settle_max_s=0"),
     ([SIMCELL, "--fw-elf=e", "--fw-pty=p", "--sga-rays=hulls"], "--sga-rays: hulls not in {bodies,field}"),
     ([RACSD, "--port=abc"], "--port"),
     ([RACSD, "--log-level", "loud"], "--log-level"),

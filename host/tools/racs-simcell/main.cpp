@@ -498,7 +498,12 @@ int main(int argc, char **argv)
     sim::EngineParams ep;
     app.add_option("--engine", engine, "an engine setting KEY=VALUE of engine_params.h (repeatable), e.g. pour_on_static=0")
         ->type_name("KEY=VALUE")
-        ->check([&ep](const std::string &kv) { return sim::set_param(&ep, kv) ? std::string() : "not an engine setting: " + kv; });
+        ->check([&ep](const std::string &kv) {
+            if (!sim::set_param(&ep, kv)) return "not an engine setting: " + kv;
+            // a settle of no time would leave every released nugget in the air
+            if (!(ep.settle_max_s > 0 && ep.settle_max_s <= 60)) return "settle_max_s must be in (0, 60] s: " + kv;
+            return std::string();
+        });
     add_version_flags(app, tool_version("racs-simcell"));
     const int rc = parse_command_line(app, argc, argv);
     if (rc >= 0) return rc;
@@ -512,8 +517,8 @@ int main(int argc, char **argv)
     // (the thesis' "future tests may reduce this resolution to 2 mm", §4.4).
     cfg.sga_cell_mm = cfg.nga_cell_mm = 2;
     cfg.nga_frame_rate = cfg.sga_frame_rate = fps;   // both cameras on the one VSYNC
-    // simavr runs behind a starved machine and catches up in bursts: seconds
-    // of wall time can pass without a FRAME record of the simulated controller,
+    // simavr runs behind a starved machine: seconds of wall time can pass
+    // without a FRAME record of the simulated controller,
     // and a reply can take longer than a real controller's 300 ms.
     cfg.hw_frame_timeout_ms = 20000;
     cfg.serial_timeout_ms = 2000;
@@ -549,8 +554,8 @@ int main(int argc, char **argv)
         for (int i = 0; i < 20 && !up; i++) up = link.connect();   // the AVR boots in simulated time
         if (!up) throw std::runtime_error("the simulated scanner controller does not answer: " + link.last_error());
         // The controller cuts the laser after host_timeout_ms of host silence, in
-        // simulated time; simavr runs behind a starved machine and catches up in
-        // bursts, where 1 s of simulated time can pass between two host PINGs.
+        // simulated time; simavr runs behind a starved machine, and a racsd
+        // starved as well can leave 1 s between two host PINGs.
         {
             uint8_t p[5] = {RACS_LINK_SET_HOST_TIMEOUT_MS, 0, 0, 0, 0};
             racs_link_put32(p + 1, 10000);
