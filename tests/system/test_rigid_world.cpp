@@ -109,6 +109,26 @@ int main()
         CHECK(r.protection.bottom_impulse_ns > 0 && r.protection.wall_impulse_ns == 0);
     }
     {
+        // The ray tests: a 40 mm cube resting on a flat floor is hit on its
+        // top face (40 mm over its hull's bottom, plus the engine's 0.1 mm
+        // margin) from above, the
+        // floor beside it; a segment ending above it misses; one starting
+        // inside it is a hit at its start.
+        sim::RigidWorld w(12, 140, 1.0, 100, sim::Bottom::flat);
+        const sim::PlaceResult r = w.place(box_nugget(40), 0, 0, 0, 100);
+        double f = -1;
+        sim::Vec3 n{};
+        const sim::Vec3 above{r.x + 5, r.y + 5, 100};
+        const double top = r.bottom_z + 40 + 0.1;
+        CHECK_MSG(w.ray_hit(above, {r.x + 5, r.y + 5, 0}, &f, &n) && std::abs(100 * (1 - f) - top) < 0.01 && n.z > 0.999,
+                  "cube top at %.3f mm (want %.3f), normal z %.3f", 100 * (1 - f), top, n.z);
+        CHECK(w.ray_hit_body(0, above, {r.x + 5, r.y + 5, 0}, &f, &n) && std::abs(100 * (1 - f) - top) < 0.01);
+        CHECK(!w.ray_hit(above, {r.x + 5, r.y + 5, 60}, &f, &n));
+        CHECK(w.ray_hit({r.x, r.y, 20}, {r.x, r.y, 100}, &f, &n) && f == 0);
+        CHECK_MSG(w.ray_hit({r.x + 60, r.y, 100}, {r.x + 60, r.y, -10}, &f, &n) && std::abs(100 - 110 * f) < 0.5 && n.z > 0.99,
+                  "floor at %.3f mm", 100 - 110 * f);
+    }
+    {
         // settle_max_s ends a settle: given 20 ms the same cube is put to sleep
         // on its edge (a timeout, counted), not tipped onto its face.
         sim::EngineParams ep;

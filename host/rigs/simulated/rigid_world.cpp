@@ -9,6 +9,7 @@
 
 #include <btBulletDynamicsCommon.h>
 
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -47,6 +48,98 @@ struct Body {
     bool parked = false;      // frozen and out of the engine (far from every moving body)
     double mass_kg = 0;       // while frozen (a static body has none)
     btVector3 inertia{0, 0, 0};
+    mutable std::vector<std::array<double, 4>> planes;   // the hull's faces n . p <= d (body frame, mm), for rays
+};
+
+// The first point of the segment from -> to (body frame, mm) in the convex
+// hull of b grown by `margin` (as the engine holds it): the segment clipped
+// by the hull's face planes. *frac: along the segment, *n: the face's
+// outward normal (body frame). A start inside the hull is a hit at 0.
+bool clip_hull(const Body &b, double margin, const Vec3 &from, const Vec3 &to, double *frac, Vec3 *n)
+{
+    if (b.planes.empty())
+        for (size_t t = 0; t + 2 < b.tri.size(); t += 3) {
+            const Vec3 &p0 = b.v[size_t(b.tri[t])], &p1 = b.v[size_t(b.tri[t + 1])], &p2 = b.v[size_t(b.tri[t + 2])];
+            const Vec3 u{p1.x - p0.x, p1.y - p0.y, p1.z - p0.z}, w{p2.x - p0.x, p2.y - p0.y, p2.z - p0.z};
+            Vec3 c{u.y * w.z - u.z * w.y, u.z * w.x - u.x * w.z, u.x * w.y - u.y * w.x};
+            const double l = std::sqrt(c.x * c.x + c.y * c.y + c.z * c.z);
+            if (!(l > 1e-12)) continue;   // a degenerate triangle
+            c = {c.x / l, c.y / l, c.z / l};
+            double d = c.x * p0.x + c.y * p0.y + c.z * p0.z;
+            if (d < 0) c = {-c.x, -c.y, -c.z}, d = -d;   // outward: the centre of mass (the origin) is inside
+            b.planes.push_back({c.x, c.y, c.z, d});
+        }
+    const Vec3 dir{to.x - from.x, to.y - from.y, to.z - from.z};
+    double t_in = 0, t_out = 1, worst = -1e18;
+    const std::array<double, 4> *entry = nullptr, *nearest = nullptr;
+    for (const std::array<double, 4> &pl : b.planes) {
+        const double dist = pl[0] * from.x + pl[1] * from.y + pl[2] * from.z - (pl[3] + margin);   // > 0: outside
+        const double den = pl[0] * dir.x + pl[1] * dir.y + pl[2] * dir.z;
+        if (dist > worst) worst = dist, nearest = &pl;
+        if (std::fabs(den) < 1e-15) {
+            if (dist > 0) return false;   // parallel to the face, outside it
+            continue;
+        }
+        const double t = -dist / den;
+        if (den < 0) {
+            if (t > t_in) t_in = t, entry = &pl;
+        } else if (t < t_out) {
+            t_out = t;
+        }
+        if (t_in > t_out) return false;
+    }
+    if (!nearest) return false;
+    if (worst <= 0) entry = nearest, t_in = 0;   // the start is inside
+    else if (!entry) return false;
+    *frac = t_in;
+    *n = {(*entry)[0], (*entry)[1], (*entry)[2]};
+    return true;
+}
+
+// A segment's nearest hit over the nuggets (their hulls clipped by planes,
+// cheaper than Bullet's GJK cast) and the crucible and the cell floor
+// (Bullet's test): the bodies come from the broadphase, whose tree knows
+// which boxes the segment crosses.
+struct NearestRayHit : btBroadphaseRayCallback {
+    const std::vector<Body> &bodies;
+    double margin;
+    btVector3 a, b;
+    Vec3 from_mm, to_mm;
+    double best = 2;
+    btVector3 normal;
+    NearestRayHit(const std::vector<Body> &bs, double m, const btVector3 &from, const btVector3 &to)
+        : bodies(bs), margin(m), a(from), b(to), from_mm(from_bt(from)), to_mm(from_bt(to))
+    {
+        btVector3 d = (to - from).normalized();
+        m_rayDirectionInverse = btVector3(d[0] == 0 ? btScalar(BT_LARGE_FLOAT) : 1 / d[0], d[1] == 0 ? btScalar(BT_LARGE_FLOAT) : 1 / d[1],
+                                          d[2] == 0 ? btScalar(BT_LARGE_FLOAT) : 1 / d[2]);
+        m_signs[0] = m_rayDirectionInverse[0] < 0, m_signs[1] = m_rayDirectionInverse[1] < 0, m_signs[2] = m_rayDirectionInverse[2] < 0;
+        m_lambda_max = d.dot(to - from);
+    }
+    bool process(const btBroadphaseProxy *proxy) override
+    {
+        const btCollisionObject *o = static_cast<const btCollisionObject *>(proxy->m_clientObject);
+        const int i = o->getUserIndex();
+        if (i >= 0 && size_t(i) < bodies.size() && bodies[size_t(i)].rb.get() == o) {
+            // into the body's frame (mm, about its centre of mass)
+            const btTransform inv = o->getWorldTransform().inverse();
+            const Vec3 fa = from_bt(inv * a), fb = from_bt(inv * b);
+            double f;
+            Vec3 n;
+            if (clip_hull(bodies[size_t(i)], margin, fa, fb, &f, &n) && f < best) {
+                best = f;
+                normal = o->getWorldTransform().getBasis() * btVector3(btScalar(n.x), btScalar(n.y), btScalar(n.z));
+            }
+            return true;
+        }
+        btTransform A, B;
+        A.setIdentity(), B.setIdentity();
+        A.setOrigin(a), B.setOrigin(b);
+        btCollisionWorld::ClosestRayResultCallback cb(a, b);
+        btCollisionWorld::rayTestSingle(A, B, const_cast<btCollisionObject *>(o), o->getCollisionShape(), o->getWorldTransform(), cb);
+        if (cb.hasHit() && cb.m_closestHitFraction < best) best = cb.m_closestHitFraction, normal = cb.m_hitNormalWorld;
+        return true;
+    }
 };
 
 }  // namespace
@@ -598,6 +691,7 @@ PlaceResult RigidWorld::release(const Nugget &n, double yaw, double x, double y,
     b.rb->setWorldTransform(start);
     e_->world.addRigidBody(b.rb.get());
     e_->bodies.push_back(std::move(b));
+    e_->bodies.back().rb->setUserIndex(int(e_->bodies.size() - 1));   // the ray tests find the body by it
     released_.pending = true;
     released_.x = x, released_.y = y, released_.z = z, released_.com = com;
     released_.res = res;
@@ -700,26 +794,22 @@ bool RigidWorld::ray_hit_body(int body, const Vec3 &from, const Vec3 &to, double
 {
     if (body < 0 || size_t(body) >= e_->bodies.size()) return false;
     const Body &b = e_->bodies[size_t(body)];
-    btTransform A, B;
-    A.setIdentity(), B.setIdentity();
-    A.setOrigin(to_bt(from)), B.setOrigin(to_bt(to));
-    btCollisionWorld::ClosestRayResultCallback cb(A.getOrigin(), B.getOrigin());
-    btCollisionWorld::rayTestSingle(A, B, b.rb.get(), b.shape.get(), b.rb->getWorldTransform(), cb);
-    if (!cb.hasHit()) return false;
-    *frac = cb.m_closestHitFraction;
-    const btVector3 n = cb.m_hitNormalWorld.normalized();
-    *normal = {n.x(), n.y(), n.z()};
+    const btTransform inv = b.rb->getWorldTransform().inverse();
+    Vec3 n;
+    if (!clip_hull(b, e_->p.margin_mm, from_bt(inv * to_bt(from)), from_bt(inv * to_bt(to)), frac, &n)) return false;
+    const btVector3 nw = b.rb->getWorldTransform().getBasis() * btVector3(btScalar(n.x), btScalar(n.y), btScalar(n.z));
+    *normal = {nw.x(), nw.y(), nw.z()};
     return true;
 }
 
 bool RigidWorld::ray_hit(const Vec3 &from, const Vec3 &to, double *frac, Vec3 *normal) const
 {
     const btVector3 a = to_bt(from), b = to_bt(to);
-    btCollisionWorld::ClosestRayResultCallback cb(a, b);
-    e_->world.rayTest(a, b, cb);
-    if (!cb.hasHit()) return false;
-    *frac = cb.m_closestHitFraction;
-    const btVector3 n = cb.m_hitNormalWorld.normalized();
+    NearestRayHit cb(e_->bodies, e_->p.margin_mm, a, b);
+    e_->world.getBroadphase()->rayTest(a, b, cb);
+    if (cb.best > 1) return false;
+    *frac = cb.best;
+    const btVector3 n = cb.normal.normalized();
     *normal = {n.x(), n.y(), n.z()};
     return true;
 }
@@ -825,6 +915,7 @@ int RigidWorld::bulk_fill(Supply kind, double r_min, double r_max, double level,
                     b.rb->setWorldTransform(T);
                     e_->world.addRigidBody(b.rb.get());
                     e_->bodies.push_back(std::move(b));
+                    e_->bodies.back().rb->setUserIndex(int(e_->bodies.size() - 1));
                     vol_ += e_->bodies.back().volume;
                     mass_ += e_->bodies.back().volume * 2.33e-3;
                     count_++;
