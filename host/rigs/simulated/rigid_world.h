@@ -84,8 +84,10 @@ public:
     }
     double mean_level(double r_min, double r_max) const;
     // The first surface of a body, the crucible or the cell floor on the
-    // segment from -> to (mm), as the engine holds it (each nugget its hull;
-    // bodies retired deep under the charge are not in it, nor are surfaces
+    // segment from -> to (mm), as the engine holds it (each nugget its hull
+    // grown by the margin, clipped by its face planes; the bodies whose boxes
+    // the segment crosses come from the broadphase; a start inside a hull is
+    // a hit at 0; bodies retired deep under the charge are not in it, nor are surfaces
     // raised by raise_surface): false if the segment meets none. *frac: where
     // along the segment (0 .. 1), *normal: the outward unit normal there.
     bool ray_hit(const Vec3 &from, const Vec3 &to, double *frac, Vec3 *normal) const;
