@@ -20,7 +20,7 @@ for f in "$simcell" "$runner" "$elf"; do
   [ -x "$f" ] || [ -f "$f" ] || { echo "demo: $f is not built (run 'make' first)" >&2; exit 1; }
 done
 if [ "${FULL:-0}" = 1 ]; then
-  # The full 36" charge is ~1 200 nugget cycles: to finish on 2 cores the camera
+  # The full 36" charge is ~1 700 nugget cycles: to finish on 2 cores the camera
   # runs at 500 frames/s (the robot carries the nugget at 500 mm/s: still 1 mm
   # per frame) and the controller's link at 1 Mbaud (a FRAME record is ~21
   # bytes: 115200 baud carries ~500 a second, too few beside the replies, and
