@@ -104,11 +104,10 @@ struct NearestRayHit : btBroadphaseRayCallback {
     const std::vector<Body> &bodies;
     double margin;
     btVector3 a, b;
-    Vec3 from_mm, to_mm;
     double best = 2;
     btVector3 normal;
     NearestRayHit(const std::vector<Body> &bs, double m, const btVector3 &from, const btVector3 &to)
-        : bodies(bs), margin(m), a(from), b(to), from_mm(from_bt(from)), to_mm(from_bt(to))
+        : bodies(bs), margin(m), a(from), b(to)
     {
         btVector3 d = (to - from).normalized();
         m_rayDirectionInverse = btVector3(d[0] == 0 ? btScalar(BT_LARGE_FLOAT) : 1 / d[0], d[1] == 0 ? btScalar(BT_LARGE_FLOAT) : 1 / d[1],
